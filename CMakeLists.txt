@@ -1,0 +1,105 @@
+cmake_minimum_required(VERSION 3.18)
+project(cohex VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Torch REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(GTest REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SENTENCEPIECE REQUIRED IMPORTED_TARGET sentencepiece)
+
+# Git commit baked into the binary so every run can record the code it ran.
+execute_process(COMMAND git rev-parse --short=12 HEAD
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE COHEX_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
+                ERROR_QUIET)
+if(NOT COHEX_GIT_COMMIT)
+  set(COHEX_GIT_COMMIT "unknown")
+endif()
+
+enable_testing()
+include(GoogleTest)
+
+# cohex_library(NAME DIR DEPS...): one library per top-level folder, built from every
+# DIR/*.cpp that is not a test. Tests (DIR/*_test.cpp) become one executable each; the label
+# is taken from the file name: *_golden_test.cpp -> golden, *_integration_test.cpp ->
+# integration, otherwise unit.
+function(cohex_library name dir)
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*.cpp)
+  list(FILTER srcs EXCLUDE REGEX "_test\\.cpp$")
+  if(srcs)
+    add_library(${name} STATIC ${srcs})
+    target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
+    target_link_libraries(${name} PUBLIC ${ARGN})
+    target_compile_options(${name} PRIVATE -Wall -Wextra)
+  else()
+    # A folder with headers only (or not yet written) is an interface library.
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${CMAKE_SOURCE_DIR})
+    target_link_libraries(${name} INTERFACE ${ARGN})
+  endif()
+endfunction()
+
+function(cohex_tests dir)
+  file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*_test.cpp)
+  foreach(t ${tests})
+    get_filename_component(tname ${t} NAME_WE)
+    set(label unit)
+    if(tname MATCHES "_golden_test$")
+      set(label golden)
+    elseif(tname MATCHES "_integration_test$")
+      set(label integration)
+    endif()
+    add_executable(${tname} ${t})
+    target_link_libraries(${tname} PRIVATE ${ARGN} cohex_testing GTest::gtest_main)
+    target_compile_definitions(${tname} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
+                               COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+    add_dependencies(${tname} cohex)
+    gtest_discover_tests(${tname} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+cohex_library(cohex_core core nlohmann_json::nlohmann_json fmt::fmt)
+target_compile_definitions(cohex_core PRIVATE COHEX_GIT_COMMIT="${COHEX_GIT_COMMIT}"
+                           COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           COHEX_VERSION="${PROJECT_VERSION}")
+# libsentencepiece bundles protobuf-lite and clashes with LibTorch's libprotobuf in one link
+# map, so it is linked only into this shim, which cohex loads privately with dlopen.
+add_library(cohex_spm SHARED model/spm_shim/spm_shim.cpp)
+target_link_libraries(cohex_spm PRIVATE PkgConfig::SENTENCEPIECE sentencepiece_train)
+set_target_properties(cohex_spm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
+target_compile_definitions(cohex_model PRIVATE COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
+add_dependencies(cohex_model cohex_spm)
+# One precompiled torch header for every target that includes LibTorch.
+target_precompile_headers(cohex_model PUBLIC <torch/torch.h> <nlohmann/json.hpp>)
+cohex_library(cohex_datagen datagen cohex_core)
+cohex_library(cohex_eval eval cohex_model)
+cohex_library(cohex_train train cohex_model cohex_eval)
+
+file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
+add_executable(cohex ${cli_srcs})
+target_link_libraries(cohex PRIVATE cohex_train cohex_eval cohex_datagen cohex_model CLI11::CLI11)
+set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+# Test helpers (finding ../shared, running the CLI).
+add_library(cohex_testing STATIC tests/testing.cpp)
+target_include_directories(cohex_testing PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(cohex_testing PUBLIC cohex_core GTest::gtest)
+target_compile_definitions(cohex_testing PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                           COHEX_BINARY="$<TARGET_FILE:cohex>")
+
+cohex_tests(core cohex_core)
+cohex_tests(datagen cohex_datagen)
+cohex_tests(model cohex_model)
+cohex_tests(eval cohex_eval)
+cohex_tests(train cohex_train)
+cohex_tests(tests cohex_train cohex_eval cohex_datagen)

@@ -1,0 +1,27 @@
+#pragma once
+// Crash-safe file output and small filesystem helpers.
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+namespace cohex {
+
+/// Reads a whole file; throws UserError naming the path when it cannot be read.
+std::string read_file(const std::filesystem::path& path);
+
+/// Writes `content` to `path` atomically: into a temporary sibling, flushed and fsync'ed, then
+/// renamed over `path`. A crash leaves either the old file or the new one, never half of it.
+/// Parent folders are created. Throws UserError when the folder cannot be written.
+void write_file_atomic(const std::filesystem::path& path, const std::string& content);
+
+/// Builds a folder atomically: `fill` writes into a fresh temporary sibling of `dir`, which is
+/// then renamed to `dir` (an existing `dir` is replaced only after `fill` succeeded). If `fill`
+/// throws, the temporary folder is removed and `dir` is left as it was.
+void write_dir_atomic(const std::filesystem::path& dir,
+                      const std::function<void(const std::filesystem::path& tmp)>& fill);
+
+/// A temporary sibling name for `path` (same folder, so that rename(2) is atomic).
+std::filesystem::path temp_sibling(const std::filesystem::path& path);
+
+}  // namespace cohex

@@ -1,0 +1,75 @@
+#include "core/json_fields.h"
+
+#include "core/file_util.h"
+
+namespace cohex {
+
+JsonFields::JsonFields(const Json& object, std::string where)
+    : object_(object), where_(std::move(where)) {
+  if (!object_.is_object()) {
+    throw UserError(where_ + ": expected a JSON object, got " + object_.type_name());
+  }
+}
+
+const Json& JsonFields::object(const std::string& key) {
+  static const Json kEmpty = Json::object();
+  known_.insert(key);
+  auto it = object_.find(key);
+  if (it == object_.end() || it->is_null()) return kEmpty;
+  if (!it->is_object()) {
+    throw UserError(where_ + ": key \"" + key + "\" must be an object, got " + it->type_name());
+  }
+  return *it;
+}
+
+void JsonFields::finish() const {
+  for (auto it = object_.begin(); it != object_.end(); ++it) {
+    if (known_.count(it.key())) continue;
+    std::string valid;
+    for (const auto& k : known_) valid += (valid.empty() ? "" : ", ") + k;
+    throw UserError(where_ + ": unknown key \"" + it.key() + "\" (valid keys: " + valid + ")");
+  }
+}
+
+Json parse_json(const std::string& text, const std::string& source) {
+  try {
+    return Json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw UserError(source + ": malformed JSON at byte " + std::to_string(e.byte) + ": " +
+                    e.what());
+  }
+}
+
+Json read_json_file(const std::string& path) { return parse_json(read_file(path), path); }
+
+void apply_override(Json* doc, const std::string& assignment) {
+  auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw UserError("--set " + assignment + ": expected key=value (e.g. train.epochs=1)");
+  }
+  std::string key = assignment.substr(0, eq);
+  std::string value = assignment.substr(eq + 1);
+  Json parsed;
+  try {
+    parsed = Json::parse(value);
+  } catch (const nlohmann::json::parse_error&) {
+    parsed = value;
+  }
+  Json* node = doc;
+  size_t start = 0;
+  while (true) {
+    size_t dot = key.find('.', start);
+    std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw UserError("--set " + assignment + ": empty key component");
+    if (!node->is_object()) throw UserError("--set " + assignment + ": \"" + part + "\" is not inside an object");
+    if (dot == std::string::npos) {
+      (*node)[part] = parsed;
+      return;
+    }
+    node = &(*node)[part];
+    if (node->is_null()) *node = Json::object();
+    start = dot + 1;
+  }
+}
+
+}  // namespace cohex

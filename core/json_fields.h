@@ -1,0 +1,101 @@
+#pragma once
+// Typed reading of JSON objects into option structs, rejecting unknown keys.
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+
+namespace cohex {
+
+using Json = nlohmann::json;
+using OrderedJson = nlohmann::ordered_json;
+
+/// Reads the fields of one JSON object into typed variables.
+///
+/// Every key read is remembered; `finish()` then rejects any key that was not read, listing the
+/// valid ones. Errors are UserErrors prefixed with `where` (e.g. "paper.json: train"), so that
+/// the message names the file and the key. Typical use:
+///
+///     JsonFields f(j, "paper.json: train");
+///     f.get("epochs", &opts.epochs);
+///     f.finish();
+class JsonFields {
+ public:
+  JsonFields(const Json& object, std::string where);
+
+  /// Reads `key` into `*out` if present (leaving the default otherwise).
+  template <typename T>
+  void get(const std::string& key, T* out) {
+    known_.insert(key);
+    auto it = object_.find(key);
+    if (it == object_.end() || it->is_null()) return;
+    *out = convert<T>(*it, key);
+  }
+
+  /// Reads `key` into `*out`; a missing key is an error.
+  template <typename T>
+  void require(const std::string& key, T* out) {
+    known_.insert(key);
+    auto it = object_.find(key);
+    if (it == object_.end()) throw UserError(where_ + ": missing required key \"" + key + "\"");
+    *out = convert<T>(*it, key);
+  }
+
+  /// The sub-object at `key` (an empty object if absent); a non-object is an error.
+  const Json& object(const std::string& key);
+
+  /// Throws a UserError if the object holds a key that no get/require/object call named.
+  void finish() const;
+
+  const std::string& where() const { return where_; }
+
+ private:
+  template <typename T>
+  T convert(const Json& v, const std::string& key) const {
+    try {
+      check_type<T>(v, key);
+      return v.get<T>();
+    } catch (const nlohmann::json::exception&) {
+      throw UserError(where_ + ": key \"" + key + "\" has the wrong type (got " + v.type_name() +
+                      ")");
+    }
+  }
+
+  template <typename T>
+  void check_type(const Json& v, const std::string& key) const {
+    bool ok = true;
+    if constexpr (std::is_same_v<T, bool>) {
+      ok = v.is_boolean();
+    } else if constexpr (std::is_integral_v<T>) {
+      ok = v.is_number_integer() || (v.is_number_float() && v.get<double>() == static_cast<T>(v.get<double>()));
+    } else if constexpr (std::is_floating_point_v<T>) {
+      ok = v.is_number();
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      ok = v.is_string();
+    }
+    if (!ok) {
+      throw UserError(where_ + ": key \"" + key + "\" has the wrong type (got " + v.type_name() +
+                      ")");
+    }
+  }
+
+  const Json& object_;
+  std::string where_;
+  std::set<std::string> known_;
+};
+
+/// Parses JSON text; a syntax error becomes a UserError naming `source` and the byte offset.
+Json parse_json(const std::string& text, const std::string& source);
+
+/// Reads and parses a JSON file (UserError naming the file on any failure).
+Json read_json_file(const std::string& path);
+
+/// Applies a `--set key.sub=value` override to a JSON document. The value is parsed as JSON when
+/// it parses (numbers, booleans, arrays), else taken as a string.
+void apply_override(Json* doc, const std::string& assignment);
+
+}  // namespace cohex

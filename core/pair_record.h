@@ -1,0 +1,41 @@
+#pragma once
+// The unit every model, trainer and evaluator consumes: one premise/hypothesis pair, and the
+// split TSV files that hold them (the layout of the authors' preprocessed/{train,val,test}.csv).
+
+#include <string>
+#include <vector>
+
+namespace cohex {
+
+/// One (premise, hypothesis) pair built from a triplet (paper Sec. IV-A).
+struct PairRecord {
+  std::string task_id;       // the triplet's task_id, e.g. "boilWater-h5l377nj-autogen_dropped_e"
+  std::string task_type;     // lower-case words, e.g. "boil water"
+  std::string premise_type;  // "plan" or "observation"
+  std::string premise;       // the graphic explanation rendered as text
+  std::string hypothesis;    // the textual explanation
+  std::string label;         // "E", "N" or "C"
+};
+
+/// The header line of a split file, in column order.
+extern const std::vector<std::string> kPairColumns;
+
+/// Formats one field as pandas' `to_csv(sep="\t")` does with csv.QUOTE_MINIMAL: quoted (with
+/// inner quotes doubled) when it holds a tab, a quote, '\r' or '\n'.
+std::string quote_tsv_field(const std::string& field);
+
+/// Serialises pairs as a split TSV: header, then one line per pair, '\n' line ends.
+std::string format_pairs_tsv(const std::vector<PairRecord>& pairs);
+
+/// Parses a split TSV (the header must name the six columns, in any order; extra columns are
+/// an error). Quoted fields may hold tabs, quotes and newlines. Errors are UserErrors naming
+/// `source`, the line and the column.
+std::vector<PairRecord> parse_pairs_tsv(const std::string& text, const std::string& source);
+
+/// Reads a split TSV file (see parse_pairs_tsv).
+std::vector<PairRecord> read_pairs_tsv(const std::string& path);
+
+/// Writes a split TSV file atomically.
+void write_pairs_tsv(const std::string& path, const std::vector<PairRecord>& pairs);
+
+}  // namespace cohex

@@ -1,0 +1,41 @@
+#include "core/paths.h"
+
+#include <cstdlib>
+
+#include "core/error.h"
+
+#ifndef COHEX_SOURCE_DIR
+#define COHEX_SOURCE_DIR "."
+#endif
+
+namespace cohex {
+namespace fs = std::filesystem;
+
+fs::path source_dir() { return fs::path(COHEX_SOURCE_DIR); }
+
+std::optional<fs::path> find_coexp_dir() {
+  if (const char* env = std::getenv("COHEX_COEXP_DIR"); env && *env) {
+    if (!fs::is_directory(env)) {
+      throw UserError(std::string("COHEX_COEXP_DIR=") + env + ": not a directory");
+    }
+    return fs::path(env);
+  }
+  const fs::path candidates[] = {"data/coexp", "../shared/coexp", source_dir() / "data/coexp",
+                                 source_dir() / "../shared/coexp"};
+  for (const auto& c : candidates) {
+    if (fs::exists(c / "RoboFail_generated.json")) return fs::weakly_canonical(c);
+  }
+  return std::nullopt;
+}
+
+fs::path require_coexp_dir() {
+  auto dir = find_coexp_dir();
+  if (!dir) {
+    throw UserError(
+        "the authors' coexp data was not found (looked in $COHEX_COEXP_DIR, data/coexp/, "
+        "../shared/coexp/); run data/fetch.sh to download it into data/coexp/");
+  }
+  return *dir;
+}
+
+}  // namespace cohex

@@ -1,0 +1,22 @@
+#pragma once
+// Where cohex finds the authors' data (never shipped in the repository: it has no license).
+
+#include <filesystem>
+#include <optional>
+
+namespace cohex {
+
+/// The folder holding the authors' coexp data (RoboFail_generated.json, ...,
+/// preprocessed/{train,val,test}.csv), searched in this order: $COHEX_COEXP_DIR, then
+/// `data/coexp/` and `../shared/coexp/` relative to the working directory, then the same two
+/// relative to the source tree the binary was built from. nullopt when none exists; a set but
+/// missing $COHEX_COEXP_DIR is an error (UserError), not a silent fallback.
+std::optional<std::filesystem::path> find_coexp_dir();
+
+/// Like find_coexp_dir() but throws a UserError that says how to get the data.
+std::filesystem::path require_coexp_dir();
+
+/// The source tree cohex was built from (for locating configs/ when run from elsewhere).
+std::filesystem::path source_dir();
+
+}  // namespace cohex

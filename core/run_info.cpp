@@ -1,0 +1,37 @@
+#include "core/run_info.h"
+
+#include <ctime>
+#include <filesystem>
+
+#include "core/file_util.h"
+
+#ifndef COHEX_GIT_COMMIT
+#define COHEX_GIT_COMMIT "unknown"
+#endif
+#ifndef COHEX_VERSION
+#define COHEX_VERSION "0.0.0"
+#endif
+
+namespace cohex {
+
+const char* git_commit() { return COHEX_GIT_COMMIT; }
+const char* version() { return COHEX_VERSION; }
+
+void write_run_info(const std::string& dir,
+                    const std::string& command,
+                    const Json& resolved_config,
+                    long long seed) {
+  std::time_t now = std::time(nullptr);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  OrderedJson info;
+  info["cohex_version"] = version();
+  info["git_commit"] = git_commit();
+  info["command"] = command;
+  info["seed"] = seed;
+  info["config"] = resolved_config;
+  info["started_at"] = buf;
+  write_file_atomic(std::filesystem::path(dir) / "run_info.json", info.dump(2) + "\n");
+}
+
+}  // namespace cohex

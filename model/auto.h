@@ -1,0 +1,42 @@
+#pragma once
+// Architecture dispatch on config.json's model_type, loading and saving Hugging Face folders.
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "model/classifier.h"
+#include "model/tokenizer.h"
+#include "model/weights.h"
+
+namespace cohex::model {
+
+/// Builds a randomly initialised classifier (Hugging Face's init) from a config.json object.
+/// Dispatches on model_type ("deberta-v2", "bert", "roberta"); an unknown model_type or an
+/// unsupported config field is a UserError naming `source` and the field.
+SequenceClassifier create_classifier(const Json& config, const std::string& source);
+
+/// Options for load_pretrained.
+struct LoadOptions {
+  std::optional<double> dropout;  // overrides hidden/attention dropout; nullopt keeps config's
+  bool quiet = false;             // suppress the missing/unexpected-keys warnings
+};
+
+/// A model folder loaded into memory.
+struct LoadedModel {
+  SequenceClassifier model;
+  std::unique_ptr<Tokenizer> tokenizer;
+  LoadReport report;  // keys the weights lacked / had extra
+};
+
+/// Loads a Hugging Face model folder: config.json, weights (model.safetensors or
+/// pytorch_model.bin), tokenizer files. Errors name the folder and the file.
+LoadedModel load_pretrained(const std::filesystem::path& dir, const LoadOptions& options = {});
+
+/// Writes a Hugging Face-format folder atomically: config.json (the model's config,
+/// with its id2label/label2id), model.safetensors and the tokenizer files.
+void save_pretrained(SequenceClassifierImpl& model,
+                     const Tokenizer& tokenizer,
+                     const std::filesystem::path& dir);
+
+}  // namespace cohex::model

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs cohex's build dependencies from Debian (only those missing) and builds Release into
+# build/. Idempotent: a second run installs nothing and rebuilds only what changed.
+#
+#   scripts/bootstrap.sh            # install + configure + build
+#   COHEX_BUILD_DIR=out scripts/bootstrap.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
+          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "bootstrap: installing ${missing[*]}" >&2
+  sudo=""
+  [[ $(id -u) -eq 0 ]] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# Debian's LibTorch calls whatever libblas.so.3 points to; the reference BLAS is ~20x slower.
+blas=$(readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3 2>/dev/null || true)
+if [[ -n $blas && $blas != *openblas* ]]; then
+  echo "bootstrap: warning: libblas.so.3 -> $blas is not OpenBLAS; LibTorch will be slow" >&2
+  echo "bootstrap: fix with: update-alternatives --config libblas.so.3-x86_64-linux-gnu" >&2
+fi
+
+build=${COHEX_BUILD_DIR:-build}
+jobs=$(nproc)
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$build" -j "$jobs"

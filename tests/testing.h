@@ -1,0 +1,34 @@
+#pragma once
+// Helpers shared by cohex's tests: locating ../shared, running the cohex binary, temp folders.
+
+#include <filesystem>
+#include <string>
+
+namespace cohex::testing {
+
+/// ../shared/fixtures/hf-tiny (or $COHEX_FIXTURES_DIR). Fails the calling test (ADD_FAILURE +
+/// exception) when absent: golden tests must never pass by skipping.
+std::filesystem::path fixtures_dir();
+
+/// The authors' coexp data (find_coexp_dir()); fails the test when absent.
+std::filesystem::path coexp_dir();
+
+/// The source tree (for configs/).
+std::filesystem::path source_dir();
+
+/// A fresh empty folder under the system temp dir, removed at process exit.
+std::filesystem::path make_temp_dir(const std::string& prefix);
+
+/// Result of running the cohex binary.
+struct CommandResult {
+  int exit_code = -1;   // the process exit status (-1 if it did not exit normally)
+  std::string output;   // stdout and stderr together
+};
+
+/// Runs `cohex <args>` (args is shell-quoted by the caller) and captures its output.
+CommandResult run_cohex(const std::string& args);
+
+/// Quotes a string for /bin/sh.
+std::string shell_quote(const std::string& s);
+
+}  // namespace cohex::testing
