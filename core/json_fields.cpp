@@ -59,9 +59,11 @@ void apply_override(Json* doc, const std::string& assignment) {
   size_t start = 0;
   while (true) {
     size_t dot = key.find('.', start);
-    std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    std::string part =
+        key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (part.empty()) throw UserError("--set " + assignment + ": empty key component");
-    if (!node->is_object()) throw UserError("--set " + assignment + ": \"" + part + "\" is not inside an object");
+    if (!node->is_object())
+      throw UserError("--set " + assignment + ": \"" + part + "\" is not inside an object");
     if (dot == std::string::npos) {
       (*node)[part] = parsed;
       return;

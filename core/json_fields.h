@@ -71,7 +71,8 @@ class JsonFields {
     if constexpr (std::is_same_v<T, bool>) {
       ok = v.is_boolean();
     } else if constexpr (std::is_integral_v<T>) {
-      ok = v.is_number_integer() || (v.is_number_float() && v.get<double>() == static_cast<T>(v.get<double>()));
+      ok = v.is_number_integer() ||
+           (v.is_number_float() && v.get<double>() == static_cast<T>(v.get<double>()));
     } else if constexpr (std::is_floating_point_v<T>) {
       ok = v.is_number();
     } else if constexpr (std::is_same_v<T, std::string>) {

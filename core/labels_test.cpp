@@ -28,9 +28,7 @@ TEST(Labels, ComposeAllPairs) {
   const C all[] = {C::kC, C::kE, C::kN};
   for (C a : all) {
     for (C b : all) {
-      C expected = (a == C::kC || b == C::kC)   ? C::kC
-                   : (a == C::kE || b == C::kE) ? C::kE
-                                                : C::kN;
+      C expected = (a == C::kC || b == C::kC) ? C::kC : (a == C::kE || b == C::kE) ? C::kE : C::kN;
       EXPECT_EQ(compose({a, b}), expected) << to_string(a) << to_string(b);
     }
   }

@@ -8,7 +8,7 @@
 
 namespace cohex {
 
-const std::vector<std::string> kPairColumns = {"task_id",  "task_type",  "premise_type",
+const std::vector<std::string> kPairColumns = {"task_id", "task_type",  "premise_type",
                                                "premise", "hypothesis", "label"};
 
 std::string quote_tsv_field(const std::string& field) {
@@ -27,7 +27,7 @@ std::string format_pairs_tsv(const std::vector<PairRecord>& pairs) {
   for (size_t i = 0; i < kPairColumns.size(); ++i) out += (i ? "\t" : "") + kPairColumns[i];
   out += '\n';
   for (const auto& p : pairs) {
-    const std::string* fields[] = {&p.task_id, &p.task_type, &p.premise_type,
+    const std::string* fields[] = {&p.task_id, &p.task_type,  &p.premise_type,
                                    &p.premise, &p.hypothesis, &p.label};
     for (size_t i = 0; i < 6; ++i) {
       if (i) out += '\t';
@@ -119,8 +119,7 @@ std::vector<PairRecord> parse_pairs_tsv(const std::string& text, const std::stri
     const auto& [line, f] = rows[r];
     std::string where = source + ": line " + std::to_string(line);
     if (f.size() != header.size()) {
-      throw UserError(where + ": expected 6 tab-separated fields, got " +
-                      std::to_string(f.size()));
+      throw UserError(where + ": expected 6 tab-separated fields, got " + std::to_string(f.size()));
     }
     PairRecord p;
     p.task_id = f[col["task_id"]];

@@ -49,8 +49,7 @@ void Progress::finish(const std::string& status) {
 
 void Progress::draw(bool final_line) {
   if (g_quiet) return;
-  double elapsed =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   std::string count = total_ > 0 ? fmt::format("{}/{}", done_, total_) : fmt::format("{}", done_);
   std::string eta;
   if (!final_line && total_ > 0 && done_ > 0) {
@@ -62,8 +61,8 @@ void Progress::draw(bool final_line) {
     int filled = static_cast<int>(width * std::min(1.0, double(done_) / total_));
     bar = "[" + std::string(filled, '#') + std::string(width - filled, '.') + "] ";
   }
-  std::string line = fmt::format("{}: {}{} {}{} {}", label_, bar, count,
-                                 format_duration(elapsed), eta, status_);
+  std::string line =
+      fmt::format("{}: {}{} {}{} {}", label_, bar, count, format_duration(elapsed), eta, status_);
   if (tty_) {
     std::fprintf(stderr, "\r\033[K%s%s", line.c_str(), final_line ? "\n" : "");
   } else {

@@ -21,8 +21,8 @@ std::filesystem::path make_temp_dir(const std::string& prefix);
 
 /// Result of running the cohex binary.
 struct CommandResult {
-  int exit_code = -1;   // the process exit status (-1 if it did not exit normally)
-  std::string output;   // stdout and stderr together
+  int exit_code = -1;  // the process exit status (-1 if it did not exit normally)
+  std::string output;  // stdout and stderr together
 };
 
 /// Runs `cohex <args>` (args is shell-quoted by the caller) and captures its output.

@@ -1,0 +1,275 @@
+#include "model/weights.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "core/error.h"
+#include "core/file_util.h"
+
+namespace cohex::model {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct DtypeInfo {
+  const char* name;
+  torch::ScalarType type;
+  size_t size;
+};
+
+// The safetensors dtypes cohex reads (https://github.com/huggingface/safetensors, format spec).
+constexpr DtypeInfo kDtypes[] = {{"F32", torch::kFloat32, 4},   {"F16", torch::kFloat16, 2},
+                                 {"BF16", torch::kBFloat16, 2}, {"F64", torch::kFloat64, 8},
+                                 {"I64", torch::kInt64, 8},     {"I32", torch::kInt32, 4},
+                                 {"I16", torch::kInt16, 2},     {"I8", torch::kInt8, 1},
+                                 {"U8", torch::kUInt8, 1},      {"BOOL", torch::kBool, 1}};
+
+const DtypeInfo* find_dtype(const std::string& name) {
+  for (const auto& d : kDtypes) {
+    if (name == d.name) return &d;
+  }
+  return nullptr;
+}
+
+const DtypeInfo* find_dtype(torch::ScalarType type) {
+  for (const auto& d : kDtypes) {
+    if (type == d.type) return &d;
+  }
+  return nullptr;
+}
+
+std::string shape_string(at::IntArrayRef shape) {
+  std::string s = "[";
+  for (size_t i = 0; i < shape.size(); ++i) s += (i ? ", " : "") + std::to_string(shape[i]);
+  return s + "]";
+}
+
+// Floating tensors are computed in F32; integer tensors are kept as they are.
+torch::Tensor to_compute_dtype(const torch::Tensor& t) {
+  if (t.is_floating_point() && t.scalar_type() != torch::kFloat32) return t.to(torch::kFloat32);
+  return t;
+}
+
+}  // namespace
+
+TensorMap read_safetensors(const fs::path& path) {
+  const std::string file = read_file(path);
+  const std::string where = path.string();
+  if (file.size() < 8) {
+    throw UserError(where + ": truncated safetensors file (" + std::to_string(file.size()) +
+                    " bytes, need at least the 8-byte header length)");
+  }
+  uint64_t header_len = 0;
+  for (int i = 7; i >= 0; --i) header_len = (header_len << 8) | static_cast<unsigned char>(file[i]);
+  if (header_len > file.size() - 8) {
+    throw UserError(fmt::format("{}: header length {} runs past the end of the file ({} bytes)",
+                                where, header_len, file.size()));
+  }
+  nlohmann::json header;
+  try {
+    header = nlohmann::json::parse(file.substr(8, header_len));
+  } catch (const nlohmann::json::exception& e) {
+    throw UserError(where + ": safetensors header is not valid JSON (" + e.what() + ")");
+  }
+  if (!header.is_object()) throw UserError(where + ": safetensors header is not a JSON object");
+  const size_t data_start = 8 + header_len;
+  const uint64_t data_len = file.size() - data_start;
+
+  struct Entry {
+    std::string name;
+    const DtypeInfo* dtype;
+    std::vector<int64_t> shape;
+    uint64_t begin, end;
+  };
+  std::vector<Entry> entries;
+  for (auto it = header.begin(); it != header.end(); ++it) {
+    if (it.key() == "__metadata__") continue;
+    const std::string tw = where + ": tensor \"" + it.key() + "\"";
+    const auto& info = it.value();
+    if (!info.is_object() || !info.contains("dtype") || !info.contains("shape") ||
+        !info.contains("data_offsets")) {
+      throw UserError(tw + ": expected {dtype, shape, data_offsets}");
+    }
+    if (!info["dtype"].is_string()) throw UserError(tw + ": dtype must be a string");
+    const DtypeInfo* dtype = find_dtype(info["dtype"].get<std::string>());
+    if (!dtype) throw UserError(tw + ": unsupported dtype " + info["dtype"].dump());
+    Entry e{it.key(), dtype, {}, 0, 0};
+    uint64_t numel = 1;
+    if (!info["shape"].is_array()) throw UserError(tw + ": shape must be an array");
+    for (const auto& d : info["shape"]) {
+      if (!d.is_number_unsigned()) throw UserError(tw + ": shape entries must be non-negative");
+      e.shape.push_back(d.get<int64_t>());
+      numel *= d.get<uint64_t>();
+    }
+    const auto& off = info["data_offsets"];
+    if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() ||
+        !off[1].is_number_unsigned()) {
+      throw UserError(tw + ": data_offsets must be two non-negative integers");
+    }
+    e.begin = off[0].get<uint64_t>();
+    e.end = off[1].get<uint64_t>();
+    if (e.begin > e.end || e.end > data_len) {
+      throw UserError(fmt::format("{}: data_offsets [{}, {}] out of range (data is {} bytes)", tw,
+                                  e.begin, e.end, data_len));
+    }
+    if (e.end - e.begin != numel * dtype->size) {
+      throw UserError(
+          fmt::format("{}: {} bytes for shape {} of {} (expected {} = {} elements x {} bytes)", tw,
+                      e.end - e.begin, shape_string(e.shape), dtype->name, numel * dtype->size,
+                      numel, dtype->size));
+    }
+    entries.push_back(std::move(e));
+  }
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.begin < b.begin; });
+  for (size_t i = 1; i < entries.size(); ++i) {
+    if (entries[i].begin < entries[i - 1].end) {
+      throw UserError(where + ": tensor \"" + entries[i].name + "\" overlaps tensor \"" +
+                      entries[i - 1].name + "\"");
+    }
+  }
+  TensorMap out;
+  for (const auto& e : entries) {
+    // Copy into fresh, aligned storage (offsets in the file need not be aligned).
+    torch::Tensor t = torch::empty(e.shape, torch::TensorOptions().dtype(e.dtype->type));
+    if (e.end > e.begin)
+      std::memcpy(t.data_ptr(), file.data() + data_start + e.begin, e.end - e.begin);
+    out[e.name] = to_compute_dtype(t);
+  }
+  return out;
+}
+
+void write_safetensors(const fs::path& path,
+                       const TensorMap& tensors,
+                       const std::map<std::string, std::string>& metadata) {
+  nlohmann::ordered_json header;
+  if (!metadata.empty()) header["__metadata__"] = metadata;
+  std::vector<torch::Tensor> data;
+  uint64_t offset = 0;
+  for (const auto& [name, tensor] : tensors) {
+    torch::Tensor t = to_compute_dtype(tensor.detach()).contiguous().cpu();
+    const DtypeInfo* dtype = find_dtype(t.scalar_type());
+    if (!dtype) throw UserError(path.string() + ": cannot store tensor \"" + name + "\" dtype");
+    uint64_t bytes = static_cast<uint64_t>(t.numel()) * dtype->size;
+    header[name] = {{"dtype", dtype->name},
+                    {"shape", t.sizes().vec()},
+                    {"data_offsets", {offset, offset + bytes}}};
+    offset += bytes;
+    data.push_back(t);
+  }
+  std::string h = header.dump();
+  // Pad the header with spaces so the data starts 8-byte aligned (as the reference writer does).
+  while ((8 + h.size()) % 8 != 0) h += ' ';
+  std::string out;
+  out.reserve(8 + h.size() + offset);
+  uint64_t n = h.size();
+  for (int i = 0; i < 8; ++i) out += static_cast<char>((n >> (8 * i)) & 0xff);
+  out += h;
+  for (const auto& t : data) {
+    out.append(static_cast<const char*>(t.data_ptr()), t.numel() * t.element_size());
+  }
+  write_file_atomic(path, out);
+}
+
+TensorMap read_pytorch_bin(const fs::path& path) {
+  const std::string file = read_file(path);
+  std::vector<char> bytes(file.begin(), file.end());
+  torch::IValue value;
+  try {
+    value = torch::pickle_load(bytes);
+  } catch (const std::exception& e) {
+    std::string msg = e.what();
+    msg = msg.substr(0, msg.find('\n'));
+    throw UserError(path.string() + ": not a readable PyTorch checkpoint (" + msg + ")");
+  }
+  if (!value.isGenericDict()) {
+    throw UserError(path.string() + ": expected a state dict (a dict of tensors)");
+  }
+  TensorMap out;
+  for (const auto& item : value.toGenericDict()) {
+    if (!item.key().isString() || !item.value().isTensor()) {
+      throw UserError(path.string() + ": state dict entries must map names to tensors");
+    }
+    out[item.key().toStringRef()] = to_compute_dtype(item.value().toTensor());
+  }
+  return out;
+}
+
+TensorMap read_model_weights(const fs::path& dir) {
+  if (fs::exists(dir / "model.safetensors")) return read_safetensors(dir / "model.safetensors");
+  if (fs::exists(dir / "pytorch_model.bin")) return read_pytorch_bin(dir / "pytorch_model.bin");
+  throw UserError(dir.string() + ": no model.safetensors or pytorch_model.bin in the folder");
+}
+
+LoadReport load_weights(torch::nn::Module& module,
+                        const TensorMap& weights,
+                        const std::string& source,
+                        double init_std) {
+  torch::NoGradGuard no_grad;
+  LoadReport report;
+  std::set<std::string> used;
+  auto load_one = [&](const std::string& name, torch::Tensor& target, bool is_parameter) {
+    auto it = weights.find(name);
+    if (it == weights.end()) {
+      if (!is_parameter) return;  // buffers are derived state; keep the module's own
+      report.missing.push_back(name);
+      // Hugging Face's _init_weights: Linear/Embedding weights ~ normal(0, initializer_range),
+      // biases zero, LayerNorm weight one.
+      const bool layer_norm = name.find("LayerNorm") != std::string::npos ||
+                              name.find("layer_norm") != std::string::npos;
+      if (name.size() >= 4 && name.compare(name.size() - 4, 4, "bias") == 0) {
+        target.zero_();
+      } else if (layer_norm && target.dim() == 1) {
+        target.fill_(1.0);
+      } else {
+        target.normal_(0.0, init_std);
+      }
+      return;
+    }
+    used.insert(name);
+    const torch::Tensor& src = it->second;
+    if (src.sizes() != target.sizes()) {
+      throw UserError(
+          fmt::format("{}: tensor \"{}\" has shape {}, but the model (config.json) "
+                      "expects {}",
+                      source, name, shape_string(src.sizes()), shape_string(target.sizes())));
+    }
+    target.copy_(src);
+  };
+  for (auto& p : module.named_parameters(/*recurse=*/true)) load_one(p.key(), p.value(), true);
+  for (auto& b : module.named_buffers(/*recurse=*/true)) load_one(b.key(), b.value(), false);
+  for (const auto& [name, tensor] : weights) {
+    if (!used.count(name)) report.unexpected.push_back(name);
+  }
+  return report;
+}
+
+void log_load_report(const LoadReport& report, const std::string& source) {
+  auto join = [](const std::vector<std::string>& names) {
+    std::string s;
+    for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  };
+  if (!report.missing.empty()) {
+    fmt::print(stderr,
+               "cohex: warning: {}: {} weights not in the checkpoint, newly initialised: {}\n",
+               source, report.missing.size(), join(report.missing));
+  }
+  if (!report.unexpected.empty()) {
+    fmt::print(stderr, "cohex: warning: {}: {} checkpoint tensors not used by the model: {}\n",
+               source, report.unexpected.size(), join(report.unexpected));
+  }
+}
+
+TensorMap state_dict(const torch::nn::Module& module) {
+  TensorMap out;
+  for (const auto& p : module.named_parameters(/*recurse=*/true)) out[p.key()] = p.value().detach();
+  for (const auto& b : module.named_buffers(/*recurse=*/true)) out[b.key()] = b.value().detach();
+  return out;
+}
+
+}  // namespace cohex::model
