@@ -15,8 +15,8 @@ int main(int argc, char** argv) {
       "cohex: coherence assessment of multimodal explanations of robot failures\n"
       "(Pramanick & Rossi, IROS 2024). Run `cohex <command> --help` for details."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("cohex ") + cohex::version() + " (" +
-                                        cohex::git_commit() + ")");
+  app.set_version_flag("--version",
+                       std::string("cohex ") + cohex::version() + " (" + cohex::git_commit() + ")");
   int threads = 0;
   bool quiet = false;
   app.add_option("--threads", threads, "LibTorch intra-op threads (0 = all cores)")

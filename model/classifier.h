@@ -24,10 +24,10 @@ struct Batch {
 
 /// The fields of config.json that every architecture shares.
 struct ClassifierConfig {
-  std::string model_type;              // "deberta-v2", "bert" or "roberta"
-  std::vector<std::string> id2label;   // label name per output index (from id2label)
-  double initializer_range = 0.02;     // std of the normal init for missing weights
-  Json raw;                            // the whole config.json, kept for export
+  std::string model_type;             // "deberta-v2", "bert" or "roberta"
+  std::vector<std::string> id2label;  // label name per output index (from id2label)
+  double initializer_range = 0.02;    // std of the normal init for missing weights
+  Json raw;                           // the whole config.json, kept for export
 };
 
 /// Base class of the encoders (DeBERTa-v2, BERT, RoBERTa), a torch::nn::Module.

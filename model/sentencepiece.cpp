@@ -81,7 +81,8 @@ SentencePiece::~SentencePiece() {
 
 std::vector<int> SentencePiece::encode(const std::string& text) const {
   std::vector<int> ids(text.size() + 16);
-  int n = shim().encode(handle_, text.data(), text.size(), ids.data(), static_cast<int>(ids.size()));
+  int n =
+      shim().encode(handle_, text.data(), text.size(), ids.data(), static_cast<int>(ids.size()));
   if (n < 0) throw UserError("SentencePiece failed to encode text");
   if (n > static_cast<int>(ids.size())) {
     ids.resize(n);

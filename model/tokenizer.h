@@ -10,8 +10,8 @@ namespace cohex::model {
 
 /// A tokenised pair, ready for a model.
 struct Encoding {
-  std::vector<std::string> tokens;     // token strings, special tokens included
-  std::vector<long long> input_ids;    // vocabulary ids
+  std::vector<std::string> tokens;        // token strings, special tokens included
+  std::vector<long long> input_ids;       // vocabulary ids
   std::vector<long long> token_type_ids;  // segment ids (all 0 for models without segments)
 };
 

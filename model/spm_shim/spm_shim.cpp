@@ -36,7 +36,9 @@ void* cohex_spm_load(const char* path, char* err, int errlen) {
   return p;
 }
 
-void cohex_spm_free(void* handle) { delete static_cast<sentencepiece::SentencePieceProcessor*>(handle); }
+void cohex_spm_free(void* handle) {
+  delete static_cast<sentencepiece::SentencePieceProcessor*>(handle);
+}
 
 int cohex_spm_piece_size(void* handle) {
   return static_cast<sentencepiece::SentencePieceProcessor*>(handle)->GetPieceSize();
