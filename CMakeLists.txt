@@ -62,7 +62,11 @@ function(cohex_tests dir)
     target_link_libraries(${tname} PRIVATE ${ARGN} cohex_testing GTest::gtest_main)
     target_compile_definitions(${tname} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
                                COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-    add_dependencies(${tname} cohex)
+    # Only tests that run the CLI need the binary built first.
+    file(READ ${t} body)
+    if(body MATCHES "run_cohex")
+      add_dependencies(${tname} cohex)
+    endif()
     gtest_discover_tests(${tname} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
@@ -84,10 +88,13 @@ target_precompile_headers(cohex_model PUBLIC <torch/torch.h> <nlohmann/json.hpp>
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model)
 cohex_library(cohex_train train cohex_model cohex_eval)
+# Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
+cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(cohex ${cli_srcs})
-target_link_libraries(cohex PRIVATE cohex_train cohex_eval cohex_datagen cohex_model CLI11::CLI11)
+target_link_libraries(cohex PRIVATE cohex_pipeline cohex_train cohex_eval cohex_datagen cohex_model
+                      CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # Test helpers (finding ../shared, running the CLI).
@@ -102,4 +109,5 @@ cohex_tests(datagen cohex_datagen)
 cohex_tests(model cohex_model)
 cohex_tests(eval cohex_eval)
 cohex_tests(train cohex_train)
-cohex_tests(tests cohex_train cohex_eval cohex_datagen)
+cohex_tests(pipeline cohex_pipeline)
+cohex_tests(tests cohex_pipeline)

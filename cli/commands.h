@@ -7,5 +7,14 @@
 namespace cohex::cli {
 
 // Each add_* registers a subcommand on `app` with its --help text and a callback.
+void add_eval_command(CLI::App& app);
+void add_tokenize_command(CLI::App& app);    // cli/cmd_tokenize.cpp
+void add_predict_command(CLI::App& app);     // cli/cmd_predict.cpp
+void add_split_command(CLI::App& app);       // cli/cmd_split.cpp
+void add_data_command(CLI::App& app);        // cli/cmd_data.cpp
+void add_datagen_command(CLI::App& app);     // cli/cmd_datagen.cpp
+void add_train_command(CLI::App& app);       // cli/cmd_train.cpp
+void add_export_command(CLI::App& app);      // cli/cmd_export.cpp
+void add_experiment_command(CLI::App& app);  // cli/cmd_experiment.cpp
 
 }  // namespace cohex::cli

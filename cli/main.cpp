@@ -28,6 +28,15 @@ int main(int argc, char** argv) {
   });
 
   // Subcommands, in the order `cohex --help` lists them.
+  cohex::cli::add_split_command(app);
+  cohex::cli::add_data_command(app);
+  cohex::cli::add_datagen_command(app);
+  cohex::cli::add_tokenize_command(app);
+  cohex::cli::add_predict_command(app);
+  cohex::cli::add_eval_command(app);
+  cohex::cli::add_train_command(app);
+  cohex::cli::add_export_command(app);
+  cohex::cli::add_experiment_command(app);
 
   try {
     app.parse(argc, argv);

@@ -22,6 +22,8 @@ extern const std::vector<std::string> kPairColumns;
 
 /// Formats one field as pandas' `to_csv(sep="\t")` does with csv.QUOTE_MINIMAL: quoted (with
 /// inner quotes doubled) when it holds a tab, a quote, '\r' or '\n'.
+/// ('\r' is quoted as by CPython >= 3.11.9 / 3.12.3, gh-67044; older versions left it bare, which
+/// pandas cannot read back. The authors' preprocessed files hold no field that needs quotes.)
 std::string quote_tsv_field(const std::string& field);
 
 /// Serialises pairs as a split TSV: header, then one line per pair, '\n' line ends.

@@ -56,6 +56,12 @@ class SequenceClassifierImpl : public torch::nn::Module {
 
 using SequenceClassifier = std::shared_ptr<SequenceClassifierImpl>;
 
+/// Reads the fields every architecture shares from a config.json object, as Hugging Face's
+/// PretrainedConfig does: model_type, id2label (keys "0".."n-1", any order in the file; when
+/// absent, num_labels (default 2) labels named LABEL_0, LABEL_1, ...), initializer_range; `raw`
+/// keeps the whole object. Errors are UserErrors naming `source` and the key.
+ClassifierConfig parse_classifier_config(const Json& config, const std::string& source);
+
 /// The coherence label (E/N/C) for each output index of `config`, mapped by label name
 /// (coherence_from_label_name). Throws UserError naming the unmappable label when some name
 /// is neither entailment/neutral/contradiction nor E/N/C.

@@ -1,0 +1,44 @@
+// `cohex data`: inspect datasets and split files.
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "cli/commands.h"
+#include "datagen/family_compare.h"
+#include "datagen/stats.h"
+
+namespace cohex::cli {
+
+namespace {
+
+struct StatsFlags {
+  std::string path;
+  bool json = false;
+  std::string compare;  // a JSON dataset to compare failure families with
+};
+
+}  // namespace
+
+void add_data_command(CLI::App& app) {
+  auto* data = app.add_subcommand("data", "Inspect datasets (JSON triplets) and split TSV files");
+  data->require_subcommand(1);
+  auto flags = std::make_shared<StatsFlags>();
+  auto* stats = data->add_subcommand(
+      "stats",
+      "Count records per label, task type and premise type (for a JSON dataset also the pair "
+      "labels of each record and the generator's failure families)");
+  stats->add_option("FILE", flags->path, "a JSON dataset or a split TSV (train.csv, ...)")
+      ->required();
+  stats->add_flag("--json", flags->json, "print the counts as JSON instead of aligned text");
+  stats->add_option("--compare", flags->compare,
+                    "a second JSON dataset (e.g. the authors' CounterFactual_generated.json): "
+                    "print both files' failure-family and label counts side by side");
+  stats->callback([flags] {
+    datagen::DatasetStats s = datagen::file_stats(flags->path);
+    if (!flags->compare.empty()) datagen::add_family_comparison(&s, flags->path, flags->compare);
+    fmt::print("{}", flags->json ? datagen::format_stats_json(s) : datagen::format_stats_text(s));
+  });
+}
+
+}  // namespace cohex::cli

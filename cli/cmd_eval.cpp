@@ -1,0 +1,70 @@
+// `cohex eval`: score a model or a predictions file on a split TSV (paper Tables I–IV).
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "cli/commands.h"
+#include "eval/run_eval.h"
+
+namespace cohex::cli {
+
+void add_eval_command(CLI::App& app) {
+  auto opts = std::make_shared<eval::EvalCommandOptions>();
+  auto* sub = app.add_subcommand(
+      "eval",
+      "Evaluate a model (--model) or a predictions file (--predictions) on a split TSV and "
+      "write report.json, report.md (the paper's Tables I-IV with its published numbers), "
+      "confusion.svg, f1.svg and run_info.json to --out");
+  sub->add_option("--data", opts->data_path,
+                  "split TSV to evaluate on (e.g. preprocessed/test.csv)")
+      ->required();
+  auto* model = sub->add_option("--model", opts->model_dir,
+                                "Hugging Face model folder to run (its own head, labels mapped "
+                                "to E/N/C by name; also writes predictions.jsonl)");
+  auto* predictions =
+      sub->add_option("--predictions", opts->predictions_path,
+                      "predictions JSONL: one {\"label\": \"E|N|C\"} per data row, in order, "
+                      "optionally with task_id and premise_type, which must match the row");
+  model->excludes(predictions);
+  predictions->excludes(model);
+  sub->add_option("--out", opts->out_dir, "report folder to write (replaced atomically)")
+      ->required();
+  sub->add_option("--batch-size", opts->batch_size, "pairs per forward pass (with --model)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-length", opts->max_length,
+                  "truncation length in tokens, special tokens included (with --model)")
+      ->capture_default_str()
+      ->check(CLI::Range(8, 1 << 20));
+  sub->add_option("--name", opts->system_name,
+                  "system name of our row in report.md (a paper system name, e.g. Ours or BERT, "
+                  "adds a difference row); default: the model folder's or file's name");
+  sub->add_option("--unseen-task-types", opts->eval.unseen_task_types,
+                  "comma-separated task types of the `unseen` subset (Table IV; default: "
+                  "make salad,warm water,store egg)")
+      ->delimiter(',');
+  sub->callback([opts] {
+    std::string command = "cohex eval --data " + opts->data_path;
+    if (!opts->model_dir.empty()) command += " --model " + opts->model_dir;
+    if (!opts->predictions_path.empty()) command += " --predictions " + opts->predictions_path;
+    command += " --out " + opts->out_dir + " --batch-size " + std::to_string(opts->batch_size) +
+               " --max-length " + std::to_string(opts->max_length);
+    if (!opts->system_name.empty()) command += " --name " + opts->system_name;
+    if (opts->eval.unseen_task_types != eval::EvalOptions{}.unseen_task_types) {
+      std::string joined;
+      for (const std::string& t : opts->eval.unseen_task_types) {
+        joined += (joined.empty() ? "" : ",") + t;
+      }
+      command += " --unseen-task-types '" + joined + "'";
+    }
+    eval::EvalResult result = eval::run_eval(*opts, command);
+    for (const eval::SubsetMetrics& s : result.subsets) {
+      fmt::print("{:<12} n = {:>4}  accuracy {:.3f}  macro-F1 {:.3f}\n", s.name, s.metrics.n,
+                 s.metrics.accuracy, s.metrics.macro_f1);
+    }
+    fmt::print("wrote {}/report.md\n", opts->out_dir);
+  });
+}
+
+}  // namespace cohex::cli

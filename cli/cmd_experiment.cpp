@@ -1,0 +1,57 @@
+// `cohex experiment CONFIG`: run every system of an experiment (see pipeline/experiment.h).
+
+#include <memory>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "core/error.h"
+#include "pipeline/experiment.h"
+
+namespace cohex::cli {
+
+void add_experiment_command(CLI::App& app) {
+  struct Options {
+    std::string config;
+    std::string models_dir;
+    std::string seeds;
+    std::string out;
+    bool dry_run = false;
+  };
+  auto opts = std::make_shared<Options>();
+  auto* sub = app.add_subcommand(
+      "experiment",
+      "Run split -> train -> eval for every system of an experiment config (e.g. "
+      "configs/paper/all.json) whose checkpoint is present; write results.md and results.json");
+  sub->add_option("config", opts->config, "experiment config (JSON)")->required();
+  sub->add_option("--models-dir", opts->models_dir,
+                  "folder holding the downloaded Hugging Face checkpoints (default: the config's, "
+                  "usually models/)");
+  sub->add_option("--seeds", opts->seeds, "comma-separated training seeds, e.g. 0,1,2");
+  sub->add_option("--out", opts->out, "output folder (default experiments/<name>)");
+  sub->add_flag("--dry-run", opts->dry_run, "only list which systems would run or be skipped");
+  sub->callback([opts] {
+    pipeline::ExperimentRunOptions ro;
+    ro.models_dir = opts->models_dir;
+    ro.output_dir = opts->out;
+    ro.dry_run = opts->dry_run;
+    ro.command = "cohex experiment " + opts->config;
+    if (!opts->seeds.empty()) {
+      std::stringstream ss(opts->seeds);
+      std::string item;
+      while (std::getline(ss, item, ',')) {
+        try {
+          size_t used = 0;
+          ro.seeds.push_back(std::stoll(item, &used));
+          if (used != item.size()) throw std::invalid_argument(item);
+        } catch (const std::exception&) {
+          throw UserError("--seeds: expected comma-separated integers, got \"" + opts->seeds +
+                          "\"");
+        }
+      }
+    }
+    auto config = pipeline::load_experiment_config(opts->config);
+    pipeline::run_experiment(config, ro);
+  });
+}
+
+}  // namespace cohex::cli

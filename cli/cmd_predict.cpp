@@ -1,0 +1,63 @@
+// `cohex predict`: a Hugging Face model folder's logits, probabilities and labels for each pair.
+
+#include <cstdio>
+#include <memory>
+
+#include "cli/commands.h"
+#include "core/file_util.h"
+#include "model/auto.h"
+#include "model/pair_io.h"
+#include "model/predict.h"
+
+namespace cohex::cli {
+
+namespace {
+
+struct PredictFlags {
+  std::string model_dir;
+  std::string input;
+  std::string output;
+  model::PredictOptions options;
+};
+
+}  // namespace
+
+void add_predict_command(CLI::App& app) {
+  auto flags = std::make_shared<PredictFlags>();
+  auto* sub = app.add_subcommand(
+      "predict",
+      "Classify premise/hypothesis pairs with a Hugging Face model folder (DeBERTa-v2/v3, BERT, "
+      "RoBERTa): one JSON line {\"logits\", \"probs\", \"label\", \"coherence\"} per pair, in "
+      "input order, logits in the model's own label order");
+  sub->add_option("--model", flags->model_dir,
+                  "Hugging Face model folder (config.json, model.safetensors or "
+                  "pytorch_model.bin, tokenizer files)")
+      ->required();
+  sub->add_option("--input", flags->input,
+                  "pairs: JSONL with \"premise\" and \"hypothesis\" per line, or a split TSV "
+                  "written by `cohex split`")
+      ->required();
+  sub->add_option("--output", flags->output, "JSONL file to write (atomically); default stdout");
+  sub->add_option("--batch-size", flags->options.batch_size, "pairs per forward pass")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-length", flags->options.max_length,
+                  "truncate each pair (longest_first) to this many tokens, special tokens "
+                  "included; 0 = no truncation")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->callback([flags] {
+    auto pairs = model::read_text_pairs(flags->input);
+    auto loaded = model::load_pretrained(flags->model_dir);
+    auto predictions = model::predict(*loaded.model, *loaded.tokenizer, pairs, flags->options);
+    std::string out = model::predictions_jsonl(predictions);
+    if (flags->output.empty()) {
+      std::fwrite(out.data(), 1, out.size(), stdout);
+      std::fflush(stdout);
+    } else {
+      write_file_atomic(flags->output, out);
+    }
+  });
+}
+
+}  // namespace cohex::cli

@@ -1,0 +1,69 @@
+// `cohex split`: the paper's train/val/test pair files from the authors' two datasets
+// (make_splits.py, reproduced byte for byte).
+
+#include <fmt/format.h>
+
+#include <memory>
+
+#include "cli/commands.h"
+#include "datagen/split.h"
+
+namespace cohex::cli {
+
+namespace {
+
+struct SplitFlags {
+  datagen::SplitFilesOptions files;
+  long long seed = 0;
+  std::string unseen_tasks = "make salad,warm water,store egg";
+};
+
+}  // namespace
+
+void add_split_command(CLI::App& app) {
+  auto flags = std::make_shared<SplitFlags>();
+  auto* sub = app.add_subcommand(
+      "split",
+      "Build the paper's premise/hypothesis pairs from a RoboFail and a CounterFactual dataset "
+      "and split them as the authors did (stratified, seed 0): writes train.csv, val.csv, "
+      "test.csv and run_info.json to --out");
+  sub->add_option("--rf", flags->files.robofail_path,
+                  "RoboFail dataset JSON (e.g. RoboFail_generated_w_SRL.json); only records with "
+                  "a comment are used")
+      ->required();
+  sub->add_option("--cf", flags->files.counterfactual_path,
+                  "CounterFactual dataset JSON (e.g. CounterFactual_generated.json)")
+      ->required();
+  sub->add_option("--out", flags->files.out_dir, "folder that receives the split files")
+      ->required();
+  sub->add_option("--seed", flags->seed, "random_state of both stratified splits (numpy seed)")
+      ->capture_default_str()
+      ->check(CLI::Range(0LL, 4294967295LL));
+  sub->add_option("--test-size", flags->files.split.test_size,
+                  "fraction of the pairs that goes to test")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--val-size", flags->files.split.val_size,
+                  "fraction of the remaining train pairs that goes to val")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--unseen-tasks", flags->unseen_tasks,
+                  "comma-separated RoboFail task types kept out of train/val and appended to "
+                  "test (\"\" for none)")
+      ->capture_default_str();
+  sub->callback([flags] {
+    datagen::SplitFilesOptions options = flags->files;
+    options.split.seed = static_cast<uint32_t>(flags->seed);
+    options.pairs.unseen_task_types = datagen::parse_task_type_list(flags->unseen_tasks);
+    std::string command = fmt::format(
+        "cohex split --rf {} --cf {} --out {} --seed {} --test-size {} --val-size {} "
+        "--unseen-tasks \"{}\"",
+        options.robofail_path, options.counterfactual_path, options.out_dir, flags->seed,
+        options.split.test_size, options.split.val_size, flags->unseen_tasks);
+    datagen::PairSplit split = datagen::write_split_files(options, command);
+    fmt::print("wrote {}/train.csv ({} pairs), val.csv ({}), test.csv ({})\n", options.out_dir,
+               split.train.size(), split.val.size(), split.test.size());
+  });
+}
+
+}  // namespace cohex::cli

@@ -1,0 +1,50 @@
+// `cohex tokenize`: the token ids a model folder's tokenizer gives each pair (as Hugging Face's
+// slow tokenizer would), one JSONL line per pair on stdout.
+
+#include <cstdio>
+#include <memory>
+
+#include "cli/commands.h"
+#include "model/pair_io.h"
+#include "model/tokenizer.h"
+
+namespace cohex::cli {
+
+namespace {
+
+struct TokenizeFlags {
+  std::string model_dir;
+  std::string input;
+  int max_length = 512;
+};
+
+}  // namespace
+
+void add_tokenize_command(CLI::App& app) {
+  auto flags = std::make_shared<TokenizeFlags>();
+  auto* sub = app.add_subcommand(
+      "tokenize",
+      "Tokenise premise/hypothesis pairs with a Hugging Face model folder's tokenizer: prints "
+      "one JSON line {\"tokens\", \"input_ids\", \"token_type_ids\"} per pair");
+  sub->add_option("--model", flags->model_dir,
+                  "Hugging Face model folder (config.json and the tokenizer files)")
+      ->required();
+  sub->add_option("--input", flags->input,
+                  "pairs: JSONL with \"premise\" and \"hypothesis\" per line, or a split TSV "
+                  "written by `cohex split`")
+      ->required();
+  sub->add_option("--max-length", flags->max_length,
+                  "truncate each pair (longest_first) to this many tokens, special tokens "
+                  "included; 0 = no truncation")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->callback([flags] {
+    auto tokenizer = model::load_tokenizer(flags->model_dir);
+    auto pairs = model::read_text_pairs(flags->input);
+    std::string out = model::tokenize_pairs_jsonl(*tokenizer, pairs, flags->max_length);
+    std::fwrite(out.data(), 1, out.size(), stdout);
+    std::fflush(stdout);
+  });
+}
+
+}  // namespace cohex::cli

@@ -1,0 +1,45 @@
+#pragma once
+// Reading and writing the authors' triplet datasets (RoboFail_generated*.json,
+// CounterFactual_generated.json; paper Sec. IV-A), with every field validated.
+
+#include <string>
+#include <vector>
+
+#include "datagen/triplet.h"
+
+namespace cohex::datagen {
+
+/// The JSON keys of the authors' schema, in the order their files list them.
+extern const std::vector<std::string> kTripletKeys;
+
+/// Parses a dataset: a JSON array of objects with task_id (string), plan_until_failure
+/// (non-empty list of strings), action (string), observation (non-empty list of strings),
+/// explanation (string), label, L_plan_exp and L_obs_exp (each "E", "N" or "C"), optional
+/// comment (string) and optional SRL (a list, kept verbatim). Any other key is kept in
+/// Triplet::extra (generated datasets carry e.g. failure_type).
+///
+/// Every problem is a UserError of one line naming `source`, the 0-based record index (as
+/// `jq '.[17]'` counts), the task_id when known, and the field, e.g.
+/// `RoboFail.json: record 17 (task_id warmWater-6_x): field "label" must be one of E, N, C,
+/// got "Q"`. task_ids must be unique and start with a task type (`boilWater-...`).
+std::vector<Triplet> parse_triplets_json(const std::string& text, const std::string& source);
+
+/// Reads and parses a dataset file (see parse_triplets_json); a missing or unreadable file is a
+/// UserError naming the path.
+std::vector<Triplet> read_triplets_json(const std::string& path);
+
+/// Checks one triplet as parse_triplets_json would (labels, non-empty lists, task type prefix,
+/// `extra` an object whose keys do not shadow the standard ones); `where` prefixes the error.
+void validate_triplet(const Triplet& triplet, const std::string& where);
+
+/// Serialises triplets exactly as the authors' files were written (Python's
+/// `json.dump(data, f, indent=1)`: one-space indent, ASCII with \u escapes, no final newline):
+/// the standard keys in the authors' order, comment and SRL when present, then the `extra`
+/// keys. Reading an authors' file and formatting it again gives the same bytes.
+std::string format_triplets_json(const std::vector<Triplet>& triplets);
+
+/// Validates every triplet (including unique task_ids) and writes the file atomically (a
+/// temporary sibling renamed into place), so a failure never leaves half a file.
+void write_triplets_json(const std::string& path, const std::vector<Triplet>& triplets);
+
+}  // namespace cohex::datagen

@@ -1,0 +1,293 @@
+#include "datagen/episode.h"
+
+#include <algorithm>
+#include <set>
+
+#include "core/error.h"
+#include "datagen/task_library.h"
+
+namespace cohex::datagen {
+
+Json Fault::to_json() const {
+  Json edits_json = Json::array();
+  for (const auto& e : edits) {
+    edits_json.push_back(
+        {{"object", e.object}, {"relation", relation_name(e.relation)}, {"target", e.target}});
+  }
+  return {{"step", step}, {"edits", edits_json}, {"suppress", suppress}, {"drop", drop}};
+}
+
+void apply_edit(Scene* scene, const SceneEdit& edit, const std::string& where) {
+  const Object* target = scene->find(edit.target);
+  if (!target) throw UserError(where + ": edit target \"" + edit.target + "\" is not in the scene");
+  Object* o = scene->find(edit.object);
+  const bool spatial = edit.relation != Relation::kInside && edit.relation != Relation::kOnTop;
+  if (!o) {
+    Object fresh;
+    fresh.id = edit.object;
+    scene->add_object(fresh, where);
+    o = scene->find(edit.object);
+    target = scene->find(edit.target);
+    if (spatial) {
+      // A new object rests where the target rests, or on a surface in the target's area.
+      if (!target->parent.empty()) {
+        o->parent = target->parent;
+        o->parent_relation = target->parent_relation;
+        o->area = target->area;
+      } else {
+        std::string area = scene->area_of(target->id);
+        std::string surface;
+        for (const auto& s : scene->objects()) {
+          if (s.id != kFloorId && s.type->holds == Holds::kOnTop && s.type->fixed() &&
+              s.type->capacity == 0 && scene->area_of(s.id) == area) {
+            surface = s.id;
+            break;
+          }
+        }
+        o->parent = surface.empty() ? kFloorId : surface;
+        o->parent_relation = Relation::kOnTop;
+        o->area = area;
+      }
+    }
+  } else if (scene->held() == o->id) {
+    throw UserError(where + ": cannot move \"" + o->id + "\": it is inside robot gripper");
+  }
+  if (spatial) {
+    scene->add_spatial({edit.object, edit.relation, edit.target});
+  } else {
+    scene->place(edit.object, edit.target, edit.relation);
+  }
+}
+
+Episode run_episode(const Scene& scene,
+                    const std::vector<Action>& plan,
+                    const std::vector<Proposition>& goal,
+                    const Fault* fault) {
+  Episode ep;
+  ep.initial = scene;
+  ep.plan = plan;
+  Scene cur = scene;
+  int clock = 5;
+  for (size_t i = 0; i < plan.size(); ++i) {
+    const bool faulty = fault && fault->step == static_cast<int>(i);
+    if (faulty) {
+      for (const auto& e : fault->edits) apply_edit(&cur, e, "fault at step " + std::to_string(i));
+    }
+    EpisodeStep step;
+    step.action = plan[i];
+    step.resolved = resolve_action(cur, plan[i]);
+    step.time_s = clock;
+    step.carried = cur.held();
+    clock += step_seconds(plan[i].kind);
+    if (faulty && fault->suppress) {
+      // Failed execution: the preconditions may hold, but the action has no effect.
+      StepOutcome pre = check_preconditions(cur, step.resolved);
+      step.ok = false;
+      step.reason = pre.ok ? "the action failed to execute" : pre.reason;
+      apply_dynamics(&cur);
+    } else {
+      StepOutcome out = execute(&cur, step.resolved);
+      step.ok = out.ok;
+      step.reason = out.reason;
+      if (out.ok && faulty && fault->drop && !step.carried.empty() && cur.held() == step.carried) {
+        cur.drop_held();
+        step.ok = false;
+        step.reason = display_name(step.carried) + " fell out of robot gripper";
+      }
+    }
+    step.after = cur;
+    ep.steps.push_back(std::move(step));
+    if (!ep.steps.back().ok) {
+      ep.failure_step = static_cast<int>(i);
+      break;
+    }
+  }
+  ep.unmet = unmet_goal(cur, goal);
+  return ep;
+}
+
+namespace {
+
+std::string join_states(const std::vector<std::string>& phrases) {
+  std::string s;
+  for (size_t i = 0; i < phrases.size(); ++i) {
+    if (i > 0) s += i + 1 == phrases.size() ? " and " : ", ";
+    s += phrases[i];
+  }
+  return s;
+}
+
+std::vector<Proposition> state_facts(const Object& o) {
+  std::vector<Proposition> out;
+  for (const auto& w : state_words(*o.type, o.state, false)) {
+    Proposition p;
+    p.pred = Pred::kState;
+    p.objects = {o.id, w};
+    out.push_back(p);
+  }
+  return out;
+}
+
+bool is_support(Relation r) { return r == Relation::kInside || r == Relation::kOnTop; }
+
+}  // namespace
+
+std::string state_sentence(const Object& o) {
+  std::vector<std::string> phrases;
+  for (const auto& w : state_words(*o.type, o.state, false)) phrases.push_back(state_phrase(w));
+  if (phrases.empty()) return "";
+  return display_name(o.id) + " (" + join_states(phrases) + ")";
+}
+
+std::string edge_sentence(const GraphEdge& e, bool inverse) {
+  std::string a = display_name(e.source);
+  std::string b = display_name(e.target);
+  switch (e.relation) {
+    case Relation::kInside:
+      return a + " is inside " + b;
+    case Relation::kOnTop:
+      return inverse ? b + " is below " + a : a + " is on top of " + b;
+    case Relation::kLeftOf:
+      return inverse ? b + " is on the right of " + a : a + " is on the left of " + b;
+    case Relation::kRightOf:
+      return inverse ? b + " is on the left of " + a : a + " is on the right of " + b;
+    case Relation::kBeside:
+      return inverse ? b + " is beside " + a : a + " is beside " + b;
+  }
+  return "";
+}
+
+Proposition edge_fact(const GraphEdge& e) {
+  Proposition p;
+  if (e.target == kGripperId) {
+    p.pred = Pred::kHolding;
+    p.objects = {e.source};
+    return p;
+  }
+  switch (e.relation) {
+    case Relation::kInside:
+      p.pred = Pred::kInside;
+      p.objects = {e.source, e.target};
+      break;
+    case Relation::kOnTop:
+      p.pred = Pred::kOnTop;
+      p.objects = {e.source, e.target};
+      break;
+    case Relation::kLeftOf:
+      p.pred = Pred::kLeftOf;
+      p.objects = {e.source, e.target};
+      break;
+    case Relation::kRightOf:
+      p.pred = Pred::kLeftOf;
+      p.objects = {e.target, e.source};
+      break;
+    case Relation::kBeside:
+      p.pred = Pred::kBeside;
+      p.objects = {e.source, e.target};
+      break;
+  }
+  return p;
+}
+
+std::vector<ObservationItem> observe(const Scene& after,
+                                     const Action& resolved,
+                                     const std::string& carried,
+                                     const ObservationOptions& opt,
+                                     Rng* rng) {
+  // The action's arguments, the gripper and what it carried into the step.
+  std::vector<std::string> args;
+  auto add_arg = [&](const std::string& id) {
+    if (!id.empty() && after.find(id) && std::find(args.begin(), args.end(), id) == args.end()) {
+      args.push_back(id);
+    }
+  };
+  for (const auto& id : action_objects(resolved)) add_arg(id);
+  add_arg(carried);
+  add_arg(after.held());
+  auto is_arg = [&](const std::string& id) {
+    return std::find(args.begin(), args.end(), id) != args.end();
+  };
+  const std::vector<GraphEdge> edges = after.edges();
+  // Neighbours: every vertex with an edge to an argument, capped per kind.
+  std::vector<std::string> support_nb, spatial_nb;
+  for (const auto& e : edges) {
+    if (e.target == kGripperId) continue;
+    for (const auto& [x, y] : {std::pair(e.source, e.target), std::pair(e.target, e.source)}) {
+      if (!is_arg(x) || is_arg(y)) continue;
+      auto& list = is_support(e.relation) ? support_nb : spatial_nb;
+      if (std::find(list.begin(), list.end(), y) == list.end()) list.push_back(y);
+    }
+  }
+  spatial_nb.erase(std::remove_if(spatial_nb.begin(), spatial_nb.end(),
+                                  [&](const std::string& id) {
+                                    return std::find(support_nb.begin(), support_nb.end(), id) !=
+                                           support_nb.end();
+                                  }),
+                   spatial_nb.end());
+  auto cap = [&](std::vector<std::string>* list, int n) {
+    if (static_cast<int>(list->size()) <= n) return;
+    rng->shuffle(list);
+    list->resize(static_cast<size_t>(std::max(0, n)));
+  };
+  cap(&support_nb, opt.max_support_neighbours);
+  cap(&spatial_nb, opt.max_spatial_neighbours);
+  std::set<std::string> shown(args.begin(), args.end());
+  shown.insert(support_nb.begin(), support_nb.end());
+  shown.insert(spatial_nb.begin(), spatial_nb.end());
+
+  std::vector<ObservationItem> items;
+  {
+    ObservationItem g;
+    Proposition p;
+    if (after.held().empty()) {
+      g.sentence = "nothing is inside robot gripper";
+      p.pred = Pred::kGripperEmpty;
+    } else {
+      g.sentence = display_name(after.held()) + " is inside robot gripper";
+      p.pred = Pred::kHolding;
+      p.objects = {after.held()};
+    }
+    g.facts = {p};
+    items.push_back(g);
+  }
+  std::set<std::string> mentioned;
+  for (const auto& o : after.objects()) {
+    if (!shown.count(o.id)) continue;
+    std::string s = state_sentence(o);
+    if (s.empty()) continue;
+    items.push_back({s, state_facts(o)});
+    mentioned.insert(o.id);
+  }
+  for (const auto& e : edges) {
+    if (e.target == kGripperId || !shown.count(e.source) || !shown.count(e.target)) continue;
+    if (!is_arg(e.source) && !is_arg(e.target)) continue;
+    bool inverse = e.relation != Relation::kInside && rng->chance(opt.inverse_phrasing);
+    items.push_back({edge_sentence(e, inverse), {edge_fact(e)}});
+    mentioned.insert(e.source);
+    mentioned.insert(e.target);
+  }
+  for (const auto& id : args) {
+    if (!mentioned.count(id) && id != after.held()) items.push_back({display_name(id), {}});
+  }
+  // Distractors: context about objects outside the filtered sub-graph.
+  if (opt.max_distractors > 0) {
+    std::vector<ObservationItem> pool;
+    for (const auto& o : after.objects()) {
+      if (shown.count(o.id) || o.id == kFloorId) continue;
+      std::string s = state_sentence(o);
+      if (!s.empty()) pool.push_back({s, state_facts(o)});
+    }
+    for (const auto& e : edges) {
+      if (e.target == kGripperId || shown.count(e.source) || shown.count(e.target)) continue;
+      bool inverse = e.relation != Relation::kInside && rng->chance(opt.inverse_phrasing);
+      pool.push_back({edge_sentence(e, inverse), {edge_fact(e)}});
+    }
+    size_t n = std::min(pool.size(), rng->index(static_cast<size_t>(opt.max_distractors) + 1));
+    rng->shuffle(&pool);
+    for (size_t i = 0; i < n; ++i) items.push_back(pool[i]);
+  }
+  if (opt.shuffle) rng->shuffle(&items);
+  return items;
+}
+
+}  // namespace cohex::datagen

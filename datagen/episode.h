@@ -1,0 +1,106 @@
+#pragma once
+// Episodes (issue 6, item 4): executing a plan in the simulator gives the scene graph O_i after
+// every step i; a Fault injects one failure into the run. The observation shown for step i
+// follows the paper's filter (Sec. III-A): the objects that are arguments of the action at step
+// i (with the robot gripper and what it carried) plus every object with an edge to one of
+// them, rendered as the authors' sentences ("nothing is inside robot gripper", "mug (filled with
+// water and clean)", "pot is on top of fourth stove burner") together with their propositions.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "datagen/actions.h"
+#include "datagen/propositions.h"
+#include "datagen/rng.h"
+#include "datagen/world.h"
+
+namespace cohex::datagen {
+
+/// One change of the scene made by unexpected dynamics.
+struct SceneEdit {
+  std::string object;  // id of the object to move; created (type from its id) when absent
+  Relation relation = Relation::kOnTop;  // inside/on_top: its new support; left_of, right_of,
+                                         // beside: a spatial edge (a new object then rests
+                                         // next to the target)
+  std::string target;
+};
+
+/// One failure injected into a run.
+struct Fault {
+  int step = -1;                 // the step it affects (0-based)
+  std::vector<SceneEdit> edits;  // applied just before the step (something lands on the object
+                                 // to pick up, a receptacle gets occupied, ...)
+  bool suppress = false;         // the action fails to execute: no effect (failed execution)
+  bool drop = false;             // the held object falls to the floor during the step
+
+  Json to_json() const;
+};
+
+/// One executed step.
+struct EpisodeStep {
+  Action action;        // as the plan writes it
+  Action resolved;      // its arguments resolved against the scene
+  bool ok = true;       // it succeeded (preconditions held, no fault)
+  std::string reason;   // why it failed, e.g. "egg is on top of pot"
+  int time_s = 0;       // when it began, on the simulated clock
+  std::string carried;  // what the gripper held when it began
+  Scene after;          // the scene graph O_i after the step
+};
+
+/// A run of a plan.
+struct Episode {
+  Scene initial;                   // O_0
+  std::vector<Action> plan;        // the whole plan, as written
+  std::vector<EpisodeStep> steps;  // executed steps, up to and including the first failure
+  int failure_step = -1;           // index of the first failed step; -1 when none failed
+  std::vector<Proposition> unmet;  // goal facts that did not hold at the end
+  bool goal_reached() const { return failure_step < 0 && unmet.empty(); }
+};
+
+/// Applies one edit; UserError (prefixed with `where`) when it names unknown objects.
+void apply_edit(Scene* scene, const SceneEdit& edit, const std::string& where);
+
+/// Runs `plan` from `scene`, stopping after the first failed step. With a fault, its edits are
+/// applied before its step, and the step is suppressed (fails, no effect) or its held object
+/// dropped (the step is then recorded as failed) as the fault says.
+Episode run_episode(const Scene& scene,
+                    const std::vector<Action>& plan,
+                    const std::vector<Proposition>& goal,
+                    const Fault* fault = nullptr);
+
+/// One sentence of an observation and the facts it states.
+struct ObservationItem {
+  std::string sentence;            // e.g. "pot is on top of fourth stove burner"
+  std::vector<Proposition> facts;  // e.g. {on_top(Pot, StoveBurner-4)}
+};
+
+/// How observations are rendered.
+struct ObservationOptions {
+  int max_support_neighbours = 5;  // at most this many neighbours linked by in/on edges
+  int max_spatial_neighbours = 2;  // at most this many linked only by left/right/beside edges
+  int max_distractors = 0;         // up to this many sentences about unrelated objects (the
+                                   // authors' observations carry such context)
+  double inverse_phrasing = 0.3;   // share of edges read backwards ("pot is below egg",
+                                   // "tomato is on the right of pan")
+  bool shuffle = true;             // mix the sentence order (the authors' order varies)
+};
+
+/// The paper's observation of a step: the filtered sub-graph of `after` around the action's
+/// arguments, the gripper and `carried`, rendered as sentences (plus distractors).
+std::vector<ObservationItem> observe(const Scene& after,
+                                     const Action& resolved,
+                                     const std::string& carried,
+                                     const ObservationOptions& options,
+                                     Rng* rng);
+
+/// The sentence for a state node: "mug (filled with water and clean)"; "" without states.
+std::string state_sentence(const Object& object);
+
+/// The sentence for an edge, optionally read backwards.
+std::string edge_sentence(const GraphEdge& edge, bool inverse);
+
+/// The fact an edge states (right_of read as left_of, the gripper edge as holding).
+Proposition edge_fact(const GraphEdge& edge);
+
+}  // namespace cohex::datagen

@@ -1,0 +1,575 @@
+#include "datagen/generator.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/json_fields.h"
+#include "core/labels.h"
+#include "core/paths.h"
+#include "core/progress.h"
+#include "datagen/dataset.h"
+#include "datagen/pairs.h"
+
+namespace cohex::datagen {
+
+namespace {
+
+const char* const kTokenAlphabet = "abcdefghijklmnopqrstuvwxyz0123456789";
+
+std::string cell_key(Family f, bool contradicting) {
+  return std::string(family_name(f)) + (contradicting ? "_c" : "_e");
+}
+
+void read_observation_options(const Json& j, const std::string& where, ObservationOptions* o) {
+  JsonFields f(j, where);
+  f.get("max_support_neighbours", &o->max_support_neighbours);
+  f.get("max_spatial_neighbours", &o->max_spatial_neighbours);
+  f.get("max_distractors", &o->max_distractors);
+  f.get("inverse_phrasing", &o->inverse_phrasing);
+  f.get("shuffle", &o->shuffle);
+  f.finish();
+  if (o->max_support_neighbours < 0 || o->max_spatial_neighbours < 0 || o->max_distractors < 0) {
+    throw UserError(where + ": neighbour and distractor counts must be >= 0");
+  }
+  if (o->inverse_phrasing < 0 || o->inverse_phrasing > 1) {
+    throw UserError(where + ": \"inverse_phrasing\" must be in [0, 1]");
+  }
+}
+
+void read_injection_options(const Json& j, const std::string& where, InjectionOptions* o) {
+  JsonFields f(j, where);
+  f.get("blocker_types", &o->blocker_types);
+  f.get("occupant_types", &o->occupant_types);
+  f.get("max_swap_distance", &o->max_swap_distance);
+  f.get("max_props_per_step", &o->max_props_per_step);
+  f.finish();
+  for (const auto* list : {&o->blocker_types, &o->occupant_types}) {
+    for (const auto& t : *list) {
+      const ObjectType* type = find_type(t);
+      if (!type || !type->has(kPickupable)) {
+        throw UserError(where + ": \"" + t + "\" is not a pickupable ai2thor type");
+      }
+    }
+  }
+  if (o->max_swap_distance < 1) throw UserError(where + ": \"max_swap_distance\" must be >= 1");
+}
+
+// Adds up to `max_extra` distractor objects on the task's surfaces, some beside a neighbour.
+Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rng* rng) {
+  Scene scene = base;
+  std::vector<std::string> types;
+  for (const auto& t : task.distractor_types) {
+    if (scene.resolve(t).empty()) types.push_back(t);
+  }
+  std::vector<std::string> surfaces;
+  for (const auto& s : task.distractor_surfaces) {
+    if (scene.find(s)) surfaces.push_back(s);
+  }
+  if (types.empty() || surfaces.empty() || max_extra <= 0) return scene;
+  rng->shuffle(&types);
+  size_t n = std::min(types.size(), rng->index(static_cast<size_t>(max_extra) + 1));
+  for (size_t i = 0; i < n; ++i) {
+    const std::string& surface = rng->choice(surfaces);
+    std::vector<std::string> neighbours = scene.children(surface);
+    Object o;
+    o.id = types[i];
+    o.parent = surface;
+    o.parent_relation = Relation::kOnTop;
+    scene.add_object(o, task.source + ": distractor");
+    if (!neighbours.empty() && rng->chance(0.6)) {
+      static const Relation kRel[] = {Relation::kLeftOf, Relation::kRightOf, Relation::kBeside};
+      scene.add_spatial({types[i], kRel[rng->index(3)], rng->choice(neighbours)});
+    }
+  }
+  return scene;
+}
+
+std::set<std::string> mentioned_objects(const std::vector<ObservationItem>& items,
+                                        const Action& resolved) {
+  std::set<std::string> out;
+  for (const auto& it : items) {
+    for (const auto& f : it.facts) {
+      if (f.pred != Pred::kState) out.insert(f.objects.begin(), f.objects.end());
+      if (f.pred == Pred::kState) out.insert(f.objects[0]);
+    }
+  }
+  for (const auto& id : action_objects(resolved)) out.insert(id);
+  return out;
+}
+
+// One (task, family, variant) cell of the quota table.
+struct Cell {
+  const TaskSpec* task;
+  Family family;
+  bool contradicting;
+  double exact;  // weight, then the exact share of the count
+  int quota;
+};
+
+// Largest-remainder rounding of one vector of shares to `total` units (ties: lower index).
+std::vector<int> round_shares(const std::vector<double>& exact, int total) {
+  std::vector<int> out(exact.size());
+  int assigned = 0;
+  for (size_t i = 0; i < exact.size(); ++i) {
+    out[i] = static_cast<int>(exact[i]);
+    assigned += out[i];
+  }
+  std::vector<size_t> order(exact.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return exact[a] - out[a] > exact[b] - out[b]; });
+  for (size_t i = 0; assigned < total && !order.empty(); ++i, ++assigned)
+    out[order[i % order.size()]]++;
+  return out;
+}
+
+// Quotas whose task totals and family-variant totals are both the rounded shares of their
+// margins (so a config with the authors' counts reproduces both of the authors' margins): the
+// cells' floors, then the remaining units to the cells of rows and columns that still need
+// them, largest remainder first. Cells are laid out task-major, 10 family-variants per task.
+void apportion(std::vector<Cell>* cells, size_t n_tasks, int count) {
+  const size_t n_fam = cells->size() / std::max<size_t>(1, n_tasks);
+  double total = 0;
+  for (const auto& c : *cells) total += c.exact;
+  std::vector<double> row_exact(n_tasks, 0), col_exact(n_fam, 0);
+  for (size_t i = 0; i < cells->size(); ++i) {
+    auto& c = (*cells)[i];
+    c.exact = c.exact / total * count;
+    c.quota = static_cast<int>(c.exact);
+    row_exact[i / n_fam] += c.exact;
+    col_exact[i % n_fam] += c.exact;
+  }
+  std::vector<int> row_need = round_shares(row_exact, count);
+  std::vector<int> col_need = round_shares(col_exact, count);
+  for (size_t i = 0; i < cells->size(); ++i) {
+    row_need[i / n_fam] -= (*cells)[i].quota;
+    col_need[i % n_fam] -= (*cells)[i].quota;
+  }
+  while (true) {
+    long best = -1;
+    for (size_t pass = 0; pass < 2 && best < 0; ++pass) {
+      for (size_t i = 0; i < cells->size(); ++i) {
+        const auto& c = (*cells)[i];
+        if (c.exact <= 0 || row_need[i / n_fam] <= 0) continue;
+        if (pass == 0 && col_need[i % n_fam] <= 0) continue;
+        if (best < 0 || c.exact - c.quota > (*cells)[static_cast<size_t>(best)].exact -
+                                                (*cells)[static_cast<size_t>(best)].quota) {
+          best = static_cast<long>(i);
+        }
+      }
+    }
+    if (best < 0) break;
+    (*cells)[static_cast<size_t>(best)].quota++;
+    row_need[static_cast<size_t>(best) / n_fam]--;
+    col_need[static_cast<size_t>(best) % n_fam]--;
+  }
+}
+
+}  // namespace
+
+GeneratorConfig parse_generator_config(const Json& doc,
+                                       const std::string& source,
+                                       const std::string& base_dir) {
+  GeneratorConfig c;
+  JsonFields f(doc, source);
+  std::string description, plan_style = "counterfactual";
+  f.get("description", &description);
+  f.get("tasks_dir", &c.tasks_dir);
+  f.get("tasks", &c.tasks);
+  f.get("count", &c.count);
+  f.get("seed", &c.seed);
+  f.get("task_weights", &c.task_weights);
+  f.get("family_weights", &c.family_weights);
+  f.get("extra_objects", &c.extra_objects);
+  f.get("seed_plan_share", &c.seed_plan_share);
+  f.get("plan_style", &plan_style);
+  f.get("max_attempts", &c.max_attempts);
+  read_observation_options(f.object("observation"), source + ": observation", &c.observation);
+  read_injection_options(f.object("injection"), source + ": injection", &c.injection);
+  f.finish();
+  if (plan_style == "counterfactual") {
+    c.plan_style = PlanStyle::kCounterfactual;
+  } else if (plan_style == "robofail") {
+    c.plan_style = PlanStyle::kRoboFail;
+  } else {
+    throw UserError(source + ": \"plan_style\" must be \"counterfactual\" or \"robofail\", got \"" +
+                    plan_style + "\"");
+  }
+  if (c.count < 1) throw UserError(source + ": \"count\" must be >= 1");
+  if (c.extra_objects < 0) throw UserError(source + ": \"extra_objects\" must be >= 0");
+  if (c.max_attempts < 1) throw UserError(source + ": \"max_attempts\" must be >= 1");
+  if (c.seed_plan_share < 0 || c.seed_plan_share > 1) {
+    throw UserError(source + ": \"seed_plan_share\" must be in [0, 1]");
+  }
+  for (const auto& [k, w] : c.task_weights) {
+    if (w < 0) throw UserError(source + ": task_weights: \"" + k + "\" must be >= 0");
+  }
+  for (const auto& [k, w] : c.family_weights) {
+    bool known = false;
+    for (Family fam : kAllFamilies) {
+      known = known || k == cell_key(fam, false) || k == cell_key(fam, true);
+    }
+    if (!known) {
+      throw UserError(source + ": family_weights: unknown key \"" + k +
+                      "\" (expected <family>_e or <family>_c with family one of action-failed, "
+                      "blocking, dropped, missing, wrong_order)");
+    }
+    if (w < 0) throw UserError(source + ": family_weights: \"" + k + "\" must be >= 0");
+  }
+  if (!c.tasks_dir.empty() && std::filesystem::path(c.tasks_dir).is_relative()) {
+    c.tasks_dir = (std::filesystem::path(base_dir) / c.tasks_dir).lexically_normal().string();
+  }
+  return c;
+}
+
+GeneratorConfig read_generator_config(const std::string& path) {
+  auto base = std::filesystem::path(path).parent_path().string();
+  return parse_generator_config(read_json_file(path), path, base.empty() ? "." : base);
+}
+
+std::pair<Verdict, Verdict> label_record(const Episode& ep,
+                                         int step,
+                                         const std::vector<ObservationItem>& observation,
+                                         const std::vector<Proposition>& claims) {
+  std::vector<Action> resolved;
+  for (int k = 0; k <= step; ++k) resolved.push_back(ep.steps[static_cast<size_t>(k)].resolved);
+  const EpisodeStep& s = ep.steps[static_cast<size_t>(step)];
+  std::vector<Proposition> facts;
+  for (const auto& item : observation)
+    facts.insert(facts.end(), item.facts.begin(), item.facts.end());
+  Proposition attempt;
+  attempt.pred = Pred::kAttempt;
+  attempt.actions = {s.resolved};
+  facts.push_back(attempt);
+  StepContext ctx{s.resolved, s.carried};
+  return {label_plan_pair(plan_facts(resolved), claims),
+          label_observation_pair(facts, claims, ctx)};
+}
+
+std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
+                                      const std::vector<TaskSpec>& library,
+                                      const SeedPool* seeds,
+                                      GenerationReport* report,
+                                      const std::function<void(int)>& on_record) {
+  GenerationReport local;
+  GenerationReport& rep = report ? *report : local;
+  rep = GenerationReport{};
+  rep.requested = config.count;
+  // The tasks to draw from, in configuration order.
+  std::vector<const TaskSpec*> tasks;
+  if (config.tasks.empty()) {
+    for (const auto& t : library) tasks.push_back(&t);
+  } else {
+    for (const auto& name : config.tasks) {
+      const TaskSpec* t = find_task(library, name);
+      if (!t) throw UserError("datagen config: task \"" + name + "\" is not in the task library");
+      tasks.push_back(t);
+    }
+  }
+  for (const auto& [k, w] : config.task_weights) {
+    if (!find_task(library, k)) {
+      throw UserError("datagen config: task_weights: \"" + k + "\" is not in the task library");
+    }
+  }
+  auto task_weight = [&](const TaskSpec* t) {
+    for (const auto& [k, w] : config.task_weights) {
+      if (k == t->name || k == t->task_type) return w;
+    }
+    return config.task_weights.empty() ? 1.0 : 0.0;
+  };
+  auto family_weight = [&](Family f, bool c) {
+    auto it = config.family_weights.find(cell_key(f, c));
+    if (it != config.family_weights.end()) return it->second;
+    return config.family_weights.empty() ? 1.0 : 0.0;
+  };
+  // Quotas per (task, family, variant): both margins rounded by largest remainder.
+  std::vector<Cell> cells;
+  double total = 0;
+  for (const TaskSpec* t : tasks) {
+    for (Family f : kAllFamilies) {
+      for (bool c : {false, true}) {
+        double w = task_weight(t) * family_weight(f, c);
+        cells.push_back({t, f, c, w, 0});
+        total += w;
+      }
+    }
+  }
+  if (total <= 0) throw UserError("datagen config: every task or family weight is zero");
+  apportion(&cells, tasks.size(), config.count);
+
+  Rng rng(config.seed);
+  std::set<std::string> seen_pairs, seen_ids;
+  std::vector<GeneratedRecord> records;
+
+  // One attempt at a record for a cell; true when it was accepted.
+  auto attempt = [&](const Cell& cell) -> bool {
+    const TaskSpec& task = *cell.task;
+    const TaskVariant& variant = task.variants[rng.index(task.variants.size())];
+    Scene scene = randomize_scene(variant.scene, task, config.extra_objects, &rng);
+    std::vector<Action> plan = variant.plan;
+    std::vector<Proposition> goal = variant.goal;
+    std::string variant_id = variant.id;
+    const std::vector<ObservationItem>* seed_sentences = nullptr;
+    if (seeds) {
+      auto sit = seeds->sentences.find(task.task_type);
+      if (sit != seeds->sentences.end() && !sit->second.empty()) seed_sentences = &sit->second;
+      auto pit = seeds->plans.find(task.task_type);
+      if (pit != seeds->plans.end() && !pit->second.empty() && rng.chance(config.seed_plan_share)) {
+        size_t k = rng.index(pit->second.size());
+        plan = pit->second[k];
+        goal.clear();  // a seed plan stops at its failure: it need not reach the goal
+        variant_id = "seed:" + std::to_string(k) + "@" + variant.id;
+      }
+    }
+    auto candidates = enumerate_injections(scene, plan, goal, cell.family, cell.contradicting,
+                                           config.injection, &rng);
+    if (candidates.empty()) {
+      rep.rejected["no injection fits the sampled scene"]++;
+      return false;
+    }
+    Injection inj = candidates[rng.index(candidates.size())];
+    const int i = inj.explained_step;
+    const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
+    ObservationOptions obs_opt = config.observation;
+    if (seed_sentences) obs_opt.max_distractors = 0;
+    std::vector<ObservationItem> items =
+        observe(step.after, step.resolved, step.carried, obs_opt, &rng);
+    if (seed_sentences && config.observation.max_distractors > 0) {
+      auto used = mentioned_objects(items, step.resolved);
+      std::vector<ObservationItem> pool;
+      // Seed context must not speak of the observed objects, and what it says about objects
+      // of this scene must hold in it.
+      for (const auto& s : *seed_sentences) {
+        bool keep = true;
+        for (const auto& f : s.facts) {
+          bool in_scene = false;
+          for (const auto& o : f.objects) {
+            keep = keep && used.count(o) == 0;
+            bool names_object = f.pred != Pred::kState || &o == &f.objects[0];
+            in_scene = in_scene || (names_object && step.after.find(o) != nullptr);
+          }
+          keep = keep && (!in_scene || holds_in(step.after, f));
+        }
+        if (keep) pool.push_back(s);
+      }
+      rng.shuffle(&pool);
+      size_t n = std::min(pool.size(),
+                          rng.index(static_cast<size_t>(config.observation.max_distractors) + 1));
+      for (size_t k = 0; k < n; ++k)
+        items.insert(items.begin() + static_cast<long>(rng.index(items.size() + 1)), pool[k]);
+    }
+    int phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
+    std::string explanation = explain(inj, task.name, phrasing);
+    auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
+    Coherence label = compose({plan_v.label, obs_v.label});
+    Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
+    if (label != expected) {
+      rep.rejected[std::string("rule label ") + to_string(label) + " for " +
+                   cell_key(cell.family, cell.contradicting)]++;
+      return false;
+    }
+    GeneratedRecord rec;
+    Triplet& t = rec.triplet;
+    for (int k = 0; k <= i; ++k) {
+      t.plan_until_failure.push_back(
+          plan_text(inj.episode.steps[static_cast<size_t>(k)].action, config.plan_style));
+    }
+    t.action = plan_text(step.action);
+    for (const auto& item : items) t.observation.push_back(item.sentence);
+    t.explanation = explanation;
+    t.label = to_string(label);
+    t.l_plan_exp = to_string(plan_v.label);
+    t.l_obs_exp = to_string(obs_v.label);
+    std::string plan_key = plan_premise(t) + "\t" + t.explanation;
+    std::string obs_key = observation_premise(t) + "\t" + t.explanation;
+    if (seen_pairs.count(plan_key) || seen_pairs.count(obs_key)) {
+      rep.rejected["duplicate (premise, hypothesis) pair"]++;
+      return false;
+    }
+    std::string id;
+    do {
+      id = task.task_type + "-" + rng.token(8, kTokenAlphabet) + "-autogen_" +
+           cell_key(cell.family, cell.contradicting);
+    } while (seen_ids.count(id));
+    t.task_id = id;
+    Json props;
+    Json plan_props = Json::array();
+    for (int k = 0; k <= i; ++k) {
+      Proposition p;
+      p.pred = Pred::kStep;
+      p.step = k;
+      p.actions = {inj.episode.steps[static_cast<size_t>(k)].resolved};
+      plan_props.push_back(p.to_string());
+    }
+    Json obs_props = Json::array();
+    for (const auto& item : items) {
+      for (const auto& f : item.facts) obs_props.push_back(f.to_string());
+    }
+    Proposition att;
+    att.pred = Pred::kAttempt;
+    att.actions = {step.resolved};
+    obs_props.push_back(att.to_string());
+    props["plan"] = plan_props;
+    props["observation"] = obs_props;
+    props["explanation"] = Json::array({inj.claim.to_string()});
+    if (!step.carried.empty()) props["carried"] = step.carried;
+    t.extra["failure_type"] = family_name(cell.family);
+    t.extra["variant"] = cell.contradicting ? "c" : "e";
+    t.extra["propositions"] = props;
+    t.extra["label_reasons"] = {{"plan", plan_v.why}, {"observation", obs_v.why}};
+    t.extra["cause"] = inj.cause;
+    t.extra["failure_step"] = inj.episode.failure_step;
+    t.extra["explained_step"] = i;
+    t.extra["scene_variant"] = variant_id;
+    seen_pairs.insert(plan_key);
+    seen_pairs.insert(obs_key);
+    seen_ids.insert(id);
+    rec.task = &task;
+    rec.scene_variant = variant_id;
+    rec.injection = std::move(inj);
+    rec.observation = std::move(items);
+    rec.explanation_phrasing =
+        std::string(family_name(cell.family)) + "/" + std::to_string(phrasing);
+    records.push_back(std::move(rec));
+    if (on_record) on_record(static_cast<int>(records.size()));
+    return true;
+  };
+
+  // Fill the cells; what a task cannot supply (e.g. duplicates exhausted) moves to the next
+  // task of the same family and variant.
+  for (Family f : kAllFamilies) {
+    for (bool c : {false, true}) {
+      int carry = 0;
+      std::vector<const Cell*> group;
+      for (const auto& cell : cells) {
+        if (cell.family == f && cell.contradicting == c) group.push_back(&cell);
+      }
+      for (int pass = 0; pass < 2; ++pass) {
+        for (const Cell* cell : group) {
+          int want = (pass == 0 ? cell->quota : 0) + carry;
+          if (pass == 0 && cell->quota == 0 && carry == 0) continue;
+          int got = 0, tries = 0;
+          while (got < want && tries < config.max_attempts * std::max(1, want)) {
+            ++tries;
+            if (attempt(*cell)) ++got;
+          }
+          carry = want - got;
+          if (pass == 1 && carry == 0) break;
+        }
+        if (carry == 0) break;
+      }
+      if (carry > 0) {
+        rep.warnings.push_back(cell_key(f, c) + ": " + std::to_string(carry) +
+                               " record(s) could not be generated");
+      }
+    }
+  }
+  rng.shuffle(&records);
+  rep.generated = static_cast<int>(records.size());
+  return records;
+}
+
+std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records) {
+  std::vector<Triplet> out;
+  out.reserve(records.size());
+  for (const auto& r : records) out.push_back(r.triplet);
+  return out;
+}
+
+Json episode_json(const GeneratedRecord& r) {
+  const Episode& ep = r.injection.episode;
+  Json plan = Json::array();
+  int clock = 5;
+  for (size_t k = 0; k < ep.plan.size(); ++k) {
+    Json step = {{"step", k},
+                 {"action", to_thor(ep.plan[k])},
+                 {"text", plan_text(ep.plan[k])},
+                 {"time", format_clock(clock)},
+                 {"executed", k < ep.steps.size()}};
+    if (k < ep.steps.size()) {
+      step["ok"] = ep.steps[k].ok;
+      if (!ep.steps[k].ok) step["reason"] = ep.steps[k].reason;
+    }
+    clock += step_seconds(ep.plan[k].kind);
+    plan.push_back(step);
+  }
+  Json observations = Json::array();
+  for (size_t k = 0; k < ep.steps.size(); ++k) {
+    observations.push_back({{"step", k},
+                            {"time", format_clock(ep.steps[k].time_s)},
+                            {"graph", ep.steps[k].after.to_json()}});
+  }
+  const Triplet& t = r.triplet;
+  return {{"task_id", t.task_id},
+          {"task", r.task->name},
+          {"task_type", r.task->task_type},
+          {"scene_variant", r.scene_variant},
+          {"plan", plan},
+          {"failure_step", ep.failure_step},
+          {"explained_step", r.injection.explained_step},
+          {"fault", r.injection.fault.to_json()},
+          {"initial", ep.initial.to_json()},
+          {"observations", observations},
+          {"explanation", t.explanation},
+          {"failure_type", t.extra.value("failure_type", "")},
+          {"variant", t.extra.value("variant", "")},
+          {"label", t.label},
+          {"L_plan_exp", t.l_plan_exp},
+          {"L_obs_exp", t.l_obs_exp},
+          {"observation", t.observation},
+          {"propositions", t.extra.value("propositions", Json::object())}};
+}
+
+}  // namespace cohex::datagen
+
+namespace cohex::datagen {
+
+GenerationReport run_datagen(const DatagenOptions& options) {
+  GeneratorConfig config = read_generator_config(options.config);
+  if (options.seed) config.seed = *options.seed;
+  if (options.count) {
+    if (*options.count < 1) throw UserError("--count must be >= 1");
+    config.count = *options.count;
+  }
+  std::string tasks_dir = config.tasks_dir.empty()
+                              ? (cohex::source_dir() / "configs" / "tasks").string()
+                              : config.tasks_dir;
+  std::vector<TaskSpec> library = read_task_library(tasks_dir);
+  std::optional<SeedPool> seeds;
+  if (!options.seed_episodes.empty()) {
+    seeds = build_seed_pool(read_triplets_json(options.seed_episodes));
+    if (seeds->plans.empty() && seeds->sentences.empty()) {
+      throw UserError(options.seed_episodes +
+                      ": no plan step or observation sentence could be "
+                      "parsed");
+    }
+  }
+  GenerationReport report;
+  Progress progress("datagen", config.count);
+  auto records = generate(config, library, seeds ? &*seeds : nullptr, &report,
+                          [&](int done) { progress.update(done); });
+  progress.finish();
+  if (options.episodes) {
+    Json all = Json::array();
+    for (const auto& r : records) all.push_back(episode_json(r));
+    write_file_atomic(options.out, all.dump(1) + "\n");
+  } else {
+    write_triplets_json(options.out, triplets_of(records));
+  }
+  return report;
+}
+
+std::string format_report(const GenerationReport& r, const std::string& out) {
+  std::string s = "datagen: wrote " + std::to_string(r.generated) + " of " +
+                  std::to_string(r.requested) + " records to " + out + "\n";
+  for (const auto& [why, n] : r.rejected) {
+    s += "datagen: rejected " + std::to_string(n) + " candidate(s): " + why + "\n";
+  }
+  for (const auto& w : r.warnings) s += "datagen: warning: " + w + "\n";
+  return s;
+}
+
+}  // namespace cohex::datagen

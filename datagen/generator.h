@@ -1,0 +1,113 @@
+#pragma once
+// The counterfactual generator (issue 6, items 6-7): samples a task, a scene variant and a
+// failure family, injects the failure in the simulator, renders the plan until the failure,
+// the filtered observation and an explanation, labels both pairs with the proposition rules,
+// and keeps the record when its rule label is the one the variant stands for (_e → E, _c → C)
+// and neither of its (premise, hypothesis) pairs was generated before. Deterministic given
+// the seed (std::mt19937_64 and our own helpers, see rng.h).
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "datagen/episode.h"
+#include "datagen/failures.h"
+#include "datagen/seed_episodes.h"
+#include "datagen/task_library.h"
+#include "datagen/triplet.h"
+
+namespace cohex::datagen {
+
+/// The generator's settings (configs/datagen/*.json).
+struct GeneratorConfig {
+  std::string tasks_dir;                              // task library folder; relative paths in a
+                                                      // config file resolve against its folder;
+                                                      // empty: <source tree>/configs/tasks
+  std::vector<std::string> tasks;                     // task names or types; empty = all in library
+  int count = 620;                                    // triplets to generate
+  uint64_t seed = 2024;                               // random seed
+  std::map<std::string, double> task_weights;         // share per task (name or type); default 1
+  std::map<std::string, double> family_weights;       // share per "<family>_<e|c>"; default 1
+  int extra_objects = 2;                              // up to this many distractor objects added to
+                                                      // each sampled scene
+  double seed_plan_share = 0.5;                       // with seed episodes: share of records whose
+                                                      // plan comes from the seed file
+  PlanStyle plan_style = PlanStyle::kCounterfactual;  // wording of plan steps
+  ObservationOptions observation;                     // observation rendering
+  InjectionOptions injection;                         // failure injection
+  int max_attempts = 400;                             // tries per record before a cell is given up
+};
+
+/// Reads a config object; `base_dir` resolves a relative tasks_dir. Unknown keys are errors.
+GeneratorConfig parse_generator_config(const Json& doc,
+                                       const std::string& source,
+                                       const std::string& base_dir);
+
+/// Reads a config file.
+GeneratorConfig read_generator_config(const std::string& path);
+
+/// One generated record with what produced it.
+struct GeneratedRecord {
+  Triplet triplet;                           // the authors' schema plus extra fields
+  const TaskSpec* task = nullptr;            // the task it came from
+  std::string scene_variant;                 // the variant id (or "seed:<k>" for a seed plan)
+  Injection injection;                       // the failure, its run and the claim
+  std::vector<ObservationItem> observation;  // the rendered observation with its facts
+  std::string explanation_phrasing;          // "<family>/<k>"
+};
+
+/// Totals of a generation run.
+struct GenerationReport {
+  int requested = 0;
+  int generated = 0;
+  std::map<std::string, int> rejected;  // reason → count ("label E instead of C", ...)
+  std::vector<std::string> warnings;    // cells that could not be filled
+};
+
+/// Generates `config.count` records from `library` (restricted to config.tasks). `seeds` may
+/// be null. Throws UserError when a configured task is not in the library or a weight names
+/// an unknown family.
+/// `on_record`, when set, is called with the number of records accepted so far.
+std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
+                                      const std::vector<TaskSpec>& library,
+                                      const SeedPool* seeds,
+                                      GenerationReport* report,
+                                      const std::function<void(int)>& on_record = {});
+
+/// The records' triplets.
+std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records);
+
+/// One full episode (issue 9, item 1): task, plan with times, failure and explained step,
+/// the scene graph before the run and after every executed step (nodes with states, edges with
+/// relations), the explanation, its labels and propositions.
+Json episode_json(const GeneratedRecord& record);
+
+/// Labels a rendered record by the rules: returns {plan pair, observation pair} verdicts for the
+/// explanation `claims` at step `step` of `episode`.
+std::pair<Verdict, Verdict> label_record(const Episode& episode,
+                                         int step,
+                                         const std::vector<ObservationItem>& observation,
+                                         const std::vector<Proposition>& claims);
+
+/// What `cohex datagen` was asked to do.
+struct DatagenOptions {
+  std::string config;            // generator config file (configs/datagen/*.json)
+  std::string out;               // output JSON file
+  std::optional<uint64_t> seed;  // overrides the config's seed
+  std::optional<int> count;      // overrides the config's count
+  std::string seed_episodes;     // RoboFail JSON to sample plans and observations from
+  bool episodes = false;         // write full episodes (issue 9) instead of triplets
+};
+
+/// Reads the config and the task library, generates, and writes `out` atomically: the
+/// authors' triplet schema (plus failure_type, variant, propositions, ...) or, with
+/// `episodes`, a JSON array of episode_json(). Returns the report (the caller prints it).
+GenerationReport run_datagen(const DatagenOptions& options);
+
+/// The report as lines for stderr: totals, the rejections by reason, the warnings.
+std::string format_report(const GenerationReport& report, const std::string& out);
+
+}  // namespace cohex::datagen

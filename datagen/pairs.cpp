@@ -1,0 +1,95 @@
+#include "datagen/pairs.h"
+
+#include <algorithm>
+
+namespace cohex::datagen {
+
+const std::vector<std::string> kPaperUnseenTaskTypes = {"make salad", "warm water", "store egg"};
+
+namespace {
+
+bool is_lower(char c) { return c >= 'a' && c <= 'z'; }
+bool is_upper(char c) { return c >= 'A' && c <= 'Z'; }
+
+// Python's str.lower() on ASCII (the datasets are ASCII; other bytes pass through).
+std::string ascii_lower(std::string s) {
+  for (char& c : s) {
+    if (is_upper(c)) c = static_cast<char>(c - 'A' + 'a');
+  }
+  return s;
+}
+
+std::string join(const std::vector<std::string>& parts, const std::string& sep) {
+  std::string out;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (i) out += sep;
+    out += parts[i];
+  }
+  return out;
+}
+
+// make_splits.py's constants (utils/ME_constants.py).
+constexpr const char* kActionPrefix = "Robot attempts to ";
+constexpr const char* kObservationPrefix = "Robot sees ";
+
+}  // namespace
+
+std::string task_type_of(const std::string& task_id) {
+  const std::string name = task_id.substr(0, task_id.find('-'));
+  // The boundaries of the regex
+  // `.+?(?:(?<=[a-z])(?=[A-Z])|(?<=[A-Z])(?=[A-Z][a-z])|$)`: lower→Upper, and Upper→Upper
+  // when a lower-case letter follows.
+  std::string out;
+  for (size_t i = 0; i < name.size(); ++i) {
+    if (i > 0) {
+      bool lower_upper = is_lower(name[i - 1]) && is_upper(name[i]);
+      bool acronym_end = is_upper(name[i - 1]) && is_upper(name[i]) && i + 1 < name.size() &&
+                         is_lower(name[i + 1]);
+      if (lower_upper || acronym_end) out += ' ';
+    }
+    out += name[i];
+  }
+  return ascii_lower(out);
+}
+
+std::string observation_premise(const Triplet& t) {
+  return kActionPrefix + t.action + ". " + kObservationPrefix + join(t.observation, ", ") + ".";
+}
+
+std::string plan_premise(const Triplet& t) {
+  // Plan_prefix_template = 'To [TASK], robot has this plan - '; the joined steps are lower-cased
+  // (the task type already is).
+  return "To " + task_type_of(t.task_id) + ", robot has this plan - " +
+         ascii_lower(join(t.plan_until_failure, ", ")) + ".";
+}
+
+std::vector<PairRecord> triplet_pairs(const Triplet& t) {
+  const std::string task_type = task_type_of(t.task_id);
+  return {{t.task_id, task_type, "observation", observation_premise(t), t.explanation, t.l_obs_exp},
+          {t.task_id, task_type, "plan", plan_premise(t), t.explanation, t.l_plan_exp}};
+}
+
+PairSets build_pairs(const std::vector<Triplet>& robofail,
+                     const std::vector<Triplet>& counterfactual,
+                     const PairOptions& options) {
+  auto unseen = [&](const Triplet& t) {
+    const auto& types = options.unseen_task_types;
+    return std::find(types.begin(), types.end(), task_type_of(t.task_id)) != types.end();
+  };
+  PairSets sets;
+  auto add = [](std::vector<PairRecord>* to, const Triplet& t) {
+    for (auto& p : triplet_pairs(t)) to->push_back(std::move(p));
+  };
+  for (const auto& t : robofail) {
+    // Only annotated RoboFail records are used (make_splits.py: `if 'comment' in data`).
+    if (!t.comment) continue;
+    add(unseen(t) ? &sets.test_only : &sets.pool, t);
+  }
+  for (const auto& t : counterfactual) {
+    bool hold_out = options.hold_out_unseen_counterfactuals && unseen(t);
+    add(hold_out ? &sets.test_only : &sets.pool, t);
+  }
+  return sets;
+}
+
+}  // namespace cohex::datagen

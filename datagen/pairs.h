@@ -1,0 +1,56 @@
+#pragma once
+// From triplets to premise/hypothesis pairs, exactly as the authors' make_splits.py built them
+// (paper Sec. IV-A): each triplet gives an observation pair and a plan pair, both with the
+// textual explanation as hypothesis.
+
+#include <string>
+#include <vector>
+
+#include "core/pair_record.h"
+#include "datagen/triplet.h"
+
+namespace cohex::datagen {
+
+/// The task types held out of training (make_splits.py: `test_only_tasks`).
+extern const std::vector<std::string> kPaperUnseenTaskTypes;
+
+/// The task type of a task_id: the prefix before the first '-', camel case split into
+/// lower-case words ("boilWater-6_x" → "boil water", "switchDevices-2" → "switch devices").
+/// Words break before an upper-case letter that follows a lower-case one, and before the last
+/// capital of a run followed by a lower-case letter ("makeTVStand" → "make tv stand"), as the
+/// authors' `camel_case_split`. Only ASCII letters change case.
+std::string task_type_of(const std::string& task_id);
+
+/// The observation premise: "Robot attempts to <action>. Robot sees <o1>, <o2>, ...."
+std::string observation_premise(const Triplet& triplet);
+
+/// The plan premise: "To <task type>, robot has this plan - <steps lower-cased, ", "-joined>."
+std::string plan_premise(const Triplet& triplet);
+
+/// The two pairs of a triplet, observation first (labelled L_obs_exp), then plan (L_plan_exp).
+std::vector<PairRecord> triplet_pairs(const Triplet& triplet);
+
+/// How triplets become the pair pool (the split's input) and the test-only list.
+struct PairOptions {
+  std::vector<std::string> unseen_task_types = kPaperUnseenTaskTypes;  // RoboFail task types
+                                                                       // kept out of the pool
+  bool hold_out_unseen_counterfactuals = false;  // also send counterfactual records of unseen
+                                                 // task types to test_only (the authors did
+                                                 // not: their CF data has none)
+};
+
+/// The pairs of the two datasets.
+struct PairSets {
+  std::vector<PairRecord> pool;       // split into train/val/test
+  std::vector<PairRecord> test_only;  // appended to test (unseen task types)
+};
+
+/// Builds the pairs as make_splits.py does: RoboFail records only when they carry a comment
+/// (the annotated ones), in file order, each giving (observation, plan); those whose task type
+/// is unseen go to test_only, the rest to the pool. Then every counterfactual record, in file
+/// order, into the pool.
+PairSets build_pairs(const std::vector<Triplet>& robofail,
+                     const std::vector<Triplet>& counterfactual,
+                     const PairOptions& options = {});
+
+}  // namespace cohex::datagen

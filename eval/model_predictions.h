@@ -1,0 +1,27 @@
+#pragma once
+// Running a classifier over split-TSV rows to get coherence predictions (`cohex eval --model`).
+
+#include <filesystem>
+#include <vector>
+
+#include "core/pair_record.h"
+#include "eval/predictions_file.h"
+
+namespace cohex::eval {
+
+/// How predict_rows runs the model.
+struct ModelRunOptions {
+  int batch_size = 32;   // pairs per forward pass
+  int max_length = 512;  // truncation length in tokens, special tokens included
+};
+
+/// Loads the Hugging Face folder `model_dir` and predicts every (premise, hypothesis) row.
+///
+/// The model's own head is used and its labels are mapped to E/N/C by name (entailment→E,
+/// neutral→N, contradiction→C), so zero-shot MNLI checkpoints (the paper's Table I baselines)
+/// and fine-tuned coherence models work alike. A model whose labels do not map is a UserError.
+std::vector<PredictionRow> predict_rows(const std::filesystem::path& model_dir,
+                                        const std::vector<PairRecord>& data,
+                                        const ModelRunOptions& options);
+
+}  // namespace cohex::eval

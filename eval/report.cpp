@@ -1,0 +1,306 @@
+#include "eval/report.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <map>
+#include <stdexcept>
+
+#include "core/error.h"
+#include "core/run_info.h"
+#include "eval/paper_numbers.h"
+
+namespace cohex::eval {
+
+const std::vector<std::string> kSubsetNames = {"all", "plan", "observation", "unseen", "triplet"};
+
+namespace {
+
+constexpr std::array<Coherence, kNumCoherence> kClasses = {Coherence::kC, Coherence::kE,
+                                                           Coherence::kN};
+
+// The paper's symbols for the classes (Sec. III): ⊥ contradiction, ⊨ supported, ⊭ not
+// supported.
+const char* symbol(Coherence c) {
+  switch (c) {
+    case Coherence::kC:
+      return "⊥";
+    case Coherence::kE:
+      return "⊨";
+    case Coherence::kN:
+      return "⊭";
+  }
+  return "?";
+}
+
+Coherence gold_label(const PairRecord& p, size_t row) {
+  auto c = parse_coherence(p.label);
+  if (!c) {
+    throw UserError("data row " + std::to_string(row + 1) + " (task_id \"" + p.task_id +
+                    "\"): field \"label\" must be one of E, N, C, got \"" + p.label + "\"");
+  }
+  return *c;
+}
+
+std::string f2(double v) { return fmt::format("{:.2f}", v); }
+
+std::string signed2(double v) {
+  std::string s = fmt::format("{:+.2f}", v);
+  return s == "-0.00" ? "+0.00" : s;
+}
+
+}  // namespace
+
+const Metrics& EvalResult::subset(const std::string& name) const {
+  for (const SubsetMetrics& s : subsets) {
+    if (s.name == name) return s.metrics;
+  }
+  throw std::out_of_range("EvalResult: no subset \"" + name + "\"");
+}
+
+EvalResult evaluate(const std::vector<PairRecord>& data,
+                    const std::vector<Coherence>& predictions,
+                    const EvalOptions& options) {
+  if (data.size() != predictions.size()) {
+    throw UserError("evaluate: " + std::to_string(data.size()) + " data rows but " +
+                    std::to_string(predictions.size()) + " predictions");
+  }
+  std::map<std::string, std::vector<Coherence>> gold_by_subset, pred_by_subset;
+  auto add = [&](const std::string& subset, Coherence g, Coherence p) {
+    gold_by_subset[subset].push_back(g);
+    pred_by_subset[subset].push_back(p);
+  };
+
+  // Triplets in order of first appearance; each collects its pairs' labels.
+  struct TripletLabels {
+    bool has_plan = false;
+    bool has_observation = false;
+    std::vector<Coherence> gold, predicted;
+  };
+  std::vector<std::string> triplet_order;
+  std::map<std::string, TripletLabels> triplets;
+
+  for (size_t i = 0; i < data.size(); ++i) {
+    const PairRecord& p = data[i];
+    Coherence g = gold_label(p, i);
+    Coherence y = predictions[i];
+    add("all", g, y);
+    if (p.premise_type == "plan") add("plan", g, y);
+    if (p.premise_type == "observation") add("observation", g, y);
+    if (std::find(options.unseen_task_types.begin(), options.unseen_task_types.end(),
+                  p.task_type) != options.unseen_task_types.end()) {
+      add("unseen", g, y);
+    }
+    auto [it, inserted] = triplets.try_emplace(p.task_id);
+    if (inserted) triplet_order.push_back(p.task_id);
+    TripletLabels& t = it->second;
+    t.has_plan |= p.premise_type == "plan";
+    t.has_observation |= p.premise_type == "observation";
+    t.gold.push_back(g);
+    t.predicted.push_back(y);
+  }
+  for (const std::string& id : triplet_order) {
+    const TripletLabels& t = triplets[id];
+    if (t.has_plan && t.has_observation) add("triplet", compose(t.gold), compose(t.predicted));
+  }
+
+  EvalResult result;
+  for (const std::string& name : kSubsetNames) {
+    result.subsets.push_back({name, compute_metrics(gold_by_subset[name], pred_by_subset[name])});
+  }
+  return result;
+}
+
+OrderedJson report_json(const EvalResult& result) {
+  OrderedJson subsets = OrderedJson::object();
+  for (const SubsetMetrics& s : result.subsets) {
+    const Metrics& m = s.metrics;
+    OrderedJson per_class = OrderedJson::object();
+    for (Coherence c : kClasses) {
+      const ClassMetrics& cm = m.of(c);
+      per_class[to_string(c)] = {{"precision", cm.precision},
+                                 {"recall", cm.recall},
+                                 {"f1", cm.f1},
+                                 {"support", cm.support}};
+    }
+    OrderedJson matrix = OrderedJson::array();
+    for (const auto& row : m.confusion) matrix.push_back(row);
+    OrderedJson entry;
+    entry["n"] = m.n;
+    entry["accuracy"] = m.accuracy;
+    entry["macro_f1"] = m.macro_f1;
+    entry["weighted_f1"] = m.weighted_f1;
+    entry["per_class"] = per_class;
+    entry["confusion"] = {{"labels", {"C", "E", "N"}}, {"matrix", matrix}};
+    subsets[s.name] = entry;
+  }
+  OrderedJson doc;
+  doc["subsets"] = subsets;
+  return doc;
+}
+
+EvalResult parse_report_json(const Json& doc, const std::string& source) {
+  JsonFields top(doc, source);
+  const Json& subsets = top.object("subsets");
+  top.finish();
+  EvalResult result;
+  for (const std::string& name : kSubsetNames) {
+    std::string where = source + ": subsets." + name;
+    if (!subsets.contains(name) || !subsets[name].is_object()) {
+      throw UserError(where + ": missing (expected an object)");
+    }
+    JsonFields f(subsets.at(name), where);
+    Metrics m;
+    f.require("n", &m.n);
+    f.require("accuracy", &m.accuracy);
+    f.require("macro_f1", &m.macro_f1);
+    f.require("weighted_f1", &m.weighted_f1);
+    const Json& per_class = f.object("per_class");
+    const Json& confusion = f.object("confusion");
+    f.finish();
+    JsonFields pc(per_class, where + ".per_class");
+    for (Coherence c : kClasses) {
+      const Json& cj = pc.object(to_string(c));
+      JsonFields cf(cj, where + ".per_class." + to_string(c));
+      ClassMetrics& cm = m.per_class[static_cast<int>(c)];
+      cf.require("precision", &cm.precision);
+      cf.require("recall", &cm.recall);
+      cf.require("f1", &cm.f1);
+      cf.require("support", &cm.support);
+      cf.finish();
+    }
+    pc.finish();
+    JsonFields cf(confusion, where + ".confusion");
+    std::vector<std::string> labels;
+    std::vector<std::vector<long long>> matrix;
+    cf.require("labels", &labels);
+    cf.require("matrix", &matrix);
+    cf.finish();
+    if (labels != std::vector<std::string>{"C", "E", "N"}) {
+      throw UserError(where + ".confusion: \"labels\" must be [\"C\", \"E\", \"N\"]");
+    }
+    if (matrix.size() != kNumCoherence) {
+      throw UserError(where + ".confusion: \"matrix\" must have 3 rows");
+    }
+    for (int g = 0; g < kNumCoherence; ++g) {
+      if (matrix[g].size() != kNumCoherence) {
+        throw UserError(where + ".confusion: \"matrix\" row " + std::to_string(g) +
+                        " must have 3 entries");
+      }
+      for (int p = 0; p < kNumCoherence; ++p) m.confusion[g][p] = matrix[g][p];
+    }
+    result.subsets.push_back({name, m});
+  }
+  return result;
+}
+
+namespace {
+
+// One "| name | ⊥ | ⊨ | ⊭ | macro |" row.
+std::string f1_row(const std::string& name,
+                   const std::array<double, kNumCoherence>& f1,
+                   double macro) {
+  return "| " + name + " | " + f2(f1[0]) + " | " + f2(f1[1]) + " | " + f2(f1[2]) + " | " +
+         f2(macro) + " |\n";
+}
+
+std::array<double, kNumCoherence> f1s(const Metrics& m) {
+  return {m.per_class[0].f1, m.per_class[1].f1, m.per_class[2].f1};
+}
+
+const char* kF1Header =
+    "| System | ⊥ (C) F1 | ⊨ (E) F1 | ⊭ (N) F1 | macro-F1 |\n"
+    "| --- | ---: | ---: | ---: | ---: |\n";
+
+std::string md_escape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '|' || ch == '*' || ch == '_' || ch == '`' || ch == '\\') out += '\\';
+    out += ch == '\n' ? ' ' : ch;
+  }
+  return out;
+}
+
+void append_subset_table(std::string* md,
+                         const std::string& heading,
+                         const Metrics& m,
+                         const std::string& ours,
+                         const PaperTable* paper,
+                         const std::string& system_name) {
+  *md += "## " + heading + " (n = " + std::to_string(m.n) + ")\n\n";
+  if (m.n == 0) {
+    *md += "No pairs of this subset are in the evaluated data.\n\n";
+    return;
+  }
+  *md += kF1Header;
+  *md += f1_row("**" + ours + "** (this run)", f1s(m), m.macro_f1);
+  if (paper != nullptr) {
+    for (const PaperRow& r : paper->rows) {
+      *md += f1_row(md_escape(r.system) + " (paper)", r.f1, r.macro_f1);
+    }
+    if (const PaperRow* same = paper_row(*paper, system_name)) {
+      *md += "| Δ this run − paper " + md_escape(same->system) + " | " +
+             signed2(m.per_class[0].f1 - same->f1[0]) + " | " +
+             signed2(m.per_class[1].f1 - same->f1[1]) + " | " +
+             signed2(m.per_class[2].f1 - same->f1[2]) + " | " +
+             signed2(m.macro_f1 - same->macro_f1) + " |\n";
+    }
+  }
+  *md += "\n";
+}
+
+}  // namespace
+
+std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
+  std::string ours = md_escape(info.system_name);
+  std::string md = "# Coherence evaluation: " + ours + "\n\n";
+  if (!info.data_source.empty()) md += "- Data: `" + info.data_source + "`\n";
+  if (!info.predictions_source.empty()) {
+    md += "- Predictions: `" + info.predictions_source + "`\n";
+  }
+  md += std::string("- cohex ") + version() + " (commit " + git_commit() + ")\n";
+  md += std::string("- Paper numbers: ") + kPaperCitation +
+        " (F1 per class and macro-F1, as published, two decimals)\n";
+  md += "- Classes: ⊥ = C (contradiction), ⊨ = E (supported), ⊭ = N (not supported)\n\n";
+
+  for (const PaperTable& t : paper_tables()) {
+    append_subset_table(&md, t.table + ": " + t.description, result.subset(t.subset), ours, &t,
+                        info.system_name);
+  }
+  append_subset_table(&md,
+                      "Triplet level (not in the paper): task_ids with both pairs, labels "
+                      "composed by the paper's rule",
+                      result.subset("triplet"), ours, nullptr, info.system_name);
+
+  md += "## Summary\n\n| Subset | n | accuracy | macro-F1 | weighted F1 |\n";
+  md += "| --- | ---: | ---: | ---: | ---: |\n";
+  for (const SubsetMetrics& s : result.subsets) {
+    md += fmt::format("| {} | {} | {:.3f} | {:.3f} | {:.3f} |\n", s.name, s.metrics.n,
+                      s.metrics.accuracy, s.metrics.macro_f1, s.metrics.weighted_f1);
+  }
+  md += "\n## Per-class precision and recall\n\n";
+  md += "| Subset | ⊥ P | ⊥ R | ⊨ P | ⊨ R | ⊭ P | ⊭ R |\n";
+  md += "| --- | ---: | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const SubsetMetrics& s : result.subsets) {
+    md += "| " + s.name;
+    for (const ClassMetrics& cm : s.metrics.per_class) {
+      md += fmt::format(" | {:.3f} | {:.3f}", cm.precision, cm.recall);
+    }
+    md += " |\n";
+  }
+  md += "\n## Confusion matrices (rows gold, columns predicted)\n\n";
+  for (const SubsetMetrics& s : result.subsets) {
+    md += "### " + s.name + " (n = " + std::to_string(s.metrics.n) + ")\n\n";
+    md += "| gold \\ predicted | ⊥ (C) | ⊨ (E) | ⊭ (N) | support |\n";
+    md += "| --- | ---: | ---: | ---: | ---: |\n";
+    for (Coherence g : kClasses) {
+      const auto& row = s.metrics.confusion[static_cast<int>(g)];
+      md += fmt::format("| {} ({}) | {} | {} | {} | {} |\n", symbol(g), to_string(g), row[0],
+                        row[1], row[2], s.metrics.of(g).support);
+    }
+    md += "\n";
+  }
+  return md;
+}
+
+}  // namespace cohex::eval

@@ -1,0 +1,122 @@
+#include "eval/run_eval.h"
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/run_info.h"
+#include "eval/model_predictions.h"
+#include "eval/paper_numbers.h"
+#include "eval/predictions_file.h"
+#include "eval/svg.h"
+
+namespace cohex::eval {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The paper row f1.svg compares against: the row of the same name when our system is one of
+// the paper's, else the paper's own system.
+const PaperRow* reference_row(const std::string& system_name, std::string* label) {
+  const PaperTable* table = paper_table_for("all");
+  if (table == nullptr) return nullptr;
+  const PaperRow* row = paper_row(*table, system_name);
+  if (row == nullptr) row = paper_row(*table, kPaperOursSystem);
+  if (row != nullptr) {
+    *label = "paper: " + row->system;
+    if (row->system == kPaperOursSystem) *label += " (DeBERTa-v3-base-NLI fine-tuned)";
+  }
+  return row;
+}
+
+void check_out_dir(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::exists(dir, ec)) return;
+  if (!fs::is_directory(dir, ec)) {
+    throw UserError(dir.string() + ": --out exists and is not a folder");
+  }
+  if (fs::is_empty(dir, ec) || fs::exists(dir / "report.json", ec)) return;
+  throw UserError(dir.string() +
+                  ": --out exists and holds files but no report.json; refusing to replace it "
+                  "(choose a new folder or remove it)");
+}
+
+std::string default_system_name(const EvalCommandOptions& o) {
+  fs::path p = o.model_dir.empty() ? fs::path(o.predictions_path) : fs::path(o.model_dir);
+  if (!p.has_filename()) p = p.parent_path();  // "runs/model/" → "runs/model"
+  std::string name = o.model_dir.empty() ? p.stem().string() : p.filename().string();
+  // A file just called predictions.jsonl says nothing; its folder does.
+  if (!o.model_dir.empty() || name != "predictions") return name.empty() ? "cohex" : name;
+  std::string parent = fs::absolute(p).parent_path().filename().string();
+  return parent.empty() ? name : parent;
+}
+
+}  // namespace
+
+void write_eval_outputs(const fs::path& dir,
+                        const EvalResult& result,
+                        const WriteOptions& options) {
+  check_out_dir(dir);
+  const Metrics& all = result.subset("all");
+  std::string reference_label;
+  const PaperRow* reference = reference_row(options.info.system_name, &reference_label);
+  std::string report = report_json(result).dump(2) + "\n";
+  std::string markdown = report_markdown(result, options.info);
+  std::string confusion =
+      confusion_svg(all, "Confusion matrix, all test pairs: " + options.info.system_name);
+  std::string f1 = f1_svg(all, options.info.system_name, reference, reference_label,
+                          "Per-class F1, all test pairs (Table I)");
+  write_dir_atomic(dir, [&](const fs::path& tmp) {
+    write_file_atomic(tmp / "report.json", report);
+    write_file_atomic(tmp / "report.md", markdown);
+    write_file_atomic(tmp / "confusion.svg", confusion);
+    write_file_atomic(tmp / "f1.svg", f1);
+    if (!options.predictions_jsonl.empty()) {
+      write_file_atomic(tmp / "predictions.jsonl", options.predictions_jsonl);
+    }
+    write_run_info(tmp.string(), options.command, options.config, /*seed=*/0);
+  });
+}
+
+EvalResult run_eval(const EvalCommandOptions& o, const std::string& command) {
+  if (o.model_dir.empty() == o.predictions_path.empty()) {
+    throw UserError("cohex eval: give exactly one of --model DIR and --predictions FILE");
+  }
+  if (o.batch_size < 1) throw UserError("cohex eval: --batch-size must be at least 1");
+  if (o.max_length < 8) throw UserError("cohex eval: --max-length must be at least 8");
+  if (o.out_dir.empty()) throw UserError("cohex eval: --out is required");
+  // Fail on an unusable --out before spending minutes on a model run.
+  check_out_dir(o.out_dir);
+
+  std::vector<PairRecord> data = read_pairs_tsv(o.data_path);
+  std::vector<Coherence> labels;
+  WriteOptions w;
+  w.info.system_name = o.system_name.empty() ? default_system_name(o) : o.system_name;
+  w.info.data_source = o.data_path;
+  if (!o.model_dir.empty()) {
+    w.info.predictions_source = "model " + o.model_dir;
+    ModelRunOptions run;
+    run.batch_size = o.batch_size;
+    run.max_length = o.max_length;
+    std::vector<PredictionRow> rows = predict_rows(o.model_dir, data, run);
+    for (const PredictionRow& r : rows) labels.push_back(r.label);
+    w.predictions_jsonl = format_predictions_jsonl(data, rows);
+  } else {
+    w.info.predictions_source = o.predictions_path;
+    labels = read_predictions_jsonl(o.predictions_path, data);
+  }
+  EvalResult result = evaluate(data, labels, o.eval);
+
+  w.command = command;
+  w.config = {
+      {"data", o.data_path},
+      {"model", o.model_dir.empty() ? Json(nullptr) : Json(o.model_dir)},
+      {"predictions", o.predictions_path.empty() ? Json(nullptr) : Json(o.predictions_path)},
+      {"out", o.out_dir},
+      {"batch_size", o.batch_size},
+      {"max_length", o.max_length},
+      {"name", w.info.system_name},
+      {"unseen_task_types", o.eval.unseen_task_types}};
+  write_eval_outputs(o.out_dir, result, w);
+  return result;
+}
+
+}  // namespace cohex::eval

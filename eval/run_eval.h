@@ -1,0 +1,49 @@
+#pragma once
+// The library side of `cohex eval`: evaluate a model or a predictions file on a split TSV and
+// write the report folder. The trainer and the experiment runner call these too.
+
+#include <filesystem>
+#include <string>
+
+#include "core/json_fields.h"
+#include "eval/report.h"
+
+namespace cohex::eval {
+
+/// What write_eval_outputs puts beside the numbers.
+struct WriteOptions {
+  ReportInfo info;                // names and sources shown in report.md and the charts
+  std::string command;            // the command line, recorded in run_info.json
+  Json config = Json::object();   // the resolved settings, recorded in run_info.json
+  std::string predictions_jsonl;  // predictions.jsonl's content; empty = no such file
+};
+
+/// Writes the report folder `dir` atomically (write_dir_atomic): report.json, report.md,
+/// confusion.svg and f1.svg (both for the `all` subset, f1.svg beside the paper's Table I
+/// "Ours" row), predictions.jsonl when given, and run_info.json.
+///
+/// To protect model folders and data from a mistyped --out, an existing `dir` is replaced only
+/// when it is empty or holds a previous report.json; anything else is a UserError.
+void write_eval_outputs(const std::filesystem::path& dir,
+                        const EvalResult& result,
+                        const WriteOptions& options);
+
+/// Options of `cohex eval`. Exactly one of model_dir and predictions_path is set.
+struct EvalCommandOptions {
+  std::string data_path;         // split TSV (task_id, task_type, premise_type, ..., label)
+  std::string model_dir;         // Hugging Face model folder to run, or empty
+  std::string predictions_path;  // predictions JSONL to score, or empty
+  std::string out_dir;           // report folder to write
+  int batch_size = 32;           // pairs per forward pass (model runs only)
+  int max_length = 512;          // truncation length in tokens, specials included (model runs)
+  std::string system_name;       // our row's name; empty = the model folder's or file's name
+  EvalOptions eval;              // subset definitions
+};
+
+/// Runs `cohex eval`: reads the data, gets predictions (by running the model through
+/// model/predict.h, whose labels are mapped to E/N/C by name, or from the predictions file),
+/// evaluates and writes the report folder. `command` is recorded in run_info.json. Returns the
+/// result. Bad input is a UserError.
+EvalResult run_eval(const EvalCommandOptions& options, const std::string& command);
+
+}  // namespace cohex::eval

@@ -1,0 +1,29 @@
+#pragma once
+// Standalone SVG charts of one evaluation subset: the confusion matrix as a heat map and the
+// per-class F1 as bars beside the paper's. Plain SVG 1.1, no scripts, no external resources, so
+// that a browser, an image viewer or a Markdown renderer shows them as they are.
+
+#include <string>
+
+#include "eval/metrics.h"
+#include "eval/paper_numbers.h"
+
+namespace cohex::eval {
+
+/// Escapes &, <, >, " and ' for XML text and attribute values.
+std::string xml_escape(const std::string& text);
+
+/// A heat-mapped 3×3 confusion matrix, rows gold and columns predicted (C, E, N, shown as
+/// ⊥ / ⊨ / ⊭). Each cell shows its count and its share of the gold row; the shade is that share,
+/// so a perfect classifier is a dark diagonal whatever the class sizes.
+std::string confusion_svg(const Metrics& metrics, const std::string& title);
+
+/// Bars of F1 for ⊥, ⊨, ⊭ and macro-F1: ours (`system_name`) and, when `reference` is not null,
+/// the paper's row beside each (labelled with `reference_name`). Every bar carries its value.
+std::string f1_svg(const Metrics& metrics,
+                   const std::string& system_name,
+                   const PaperRow* reference,
+                   const std::string& reference_name,
+                   const std::string& title);
+
+}  // namespace cohex::eval

@@ -1,0 +1,87 @@
+#include "model/auto.h"
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "model/bert.h"
+#include "model/deberta_v2.h"
+#include "model/roberta.h"
+
+namespace cohex::model {
+namespace fs = std::filesystem;
+
+namespace {
+
+// The Hugging Face class a saved folder names in "architectures", by model_type.
+std::string architecture_of(const std::string& model_type) {
+  if (model_type == "deberta-v2") return "DebertaV2ForSequenceClassification";
+  if (model_type == "bert") return "BertForSequenceClassification";
+  if (model_type == "roberta") return "RobertaForSequenceClassification";
+  throw UserError("model_type \"" + model_type + "\" cannot be saved");
+}
+
+}  // namespace
+
+SequenceClassifier create_classifier(const Json& config, const std::string& source) {
+  if (!config.is_object()) throw UserError(source + ": expected a JSON object");
+  auto it = config.find("model_type");
+  if (it == config.end() || !it->is_string()) {
+    throw UserError(source + ": missing or non-string \"model_type\"");
+  }
+  const std::string type = it->get<std::string>();
+  if (type == "deberta-v2") return make_deberta_v2(config, source);
+  if (type == "bert") return make_bert(config, source);
+  if (type == "roberta") return make_roberta(config, source);
+  throw UserError(source + ": model_type \"" + type +
+                  "\" is not supported (expected deberta-v2, bert or roberta)");
+}
+
+LoadedModel load_pretrained(const fs::path& dir, const LoadOptions& options) {
+  if (!fs::is_directory(dir)) throw UserError(dir.string() + ": model folder not found");
+  const fs::path config_path = dir / "config.json";
+  if (!fs::exists(config_path)) throw UserError(config_path.string() + ": file not found");
+  Json config = read_json_file(config_path.string());
+  if (options.dropout) {
+    if (*options.dropout < 0 || *options.dropout >= 1) {
+      throw UserError("dropout must be in [0, 1), got " + std::to_string(*options.dropout));
+    }
+    config["hidden_dropout_prob"] = *options.dropout;
+    config["attention_probs_dropout_prob"] = *options.dropout;
+  }
+  LoadedModel loaded;
+  loaded.model = create_classifier(config, config_path.string());
+  // The file read_model_weights picks, so that errors and warnings name it.
+  fs::path weights_path =
+      fs::exists(dir / "model.safetensors") ? dir / "model.safetensors" : dir / "pytorch_model.bin";
+  TensorMap weights = read_model_weights(dir);
+  loaded.report = load_weights(*loaded.model, weights, weights_path.string(),
+                               loaded.model->config().initializer_range);
+  if (!options.quiet) log_load_report(loaded.report, weights_path.string());
+  loaded.tokenizer = load_tokenizer(dir);
+  loaded.model->eval();
+  return loaded;
+}
+
+void save_pretrained(SequenceClassifierImpl& model,
+                     const Tokenizer& tokenizer,
+                     const fs::path& dir) {
+  const ClassifierConfig& c = model.config();
+  OrderedJson config = OrderedJson::parse(c.raw.dump());
+  OrderedJson id2label = OrderedJson::object(), label2id = OrderedJson::object();
+  for (size_t i = 0; i < c.id2label.size(); ++i) {
+    id2label[std::to_string(i)] = c.id2label[i];
+    label2id[c.id2label[i]] = static_cast<long long>(i);
+  }
+  config["architectures"] = OrderedJson::array({architecture_of(c.model_type)});
+  config["model_type"] = c.model_type;
+  config["id2label"] = id2label;
+  config["label2id"] = label2id;
+  config.erase("num_labels");  // id2label defines the labels
+  TensorMap tensors = state_dict(model);
+  write_dir_atomic(dir, [&](const fs::path& tmp) {
+    write_file_atomic(tmp / "config.json", config.dump(2) + "\n");
+    write_safetensors(tmp / "model.safetensors", tensors, {{"format", "pt"}});
+    tokenizer.save(tmp);
+  });
+}
+
+}  // namespace cohex::model

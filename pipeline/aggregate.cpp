@@ -1,0 +1,224 @@
+#include "pipeline/aggregate.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "core/run_info.h"
+#include "eval/metrics.h"
+#include "eval/paper_numbers.h"
+
+namespace cohex::pipeline {
+namespace {
+
+constexpr Coherence kOrder[] = {Coherence::kC, Coherence::kE, Coherence::kN};
+
+const char* symbol(Coherence c) {
+  switch (c) {
+    case Coherence::kC:
+      return "⊥";
+    case Coherence::kE:
+      return "⊨";
+    case Coherence::kN:
+      return "⊭";
+  }
+  return "?";
+}
+
+// F1 of class `c` (or macro-F1 when c is nullopt) of subset `subset` in every run.
+std::vector<double> collect(const SystemResult& s,
+                            const std::string& subset,
+                            std::optional<Coherence> c) {
+  std::vector<double> out;
+  for (const auto& r : s.runs) {
+    const eval::Metrics& m = r.eval.subset(subset);
+    out.push_back(c ? m.of(*c).f1 : m.macro_f1);
+  }
+  return out;
+}
+
+std::string cell(const std::vector<double>& values) {
+  MeanStd ms = mean_std(values);
+  if (values.size() <= 1) return fmt::format("{:.2f}", ms.mean);
+  return fmt::format("{:.2f} ± {:.2f}", ms.mean, ms.std);
+}
+
+std::vector<Coherence> gold_of(const std::vector<PairRecord>& test) {
+  std::vector<Coherence> gold;
+  gold.reserve(test.size());
+  for (const auto& p : test) gold.push_back(*parse_coherence(p.label));
+  return gold;
+}
+
+}  // namespace
+
+MeanStd mean_std(const std::vector<double>& values) {
+  MeanStd r;
+  if (values.empty()) return r;
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  r.mean = sum / values.size();
+  if (values.size() > 1) {
+    double ss = 0.0;
+    for (double v : values) ss += (v - r.mean) * (v - r.mean);
+    r.std = std::sqrt(ss / (values.size() - 1));
+  }
+  return r;
+}
+
+std::pair<double, double> bootstrap_macro_f1(const std::vector<Coherence>& gold,
+                                             const std::vector<std::vector<Coherence>>& runs,
+                                             int samples,
+                                             unsigned long long seed) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  if (samples <= 0 || gold.empty() || runs.empty()) return {nan, nan};
+  std::mt19937_64 engine(seed);
+  const size_t n = gold.size();
+  std::vector<double> scores;
+  scores.reserve(samples);
+  std::vector<size_t> idx(n);
+  std::vector<Coherence> g(n), p(n);
+  for (int s = 0; s < samples; ++s) {
+    for (size_t i = 0; i < n; ++i) idx[i] = engine() % n;
+    double total = 0.0;
+    for (const auto& run : runs) {
+      for (size_t i = 0; i < n; ++i) {
+        g[i] = gold[idx[i]];
+        p[i] = run[idx[i]];
+      }
+      total += eval::compute_metrics(g, p).macro_f1;
+    }
+    scores.push_back(total / runs.size());
+  }
+  std::sort(scores.begin(), scores.end());
+  // Percentiles by linear interpolation between order statistics (numpy's default).
+  auto pct = [&](double q) {
+    double pos = q * (scores.size() - 1);
+    size_t lo = static_cast<size_t>(std::floor(pos));
+    size_t hi = std::min(lo + 1, scores.size() - 1);
+    return scores[lo] + (pos - lo) * (scores[hi] - scores[lo]);
+  };
+  return {pct(0.025), pct(0.975)};
+}
+
+OrderedJson results_json(const ExperimentSummary& summary) {
+  OrderedJson out;
+  out["name"] = summary.name;
+  out["description"] = summary.description;
+  out["cohex_version"] = version();
+  out["git_commit"] = git_commit();
+  out["test"] = summary.test_source;
+  const auto gold = gold_of(summary.test);
+  OrderedJson systems = OrderedJson::array();
+  for (const auto& s : summary.systems) {
+    OrderedJson js;
+    js["name"] = s.name;
+    js["mode"] = s.mode;
+    js["hub_id"] = s.hub_id;
+    if (s.skipped) {
+      js["skipped"] = true;
+      js["reason"] = s.skip_reason;
+      systems.push_back(js);
+      continue;
+    }
+    js["seeds"] = OrderedJson::array();
+    for (const auto& r : s.runs) js["seeds"].push_back(r.seed);
+    OrderedJson subsets;
+    for (const auto& name : eval::kSubsetNames) {
+      OrderedJson sub;
+      for (Coherence c : kOrder) {
+        auto v = collect(s, name, c);
+        MeanStd ms = mean_std(v);
+        sub["f1"][to_string(c)] = {{"mean", ms.mean}, {"std", ms.std}, {"values", v}};
+      }
+      auto v = collect(s, name, std::nullopt);
+      MeanStd ms = mean_std(v);
+      sub["macro_f1"] = {{"mean", ms.mean}, {"std", ms.std}, {"values", v}};
+      subsets[name] = sub;
+    }
+    js["subsets"] = subsets;
+    std::vector<std::vector<Coherence>> preds;
+    for (const auto& r : s.runs) preds.push_back(r.predictions);
+    auto ci = bootstrap_macro_f1(gold, preds, summary.bootstrap_samples);
+    if (!std::isnan(ci.first)) {
+      js["macro_f1_ci95"] = {ci.first, ci.second};
+      js["bootstrap_samples"] = summary.bootstrap_samples;
+    }
+    js["runs"] = OrderedJson::array();
+    for (const auto& r : s.runs) js["runs"].push_back(r.dir);
+    systems.push_back(js);
+  }
+  out["systems"] = systems;
+  out["config"] = summary.config;
+  return out;
+}
+
+std::string results_markdown(const ExperimentSummary& summary) {
+  std::string md = fmt::format("# Experiment `{}`\n\n", summary.name);
+  if (!summary.description.empty()) md += summary.description + "\n\n";
+  md += fmt::format("Test split: `{}` ({} pairs). cohex {} (git {}).\n\n", summary.test_source,
+                    summary.test.size(), version(), git_commit());
+  const auto gold = gold_of(summary.test);
+  bool any_ran = false;
+  for (const auto& s : summary.systems) any_ran |= !s.skipped;
+
+  for (const auto& name : eval::kSubsetNames) {
+    const eval::PaperTable* paper = eval::paper_table_for(name);
+    if (paper) {
+      md += fmt::format("## {} — {}\n\n", paper->table, paper->description);
+    } else {
+      md += "## Triplet level (plan and observation pairs composed; not in the paper)\n\n";
+    }
+    md += "| System | Source | ⊥ (C) | ⊨ (E) | ⊭ (N) | Macro-F1 |\n|---|---|---|---|---|---|\n";
+    for (const auto& s : summary.systems) {
+      if (s.skipped) continue;
+      std::string seeds = s.runs.size() == 1 ? "1 run" : fmt::format("{} seeds", s.runs.size());
+      md +=
+          fmt::format("| {} | cohex ({}) | {} | {} | {} | {} |\n", s.name, seeds,
+                      cell(collect(s, name, Coherence::kC)), cell(collect(s, name, Coherence::kE)),
+                      cell(collect(s, name, Coherence::kN)), cell(collect(s, name, std::nullopt)));
+    }
+    if (paper) {
+      for (const auto& row : paper->rows) {
+        md += fmt::format("| {} | paper | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", row.system,
+                          row.f1[0], row.f1[1], row.f1[2], row.macro_f1);
+      }
+    }
+    if (!any_ran) md += "\n(no system ran: see the skipped systems below)\n";
+    md += "\n";
+  }
+
+  md += "## Macro-F1 confidence intervals (Table I subset)\n\n";
+  md += fmt::format(
+      "95% percentile bootstrap over the {} test pairs, {} resamples, averaged over seeds.\n\n",
+      summary.test.size(), summary.bootstrap_samples);
+  md += "| System | Macro-F1 | 95% CI |\n|---|---|---|\n";
+  for (const auto& s : summary.systems) {
+    if (s.skipped) continue;
+    std::vector<std::vector<Coherence>> preds;
+    for (const auto& r : s.runs) preds.push_back(r.predictions);
+    auto ci = bootstrap_macro_f1(gold, preds, summary.bootstrap_samples);
+    md += fmt::format("| {} | {} | {} |\n", s.name, cell(collect(s, "all", std::nullopt)),
+                      std::isnan(ci.first) ? std::string("–")
+                                           : fmt::format("[{:.3f}, {:.3f}]", ci.first, ci.second));
+  }
+  md += "\n";
+
+  bool any_skipped = false;
+  for (const auto& s : summary.systems) any_skipped |= s.skipped;
+  if (any_skipped) {
+    md += "## Skipped systems\n\n";
+    for (const auto& s : summary.systems) {
+      if (s.skipped) md += fmt::format("- **{}**: {}\n", s.name, s.skip_reason);
+    }
+    md += "\n";
+  }
+  md += fmt::format("Paper numbers: {}.\n\n", eval::kPaperCitation);
+  md += "## Configuration\n\n```json\n" + summary.config.dump(2) + "\n```\n";
+  return md;
+}
+
+}  // namespace cohex::pipeline

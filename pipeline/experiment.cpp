@@ -1,0 +1,243 @@
+#include "pipeline/experiment.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <map>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/run_info.h"
+#include "datagen/numpy_random.h"
+#include "datagen/split.h"
+#include "eval/predictions_file.h"
+#include "eval/run_eval.h"
+#include "train/trainer.h"
+
+namespace cohex::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool is_counterfactual(const PairRecord& p) {
+  return p.task_id.find("autogen") != std::string::npos;
+}
+
+// The failure family of a counterfactual task_id: the suffix after "autogen_".
+std::string family_of(const std::string& task_id) {
+  auto pos = task_id.find("autogen_");
+  return pos == std::string::npos ? "" : task_id.substr(pos + 8);
+}
+
+// A folder name for a system: letters and digits kept, runs of anything else → '-'.
+std::string slug(const std::string& name) {
+  std::string out;
+  for (unsigned char c : name) {
+    if (std::isalnum(c)) {
+      out += static_cast<char>(std::tolower(c));
+    } else if (!out.empty() && out.back() != '-') {
+      out += '-';
+    }
+  }
+  while (!out.empty() && out.back() == '-') out.pop_back();
+  return out.empty() ? "system" : out;
+}
+
+struct SplitPaths {
+  std::string train, val, test;
+};
+
+SplitPaths prepare_split(const ExperimentConfig& config, const fs::path& out_dir) {
+  SplitPaths paths;
+  if (!config.data.split_dir.empty()) {
+    fs::path dir = resolve_data_path(config.data.split_dir, "");
+    paths = {(dir / "train.csv").string(), (dir / "val.csv").string(), (dir / "test.csv").string()};
+  } else {
+    fs::path dir = out_dir / "data";
+    paths = {(dir / "train.csv").string(), (dir / "val.csv").string(), (dir / "test.csv").string()};
+    if (!fs::exists(paths.test)) {
+      datagen::SplitFilesOptions s;
+      s.robofail_path = resolve_data_path(config.data.rf, "");
+      s.counterfactual_path = resolve_data_path(config.data.cf, "");
+      s.out_dir = dir.string();
+      s.split.seed = static_cast<uint32_t>(config.data.split_seed);
+      datagen::write_split_files(s);
+      fmt::print(stderr, "experiment: split written to {}\n", dir.string());
+    }
+  }
+  for (const auto* p : {&paths.train, &paths.val, &paths.test}) {
+    if (!fs::exists(*p)) throw UserError(*p + ": split file not found");
+  }
+  return paths;
+}
+
+}  // namespace
+
+std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
+                                           const TrainDataFilter& filter,
+                                           long long seed) {
+  std::vector<PairRecord> kept;
+  for (const auto& p : train) {
+    const bool cf = is_counterfactual(p);
+    if (filter.exclude == "counterfactual" && cf) continue;
+    if (filter.exclude == "robofail" && !cf) continue;
+    if (cf && !filter.families.empty()) {
+      const std::string fam = family_of(p.task_id);
+      if (std::find(filter.families.begin(), filter.families.end(), fam) == filter.families.end()) {
+        continue;
+      }
+    }
+    kept.push_back(p);
+  }
+  for (const auto& extra : filter.add) {
+    auto more = read_pairs_tsv(extra);
+    kept.insert(kept.end(), more.begin(), more.end());
+  }
+  if (filter.fraction < 1.0 && !kept.empty()) {
+    // A stratified sample, as train_test_split(kept, train_size=fraction, stratify=labels).
+    std::vector<std::string> labels;
+    for (const auto& p : kept) labels.push_back(p.label);
+    auto idx = datagen::stratified_train_test_split(labels, 1.0 - filter.fraction,
+                                                    static_cast<uint32_t>(seed));
+    std::vector<PairRecord> sample;
+    for (size_t i : idx.train) sample.push_back(kept[i]);
+    kept = std::move(sample);
+  }
+  if (kept.empty()) throw UserError("train_data filter keeps no training pairs");
+  return kept;
+}
+
+std::string system_model_dir(const SystemConfig& system, const std::string& models_dir) {
+  fs::path p(system.model);
+  if (p.is_absolute() || fs::exists(p / "config.json")) return p.string();
+  return (fs::path(models_dir) / p).string();
+}
+
+ExperimentSummary run_experiment(const ExperimentConfig& config,
+                                 const ExperimentRunOptions& options) {
+  const std::string models_dir =
+      options.models_dir.empty() ? config.models_dir : options.models_dir;
+  const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
+  const fs::path out_dir = !options.output_dir.empty()  ? fs::path(options.output_dir)
+                           : !config.output_dir.empty() ? fs::path(config.output_dir)
+                                                        : fs::path("experiments") / config.name;
+
+  ExperimentSummary summary;
+  summary.name = config.name;
+  summary.description = config.description;
+  summary.bootstrap_samples = config.bootstrap_samples;
+  OrderedJson cfg;
+  cfg["models_dir"] = models_dir;
+  cfg["seeds"] = seeds;
+  cfg["data"] = {{"split_dir", config.data.split_dir},
+                 {"rf", config.data.rf},
+                 {"cf", config.data.cf},
+                 {"split_seed", config.data.split_seed}};
+  cfg["systems"] = OrderedJson::array();
+  for (const auto& s : config.systems) {
+    cfg["systems"].push_back({{"name", s.name},
+                              {"hub_id", s.hub_id},
+                              {"model", system_model_dir(s, models_dir)},
+                              {"mode", s.mode},
+                              {"recipe", s.recipe},
+                              {"set", s.set},
+                              {"source", s.source}});
+  }
+  summary.config = Json::parse(cfg.dump());
+
+  // Which systems can run: their checkpoint folder must hold a config.json.
+  std::vector<bool> runnable;
+  for (const auto& s : config.systems) {
+    SystemResult r;
+    r.name = s.name;
+    r.mode = s.mode;
+    r.hub_id = s.hub_id;
+    const std::string dir = system_model_dir(s, models_dir);
+    if (!fs::exists(fs::path(dir) / "config.json")) {
+      r.skipped = true;
+      r.skip_reason = fmt::format(
+          "checkpoint not found: download {} into {}/ (e.g. `git clone "
+          "https://huggingface.co/{} {}`)",
+          s.hub_id.empty() ? "the model" : s.hub_id, dir, s.hub_id, dir);
+    }
+    runnable.push_back(!r.skipped);
+    summary.systems.push_back(std::move(r));
+  }
+  for (const auto& s : summary.systems) {
+    fmt::print(stderr, "experiment {}: {:<40} {}\n", config.name, s.name,
+               s.skipped ? "SKIPPED — " + s.skip_reason : s.mode);
+  }
+  if (options.dry_run) return summary;
+
+  bool any = false;
+  for (bool r : runnable) any |= r;
+  SplitPaths split;
+  if (any) {
+    split = prepare_split(config, out_dir);
+    summary.test_source = split.test;
+    summary.test = read_pairs_tsv(split.test);
+  }
+
+  for (size_t i = 0; i < config.systems.size(); ++i) {
+    if (!runnable[i]) continue;
+    const SystemConfig& sys = config.systems[i];
+    SystemResult& result = summary.systems[i];
+    const std::string model_dir = system_model_dir(sys, models_dir);
+    const std::vector<long long> sys_seeds =
+        sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
+    for (long long seed : sys_seeds) {
+      const fs::path run_dir =
+          out_dir / "runs" / slug(sys.name) /
+          (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
+      fs::create_directories(run_dir);
+      std::string eval_model = model_dir;
+      if (sys.mode == "fine-tune") {
+        std::string train_path = split.train;
+        if (!sys.train_data.is_identity()) {
+          auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed);
+          train_path = (run_dir / "train.tsv").string();
+          write_pairs_tsv(train_path, pairs);
+        }
+        std::vector<std::string> overrides = sys.set;
+        overrides.push_back("model.init=" + model_dir);
+        overrides.push_back("data.train=" + train_path);
+        overrides.push_back("data.val=" + split.val);
+        overrides.push_back("data.test=");
+        overrides.push_back(fmt::format("train.seed={}", seed));
+        overrides.push_back("output_dir=" + (run_dir / "train").string());
+        train::TrainConfig tc = train::load_train_config(sys.recipe, overrides);
+        const fs::path best = run_dir / "train" / "best";
+        if (fs::exists(run_dir / "train" / "metrics.json") && fs::exists(best / "config.json")) {
+          fmt::print(stderr, "experiment: {} seed {}: reusing finished training in {}\n", sys.name,
+                     seed, (run_dir / "train").string());
+        } else {
+          train::RunOptions ro;
+          ro.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
+          ro.command = options.command;
+          train::run_training(tc, ro);
+        }
+        eval_model = best.string();
+      }
+      eval::EvalCommandOptions eo;
+      eo.data_path = split.test;
+      eo.model_dir = eval_model;
+      eo.out_dir = (run_dir / "eval").string();
+      eo.system_name = sys.name;
+      RunResult run;
+      run.seed = seed;
+      run.eval = eval::run_eval(eo, options.command);
+      run.predictions = eval::read_predictions_jsonl(
+          (run_dir / "eval" / "predictions.jsonl").string(), summary.test);
+      run.dir = run_dir.string();
+      result.runs.push_back(std::move(run));
+    }
+  }
+
+  write_file_atomic(out_dir / "results.md", results_markdown(summary));
+  write_file_atomic(out_dir / "results.json", results_json(summary).dump(2) + "\n");
+  write_run_info(out_dir.string(), options.command, summary.config, seeds.front());
+  fmt::print(stderr, "experiment: results in {}\n", (out_dir / "results.md").string());
+  return summary;
+}
+
+}  // namespace cohex::pipeline

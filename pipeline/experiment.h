@@ -1,0 +1,39 @@
+#pragma once
+// `cohex experiment CONFIG`: split (if needed) → train → eval for every system of an
+// experiment whose checkpoint is present, over seeds, then results.md / results.json.
+
+#include <string>
+#include <vector>
+
+#include "core/pair_record.h"
+#include "pipeline/aggregate.h"
+#include "pipeline/experiment_config.h"
+
+namespace cohex::pipeline {
+
+/// Command-line settings that override the experiment file.
+struct ExperimentRunOptions {
+  std::string models_dir;        // overrides the config's models_dir ("" keeps it)
+  std::vector<long long> seeds;  // overrides the config's seeds (empty keeps them)
+  std::string output_dir;        // overrides experiments/<name> ("" keeps it)
+  bool dry_run = false;          // only list what would run and what is skipped
+  std::string command;           // the command line, for run_info.json
+};
+
+/// Keeps the training pairs `filter` selects (see TrainDataFilter); `seed` drives the
+/// stratified fraction sample (numpy-compatible RandomState, as the paper split).
+std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
+                                           const TrainDataFilter& filter,
+                                           long long seed);
+
+/// The folder a system's checkpoint is expected in: `model` if absolute or an existing
+/// relative path, else models_dir/model.
+std::string system_model_dir(const SystemConfig& system, const std::string& models_dir);
+
+/// Runs the experiment and writes <output>/results.md, results.json and run_info.json (each
+/// atomically). Systems whose checkpoint folder lacks config.json are skipped, with the hub id
+/// and the folder to download it to; nothing runs silently. Returns the summary.
+ExperimentSummary run_experiment(const ExperimentConfig& config,
+                                 const ExperimentRunOptions& options);
+
+}  // namespace cohex::pipeline

@@ -1,0 +1,111 @@
+#include "pipeline/experiment_config.h"
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/paths.h"
+
+namespace cohex::pipeline {
+namespace fs = std::filesystem;
+
+std::string resolve_data_path(const std::string& path, const std::string& dir) {
+  if (path.empty()) return path;
+  if (path.rfind("coexp:", 0) == 0) return (require_coexp_dir() / path.substr(6)).string();
+  fs::path p(path);
+  if (p.is_absolute() || dir.empty()) return p.string();
+  return (fs::path(dir) / p).lexically_normal().string();
+}
+
+SystemConfig parse_system_config(const Json& doc,
+                                 const std::string& source,
+                                 const std::string& dir) {
+  SystemConfig s;
+  s.source = source;
+  JsonFields f(doc, source);
+  f.require("name", &s.name);
+  f.get("hub_id", &s.hub_id);
+  f.require("model", &s.model);
+  f.require("mode", &s.mode);
+  f.get("recipe", &s.recipe);
+  f.get("set", &s.set);
+  const Json& td = f.object("train_data");
+  f.finish();
+  JsonFields t(td, source + ": train_data");
+  t.get("exclude", &s.train_data.exclude);
+  t.get("families", &s.train_data.families);
+  t.get("fraction", &s.train_data.fraction);
+  t.get("add", &s.train_data.add);
+  t.finish();
+  if (s.mode != "zero-shot" && s.mode != "fine-tune") {
+    throw UserError(source + ": key \"mode\" must be zero-shot or fine-tune, got \"" + s.mode +
+                    "\"");
+  }
+  if (s.mode == "fine-tune" && s.recipe.empty()) {
+    throw UserError(source +
+                    ": a fine-tune system needs a \"recipe\" (e.g. configs/train/paper.json)");
+  }
+  const auto& ex = s.train_data.exclude;
+  if (!ex.empty() && ex != "robofail" && ex != "counterfactual") {
+    throw UserError(source + ": train_data.exclude must be robofail or counterfactual, got \"" +
+                    ex + "\"");
+  }
+  if (!(s.train_data.fraction > 0.0 && s.train_data.fraction <= 1.0)) {
+    throw UserError(source + ": train_data.fraction must be in (0, 1]");
+  }
+  if (!s.recipe.empty()) s.recipe = resolve_data_path(s.recipe, dir);
+  for (auto& a : s.train_data.add) a = resolve_data_path(a, dir);
+  return s;
+}
+
+ExperimentConfig load_experiment_config(const std::string& path) {
+  Json doc = read_json_file(path);
+  const std::string dir = fs::path(path).parent_path().string();
+  ExperimentConfig c;
+  JsonFields f(doc, path);
+  f.require("name", &c.name);
+  f.get("description", &c.description);
+  f.get("seeds", &c.seeds);
+  f.get("models_dir", &c.models_dir);
+  f.get("output_dir", &c.output_dir);
+  f.get("bootstrap_samples", &c.bootstrap_samples);
+  const Json& data = f.object("data");
+  Json systems = Json::array();
+  f.require("systems", &systems);
+  f.finish();
+
+  JsonFields d(data, path + ": data");
+  d.get("split_dir", &c.data.split_dir);
+  d.get("rf", &c.data.rf);
+  d.get("cf", &c.data.cf);
+  d.get("split_seed", &c.data.split_seed);
+  d.finish();
+  if (c.data.split_dir.empty() == (c.data.rf.empty() || c.data.cf.empty())) {
+    throw UserError(path + ": data needs either split_dir or both rf and cf");
+  }
+  if (c.seeds.empty()) throw UserError(path + ": seeds must not be empty");
+  if (c.bootstrap_samples < 0) throw UserError(path + ": bootstrap_samples must be >= 0");
+  if (!systems.is_array() || systems.empty()) {
+    throw UserError(path + ": systems must be a non-empty list of files or objects");
+  }
+  for (size_t i = 0; i < systems.size(); ++i) {
+    const Json& s = systems[i];
+    if (s.is_string()) {
+      std::string file = resolve_data_path(s.get<std::string>(), dir);
+      c.systems.push_back(
+          parse_system_config(read_json_file(file), file, fs::path(file).parent_path().string()));
+    } else if (s.is_object()) {
+      c.systems.push_back(
+          parse_system_config(s, path + ": systems[" + std::to_string(i) + "]", dir));
+    } else {
+      throw UserError(path + ": systems[" + std::to_string(i) + "] must be a file name or object");
+    }
+  }
+  // Paths in the data section are relative to the experiment file.
+  if (c.data.split_dir.rfind("coexp:", 0) != 0)
+    c.data.split_dir = resolve_data_path(c.data.split_dir, dir);
+  if (c.data.rf.rfind("coexp:", 0) != 0) c.data.rf = resolve_data_path(c.data.rf, dir);
+  if (c.data.cf.rfind("coexp:", 0) != 0) c.data.cf = resolve_data_path(c.data.cf, dir);
+  return c;
+}
+
+}  // namespace cohex::pipeline

@@ -1,0 +1,78 @@
+#pragma once
+// Typed experiment configs: one file per system of the paper (configs/paper/*.json) and lists of
+// systems with their data and seeds (configs/paper/all.json, ablations in configs/ablations/).
+
+#include <string>
+#include <vector>
+
+#include "core/json_fields.h"
+
+namespace cohex::pipeline {
+
+/// Which pairs of the training split a system trains on (dataset ablations, Sec. V).
+struct TrainDataFilter {
+  // "" keeps every pair; "robofail" drops the RoboFail pairs; "counterfactual" drops the
+  // counterfactual ones (task_ids with "autogen", the authors' CounterFactual records).
+  std::string exclude;
+  // Failure families (task_id suffix after "autogen_", e.g. "dropped_e") to keep among the
+  // counterfactual pairs; empty keeps all.
+  std::vector<std::string> families;
+  // Fraction of the (filtered) training pairs to keep, a seeded stratified sample; 1 = all.
+  double fraction = 1.0;
+  // Extra split TSVs appended to the training pairs (e.g. a generated counterfactual set).
+  std::vector<std::string> add;
+
+  bool is_identity() const {
+    return exclude.empty() && families.empty() && fraction == 1.0 && add.empty();
+  }
+};
+
+/// One system: a table row of the paper or an ablation.
+struct SystemConfig {
+  std::string name;              // row name in results.md (the paper's row name where it is one)
+  std::string hub_id;            // Hugging Face hub id of the starting checkpoint
+  std::string model;             // its folder: absolute, or relative to the experiment's models_dir
+  std::string mode;              // "zero-shot" (predict with the NLI head) or "fine-tune"
+  std::string recipe;            // training config (configs/train/*.json) for mode fine-tune
+  std::vector<std::string> set;  // --set overrides applied to the recipe
+  TrainDataFilter train_data;    // which training pairs (fine-tune only)
+  std::string source;            // the file this system was read from (for messages)
+};
+
+/// Where the experiment's pairs come from.
+struct ExperimentData {
+  // A folder with train.csv, val.csv, test.csv ("coexp:preprocessed" = the authors' split).
+  std::string split_dir;
+  // Or the JSON datasets to split with `cohex split` semantics into <output>/data/.
+  std::string rf;
+  std::string cf;
+  long long split_seed = 0;  // random_state of both train_test_split calls
+};
+
+/// An experiment: systems × seeds on one data split.
+struct ExperimentConfig {
+  std::string name;         // experiments/<name>/ unless output_dir is set
+  std::string description;  // one line for results.md
+  ExperimentData data;      // the split
+  std::vector<SystemConfig> systems;
+  std::vector<long long> seeds = {0};  // training seeds (zero-shot systems run once)
+  std::string models_dir = "models";   // where the hub checkpoints are expected
+  std::string output_dir;              // "" = experiments/<name>
+  int bootstrap_samples = 1000;        // resamples for the macro-F1 95% CI; 0 = none
+};
+
+/// Reads an experiment file. `systems` entries are file names (relative to the experiment file)
+/// or inline system objects. Relative paths inside a system file are relative to that file,
+/// except `coexp:` paths (the authors' data folder) and `model` (relative to models_dir).
+/// Unknown keys and wrong types are UserErrors naming the file and key.
+ExperimentConfig load_experiment_config(const std::string& path);
+
+/// Parses one system object (exposed for tests); `dir` resolves relative paths.
+SystemConfig parse_system_config(const Json& doc,
+                                 const std::string& source,
+                                 const std::string& dir);
+
+/// Resolves `coexp:REL` against the authors' data folder and a relative path against `dir`.
+std::string resolve_data_path(const std::string& path, const std::string& dir);
+
+}  // namespace cohex::pipeline

@@ -1,0 +1,111 @@
+#include "train/export.h"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+#include "core/error.h"
+#include "model/auto.h"
+#include "model/batching.h"
+#include "model/deberta_v2.h"
+#include "model/weights.h"
+#include "train/model_init.h"
+
+namespace cohex::train {
+namespace fs = std::filesystem;
+
+namespace {
+
+void set_default(Json* config, const char* key, const Json& value) {
+  if (!config->contains(key) || (*config)[key].is_null()) (*config)[key] = value;
+}
+
+// Writes out the DeBERTa-v2 fields config.json left to defaults, with cohex's (= transformers
+// 4.27 DebertaV2Config's) values.
+void fill_deberta_v2(const model::DebertaV2Config& c, Json* j) {
+  set_default(j, "vocab_size", c.vocab_size);
+  set_default(j, "hidden_size", c.hidden_size);
+  set_default(j, "num_hidden_layers", c.num_hidden_layers);
+  set_default(j, "num_attention_heads", c.num_attention_heads);
+  set_default(j, "intermediate_size", c.intermediate_size);
+  set_default(j, "hidden_act", c.hidden_act);
+  set_default(j, "hidden_dropout_prob", c.hidden_dropout_prob);
+  set_default(j, "attention_probs_dropout_prob", c.attention_probs_dropout_prob);
+  set_default(j, "max_position_embeddings", c.max_position_embeddings);
+  set_default(j, "type_vocab_size", c.type_vocab_size);
+  set_default(j, "initializer_range", c.base.initializer_range);
+  set_default(j, "layer_norm_eps", c.layer_norm_eps);
+  set_default(j, "relative_attention", c.relative_attention);
+  set_default(j, "max_relative_positions", c.max_relative_positions);
+  if (c.pad_token_id) set_default(j, "pad_token_id", *c.pad_token_id);
+  set_default(j, "position_biased_input", c.position_biased_input);
+  Json pos_att = Json::array();
+  if (c.p2c) pos_att.push_back("p2c");
+  if (c.c2p) pos_att.push_back("c2p");
+  set_default(j, "pos_att_type", pos_att);
+  set_default(j, "pooler_dropout", c.pooler_dropout);
+  set_default(j, "pooler_hidden_act", c.pooler_hidden_act);
+  set_default(j, "pooler_hidden_size",
+              c.pooler_hidden_size > 0 ? c.pooler_hidden_size : c.hidden_size);
+  set_default(j, "share_att_key", c.share_att_key);
+  set_default(j, "position_buckets", c.position_buckets);
+  set_default(j, "norm_rel_ebd", c.norm_rel_ebd_layer_norm ? "layer_norm" : "none");
+}
+
+// Logits of a fixed probe pair, for checking the round trip.
+torch::Tensor probe_logits(model::SequenceClassifierImpl& m, const model::Tokenizer& tok) {
+  torch::NoGradGuard no_grad;
+  m.eval();
+  model::Encoding e = tok.encode_pair("Robot attempts to pick up pot. Robot sees pot on stove.",
+                                      "The robot dropped the pot.", /*max_length=*/64);
+  model::Batch b = model::collate({&e}, tok.pad_id(), m.uses_token_type_ids());
+  return m.forward(b);
+}
+
+}  // namespace
+
+Json export_config(const model::SequenceClassifierImpl& m) {
+  Json config = hf_ready_config(m.config().raw);
+  if (const auto* d = dynamic_cast<const model::DebertaV2ClassifierImpl*>(&m)) {
+    fill_deberta_v2(d->deberta_config(), &config);
+  }
+  config["torch_dtype"] = "float32";
+  return config;
+}
+
+ExportResult export_model(const fs::path& checkpoint, const fs::path& out) {
+  ExportResult result;
+  result.source = checkpoint;
+  if (!fs::exists(checkpoint / "config.json") && fs::exists(checkpoint / "best" / "config.json")) {
+    result.source = checkpoint / "best";
+  }
+  if (!fs::exists(result.source / "config.json")) {
+    throw UserError(checkpoint.string() +
+                    ": not a model folder (no config.json; expected a checkpoint-<step>/, best/, "
+                    "final/ or a training output folder)");
+  }
+  result.out = out;
+  // save_pretrained replaces `out` as a whole: never let that be a folder of something else.
+  std::error_code ec;
+  if (fs::exists(out) &&
+      !(fs::is_directory(out) && (fs::is_empty(out, ec) || fs::exists(out / "config.json")))) {
+    throw UserError(out.string() + ": exists and is not a model folder; choose a new --out");
+  }
+  InitializedModel loaded = load_model_folder(result.source);
+  // Rebuilt from the export config, so that the in-memory model is exactly what is saved.
+  Json config = export_config(*loaded.model);
+  model::SequenceClassifier exported =
+      build_classifier(config, model::state_dict(*loaded.model), result.source.string());
+  model::save_pretrained(*exported, *loaded.tokenizer, out);
+
+  InitializedModel reloaded = load_model_folder(out);
+  torch::Tensor before = probe_logits(*loaded.model, *loaded.tokenizer);
+  torch::Tensor after = probe_logits(*reloaded.model, *reloaded.tokenizer);
+  if (!torch::equal(before, after)) {
+    throw std::runtime_error("export of " + result.source.string() + " to " + out.string() +
+                             " changed the model's logits");
+  }
+  return result;
+}
+
+}  // namespace cohex::train

@@ -1,0 +1,249 @@
+#include "train/options.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "core/file_util.h"
+#include "core/paths.h"
+
+namespace cohex::train {
+namespace fs = std::filesystem;
+
+const std::vector<std::string> kSchedulers = {"linear", "constant", "constant_with_warmup",
+                                              "cosine"};
+const std::vector<std::string> kSelectBest = {"val_macro_f1", "val_loss", "last"};
+
+namespace {
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+// Range checks: one line naming the section and the key.
+template <typename T>
+void check_at_least(const JsonFields& f, const char* key, T value, T low) {
+  if (value < low) {
+    throw UserError(
+        fmt::format("{}: key \"{}\" must be >= {} (got {})", f.where(), key, low, value));
+  }
+}
+
+void check_open_unit(const JsonFields& f, const char* key, double value, bool allow_zero) {
+  bool ok = std::isfinite(value) && value < 1.0 && (allow_zero ? value >= 0.0 : value > 0.0);
+  if (!ok) {
+    throw UserError(fmt::format("{}: key \"{}\" must be in {}0, 1) (got {})", f.where(), key,
+                                allow_zero ? "[" : "(", value));
+  }
+}
+
+void check_one_of(const JsonFields& f,
+                  const char* key,
+                  const std::string& value,
+                  const std::vector<std::string>& valid) {
+  if (std::find(valid.begin(), valid.end(), value) == valid.end()) {
+    throw UserError(fmt::format("{}: key \"{}\" must be one of {} (got \"{}\")", f.where(), key,
+                                join(valid), value));
+  }
+}
+
+void parse_model(const Json& j, const std::string& where, ModelOptions* m) {
+  JsonFields f(j, where);
+  f.require("init", &m->init);
+  f.get("tokenizer", &m->tokenizer);
+  double dropout = std::nan("");
+  f.get("dropout", &dropout);
+  if (!std::isnan(dropout)) {
+    check_open_unit(f, "dropout", dropout, /*allow_zero=*/true);
+    m->dropout = dropout;
+  }
+  f.get("max_length", &m->max_length);
+  f.finish();
+  check_at_least(f, "max_length", m->max_length, 0);
+  if (m->max_length > 0 && m->max_length < 4) {
+    throw UserError(f.where() + ": key \"max_length\" must be 0 (no truncation) or >= 4 (got " +
+                    std::to_string(m->max_length) + ")");
+  }
+  if (m->init.empty()) throw UserError(f.where() + ": key \"init\" must not be empty");
+}
+
+void parse_data(const Json& j, const std::string& where, DataOptions* d) {
+  JsonFields f(j, where);
+  f.require("train", &d->train);
+  f.require("val", &d->val);
+  f.get("test", &d->test);
+  f.finish();
+  if (d->train.empty()) throw UserError(f.where() + ": key \"train\" must not be empty");
+  if (d->val.empty()) throw UserError(f.where() + ": key \"val\" must not be empty");
+}
+
+// eval_every is "epoch" or a positive step count (a JSON integer or a digit string, so that
+// `--set train.eval_every=100` works either way).
+EvalEvery parse_eval_every(const JsonFields& f, const Json& v) {
+  EvalEvery e;
+  auto bad = [&] {
+    return UserError(f.where() +
+                     ": key \"eval_every\" must be \"epoch\" or a positive number of steps (got " +
+                     v.dump() + ")");
+  };
+  if (v.is_string()) {
+    std::string s = v.get<std::string>();
+    if (s == "epoch") return e;
+    if (s.empty() || !std::all_of(s.begin(), s.end(), ::isdigit) || s.size() > 15) throw bad();
+    e.epoch = false;
+    e.steps = std::stoll(s);
+  } else if (v.is_number_integer()) {
+    e.epoch = false;
+    e.steps = v.get<long long>();
+  } else {
+    throw bad();
+  }
+  if (e.steps <= 0) throw bad();
+  return e;
+}
+
+void parse_train(const Json& j, const std::string& where, TrainOptions* t) {
+  JsonFields f(j, where);
+  f.get("epochs", &t->epochs);
+  f.get("batch_size", &t->batch_size);
+  f.get("learning_rate", &t->learning_rate);
+  f.get("weight_decay", &t->weight_decay);
+  f.get("label_smoothing", &t->label_smoothing);
+  f.get("warmup_steps", &t->warmup_steps);
+  f.get("scheduler", &t->scheduler);
+  f.get("adam_beta1", &t->adam_beta1);
+  f.get("adam_beta2", &t->adam_beta2);
+  f.get("adam_epsilon", &t->adam_epsilon);
+  f.get("max_grad_norm", &t->max_grad_norm);
+  f.get("shuffle", &t->shuffle);
+  f.get("seed", &t->seed);
+  f.get("threads", &t->threads);
+  Json eval_every;
+  f.get("eval_every", &eval_every);
+  if (!eval_every.is_null()) t->eval_every = parse_eval_every(f, eval_every);
+  f.get("select_best", &t->select_best);
+  f.get("keep_checkpoints", &t->keep_checkpoints);
+  f.finish();
+
+  check_at_least(f, "epochs", t->epochs, 1);
+  check_at_least(f, "batch_size", t->batch_size, 1);
+  if (!(t->learning_rate > 0.0) || !std::isfinite(t->learning_rate)) {
+    throw UserError(
+        fmt::format("{}: key \"learning_rate\" must be > 0 (got {})", f.where(), t->learning_rate));
+  }
+  check_at_least(f, "weight_decay", t->weight_decay, 0.0);
+  check_open_unit(f, "label_smoothing", t->label_smoothing, /*allow_zero=*/true);
+  check_at_least(f, "warmup_steps", t->warmup_steps, 0LL);
+  check_one_of(f, "scheduler", t->scheduler, kSchedulers);
+  check_open_unit(f, "adam_beta1", t->adam_beta1, /*allow_zero=*/true);
+  check_open_unit(f, "adam_beta2", t->adam_beta2, /*allow_zero=*/true);
+  if (!(t->adam_epsilon > 0.0)) {
+    throw UserError(
+        fmt::format("{}: key \"adam_epsilon\" must be > 0 (got {})", f.where(), t->adam_epsilon));
+  }
+  check_at_least(f, "max_grad_norm", t->max_grad_norm, 0.0);
+  check_at_least(f, "seed", t->seed, 0LL);
+  check_at_least(f, "threads", t->threads, 0);
+  check_one_of(f, "select_best", t->select_best, kSelectBest);
+  check_at_least(f, "keep_checkpoints", t->keep_checkpoints, 0);
+}
+
+// A `coexp:REL` path inside the authors' data folder, else the path as written.
+std::string resolve_one(const std::string& path, const std::string& where) {
+  const std::string prefix = "coexp:";
+  if (path.rfind(prefix, 0) != 0) return path;
+  auto dir = find_coexp_dir();
+  if (!dir) {
+    throw UserError(where + ": " + path +
+                    ": the authors' coexp data was not found (set COHEX_COEXP_DIR, or run "
+                    "data/fetch.sh)");
+  }
+  return (*dir / path.substr(prefix.size())).string();
+}
+
+void require_file(const std::string& path, const std::string& where) {
+  if (!fs::is_regular_file(path)) {
+    throw UserError(where + ": file not found: " + path);
+  }
+}
+
+}  // namespace
+
+TrainConfig parse_train_config(const Json& doc, const std::string& source) {
+  TrainConfig c;
+  JsonFields f(doc, source);
+  parse_model(f.object("model"), source + ": model", &c.model);
+  parse_data(f.object("data"), source + ": data", &c.data);
+  parse_train(f.object("train"), source + ": train", &c.train);
+  f.require("output_dir", &c.output_dir);
+  f.finish();
+  if (c.output_dir.empty()) throw UserError(source + ": key \"output_dir\" must not be empty");
+  return c;
+}
+
+void resolve_paths(TrainConfig* c, const std::string& source) {
+  c->data.train = resolve_one(c->data.train, source + ": data: key \"train\"");
+  c->data.val = resolve_one(c->data.val, source + ": data: key \"val\"");
+  if (!c->data.test.empty()) {
+    c->data.test = resolve_one(c->data.test, source + ": data: key \"test\"");
+  }
+  require_file(c->data.train, source + ": data: key \"train\"");
+  require_file(c->data.val, source + ": data: key \"val\"");
+  if (!c->data.test.empty()) require_file(c->data.test, source + ": data: key \"test\"");
+  if (!fs::exists(c->model.init)) {
+    throw UserError(source +
+                    ": model: key \"init\": no such model folder or file: " + c->model.init);
+  }
+  if (!c->model.tokenizer.empty() && !fs::is_directory(c->model.tokenizer)) {
+    throw UserError(source + ": model: key \"tokenizer\": no such folder: " + c->model.tokenizer);
+  }
+}
+
+TrainConfig load_train_config(const std::string& path,
+                              const std::vector<std::string>& overrides,
+                              Json* resolved) {
+  Json doc = read_json_file(path);
+  for (const auto& o : overrides) apply_override(&doc, o);
+  TrainConfig c = parse_train_config(doc, path);
+  resolve_paths(&c, path);
+  if (resolved) *resolved = doc;
+  return c;
+}
+
+Json to_json(const TrainConfig& c) {
+  Json j;
+  j["model"]["init"] = c.model.init;
+  j["model"]["tokenizer"] = c.model.tokenizer;
+  j["model"]["dropout"] = c.model.dropout ? Json(*c.model.dropout) : Json(nullptr);
+  j["model"]["max_length"] = c.model.max_length;
+  j["data"]["train"] = c.data.train;
+  j["data"]["val"] = c.data.val;
+  j["data"]["test"] = c.data.test;
+  const TrainOptions& t = c.train;
+  Json& jt = j["train"];
+  jt["epochs"] = t.epochs;
+  jt["batch_size"] = t.batch_size;
+  jt["learning_rate"] = t.learning_rate;
+  jt["weight_decay"] = t.weight_decay;
+  jt["label_smoothing"] = t.label_smoothing;
+  jt["warmup_steps"] = t.warmup_steps;
+  jt["scheduler"] = t.scheduler;
+  jt["adam_beta1"] = t.adam_beta1;
+  jt["adam_beta2"] = t.adam_beta2;
+  jt["adam_epsilon"] = t.adam_epsilon;
+  jt["max_grad_norm"] = t.max_grad_norm;
+  jt["shuffle"] = t.shuffle;
+  jt["seed"] = t.seed;
+  jt["threads"] = t.threads;
+  jt["eval_every"] = t.eval_every.epoch ? Json("epoch") : Json(t.eval_every.steps);
+  jt["select_best"] = t.select_best;
+  jt["keep_checkpoints"] = t.keep_checkpoints;
+  j["output_dir"] = c.output_dir;
+  return j;
+}
+
+}  // namespace cohex::train

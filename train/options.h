@@ -1,0 +1,93 @@
+#pragma once
+// The fine-tuning recipe as a typed config: `cohex train --config FILE.json [--set k=v ...]`.
+//
+// Defaults are the paper's recipe (Sec. IV-B: 3 epochs, learning rate 5e-5, batch size 8,
+// weight decay 0.02, label smoothing 0.05, Adam) filled in with Hugging Face Trainer 4.28's
+// defaults for everything the paper does not state (betas, epsilon, clipping, linear schedule).
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/json_fields.h"
+
+namespace cohex::train {
+
+/// `model` section: what to start from.
+struct ModelOptions {
+  std::string init;               // HF model folder, cohex checkpoint, or architecture .json
+  std::string tokenizer;          // tokenizer folder for an architecture .json ("" = its folder)
+  std::optional<double> dropout;  // overrides hidden and attention dropout; nullopt keeps config's
+  int max_length = 512;           // truncation length of a pair, special tokens included; 0 = none
+};
+
+/// `data` section: split TSVs as written by `cohex split`.
+struct DataOptions {
+  std::string train;  // training pairs
+  std::string val;    // validation pairs (evaluation and best-checkpoint selection)
+  std::string test;   // optional test pairs ("" = none), scored for metrics.json only
+};
+
+/// How often to validate and checkpoint.
+struct EvalEvery {
+  bool epoch = true;    // at the end of every epoch (Hugging Face's evaluation_strategy "epoch")
+  long long steps = 0;  // when !epoch: every `steps` optimiser steps, and after the last step
+};
+
+/// `train` section: the optimisation.
+struct TrainOptions {
+  int epochs = 3;                            // passes over the training data
+  int batch_size = 8;                        // pairs per optimiser step
+  double learning_rate = 5e-5;               // peak learning rate (after warm-up)
+  double weight_decay = 0.02;                // decoupled AdamW decay (paper; authors' script 0.01)
+  double label_smoothing = 0.05;             // ε spread evenly over the classes
+  long long warmup_steps = 0;                // linear warm-up from 0 to learning_rate
+  std::string scheduler = "linear";          // linear | constant | constant_with_warmup | cosine
+  double adam_beta1 = 0.9;                   // Adam β1
+  double adam_beta2 = 0.999;                 // Adam β2
+  double adam_epsilon = 1e-8;                // Adam ε (added to sqrt(v), not bias-corrected)
+  double max_grad_norm = 1.0;                // total-norm clipping threshold; 0 = no clipping
+  bool shuffle = true;                       // a seeded permutation per epoch; false = file order
+  long long seed = 0;                        // seeds head initialisation, dropout and shuffling
+  int threads = 0;                           // LibTorch intra-op threads; 0 = keep the process's
+  EvalEvery eval_every;                      // "epoch" or a step count
+  std::string select_best = "val_macro_f1";  // val_macro_f1 (higher) | val_loss (lower) | last
+  int keep_checkpoints = 1;                  // newest checkpoint-<step>/ folders kept; 0 = all
+};
+
+/// The whole config file.
+struct TrainConfig {
+  ModelOptions model;
+  DataOptions data;
+  TrainOptions train;
+  std::string output_dir;  // where train_log.jsonl, checkpoints, best/, final/ go
+};
+
+/// The schedulers `TrainOptions::scheduler` accepts.
+extern const std::vector<std::string> kSchedulers;
+
+/// The criteria `TrainOptions::select_best` accepts.
+extern const std::vector<std::string> kSelectBest;
+
+/// Reads a config document. Unknown keys (listing the valid ones), wrong types and out-of-range
+/// values throw UserError naming `source`, the section and the key. Paths are taken as written
+/// (see resolve_paths). Does not touch the filesystem.
+TrainConfig parse_train_config(const Json& doc, const std::string& source);
+
+/// Resolves data and model paths: a `coexp:REL` path is REL inside the authors' data folder
+/// (find_coexp_dir(), e.g. `coexp:preprocessed/train.csv`); other relative paths are relative to
+/// the working directory. Throws UserError naming the key and the file when a data file or the
+/// init model does not exist.
+void resolve_paths(TrainConfig* config, const std::string& source);
+
+/// Reads `path`, applies `--set` overrides in order (core apply_override), parses and resolves
+/// paths. `resolved` (if non-null) receives the final JSON document (overrides applied).
+TrainConfig load_train_config(const std::string& path,
+                              const std::vector<std::string>& overrides,
+                              Json* resolved = nullptr);
+
+/// The config with every field spelt out (defaults included), for run_info.json and for
+/// checking that --resume continues the same run.
+Json to_json(const TrainConfig& config);
+
+}  // namespace cohex::train
