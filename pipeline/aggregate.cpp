@@ -16,18 +16,6 @@ namespace {
 
 constexpr Coherence kOrder[] = {Coherence::kC, Coherence::kE, Coherence::kN};
 
-const char* symbol(Coherence c) {
-  switch (c) {
-    case Coherence::kC:
-      return "⊥";
-    case Coherence::kE:
-      return "⊨";
-    case Coherence::kN:
-      return "⊭";
-  }
-  return "?";
-}
-
 // F1 of class `c` (or macro-F1 when c is nullopt) of subset `subset` in every run.
 std::vector<double> collect(const SystemResult& s,
                             const std::string& subset,
