@@ -1,0 +1,250 @@
+// The generator: deterministic given a seed, the authors' family/label balance, no duplicate
+// (premise, hypothesis) pairs, rule labels that replay, episodes that fail where recorded,
+// output that `cohex split` accepts, seed episodes, and the CLI.
+
+#include "datagen/generator.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <regex>
+#include <set>
+
+#include "core/file_util.h"
+#include "datagen/dataset.h"
+#include "datagen/family_compare.h"
+#include "datagen/pairs.h"
+#include "datagen/split.h"
+#include "tests/testing.h"
+
+namespace cohex::datagen {
+namespace {
+
+std::string config_path(const std::string& name) {
+  return (testing::source_dir() / "configs" / "datagen" / name).string();
+}
+
+std::vector<TaskSpec>& library() {
+  static std::vector<TaskSpec> lib =
+      read_task_library((testing::source_dir() / "configs" / "tasks").string());
+  return lib;
+}
+
+std::vector<GeneratedRecord> run(uint64_t seed,
+                                 int count = 0,
+                                 const std::string& config = "paper-cf.json",
+                                 const SeedPool* seeds = nullptr) {
+  GeneratorConfig c = read_generator_config(config_path(config));
+  c.seed = seed;
+  if (count) c.count = count;
+  GenerationReport rep;
+  auto out = generate(c, library(), seeds, &rep);
+  EXPECT_TRUE(rep.warnings.empty()) << rep.warnings.front();
+  EXPECT_EQ(rep.generated, c.count);
+  return out;
+}
+
+// family_variant → label → count, and task type → count.
+std::map<std::string, std::map<std::string, int>> family_labels(const std::vector<Triplet>& ts) {
+  std::map<std::string, std::map<std::string, int>> out;
+  for (const auto& t : ts) {
+    auto pos = t.task_id.find("autogen_");
+    out[pos == std::string::npos ? "-" : t.task_id.substr(pos + 8)][t.label]++;
+  }
+  return out;
+}
+
+std::map<std::string, int> task_counts(const std::vector<Triplet>& ts) {
+  std::map<std::string, int> out;
+  for (const auto& t : ts) out[t.task_id.substr(0, t.task_id.find('-'))]++;
+  return out;
+}
+
+const std::vector<GeneratedRecord>& paper() {
+  static std::vector<GeneratedRecord> recs = run(2024);
+  return recs;
+}
+
+TEST(Generator, SameSeedGivesByteIdenticalOutput) {
+  std::string a = format_triplets_json(triplets_of(paper()));
+  std::string b = format_triplets_json(triplets_of(run(2024)));
+  EXPECT_EQ(a, b);
+}
+
+TEST(Generator, OtherSeedGivesOtherDataWithTheSameStatistics) {
+  auto a = triplets_of(paper());
+  auto b = triplets_of(run(99));
+  EXPECT_NE(format_triplets_json(a), format_triplets_json(b));
+  std::set<std::string> texts;
+  for (const auto& t : a) texts.insert(t.explanation + "|" + t.observation.front());
+  int shared = 0;
+  for (const auto& t : b) shared += texts.count(t.explanation + "|" + t.observation.front());
+  EXPECT_LT(shared, static_cast<int>(b.size()) / 4);
+  EXPECT_EQ(family_labels(a), family_labels(b));
+  EXPECT_EQ(task_counts(a), task_counts(b));
+}
+
+TEST(Generator, BalanceMatchesTheAuthorsCounterFactualFile) {
+  auto authors =
+      read_triplets_json((testing::coexp_dir() / "CounterFactual_generated.json").string());
+  auto ours = triplets_of(paper());
+  ASSERT_EQ(ours.size(), authors.size());
+  EXPECT_EQ(family_labels(ours), family_labels(authors));
+  EXPECT_EQ(task_counts(ours), task_counts(authors));
+}
+
+TEST(Generator, FamilyTableNextToTheAuthors) {
+  auto authors =
+      read_triplets_json((testing::coexp_dir() / "CounterFactual_generated.json").string());
+  auto tables = family_comparison_tables(triplets_of(paper()), authors, "CF.json");
+  ASSERT_EQ(tables.size(), 2u);
+  ASSERT_EQ(tables[0].rows.size(), 10u);
+  for (const auto& [family, c] : tables[0].rows) {
+    // {count, C, E, N, ref count, ref C, ref E, ref N}: the same triplet labels per family.
+    EXPECT_EQ(c[0], c[4]) << family;
+    EXPECT_EQ(c[1], c[5]) << family;
+    EXPECT_EQ(c[2], c[6]) << family;
+    EXPECT_EQ(c[3], 0) << family;
+  }
+  // Pair labels as in the authors' file: only wrong order and missing speak to the plan.
+  for (const auto& [family, c] : tables[1].rows) {
+    bool plan_family = family.rfind("wrong_order", 0) == 0 || family.rfind("missing", 0) == 0;
+    EXPECT_EQ(c[2] == 0, plan_family) << family;  // plan N
+    EXPECT_EQ(c[8] == 0, plan_family) << family;  // ref plan N
+  }
+}
+
+TEST(Generator, NoDuplicatePairsAndSplittable) {
+  auto ts = triplets_of(paper());
+  std::set<std::pair<std::string, std::string>> seen;
+  for (const auto& t : ts) {
+    for (const auto& p : triplet_pairs(t)) {
+      EXPECT_TRUE(seen.insert({p.premise, p.hypothesis}).second)
+          << "duplicate pair: " << p.premise << " / " << p.hypothesis;
+    }
+  }
+  const std::regex id(R"(^(boilWater|heatPotato|makeCoffee|toastBread)-[a-z0-9]{8}-autogen_)"
+                      R"((wrong_order|dropped|blocking|action-failed|missing)_[ec]$)");
+  for (const auto& t : ts) EXPECT_TRUE(std::regex_match(t.task_id, id)) << t.task_id;
+  // `cohex split` takes it as the counterfactual file.
+  PairSplit split = paper_split(build_pairs({}, ts));
+  EXPECT_EQ(split.train.size() + split.val.size() + split.test.size(), 2 * ts.size());
+  // And it reads back through the dataset parser.
+  auto back = parse_triplets_json(format_triplets_json(ts), "generated");
+  EXPECT_EQ(back.size(), ts.size());
+  EXPECT_EQ(back[0].extra.at("failure_type"), ts[0].extra.at("failure_type"));
+}
+
+TEST(Generator, LabelsComeFromTheRulesAndReplay) {
+  std::map<std::string, int> by_variant_label;
+  for (const auto& r : paper()) {
+    const Triplet& t = r.triplet;
+    const Injection& inj = r.injection;
+    auto [pv, ov] = label_record(inj.episode, inj.explained_step, r.observation, {inj.claim});
+    EXPECT_EQ(to_string(pv.label), t.l_plan_exp) << t.task_id;
+    EXPECT_EQ(to_string(ov.label), t.l_obs_exp) << t.task_id;
+    EXPECT_EQ(to_string(compose({pv.label, ov.label})), t.label) << t.task_id;
+    EXPECT_EQ(t.extra.at("propositions").at("explanation")[0], inj.claim.to_string());
+    // The recorded episode fails at the recorded step when replayed from its own scene.
+    Episode replay =
+        run_episode(inj.episode.initial, inj.plan, {}, inj.fault.step >= 0 ? &inj.fault : nullptr);
+    EXPECT_EQ(replay.failure_step, t.extra.at("failure_step").get<int>()) << t.task_id;
+    EXPECT_EQ(static_cast<int>(t.plan_until_failure.size()),
+              t.extra.at("explained_step").get<int>() + 1);
+    by_variant_label[t.extra.at("variant").get<std::string>() + t.label]++;
+  }
+  // _e records are E and _c records C by the rules (the generator keeps only those).
+  EXPECT_EQ(by_variant_label.size(), 2u);
+  EXPECT_GT(by_variant_label["eE"], 0);
+  EXPECT_GT(by_variant_label["cC"], 0);
+}
+
+TEST(Generator, ExplanationsVaryWithinAFamily) {
+  std::map<std::string, std::set<std::string>> leads;
+  bool has_template = false;
+  for (const auto& r : paper()) {
+    const std::string& e = r.triplet.explanation;
+    leads[r.triplet.extra.at("failure_type").get<std::string>()].insert(e.substr(0, 12));
+    has_template =
+        has_template || (e.rfind("The robot failed to complete ", 0) == 0 &&
+                         e.find(" because it was unable to perform ") != std::string::npos &&
+                         e.find(" at 0") != std::string::npos);
+  }
+  for (const auto& [family, set] : leads) EXPECT_GE(set.size(), 5u) << family;
+  EXPECT_TRUE(has_template) << "the paper's refinement template is one of the phrasings";
+}
+
+TEST(Generator, AllTaskTypesAndEpisodes) {
+  auto recs = run(5, 200, "all-tasks.json");
+  std::set<std::string> types;
+  for (const auto& r : recs) types.insert(r.task->task_type);
+  EXPECT_EQ(types.size(), 10u);
+  Json ep = episode_json(recs[0]);
+  const auto& t = recs[0].triplet;
+  EXPECT_EQ(ep.at("task_id"), t.task_id);
+  ASSERT_EQ(ep.at("observations").size(), recs[0].injection.episode.steps.size());
+  EXPECT_EQ(ep.at("failure_step").get<int>(), recs[0].injection.episode.failure_step);
+  const Json& g = ep.at("observations").back().at("graph");
+  EXPECT_FALSE(g.at("nodes").empty());
+  EXPECT_FALSE(g.at("edges").empty());
+  EXPECT_TRUE(g.at("edges")[0].contains("relation"));
+  EXPECT_EQ(ep.at("explanation"), t.explanation);
+}
+
+TEST(Generator, SeedEpisodesFromRoboFail) {
+  auto rf = read_triplets_json((testing::coexp_dir() / "RoboFail_generated.json").string());
+  SeedPool pool = build_seed_pool(rf);
+  EXPECT_FALSE(pool.plans["makeCoffee"].empty());
+  EXPECT_FALSE(pool.sentences["heatPotato"].empty());
+  auto recs = run(3, 120, "paper-cf.json", &pool);
+  int seeded = 0;
+  for (const auto& r : recs) seeded += r.scene_variant.rfind("seed:", 0) == 0;
+  EXPECT_GT(seeded, 0);
+}
+
+TEST(Generator, ConfigErrors) {
+  auto err = [](const std::string& text) {
+    try {
+      parse_generator_config(Json::parse(text), "cfg.json", ".");
+    } catch (const UserError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(err(R"({"count": 0})").find("\"count\" must be >= 1"), std::string::npos);
+  EXPECT_NE(err(R"({"family_weights": {"exploded_e": 1}})").find("unknown key \"exploded_e\""),
+            std::string::npos);
+  EXPECT_NE(err(R"({"plan_style": "shouty"})").find("plan_style"), std::string::npos);
+  EXPECT_NE(err(R"({"colour": 1})").find("unknown key \"colour\""), std::string::npos);
+}
+
+TEST(Generator, Cli) {
+  auto dir = testing::make_temp_dir("datagen");
+  std::string out = (dir / "cf.json").string();
+  auto r = testing::run_cohex("-q datagen --config " +
+                              testing::shell_quote(config_path("paper-cf.json")) +
+                              " --count 30 --seed 4 --out " + testing::shell_quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_triplets_json(out).size(), 30u);
+  std::string eps = (dir / "episodes.json").string();
+  r = testing::run_cohex("-q datagen --episodes --config " +
+                         testing::shell_quote(config_path("all-tasks.json")) +
+                         " --count 12 --out " + testing::shell_quote(eps));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Json episodes = Json::parse(read_file(eps));
+  ASSERT_EQ(episodes.size(), 12u);
+  EXPECT_TRUE(episodes[0].contains("observations"));
+  r = testing::run_cohex("data stats " + testing::shell_quote(out) + " --compare " +
+                         testing::shell_quote(out));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("failure family (ref: cf.json)"), std::string::npos) << r.output;
+  std::string bad = (dir / "bad.json").string();
+  write_file_atomic(bad, R"({"count": "many"})");
+  r = testing::run_cohex("datagen --config " + testing::shell_quote(bad) + " --out " +
+                         testing::shell_quote((dir / "x.json").string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("\"count\""), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace cohex::datagen
