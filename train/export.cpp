@@ -94,8 +94,13 @@ ExportResult export_model(const fs::path& checkpoint, const fs::path& out) {
   InitializedModel loaded = load_model_folder(result.source);
   // Rebuilt from the export config, so that the in-memory model is exactly what is saved.
   Json config = export_config(*loaded.model);
+  model::LoadReport report;
   model::SequenceClassifier exported =
-      build_classifier(config, model::state_dict(*loaded.model), result.source.string());
+      build_classifier(config, model::state_dict(*loaded.model), result.source.string(), &report);
+  if (!report.missing.empty() || !report.unexpected.empty()) {
+    throw std::runtime_error("export of " + result.source.string() +
+                             ": the rebuilt model does not match the loaded one's tensors");
+  }
   model::save_pretrained(*exported, *loaded.tokenizer, out);
 
   InitializedModel reloaded = load_model_folder(out);

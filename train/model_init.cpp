@@ -109,15 +109,10 @@ Json hf_ready_config(Json config) {
 model::SequenceClassifier build_classifier(const Json& config,
                                            const model::TensorMap& weights,
                                            const std::string& source,
-                                           std::vector<std::string>* missing) {
+                                           model::LoadReport* report) {
   model::SequenceClassifier m = model::create_classifier(config, source);
-  model::LoadReport report =
-      model::load_weights(*m, weights, source, m->config().initializer_range);
-  if (!report.unexpected.empty()) {
-    throw UserError(fmt::format("{}: {} tensors have no place in the model, e.g. \"{}\"", source,
-                                report.unexpected.size(), report.unexpected.front()));
-  }
-  if (missing) *missing = report.missing;
+  model::LoadReport r = model::load_weights(*m, weights, source, m->config().initializer_range);
+  if (report) *report = r;
   return m;
 }
 
@@ -198,12 +193,14 @@ InitializedModel load_model_folder(const fs::path& dir) {
   const fs::path config_path = dir / "config.json";
   Json config = read_json_file(config_path.string());
   model::TensorMap weights = model::read_model_weights(dir);
-  std::vector<std::string> missing;
-  out.model = build_classifier(config, weights, dir.string(), &missing);
-  if (!missing.empty()) {
+  model::LoadReport report;
+  out.model = build_classifier(config, weights, dir.string(), &report);
+  if (!report.missing.empty()) {
     throw UserError(fmt::format("{}: the weights lack {} tensors of the model, e.g. \"{}\"",
-                                dir.string(), missing.size(), missing.front()));
+                                dir.string(), report.missing.size(), report.missing.front()));
   }
+  // Tensors Hugging Face also ignores (e.g. deberta.embeddings.position_ids) are only reported.
+  model::log_load_report(report, dir.string());
   out.tokenizer = tokenizer_from(dir);
   out.note = "loaded " + dir.string();
   return out;

@@ -51,16 +51,17 @@ std::string architecture_for(const std::string& model_type);
 /// label2id rebuilt from id2label, and num_labels (if present) equal to the label count.
 Json hf_ready_config(Json config);
 
-/// A new classifier of `config` (create_classifier) holding `weights` (load_weights; tensors the
-/// config has no place for are an error, missing ones are initialised and returned in
-/// `missing` when non-null). `source` names the origin in errors.
+/// A new classifier of `config` (create_classifier) holding `weights` (load_weights: missing
+/// tensors are initialised, unexpected ones ignored; both listed in `report` when non-null).
+/// `source` names the origin in errors.
 model::SequenceClassifier build_classifier(const Json& config,
                                            const model::TensorMap& weights,
                                            const std::string& source,
-                                           std::vector<std::string>* missing = nullptr);
+                                           model::LoadReport* report = nullptr);
 
-/// Loads a folder written by save_pretrained (a checkpoint, best/, final/ or an export):
-/// config.json, weights and tokenizer, with no change to the head.
+/// Loads a folder written by save_pretrained (a checkpoint, best/, final/ or an export) or any
+/// Hugging Face folder: config.json, weights and tokenizer, with no change to the head. Weights
+/// that lack a tensor of the model are a UserError; extra tensors are listed on stderr.
 InitializedModel load_model_folder(const std::filesystem::path& dir);
 
 }  // namespace cohex::train

@@ -201,6 +201,12 @@ void resolve_paths(TrainConfig* c, const std::string& source) {
   if (!c->model.tokenizer.empty() && !fs::is_directory(c->model.tokenizer)) {
     throw UserError(source + ": model: key \"tokenizer\": no such folder: " + c->model.tokenizer);
   }
+  // Absolute paths, so that run_info.json says exactly what was read and --resume from another
+  // working directory still recognises the run.
+  for (std::string* p :
+       {&c->data.train, &c->data.val, &c->data.test, &c->model.init, &c->model.tokenizer}) {
+    if (!p->empty()) *p = fs::weakly_canonical(fs::absolute(*p)).string();
+  }
 }
 
 TrainConfig load_train_config(const std::string& path,

@@ -76,8 +76,8 @@ TrainConfig parse_train_config(const Json& doc, const std::string& source);
 
 /// Resolves data and model paths: a `coexp:REL` path is REL inside the authors' data folder
 /// (find_coexp_dir(), e.g. `coexp:preprocessed/train.csv`); other relative paths are relative to
-/// the working directory. Throws UserError naming the key and the file when a data file or the
-/// init model does not exist.
+/// the working directory; all are then made absolute. Throws UserError naming the key and the
+/// file when a data file or the init model does not exist.
 void resolve_paths(TrainConfig* config, const std::string& source);
 
 /// Reads `path`, applies `--set` overrides in order (core apply_override), parses and resolves

@@ -44,7 +44,8 @@ inline Json tiny_config(const std::filesystem::path& train,
   doc["data"]["train"] = train.string();
   doc["data"]["val"] = val.string();
   doc["output_dir"] = out.string();
-  doc["train"] = Json::object();
+  // One thread: the tests' machines are shared, and a fixed count keeps runs bit-reproducible.
+  doc["train"] = {{"threads", 1}};
   return doc;
 }
 

@@ -1,0 +1,190 @@
+// Crash safety of `cohex train`: SIGKILL after the first checkpoint, --resume, and the final
+// weights, metrics and log equal an uninterrupted run's, bit for bit. Also: same seed → same
+// log (apart from timing), another seed → another log, and a diverging run stops naming the step.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <sstream>
+#include <thread>
+
+#include "train/test_fixtures.h"
+
+#ifndef COHEX_BINARY
+#error "COHEX_BINARY must be defined"
+#endif
+
+namespace cohex::train {
+namespace {
+namespace fs = std::filesystem;
+using testing::run_cohex;
+using testing::shell_quote;
+
+class ResumeTest : public ::testing::Test {
+ protected:
+  static constexpr int kEpochs = 4;  // 6 steps each: long enough to be killed mid-run
+
+  void SetUp() override {
+    dir_ = testing::make_temp_dir("train-resume");
+    const Json golden = test::golden_deberta();
+    auto pairs = test::golden_training_pairs(golden);
+    write_pairs_tsv((dir_ / "train.tsv").string(), pairs);
+    write_pairs_tsv((dir_ / "val.tsv").string(),
+                    std::vector<PairRecord>(pairs.begin(), pairs.begin() + 12));
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A config with dropout and shuffling on, so that the RNG state and the data position matter.
+  fs::path write_config(const std::string& name, int seed) {
+    Json doc = test::tiny_config(dir_ / "train.tsv", dir_ / "val.tsv", dir_ / name);
+    doc["model"]["dropout"] = 0.1;
+    doc["train"] = {{"epochs", kEpochs}, {"batch_size", 4},      {"learning_rate", 1e-3},
+                    {"seed", seed},      {"shuffle", true},      {"eval_every", "epoch"},
+                    {"threads", 1},      {"keep_checkpoints", 2}};
+    fs::path path = dir_ / (name + ".json");
+    write_file_atomic(path, doc.dump(2));
+    return path;
+  }
+
+  static std::string train_command(const fs::path& config, const std::string& extra = "") {
+    return "--quiet train --config " + shell_quote(config.string()) + extra;
+  }
+
+  // train_log.jsonl without the timing field.
+  static std::vector<Json> log_without_timing(const fs::path& out) {
+    std::vector<Json> lines;
+    std::istringstream in(read_file(out / "train_log.jsonl"));
+    for (std::string line; std::getline(in, line);) {
+      Json j = Json::parse(line);
+      j.erase("examples_per_s");
+      lines.push_back(j);
+    }
+    return lines;
+  }
+
+  fs::path dir_;
+};
+
+TEST_F(ResumeTest, KilledAfterFirstCheckpointThenResumedIsBitIdentical) {
+  const fs::path whole = write_config("whole", 0);
+  const fs::path killed = write_config("killed", 0);
+
+  auto a = run_cohex(train_command(whole));
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+
+  // Start the second run and SIGKILL it as soon as its first checkpoint is complete.
+  pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::string cfg = killed.string();
+    ::execl(COHEX_BINARY, COHEX_BINARY, "--quiet", "train", "--config", cfg.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  const fs::path out = dir_ / "killed";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (!fs::exists(out / "checkpoint-6" / "trainer_state.json") &&
+         std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ::kill(pid, SIGKILL);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it could be killed";
+  ASSERT_TRUE(fs::exists(out / "checkpoint-6"));
+  ASSERT_FALSE(fs::exists(out / "final")) << "the run finished before the kill";
+
+  // A fresh start into the same folder is refused; --resume continues.
+  auto refused = run_cohex(train_command(killed));
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--resume"), std::string::npos) << refused.output;
+  auto resumed = run_cohex(train_command(killed, " --resume"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resuming from"), std::string::npos) << resumed.output;
+
+  const fs::path full = dir_ / "whole";
+  for (const char* file :
+       {"final/model.safetensors", "best/model.safetensors", "metrics.json", "final/config.json"}) {
+    EXPECT_EQ(test::bytes_of(full / file), test::bytes_of(out / file)) << file;
+  }
+  EXPECT_EQ(log_without_timing(full), log_without_timing(out));
+  // No temporary leftovers; only the newest keep_checkpoints (2) checkpoints remain.
+  int checkpoints = 0;
+  for (const auto& e : fs::directory_iterator(out)) {
+    const std::string name = e.path().filename().string();
+    EXPECT_EQ(name.find(".tmp-"), std::string::npos) << name;
+    if (name.rfind("checkpoint-", 0) == 0) ++checkpoints;
+  }
+  EXPECT_EQ(checkpoints, 2);
+  EXPECT_TRUE(
+      fs::exists(out / ("checkpoint-" + std::to_string(6 * kEpochs)) / "optimizer.safetensors"));
+}
+
+TEST_F(ResumeTest, ResumesFromAMidEpochCheckpoint) {
+  // Checkpoints every 4 steps of 6-step epochs: checkpoint-4 is in the middle of epoch 0, so
+  // resuming from it needs the data position within the epoch and the shuffled order.
+  const std::string extra = " --set train.eval_every=4 --set train.keep_checkpoints=0";
+  auto a = run_cohex(train_command(write_config("steps-a", 5), extra + " --set train.epochs=2"));
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_TRUE(fs::exists(dir_ / "steps-a" / "checkpoint-4"));
+  ASSERT_TRUE(fs::exists(dir_ / "steps-a" / "checkpoint-12"));  // the last step is always one
+  // A second folder that holds only checkpoint-4, as if the run had died right after it.
+  const fs::path b = dir_ / "steps-b";
+  fs::create_directories(b);
+  fs::copy(dir_ / "steps-a" / "checkpoint-4", b / "checkpoint-4", fs::copy_options::recursive);
+  auto resumed = run_cohex(
+      train_command(write_config("steps-b", 5), extra + " --set train.epochs=2 --resume"));
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("checkpoint-4"), std::string::npos) << resumed.output;
+  EXPECT_EQ(test::bytes_of(dir_ / "steps-a" / "final" / "model.safetensors"),
+            test::bytes_of(b / "final" / "model.safetensors"));
+  EXPECT_EQ(test::bytes_of(dir_ / "steps-a" / "checkpoint-8" / "optimizer.safetensors"),
+            test::bytes_of(b / "checkpoint-8" / "optimizer.safetensors"));
+  EXPECT_EQ(log_without_timing(dir_ / "steps-a"), log_without_timing(b));
+  // A changed setting is refused, naming it.
+  auto changed = run_cohex(train_command(
+      write_config("steps-b", 5), extra + " --set train.epochs=2 --set train.weight_decay=0.5 "
+                                          "--resume"));
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("weight_decay"), std::string::npos) << changed.output;
+}
+
+TEST_F(ResumeTest, SameSeedSameLogOtherSeedOtherLog) {
+  auto a = run_cohex(train_command(write_config("a", 3), " --set train.epochs=2"));
+  auto b = run_cohex(train_command(write_config("b", 3), " --set train.epochs=2"));
+  auto c = run_cohex(train_command(write_config("c", 4), " --set train.epochs=2"));
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  auto log_a = log_without_timing(dir_ / "a");
+  EXPECT_EQ(log_a.size(), 2u * 6 + 2);  // 12 steps + 2 evaluations
+  EXPECT_EQ(log_a, log_without_timing(dir_ / "b"));
+  EXPECT_NE(log_a, log_without_timing(dir_ / "c"));
+  // Every step line carries the documented fields.
+  for (const char* key : {"step", "epoch", "loss", "lr", "grad_norm"}) {
+    EXPECT_TRUE(log_a.front().contains(key)) << key;
+  }
+  Json metrics = read_json_file((dir_ / "a" / "metrics.json").string());
+  EXPECT_TRUE(metrics.at("best").at("val").contains("macro_f1"));
+  Json info = read_json_file((dir_ / "a" / "run_info.json").string());
+  EXPECT_EQ(info.at("seed").get<int>(), 3);
+  EXPECT_EQ(info.at("config").at("train").at("epochs").get<int>(), 2);
+}
+
+TEST_F(ResumeTest, DivergingLossStopsNamingTheStepAndKeepsCheckpoints) {
+  const fs::path config = write_config("nan", 0);
+  auto r = run_cohex(train_command(config,
+                                   " --set train.learning_rate=1e30 --set train.max_grad_norm=0 "
+                                   "--set train.eval_every=1 --set model.dropout=0"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("training stopped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("at step"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "nan" / "final"));
+  EXPECT_TRUE(fs::exists(dir_ / "nan" / "checkpoint-1" / "trainer_state.json")) << r.output;
+}
+
+}  // namespace
+}  // namespace cohex::train
