@@ -101,6 +101,13 @@ class PretrainedTokenizer : public Tokenizer {
                               const std::vector<std::string>& b_tokens,
                               const std::vector<long long>& b_ids) const = 0;
 
+  /// `[CLS] A [SEP] B [SEP]` with token_type_ids 0 through the first [SEP] and 1 after: the
+  /// pair layout BERT and DeBERTa-v2 share (their build_pair calls this).
+  Encoding cls_sep_pair(const std::vector<std::string>& a_tokens,
+                        const std::vector<long long>& a_ids,
+                        const std::vector<std::string>& b_tokens,
+                        const std::vector<long long>& b_ids) const;
+
   /// Text to tokenise in place of `text` (prepare_for_tokenization; RoBERTa's prefix space).
   virtual std::string prepare_for_tokenization(const std::string& text) const { return text; }
 

@@ -91,22 +91,7 @@ Encoding DebertaV2Tokenizer::build_pair(const std::vector<std::string>& a_tokens
                                         const std::vector<long long>& a_ids,
                                         const std::vector<std::string>& b_tokens,
                                         const std::vector<long long>& b_ids) const {
-  const std::string& cls = special_tokens().cls->content;
-  const std::string& sep = special_tokens().sep->content;
-  Encoding e;
-  e.tokens.push_back(cls);
-  e.tokens.insert(e.tokens.end(), a_tokens.begin(), a_tokens.end());
-  e.tokens.push_back(sep);
-  e.tokens.insert(e.tokens.end(), b_tokens.begin(), b_tokens.end());
-  e.tokens.push_back(sep);
-  e.input_ids.push_back(token_to_id(cls));
-  e.input_ids.insert(e.input_ids.end(), a_ids.begin(), a_ids.end());
-  e.input_ids.push_back(token_to_id(sep));
-  e.input_ids.insert(e.input_ids.end(), b_ids.begin(), b_ids.end());
-  e.input_ids.push_back(token_to_id(sep));
-  e.token_type_ids.assign(a_ids.size() + 2, 0);
-  e.token_type_ids.resize(e.input_ids.size(), 1);
-  return e;
+  return cls_sep_pair(a_tokens, a_ids, b_tokens, b_ids);
 }
 
 }  // namespace cohex::model
