@@ -16,14 +16,15 @@ find_package(GTest REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SENTENCEPIECE REQUIRED IMPORTED_TARGET sentencepiece)
 
-# Git commit baked into the binary so every run can record the code it ran.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE COHEX_GIT_COMMIT OUTPUT_STRIP_TRAILING_WHITESPACE
-                ERROR_QUIET)
-if(NOT COHEX_GIT_COMMIT)
-  set(COHEX_GIT_COMMIT "unknown")
-endif()
+# Git commit baked into the binary so every run can record the code it ran. Regenerated on
+# every build (not at configure time) so it never goes stale.
+set(COHEX_GENERATED_DIR ${CMAKE_BINARY_DIR}/generated)
+add_custom_target(cohex_git_commit
+                  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}
+                          -DOUT=${COHEX_GENERATED_DIR}/cohex_git_commit.h
+                          -P ${CMAKE_SOURCE_DIR}/cmake/git_commit.cmake
+                  BYPRODUCTS ${COHEX_GENERATED_DIR}/cohex_git_commit.h
+                  COMMENT "Recording the git commit")
 
 enable_testing()
 include(GoogleTest)
@@ -48,7 +49,14 @@ function(cohex_library name dir)
   endif()
 endfunction()
 
+# cohex_tests(DIR [PCH] LIBS...): PCH reuses cohex_model's precompiled torch header.
 function(cohex_tests dir)
+  set(libs ${ARGN})
+  set(pch OFF)
+  if(libs AND "${ARGV1}" STREQUAL "PCH")
+    list(REMOVE_AT libs 0)
+    set(pch ON)
+  endif()
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*_test.cpp)
   foreach(t ${tests})
     get_filename_component(tname ${t} NAME_WE)
@@ -59,7 +67,10 @@ function(cohex_tests dir)
       set(label integration)
     endif()
     add_executable(${tname} ${t})
-    target_link_libraries(${tname} PRIVATE ${ARGN} cohex_testing GTest::gtest_main)
+    target_link_libraries(${tname} PRIVATE ${libs} cohex_testing GTest::gtest_main)
+    if(pch)
+      target_precompile_headers(${tname} REUSE_FROM cohex_model)
+    endif()
     target_compile_definitions(${tname} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
                                COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     # Only tests that run the CLI need the binary built first.
@@ -72,8 +83,9 @@ function(cohex_tests dir)
 endfunction()
 
 cohex_library(cohex_core core nlohmann_json::nlohmann_json fmt::fmt)
-target_compile_definitions(cohex_core PRIVATE COHEX_GIT_COMMIT="${COHEX_GIT_COMMIT}"
-                           COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+add_dependencies(cohex_core cohex_git_commit)
+target_include_directories(cohex_core PRIVATE ${COHEX_GENERATED_DIR})
+target_compile_definitions(cohex_core PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            COHEX_VERSION="${PROJECT_VERSION}")
 # libsentencepiece bundles protobuf-lite and clashes with LibTorch's libprotobuf in one link
 # map, so it is linked only into this shim, which cohex loads privately with dlopen.
@@ -81,21 +93,29 @@ add_library(cohex_spm SHARED model/spm_shim/spm_shim.cpp)
 target_link_libraries(cohex_spm PRIVATE PkgConfig::SENTENCEPIECE sentencepiece_train)
 set_target_properties(cohex_spm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
-target_compile_definitions(cohex_model PRIVATE COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
+# On the one source that needs it: GCC refuses a PCH built with -D flags that the reusing
+# target lacks, so cohex_model's target-wide definitions must stay those of its dependents.
+set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIONS
+                            COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
 add_dependencies(cohex_model cohex_spm)
-# One precompiled torch header for every target that includes LibTorch.
-target_precompile_headers(cohex_model PUBLIC <torch/torch.h> <nlohmann/json.hpp>)
+# One precompiled torch header, built once and reused by every target that includes LibTorch
+# (a PUBLIC PCH would make each of them, every test included, compile its own copy).
+target_precompile_headers(cohex_model PRIVATE <torch/torch.h> <nlohmann/json.hpp>)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model)
 cohex_library(cohex_train train cohex_model cohex_eval)
 # Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)
+foreach(t cohex_eval cohex_train cohex_pipeline)
+  target_precompile_headers(${t} REUSE_FROM cohex_model)
+endforeach()
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(cohex ${cli_srcs})
 target_link_libraries(cohex PRIVATE cohex_pipeline cohex_train cohex_eval cohex_datagen cohex_model
                       CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+target_precompile_headers(cohex REUSE_FROM cohex_model)
 
 # Test helpers (finding ../shared, running the CLI).
 add_library(cohex_testing STATIC tests/testing.cpp)
@@ -106,8 +126,8 @@ target_compile_definitions(cohex_testing PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURC
 
 cohex_tests(core cohex_core)
 cohex_tests(datagen cohex_datagen)
-cohex_tests(model cohex_model)
-cohex_tests(eval cohex_eval)
-cohex_tests(train cohex_train)
-cohex_tests(pipeline cohex_pipeline)
-cohex_tests(tests cohex_pipeline)
+cohex_tests(model PCH cohex_model)
+cohex_tests(eval PCH cohex_eval)
+cohex_tests(train PCH cohex_train)
+cohex_tests(pipeline PCH cohex_pipeline)
+cohex_tests(tests PCH cohex_pipeline)

@@ -4,10 +4,9 @@
 #include <filesystem>
 
 #include "core/file_util.h"
+// Generated at build time (cmake/git_commit.cmake), so the id follows the checkout.
+#include "cohex_git_commit.h"
 
-#ifndef COHEX_GIT_COMMIT
-#define COHEX_GIT_COMMIT "unknown"
-#endif
 #ifndef COHEX_VERSION
 #define COHEX_VERSION "0.0.0"
 #endif
