@@ -106,14 +106,16 @@ cohex_library(cohex_eval eval cohex_model)
 cohex_library(cohex_train train cohex_model cohex_eval)
 # Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)
-foreach(t cohex_eval cohex_train cohex_pipeline)
+# Coherent explanations of one episode (composition, refinement, the figure).
+cohex_library(cohex_explain explain cohex_model cohex_datagen cohex_eval)
+foreach(t cohex_eval cohex_train cohex_pipeline cohex_explain)
   target_precompile_headers(${t} REUSE_FROM cohex_model)
 endforeach()
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(cohex ${cli_srcs})
-target_link_libraries(cohex PRIVATE cohex_pipeline cohex_train cohex_eval cohex_datagen cohex_model
-                      CLI11::CLI11)
+target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval cohex_datagen
+                      cohex_model CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_precompile_headers(cohex REUSE_FROM cohex_model)
 
@@ -130,4 +132,8 @@ cohex_tests(model PCH cohex_model)
 cohex_tests(eval PCH cohex_eval)
 cohex_tests(train PCH cohex_train)
 cohex_tests(pipeline PCH cohex_pipeline)
+cohex_tests(explain PCH cohex_explain)
+# The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
+find_package(ZLIB REQUIRED)
+target_link_libraries(explain_integration_test PRIVATE ZLIB::ZLIB)
 cohex_tests(tests PCH cohex_pipeline)

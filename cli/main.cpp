@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   cohex::cli::add_split_command(app);
   cohex::cli::add_data_command(app);
   cohex::cli::add_datagen_command(app);
+  cohex::cli::add_explain_command(app);
   cohex::cli::add_tokenize_command(app);
   cohex::cli::add_predict_command(app);
   cohex::cli::add_eval_command(app);

@@ -135,8 +135,12 @@ bool is_support(Relation r) { return r == Relation::kInside || r == Relation::kO
 std::string state_sentence(const Object& o) {
   std::vector<std::string> phrases;
   for (const auto& w : state_words(*o.type, o.state, false)) phrases.push_back(state_phrase(w));
+  return state_sentence(display_name(o.id), phrases);
+}
+
+std::string state_sentence(const std::string& name, const std::vector<std::string>& phrases) {
   if (phrases.empty()) return "";
-  return display_name(o.id) + " (" + join_states(phrases) + ")";
+  return name + " (" + join_states(phrases) + ")";
 }
 
 std::string edge_sentence(const GraphEdge& e, bool inverse) {
@@ -189,6 +193,41 @@ Proposition edge_fact(const GraphEdge& e) {
   return p;
 }
 
+GraphFilter filter_graph(const std::vector<GraphEdge>& edges,
+                         const std::vector<std::string>& arguments) {
+  auto is_arg = [&](const std::string& id) {
+    return std::find(arguments.begin(), arguments.end(), id) != arguments.end();
+  };
+  GraphFilter f;
+  f.arguments = arguments;
+  for (const auto& e : edges) {
+    if (e.target == kGripperId) continue;
+    for (const auto& [x, y] : {std::pair(e.source, e.target), std::pair(e.target, e.source)}) {
+      if (!is_arg(x) || is_arg(y)) continue;
+      auto& list = is_support(e.relation) ? f.support_neighbours : f.spatial_neighbours;
+      if (std::find(list.begin(), list.end(), y) == list.end()) list.push_back(y);
+    }
+  }
+  auto& sup = f.support_neighbours;
+  auto& spa = f.spatial_neighbours;
+  spa.erase(std::remove_if(spa.begin(), spa.end(),
+                           [&](const std::string& id) {
+                             return std::find(sup.begin(), sup.end(), id) != sup.end();
+                           }),
+            spa.end());
+  return f;
+}
+
+bool shows_edge(const GraphEdge& e,
+                const std::vector<std::string>& arguments,
+                const std::set<std::string>& shown) {
+  if (e.target == kGripperId || !shown.count(e.source) || !shown.count(e.target)) return false;
+  auto is_arg = [&](const std::string& id) {
+    return std::find(arguments.begin(), arguments.end(), id) != arguments.end();
+  };
+  return is_arg(e.source) || is_arg(e.target);
+}
+
 std::vector<ObservationItem> observe(const Scene& after,
                                      const Action& resolved,
                                      const std::string& carried,
@@ -204,26 +243,11 @@ std::vector<ObservationItem> observe(const Scene& after,
   for (const auto& id : action_objects(resolved)) add_arg(id);
   add_arg(carried);
   add_arg(after.held());
-  auto is_arg = [&](const std::string& id) {
-    return std::find(args.begin(), args.end(), id) != args.end();
-  };
   const std::vector<GraphEdge> edges = after.edges();
   // Neighbours: every vertex with an edge to an argument, capped per kind.
-  std::vector<std::string> support_nb, spatial_nb;
-  for (const auto& e : edges) {
-    if (e.target == kGripperId) continue;
-    for (const auto& [x, y] : {std::pair(e.source, e.target), std::pair(e.target, e.source)}) {
-      if (!is_arg(x) || is_arg(y)) continue;
-      auto& list = is_support(e.relation) ? support_nb : spatial_nb;
-      if (std::find(list.begin(), list.end(), y) == list.end()) list.push_back(y);
-    }
-  }
-  spatial_nb.erase(std::remove_if(spatial_nb.begin(), spatial_nb.end(),
-                                  [&](const std::string& id) {
-                                    return std::find(support_nb.begin(), support_nb.end(), id) !=
-                                           support_nb.end();
-                                  }),
-                   spatial_nb.end());
+  GraphFilter filter = filter_graph(edges, args);
+  std::vector<std::string>& support_nb = filter.support_neighbours;
+  std::vector<std::string>& spatial_nb = filter.spatial_neighbours;
   auto cap = [&](std::vector<std::string>* list, int n) {
     if (static_cast<int>(list->size()) <= n) return;
     rng->shuffle(list);
@@ -259,8 +283,7 @@ std::vector<ObservationItem> observe(const Scene& after,
     mentioned.insert(o.id);
   }
   for (const auto& e : edges) {
-    if (e.target == kGripperId || !shown.count(e.source) || !shown.count(e.target)) continue;
-    if (!is_arg(e.source) && !is_arg(e.target)) continue;
+    if (!shows_edge(e, args, shown)) continue;
     bool inverse = e.relation != Relation::kInside && rng->chance(opt.inverse_phrasing);
     items.push_back({edge_sentence(e, inverse), {edge_fact(e)}});
     mentioned.insert(e.source);

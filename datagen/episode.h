@@ -7,6 +7,7 @@
 // water and clean)", "pot is on top of fourth stove burner") together with their propositions.
 
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,25 @@ struct ObservationOptions {
   bool shuffle = true;             // mix the sentence order (the authors' order varies)
 };
 
+/// The paper's filter (Sec. III-A) on a scene graph: the action's arguments and the vertices
+/// with an edge to one of them (the gripper edge excluded: the gripper is its own sentence).
+struct GraphFilter {
+  std::vector<std::string> arguments;           // as given
+  std::vector<std::string> support_neighbours;  // linked to an argument by an in/on edge
+  std::vector<std::string> spatial_neighbours;  // linked only by left/right/beside edges
+};
+
+/// Applies the filter to `edges` (uncapped; neighbours in edge order). observe() and the
+/// graphical explanation (explain/) share it.
+GraphFilter filter_graph(const std::vector<GraphEdge>& edges,
+                         const std::vector<std::string>& arguments);
+
+/// Whether the filtered observation states `edge`: both ends are `shown`, one of them is an
+/// argument, and it is not the gripper edge.
+bool shows_edge(const GraphEdge& edge,
+                const std::vector<std::string>& arguments,
+                const std::set<std::string>& shown);
+
 /// The paper's observation of a step: the filtered sub-graph of `after` around the action's
 /// arguments, the gripper and `carried`, rendered as sentences (plus distractors).
 std::vector<ObservationItem> observe(const Scene& after,
@@ -96,6 +116,9 @@ std::vector<ObservationItem> observe(const Scene& after,
 
 /// The sentence for a state node: "mug (filled with water and clean)"; "" without states.
 std::string state_sentence(const Object& object);
+
+/// The same from a display name and state phrases (state_phrase()) as scene-graph JSON has them.
+std::string state_sentence(const std::string& name, const std::vector<std::string>& phrases);
 
 /// The sentence for an edge, optionally read backwards.
 std::string edge_sentence(const GraphEdge& edge, bool inverse);

@@ -490,6 +490,8 @@ Json episode_json(const GeneratedRecord& r) {
                  {"time", format_clock(clock)},
                  {"executed", k < ep.steps.size()}};
     if (k < ep.steps.size()) {
+      // Arguments as the scene resolved them ("CounterTop" -> "CounterTop-1"): the graph's ids.
+      step["resolved"] = to_thor(ep.steps[k].resolved);
       step["ok"] = ep.steps[k].ok;
       if (!ep.steps[k].ok) step["reason"] = ep.steps[k].reason;
     }

@@ -7,8 +7,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# chromium: the explain integration test screenshots explanation.html headlessly.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
-          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread)
+          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -1,0 +1,255 @@
+#include "explain/episode.h"
+
+#include <set>
+
+#include "core/error.h"
+#include "core/json_fields.h"
+#include "datagen/actions.h"
+
+namespace cohex::explain {
+
+const GraphNode* SceneGraph::find(const std::string& id) const {
+  for (const auto& n : nodes) {
+    if (n.id == id) return &n;
+  }
+  return nullptr;
+}
+
+std::string SceneGraph::held() const {
+  for (const auto& e : edges) {
+    if (e.target == datagen::kGripperId) return e.source;
+  }
+  return "";
+}
+
+bool SceneGraph::operator==(const SceneGraph& o) const {
+  if (nodes.size() != o.nodes.size() || !(edges == o.edges)) return false;
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    const auto& a = nodes[k];
+    const auto& b = o.nodes[k];
+    if (a.id != b.id || a.name != b.name || a.type != b.type || a.states != b.states) return false;
+  }
+  return true;
+}
+
+namespace {
+
+const Json& member(const Json& obj, const std::string& key, const std::string& where) {
+  auto it = obj.find(key);
+  if (it == obj.end()) throw UserError(where + ": missing field \"" + key + "\"");
+  return *it;
+}
+
+std::string string_field(const Json& obj, const std::string& key, const std::string& where) {
+  const Json& v = member(obj, key, where);
+  if (!v.is_string()) {
+    throw UserError(where + ": field \"" + key + "\" must be a string (got " + v.type_name() + ")");
+  }
+  return v.get<std::string>();
+}
+
+std::string optional_string(const Json& obj, const std::string& key, const std::string& where) {
+  auto it = obj.find(key);
+  if (it == obj.end() || it->is_null()) return "";
+  return string_field(obj, key, where);
+}
+
+int int_field(const Json& obj, const std::string& key, const std::string& where) {
+  const Json& v = member(obj, key, where);
+  if (!v.is_number_integer()) {
+    throw UserError(where + ": field \"" + key + "\" must be an integer (got " + v.type_name() +
+                    ")");
+  }
+  return v.get<int>();
+}
+
+const Json& array_field(const Json& obj, const std::string& key, const std::string& where) {
+  const Json& v = member(obj, key, where);
+  if (!v.is_array()) {
+    throw UserError(where + ": field \"" + key + "\" must be an array (got " + v.type_name() + ")");
+  }
+  return v;
+}
+
+SceneGraph parse_graph(const Json& doc, const std::string& where) {
+  if (!doc.is_object()) throw UserError(where + ": must be an object with nodes and edges");
+  SceneGraph g;
+  std::set<std::string> ids;
+  const Json& nodes = array_field(doc, "nodes", where);
+  for (size_t k = 0; k < nodes.size(); ++k) {
+    std::string w = where + ".nodes[" + std::to_string(k) + "]";
+    if (!nodes[k].is_object()) throw UserError(w + ": must be an object");
+    GraphNode n;
+    n.id = string_field(nodes[k], "id", w);
+    if (n.id.empty()) throw UserError(w + ": field \"id\" is empty");
+    if (!ids.insert(n.id).second) throw UserError(w + ": duplicate node id \"" + n.id + "\"");
+    n.name = optional_string(nodes[k], "name", w);
+    if (n.name.empty()) n.name = datagen::display_name(n.id);
+    n.type = optional_string(nodes[k], "type", w);
+    if (n.type.empty()) n.type = datagen::type_name_of_id(n.id);
+    if (nodes[k].contains("states")) {
+      const Json& states = array_field(nodes[k], "states", w);
+      for (size_t s = 0; s < states.size(); ++s) {
+        if (!states[s].is_string()) {
+          throw UserError(w + ": field \"states[" + std::to_string(s) + "]\" must be a string");
+        }
+        n.states.push_back(states[s].get<std::string>());
+      }
+    }
+    g.nodes.push_back(std::move(n));
+  }
+  const Json& edges = array_field(doc, "edges", where);
+  for (size_t k = 0; k < edges.size(); ++k) {
+    std::string w = where + ".edges[" + std::to_string(k) + "]";
+    if (!edges[k].is_object()) throw UserError(w + ": must be an object");
+    datagen::GraphEdge e;
+    e.source = string_field(edges[k], "source", w);
+    e.target = string_field(edges[k], "target", w);
+    std::string rel = string_field(edges[k], "relation", w);
+    auto r = datagen::parse_relation(rel);
+    if (!r) {
+      throw UserError(w + ": field \"relation\": unknown relation \"" + rel +
+                      "\" (expected inside, on_top, left_of, right_of or beside)");
+    }
+    e.relation = *r;
+    for (const auto* id : {&e.source, &e.target}) {
+      if (!ids.count(*id)) throw UserError(w + ": names no node of the graph: \"" + *id + "\"");
+    }
+    g.edges.push_back(e);
+  }
+  return g;
+}
+
+// An action argument as a node id of the graph: the id itself, else the first node of its
+// (alias-resolved) type, as the simulator resolves bare types ("SinkBasin" -> "Sink").
+std::string resolve_argument(const SceneGraph& g, const std::string& arg) {
+  if (g.find(arg)) return arg;
+  std::string type = arg;
+  if (const auto* t = datagen::find_type(arg)) type = t->name;
+  for (const auto& n : g.nodes) {
+    if (n.type == type || datagen::type_name_of_id(n.id) == type) return n.id;
+  }
+  return "";
+}
+
+}  // namespace
+
+Episode parse_episode(const Json& doc, const std::string& where) {
+  if (!doc.is_object()) throw UserError(where + ": must be a JSON object");
+  Episode ep;
+  ep.source = where;
+  ep.task_id = optional_string(doc, "task_id", where);
+  ep.task = string_field(doc, "task", where);
+  ep.task_type = optional_string(doc, "task_type", where);
+  ep.explanation = string_field(doc, "explanation", where);
+  ep.failure_type = optional_string(doc, "failure_type", where);
+  ep.variant = optional_string(doc, "variant", where);
+  ep.failure_step = int_field(doc, "failure_step", where);
+  if (doc.contains("explained_step") && !doc["explained_step"].is_null()) {
+    ep.explained_step = int_field(doc, "explained_step", where);
+  }
+  const Json& plan = array_field(doc, "plan", where);
+  if (plan.empty()) throw UserError(where + ": field \"plan\" is empty");
+  for (size_t k = 0; k < plan.size(); ++k) {
+    std::string w = where + ": plan[" + std::to_string(k) + "]";
+    PlanStep s;
+    // A plan step is an object as datagen writes it, or just REFLECT's action string.
+    if (plan[k].is_string()) {
+      s.action = plan[k].get<std::string>();
+    } else if (plan[k].is_object()) {
+      s.action = string_field(plan[k], "action", w);
+      s.text = optional_string(plan[k], "text", w);
+      s.time = optional_string(plan[k], "time", w);
+      if (plan[k].contains("executed")) s.executed = plan[k].value("executed", false);
+      if (plan[k].contains("ok")) s.ok = plan[k].value("ok", true);
+      s.reason = optional_string(plan[k], "reason", w);
+    } else {
+      throw UserError(w + ": must be an object or an action string");
+    }
+    datagen::Action a = datagen::parse_action(s.action, w + ": field \"action\"");
+    if (s.text.empty()) s.text = datagen::plan_text(a);
+    ep.plan.push_back(std::move(s));
+  }
+  const int n = static_cast<int>(ep.plan.size());
+  if (ep.failure_step < 0) {
+    throw UserError(where + ": field \"failure_step\" is " + std::to_string(ep.failure_step) +
+                    ": the run did not fail, there is no failure to explain");
+  }
+  if (ep.failure_step >= n) {
+    throw UserError(where + ": field \"failure_step\" is " + std::to_string(ep.failure_step) +
+                    " but the plan has " + std::to_string(n) + " steps");
+  }
+  if (ep.explained_step >= n) {
+    throw UserError(where + ": field \"explained_step\" is " + std::to_string(ep.explained_step) +
+                    " but the plan has " + std::to_string(n) + " steps");
+  }
+  if (doc.contains("initial")) ep.initial = parse_graph(doc["initial"], where + ": initial");
+  const Json& obs = array_field(doc, "observations", where);
+  for (size_t k = 0; k < obs.size(); ++k) {
+    std::string w = where + ": observations[" + std::to_string(k) + "]";
+    if (!obs[k].is_object()) throw UserError(w + ": must be an object with step and graph");
+    int step = int_field(obs[k], "step", w);
+    if (step != static_cast<int>(k)) {
+      throw UserError(w + ": field \"step\" is " + std::to_string(step) + ", expected " +
+                      std::to_string(k) + " (one observation per executed step, in order)");
+    }
+    ep.after.push_back(parse_graph(member(obs[k], "graph", w), w + ": graph"));
+  }
+  if (static_cast<int>(ep.after.size()) <= ep.failure_step) {
+    throw UserError(where + ": field \"observations\" has " + std::to_string(ep.after.size()) +
+                    " scene graphs but the failure step " + std::to_string(ep.failure_step) +
+                    " needs one per step 0.." + std::to_string(ep.failure_step));
+  }
+  if (ep.initial.nodes.empty()) ep.initial = ep.after.front();
+  for (size_t k = 0; k < ep.after.size() && k < ep.plan.size(); ++k) {
+    PlanStep& s = ep.plan[k];
+    s.executed = true;
+    std::string w = where + ": plan[" + std::to_string(k) + "]";
+    std::string resolved = s.action;
+    if (plan[k].is_object()) {
+      std::string r = optional_string(plan[k], "resolved", w);
+      if (!r.empty()) resolved = r;
+    }
+    datagen::Action a = datagen::parse_action(resolved, w + ": field \"resolved\"");
+    for (const auto& arg : datagen::action_objects(a)) {
+      std::string id = resolve_argument(ep.after[k], arg);
+      if (id.empty()) {
+        throw UserError(w + ": argument \"" + arg + "\" of " + resolved +
+                        " names no node of the scene graph after the step");
+      }
+      s.arguments.push_back(id);
+    }
+  }
+  return ep;
+}
+
+namespace {
+
+Json read_doc(const std::filesystem::path& path) {
+  Json doc = read_json_file(path.string());
+  if (!doc.is_array() && !doc.is_object()) {
+    throw UserError(path.string() + ": expected an episode object or an array of episodes");
+  }
+  return doc;
+}
+
+}  // namespace
+
+int count_episodes(const std::filesystem::path& path) {
+  Json doc = read_doc(path);
+  return doc.is_array() ? static_cast<int>(doc.size()) : 1;
+}
+
+Episode read_episode(const std::filesystem::path& path, int index) {
+  Json doc = read_doc(path);
+  const int n = doc.is_array() ? static_cast<int>(doc.size()) : 1;
+  if (index < 0 || index >= n) {
+    throw UserError(path.string() + ": --index " + std::to_string(index) +
+                    " is out of range (the file holds " + std::to_string(n) + " episode" +
+                    (n == 1 ? "" : "s") + ")");
+  }
+  const Json& one = doc.is_array() ? doc[static_cast<size_t>(index)] : doc;
+  return parse_episode(one, path.string() + ": episode " + std::to_string(index));
+}
+
+}  // namespace cohex::explain

@@ -1,0 +1,201 @@
+// `cohex explain` end to end (issue 9): on generated episodes of every failure family with the
+// deberta-v3-tiny fixture, each result is a refined explanation that the model itself (checked
+// again through `cohex predict`) classifies ⊨, or an explicit reason why none was found; bad
+// input exits 2; and explanation.html renders in headless Chromium to a non-blank screenshot
+// while explanation.svg is well-formed XML.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <map>
+
+#include "core/file_util.h"
+#include "core/json_fields.h"
+#include "explain/png_check.h"
+#include "tests/testing.h"
+#include "tests/xml_check.h"
+
+namespace cohex {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::run_cohex;
+using testing::shell_quote;
+
+const char* const kFamilies[] = {"wrong_order", "dropped", "blocking", "action-failed", "missing"};
+
+fs::path model_dir() { return testing::fixtures_dir() / "deberta-v3-tiny"; }
+
+// Generated once per process: 40 episodes cover every family and variant.
+fs::path episodes_file() {
+  static fs::path path;
+  if (path.empty()) {
+    fs::path dir = testing::make_temp_dir("explain-episodes");
+    fs::path p = dir / "episodes.json";
+    auto r =
+        run_cohex("-q datagen --config " +
+                  shell_quote((testing::source_dir() / "configs/datagen/paper-cf.json").string()) +
+                  " --episodes --count 40 --seed 11 --out " + shell_quote(p.string()));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    path = p;
+  }
+  return path;
+}
+
+testing::CommandResult explain(int index, const fs::path& out, const std::string& extra = "") {
+  return run_cohex("explain --episode " + shell_quote(episodes_file().string()) + " --index " +
+                   std::to_string(index) + " --model " + shell_quote(model_dir().string()) +
+                   " --out " + shell_quote(out.string()) + extra);
+}
+
+TEST(ExplainIntegration, EveryFamilyEndsCoherentOrSaysWhy) {
+  Json episodes = read_json_file(episodes_file().string());
+  ASSERT_TRUE(episodes.is_array());
+  // The first episode of each family and variant.
+  std::map<std::string, int> pick;
+  for (size_t k = 0; k < episodes.size(); ++k) {
+    std::string key =
+        episodes[k].value("failure_type", "") + "_" + episodes[k].value("variant", "");
+    if (!pick.count(key)) pick[key] = static_cast<int>(k);
+  }
+  for (const char* f : kFamilies) {
+    EXPECT_TRUE(pick.count(std::string(f) + "_e")) << f << "_e missing from the episodes";
+    EXPECT_TRUE(pick.count(std::string(f) + "_c")) << f << "_c missing from the episodes";
+  }
+  fs::path dir = testing::make_temp_dir("explain-families");
+  std::string recheck;  // the refined pairs, for `cohex predict`
+  int found = 0;
+  for (const auto& [key, index] : pick) {
+    SCOPED_TRACE(key);
+    fs::path out = dir / key;
+    auto r = explain(index, out);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    Json doc = read_json_file((out / "explanation.json").string());
+    const Json& fin = doc.at("final");
+    std::cout << "[ explain ] " << key << " (episode " << index << "): base "
+              << doc["base"]["verdict"].get<std::string>() << ", "
+              << doc["classifications"].get<int>() << " classifications, searched "
+              << doc["searched"].dump() << " -> ";
+    if (fin.at("found").get<bool>()) {
+      ++found;
+      const Json& ref = doc.at("refined");
+      std::cout << "⊨ at step " << ref["step"] << " (" << ref["how"].get<std::string>() << ", "
+                << ref["graphic"].get<std::string>() << ")\n";
+      EXPECT_EQ(ref.at("verdict"), "E");
+      ASSERT_FALSE(ref.at("support").empty());
+      for (const auto& c : ref["support"]) {
+        EXPECT_EQ(c.at("label"), "E");
+        EXPECT_EQ(c.at("hypothesis"), ref.at("text"));
+        recheck += Json({{"premise", c["premise"]}, {"hypothesis", c["hypothesis"]}}).dump() + "\n";
+      }
+    } else {
+      std::cout << "none: " << fin.at("reason").get<std::string>() << "\n";
+      EXPECT_TRUE(doc.at("refined").is_null());
+      EXPECT_FALSE(fin.at("reason").get<std::string>().empty());
+    }
+    // Every classification has probabilities that sum to one.
+    for (const auto& check : doc.at("checks")) {
+      for (const auto& c : check.at("classifications")) {
+        double s = c["probs"]["C"].get<double>() + c["probs"]["E"].get<double>() +
+                   c["probs"]["N"].get<double>();
+        EXPECT_NEAR(s, 1.0, 1e-4);
+      }
+    }
+    std::string svg = read_file(out / "explanation.svg");
+    std::string root;
+    EXPECT_EQ(testing::xml_well_formedness_error(svg, &root), "");
+    EXPECT_EQ(root, "svg");
+    std::string html = read_file(out / "explanation.html");
+    EXPECT_NE(html.find("<svg"), std::string::npos);
+    EXPECT_NE(html.find(doc["base"]["text"].get<std::string>().substr(0, 10)), std::string::npos);
+  }
+  std::cout << "[ explain ] " << found << " of " << pick.size() << " episodes ended coherent\n";
+  if (!recheck.empty()) {
+    // The model itself, through another command, agrees that the presented pairs are ⊨.
+    fs::path in = dir / "refined.jsonl", preds = dir / "preds.jsonl";
+    write_file_atomic(in, recheck);
+    auto r = run_cohex("-q predict --model " + shell_quote(model_dir().string()) + " --input " +
+                       shell_quote(in.string()) + " --output " + shell_quote(preds.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::string text = read_file(preds);
+    size_t pos = 0, lines = 0;
+    while (pos < text.size()) {
+      size_t nl = text.find('\n', pos);
+      Json p = Json::parse(text.substr(pos, nl - pos));
+      EXPECT_EQ(p.at("coherence"), "E") << text.substr(pos, nl - pos);
+      ++lines;
+      pos = nl + 1;
+    }
+    EXPECT_EQ(lines, static_cast<size_t>(std::count(recheck.begin(), recheck.end(), '\n')));
+  }
+}
+
+TEST(ExplainIntegration, BadInputExitsTwo) {
+  fs::path dir = testing::make_temp_dir("explain-bad");
+  auto r = explain(1000, dir / "out");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("out of range"), std::string::npos) << r.output;
+  // A missing field names the file, the episode and the field.
+  Json episodes = read_json_file(episodes_file().string());
+  Json one = episodes[0];
+  one.erase("observations");
+  fs::path bad = dir / "bad.json";
+  write_file_atomic(bad, Json::array({one}).dump());
+  r = run_cohex("explain --episode " + shell_quote(bad.string()) + " --model " +
+                shell_quote(model_dir().string()) + " --out " + shell_quote((dir / "o").string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("bad.json: episode 0: missing field \"observations\""), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "o"));
+  // A model whose labels are LABEL_0.. cannot say ⊨ / ⊭ / ⊥.
+  r = run_cohex("explain --episode " + shell_quote(episodes_file().string()) + " --model " +
+                shell_quote((testing::fixtures_dir() / "bert-tiny").string()) + " --out " +
+                shell_quote((dir / "o").string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("coherence"), std::string::npos) << r.output;
+  r = run_cohex("explain --help");
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--episode"), std::string::npos);
+  EXPECT_NE(r.output.find("--max-length"), std::string::npos);
+}
+
+// Chromium comes with scripts/bootstrap.sh, so a missing browser is a failure, not a skip.
+TEST(ExplainIntegration, HtmlRendersInHeadlessChromium) {
+  ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
+      << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium)";
+  fs::path dir = testing::make_temp_dir("explain-chromium");
+  auto r = explain(0, dir / "out");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::string svg = read_file(dir / "out" / "explanation.svg");
+  std::string root;
+  EXPECT_EQ(testing::xml_well_formedness_error(svg, &root), "");
+  EXPECT_EQ(root, "svg");
+  fs::path png = dir / "shot.png";
+  std::string cmd =
+      "cd " + shell_quote(dir.string()) + " && HOME=" + shell_quote(dir.string()) +
+      " timeout 120 chromium --headless --no-sandbox --disable-gpu "
+      "--hide-scrollbars --user-data-dir=" +
+      shell_quote((dir / "profile").string()) + " --screenshot=" + shell_quote(png.string()) +
+      " --window-size=1400,900 " +
+      shell_quote("file://" + fs::absolute(dir / "out" / "explanation.html").string()) + " >" +
+      shell_quote((dir / "chromium.log").string()) + " 2>&1";
+  int rc = std::system(cmd.c_str());
+  ASSERT_EQ(rc, 0) << "chromium failed: " << read_file(dir / "chromium.log");
+  ASSERT_TRUE(fs::exists(png)) << read_file(dir / "chromium.log");
+  std::string bytes = read_file(png);
+  ASSERT_GT(bytes.size(), 1000u);
+  auto info = explain::testing::decode_png(bytes);
+  ASSERT_EQ(info.error, "");
+  EXPECT_EQ(info.width, 1400u);
+  EXPECT_EQ(info.height, 900u);
+  // Text, boxes and coloured markers: far more than the one colour of a blank page.
+  EXPECT_GT(info.distinct_colours, 20u);
+  if (const char* keep = std::getenv("COHEX_KEEP_SCREENSHOT"))
+    fs::copy_file(png, keep, fs::copy_options::overwrite_existing);
+}
+
+}  // namespace
+}  // namespace cohex

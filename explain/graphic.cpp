@@ -1,0 +1,125 @@
+#include "explain/graphic.h"
+
+#include <algorithm>
+
+#include "core/error.h"
+#include "datagen/episode.h"
+#include "datagen/failures.h"
+#include "datagen/pairs.h"
+#include "datagen/triplet.h"
+
+namespace cohex::explain {
+
+namespace {
+
+void check_step(const Episode& ep, int step) {
+  if (step < 0 || step >= static_cast<int>(ep.after.size()) ||
+      step >= static_cast<int>(ep.plan.size())) {
+    throw UserError(ep.source + ": step " + std::to_string(step) + " has no scene graph");
+  }
+}
+
+// The premises are built by datagen's templates from a triplet, so that they are exactly the
+// pairs the classifier was trained on (paper Sec. IV-A).
+datagen::Triplet triplet_for(const Episode& ep) {
+  datagen::Triplet t;
+  t.task_id = !ep.task_id.empty() ? ep.task_id : !ep.task_type.empty() ? ep.task_type : ep.task;
+  return t;
+}
+
+}  // namespace
+
+SubGraph observation_subgraph(const Episode& ep, int step) {
+  check_step(ep, step);
+  const SceneGraph& g = ep.after[static_cast<size_t>(step)];
+  const SceneGraph& before = step == 0 ? ep.initial : ep.after[static_cast<size_t>(step - 1)];
+  SubGraph sg;
+  sg.step = step;
+  sg.held = g.held();
+  // As datagen::observe: the action's arguments, what the gripper carried into the step and
+  // what it holds after it.
+  auto add_arg = [&](const std::string& id) {
+    if (!id.empty() && g.find(id) &&
+        std::find(sg.arguments.begin(), sg.arguments.end(), id) == sg.arguments.end()) {
+      sg.arguments.push_back(id);
+    }
+  };
+  for (const auto& id : ep.plan[static_cast<size_t>(step)].arguments) add_arg(id);
+  add_arg(before.held());
+  add_arg(sg.held);
+  datagen::GraphFilter f = datagen::filter_graph(g.edges, sg.arguments);
+  std::set<std::string> shown(sg.arguments.begin(), sg.arguments.end());
+  shown.insert(f.support_neighbours.begin(), f.support_neighbours.end());
+  shown.insert(f.spatial_neighbours.begin(), f.spatial_neighbours.end());
+  for (const auto& n : g.nodes) {
+    if (shown.count(n.id)) sg.nodes.push_back(n.id);
+  }
+  // Sentences in datagen::observe's order: the gripper, the states, the edges, then the bare
+  // names of arguments nothing else mentions.
+  sg.sentences.push_back(sg.held.empty() ? "nothing is inside robot gripper"
+                                         : g.find(sg.held)->name + " is inside robot gripper");
+  std::set<std::string> mentioned;
+  for (const auto& n : g.nodes) {
+    if (!shown.count(n.id)) continue;
+    std::string s = datagen::state_sentence(n.name, n.states);
+    if (s.empty()) continue;
+    sg.sentences.push_back(s);
+    mentioned.insert(n.id);
+  }
+  for (const auto& e : g.edges) {
+    if (e.target == datagen::kGripperId && e.source == sg.held) {
+      sg.edges.push_back(e);
+      continue;
+    }
+    if (!datagen::shows_edge(e, sg.arguments, shown)) continue;
+    sg.edges.push_back(e);
+    // Node names in datagen-written graphs are datagen::display_name of the id, which
+    // edge_sentence uses too.
+    std::string s = datagen::edge_sentence(e, false);
+    sg.sentences.push_back(s);
+    mentioned.insert(e.source);
+    mentioned.insert(e.target);
+  }
+  for (const auto& id : sg.arguments) {
+    if (!mentioned.count(id) && id != sg.held) sg.sentences.push_back(g.find(id)->name);
+  }
+  // The gripper is always part of the observation ("nothing is inside robot gripper").
+  if (g.find(datagen::kGripperId) &&
+      std::find(sg.nodes.begin(), sg.nodes.end(), datagen::kGripperId) == sg.nodes.end()) {
+    sg.nodes.insert(sg.nodes.begin(), datagen::kGripperId);
+  }
+  return sg;
+}
+
+std::string plan_premise(const Episode& ep, int step) {
+  check_step(ep, step);
+  datagen::Triplet t = triplet_for(ep);
+  for (int k = 0; k <= step; ++k)
+    t.plan_until_failure.push_back(ep.plan[static_cast<size_t>(k)].text);
+  return datagen::plan_premise(t);
+}
+
+std::string observation_premise(const Episode& ep, int step) {
+  datagen::Triplet t = triplet_for(ep);
+  t.action = ep.plan[static_cast<size_t>(step)].text;
+  t.observation = observation_subgraph(ep, step).sentences;
+  return datagen::observation_premise(t);
+}
+
+std::vector<int> key_frames(const Episode& ep) {
+  std::vector<int> out;
+  for (size_t j = 0; j < ep.after.size(); ++j) {
+    const SceneGraph& before = j == 0 ? ep.initial : ep.after[j - 1];
+    if (ep.after[j] != before) out.push_back(static_cast<int>(j));
+  }
+  return out;
+}
+
+std::string template_text(const Episode& ep, int step) {
+  check_step(ep, step);
+  const PlanStep& s = ep.plan[static_cast<size_t>(step)];
+  return datagen::refinement_template(ep.task, s.text,
+                                      s.time.empty() ? "step " + std::to_string(step) : s.time);
+}
+
+}  // namespace cohex::explain

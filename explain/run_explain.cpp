@@ -1,0 +1,42 @@
+#include "explain/run_explain.h"
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/progress.h"
+#include "explain/model_classifier.h"
+#include "explain/render.h"
+
+namespace cohex::explain {
+
+ExplainSummary run_explain(const ExplainOptions& options) {
+  if (options.max_length < 0) throw UserError("--max-length must be 0 (none) or positive");
+  // The episode first: a bad file fails fast, before the model is loaded.
+  Episode ep = read_episode(options.episode, options.index);
+  model::PredictOptions predict;
+  predict.batch_size = 1;
+  predict.max_length = options.max_length;
+  ModelClassifier classifier(options.model, predict);
+  // Each classification is one predict() call of one pair, whose progress line would be noise.
+  Progress::set_quiet(true);
+  ExplanationResult result = explain_episode(ep, classifier, options.refine);
+  OrderedJson doc = result_json(ep, result);
+  doc["model"] = options.model;
+  doc["max_length"] = options.max_length;
+  std::string json = doc.dump(1) + "\n";
+  std::string svg = explanation_svg(ep, result);
+  std::string html = explanation_html(ep, result);
+  write_dir_atomic(options.out, [&](const std::filesystem::path& tmp) {
+    write_file_atomic(tmp / "explanation.json", json);
+    write_file_atomic(tmp / "explanation.svg", svg);
+    write_file_atomic(tmp / "explanation.html", html);
+  });
+  ExplainSummary s;
+  s.found = result.refined.has_value();
+  s.verdict = s.found ? "E" : to_string(result.base_verdict);
+  s.text = s.found ? result.refined->text : result.base_text;
+  s.reason = result.reason;
+  s.classifications = result.classifications;
+  return s;
+}
+
+}  // namespace cohex::explain

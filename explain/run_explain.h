@@ -1,0 +1,34 @@
+#pragma once
+// `cohex explain` (issue 9, item 5): reads one episode, composes and refines its explanation
+// with a trained classifier, and writes explanation.json, explanation.svg and
+// explanation.html into one folder, atomically.
+
+#include <string>
+
+#include "explain/refine.h"
+
+namespace cohex::explain {
+
+/// What `cohex explain` was asked to do.
+struct ExplainOptions {
+  std::string episode;   // episode JSON (one object or an array, as `datagen --episodes`)
+  int index = 0;         // which episode of the file (0-based)
+  std::string model;     // Hugging Face model folder with NLI label names
+  std::string out;       // output folder (replaced atomically)
+  int max_length = 512;  // truncation length of each pair, special tokens included
+  RefineOptions refine;  // search settings
+};
+
+/// What a run produced (for the command's summary line).
+struct ExplainSummary {
+  bool found = false;   // a coherent (⊨) explanation was found
+  std::string verdict;  // "E" when found, else the base verdict
+  std::string text;     // the presented text (or the base text)
+  std::string reason;   // why none was found
+  int classifications = 0;
+};
+
+/// Runs the whole command. UserError (exit 2) on a bad episode file, index or model folder.
+ExplainSummary run_explain(const ExplainOptions& options);
+
+}  // namespace cohex::explain
