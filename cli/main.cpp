@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   cohex::cli::add_train_command(app);
   cohex::cli::add_export_command(app);
   cohex::cli::add_experiment_command(app);
+  cohex::cli::add_quickstart_command(app);
 
   try {
     app.parse(argc, argv);

@@ -13,6 +13,12 @@
 #include <string>
 #include <vector>
 
+// Declared in sentencepiece's common.h, which Debian does not install.
+namespace sentencepiece::logging {
+int GetMinLogLevel();
+void SetMinLogLevel(int v);
+}  // namespace sentencepiece::logging
+
 namespace {
 
 void set_error(char* err, int errlen, const std::string& msg) {
@@ -70,7 +76,15 @@ int cohex_spm_unk_id(void* handle) {
 // Trains a model with SentencePieceTrainer::Train(args) (the spm_train flag syntax). Returns 0
 // on success, else writes the message to `err`.
 int cohex_spm_train(const char* args, char* err, int errlen) {
+  // The trainer logs to std::cerr, and with RTLD_DEEPBIND its std::cerr is libstdc++'s own
+  // object, never constructed when the executable holds a copy-relocated std::cerr: any log
+  // line segfaults (SentencePieceTrainer::Train logs "Running command" before it parses
+  // --minloglevel). Only FATAL messages (which abort anyway) are let through; failures come
+  // back in the status.
+  const int level = sentencepiece::logging::GetMinLogLevel();
+  sentencepiece::logging::SetMinLogLevel(3);
   auto status = sentencepiece::SentencePieceTrainer::Train(args);
+  sentencepiece::logging::SetMinLogLevel(level);
   if (!status.ok()) {
     set_error(err, errlen, status.ToString());
     return 1;
