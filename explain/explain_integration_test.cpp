@@ -45,13 +45,41 @@ fs::path episodes_file() {
   return path;
 }
 
-testing::CommandResult explain(int index, const fs::path& out, const std::string& extra = "") {
+testing::CommandResult explain(int index,
+                               const fs::path& out,
+                               const fs::path& model = model_dir()) {
   return run_cohex("explain --episode " + shell_quote(episodes_file().string()) + " --index " +
-                   std::to_string(index) + " --model " + shell_quote(model_dir().string()) +
-                   " --out " + shell_quote(out.string()) + extra);
+                   std::to_string(index) + " --model " + shell_quote(model.string()) + " --out " +
+                   shell_quote(out.string()));
 }
 
-TEST(ExplainIntegration, EveryFamilyEndsCoherentOrSaysWhy) {
+// The random tiny model says "entailment" (its output 0) for almost every pair, which only
+// exercises the ⊨ path. Copies of it whose output 0 is named "neutral" or "contradiction"
+// drive the ⊭ search and the ⊥ template through the whole command as well.
+fs::path relabelled_model(const std::string& first_label) {
+  fs::path dir = testing::make_temp_dir("explain-model-" + first_label) / "model";
+  // File by file: the fixtures may be read-only, and the copies must be removable.
+  fs::create_directories(dir);
+  for (const auto& entry : fs::directory_iterator(model_dir())) {
+    fs::path to = dir / entry.path().filename();
+    fs::copy_file(entry.path(), to);
+    fs::permissions(to, fs::perms::owner_write, fs::perm_options::add);
+  }
+  Json config = read_json_file((dir / "config.json").string());
+  std::vector<std::string> names = {"entailment", "neutral", "contradiction"};
+  std::swap(names[0], *std::find(names.begin(), names.end(), first_label));
+  config["id2label"] = Json::object();
+  config["label2id"] = Json::object();
+  for (size_t k = 0; k < names.size(); ++k) {
+    config["id2label"][std::to_string(k)] = names[k];
+    config["label2id"][names[k]] = k;
+  }
+  write_file_atomic(dir / "config.json", config.dump(2));
+  return dir;
+}
+
+// Runs the first episode of each family (both variants, or only _e when `both` is false).
+void every_family(const fs::path& model, const std::string& name, bool both = true) {
   Json episodes = read_json_file(episodes_file().string());
   ASSERT_TRUE(episodes.is_array());
   // The first episode of each family and variant.
@@ -59,23 +87,24 @@ TEST(ExplainIntegration, EveryFamilyEndsCoherentOrSaysWhy) {
   for (size_t k = 0; k < episodes.size(); ++k) {
     std::string key =
         episodes[k].value("failure_type", "") + "_" + episodes[k].value("variant", "");
-    if (!pick.count(key)) pick[key] = static_cast<int>(k);
+    bool wanted = both || episodes[k].value("variant", "") == "e";
+    if (wanted && !pick.count(key)) pick[key] = static_cast<int>(k);
   }
   for (const char* f : kFamilies) {
     EXPECT_TRUE(pick.count(std::string(f) + "_e")) << f << "_e missing from the episodes";
-    EXPECT_TRUE(pick.count(std::string(f) + "_c")) << f << "_c missing from the episodes";
+    if (both) EXPECT_TRUE(pick.count(std::string(f) + "_c")) << f << "_c missing";
   }
-  fs::path dir = testing::make_temp_dir("explain-families");
+  fs::path dir = testing::make_temp_dir("explain-families-" + name);
   std::string recheck;  // the refined pairs, for `cohex predict`
   int found = 0;
   for (const auto& [key, index] : pick) {
     SCOPED_TRACE(key);
     fs::path out = dir / key;
-    auto r = explain(index, out);
+    auto r = explain(index, out, model);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     Json doc = read_json_file((out / "explanation.json").string());
     const Json& fin = doc.at("final");
-    std::cout << "[ explain ] " << key << " (episode " << index << "): base "
+    std::cout << "[ explain ] " << name << " " << key << " (episode " << index << "): base "
               << doc["base"]["verdict"].get<std::string>() << ", "
               << doc["classifications"].get<int>() << " classifications, searched "
               << doc["searched"].dump() << " -> ";
@@ -112,12 +141,13 @@ TEST(ExplainIntegration, EveryFamilyEndsCoherentOrSaysWhy) {
     EXPECT_NE(html.find("<svg"), std::string::npos);
     EXPECT_NE(html.find(doc["base"]["text"].get<std::string>().substr(0, 10)), std::string::npos);
   }
-  std::cout << "[ explain ] " << found << " of " << pick.size() << " episodes ended coherent\n";
+  std::cout << "[ explain ] " << name << ": " << found << " of " << pick.size()
+            << " episodes ended coherent\n";
   if (!recheck.empty()) {
     // The model itself, through another command, agrees that the presented pairs are ⊨.
     fs::path in = dir / "refined.jsonl", preds = dir / "preds.jsonl";
     write_file_atomic(in, recheck);
-    auto r = run_cohex("-q predict --model " + shell_quote(model_dir().string()) + " --input " +
+    auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --input " +
                        shell_quote(in.string()) + " --output " + shell_quote(preds.string()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     std::string text = read_file(preds);
@@ -131,6 +161,13 @@ TEST(ExplainIntegration, EveryFamilyEndsCoherentOrSaysWhy) {
     }
     EXPECT_EQ(lines, static_cast<size_t>(std::count(recheck.begin(), recheck.end(), '\n')));
   }
+}
+
+TEST(ExplainIntegration, EveryFamilyEndsCoherentOrSaysWhy) { every_family(model_dir(), "fixture"); }
+
+TEST(ExplainIntegration, UnsupportedAndContradictedPathsEndToEnd) {
+  every_family(relabelled_model("neutral"), "always-N", false);
+  every_family(relabelled_model("contradiction"), "always-C", false);
 }
 
 TEST(ExplainIntegration, BadInputExitsTwo) {

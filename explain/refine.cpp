@@ -142,9 +142,13 @@ std::string search_failure(const ExplanationResult& r, const std::string& what) 
            "step" +
            (r.skipped.empty() ? "" : "; steps " + steps_list(r.skipped) + " change nothing") + ")";
   }
-  return what + "; none of the " + std::to_string(r.searched.size()) + " key frames searched " +
-         "(steps " + steps_list(r.searched) + ") has a graphic that supports it, together or one " +
-         "part alone";
+  std::string frames = r.searched.size() == 1
+                           ? "the only other key frame (step " + steps_list(r.searched) + ")"
+                           : "none of the " + std::to_string(r.searched.size()) +
+                                 " key frames searched (steps " + steps_list(r.searched) + ")";
+  return what + "; " + (r.searched.size() == 1 ? "neither " : "") + frames +
+         (r.searched.size() == 1 ? " nor a part of it alone supports it"
+                                 : " has a graphic that supports it, together or one part alone");
 }
 
 }  // namespace

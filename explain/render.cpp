@@ -163,6 +163,25 @@ std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, d
       }
     }
   }
+  // A vertex that only a spatial edge links to the rest (a tomato left of the bread, whose own
+  // support the filter left out) goes into its partner's layer, beside it, so that the edge
+  // is a short horizontal line rather than a diagonal across other edges.
+  std::map<std::string, std::string> partner;
+  auto in_support = [&](const std::string& id) {
+    for (const auto& e : sup) {
+      if (e.source == id || e.target == id) return true;
+    }
+    return false;
+  };
+  for (const auto& e : sub.edges) {
+    if (is_support(e.relation) || !level.count(e.source) || !level.count(e.target)) continue;
+    for (const auto& [x, y] : {std::pair(e.source, e.target), std::pair(e.target, e.source)}) {
+      if (!in_support(x) && in_support(y) && !partner.count(x)) {
+        partner[x] = y;
+        level[x] = level[y];
+      }
+    }
+  }
   std::map<std::string, NodeBox> boxes;
   int max_level = 0;
   for (const auto& id : sub.nodes) {
@@ -218,6 +237,13 @@ std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, d
       if (n > 0) want = sum / n;
       row.push_back({want, id});
       next += 1;
+    }
+    for (auto& [want, id] : row) {
+      auto it = partner.find(id);
+      if (it == partner.end()) continue;
+      for (const auto& [w, other] : row) {
+        if (other == it->second) want = w + 1e-3;  // right after its partner
+      }
     }
     if (l > 0) {
       std::stable_sort(row.begin(), row.end(),
