@@ -18,5 +18,6 @@ void add_train_command(CLI::App& app);       // cli/cmd_train.cpp
 void add_export_command(CLI::App& app);      // cli/cmd_export.cpp
 void add_experiment_command(CLI::App& app);  // cli/cmd_experiment.cpp
 void add_quickstart_command(CLI::App& app);  // cli/cmd_quickstart.cpp
+void add_bench_command(CLI::App& app);       // cli/cmd_bench.cpp
 
 }  // namespace cohex::cli

@@ -11,6 +11,7 @@
 #include "model/runtime.h"
 
 int main(int argc, char** argv) {
+  cohex::model::configure_allocator();
   CLI::App app{
       "cohex: coherence assessment of multimodal explanations of robot failures\n"
       "(Pramanick & Rossi, IROS 2024). Run `cohex <command> --help` for details."};
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   cohex::cli::add_export_command(app);
   cohex::cli::add_experiment_command(app);
   cohex::cli::add_quickstart_command(app);
+  cohex::cli::add_bench_command(app);
 
   try {
     app.parse(argc, argv);

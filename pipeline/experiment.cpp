@@ -7,11 +7,16 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/progress.h"
 #include "core/run_info.h"
+#include "datagen/dataset.h"
+#include "datagen/generator.h"
 #include "datagen/numpy_random.h"
+#include "datagen/pairs.h"
 #include "datagen/split.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
+#include "model/deberta_v3_vocab.h"
 #include "train/trainer.h"
 
 namespace cohex::pipeline {
@@ -73,9 +78,67 @@ SplitPaths prepare_split(const ExperimentConfig& config, const fs::path& out_dir
 
 }  // namespace
 
+// The experiment's generated dataset, <out>/data/generated.json, made once (issue 6 ablation).
+static std::string prepare_generated(const ExperimentConfig& config, const fs::path& out_dir) {
+  if (config.generate.config.empty()) return "";
+  const fs::path path = out_dir / "data" / "generated.json";
+  if (fs::exists(path)) return path.string();
+  datagen::DatagenOptions d;
+  d.config = config.generate.config;
+  d.out = path.string();
+  if (config.generate.seed >= 0) d.seed = static_cast<uint64_t>(config.generate.seed);
+  if (config.generate.count > 0) d.count = config.generate.count;
+  fs::create_directories(path.parent_path());
+  datagen::GenerationReport report = datagen::run_datagen(d);
+  std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
+  return path.string();
+}
+
+// A from-scratch model folder for `architecture`: the architecture config with the vocabulary's
+// size as config.json, beside a DeBERTa-v3-style vocabulary trained on the training split and
+// the generated data (never the test split). Made once per architecture and reused.
+static std::string prepare_scratch_model(const ExperimentConfig& config,
+                                         const std::string& architecture,
+                                         const std::string& train_split,
+                                         const std::string& generated,
+                                         const fs::path& out_dir) {
+  const fs::path dir = out_dir / "scratch" / fs::path(architecture).stem();
+  if (fs::exists(dir / "config.json")) return (dir / "config.json").string();
+  std::vector<std::string> texts;
+  auto add_texts = [&texts](const std::vector<PairRecord>& pairs) {
+    for (const PairRecord& p : pairs) {
+      texts.push_back(p.premise);
+      texts.push_back(p.hypothesis);
+    }
+  };
+  add_texts(read_pairs_tsv(train_split));
+  if (!generated.empty()) add_texts(read_extra_pairs(generated));
+  model::DebertaV3VocabOptions vo;
+  vo.vocab_size = config.vocabulary.size;
+  Progress progress("vocabulary", 1);
+  const model::DebertaV3Vocab vocab = model::train_deberta_v3_vocab(texts, dir, vo);
+  progress.finish(fmt::format("{} pieces from {} sentences", vocab.pieces, vocab.sentences));
+  Json arch = read_json_file(architecture);
+  if (!arch.is_object()) throw UserError(architecture + ": expected a JSON object");
+  arch["vocab_size"] = vocab.size;
+  write_file_atomic(dir / "config.json", arch.dump(2) + "\n");
+  return (dir / "config.json").string();
+}
+
+std::vector<PairRecord> read_extra_pairs(const std::string& path) {
+  if (fs::path(path).extension() != ".json") return read_pairs_tsv(path);
+  std::vector<PairRecord> pairs;
+  for (const auto& t : datagen::read_triplets_json(path)) {
+    auto two = datagen::triplet_pairs(t);
+    pairs.insert(pairs.end(), two.begin(), two.end());
+  }
+  return pairs;
+}
+
 std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
                                            const TrainDataFilter& filter,
-                                           long long seed) {
+                                           long long seed,
+                                           const std::string& generated) {
   std::vector<PairRecord> kept;
   for (const auto& p : train) {
     const bool cf = is_counterfactual(p);
@@ -89,8 +152,13 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
     }
     kept.push_back(p);
   }
-  for (const auto& extra : filter.add) {
-    auto more = read_pairs_tsv(extra);
+  std::vector<std::string> extras = filter.add;
+  if (filter.add_generated) {
+    if (generated.empty()) throw UserError("train_data.add_generated: no generated dataset");
+    extras.push_back(generated);
+  }
+  for (const auto& extra : extras) {
+    auto more = read_extra_pairs(extra);
     kept.insert(kept.end(), more.begin(), more.end());
   }
   if (filter.fraction < 1.0 && !kept.empty()) {
@@ -108,6 +176,7 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
 }
 
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir) {
+  if (!system.architecture.empty()) return system.architecture;
   fs::path p(system.model);
   if (p.is_absolute() || fs::exists(p / "config.json")) return p.string();
   return (fs::path(models_dir) / p).string();
@@ -133,14 +202,20 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                  {"rf", config.data.rf},
                  {"cf", config.data.cf},
                  {"split_seed", config.data.split_seed}};
+  cfg["generate"] = {{"config", config.generate.config},
+                     {"seed", config.generate.seed},
+                     {"count", config.generate.count}};
+  cfg["vocabulary"] = {{"size", config.vocabulary.size}};
   cfg["systems"] = OrderedJson::array();
   for (const auto& s : config.systems) {
     cfg["systems"].push_back({{"name", s.name},
                               {"hub_id", s.hub_id},
                               {"model", system_model_dir(s, models_dir)},
+                              {"architecture", s.architecture},
                               {"mode", s.mode},
                               {"recipe", s.recipe},
                               {"set", s.set},
+                              {"max_length", s.max_length},
                               {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());
@@ -153,7 +228,9 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     r.mode = s.mode;
     r.hub_id = s.hub_id;
     const std::string dir = system_model_dir(s, models_dir);
-    if (!fs::exists(fs::path(dir) / "config.json")) {
+    if (!s.architecture.empty()) {
+      if (!fs::exists(dir)) throw UserError(s.source + ": architecture file not found: " + dir);
+    } else if (!fs::exists(fs::path(dir) / "config.json")) {
       r.skipped = true;
       r.skip_reason = fmt::format(
           "checkpoint not found: download {} into {}/ (e.g. `git clone "
@@ -172,8 +249,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   bool any = false;
   for (bool r : runnable) any |= r;
   SplitPaths split;
+  std::string generated;
   if (any) {
     split = prepare_split(config, out_dir);
+    generated = prepare_generated(config, out_dir);
     summary.test_source = split.test;
     summary.test = read_pairs_tsv(split.test);
   }
@@ -182,7 +261,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     if (!runnable[i]) continue;
     const SystemConfig& sys = config.systems[i];
     SystemResult& result = summary.systems[i];
-    const std::string model_dir = system_model_dir(sys, models_dir);
+    const std::string model_dir =
+        sys.architecture.empty()
+            ? system_model_dir(sys, models_dir)
+            : prepare_scratch_model(config, sys.architecture, split.train, generated, out_dir);
     const std::vector<long long> sys_seeds =
         sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
     for (long long seed : sys_seeds) {
@@ -191,21 +273,27 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
           (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
       fs::create_directories(run_dir);
       std::string eval_model = model_dir;
+      int eval_max_length = sys.max_length > 0 ? sys.max_length : 512;
       if (sys.mode == "fine-tune") {
         std::string train_path = split.train;
         if (!sys.train_data.is_identity()) {
-          auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed);
+          auto pairs =
+              filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed, generated);
           train_path = (run_dir / "train.tsv").string();
           write_pairs_tsv(train_path, pairs);
         }
         std::vector<std::string> overrides = sys.set;
         overrides.push_back("model.init=" + model_dir);
+        if (!sys.architecture.empty()) overrides.push_back("model.tokenizer=");
         overrides.push_back("data.train=" + train_path);
         overrides.push_back("data.val=" + split.val);
         overrides.push_back("data.test=");
         overrides.push_back(fmt::format("train.seed={}", seed));
         overrides.push_back("output_dir=" + (run_dir / "train").string());
+        if (sys.max_length > 0)
+          overrides.push_back(fmt::format("model.max_length={}", sys.max_length));
         train::TrainConfig tc = train::load_train_config(sys.recipe, overrides);
+        eval_max_length = tc.model.max_length;
         const fs::path best = run_dir / "train" / "best";
         if (fs::exists(run_dir / "train" / "metrics.json") && fs::exists(best / "config.json")) {
           fmt::print(stderr, "experiment: {} seed {}: reusing finished training in {}\n", sys.name,
@@ -221,6 +309,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
       eval::EvalCommandOptions eo;
       eo.data_path = split.test;
       eo.model_dir = eval_model;
+      eo.max_length = eval_max_length;
       eo.out_dir = (run_dir / "eval").string();
       eo.system_name = sys.name;
       RunResult run;

@@ -21,13 +21,19 @@ struct ExperimentRunOptions {
 };
 
 /// Keeps the training pairs `filter` selects (see TrainDataFilter); `seed` drives the
-/// stratified fraction sample (numpy-compatible RandomState, as the paper split).
+/// stratified fraction sample (numpy-compatible RandomState, as the paper split). `generated`
+/// is the experiment's generated dataset (JSON), appended when filter.add_generated.
 std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
                                            const TrainDataFilter& filter,
-                                           long long seed);
+                                           long long seed,
+                                           const std::string& generated = "");
+
+/// The pairs of an extra training file: a split TSV, or (.json) a dataset in the authors'
+/// schema whose triplets give their observation and plan pairs (datagen/pairs.h).
+std::vector<PairRecord> read_extra_pairs(const std::string& path);
 
 /// The folder a system's checkpoint is expected in: `model` if absolute or an existing
-/// relative path, else models_dir/model.
+/// relative path, else models_dir/model. For an architecture system: its architecture file.
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir);
 
 /// Runs the experiment and writes <output>/results.md, results.json and run_info.json (each

@@ -24,10 +24,12 @@ SystemConfig parse_system_config(const Json& doc,
   JsonFields f(doc, source);
   f.require("name", &s.name);
   f.get("hub_id", &s.hub_id);
-  f.require("model", &s.model);
+  f.get("model", &s.model);
+  f.get("architecture", &s.architecture);
   f.require("mode", &s.mode);
   f.get("recipe", &s.recipe);
   f.get("set", &s.set);
+  f.get("max_length", &s.max_length);
   const Json& td = f.object("train_data");
   f.finish();
   JsonFields t(td, source + ": train_data");
@@ -35,6 +37,7 @@ SystemConfig parse_system_config(const Json& doc,
   t.get("families", &s.train_data.families);
   t.get("fraction", &s.train_data.fraction);
   t.get("add", &s.train_data.add);
+  t.get("add_generated", &s.train_data.add_generated);
   t.finish();
   if (s.mode != "zero-shot" && s.mode != "fine-tune") {
     throw UserError(source + ": key \"mode\" must be zero-shot or fine-tune, got \"" + s.mode +
@@ -44,6 +47,18 @@ SystemConfig parse_system_config(const Json& doc,
     throw UserError(source +
                     ": a fine-tune system needs a \"recipe\" (e.g. configs/train/paper.json)");
   }
+  if (s.model.empty() == s.architecture.empty()) {
+    throw UserError(source +
+                    ": a system needs exactly one of \"model\" (a checkpoint folder) "
+                    "and \"architecture\" (a config to train from scratch)");
+  }
+  if (!s.architecture.empty()) {
+    if (s.mode != "fine-tune") {
+      throw UserError(source + ": an \"architecture\" system must have mode fine-tune");
+    }
+    s.architecture = resolve_data_path(s.architecture, dir);
+  }
+  if (s.max_length < 0) throw UserError(source + ": key \"max_length\" must be >= 0");
   const auto& ex = s.train_data.exclude;
   if (!ex.empty() && ex != "robofail" && ex != "counterfactual") {
     throw UserError(source + ": train_data.exclude must be robofail or counterfactual, got \"" +
@@ -69,6 +84,8 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   f.get("output_dir", &c.output_dir);
   f.get("bootstrap_samples", &c.bootstrap_samples);
   const Json& data = f.object("data");
+  const Json& generate = f.object("generate");
+  const Json& vocabulary = f.object("vocabulary");
   Json systems = Json::array();
   f.require("systems", &systems);
   f.finish();
@@ -79,6 +96,17 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   d.get("cf", &c.data.cf);
   d.get("split_seed", &c.data.split_seed);
   d.finish();
+  JsonFields g(generate, path + ": generate");
+  g.get("config", &c.generate.config);
+  g.get("seed", &c.generate.seed);
+  g.get("count", &c.generate.count);
+  g.finish();
+  if (!c.generate.config.empty()) c.generate.config = resolve_data_path(c.generate.config, dir);
+  if (c.generate.count < 0) throw UserError(path + ": generate.count must be >= 0");
+  JsonFields v(vocabulary, path + ": vocabulary");
+  v.get("size", &c.vocabulary.size);
+  v.finish();
+  if (c.vocabulary.size < 8) throw UserError(path + ": vocabulary.size must be at least 8");
   if (c.data.split_dir.empty() == (c.data.rf.empty() || c.data.cf.empty())) {
     throw UserError(path + ": data needs either split_dir or both rf and cf");
   }
@@ -105,6 +133,14 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     c.data.split_dir = resolve_data_path(c.data.split_dir, dir);
   if (c.data.rf.rfind("coexp:", 0) != 0) c.data.rf = resolve_data_path(c.data.rf, dir);
   if (c.data.cf.rfind("coexp:", 0) != 0) c.data.cf = resolve_data_path(c.data.cf, dir);
+  for (const auto& s : c.systems) {
+    if (s.train_data.add_generated && c.generate.config.empty()) {
+      throw UserError(s.source +
+                      ": train_data.add_generated needs the experiment's "
+                      "\"generate\" section (" +
+                      path + ")");
+    }
+  }
   return c;
 }
 

@@ -19,11 +19,14 @@ struct TrainDataFilter {
   std::vector<std::string> families;
   // Fraction of the (filtered) training pairs to keep, a seeded stratified sample; 1 = all.
   double fraction = 1.0;
-  // Extra split TSVs appended to the training pairs (e.g. a generated counterfactual set).
+  // Extra training pairs appended: split TSVs, or datasets in the authors' JSON schema (e.g. a
+  // `cohex datagen` output), whose triplets give their two pairs each.
   std::vector<std::string> add;
+  // Append the pairs of the experiment's `generate` dataset (issue 6 ablation).
+  bool add_generated = false;
 
   bool is_identity() const {
-    return exclude.empty() && families.empty() && fraction == 1.0 && add.empty();
+    return exclude.empty() && families.empty() && fraction == 1.0 && add.empty() && !add_generated;
   }
 };
 
@@ -32,10 +35,14 @@ struct SystemConfig {
   std::string name;              // row name in results.md (the paper's row name where it is one)
   std::string hub_id;            // Hugging Face hub id of the starting checkpoint
   std::string model;             // its folder: absolute, or relative to the experiment's models_dir
+  std::string architecture;      // or an architecture config (configs/models/*.json): a model
+                                 // trained from scratch with the experiment's vocabulary
   std::string mode;              // "zero-shot" (predict with the NLI head) or "fine-tune"
   std::string recipe;            // training config (configs/train/*.json) for mode fine-tune
   std::vector<std::string> set;  // --set overrides applied to the recipe
   TrainDataFilter train_data;    // which training pairs (fine-tune only)
+  int max_length = 0;            // truncation length in tokens for training and evaluation;
+                                 // 0 = the recipe's model.max_length (512 for zero-shot)
   std::string source;            // the file this system was read from (for messages)
 };
 
@@ -49,11 +56,28 @@ struct ExperimentData {
   long long split_seed = 0;  // random_state of both train_test_split calls
 };
 
+/// A counterfactual dataset the experiment generates with `cohex datagen` semantics, once, into
+/// <output>/data/generated.json; systems append its pairs with train_data.add_generated.
+struct GeneratedDataConfig {
+  std::string config;   // generator config (configs/datagen/*.json); "" = none
+  long long seed = -1;  // generator seed; -1 = the config's
+  int count = 0;        // triplets; 0 = the config's
+};
+
+/// The vocabulary of from-scratch (`architecture`) systems: a DeBERTa-v3-style SentencePiece
+/// model trained once on the training split's texts plus the generated dataset's, so that every
+/// such system shares one tokenizer.
+struct VocabularyConfig {
+  int size = 1000;  // pieces wanted (SentencePiece's soft limit)
+};
+
 /// An experiment: systems × seeds on one data split.
 struct ExperimentConfig {
-  std::string name;         // experiments/<name>/ unless output_dir is set
-  std::string description;  // one line for results.md
-  ExperimentData data;      // the split
+  std::string name;              // experiments/<name>/ unless output_dir is set
+  std::string description;       // one line for results.md
+  ExperimentData data;           // the split
+  GeneratedDataConfig generate;  // optional generated counterfactual data
+  VocabularyConfig vocabulary;   // for architecture systems
   std::vector<SystemConfig> systems;
   std::vector<long long> seeds = {0};  // training seeds (zero-shot systems run once)
   std::string models_dir = "models";   // where the hub checkpoints are expected

@@ -1,0 +1,123 @@
+// Experiment configs (issue 5): typed keys, unknown keys rejected with the file and key named,
+// relative paths resolved against the file, and the rules between keys.
+
+#include "pipeline/experiment_config.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "tests/testing.h"
+
+namespace cohex::pipeline {
+namespace {
+namespace fs = std::filesystem;
+
+fs::path write_config(const std::string& text) {
+  static int counter = 0;
+  const fs::path dir = testing::make_temp_dir("expcfg");
+  const fs::path path = dir / ("exp" + std::to_string(counter++) + ".json");
+  write_file_atomic(path, text);
+  return path;
+}
+
+std::string error_of(const std::string& text) {
+  const fs::path path = write_config(text);
+  try {
+    load_experiment_config(path.string());
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
+  const fs::path path = write_config(R"({
+    "name": "x", "data": {"split_dir": "splits"}, "seeds": [3, 4],
+    "generate": {"config": "gen.json", "count": 10},
+    "vocabulary": {"size": 500},
+    "systems": [
+      {"name": "A", "model": "m", "mode": "zero-shot", "max_length": 128},
+      {"name": "B", "architecture": "arch.json", "mode": "fine-tune", "recipe": "r.json",
+       "train_data": {"exclude": "counterfactual", "add_generated": true, "fraction": 0.5}}
+    ]})");
+  const fs::path dir = path.parent_path();
+  ExperimentConfig c = load_experiment_config(path.string());
+  EXPECT_EQ(c.name, "x");
+  EXPECT_EQ(c.seeds, (std::vector<long long>{3, 4}));
+  EXPECT_EQ(c.data.split_dir, (dir / "splits").string());
+  EXPECT_EQ(c.generate.config, (dir / "gen.json").string());
+  EXPECT_EQ(c.generate.count, 10);
+  EXPECT_EQ(c.vocabulary.size, 500);
+  ASSERT_EQ(c.systems.size(), 2u);
+  EXPECT_EQ(c.systems[0].max_length, 128);
+  EXPECT_EQ(c.systems[0].model, "m");  // relative to models_dir, not to the file
+  EXPECT_EQ(c.systems[1].architecture, (dir / "arch.json").string());
+  EXPECT_EQ(c.systems[1].recipe, (dir / "r.json").string());
+  EXPECT_TRUE(c.systems[1].train_data.add_generated);
+  EXPECT_EQ(c.systems[1].train_data.exclude, "counterfactual");
+  EXPECT_DOUBLE_EQ(c.systems[1].train_data.fraction, 0.5);
+  EXPECT_FALSE(c.systems[1].train_data.is_identity());
+  EXPECT_TRUE(c.systems[0].train_data.is_identity());
+}
+
+TEST(ExperimentConfig, UnknownKeysAreErrorsNamingTheKey) {
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "sedes": [0],
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
+                .find("sedes"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot",
+                                      "max_len": 3}]})")
+                .find("max_len"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "generate": {"cfg": "g"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
+                .find("cfg"),
+            std::string::npos);
+}
+
+TEST(ExperimentConfig, RulesBetweenKeys) {
+  // Exactly one of model and architecture.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "architecture": "a.json",
+                                      "mode": "fine-tune", "recipe": "r.json"}]})")
+                .find("exactly one"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "mode": "zero-shot"}]})")
+                .find("exactly one"),
+            std::string::npos);
+  // A from-scratch model cannot be used zero-shot.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "architecture": "a.json",
+                                      "mode": "zero-shot"}]})")
+                .find("fine-tune"),
+            std::string::npos);
+  // add_generated needs a generate section.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "fine-tune",
+                                      "recipe": "r.json",
+                                      "train_data": {"add_generated": true}}]})")
+                .find("generate"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot",
+                                      "max_length": -1}]})")
+                .find("max_length"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "vocabulary": {"size": 2},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
+                .find("vocabulary.size"),
+            std::string::npos);
+  // A wrong type names the key.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "seeds": "0",
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
+                .find("seeds"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace cohex::pipeline

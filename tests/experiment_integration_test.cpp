@@ -1,0 +1,112 @@
+// `cohex experiment` end to end (issue 5): the paper's five rows with the tiny Hugging Face
+// fixtures standing in for the checkpoints, on the authors' split: two zero-shot systems, three
+// fine-tuned ones over two seeds, one system whose checkpoint is absent; and the paper's own
+// configs/paper/all.json with no checkpoints at all, which must list every system as skipped.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "core/file_util.h"
+#include "core/json_fields.h"
+#include "tests/testing.h"
+
+namespace cohex {
+namespace {
+namespace fs = std::filesystem;
+using testing::run_cohex;
+using testing::shell_quote;
+
+int count_of(const std::string& text, const std::string& needle) {
+  int n = 0;
+  for (size_t pos = text.find(needle); pos != std::string::npos;
+       pos = text.find(needle, pos + needle.size())) {
+    ++n;
+  }
+  return n;
+}
+
+TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
+  const fs::path config = testing::source_dir() / "tests/testdata/experiment-tiny.json";
+  const fs::path out = testing::make_temp_dir("experiment-it") / "tiny";
+  testing::coexp_dir();  // the split is the authors' (fails the test when absent)
+  auto r = run_cohex("--threads 2 experiment " + shell_quote(config.string()) + " --models-dir " +
+                     shell_quote(testing::fixtures_dir().string()) + " --out " +
+                     shell_quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The absent system is named with its hub id and the folder to download it to.
+  EXPECT_NE(r.output.find("SKIPPED"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("example/not-downloaded"), std::string::npos) << r.output;
+
+  const std::string md = read_file(out / "results.md");
+  for (const char* table : {"Table I ", "Table II ", "Table III ", "Table IV "}) {
+    EXPECT_NE(md.find(std::string("## ") + table), std::string::npos) << table << "\n" << md;
+  }
+  for (const char* name : {"RoBERTa-large-MNLI", "DeBERTa-v3-base-NLI", "DeBERTa-v3-base", "BERT",
+                           "Ours", "Not downloaded"}) {
+    EXPECT_NE(md.find(name), std::string::npos) << name;
+  }
+  EXPECT_NE(md.find("## Skipped systems"), std::string::npos);
+  EXPECT_NE(md.find("example/not-downloaded"), std::string::npos);
+  // Fine-tuned rows are mean ± std over the two seeds.
+  EXPECT_GT(count_of(md, "±"), 0) << md;
+
+  const Json results = parse_json(read_file(out / "results.json"), "results.json");
+  ASSERT_TRUE(results.contains("systems")) << results.dump(2);
+  const Json& systems = results["systems"];
+  ASSERT_EQ(systems.size(), 6u);
+  std::set<std::string> skipped;
+  for (const Json& s : systems) {
+    const std::string name = s.at("name").get<std::string>();
+    if (s.value("skipped", false)) {
+      skipped.insert(name);
+      continue;
+    }
+    const size_t want_runs = s.at("mode") == "zero-shot" ? 1u : 2u;
+    ASSERT_EQ(s.at("runs").size(), want_runs) << name;
+    for (const Json& run : s.at("runs")) {
+      const fs::path dir = run.get<std::string>();
+      const Json report =
+          parse_json(read_file(dir / "eval" / "report.json"), (dir / "report.json").string());
+      EXPECT_EQ(report["subsets"]["all"]["n"], 364) << name;
+      EXPECT_EQ(report["subsets"]["plan"]["n"], 180) << name;
+      EXPECT_EQ(report["subsets"]["observation"]["n"], 184) << name;
+      EXPECT_EQ(report["subsets"]["unseen"]["n"], 80) << name;
+      const double f1 = report["subsets"]["all"]["macro_f1"].get<double>();
+      EXPECT_GE(f1, 0.0);
+      EXPECT_LE(f1, 1.0);
+      if (s.at("mode") == "fine-tune") {
+        EXPECT_TRUE(fs::exists(dir / "train" / "best" / "model.safetensors")) << dir;
+        EXPECT_TRUE(fs::exists(dir / "train" / "train_log.jsonl")) << dir;
+      }
+    }
+  }
+  EXPECT_EQ(skipped, std::set<std::string>{"Not downloaded"});
+  EXPECT_TRUE(fs::exists(out / "run_info.json"));
+}
+
+TEST(ExperimentIntegration, PaperConfigWithoutCheckpointsListsEverySystemAsSkipped) {
+  const fs::path config = testing::source_dir() / "configs/paper/all.json";
+  const fs::path tmp = testing::make_temp_dir("experiment-skip");
+  const fs::path models = tmp / "models";
+  fs::create_directories(models);
+  auto r =
+      run_cohex("experiment " + shell_quote(config.string()) + " --models-dir " +
+                shell_quote(models.string()) + " --out " + shell_quote((tmp / "out").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* hub :
+       {"FacebookAI/roberta-large-mnli", "MoritzLaurer/DeBERTa-v3-base-mnli-fever-anli",
+        "microsoft/deberta-v3-base", "bert-base-uncased"}) {
+    EXPECT_NE(r.output.find(hub), std::string::npos) << hub << "\n" << r.output;
+  }
+  EXPECT_EQ(count_of(r.output, "SKIPPED"), 5) << r.output;
+  EXPECT_NE(r.output.find((models / "roberta-large-mnli").string()), std::string::npos) << r.output;
+  // Nothing ran, and the results say so.
+  EXPECT_FALSE(fs::exists(tmp / "out" / "runs"));
+  const std::string md = read_file(tmp / "out" / "results.md");
+  EXPECT_NE(md.find("## Skipped systems"), std::string::npos) << md;
+}
+
+}  // namespace
+}  // namespace cohex

@@ -1,0 +1,63 @@
+#pragma once
+// `cohex bench` (issue 8): time a training step and an inference batch of an architecture with
+// random weights (no download), count the model's matmul FLOPs, and compare with the machine's
+// fp32 GEMM rate.
+
+#include <string>
+
+#include "core/json_fields.h"
+
+namespace cohex::train {
+
+/// What to benchmark.
+struct BenchOptions {
+  std::string arch = "deberta-v3-base";  // a preset (bench_presets()) or "" when config is set
+  std::string config;                    // a config.json to benchmark instead of a preset
+  int batch = 8;                         // examples per batch
+  int seq = 128;                         // tokens per example (every example this long)
+  int steps = 3;                         // timed steps per mode, after one warm-up step
+  std::string mode = "both";             // "train", "infer" or "both"
+  bool bf16 = false;                     // bf16 autocast of the matmuls (not implemented yet)
+};
+
+/// The measurements. Times are medians over `steps` timed steps; 0 when the mode was not run.
+struct BenchResult {
+  std::string arch;
+  int batch = 0;
+  int seq = 0;
+  int threads = 0;                // LibTorch intra-op threads
+  double train_step_s = 0.0;      // forward + label-smoothed loss + backward + clip + AdamW
+  double infer_batch_s = 0.0;     // forward under NoGradGuard in eval()
+  double tokens_per_s = 0.0;      // batch·seq / train_step_s (or / infer_batch_s for infer only)
+  double forward_gflop = 0.0;     // matmul GFLOP of one forward pass (see count_forward_flops)
+  double gflops = 0.0;            // achieved GFLOP/s of the training step (3× forward FLOPs)
+  double infer_gflops = 0.0;      // achieved GFLOP/s of the inference batch
+  double gemm_gflops = 0.0;       // the machine's fp32 2048×2048 matmul rate, same threads
+  double peak_rss_mb = 0.0;       // the process's peak resident memory (getrusage)
+  std::string openblas_coretype;  // $OPENBLAS_CORETYPE as run ("" = OpenBLAS's detection)
+
+  OrderedJson to_json() const;
+};
+
+/// The preset names: deberta-v3-base, deberta-v3-xsmall, bert-base, roberta-large, tiny.
+std::vector<std::string> bench_presets();
+
+/// The config.json of a preset (the released checkpoints' shapes, 3 labels); UserError for an
+/// unknown name, listing the presets.
+Json bench_preset_config(const std::string& name);
+
+/// Matmul FLOPs (2 per multiply-add) of one forward pass of `config` on a [batch, seq] batch:
+/// per layer the Q, K, V and output projections (4·2·T·H²), the feed-forward (2·2·T·H·I) and the
+/// attention products (2·2·T·S·H for scores and context); DeBERTa adds its relative terms: the
+/// projections of the 2k relative positions used (c2p, p2c; 2·2·2k·H² with a shared key, done
+/// once per layer) and the c2p and p2c score products (2·2·T·2k·H each, k = the span the
+/// reference computes). Embedding lookups, softmax, LayerNorm and the head are not counted.
+double count_forward_flops(const Json& config, int batch, int seq);
+
+/// Runs the benchmark (prints progress to stderr).
+BenchResult run_bench(const BenchOptions& options);
+
+/// A human-readable summary of `result`.
+std::string format_bench(const BenchResult& result);
+
+}  // namespace cohex::train
