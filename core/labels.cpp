@@ -17,6 +17,18 @@ const char* to_string(Coherence c) {
   return "?";
 }
 
+const char* coherence_symbol(Coherence c) {
+  switch (c) {
+    case Coherence::kC:
+      return "⊥";
+    case Coherence::kE:
+      return "⊨";
+    case Coherence::kN:
+      return "⊭";
+  }
+  return "?";
+}
+
 std::optional<Coherence> parse_coherence(const std::string& s) {
   if (s == "C") return Coherence::kC;
   if (s == "E") return Coherence::kE;

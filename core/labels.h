@@ -17,6 +17,9 @@ constexpr int kNumCoherence = 3;
 /// "C", "E" or "N".
 const char* to_string(Coherence c);
 
+/// The paper's symbol for a class (Sec. III): ⊥ contradiction, ⊨ supported, ⊭ not supported.
+const char* coherence_symbol(Coherence c);
+
 /// Parses exactly "E", "N" or "C"; nullopt otherwise.
 std::optional<Coherence> parse_coherence(const std::string& s);
 

@@ -19,20 +19,6 @@ namespace {
 constexpr std::array<Coherence, kNumCoherence> kClasses = {Coherence::kC, Coherence::kE,
                                                            Coherence::kN};
 
-// The paper's symbols for the classes (Sec. III): ⊥ contradiction, ⊨ supported, ⊭ not
-// supported.
-const char* symbol(Coherence c) {
-  switch (c) {
-    case Coherence::kC:
-      return "⊥";
-    case Coherence::kE:
-      return "⊨";
-    case Coherence::kN:
-      return "⊭";
-  }
-  return "?";
-}
-
 Coherence gold_label(const PairRecord& p, size_t row) {
   auto c = parse_coherence(p.label);
   if (!c) {
@@ -295,8 +281,8 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
     md += "| --- | ---: | ---: | ---: | ---: |\n";
     for (Coherence g : kClasses) {
       const auto& row = s.metrics.confusion[static_cast<int>(g)];
-      md += fmt::format("| {} ({}) | {} | {} | {} | {} |\n", symbol(g), to_string(g), row[0],
-                        row[1], row[2], s.metrics.of(g).support);
+      md += fmt::format("| {} ({}) | {} | {} | {} | {} |\n", coherence_symbol(g), to_string(g),
+                        row[0], row[1], row[2], s.metrics.of(g).support);
     }
     md += "\n";
   }

@@ -58,16 +58,4 @@ Composition compose_graphic_text(PairClassifier& classifier,
   return compose_comparisons(classifier, {plan, observation, text}, {{0, 2}, {1, 2}});
 }
 
-const char* coherence_symbol(Coherence c) {
-  switch (c) {
-    case Coherence::kC:
-      return "⊥";
-    case Coherence::kE:
-      return "⊨";
-    case Coherence::kN:
-      return "⊭";
-  }
-  return "?";
-}
-
 }  // namespace cohex::explain

@@ -82,7 +82,4 @@ Composition compose_graphic_text(PairClassifier& classifier,
                                  const Explanation& observation,
                                  const Explanation& text);
 
-/// "⊥", "⊨" or "⊭".
-const char* coherence_symbol(Coherence c);
-
 }  // namespace cohex::explain

@@ -12,18 +12,6 @@ namespace cohex::pipeline {
 
 namespace {
 
-const char* symbol(Coherence c) {
-  switch (c) {
-    case Coherence::kC:
-      return "⊥";
-    case Coherence::kE:
-      return "⊨";
-    case Coherence::kN:
-      return "⊭";
-  }
-  return "?";
-}
-
 std::string duration(double seconds) {
   const long long s = std::llround(seconds);
   return s >= 60 ? fmt::format("{}m{:02d}s", s / 60, s % 60) : fmt::format("{}s", s);
@@ -70,8 +58,8 @@ std::string track_text(const QuickstartTrack& t, bool with_paper_rows) {
       "learning rate {:g} ({} steps); best validation macro-F1 {:.2f}; {}.\n\n",
       t.train_pairs, t.val_pairs, t.test_pairs, t.vocab_pieces, t.parameters, t.epochs,
       t.learning_rate, t.steps, t.best_val_macro_f1, duration(t.seconds));
-  const std::string baseline_name =
-      fmt::format("majority class (always {} {})", symbol(t.majority), to_string(t.majority));
+  const std::string baseline_name = fmt::format(
+      "majority class (always {} {})", coherence_symbol(t.majority), to_string(t.majority));
   for (const eval::PaperTable& pt : eval::paper_tables()) {
     const eval::Metrics& m = t.eval.subset(pt.subset);
     s += fmt::format("{}: {} (n = {})\n\n", pt.table, pt.description, m.n);
