@@ -1,8 +1,13 @@
 // The `cohex` command line: global flags, then one subcommand (see cli/commands.h).
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
+#include <set>
+#include <string>
 
 #include "cli/commands.h"
 #include "core/error.h"
@@ -10,7 +15,39 @@
 #include "core/run_info.h"
 #include "model/runtime.h"
 
+namespace {
+
+// LibTorch's elementwise kernels run on OpenMP threads while its matmuls run on OpenBLAS's own
+// pthreads, both as many as the machine's cores. libgomp's idle threads spin by default, so
+// after every parallel region they compete with OpenBLAS for the cores (and OpenBLAS's yielding
+// workers with them): `perf` showed 18% of a DeBERTa-v3-base forward in libgomp's spin loop and
+// 13% in sched_yield, and the forward took 2.41 s instead of 1.41 s with OMP_WAIT_POLICY=PASSIVE
+// (issue 8, 2-core machine). libgomp reads the policy only once, in its ELF constructor, which
+// runs before main (and after libc resets the environment, so not even .preinit_array can set
+// it). So a command that runs a model re-executes itself once with the policy set; a value the
+// user chose is kept, and a failed exec just continues with libgomp's default.
+void ensure_passive_openmp_wait(int argc, char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  static const std::set<std::string> kModelCommands = {
+      "bench", "train", "predict", "eval", "experiment", "quickstart", "explain"};
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--threads") {
+      ++i;  // its value
+      continue;
+    }
+    if (!arg.empty() && arg[0] == '-') continue;  // -q, --quiet, --threads=N, --help, ...
+    if (kModelCommands.count(arg) == 0) return;   // the subcommand
+    setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+    execv("/proc/self/exe", argv);
+    return;  // exec failed: run as we are
+  }
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  ensure_passive_openmp_wait(argc, argv);
   cohex::model::configure_allocator();
   CLI::App app{
       "cohex: coherence assessment of multimodal explanations of robot failures\n"

@@ -429,11 +429,14 @@ torch::Tensor DisentangledSelfAttentionImpl::forward(const torch::Tensor& hidden
   const torch::Tensor query = split_heads(query_proj_(hidden));  // [batch, heads, seq, d]
   const torch::Tensor key = split_heads(key_proj_(hidden));
   const torch::Tensor value = split_heads(value_proj_(hidden));
-  torch::Tensor scores = torch::matmul(query, key.transpose(-1, -2)) / scale_;  // [b, h, q, k]
+  // The reference divides each term by the scale (q·(k/scale) + c2p/scale + p2c/scale); summing
+  // the terms in place and dividing once is the same up to float rounding and makes one pass
+  // over the [batch, heads, seq, seq] scores instead of five.
+  torch::Tensor scores = torch::matmul(query, key.transpose(-1, -2));  // [b, h, q, k]
   if (relative_attention_) {
-    torch::Tensor bias = relative_bias(query, key, index, pos_dropout_(rel_embeddings));
-    if (bias.defined()) scores = scores + bias;
+    add_relative_scores(scores, query, key, index, pos_dropout_(rel_embeddings));
   }
+  scores.div_(scale_);
   // XSoftmax: masked scores get finfo.min, then masked probabilities are set to exactly 0 (a
   // padding query row, fully masked, becomes all zeros rather than uniform).
   const torch::Tensor masked = mask.logical_not();
@@ -446,33 +449,40 @@ torch::Tensor DisentangledSelfAttentionImpl::forward(const torch::Tensor& hidden
   return context.permute({0, 2, 1, 3}).reshape({batch, seq, heads_ * head_size_});
 }
 
-torch::Tensor DisentangledSelfAttentionImpl::relative_bias(const torch::Tensor& query,
-                                                           const torch::Tensor& key,
-                                                           const RelativeAttentionIndex& index,
-                                                           const torch::Tensor& rel_embeddings) {
+void DisentangledSelfAttentionImpl::add_relative_scores(torch::Tensor& scores,
+                                                        const torch::Tensor& query,
+                                                        const torch::Tensor& key,
+                                                        const RelativeAttentionIndex& index,
+                                                        const torch::Tensor& rel_embeddings) {
   // transformers 4.27 disentangled_attention_bias. rel_embeddings holds rows
   // [first_row, first_row + num_rows) of the table; the indices are shifted alike.
-  const int64_t batch = query.size(0), seq = query.size(2);
-  torch::Tensor score;
+  const int64_t batch = query.size(0), seq = query.size(2), rows = rel_embeddings.size(0);
+  // One product per head with the batch folded into its rows, [heads, batch·seq, d] ×
+  // [heads, d, rows]: the reference instead repeats the projected table for every batch item
+  // (and a broadcasting matmul would expand it alike), measured 5× slower for DeBERTa-v3-base
+  // at 8×128 on our 2-core machine.
+  const auto per_head = [&](const torch::Tensor& x) {  // [b, h, s, d] → [h, b·s, d]
+    return x.transpose(0, 1).reshape({heads_, batch * seq, head_size_});
+  };
+  const auto per_item = [&](const torch::Tensor& x) {  // [h, b·s, rows] → [b, h, s, rows] view
+    return x.view({heads_, batch, seq, rows}).transpose(0, 1);
+  };
+  const auto table = [&](torch::nn::Linear& proj) {  // [rows, hidden] → [h, d, rows]
+    return split_heads(proj(rel_embeddings)).squeeze(0).transpose(1, 2);
+  };
   if (c2p_) {
-    // content→position: query_i · pos_key[δ(i, j)], [batch, heads, seq, rows] gathered to keys.
-    const torch::Tensor pos_key =
-        split_heads(share_att_key_ ? key_proj_(rel_embeddings) : pos_key_proj_(rel_embeddings));
+    // content→position: query_i · pos_key[δ(i, j)], gathered from [b, h, seq, rows] to the keys.
     const torch::Tensor c2p =
-        torch::gather(torch::matmul(query, pos_key.transpose(-1, -2)),
-                      /*dim=*/-1, index.c2p.expand({batch, heads_, seq, seq}));
-    score = c2p / scale_;
+        per_item(torch::bmm(per_head(query), table(share_att_key_ ? key_proj_ : pos_key_proj_)));
+    scores.add_(torch::gather(c2p, /*dim=*/-1, index.c2p.expand({batch, heads_, seq, seq})));
   }
   if (p2c_) {
-    // position→content: key_i · pos_query[δ'(i, j)], gathered then transposed to [query, key].
-    const torch::Tensor pos_query =
-        split_heads(share_att_key_ ? query_proj_(rel_embeddings) : pos_query_proj_(rel_embeddings));
-    const torch::Tensor p2c = torch::gather(torch::matmul(key, pos_query.transpose(-1, -2)),
-                                            /*dim=*/-1, index.p2c.expand({batch, heads_, seq, seq}))
-                                  .transpose(-1, -2);
-    score = score.defined() ? score + p2c / scale_ : p2c / scale_;
+    // position→content: key_i · pos_query[δ'(i, j)], gathered, then transposed to [query, key].
+    const torch::Tensor p2c =
+        per_item(torch::bmm(per_head(key), table(share_att_key_ ? query_proj_ : pos_query_proj_)));
+    scores.add_(torch::gather(p2c, /*dim=*/-1, index.p2c.expand({batch, heads_, seq, seq}))
+                    .transpose(-1, -2));
   }
-  return score;
 }
 
 DebertaV2SelfOutputImpl::DebertaV2SelfOutputImpl(int64_t in_features, const DebertaV2Config& c) {

@@ -150,10 +150,12 @@ class DisentangledSelfAttentionImpl : public torch::nn::Module {
  private:
   // [batch, seq, heads×d] → [batch, heads, seq, d]; rel [rows, heads×d] → [1, heads, rows, d].
   torch::Tensor split_heads(const torch::Tensor& x) const;
-  torch::Tensor relative_bias(const torch::Tensor& query,
-                              const torch::Tensor& key,
-                              const RelativeAttentionIndex& index,
-                              const torch::Tensor& rel_embeddings);
+  // Adds the c2p and p2c terms (unscaled) to `scores` [batch, heads, seq, seq] in place.
+  void add_relative_scores(torch::Tensor& scores,
+                           const torch::Tensor& query,
+                           const torch::Tensor& key,
+                           const RelativeAttentionIndex& index,
+                           const torch::Tensor& rel_embeddings);
 
   int64_t heads_;
   int64_t head_size_;

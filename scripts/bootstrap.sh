@@ -8,8 +8,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # chromium: the explain integration test screenshots explanation.html headlessly.
+# python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
+# LibTorch 1.13), checked against the golden fixture by a golden test.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
-          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium)
+          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "core/paths.h"
+#include "tests/command.h"
 
 #ifndef COHEX_SOURCE_DIR
 #error "COHEX_SOURCE_DIR must be defined"
@@ -64,7 +65,11 @@ std::string shell_quote(const std::string& s) {
 }
 
 CommandResult run_cohex(const std::string& args) {
-  std::string cmd = shell_quote(COHEX_BINARY) + " " + args + " 2>&1";
+  return run_command(shell_quote(COHEX_BINARY) + " " + args);
+}
+
+CommandResult run_command(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   CommandResult result;
   FILE* pipe = ::popen(cmd.c_str(), "r");
   if (!pipe) throw std::runtime_error("popen failed");

@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "model/auto.h"
+#include "model/autocast.h"
 #include "model/runtime.h"
 #include "train/optimizer.h"
 
@@ -81,12 +82,6 @@ double measure_gemm_gflops() {
   return 2.0 * n * n * n / t / 1e9;
 }
 
-double peak_rss_mb() {
-  struct rusage usage {};
-  getrusage(RUSAGE_SELF, &usage);
-  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
-}
-
 template <typename T>
 T get_or(const Json& config, const char* key, T fallback) {
   auto it = config.find(key);
@@ -94,6 +89,12 @@ T get_or(const Json& config, const char* key, T fallback) {
 }
 
 }  // namespace
+
+double process_peak_rss_mb() {
+  struct rusage usage {};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
 
 std::vector<std::string> bench_presets() {
   return {"deberta-v3-base", "deberta-v3-xsmall", "bert-base", "roberta-large", "tiny"};
@@ -144,6 +145,18 @@ Json bench_preset_config(const std::string& name) {
   throw UserError("--arch: unknown architecture \"" + name + "\" (one of " + names + ")");
 }
 
+Json bench_model_config(const BenchOptions& options, std::string* source) {
+  Json config =
+      options.config.empty() ? bench_preset_config(options.arch) : read_json_file(options.config);
+  // An architecture config without a head size gets the 3-way coherence head (Hugging Face
+  // would default to 2 labels).
+  if (config.is_object() && !config.contains("id2label") && !config.contains("num_labels")) {
+    config["id2label"] = kNliLabels;
+  }
+  *source = options.config.empty() ? "preset " + options.arch : options.config;
+  return config;
+}
+
 double count_forward_flops(const Json& config, int batch, int seq) {
   const double t = static_cast<double>(batch) * seq;  // tokens
   const double h = get_or<double>(config, "hidden_size", 768);
@@ -180,15 +193,8 @@ BenchResult run_bench(const BenchOptions& options) {
   if (options.mode != "train" && options.mode != "infer" && options.mode != "both") {
     throw UserError("bench: --mode must be train, infer or both, got \"" + options.mode + "\"");
   }
-  if (options.bf16) throw UserError("bench: --bf16 is not implemented yet (issue 8)");
-  Json config =
-      options.config.empty() ? bench_preset_config(options.arch) : read_json_file(options.config);
-  // An architecture config without a head size gets the 3-way coherence head (Hugging Face
-  // would default to 2 labels).
-  if (config.is_object() && !config.contains("id2label") && !config.contains("num_labels")) {
-    config["id2label"] = kNliLabels;
-  }
-  const std::string source = options.config.empty() ? "preset " + options.arch : options.config;
+  std::string source;
+  const Json config = bench_model_config(options, &source);
   const int64_t vocab = get_or<int64_t>(config, "vocab_size", 0);
   const int64_t max_pos = get_or<int64_t>(config, "max_position_embeddings", 512);
   if (vocab < 8) throw UserError(source + ": vocab_size must be at least 8");
@@ -202,7 +208,9 @@ BenchResult run_bench(const BenchOptions& options) {
   r.batch = options.batch;
   r.seq = options.seq;
   r.threads = model::num_threads();
+  r.bf16 = options.bf16;
   if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.openblas_coretype = core;
+  if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.omp_wait_policy = wait;
 
   torch::manual_seed(0);
   model::SequenceClassifier net = model::create_classifier(config, source);
@@ -224,7 +232,12 @@ BenchResult run_bench(const BenchOptions& options) {
     AdamW optimizer(params, ao);
     net->train();
     r.train_step_s = time_steps(options.steps, "train step", [&] {
-      torch::Tensor loss = label_smoothed_cross_entropy(net->forward(batch), labels, 0.05);
+      torch::Tensor logits;
+      {
+        model::Bf16Autocast autocast(options.bf16);
+        logits = net->forward(batch).to(torch::kFloat32);
+      }
+      torch::Tensor loss = label_smoothed_cross_entropy(logits, labels, 0.05);
       loss.backward();
       clip_grad_norm(params, 1.0);
       optimizer.step(5e-5);
@@ -235,12 +248,15 @@ BenchResult run_bench(const BenchOptions& options) {
   if (options.mode != "train") {
     torch::NoGradGuard no_grad;
     net->eval();
-    r.infer_batch_s = time_steps(options.steps, "inference batch", [&] { net->forward(batch); });
+    r.infer_batch_s = time_steps(options.steps, "inference batch", [&] {
+      model::Bf16Autocast autocast(options.bf16);
+      net->forward(batch);
+    });
     r.infer_gflops = r.forward_gflop / r.infer_batch_s;
   }
   const double tokens = static_cast<double>(options.batch) * options.seq;
   r.tokens_per_s = tokens / (r.train_step_s > 0 ? r.train_step_s : r.infer_batch_s);
-  r.peak_rss_mb = peak_rss_mb();  // before the GEMM probe, which allocates little anyway
+  r.peak_rss_mb = process_peak_rss_mb();  // before the GEMM probe, which allocates little anyway
   r.gemm_gflops = measure_gemm_gflops();
   return r;
 }
@@ -251,6 +267,7 @@ OrderedJson BenchResult::to_json() const {
   j["batch"] = batch;
   j["seq"] = seq;
   j["threads"] = threads;
+  j["bf16"] = bf16;
   j["train_step_s"] = train_step_s;
   j["infer_batch_s"] = infer_batch_s;
   j["tokens_per_s"] = tokens_per_s;
@@ -260,12 +277,13 @@ OrderedJson BenchResult::to_json() const {
   j["gemm_gflops"] = gemm_gflops;
   j["peak_rss_mb"] = peak_rss_mb;
   j["openblas_coretype"] = openblas_coretype;
+  j["omp_wait_policy"] = omp_wait_policy;
   return j;
 }
 
 std::string format_bench(const BenchResult& r) {
-  std::string out =
-      fmt::format("{} batch {} x {} tokens, {} threads\n", r.arch, r.batch, r.seq, r.threads);
+  std::string out = fmt::format("{} batch {} x {} tokens, {} threads{}\n", r.arch, r.batch, r.seq,
+                                r.threads, r.bf16 ? ", bf16 autocast" : ", fp32");
   if (r.train_step_s > 0) {
     out += fmt::format("  training step   {:8.3f} s  {:7.1f} GFLOP/s  ({:.1f} GFLOP)\n",
                        r.train_step_s, r.gflops, 3 * r.forward_gflop);

@@ -17,7 +17,7 @@ struct BenchOptions {
   int seq = 128;                         // tokens per example (every example this long)
   int steps = 3;                         // timed steps per mode, after one warm-up step
   std::string mode = "both";             // "train", "infer" or "both"
-  bool bf16 = false;                     // bf16 autocast of the matmuls (not implemented yet)
+  bool bf16 = false;                     // bf16 autocast of the matmuls (model/autocast.h)
 };
 
 /// The measurements. Times are medians over `steps` timed steps; 0 when the mode was not run.
@@ -26,6 +26,7 @@ struct BenchResult {
   int batch = 0;
   int seq = 0;
   int threads = 0;                // LibTorch intra-op threads
+  bool bf16 = false;              // whether the matmuls ran under bf16 autocast
   double train_step_s = 0.0;      // forward + label-smoothed loss + backward + clip + AdamW
   double infer_batch_s = 0.0;     // forward under NoGradGuard in eval()
   double tokens_per_s = 0.0;      // batch·seq / train_step_s (or / infer_batch_s for infer only)
@@ -35,6 +36,7 @@ struct BenchResult {
   double gemm_gflops = 0.0;       // the machine's fp32 2048×2048 matmul rate, same threads
   double peak_rss_mb = 0.0;       // the process's peak resident memory (getrusage)
   std::string openblas_coretype;  // $OPENBLAS_CORETYPE as run ("" = OpenBLAS's detection)
+  std::string omp_wait_policy;    // $OMP_WAIT_POLICY as run (`cohex` sets PASSIVE; "" = spin)
 
   OrderedJson to_json() const;
 };
@@ -46,6 +48,10 @@ std::vector<std::string> bench_presets();
 /// unknown name, listing the presets.
 Json bench_preset_config(const std::string& name);
 
+/// The model config of `options` (a preset or its --config file) with a 3-way NLI head when it
+/// names none; `source` receives what to name in messages.
+Json bench_model_config(const BenchOptions& options, std::string* source);
+
 /// Matmul FLOPs (2 per multiply-add) of one forward pass of `config` on a [batch, seq] batch:
 /// per layer the Q, K, V and output projections (4·2·T·H²), the feed-forward (2·2·T·H·I) and the
 /// attention products (2·2·T·S·H for scores and context); DeBERTa adds its relative terms: the
@@ -53,6 +59,9 @@ Json bench_preset_config(const std::string& name);
 /// once per layer) and the c2p and p2c score products (2·2·T·2k·H each, k = the span the
 /// reference computes). Embedding lookups, softmax, LayerNorm and the head are not counted.
 double count_forward_flops(const Json& config, int batch, int seq);
+
+/// The process's peak resident memory so far in MB (getrusage ru_maxrss).
+double process_peak_rss_mb();
 
 /// Runs the benchmark (prints progress to stderr).
 BenchResult run_bench(const BenchOptions& options);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <random>
 
 #include "core/error.h"
@@ -74,6 +75,27 @@ LabelledBatch make_batch(const EncodedSplit& split,
   b.inputs = model::collate(encodings, pad_id, with_token_types);
   b.targets = torch::tensor(targets, torch::kInt64);
   return b;
+}
+
+std::vector<int64_t> group_by_length(std::vector<int64_t> order,
+                                     const EncodedSplit& split,
+                                     int64_t batch_size) {
+  const auto n = static_cast<int64_t>(order.size());
+  if (n == 0) return order;
+  const auto length = [&](int64_t row) {
+    return split.encodings[static_cast<size_t>(row)].input_ids.size();
+  };
+  const int64_t mult = std::max<int64_t>(1, std::min<int64_t>(n / (4 * batch_size), 50));
+  const int64_t mega = mult * batch_size;
+  int64_t longest_at = 0;  // position (a mega-batch's first) of the longest row
+  for (int64_t start = 0; start < n; start += mega) {
+    const auto first = order.begin() + start;
+    const auto last = order.begin() + std::min(n, start + mega);
+    std::stable_sort(first, last, [&](int64_t a, int64_t b) { return length(a) > length(b); });
+    if (length(*first) > length(order[static_cast<size_t>(longest_at)])) longest_at = start;
+  }
+  std::swap(order[0], order[static_cast<size_t>(longest_at)]);
+  return order;
 }
 
 std::vector<int64_t> epoch_order(int64_t n, bool shuffle, uint64_t seed, int64_t epoch) {

@@ -61,6 +61,16 @@ LabelledBatch make_batch(const EncodedSplit& split,
 /// what makes resumption at any data position exact.
 std::vector<int64_t> epoch_order(int64_t n, bool shuffle, uint64_t seed, int64_t epoch);
 
+/// Hugging Face's group_by_length (LengthGroupedSampler, transformers 4.28) applied to an epoch
+/// order: the order is cut into mega-batches of m·batch_size rows, m = min(n / (4·batch_size),
+/// 50) and at least 1; each mega-batch is sorted by pair length, longest first (stable); then
+/// the first row of the first mega-batch and the longest row of all swap places, so that the
+/// first batch is the longest (an out-of-memory shows at once). Consecutive batch_size rows of
+/// the result are then batches of similar length that pad little.
+std::vector<int64_t> group_by_length(std::vector<int64_t> order,
+                                     const EncodedSplit& split,
+                                     int64_t batch_size);
+
 /// The number of batches of an epoch (the last one may be short, as a DataLoader with
 /// drop_last=False).
 int64_t batches_per_epoch(int64_t n, int64_t batch_size);

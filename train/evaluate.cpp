@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "model/autocast.h"
 #include "train/optimizer.h"
 
 namespace cohex::train {
@@ -29,7 +30,11 @@ SplitScore evaluate_split(model::SequenceClassifierImpl& model,
     const int64_t end = std::min<int64_t>(n, start + options.batch_size);
     std::vector<int64_t> idx(order.begin() + start, order.begin() + end);
     LabelledBatch batch = make_batch(split, idx, options.pad_id, options.with_token_types);
-    torch::Tensor logits = model.forward(batch.inputs);  // [batch, labels]
+    torch::Tensor logits;  // [batch, labels] float32
+    {
+      model::Bf16Autocast autocast(options.bf16);
+      logits = model.forward(batch.inputs).to(torch::kFloat32);
+    }
     torch::Tensor loss =
         label_smoothed_cross_entropy(logits, batch.targets, options.label_smoothing);
     loss_sum += loss.item<double>() * static_cast<double>(idx.size());

@@ -17,6 +17,7 @@ struct ScoreOptions {
   long long pad_id = 0;          // the tokenizer's padding id
   bool with_token_types = true;  // whether batches carry token_type_ids
   double label_smoothing = 0.0;  // ε of the reported loss (as Hugging Face's evaluation loss)
+  bool bf16 = false;             // forwards under bf16 autocast (model/autocast.h)
 };
 
 /// Predictions and scores of a model on a split.

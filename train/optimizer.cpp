@@ -1,5 +1,6 @@
 #include "train/optimizer.h"
 
+#include <ATen/Parallel.h>
 #include <fmt/format.h>
 
 #include <cmath>
@@ -69,22 +70,64 @@ void AdamW::step(double lr) {
       m.exp_avg_sq = torch::zeros_like(p);
     }
     m.step += 1;
-    // The same in-place operations, in the same order, as transformers 4.28 AdamW.step, so that
-    // the float32 rounding matches too.
-    m.exp_avg.mul_(beta1).add_(grad, /*alpha=*/1.0 - beta1);
-    m.exp_avg_sq.mul_(beta2).addcmul_(grad, grad, /*value=*/1.0 - beta2);
-    torch::Tensor denom = m.exp_avg_sq.sqrt().add_(options_.eps);
     double step_size = lr;
     if (options_.correct_bias) {
       const double bias_correction1 = 1.0 - std::pow(beta1, static_cast<double>(m.step));
       const double bias_correction2 = 1.0 - std::pow(beta2, static_cast<double>(m.step));
       step_size = step_size * std::sqrt(bias_correction2) / bias_correction1;
     }
+    const double decay = params_[i].decay ? options_.weight_decay : 0.0;
+    if (fused_update(p, grad, m, step_size, lr * decay)) continue;
+    // The same in-place operations, in the same order, as transformers 4.28 AdamW.step.
+    m.exp_avg.mul_(beta1).add_(grad, /*alpha=*/1.0 - beta1);
+    m.exp_avg_sq.mul_(beta2).addcmul_(grad, grad, /*value=*/1.0 - beta2);
+    torch::Tensor denom = m.exp_avg_sq.sqrt().add_(options_.eps);
     p.addcdiv_(m.exp_avg, denom, /*value=*/-step_size);
-    if (params_[i].decay && options_.weight_decay > 0.0) {
-      p.add_(p, /*alpha=*/-lr * options_.weight_decay);
-    }
+    if (decay > 0.0) p.add_(p, /*alpha=*/-lr * decay);
   }
+}
+
+bool AdamW::fused_update(torch::Tensor& p,
+                         const torch::Tensor& grad,
+                         Moments& m,
+                         double step_size,
+                         double lr_decay) const {
+  // One pass over p, g, m and v instead of the reference's eight kernels and its temporary
+  // sqrt(v) + ε tensor (as large as the parameter: 393 MB for DeBERTa-v3-base's embeddings).
+  // Each element sees the reference's float32 operations in its order — m·β1 + (1−β1)·g,
+  // v·β2 + ((1−β2)·g)·g, sqrt(v) + ε, p + (−step_size)·(m / denom), then p + (−lr·wd)·p — so
+  // results agree with it to float rounding (a vectorised kernel may fuse a multiply-add).
+  const auto f32 = torch::kFloat32;
+  if (p.scalar_type() != f32 || grad.scalar_type() != f32 || !p.is_contiguous() ||
+      !grad.is_contiguous() || !m.exp_avg.is_contiguous() || !m.exp_avg_sq.is_contiguous() ||
+      p.device().type() != torch::kCPU || grad.sizes() != p.sizes()) {
+    return false;
+  }
+  float* param = p.data_ptr<float>();
+  const float* g = grad.data_ptr<float>();
+  float* avg = m.exp_avg.data_ptr<float>();
+  float* avg_sq = m.exp_avg_sq.data_ptr<float>();
+  const auto beta1 = static_cast<float>(options_.beta1);
+  const auto one_minus_beta1 = static_cast<float>(1.0 - options_.beta1);
+  const auto beta2 = static_cast<float>(options_.beta2);
+  const auto one_minus_beta2 = static_cast<float>(1.0 - options_.beta2);
+  const auto eps = static_cast<float>(options_.eps);
+  const auto neg_step = static_cast<float>(-step_size);
+  const auto neg_decay = static_cast<float>(-lr_decay);
+  const bool decays = lr_decay > 0.0;
+  at::parallel_for(0, p.numel(), /*grain_size=*/1 << 16, [&](int64_t begin, int64_t end) {
+    for (int64_t k = begin; k < end; ++k) {
+      const float gk = g[k];
+      const float a = avg[k] * beta1 + one_minus_beta1 * gk;
+      const float b = avg_sq[k] * beta2 + one_minus_beta2 * gk * gk;
+      avg[k] = a;
+      avg_sq[k] = b;
+      float x = param[k] + neg_step * (a / (std::sqrt(b) + eps));
+      if (decays) x = x + neg_decay * x;
+      param[k] = x;
+    }
+  });
+  return true;
 }
 
 model::TensorMap AdamW::state() const {

@@ -44,7 +44,8 @@ struct AdamWOptions {
 ///     p = p − lr·wd·p                                      (after the Adam update; decay groups)
 ///
 /// A parameter whose gradient is undefined is skipped (its t does not advance), as in
-/// transformers. Updates run in place under NoGradGuard. The moments and step counts can be
+/// transformers. Updates run in place under NoGradGuard, in one fused pass per contiguous
+/// float32 parameter. The moments and step counts can be
 /// exported and restored exactly for bit-identical resumption.
 class AdamW {
  public:
@@ -73,6 +74,14 @@ class AdamW {
     torch::Tensor exp_avg_sq;  // v, like the parameter
     long long step = 0;        // t: steps taken by this parameter
   };
+  // The update of one contiguous float32 CPU parameter in a single pass; false (nothing done)
+  // for any other layout, which then takes the reference's sequence of tensor operations.
+  bool fused_update(torch::Tensor& p,
+                    const torch::Tensor& grad,
+                    Moments& m,
+                    double step_size,
+                    double lr_decay) const;
+
   std::vector<NamedParameter> params_;
   std::vector<Moments> moments_;
   AdamWOptions options_;

@@ -47,6 +47,33 @@ TEST(AdamW, MatchesTransformersFormulaWithDecoupledDecayAfterTheUpdate) {
   expect_values(q, kNoDecayStep2);
 }
 
+TEST(AdamW, FusedPassAgreesWithTheReferenceOperations) {
+  // A contiguous float32 parameter takes the fused single pass; the same values stored
+  // transposed (not contiguous) take the reference's tensor operations. Three steps with decay
+  // and without must agree to float rounding (a vectorised kernel may fuse a multiply-add).
+  torch::manual_seed(3);
+  const torch::Tensor init = torch::randn({64, 48});
+  for (bool decay : {true, false}) {
+    torch::Tensor fused = init.clone().set_requires_grad(true);
+    torch::Tensor strided = init.t().contiguous().t().set_requires_grad(true);
+    ASSERT_FALSE(strided.is_contiguous());
+    AdamWOptions options{0.9, 0.999, 1e-8, /*weight_decay=*/0.1};
+    AdamW a({{"w", fused, decay}}, options);
+    AdamW b({{"w", strided, decay}}, options);
+    for (int step = 0; step < 3; ++step) {
+      const torch::Tensor g = torch::randn({64, 48});
+      fused.mutable_grad() = g.clone();
+      strided.mutable_grad() = g.t().contiguous().t();
+      a.step(1e-2);
+      b.step(1e-2);
+    }
+    EXPECT_TRUE(torch::allclose(fused, strided, /*rtol=*/1e-6, /*atol=*/1e-7));
+    EXPECT_FALSE(torch::equal(fused, init));  // the updates did happen
+    EXPECT_TRUE(torch::allclose(a.state().at("exp_avg_sq.w"), b.state().at("exp_avg_sq.w"),
+                                /*rtol=*/1e-6, /*atol=*/1e-12));
+  }
+}
+
 TEST(AdamW, DecayBeforeTheUpdateWouldGiveOtherNumbers) {
   // torch.optim.AdamW decays first: p·(1 − lr·wd) − update = 1·0.75 − 0.5 = 0.25, not 0.375.
   torch::Tensor p = make_param();

@@ -120,8 +120,10 @@ void parse_train(const Json& j, const std::string& where, TrainOptions* t) {
   f.get("adam_epsilon", &t->adam_epsilon);
   f.get("max_grad_norm", &t->max_grad_norm);
   f.get("shuffle", &t->shuffle);
+  f.get("group_by_length", &t->group_by_length);
   f.get("seed", &t->seed);
   f.get("threads", &t->threads);
+  f.get("bf16", &t->bf16);
   Json eval_every;
   f.get("eval_every", &eval_every);
   if (!eval_every.is_null()) t->eval_every = parse_eval_every(f, eval_every);
@@ -243,8 +245,10 @@ Json to_json(const TrainConfig& c) {
   jt["adam_epsilon"] = t.adam_epsilon;
   jt["max_grad_norm"] = t.max_grad_norm;
   jt["shuffle"] = t.shuffle;
+  jt["group_by_length"] = t.group_by_length;
   jt["seed"] = t.seed;
   jt["threads"] = t.threads;
+  jt["bf16"] = t.bf16;
   jt["eval_every"] = t.eval_every.epoch ? Json("epoch") : Json(t.eval_every.steps);
   jt["select_best"] = t.select_best;
   jt["keep_checkpoints"] = t.keep_checkpoints;

@@ -48,8 +48,12 @@ struct TrainOptions {
   double adam_epsilon = 1e-8;                // Adam ε (added to sqrt(v), not bias-corrected)
   double max_grad_norm = 1.0;                // total-norm clipping threshold; 0 = no clipping
   bool shuffle = true;                       // a seeded permutation per epoch; false = file order
+  bool group_by_length = false;              // batches of similar length (Hugging Face's
+                                             // group_by_length; train/data.h): less padding
   long long seed = 0;                        // seeds head initialisation, dropout and shuffling
   int threads = 0;                           // LibTorch intra-op threads; 0 = keep the process's
+  bool bf16 = false;                         // bf16 autocast of the matmuls in every forward
+                                             // (Hugging Face's bf16=True on a CPU); false = fp32
   EvalEvery eval_every;                      // "epoch" or a step count
   std::string select_best = "val_macro_f1";  // val_macro_f1 (higher) | val_loss (lower) | last
   int keep_checkpoints = 1;                  // newest checkpoint-<step>/ folders kept; 0 = all

@@ -48,6 +48,8 @@ TEST(TrainConfig, DefaultsAreThePaperRecipe) {
   EXPECT_EQ(c.train.seed, 0);
   EXPECT_TRUE(c.train.eval_every.epoch);
   EXPECT_EQ(c.train.select_best, "val_macro_f1");
+  EXPECT_FALSE(c.train.bf16);  // fp32 unless asked (Hugging Face's bf16=False)
+  EXPECT_FALSE(c.train.group_by_length);
   EXPECT_FALSE(c.model.dropout.has_value());
   EXPECT_TRUE(c.data.test.empty());
   EXPECT_EQ(c.output_dir, "out");
@@ -67,8 +69,10 @@ TEST(TrainConfig, OverridesAndEvalEvery) {
   apply_override(&doc, "train.epochs=1");
   apply_override(&doc, "model.dropout=0.1");
   apply_override(&doc, "train.eval_every=50");
+  apply_override(&doc, "train.bf16=true");
   TrainConfig c = parse_train_config(doc, "c.json");
   EXPECT_EQ(c.train.epochs, 1);
+  EXPECT_TRUE(c.train.bf16);
   ASSERT_TRUE(c.model.dropout.has_value());
   EXPECT_DOUBLE_EQ(*c.model.dropout, 0.1);
   EXPECT_FALSE(c.train.eval_every.epoch);

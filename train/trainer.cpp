@@ -14,6 +14,7 @@
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "model/auto.h"
+#include "model/autocast.h"
 #include "model/runtime.h"
 #include "train/checkpoint.h"
 #include "train/data.h"
@@ -152,7 +153,7 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
 
   const long long pad_id = tokenizer.pad_id();
   const bool token_types = model->uses_token_type_ids();
-  const ScoreOptions score_options{t.batch_size, pad_id, token_types, t.label_smoothing};
+  const ScoreOptions score_options{t.batch_size, pad_id, token_types, t.label_smoothing, t.bf16};
   const int64_t n = static_cast<int64_t>(train_split.size());
 
   // Validation, best model and checkpoint after the step just taken.
@@ -196,6 +197,7 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
       if (order_epoch != scheduler.epoch()) {
         order_epoch = scheduler.epoch();
         order = epoch_order(n, t.shuffle, static_cast<uint64_t>(t.seed), order_epoch);
+        if (t.group_by_length) order = group_by_length(std::move(order), train_split, t.batch_size);
       }
       const int64_t first = scheduler.batch_in_epoch() * t.batch_size;
       std::vector<int64_t> rows(order.begin() + first,
@@ -205,7 +207,11 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
       // The optimiser step (Hugging Face Trainer's training_step + optimizer/scheduler step).
       const double lr = schedule.rate(scheduler.step());
       optimizer.zero_grad();
-      torch::Tensor logits = model->forward(batch.inputs);  // [batch, 3]
+      torch::Tensor logits;  // [batch, 3] float32
+      {
+        model::Bf16Autocast autocast(t.bf16);
+        logits = model->forward(batch.inputs).to(torch::kFloat32);
+      }
       torch::Tensor loss = label_smoothed_cross_entropy(logits, batch.targets, t.label_smoothing);
       const double loss_value = loss.item<double>();
       scheduler.check_finite("loss", loss_value);

@@ -1,0 +1,322 @@
+#include "train/bench_data.h"
+
+#include <fmt/format.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+
+#include "core/error.h"
+#include "core/pair_record.h"
+#include "model/auto.h"
+#include "model/autocast.h"
+#include "model/predict.h"
+#include "model/runtime.h"
+#include "train/data.h"
+#include "train/optimizer.h"
+
+namespace cohex::train {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// Length statistics of a tokenised split: longest and mean pair length in tokens.
+std::pair<long long, double> lengths(const EncodedSplit& split) {
+  long long longest = 0, total = 0;
+  for (const auto& e : split.encodings) {
+    const auto n = static_cast<long long>(e.input_ids.size());
+    longest = std::max(longest, n);
+    total += n;
+  }
+  return {longest, split.size() ? static_cast<double>(total) / split.size() : 0.0};
+}
+
+// `inputs` [batch, seq] right-padded to `length` tokens (pad id, mask 0, token type 0).
+model::Batch pad_to(model::Batch inputs, int64_t length, long long pad_id) {
+  const int64_t extra = length - inputs.input_ids.size(1);
+  if (extra <= 0) return inputs;
+  inputs.input_ids =
+      torch::constant_pad_nd(inputs.input_ids, {0, extra}, static_cast<int64_t>(pad_id));
+  inputs.attention_mask = torch::constant_pad_nd(inputs.attention_mask, {0, extra}, 0);
+  if (inputs.token_type_ids.defined()) {
+    inputs.token_type_ids = torch::constant_pad_nd(inputs.token_type_ids, {0, extra}, 0);
+  }
+  return inputs;
+}
+
+// The batches (row indices) of one epoch under `padding` (see data_bench_paddings).
+std::vector<std::vector<int64_t>> epoch_batches(const EncodedSplit& split,
+                                                const std::string& padding,
+                                                int64_t batch_size,
+                                                int64_t epoch) {
+  std::vector<int64_t> order =
+      epoch_order(static_cast<int64_t>(split.size()), /*shuffle=*/true, /*seed=*/0, epoch);
+  if (padding == "bucket") order = group_by_length(std::move(order), split, batch_size);
+  std::vector<std::vector<int64_t>> batches;
+  for (size_t start = 0; start < order.size(); start += static_cast<size_t>(batch_size)) {
+    const size_t end = std::min(order.size(), start + static_cast<size_t>(batch_size));
+    batches.emplace_back(order.begin() + static_cast<int64_t>(start),
+                         order.begin() + static_cast<int64_t>(end));
+  }
+  return batches;
+}
+
+void check_file(const std::string& path, const char* flag) {
+  if (!std::filesystem::is_regular_file(path)) {
+    throw UserError(fmt::format("{} {}: no such file", flag, path));
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> data_bench_paddings() { return {"global", "batch", "bucket"}; }
+
+DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions& options) {
+  if (options.train.empty() && options.infer.empty()) {
+    throw UserError("bench: --data or --infer-data is needed for a data benchmark");
+  }
+  if (options.tokenizer.empty()) {
+    throw UserError(
+        "bench: --tokenizer DIR (a Hugging Face folder with the tokenizer files) is "
+        "needed with --data/--infer-data");
+  }
+  if (bench.batch < 1 || options.epochs < 1 || options.infer_batch < 1) {
+    throw UserError("bench: --batch, --epochs and --infer-batch must be >= 1");
+  }
+  const std::vector<std::string> known = data_bench_paddings();
+  for (const auto& p : options.paddings) {
+    if (std::find(known.begin(), known.end(), p) == known.end()) {
+      throw UserError("bench: --padding must be global, batch or bucket, got \"" + p + "\"");
+    }
+  }
+  if (!options.train.empty()) check_file(options.train, "--data");
+  if (!options.infer.empty()) check_file(options.infer, "--infer-data");
+  if (!std::filesystem::is_directory(options.tokenizer)) {
+    throw UserError("--tokenizer " + options.tokenizer + ": not a folder");
+  }
+
+  std::string source;
+  const Json config = bench_model_config(bench, &source);
+  const std::unique_ptr<model::Tokenizer> tokenizer = model::load_tokenizer(options.tokenizer);
+  const auto fresh_model = [&] {
+    torch::manual_seed(0);  // the same random weights for every policy
+    return model::create_classifier(config, source);
+  };
+
+  // The authors padded every pair to the longest of the whole dataset: here every file given.
+  const auto longest_of = [&](const std::string& path) -> long long {
+    if (path.empty()) return 0;
+    model::SequenceClassifier net = model::create_classifier(config, source);
+    return lengths(encode_split(path, *tokenizer, output_index_by_coherence(net->config(), source),
+                                options.max_length, /*allow_empty=*/false))
+        .first;
+  };
+  const long long global_length =
+      options.global_length > 0 ? options.global_length
+                                : std::max(longest_of(options.train), longest_of(options.infer));
+
+  DataBenchResult r;
+  r.global_length = global_length;
+  r.setup.arch = bench.config.empty() ? bench.arch : bench.config;
+  r.setup.batch = bench.batch;
+  r.setup.threads = model::num_threads();
+  r.setup.bf16 = bench.bf16;
+  if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.setup.openblas_coretype = core;
+  if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.setup.omp_wait_policy = wait;
+
+  if (!options.train.empty()) {
+    r.train_file = options.train;
+    for (const std::string& padding : options.paddings) {
+      model::SequenceClassifier net = fresh_model();
+      const bool token_types = net->uses_token_type_ids();
+      const long long pad_id = tokenizer->pad_id();
+      EpochTiming timing;
+      timing.padding = padding;
+      const auto start = Clock::now();
+      const EncodedSplit split =
+          encode_split(options.train, *tokenizer, output_index_by_coherence(net->config(), source),
+                       options.max_length, /*allow_empty=*/false);
+      timing.tokenize_s = since(start);
+      const auto [longest, mean] = lengths(split);
+      r.train_rows = static_cast<long long>(split.size());
+      r.train_longest = longest;
+      r.train_mean_length = mean;
+
+      std::vector<NamedParameter> params = named_parameters_for_decay(*net);
+      AdamWOptions ao;
+      ao.weight_decay = 0.01;
+      AdamW optimizer(params, ao);
+      net->train();
+      for (int epoch = 0; epoch < options.epochs; ++epoch) {
+        const auto batches = epoch_batches(split, padding, bench.batch, epoch);
+        for (size_t b = 0; b < batches.size(); ++b) {
+          LabelledBatch batch = make_batch(split, batches[b], pad_id, token_types);
+          if (padding == "global") batch.inputs = pad_to(batch.inputs, global_length, pad_id);
+          timing.padded_tokens += batch.inputs.input_ids.numel();
+          torch::Tensor logits;
+          {
+            model::Bf16Autocast autocast(bench.bf16);
+            logits = net->forward(batch.inputs).to(torch::kFloat32);
+          }
+          torch::Tensor loss = label_smoothed_cross_entropy(logits, batch.targets, 0.05);
+          loss.backward();
+          clip_grad_norm(params, 1.0);
+          optimizer.step(5e-5);
+          optimizer.zero_grad();
+          ++timing.steps;
+          if ((b + 1) % 16 == 0 || b + 1 == batches.size()) {
+            fmt::print(stderr, "bench: epoch {} ({} padding): step {}/{}, {:.1f} s\n", epoch + 1,
+                       padding, b + 1, batches.size(), since(start));
+          }
+        }
+      }
+      timing.seconds = since(start);
+      r.epochs.push_back(timing);
+    }
+  }
+
+  if (!options.infer.empty()) {
+    r.infer_file = options.infer;
+    model::SequenceClassifier net = fresh_model();
+    net->eval();
+    const long long pad_id = tokenizer->pad_id();
+    const bool token_types = net->uses_token_type_ids();
+    // The authors' inference: every pair tokenised and padded to the dataset's longest, then one
+    // forward pass per pair.
+    {
+      InferTiming timing;
+      timing.policy = "one-at-a-time-global";
+      const auto start = Clock::now();
+      const EncodedSplit split =
+          encode_split(options.infer, *tokenizer, output_index_by_coherence(net->config(), source),
+                       options.max_length, /*allow_empty=*/false);
+      const auto [longest, mean] = lengths(split);
+      r.infer_rows = static_cast<long long>(split.size());
+      r.infer_longest = longest;
+      r.infer_mean_length = mean;
+      torch::NoGradGuard no_grad;
+      for (size_t i = 0; i < split.size(); ++i) {
+        LabelledBatch one = make_batch(split, {static_cast<int64_t>(i)}, pad_id, token_types);
+        one.inputs = pad_to(one.inputs, global_length, pad_id);
+        timing.padded_tokens += one.inputs.input_ids.numel();
+        model::Bf16Autocast autocast(bench.bf16);
+        net->forward(one.inputs);
+        ++timing.forwards;
+        if ((i + 1) % 64 == 0) {
+          fmt::print(stderr, "bench: inference (one at a time, global padding): {}/{}, {:.1f} s\n",
+                     i + 1, split.size(), since(start));
+        }
+      }
+      timing.seconds = since(start);
+      r.infer.push_back(timing);
+    }
+    // cohex predict: one at a time without padding, and batched (length-sorted, padded per
+    // batch); tokenisation included in both.
+    const std::vector<PairRecord> rows = read_pairs_tsv(options.infer);
+    std::vector<std::pair<std::string, std::string>> pairs;
+    for (const auto& row : rows) pairs.emplace_back(row.premise, row.hypothesis);
+    for (const int batch_size : {1, options.infer_batch}) {
+      InferTiming timing;
+      timing.policy = batch_size == 1 ? "one-at-a-time" : "batched";
+      model::PredictOptions po;
+      po.batch_size = batch_size;
+      po.max_length = options.max_length;
+      const auto start = Clock::now();
+      {
+        model::Bf16Autocast autocast(bench.bf16);
+        model::predict(*net, *tokenizer, pairs, po);
+      }
+      timing.seconds = since(start);
+      timing.forwards = (static_cast<long long>(pairs.size()) + batch_size - 1) / batch_size;
+      r.infer.push_back(timing);
+      fmt::print(stderr, "bench: inference ({}): {:.1f} s\n", timing.policy, timing.seconds);
+    }
+  }
+  r.setup.peak_rss_mb = process_peak_rss_mb();
+  return r;
+}
+
+OrderedJson DataBenchResult::to_json() const {
+  OrderedJson j;
+  j["arch"] = setup.arch;
+  j["batch"] = setup.batch;
+  j["threads"] = setup.threads;
+  j["bf16"] = setup.bf16;
+  j["global_length"] = global_length;
+  if (!train_file.empty()) {
+    OrderedJson t;
+    t["file"] = train_file;
+    t["rows"] = train_rows;
+    t["longest"] = train_longest;
+    t["mean_length"] = train_mean_length;
+    t["epochs"] = OrderedJson::array();
+    for (const auto& e : epochs) {
+      t["epochs"].push_back({{"padding", e.padding},
+                             {"seconds", e.seconds},
+                             {"tokenize_s", e.tokenize_s},
+                             {"steps", e.steps},
+                             {"padded_tokens", e.padded_tokens}});
+    }
+    j["train"] = t;
+  }
+  if (!infer_file.empty()) {
+    OrderedJson t;
+    t["file"] = infer_file;
+    t["rows"] = infer_rows;
+    t["longest"] = infer_longest;
+    t["mean_length"] = infer_mean_length;
+    t["policies"] = OrderedJson::array();
+    for (const auto& e : infer) {
+      OrderedJson p = {{"policy", e.policy}, {"seconds", e.seconds}, {"forwards", e.forwards}};
+      if (e.padded_tokens > 0) p["padded_tokens"] = e.padded_tokens;
+      t["policies"].push_back(p);
+    }
+    j["infer"] = t;
+  }
+  j["peak_rss_mb"] = setup.peak_rss_mb;
+  j["openblas_coretype"] = setup.openblas_coretype;
+  j["omp_wait_policy"] = setup.omp_wait_policy;
+  return j;
+}
+
+std::string format_data_bench(const DataBenchResult& r) {
+  std::string out = fmt::format("{} batch {}, {} threads, {}; global padding to {} tokens\n",
+                                r.setup.arch, r.setup.batch, r.setup.threads,
+                                r.setup.bf16 ? "bf16 autocast" : "fp32", r.global_length);
+  if (!r.epochs.empty()) {
+    out += fmt::format("training epochs on {} ({} pairs, longest {} tokens, mean {:.1f}):\n",
+                       r.train_file, r.train_rows, r.train_longest, r.train_mean_length);
+    const EpochTiming* global = nullptr;
+    for (const auto& e : r.epochs) {
+      if (e.padding == "global") global = &e;
+    }
+    for (const auto& e : r.epochs) {
+      out += fmt::format("  {:7} padding {:9.1f} s  ({} steps, {} tokens with padding)", e.padding,
+                         e.seconds, e.steps, e.padded_tokens);
+      if (global && &e != global)
+        out += fmt::format("  {:.2f}x faster", global->seconds / e.seconds);
+      out += "\n";
+    }
+  }
+  if (!r.infer.empty()) {
+    out += fmt::format("inference over {} ({} pairs, longest {} tokens, mean {:.1f}):\n",
+                       r.infer_file, r.infer_rows, r.infer_longest, r.infer_mean_length);
+    const double authors = r.infer.front().seconds;
+    for (const auto& e : r.infer) {
+      out += fmt::format("  {:21} {:9.1f} s  ({} forward passes)", e.policy, e.seconds, e.forwards);
+      if (&e != &r.infer.front()) out += fmt::format("  {:.2f}x faster", authors / e.seconds);
+      out += "\n";
+    }
+  }
+  out += fmt::format("  peak RSS {:.0f} MB\n", r.setup.peak_rss_mb);
+  return out;
+}
+
+}  // namespace cohex::train
