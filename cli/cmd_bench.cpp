@@ -16,7 +16,6 @@ void add_bench_command(CLI::App& app) {
   struct Flags {
     train::BenchOptions options;
     train::DataBenchOptions data;
-    std::string paddings = "global,batch,bucket";
     bool json = false;
   };
   auto flags = std::make_shared<Flags>();
@@ -49,10 +48,11 @@ void add_bench_command(CLI::App& app) {
   sub->add_option("--tokenizer", flags->data.tokenizer,
                   "Hugging Face folder with the tokenizer files (with --data/--infer-data)");
   sub->add_option(
-         "--padding", flags->paddings,
+         "--padding", flags->data.paddings,
          "training padding policies to time, comma-separated: global (every batch padded "
          "to the dataset's longest pair, as the authors' script), batch (each batch to its "
          "longest), bucket (length-grouped batches, Hugging Face's group_by_length)")
+      ->delimiter(',')
       ->capture_default_str();
   sub->add_option("--global-length", flags->data.global_length,
                   "tokens of global padding (0 = the longest pair of every file given, i.e. the "
@@ -68,13 +68,6 @@ void add_bench_command(CLI::App& app) {
   sub->add_flag("--json", flags->json, "print one JSON object instead of a summary");
   sub->callback([flags] {
     if (!flags->data.train.empty() || !flags->data.infer.empty()) {
-      flags->data.paddings.clear();
-      std::string rest = flags->paddings;
-      while (!rest.empty()) {
-        const size_t comma = rest.find(',');
-        flags->data.paddings.push_back(rest.substr(0, comma));
-        rest = comma == std::string::npos ? "" : rest.substr(comma + 1);
-      }
       train::DataBenchResult r = train::run_data_bench(flags->options, flags->data);
       fmt::print("{}", flags->json ? r.to_json().dump() + "\n" : train::format_data_bench(r));
       return;

@@ -96,6 +96,18 @@ double process_peak_rss_mb() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
 }
 
+BenchResult describe_bench_run(const BenchOptions& options) {
+  BenchResult r;
+  r.arch = options.config.empty() ? options.arch : options.config;
+  r.batch = options.batch;
+  r.seq = options.seq;
+  r.threads = model::num_threads();
+  r.bf16 = options.bf16;
+  if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.openblas_coretype = core;
+  if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.omp_wait_policy = wait;
+  return r;
+}
+
 std::vector<std::string> bench_presets() {
   return {"deberta-v3-base", "deberta-v3-xsmall", "bert-base", "roberta-large", "tiny"};
 }
@@ -203,14 +215,7 @@ BenchResult run_bench(const BenchOptions& options) {
         fmt::format("--seq {} exceeds this model's {} positions", options.seq, max_pos));
   }
 
-  BenchResult r;
-  r.arch = options.config.empty() ? options.arch : options.config;
-  r.batch = options.batch;
-  r.seq = options.seq;
-  r.threads = model::num_threads();
-  r.bf16 = options.bf16;
-  if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.openblas_coretype = core;
-  if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.omp_wait_policy = wait;
+  BenchResult r = describe_bench_run(options);
 
   torch::manual_seed(0);
   model::SequenceClassifier net = model::create_classifier(config, source);

@@ -60,6 +60,10 @@ Json bench_model_config(const BenchOptions& options, std::string* source);
 /// reference computes). Embedding lookups, softmax, LayerNorm and the head are not counted.
 double count_forward_flops(const Json& config, int batch, int seq);
 
+/// A result with what describes the run filled in (arch, batch, seq, threads, bf16,
+/// openblas_coretype, omp_wait_policy) and no measurements yet.
+BenchResult describe_bench_run(const BenchOptions& options);
+
 /// The process's peak resident memory so far in MB (getrusage ru_maxrss).
 double process_peak_rss_mb();
 

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 
 #include "core/error.h"
@@ -13,7 +12,6 @@
 #include "model/auto.h"
 #include "model/autocast.h"
 #include "model/predict.h"
-#include "model/runtime.h"
 #include "train/data.h"
 #include "train/optimizer.h"
 
@@ -110,12 +108,13 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
     return model::create_classifier(config, source);
   };
 
+  const std::vector<int64_t> output_index =
+      output_index_by_coherence(model::parse_classifier_config(config, source), source);
   // The authors padded every pair to the longest of the whole dataset: here every file given.
   const auto longest_of = [&](const std::string& path) -> long long {
     if (path.empty()) return 0;
-    model::SequenceClassifier net = model::create_classifier(config, source);
-    return lengths(encode_split(path, *tokenizer, output_index_by_coherence(net->config(), source),
-                                options.max_length, /*allow_empty=*/false))
+    return lengths(encode_split(path, *tokenizer, output_index, options.max_length,
+                                /*allow_empty=*/false))
         .first;
   };
   const long long global_length =
@@ -124,12 +123,7 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
 
   DataBenchResult r;
   r.global_length = global_length;
-  r.setup.arch = bench.config.empty() ? bench.arch : bench.config;
-  r.setup.batch = bench.batch;
-  r.setup.threads = model::num_threads();
-  r.setup.bf16 = bench.bf16;
-  if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.setup.openblas_coretype = core;
-  if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.setup.omp_wait_policy = wait;
+  r.setup = describe_bench_run(bench);
 
   if (!options.train.empty()) {
     r.train_file = options.train;
@@ -140,9 +134,8 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
       EpochTiming timing;
       timing.padding = padding;
       const auto start = Clock::now();
-      const EncodedSplit split =
-          encode_split(options.train, *tokenizer, output_index_by_coherence(net->config(), source),
-                       options.max_length, /*allow_empty=*/false);
+      const EncodedSplit split = encode_split(options.train, *tokenizer, output_index,
+                                              options.max_length, /*allow_empty=*/false);
       timing.tokenize_s = since(start);
       const auto [longest, mean] = lengths(split);
       r.train_rows = static_cast<long long>(split.size());
@@ -194,9 +187,8 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
       InferTiming timing;
       timing.policy = "one-at-a-time-global";
       const auto start = Clock::now();
-      const EncodedSplit split =
-          encode_split(options.infer, *tokenizer, output_index_by_coherence(net->config(), source),
-                       options.max_length, /*allow_empty=*/false);
+      const EncodedSplit split = encode_split(options.infer, *tokenizer, output_index,
+                                              options.max_length, /*allow_empty=*/false);
       const auto [longest, mean] = lengths(split);
       r.infer_rows = static_cast<long long>(split.size());
       r.infer_longest = longest;
