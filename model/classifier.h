@@ -44,8 +44,13 @@ class SequenceClassifierImpl : public torch::nn::Module {
   /// Logits from the hidden states, [batch, num_labels] (pooler/head on the first token).
   virtual torch::Tensor classify(const torch::Tensor& hidden) = 0;
 
-  /// encode + classify: logits [batch, num_labels].
-  torch::Tensor forward(const Batch& batch) { return classify(encode(batch)); }
+  /// The hidden states `classify` reads, [batch, rows, hidden] with the first token in row 0.
+  /// By default all of encode(); an architecture may return fewer rows when it can skip work no
+  /// logit depends on (DeBERTa-v2 in eval mode runs its last layer for the first token only).
+  virtual torch::Tensor encode_for_head(const Batch& batch) { return encode(batch); }
+
+  /// encode_for_head + classify: logits [batch, num_labels].
+  torch::Tensor forward(const Batch& batch) { return classify(encode_for_head(batch)); }
 
   /// The architecture's config (id2label, model_type, the raw config.json).
   virtual const ClassifierConfig& config() const = 0;

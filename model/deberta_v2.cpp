@@ -424,10 +424,14 @@ torch::Tensor DisentangledSelfAttentionImpl::split_heads(const torch::Tensor& x)
 torch::Tensor DisentangledSelfAttentionImpl::forward(const torch::Tensor& hidden,
                                                      const torch::Tensor& mask,
                                                      const RelativeAttentionIndex& index,
-                                                     const torch::Tensor& rel_embeddings) {
-  const int64_t batch = hidden.size(0), seq = hidden.size(1);
-  const torch::Tensor query = split_heads(query_proj_(hidden));  // [batch, heads, seq, d]
-  const torch::Tensor key = split_heads(key_proj_(hidden));
+                                                     const torch::Tensor& rel_embeddings,
+                                                     bool first_query_only) {
+  const int64_t batch = hidden.size(0);
+  // The positions that attend: all, or the first only (keys and values are always all).
+  const torch::Tensor queries = first_query_only ? hidden.narrow(/*dim=*/1, 0, 1) : hidden;
+  const int64_t q_len = queries.size(1);
+  const torch::Tensor query = split_heads(query_proj_(queries));  // [batch, heads, q, d]
+  const torch::Tensor key = split_heads(key_proj_(hidden));       // [batch, heads, seq, d]
   const torch::Tensor value = split_heads(value_proj_(hidden));
   // The reference divides each term by the scale (q·(k/scale) + c2p/scale + p2c/scale); summing
   // the terms in place and dividing once is the same up to float rounding and makes one pass
@@ -439,14 +443,15 @@ torch::Tensor DisentangledSelfAttentionImpl::forward(const torch::Tensor& hidden
   scores.div_(scale_);
   // XSoftmax: masked scores get finfo.min, then masked probabilities are set to exactly 0 (a
   // padding query row, fully masked, becomes all zeros rather than uniform).
-  const torch::Tensor masked = mask.logical_not();
+  const torch::Tensor masked =
+      (first_query_only ? mask.narrow(/*dim=*/2, 0, 1) : mask).logical_not();  // [b, 1, q, k]
   torch::Tensor probs =
       torch::softmax(scores.masked_fill(masked, lowest_value(scores.scalar_type())),
                      /*dim=*/-1)
           .masked_fill(masked, 0.0);
   probs = dropout_(probs);
-  const torch::Tensor context = torch::matmul(probs, value);  // [batch, heads, seq, d]
-  return context.permute({0, 2, 1, 3}).reshape({batch, seq, heads_ * head_size_});
+  const torch::Tensor context = torch::matmul(probs, value);  // [batch, heads, q, d]
+  return context.permute({0, 2, 1, 3}).reshape({batch, q_len, heads_ * head_size_});
 }
 
 void DisentangledSelfAttentionImpl::add_relative_scores(torch::Tensor& scores,
@@ -456,31 +461,34 @@ void DisentangledSelfAttentionImpl::add_relative_scores(torch::Tensor& scores,
                                                         const torch::Tensor& rel_embeddings) {
   // transformers 4.27 disentangled_attention_bias. rel_embeddings holds rows
   // [first_row, first_row + num_rows) of the table; the indices are shifted alike.
-  const int64_t batch = query.size(0), seq = query.size(2), rows = rel_embeddings.size(0);
+  const int64_t batch = query.size(0), rows = rel_embeddings.size(0);
+  const int64_t q_len = query.size(2), seq = key.size(2);
   // One product per head with the batch folded into its rows, [heads, batch·seq, d] ×
   // [heads, d, rows]: the reference instead repeats the projected table for every batch item
   // (and a broadcasting matmul would expand it alike), measured 5× slower for DeBERTa-v3-base
   // at 8×128 on our 2-core machine.
   const auto per_head = [&](const torch::Tensor& x) {  // [b, h, s, d] → [h, b·s, d]
-    return x.transpose(0, 1).reshape({heads_, batch * seq, head_size_});
+    return x.transpose(0, 1).reshape({heads_, batch * x.size(2), head_size_});
   };
-  const auto per_item = [&](const torch::Tensor& x) {  // [h, b·s, rows] → [b, h, s, rows] view
-    return x.view({heads_, batch, seq, rows}).transpose(0, 1);
+  const auto per_item = [&](const torch::Tensor& x, int64_t len) {  // [h, b·len, rows] →
+    return x.view({heads_, batch, len, rows}).transpose(0, 1);      // [b, h, len, rows] view
   };
   const auto table = [&](torch::nn::Linear& proj) {  // [rows, hidden] → [h, d, rows]
     return split_heads(proj(rel_embeddings)).squeeze(0).transpose(1, 2);
   };
   if (c2p_) {
-    // content→position: query_i · pos_key[δ(i, j)], gathered from [b, h, seq, rows] to the keys.
-    const torch::Tensor c2p =
-        per_item(torch::bmm(per_head(query), table(share_att_key_ ? key_proj_ : pos_key_proj_)));
-    scores.add_(torch::gather(c2p, /*dim=*/-1, index.c2p.expand({batch, heads_, seq, seq})));
+    // content→position: query_i · pos_key[δ(i, j)], gathered from [b, h, q, rows] to the keys.
+    const torch::Tensor c2p = per_item(
+        torch::bmm(per_head(query), table(share_att_key_ ? key_proj_ : pos_key_proj_)), q_len);
+    const torch::Tensor c2p_index = index.c2p.narrow(/*dim=*/0, 0, q_len);  // [q, seq]
+    scores.add_(torch::gather(c2p, /*dim=*/-1, c2p_index.expand({batch, heads_, q_len, seq})));
   }
   if (p2c_) {
     // position→content: key_i · pos_query[δ'(i, j)], gathered, then transposed to [query, key].
-    const torch::Tensor p2c =
-        per_item(torch::bmm(per_head(key), table(share_att_key_ ? query_proj_ : pos_query_proj_)));
-    scores.add_(torch::gather(p2c, /*dim=*/-1, index.p2c.expand({batch, heads_, seq, seq}))
+    const torch::Tensor p2c = per_item(
+        torch::bmm(per_head(key), table(share_att_key_ ? query_proj_ : pos_query_proj_)), seq);
+    const torch::Tensor p2c_index = index.p2c.narrow(/*dim=*/1, 0, q_len);  // [seq, q]
+    scores.add_(torch::gather(p2c, /*dim=*/-1, p2c_index.expand({batch, heads_, seq, q_len}))
                     .transpose(-1, -2));
   }
 }
@@ -510,9 +518,11 @@ DebertaV2LayerImpl::DebertaV2LayerImpl(const DebertaV2Config& c)
 torch::Tensor DebertaV2LayerImpl::forward(const torch::Tensor& hidden,
                                           const torch::Tensor& mask,
                                           const RelativeAttentionIndex& index,
-                                          const torch::Tensor& rel_embeddings) {
+                                          const torch::Tensor& rel_embeddings,
+                                          bool first_query_only) {
+  const torch::Tensor residual = first_query_only ? hidden.narrow(/*dim=*/1, 0, 1) : hidden;
   const torch::Tensor attended =
-      attention_output_(self_(hidden, mask, index, rel_embeddings), hidden);
+      attention_output_(self_(hidden, mask, index, rel_embeddings, first_query_only), residual);
   const torch::Tensor inner = act_(intermediate_dense_(attended));
   return output_(inner, attended);
 }
@@ -584,7 +594,8 @@ RelativeAttentionIndex DebertaV2EncoderImpl::relative_index(int64_t seq_len,
 }
 
 torch::Tensor DebertaV2EncoderImpl::forward(const torch::Tensor& embeddings,
-                                            const torch::Tensor& attention_mask) {
+                                            const torch::Tensor& attention_mask,
+                                            bool first_token_only) {
   const int64_t seq = embeddings.size(1);
   // get_attention_mask: the outer product mask[b, i] × mask[b, j], [batch, 1, seq, seq].
   const torch::Tensor keep = attention_mask != 0;
@@ -598,8 +609,13 @@ torch::Tensor DebertaV2EncoderImpl::forward(const torch::Tensor& embeddings,
     if (layer_norm_) rel = layer_norm_(rel);
   }
   torch::Tensor hidden = embeddings;
-  for (size_t i = 0; i < layers_->size(); ++i) {
-    torch::Tensor out = layers_[i]->as<DebertaV2Layer>()->forward(hidden, mask, index, rel);
+  const size_t n = layers_->size();
+  for (size_t i = 0; i < n; ++i) {
+    // The ConvLayer after layer 0 needs that layer's every row, so a 1-layer model with one
+    // computes them all.
+    const bool first_only = first_token_only && i + 1 == n && !(i == 0 && conv_);
+    torch::Tensor out =
+        layers_[i]->as<DebertaV2Layer>()->forward(hidden, mask, index, rel, first_only);
     if (i == 0 && conv_) out = conv_(embeddings, out, attention_mask);
     hidden = out;
   }
@@ -616,7 +632,7 @@ DebertaV2ModelImpl::DebertaV2ModelImpl(const DebertaV2Config& c, const DebertaV2
   encoder_ = register_module("encoder", DebertaV2Encoder(c, o));
 }
 
-torch::Tensor DebertaV2ModelImpl::forward(const Batch& batch) {
+torch::Tensor DebertaV2ModelImpl::forward(const Batch& batch, bool first_token_only) {
   const torch::Tensor& ids = batch.input_ids;
   if (!ids.defined() || ids.dim() != 2 || ids.scalar_type() != torch::kInt64) {
     throw UserError("DeBERTa-v2: input_ids must be an int64 tensor [batch, seq]");
@@ -649,7 +665,7 @@ torch::Tensor DebertaV2ModelImpl::forward(const Batch& batch) {
                                   lo < 0 ? lo : hi, type_vocab_size_));
     }
   }
-  return encoder_(embeddings_(ids, batch.token_type_ids, mask), mask);
+  return encoder_->forward(embeddings_(ids, batch.token_type_ids, mask), mask, first_token_only);
 }
 
 DebertaV2ClassifierImpl::DebertaV2ClassifierImpl(DebertaV2Config config, DebertaV2Options options)
@@ -685,6 +701,10 @@ void DebertaV2ClassifierImpl::init_weights() {
 }
 
 torch::Tensor DebertaV2ClassifierImpl::encode(const Batch& batch) { return deberta_(batch); }
+
+torch::Tensor DebertaV2ClassifierImpl::encode_for_head(const Batch& batch) {
+  return deberta_->forward(batch, /*first_token_only=*/!is_training());
+}
 
 torch::Tensor DebertaV2ClassifierImpl::classify(const torch::Tensor& hidden) {
   // ContextPooler: the first token's hidden state → dropout → dense → pooler_hidden_act.

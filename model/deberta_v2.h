@@ -141,16 +141,20 @@ class DisentangledSelfAttentionImpl : public torch::nn::Module {
  public:
   explicit DisentangledSelfAttentionImpl(const DebertaV2Config& config);
   /// hidden [batch, seq, hidden], mask [batch, 1, seq, seq] bool, rel_embeddings
-  /// [index.num_rows, hidden] (undefined without relative attention) → [batch, seq, heads×d].
+  /// [index.num_rows, hidden] (undefined without relative attention) → [batch, q, heads×d],
+  /// where q = seq, or 1 with `first_query_only` (only the first token attends; keys and values
+  /// are still every token).
   torch::Tensor forward(const torch::Tensor& hidden,
                         const torch::Tensor& mask,
                         const RelativeAttentionIndex& index,
-                        const torch::Tensor& rel_embeddings);
+                        const torch::Tensor& rel_embeddings,
+                        bool first_query_only = false);
 
  private:
   // [batch, seq, heads×d] → [batch, heads, seq, d]; rel [rows, heads×d] → [1, heads, rows, d].
   torch::Tensor split_heads(const torch::Tensor& x) const;
-  // Adds the c2p and p2c terms (unscaled) to `scores` [batch, heads, seq, seq] in place.
+  // Adds the c2p and p2c terms (unscaled) to `scores` [batch, heads, q, seq] in place; query
+  // [batch, heads, q, d] holds the first q positions, key [batch, heads, seq, d] all of them.
   void add_relative_scores(torch::Tensor& scores,
                            const torch::Tensor& query,
                            const torch::Tensor& key,
@@ -188,11 +192,13 @@ TORCH_MODULE(DebertaV2SelfOutput);
 class DebertaV2LayerImpl : public torch::nn::Module {
  public:
   explicit DebertaV2LayerImpl(const DebertaV2Config& config);
-  /// [batch, seq, hidden] → [batch, seq, hidden].
+  /// [batch, seq, hidden] → [batch, seq, hidden], or [batch, 1, hidden] (the first token's
+  /// output only) with `first_query_only`.
   torch::Tensor forward(const torch::Tensor& hidden,
                         const torch::Tensor& mask,
                         const RelativeAttentionIndex& index,
-                        const torch::Tensor& rel_embeddings);
+                        const torch::Tensor& rel_embeddings,
+                        bool first_query_only = false);
 
  private:
   Activation act_;
@@ -227,8 +233,11 @@ TORCH_MODULE(DebertaV2ConvLayer);
 class DebertaV2EncoderImpl : public torch::nn::Module {
  public:
   DebertaV2EncoderImpl(const DebertaV2Config& config, const DebertaV2Options& options);
-  /// embeddings [batch, seq, hidden], attention_mask [batch, seq] → [batch, seq, hidden].
-  torch::Tensor forward(const torch::Tensor& embeddings, const torch::Tensor& attention_mask);
+  /// embeddings [batch, seq, hidden], attention_mask [batch, seq] → [batch, seq, hidden]; with
+  /// `first_token_only` the last layer computes the first token only → [batch, 1, hidden].
+  torch::Tensor forward(const torch::Tensor& embeddings,
+                        const torch::Tensor& attention_mask,
+                        bool first_token_only = false);
   /// The relative-position index for a sequence length (on `device`).
   RelativeAttentionIndex relative_index(int64_t seq_len, const torch::Device& device) const;
 
@@ -249,8 +258,8 @@ TORCH_MODULE(DebertaV2Encoder);
 class DebertaV2ModelImpl : public torch::nn::Module {
  public:
   DebertaV2ModelImpl(const DebertaV2Config& config, const DebertaV2Options& options);
-  /// Last hidden states [batch, seq, hidden].
-  torch::Tensor forward(const Batch& batch);
+  /// Last hidden states [batch, seq, hidden]; [batch, 1, hidden] with `first_token_only`.
+  torch::Tensor forward(const Batch& batch, bool first_token_only = false);
 
  private:
   int64_t vocab_size_;
@@ -270,6 +279,10 @@ class DebertaV2ClassifierImpl : public SequenceClassifierImpl {
   explicit DebertaV2ClassifierImpl(DebertaV2Config config, DebertaV2Options options = {});
 
   torch::Tensor encode(const Batch& batch) override;
+  /// In eval mode the last layer runs for the first token only: the ContextPooler reads nothing
+  /// else, so the logits are those of encode() up to float rounding, for about 1/12 less work
+  /// (12 layers). In training mode all of encode(), so dropout draws its masks as before.
+  torch::Tensor encode_for_head(const Batch& batch) override;
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.base; }
   bool uses_token_type_ids() const override { return config_.type_vocab_size > 0; }

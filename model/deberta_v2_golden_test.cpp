@@ -124,6 +124,8 @@ TEST(DebertaV2Golden, EveryCaseMatchesLogitsAndHiddenStates) {
     ASSERT_EQ(logits.sizes(), want_logits.sizes());
     ASSERT_EQ(cls.sizes(), want_cls.sizes());
     EXPECT_LE(max_abs_diff(logits, want_logits), atol) << logits << want_logits;
+    // forward() in eval mode runs the last layer for the first token only.
+    EXPECT_LE(max_abs_diff(g.model->forward(b)[0], want_logits), atol);
     EXPECT_LE(max_abs_diff(cls, want_cls), atol);
     EXPECT_LE(max_abs_diff(mean, want_mean), atol);
     worst = std::max({worst, max_abs_diff(logits, want_logits), max_abs_diff(cls, want_cls),

@@ -322,6 +322,38 @@ TEST(DebertaV2, TrimmedRelativeTableMatchesFullTableInValuesAndGradients) {
   }
 }
 
+TEST(DebertaV2, EvalLogitsSkipTheLastLayersOtherTokensAndMatchTheFullEncoder) {
+  Json one_layer = v3_with_conv_config();
+  one_layer["num_hidden_layers"] = 1;
+  Json one_layer_no_conv = one_layer;
+  one_layer_no_conv["conv_kernel_size"] = 0;
+  const struct {
+    Json config;
+    int64_t rows;  // rows encode_for_head keeps in eval mode
+  } cases[] = {{other_shape_config(), 1},
+               {v3_with_conv_config(), 1},
+               {one_layer, 7},  // the ConvLayer after layer 0 reads every row of it
+               {one_layer_no_conv, 1}};
+  for (const auto& c : cases) {
+    SCOPED_TRACE(c.config.dump());
+    torch::manual_seed(5);
+    auto model = build(c.config);
+    const Batch b = random_batch({7, 4, 1}, c.config["vocab_size"].get<int64_t>());
+    model->eval();
+    torch::NoGradGuard no_grad;
+    const torch::Tensor head = model->encode_for_head(b);
+    EXPECT_EQ(head.size(1), c.rows);
+    const torch::Tensor full = model->classify(model->encode(b));  // [3, labels]
+    const torch::Tensor fast = model->forward(b);
+    EXPECT_EQ(fast.sizes(), full.sizes());
+    EXPECT_LE((fast - full).abs().max().item<double>(), 1e-6);
+    // The first token's last hidden state itself is the full encoder's row 0.
+    EXPECT_LE((head.select(1, 0) - model->encode(b).select(1, 0)).abs().max().item<double>(), 1e-6);
+    model->train();
+    EXPECT_EQ(model->encode_for_head(b).size(1), 7);  // training: every row, as before
+  }
+}
+
 TEST(DebertaV2, TrainingReachesEveryParameterAndDropoutFollowsMode) {
   for (const Json& config : {other_shape_config(), v3_with_conv_config()}) {
     torch::manual_seed(11);

@@ -508,6 +508,62 @@ def cmd_bench(args):
     print(json.dumps(result))
 
 
+def tokenize_split(cohex, tokenizer_dir, tsv, max_length):
+    """Token ids of a split TSV, from `cohex tokenize` (golden-tested against HF's tokenizer)."""
+    out = subprocess.run([cohex, "-q", "tokenize", "--model", tokenizer_dir, "--input", tsv,
+                          "--max-length", str(max_length)], capture_output=True, text=True, check=True).stdout
+    return [json.loads(line)["input_ids"] for line in out.splitlines()]
+
+
+def cmd_infer(args):
+    """Inference over a split the authors' way: every pair padded to the dataset's longest and one
+    forward pass per pair (their script), and, for comparison, length-sorted batches padded per
+    batch. Tokenisation is done once beforehand by `cohex tokenize` and is not timed."""
+    torch.set_num_threads(args.threads)
+    torch.manual_seed(0)
+    config = preset_config(args.arch)
+    model = DebertaV2ForSequenceClassification(config)
+    model.eval()
+    encoded = tokenize_split(args.cohex, args.tokenizer, args.data, args.max_length)
+    longest = max(len(e) for e in encoded)
+    for extra in args.length_of:
+        longest = max(longest, max(len(e) for e in tokenize_split(args.cohex, args.tokenizer, extra, args.max_length)))
+    pad = config["pad_token_id"]
+
+    def batch(rows, length):
+        ids = torch.tensor([encoded[i] + [pad] * (length - len(encoded[i])) for i in rows])
+        mask = torch.tensor([[1] * len(encoded[i]) + [0] * (length - len(encoded[i])) for i in rows])
+        return ids, mask
+
+    result = {"arch": args.arch, "threads": torch.get_num_threads(), "file": args.data, "rows": len(encoded),
+              "global_length": longest, "implementation": "hf-reference (transformers 4.27 restated)",
+              "policies": []}
+    with torch.no_grad():
+        for policy in args.policy.split(","):
+            start = time.perf_counter()
+            if policy == "one-at-a-time-global":
+                for i in range(len(encoded)):
+                    model(*batch([i], longest))
+                    if (i + 1) % 32 == 0:
+                        print(f"reference: {policy} {i + 1}/{len(encoded)}: {time.perf_counter() - start:.1f} s",
+                              file=sys.stderr)
+                forwards = len(encoded)
+            elif policy == "batched":
+                order = sorted(range(len(encoded)), key=lambda i: len(encoded[i]))
+                chunks = [order[k:k + args.batch] for k in range(0, len(order), args.batch)]
+                for rows in chunks:
+                    model(*batch(rows, max(len(encoded[i]) for i in rows)))
+                forwards = len(chunks)
+            else:
+                sys.exit(f"hf_reference: unknown --policy {policy} (one-at-a-time-global, batched)")
+            seconds = time.perf_counter() - start
+            print(f"reference: {policy}: {seconds:.1f} s", file=sys.stderr)
+            result["policies"].append({"policy": policy, "seconds": seconds, "forwards": forwards})
+    result["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    result["openblas_coretype"] = os.environ.get("OPENBLAS_CORETYPE", "")
+    print(json.dumps(result))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -521,8 +577,21 @@ def main():
     b.add_argument("--steps", type=int, default=3, help="timed steps per mode, after one warm-up")
     b.add_argument("--mode", default="both", choices=["train", "infer", "both"])
     b.add_argument("--threads", type=int, default=os.cpu_count(), help="torch intra-op threads")
+    i = sub.add_parser("infer", help="time inference over a split TSV, one pair at a time padded to the "
+                       "dataset's longest (the authors' script) and batched")
+    i.add_argument("data", help="a split TSV, e.g. ../shared/coexp/preprocessed/test.csv")
+    i.add_argument("--tokenizer", required=True, help="a Hugging Face folder whose tokenizer `cohex tokenize` loads")
+    i.add_argument("--length-of", action="append", default=[],
+                   help="another split whose longest pair counts for the global padding (repeatable)")
+    i.add_argument("--arch", default="deberta-v3-base", choices=sorted(PRESETS))
+    i.add_argument("--policy", default="one-at-a-time-global,batched",
+                   help="comma-separated: one-at-a-time-global, batched")
+    i.add_argument("--batch", type=int, default=32, help="pairs per forward pass of the batched policy")
+    i.add_argument("--max-length", type=int, default=512, help="truncation, as `cohex tokenize --max-length`")
+    i.add_argument("--threads", type=int, default=os.cpu_count(), help="torch intra-op threads")
+    i.add_argument("--cohex", default="build/cohex", help="the cohex binary (tokenises the split)")
     args = parser.parse_args()
-    cmd_check(args) if args.command == "check" else cmd_bench(args)
+    {"check": cmd_check, "bench": cmd_bench, "infer": cmd_infer}[args.command](args)
 
 
 if __name__ == "__main__":
