@@ -38,4 +38,16 @@ fs::path require_coexp_dir() {
   return *dir;
 }
 
+bool is_coexp_path(const std::string& path) { return path.rfind(kCoexpPrefix, 0) == 0; }
+
+std::string resolve_coexp_path(const std::string& path, const std::string& where) {
+  if (!is_coexp_path(path)) return path;
+  const std::string rel = path.substr(std::char_traits<char>::length(kCoexpPrefix));
+  try {
+    return (require_coexp_dir() / rel).string();
+  } catch (const UserError& e) {
+    throw UserError((where.empty() ? "" : where + ": ") + path + ": " + e.what());
+  }
+}
+
 }  // namespace cohex

@@ -3,6 +3,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <string>
 
 namespace cohex {
 
@@ -15,6 +16,18 @@ std::optional<std::filesystem::path> find_coexp_dir();
 
 /// Like find_coexp_dir() but throws a UserError that says how to get the data.
 std::filesystem::path require_coexp_dir();
+
+/// The prefix by which configs name a file inside the authors' data folder, e.g.
+/// "coexp:preprocessed/train.csv".
+inline constexpr const char kCoexpPrefix[] = "coexp:";
+
+/// Whether `path` starts with kCoexpPrefix.
+bool is_coexp_path(const std::string& path);
+
+/// A kCoexpPrefix path as the file inside require_coexp_dir(); any other path unchanged. When the
+/// folder is missing the UserError starts with "`where`: `path`: " (just "`path`: " when `where`
+/// is empty), so a config error names the file and key that asked for it.
+std::string resolve_coexp_path(const std::string& path, const std::string& where = "");
 
 /// The source tree cohex was built from (for locating configs/ when run from elsewhere).
 std::filesystem::path source_dir();

@@ -10,7 +10,7 @@ namespace fs = std::filesystem;
 
 std::string resolve_data_path(const std::string& path, const std::string& dir) {
   if (path.empty()) return path;
-  if (path.rfind("coexp:", 0) == 0) return (require_coexp_dir() / path.substr(6)).string();
+  if (is_coexp_path(path)) return resolve_coexp_path(path);
   fs::path p(path);
   if (p.is_absolute() || dir.empty()) return p.string();
   return (fs::path(dir) / p).lexically_normal().string();
@@ -128,11 +128,11 @@ ExperimentConfig load_experiment_config(const std::string& path) {
       throw UserError(path + ": systems[" + std::to_string(i) + "] must be a file name or object");
     }
   }
-  // Paths in the data section are relative to the experiment file.
-  if (c.data.split_dir.rfind("coexp:", 0) != 0)
-    c.data.split_dir = resolve_data_path(c.data.split_dir, dir);
-  if (c.data.rf.rfind("coexp:", 0) != 0) c.data.rf = resolve_data_path(c.data.rf, dir);
-  if (c.data.cf.rfind("coexp:", 0) != 0) c.data.cf = resolve_data_path(c.data.cf, dir);
+  // Paths in the data section are relative to the experiment file; coexp: ones stay as written
+  // until the run (pipeline/experiment.cpp), so that an experiment parses without the data.
+  for (std::string* p : {&c.data.split_dir, &c.data.rf, &c.data.cf}) {
+    if (!is_coexp_path(*p)) *p = resolve_data_path(*p, dir);
+  }
   for (const auto& s : c.systems) {
     if (s.train_data.add_generated && c.generate.config.empty()) {
       throw UserError(s.source +

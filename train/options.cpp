@@ -154,19 +154,6 @@ void parse_train(const Json& j, const std::string& where, TrainOptions* t) {
   check_at_least(f, "keep_checkpoints", t->keep_checkpoints, 0);
 }
 
-// A `coexp:REL` path inside the authors' data folder, else the path as written.
-std::string resolve_one(const std::string& path, const std::string& where) {
-  const std::string prefix = "coexp:";
-  if (path.rfind(prefix, 0) != 0) return path;
-  auto dir = find_coexp_dir();
-  if (!dir) {
-    throw UserError(where + ": " + path +
-                    ": the authors' coexp data was not found (set COHEX_COEXP_DIR, or run "
-                    "data/fetch.sh)");
-  }
-  return (*dir / path.substr(prefix.size())).string();
-}
-
 void require_file(const std::string& path, const std::string& where) {
   if (!fs::is_regular_file(path)) {
     throw UserError(where + ": file not found: " + path);
@@ -188,10 +175,10 @@ TrainConfig parse_train_config(const Json& doc, const std::string& source) {
 }
 
 void resolve_paths(TrainConfig* c, const std::string& source) {
-  c->data.train = resolve_one(c->data.train, source + ": data: key \"train\"");
-  c->data.val = resolve_one(c->data.val, source + ": data: key \"val\"");
+  c->data.train = resolve_coexp_path(c->data.train, source + ": data: key \"train\"");
+  c->data.val = resolve_coexp_path(c->data.val, source + ": data: key \"val\"");
   if (!c->data.test.empty()) {
-    c->data.test = resolve_one(c->data.test, source + ": data: key \"test\"");
+    c->data.test = resolve_coexp_path(c->data.test, source + ": data: key \"test\"");
   }
   require_file(c->data.train, source + ": data: key \"train\"");
   require_file(c->data.val, source + ": data: key \"val\"");
