@@ -21,17 +21,23 @@ class BertSelfAttentionImpl : public nn::Module {
     dropout_ = register_module("dropout", nn::Dropout(c.attention_probs_dropout_prob));
   }
 
-  // x [batch, seq, hidden], mask_bias [batch, 1, 1, seq] (0 or the dtype's lowest value).
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask_bias) {
-    const auto batch = x.size(0), seq = x.size(1);
-    auto heads = [&](const torch::Tensor& t) {  // [batch, heads, seq, head_dim]
-      return t.view({batch, seq, heads_, head_dim_}).permute({0, 2, 1, 3});
+  // x [batch, seq, hidden], mask_bias [batch, 1, 1, seq] (0 or the dtype's lowest value) →
+  // [batch, q, hidden]: q = seq, or 1 when only the first token attends (`first_query_only`;
+  // keys and values are still every token).
+  torch::Tensor forward(const torch::Tensor& x,
+                        const torch::Tensor& mask_bias,
+                        bool first_query_only = false) {
+    const auto batch = x.size(0);
+    const torch::Tensor queries = first_query_only ? x.narrow(/*dim=*/1, 0, 1) : x;
+    const auto q_len = queries.size(1);
+    auto heads = [&](const torch::Tensor& t) {  // [batch, heads, len, head_dim]
+      return t.view({batch, t.size(1), heads_, head_dim_}).permute({0, 2, 1, 3});
     };
-    auto q = heads(query_(x)), k = heads(key_(x)), v = heads(value_(x));
+    auto q = heads(query_(queries)), k = heads(key_(x)), v = heads(value_(x));
     auto scores = torch::matmul(q, k.transpose(-1, -2)) / std::sqrt(static_cast<double>(head_dim_));
     auto probs = dropout_(torch::softmax(scores + mask_bias, /*dim=*/-1));
     auto context = torch::matmul(probs, v).permute({0, 2, 1, 3}).contiguous();
-    return context.view({batch, seq, heads_ * head_dim_});
+    return context.view({batch, q_len, heads_ * head_dim_});
   }
 
  private:
@@ -69,8 +75,11 @@ class BertAttentionImpl : public nn::Module {
     self_ = register_module("self", BertSelfAttention(c));
     output_ = register_module("output", BertResidual(c.hidden_size, c));
   }
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask_bias) {
-    return output_(self_(x, mask_bias), x);
+  torch::Tensor forward(const torch::Tensor& x,
+                        const torch::Tensor& mask_bias,
+                        bool first_query_only = false) {
+    const torch::Tensor residual = first_query_only ? x.narrow(/*dim=*/1, 0, 1) : x;
+    return output_(self_(x, mask_bias, first_query_only), residual);
   }
 
  private:
@@ -102,8 +111,12 @@ class BertLayerImpl : public nn::Module {
     intermediate_ = register_module("intermediate", BertIntermediate(c));
     output_ = register_module("output", BertResidual(c.intermediate_size, c));
   }
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask_bias) {
-    auto a = attention_(x, mask_bias);
+  // [batch, seq, hidden] → [batch, seq, hidden], or [batch, 1, hidden] (the first token's
+  // output only) with `first_query_only`.
+  torch::Tensor forward(const torch::Tensor& x,
+                        const torch::Tensor& mask_bias,
+                        bool first_query_only = false) {
+    auto a = attention_(x, mask_bias, first_query_only);
     return output_(intermediate_(a), a);
   }
 
@@ -225,14 +238,19 @@ BertEncoderImpl::BertEncoderImpl(const BertConfig& c) {
   for (int64_t i = 0; i < c.num_hidden_layers; ++i) layers_->push_back(BertLayer(c));
 }
 
-torch::Tensor BertEncoderImpl::forward(torch::Tensor hidden, const torch::Tensor& attention_mask) {
+torch::Tensor BertEncoderImpl::forward(torch::Tensor hidden,
+                                       const torch::Tensor& attention_mask,
+                                       bool first_token_only) {
   // get_extended_attention_mask: (1 - mask) * finfo(dtype).min, broadcast over heads and
   // query positions: [batch, 1, 1, seq].
   auto mask = attention_mask.to(hidden.scalar_type());
   auto bias = (1.0 - mask).unsqueeze(1).unsqueeze(2) * (hidden.scalar_type() == torch::kFloat64
                                                             ? std::numeric_limits<double>::lowest()
                                                             : std::numeric_limits<float>::lowest());
-  for (const auto& layer : *layers_) hidden = layer->as<BertLayerImpl>()->forward(hidden, bias);
+  const size_t n = layers_->size();
+  for (size_t i = 0; i < n; ++i) {
+    hidden = layers_[i]->as<BertLayerImpl>()->forward(hidden, bias, first_token_only && i + 1 == n);
+  }
   return hidden;
 }
 
@@ -267,6 +285,14 @@ BertForSequenceClassificationImpl::BertForSequenceClassificationImpl(BertConfig 
 }
 
 torch::Tensor BertForSequenceClassificationImpl::encode(const Batch& batch) {
+  return run(batch, /*first_token_only=*/false);
+}
+
+torch::Tensor BertForSequenceClassificationImpl::encode_for_head(const Batch& batch) {
+  return run(batch, /*first_token_only=*/!is_training());
+}
+
+torch::Tensor BertForSequenceClassificationImpl::run(const Batch& batch, bool first_token_only) {
   const auto& ids = batch.input_ids;  // [batch, seq]
   const int64_t seq = ids.size(1);
   if (seq > config_.max_position_embeddings) {
@@ -281,7 +307,7 @@ torch::Tensor BertForSequenceClassificationImpl::encode(const Batch& batch) {
   }
   auto positions = torch::arange(seq, ids.options()).unsqueeze(0).expand_as(ids);
   auto mask = batch.attention_mask.defined() ? batch.attention_mask : torch::ones_like(ids);
-  return encoder_(embeddings_(ids, types, positions), mask);
+  return encoder_->forward(embeddings_(ids, types, positions), mask, first_token_only);
 }
 
 torch::Tensor BertForSequenceClassificationImpl::classify(const torch::Tensor& hidden) {

@@ -62,8 +62,11 @@ class BertEncoderImpl : public torch::nn::Module {
  public:
   explicit BertEncoderImpl(const BertConfig& config);
 
-  /// hidden [batch, seq, hidden], attention_mask [batch, seq] (1 = token) → [batch, seq, hidden].
-  torch::Tensor forward(torch::Tensor hidden, const torch::Tensor& attention_mask);
+  /// hidden [batch, seq, hidden], attention_mask [batch, seq] (1 = token) → [batch, seq, hidden];
+  /// with `first_token_only` the last layer computes the first token only → [batch, 1, hidden].
+  torch::Tensor forward(torch::Tensor hidden,
+                        const torch::Tensor& attention_mask,
+                        bool first_token_only = false);
 
  private:
   torch::nn::ModuleList layers_{nullptr};
@@ -81,11 +84,15 @@ class BertForSequenceClassificationImpl : public SequenceClassifierImpl {
   explicit BertForSequenceClassificationImpl(BertConfig config);
 
   torch::Tensor encode(const Batch& batch) override;
+  /// In eval mode the last layer runs for [CLS] only: the pooler reads nothing else.
+  torch::Tensor encode_for_head(const Batch& batch) override;
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.common; }
   bool uses_token_type_ids() const override { return true; }
 
  private:
+  torch::Tensor run(const Batch& batch, bool first_token_only);
+
   BertConfig config_;
   BertEmbeddings embeddings_{nullptr};
   BertEncoder encoder_{nullptr};

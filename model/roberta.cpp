@@ -44,6 +44,14 @@ RobertaForSequenceClassificationImpl::RobertaForSequenceClassificationImpl(BertC
 }
 
 torch::Tensor RobertaForSequenceClassificationImpl::encode(const Batch& batch) {
+  return run(batch, /*first_token_only=*/false);
+}
+
+torch::Tensor RobertaForSequenceClassificationImpl::encode_for_head(const Batch& batch) {
+  return run(batch, /*first_token_only=*/!is_training());
+}
+
+torch::Tensor RobertaForSequenceClassificationImpl::run(const Batch& batch, bool first_token_only) {
   const auto& ids = batch.input_ids;  // [batch, seq]
   // Position ids reach padding_idx + seq, which must be a row of position_embeddings.
   const int64_t limit = config_.max_position_embeddings - config_.pad_token_id - 1;
@@ -55,7 +63,7 @@ torch::Tensor RobertaForSequenceClassificationImpl::encode(const Batch& batch) {
   auto positions = roberta_position_ids(ids, config_.pad_token_id);
   auto types = torch::zeros_like(ids);
   auto mask = batch.attention_mask.defined() ? batch.attention_mask : torch::ones_like(ids);
-  return encoder_(embeddings_(ids, types, positions), mask);
+  return encoder_->forward(embeddings_(ids, types, positions), mask, first_token_only);
 }
 
 torch::Tensor RobertaForSequenceClassificationImpl::classify(const torch::Tensor& hidden) {

@@ -25,11 +25,15 @@ class RobertaForSequenceClassificationImpl : public SequenceClassifierImpl {
   explicit RobertaForSequenceClassificationImpl(BertConfig config);
 
   torch::Tensor encode(const Batch& batch) override;
+  /// In eval mode the last layer runs for <s> only: the head reads nothing else.
+  torch::Tensor encode_for_head(const Batch& batch) override;
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.common; }
   bool uses_token_type_ids() const override { return false; }
 
  private:
+  torch::Tensor run(const Batch& batch, bool first_token_only);
+
   BertConfig config_;
   BertEmbeddings embeddings_{nullptr};
   BertEncoder encoder_{nullptr};

@@ -105,6 +105,10 @@ inline void expect_golden_cases(GoldenModel& g) {
     torch::Tensor want_cls = golden_float_tensor(c.at("last_hidden_state_cls"));
     ASSERT_EQ(cls.sizes(), want_cls.sizes()) << "case " << i;
     EXPECT_LE(max_abs_diff(cls, want_cls), atol) << "case " << i << " last_hidden_state_cls";
+    // forward() in eval mode: the last layer for the first token only, the same logits.
+    EXPECT_EQ(g.loaded.model->encode_for_head(batch).size(1), 1) << "case " << i;
+    EXPECT_LE(max_abs_diff(g.loaded.model->forward(batch)[0], want_logits), atol)
+        << "case " << i << " forward logits";
   }
 }
 
