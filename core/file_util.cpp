@@ -1,6 +1,7 @@
 #include "core/file_util.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "core/error.h"
 
@@ -33,6 +35,34 @@ fs::path temp_sibling(const fs::path& path) {
 }
 
 namespace {
+
+// Removes temporary siblings of `path` ("." + name + ".tmp-" + pid + "-" + n, as temp_sibling
+// names them) whose process no longer exists: what an interrupted run (Ctrl-C, kill) left.
+// A temporary whose pid answers kill(pid, 0) (or EPERM: alive, someone else's) is kept. A run in
+// another PID namespace writing the same folder would look gone; cohex assumes, as train's
+// checkpoint clean-up does, that one machine writes an output folder.
+void remove_dead_temporaries(const fs::path& path) {
+  const std::string prefix = "." + path.filename().string() + ".tmp-";
+  const fs::path parent = path.has_parent_path() ? path.parent_path() : fs::path(".");
+  std::error_code ec;
+  std::vector<fs::path> dead;
+  for (auto it = fs::directory_iterator(parent, ec); !ec && it != fs::directory_iterator();
+       it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) != 0) continue;
+    const std::string rest = name.substr(prefix.size());  // "<pid>-<n>"
+    const size_t dash = rest.find('-');
+    if (dash == 0 || dash == std::string::npos || dash > 9 ||
+        rest.find_first_not_of("0123456789") != dash) {
+      continue;
+    }
+    const long pid = std::stol(rest.substr(0, dash));
+    if (pid != ::getpid() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) {
+      dead.push_back(it->path());
+    }
+  }
+  for (const auto& p : dead) fs::remove_all(p, ec);
+}
 
 void fsync_path(const fs::path& path, int flags) {
   int fd = ::open(path.c_str(), flags);
@@ -72,6 +102,7 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
 void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::path& tmp)>& fill) {
   std::error_code ec;
   if (dir.has_parent_path()) fs::create_directories(dir.parent_path(), ec);
+  remove_dead_temporaries(dir);
   fs::path tmp = temp_sibling(dir);
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp);

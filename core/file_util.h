@@ -17,7 +17,9 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
 
 /// Builds a folder atomically: `fill` writes into a fresh temporary sibling of `dir`, which is
 /// then renamed to `dir` (an existing `dir` is replaced only after `fill` succeeded). If `fill`
-/// throws, the temporary folder is removed and `dir` is left as it was.
+/// throws, the temporary folder is removed and `dir` is left as it was. Temporary siblings of
+/// `dir` that a run killed before it could clean up left behind (their process is gone) are
+/// removed first.
 void write_dir_atomic(const std::filesystem::path& dir,
                       const std::function<void(const std::filesystem::path& tmp)>& fill);
 
