@@ -26,14 +26,18 @@ double since(Clock::time_point start) {
 }
 
 // Length statistics of a tokenised split: longest and mean pair length in tokens.
-std::pair<long long, double> lengths(const EncodedSplit& split) {
-  long long longest = 0, total = 0;
+SplitLengths lengths(const std::string& file, const EncodedSplit& split) {
+  SplitLengths out;
+  out.file = file;
+  out.rows = static_cast<long long>(split.size());
+  long long total = 0;
   for (const auto& e : split.encodings) {
     const auto n = static_cast<long long>(e.input_ids.size());
-    longest = std::max(longest, n);
+    out.longest = std::max(out.longest, n);
     total += n;
   }
-  return {longest, split.size() ? static_cast<double>(total) / split.size() : 0.0};
+  out.mean_length = split.size() ? static_cast<double>(total) / split.size() : 0.0;
+  return out;
 }
 
 // `inputs` [batch, seq] right-padded to `length` tokens (pad id, mask 0, token type 0).
@@ -113,9 +117,9 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
   // The authors padded every pair to the longest of the whole dataset: here every file given.
   const auto longest_of = [&](const std::string& path) -> long long {
     if (path.empty()) return 0;
-    return lengths(encode_split(path, *tokenizer, output_index, options.max_length,
-                                /*allow_empty=*/false))
-        .first;
+    return lengths(path, encode_split(path, *tokenizer, output_index, options.max_length,
+                                      /*allow_empty=*/false))
+        .longest;
   };
   const long long global_length =
       options.global_length > 0 ? options.global_length
@@ -126,7 +130,7 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
   r.setup = describe_bench_run(bench);
 
   if (!options.train.empty()) {
-    r.train_file = options.train;
+    r.train.file = options.train;  // named even when no padding policy was asked for
     for (const std::string& padding : options.paddings) {
       model::SequenceClassifier net = fresh_model();
       const bool token_types = net->uses_token_type_ids();
@@ -137,10 +141,7 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
       const EncodedSplit split = encode_split(options.train, *tokenizer, output_index,
                                               options.max_length, /*allow_empty=*/false);
       timing.tokenize_s = since(start);
-      const auto [longest, mean] = lengths(split);
-      r.train_rows = static_cast<long long>(split.size());
-      r.train_longest = longest;
-      r.train_mean_length = mean;
+      r.train = lengths(options.train, split);
 
       std::vector<NamedParameter> params = named_parameters_for_decay(*net);
       AdamWOptions ao;
@@ -176,7 +177,6 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
   }
 
   if (!options.infer.empty()) {
-    r.infer_file = options.infer;
     model::SequenceClassifier net = fresh_model();
     net->eval();
     const long long pad_id = tokenizer->pad_id();
@@ -189,10 +189,7 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
       const auto start = Clock::now();
       const EncodedSplit split = encode_split(options.infer, *tokenizer, output_index,
                                               options.max_length, /*allow_empty=*/false);
-      const auto [longest, mean] = lengths(split);
-      r.infer_rows = static_cast<long long>(split.size());
-      r.infer_longest = longest;
-      r.infer_mean_length = mean;
+      r.test = lengths(options.infer, split);
       torch::NoGradGuard no_grad;
       for (size_t i = 0; i < split.size(); ++i) {
         LabelledBatch one = make_batch(split, {static_cast<int64_t>(i)}, pad_id, token_types);
@@ -235,6 +232,15 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
   return r;
 }
 
+OrderedJson SplitLengths::to_json() const {
+  OrderedJson j;
+  j["file"] = file;
+  j["rows"] = rows;
+  j["longest"] = longest;
+  j["mean_length"] = mean_length;
+  return j;
+}
+
 OrderedJson DataBenchResult::to_json() const {
   OrderedJson j;
   j["arch"] = setup.arch;
@@ -242,12 +248,8 @@ OrderedJson DataBenchResult::to_json() const {
   j["threads"] = setup.threads;
   j["bf16"] = setup.bf16;
   j["global_length"] = global_length;
-  if (!train_file.empty()) {
-    OrderedJson t;
-    t["file"] = train_file;
-    t["rows"] = train_rows;
-    t["longest"] = train_longest;
-    t["mean_length"] = train_mean_length;
+  if (!train.file.empty()) {
+    OrderedJson t = train.to_json();
     t["epochs"] = OrderedJson::array();
     for (const auto& e : epochs) {
       t["epochs"].push_back({{"padding", e.padding},
@@ -258,12 +260,8 @@ OrderedJson DataBenchResult::to_json() const {
     }
     j["train"] = t;
   }
-  if (!infer_file.empty()) {
-    OrderedJson t;
-    t["file"] = infer_file;
-    t["rows"] = infer_rows;
-    t["longest"] = infer_longest;
-    t["mean_length"] = infer_mean_length;
+  if (!test.file.empty()) {
+    OrderedJson t = test.to_json();
     t["policies"] = OrderedJson::array();
     for (const auto& e : infer) {
       OrderedJson p = {{"policy", e.policy}, {"seconds", e.seconds}, {"forwards", e.forwards}};
@@ -284,7 +282,7 @@ std::string format_data_bench(const DataBenchResult& r) {
                                 r.setup.bf16 ? "bf16 autocast" : "fp32", r.global_length);
   if (!r.epochs.empty()) {
     out += fmt::format("training epochs on {} ({} pairs, longest {} tokens, mean {:.1f}):\n",
-                       r.train_file, r.train_rows, r.train_longest, r.train_mean_length);
+                       r.train.file, r.train.rows, r.train.longest, r.train.mean_length);
     const EpochTiming* global = nullptr;
     for (const auto& e : r.epochs) {
       if (e.padding == "global") global = &e;
@@ -299,7 +297,7 @@ std::string format_data_bench(const DataBenchResult& r) {
   }
   if (!r.infer.empty()) {
     out += fmt::format("inference over {} ({} pairs, longest {} tokens, mean {:.1f}):\n",
-                       r.infer_file, r.infer_rows, r.infer_longest, r.infer_mean_length);
+                       r.test.file, r.test.rows, r.test.longest, r.test.mean_length);
     const double authors = r.infer.front().seconds;
     for (const auto& e : r.infer) {
       out += fmt::format("  {:21} {:9.1f} s  ({} forward passes)", e.policy, e.seconds, e.forwards);

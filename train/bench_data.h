@@ -48,18 +48,23 @@ struct InferTiming {
   long long padded_tokens = 0;
 };
 
+/// A split file and the token lengths of its pairs under the benchmark's tokenizer.
+struct SplitLengths {
+  std::string file;
+  long long rows = 0;
+  long long longest = 0;     // tokens of the longest pair
+  double mean_length = 0.0;  // mean tokens per pair
+
+  /// {"file", "rows", "longest", "mean_length"}.
+  OrderedJson to_json() const;
+};
+
 struct DataBenchResult {
   BenchResult setup;  // arch, batch, threads, bf16, peak_rss_mb, openblas_coretype, ... (no times)
   long long global_length = 0;  // tokens every pair is padded to under global padding
-  std::string train_file;
-  long long train_rows = 0;
-  long long train_longest = 0;     // tokens of the longest pair
-  double train_mean_length = 0.0;  // mean tokens per pair
+  SplitLengths train;           // the --data file (empty file name without one)
   std::vector<EpochTiming> epochs;
-  std::string infer_file;
-  long long infer_rows = 0;
-  long long infer_longest = 0;
-  double infer_mean_length = 0.0;
+  SplitLengths test;  // the --infer-data file (empty file name without one)
   std::vector<InferTiming> infer;
 
   OrderedJson to_json() const;

@@ -35,7 +35,7 @@ TEST(DataBench, PoliciesPadAsDocumentedAndTakeTheSameSteps) {
   EXPECT_EQ(r.epochs[0].padding, "global");
   EXPECT_EQ(r.epochs[1].padding, "batch");
   EXPECT_EQ(r.epochs[2].padding, "bucket");
-  const long long steps = (r.train_rows + 3) / 4;
+  const long long steps = (r.train.rows + 3) / 4;
   for (const auto& e : r.epochs) {
     EXPECT_EQ(e.steps, steps) << e.padding;
     EXPECT_GT(e.seconds, e.tokenize_s) << e.padding;
@@ -44,20 +44,20 @@ TEST(DataBench, PoliciesPadAsDocumentedAndTakeTheSameSteps) {
   // tokens. (With 13 rows group_by_length's mega-batches are single batches, so bucketing is not
   // always below random batches here; its order is tested in data_test.)
   // train and infer are the same file here, so the dataset's longest is the file's.
-  EXPECT_EQ(r.global_length, r.train_longest);
-  EXPECT_EQ(r.epochs[0].padded_tokens, r.train_rows * r.train_longest);
+  EXPECT_EQ(r.global_length, r.train.longest);
+  EXPECT_EQ(r.epochs[0].padded_tokens, r.train.rows * r.train.longest);
   EXPECT_LE(r.epochs[1].padded_tokens, r.epochs[0].padded_tokens);
   EXPECT_LE(r.epochs[2].padded_tokens, r.epochs[0].padded_tokens);
-  EXPECT_GE(static_cast<double>(r.epochs[1].padded_tokens), r.train_rows * r.train_mean_length);
-  EXPECT_GE(static_cast<double>(r.epochs[2].padded_tokens), r.train_rows * r.train_mean_length);
-  EXPECT_LT(r.train_mean_length, static_cast<double>(r.train_longest));
+  EXPECT_GE(static_cast<double>(r.epochs[1].padded_tokens), r.train.rows * r.train.mean_length);
+  EXPECT_GE(static_cast<double>(r.epochs[2].padded_tokens), r.train.rows * r.train.mean_length);
+  EXPECT_LT(r.train.mean_length, static_cast<double>(r.train.longest));
 
   ASSERT_EQ(r.infer.size(), 3u);
   EXPECT_EQ(r.infer[0].policy, "one-at-a-time-global");
-  EXPECT_EQ(r.infer[0].forwards, r.infer_rows);
-  EXPECT_EQ(r.infer[0].padded_tokens, r.infer_rows * r.infer_longest);
-  EXPECT_EQ(r.infer[1].forwards, r.infer_rows);
-  EXPECT_EQ(r.infer[2].forwards, (r.infer_rows + 3) / 4);
+  EXPECT_EQ(r.infer[0].forwards, r.test.rows);
+  EXPECT_EQ(r.infer[0].padded_tokens, r.test.rows * r.test.longest);
+  EXPECT_EQ(r.infer[1].forwards, r.test.rows);
+  EXPECT_EQ(r.infer[2].forwards, (r.test.rows + 3) / 4);
 
   const OrderedJson j = r.to_json();
   EXPECT_EQ(j["train"]["epochs"].size(), 3u);
@@ -75,8 +75,8 @@ TEST(DataBench, GlobalLengthCanBeGiven) {
   const DataBenchResult r = run_data_bench(tiny_model(), o);
   ASSERT_EQ(r.epochs.size(), 1u);
   EXPECT_EQ(r.global_length, 120);
-  EXPECT_GT(120, r.train_longest);
-  EXPECT_EQ(r.epochs[0].padded_tokens, r.train_rows * 120);
+  EXPECT_GT(120, r.train.longest);
+  EXPECT_EQ(r.epochs[0].padded_tokens, r.train.rows * 120);
   EXPECT_TRUE(r.infer.empty());
 }
 
