@@ -28,6 +28,7 @@ add_custom_target(cohex_git_commit
 
 enable_testing()
 include(GoogleTest)
+include(cmake/torch_sources.cmake)
 
 # cohex_library(NAME DIR DEPS...): one library per top-level folder, built from every
 # DIR/*.cpp that is not a test. Tests (DIR/*_test.cpp) become one executable each; the label
@@ -38,6 +39,7 @@ function(cohex_library name dir)
   list(FILTER srcs EXCLUDE REGEX "_test\\.cpp$")
   if(srcs)
     add_library(${name} STATIC ${srcs})
+    cohex_skip_pch_without_torch(${srcs})
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARGN})
     target_compile_options(${name} PRIVATE -Wall -Wextra)
@@ -49,7 +51,12 @@ function(cohex_library name dir)
   endif()
 endfunction()
 
-# cohex_tests(DIR [PCH] LIBS...): PCH reuses cohex_model's precompiled torch header.
+# cohex_tests(DIR [PCH] LIBS...): the tests of one folder, DIR/*_test.cpp, linked into one
+# executable per label (DIR_unit_tests, DIR_golden_tests, DIR_integration_tests) rather than one
+# per file: linking a LibTorch-sized binary costs far more than compiling a test, so 47 links
+# became 15 (issue 19). CTest still sees every test by its GoogleTest name. The label comes from
+# the file name: *_golden_test.cpp -> golden, *_integration_test.cpp -> integration, otherwise
+# unit. PCH reuses cohex_model's precompiled torch header.
 function(cohex_tests dir)
   set(libs ${ARGN})
   set(pch OFF)
@@ -58,27 +65,42 @@ function(cohex_tests dir)
     set(pch ON)
   endif()
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*_test.cpp)
+  set(unit_srcs)
+  set(golden_srcs)
+  set(integration_srcs)
   foreach(t ${tests})
     get_filename_component(tname ${t} NAME_WE)
-    set(label unit)
     if(tname MATCHES "_golden_test$")
-      set(label golden)
+      list(APPEND golden_srcs ${t})
     elseif(tname MATCHES "_integration_test$")
-      set(label integration)
+      list(APPEND integration_srcs ${t})
+    else()
+      list(APPEND unit_srcs ${t})
     endif()
-    add_executable(${tname} ${t})
-    target_link_libraries(${tname} PRIVATE ${libs} cohex_testing GTest::gtest_main)
+  endforeach()
+  foreach(label unit golden integration)
+    set(srcs ${${label}_srcs})
+    if(NOT srcs)
+      continue()
+    endif()
+    set(exe ${dir}_${label}_tests)
+    add_executable(${exe} ${srcs})
+    target_link_libraries(${exe} PRIVATE ${libs} cohex_testing GTest::gtest_main)
     if(pch)
-      target_precompile_headers(${tname} REUSE_FROM cohex_model)
+      target_precompile_headers(${exe} REUSE_FROM cohex_model)
+      cohex_skip_pch_without_torch(${srcs})
     endif()
-    target_compile_definitions(${tname} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
+    target_compile_definitions(${exe} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
                                COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
     # Only tests that run the CLI need the binary built first.
-    file(READ ${t} body)
-    if(body MATCHES "run_cohex")
-      add_dependencies(${tname} cohex)
-    endif()
-    gtest_discover_tests(${tname} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    foreach(t ${srcs})
+      file(READ ${t} body)
+      if(body MATCHES "run_cohex")
+        add_dependencies(${exe} cohex)
+        break()
+      endif()
+    endforeach()
+    gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
 
@@ -99,7 +121,9 @@ set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIO
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
 add_dependencies(cohex_model cohex_spm)
 # One precompiled torch header, built once and reused by every target that includes LibTorch
-# (a PUBLIC PCH would make each of them, every test included, compile its own copy).
+# (a PUBLIC PCH would make each of them, every test included, compile its own copy). Only the
+# sources that include LibTorch use it: loading the 620 MB .gch costs as much as parsing torch.h,
+# so for the others it is pure cost (cmake/torch_sources.cmake).
 target_precompile_headers(cohex_model PRIVATE <torch/torch.h> <nlohmann/json.hpp>)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model)
@@ -118,6 +142,7 @@ target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train coh
                       cohex_model CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_precompile_headers(cohex REUSE_FROM cohex_model)
+cohex_skip_pch_without_torch(${cli_srcs})
 
 # Test helpers (finding ../shared, running the CLI).
 add_library(cohex_testing STATIC tests/testing.cpp)
@@ -135,5 +160,5 @@ cohex_tests(pipeline PCH cohex_pipeline)
 cohex_tests(explain PCH cohex_explain)
 # The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
 find_package(ZLIB REQUIRED)
-target_link_libraries(explain_integration_test PRIVATE ZLIB::ZLIB)
+target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 cohex_tests(tests PCH cohex_pipeline)

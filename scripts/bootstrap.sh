@@ -11,7 +11,8 @@ cd "$(dirname "$0")/.."
 # python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
 # LibTorch 1.13), checked against the golden fixture by a golden test.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
-          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch)
+          libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
+          ninja-build)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -33,5 +34,11 @@ fi
 
 build=${COHEX_BUILD_DIR:-build}
 jobs=$(nproc)
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Ninja for a new build folder (its log, .ninja_log, gives per-target times); a folder
+# configured earlier keeps its generator, since CMake cannot switch one in place.
+generator=(-G Ninja)
+if [[ -f $build/CMakeCache.txt ]]; then
+  generator=()
+fi
+cmake -S . -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j "$jobs"
