@@ -28,8 +28,10 @@ void add_eval_command(CLI::App& app) {
                       "optionally with task_id and premise_type, which must match the row");
   model->excludes(predictions);
   predictions->excludes(model);
-  sub->add_option("--out", opts->out_dir, "report folder to write (replaced atomically)")
+  sub->add_option("--out", opts->out_dir,
+                  "report folder: created, or replaced when it holds a previous eval output")
       ->required();
+  add_force_flag(sub, &opts->force);
   sub->add_option("--batch-size", opts->batch_size, "pairs per forward pass (with --model)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);

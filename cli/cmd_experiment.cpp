@@ -16,6 +16,7 @@ void add_experiment_command(CLI::App& app) {
     std::string seeds;
     std::string out;
     bool dry_run = false;
+    bool force = false;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -27,13 +28,18 @@ void add_experiment_command(CLI::App& app) {
                   "folder holding the downloaded Hugging Face checkpoints (default: the config's, "
                   "usually models/)");
   sub->add_option("--seeds", opts->seeds, "comma-separated training seeds, e.g. 0,1,2");
-  sub->add_option("--out", opts->out, "output folder (default experiments/<name>)");
+  sub->add_option("--out", opts->out,
+                  "output folder (default experiments/<name>): created, or continued when it "
+                  "holds a previous run of an experiment (finished runs are reused)");
+  add_force_flag(sub, &opts->force);
   sub->add_flag("--dry-run", opts->dry_run, "only list which systems would run or be skipped");
   sub->callback([opts] {
     pipeline::ExperimentRunOptions ro;
     ro.models_dir = opts->models_dir;
     ro.output_dir = opts->out;
     ro.dry_run = opts->dry_run;
+    ro.force = opts->force;
+    ro.config_path = opts->config;
     ro.command = "cohex experiment " + opts->config;
     if (!opts->seeds.empty()) {
       std::stringstream ss(opts->seeds);

@@ -28,7 +28,10 @@ void add_explain_command(CLI::App& app) {
                   "Hugging Face model folder whose labels are NLI names "
                   "(entailment/neutral/contradiction), e.g. a trained cohex model")
       ->required();
-  sub->add_option("--out", opts->out, "output folder (replaced atomically)")->required();
+  sub->add_option("--out", opts->out,
+                  "output folder: created, or replaced when it holds a previous explain output")
+      ->required();
+  add_force_flag(sub, &opts->force);
   sub->add_option("--max-length", opts->max_length,
                   "truncate each pair (longest_first) to this many tokens, special tokens "
                   "included; 0 = no truncation")

@@ -14,6 +14,7 @@ namespace {
 struct ExportCommandOptions {
   std::string checkpoint;  // the model folder to read
   std::string out;         // the folder to write
+  bool force = false;      // replace `out` even when it is not a previous export
 };
 }  // namespace
 
@@ -28,10 +29,12 @@ void add_export_command(CLI::App& app) {
                   "model folder to export: a checkpoint-<step>/, best/ or final/ folder, or a "
                   "training output_dir (its best/ is taken)")
       ->required();
-  sub->add_option("--out", opts->out, "folder to write (created or replaced atomically)")
+  sub->add_option("--out", opts->out,
+                  "folder to write: created, or replaced when it holds a previous export")
       ->required();
+  add_force_flag(sub, &opts->force);
   sub->callback([opts] {
-    train::ExportResult r = train::export_model(opts->checkpoint, opts->out);
+    train::ExportResult r = train::export_model(opts->checkpoint, opts->out, opts->force);
     fmt::print("exported {} to {}\n", r.source.string(), r.out.string());
   });
 }

@@ -27,8 +27,10 @@ void add_predict_command(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "predict",
       "Classify premise/hypothesis pairs with a Hugging Face model folder (DeBERTa-v2/v3, BERT, "
-      "RoBERTa): one JSON line {\"logits\", \"probs\", \"label\", \"coherence\"} per pair, in "
-      "input order, logits in the model's own label order");
+      "RoBERTa): one JSON line per pair, in input order, in the predictions format `cohex eval "
+      "--predictions` reads: {\"task_id\", \"premise_type\" (split TSV input), \"label\" (C/E/N "
+      "when the model's labels map to them), \"probs\" keyed by label, \"logits\" in the model's "
+      "own label order, \"model_label\"}");
   sub->add_option("--model", flags->model_dir,
                   "Hugging Face model folder (config.json, model.safetensors or "
                   "pytorch_model.bin, tokenizer files)")
@@ -47,10 +49,13 @@ void add_predict_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->callback([flags] {
-    auto pairs = model::read_text_pairs(flags->input);
+    auto rows = model::read_pair_rows(flags->input);
+    std::vector<std::pair<std::string, std::string>> pairs;
+    for (const auto& r : rows) pairs.emplace_back(r.premise, r.hypothesis);
     auto loaded = model::load_pretrained(flags->model_dir);
     auto predictions = model::predict(*loaded.model, *loaded.tokenizer, pairs, flags->options);
-    std::string out = model::predictions_jsonl(predictions);
+    std::string out =
+        model::predictions_jsonl(predictions, model::prediction_keys(loaded.model->config()), rows);
     if (flags->output.empty()) {
       std::fwrite(out.data(), 1, out.size(), stdout);
       std::fflush(stdout);

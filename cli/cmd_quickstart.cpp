@@ -25,7 +25,10 @@ void add_quickstart_command(CLI::App& app) {
   sub->add_option("--config", flags->options.config,
                   "quickstart config (default: configs/quickstart.json of the source tree)")
       ->check(CLI::ExistingFile);
-  sub->add_option("--out", flags->options.out, "output folder")->capture_default_str();
+  sub->add_option("--out", flags->options.out,
+                  "output folder: created, or replaced when it holds a previous quickstart")
+      ->capture_default_str();
+  add_force_flag(sub, &flags->options.force);
   sub->add_option("--minutes", flags->options.minutes,
                   "time budget on 2 cores (default 10, the config's reference): scales the "
                   "generated data's size and the epochs on the paper's split linearly")

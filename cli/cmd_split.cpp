@@ -34,8 +34,11 @@ void add_split_command(CLI::App& app) {
   sub->add_option("--cf", flags->files.counterfactual_path,
                   "CounterFactual dataset JSON (e.g. CounterFactual_generated.json)")
       ->required();
-  sub->add_option("--out", flags->files.out_dir, "folder that receives the split files")
+  sub->add_option("--out", flags->files.out_dir,
+                  "folder that receives the split files: created, or replaced when it holds a "
+                  "previous split")
       ->required();
+  add_force_flag(sub, &flags->files.force);
   sub->add_option("--seed", flags->seed, "random_state of both stratified splits (numpy seed)")
       ->capture_default_str()
       ->check(CLI::Range(0LL, 4294967295LL));

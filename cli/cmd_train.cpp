@@ -17,6 +17,7 @@ struct TrainCommandOptions {
   std::string config;                  // the config file
   std::vector<std::string> overrides;  // --set key=value, in order
   bool resume = false;                 // continue from the newest checkpoint
+  bool force = false;                  // take an output_dir holding other files
 };
 }  // namespace
 
@@ -37,13 +38,16 @@ void add_train_command(CLI::App& app) {
   sub->add_flag("--resume", opts->resume,
                 "continue the run in output_dir from its newest complete checkpoint (same "
                 "weights, bit for bit, as an uninterrupted run)");
+  add_force_flag(sub, &opts->force, "output_dir");
   sub->callback([opts] {
     train::TrainConfig config = train::load_train_config(opts->config, opts->overrides);
     train::RunOptions run;
     run.resume = opts->resume;
+    run.force = opts->force;
     run.command = "cohex train --config " + opts->config;
     for (const auto& o : opts->overrides) run.command += " --set " + o;
     if (opts->resume) run.command += " --resume";
+    if (opts->force) run.command += " --force";
     train::TrainResult result = train::run_training(config, run);
     fmt::print("trained {} steps: best val macro-F1 {:.4f} at step {} ({}), final {:.4f} ({})\n",
                result.steps, result.best_val_macro_f1, result.best_step, result.best_dir.string(),

@@ -20,4 +20,9 @@ void add_experiment_command(CLI::App& app);  // cli/cmd_experiment.cpp
 void add_quickstart_command(CLI::App& app);  // cli/cmd_quickstart.cpp
 void add_bench_command(CLI::App& app);       // cli/cmd_bench.cpp
 
+/// `--force` of every command that writes a folder (the output-folder rule of
+/// core/output_dir.h): take a folder that is not a previous output of the command. `folder`
+/// names the option or key that gives the folder, for the help text. Defined in cli/main.cpp.
+CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder = "--out");
+
 }  // namespace cohex::cli

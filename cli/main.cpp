@@ -11,6 +11,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/interrupt.h"
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "model/runtime.h"
@@ -46,6 +47,18 @@ void ensure_passive_openmp_wait(int argc, char** argv) {
 
 }  // namespace
 
+namespace cohex::cli {
+
+CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder) {
+  return sub->add_flag("--force", *force,
+                       std::string("replace ") + folder +
+                           " even when it holds files that are not this command's earlier "
+                           "output (never the working directory, a folder above it or a folder "
+                           "holding an input)");
+}
+
+}  // namespace cohex::cli
+
 int main(int argc, char** argv) {
   ensure_passive_openmp_wait(argc, argv);
   cohex::model::configure_allocator();
@@ -53,13 +66,17 @@ int main(int argc, char** argv) {
       "cohex: coherence assessment of multimodal explanations of robot failures\n"
       "(Pramanick & Rossi, IROS 2024). Run `cohex <command> --help` for details."};
   app.require_subcommand(1);
+  // Global flags are accepted after the subcommand too (`cohex predict ... --threads 1 -q`): a
+  // subcommand passes the options it does not know to the main app.
+  app.fallthrough();
   app.set_version_flag("--version",
                        std::string("cohex ") + cohex::version() + " (" + cohex::git_commit() + ")");
   int threads = 0;
   bool quiet = false;
   app.add_option("--threads", threads, "LibTorch intra-op threads (0 = all cores)")
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("-q,--quiet", quiet, "no progress output on stderr");
+  app.add_flag("-q,--quiet", quiet,
+               "no progress bars or status lines on stderr: only errors, warnings and the result");
   app.parse_complete_callback([&] {
     cohex::Progress::set_quiet(quiet);
     cohex::model::set_threads(threads);
@@ -90,6 +107,10 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     app.exit(e);
     return cohex::kExitUserError;
+  } catch (const cohex::Interrupted& e) {
+    // A safe stop (core/interrupt.h): the message says what is on disk and how to go on.
+    std::fprintf(stderr, "cohex: interrupted: %s\n", e.what());
+    return e.exit_code();
   } catch (const cohex::UserError& e) {
     std::fprintf(stderr, "cohex: error: %s\n", e.what());
     return cohex::kExitUserError;

@@ -17,6 +17,10 @@ namespace cohex {
 namespace fs = std::filesystem;
 
 std::string read_file(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    throw UserError(path.string() + ": is a directory, expected a file");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw UserError(path.string() + ": cannot open file (" + std::strerror(errno) + ")");
@@ -27,8 +31,21 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
-fs::path temp_sibling(const fs::path& path) {
+namespace {
+
+// "explained/" names the folder "explained": without this its filename() is empty and the
+// temporary sibling would be "explained/..tmp-…", inside it.
+fs::path without_trailing_separator(const fs::path& path) {
+  fs::path p = path;
+  while (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  return p;
+}
+
+}  // namespace
+
+fs::path temp_sibling(const fs::path& given) {
   static std::atomic<unsigned> counter{0};
+  const fs::path path = without_trailing_separator(given);
   fs::path name = path.filename();
   return path.parent_path() / ("." + name.string() + ".tmp-" + std::to_string(::getpid()) + "-" +
                                std::to_string(counter++));
@@ -99,7 +116,8 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
   if (path.has_parent_path()) fsync_path(path.parent_path(), O_RDONLY | O_DIRECTORY);
 }
 
-void write_dir_atomic(const fs::path& dir, const std::function<void(const fs::path& tmp)>& fill) {
+void write_dir_atomic(const fs::path& given, const std::function<void(const fs::path& tmp)>& fill) {
+  const fs::path dir = without_trailing_separator(given);
   std::error_code ec;
   if (dir.has_parent_path()) fs::create_directories(dir.parent_path(), ec);
   remove_dead_temporaries(dir);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "core/error.h"
 #include "tests/testing.h"
 
 namespace cohex {
@@ -45,6 +46,30 @@ TEST(FileUtil, AFailedFillLeavesTheOldFolderAndNoTemporary) {
   write_dir_atomic(out, [](const fs::path& tmp) { write_file_atomic(tmp / "y", "3"); });
   EXPECT_FALSE(fs::exists(out / "x"));  // replaced as a whole
   EXPECT_EQ(read_file(out / "y"), "3");
+}
+
+// `--out explained/` (the README's own spelling) names the folder, not something inside it.
+TEST(FileUtil, AFolderNamedWithATrailingSlashIsBuiltBesideIt) {
+  const fs::path dir = testing::make_temp_dir("file-util");
+  const std::string out = (dir / "explained").string() + "/";
+  write_dir_atomic(out, [](const fs::path& tmp) { write_file_atomic(tmp / "x", "1"); });
+  EXPECT_EQ(read_file(dir / "explained" / "x"), "1");
+  write_dir_atomic(out, [](const fs::path& tmp) { write_file_atomic(tmp / "x", "2"); });
+  EXPECT_EQ(read_file(dir / "explained" / "x"), "2");
+  EXPECT_EQ(entries(dir), 1);
+  EXPECT_EQ(entries(dir / "explained"), 1);
+  EXPECT_EQ(temp_sibling(out).parent_path(), dir);
+}
+
+TEST(FileUtil, ReadingAFolderSaysItIsAFolder) {
+  const fs::path dir = testing::make_temp_dir("file-util");
+  try {
+    read_file(dir);
+    FAIL() << "expected UserError";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory, expected a file"), std::string::npos)
+        << e.what();
+  }
 }
 
 TEST(FileUtil, TemporariesOfDeadProcessesAreRemovedAndLiveOnesKept) {

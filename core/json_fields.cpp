@@ -33,6 +33,8 @@ void JsonFields::finish() const {
 
 Json parse_json(const std::string& text, const std::string& source) {
   try {
+    // A UTF-8 byte-order mark is not JSON but editors write one; it carries no meaning.
+    if (text.compare(0, 3, "\xEF\xBB\xBF") == 0) return Json::parse(text.begin() + 3, text.end());
     return Json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw UserError(source + ": malformed JSON at byte " + std::to_string(e.byte) + ": " +

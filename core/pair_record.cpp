@@ -1,6 +1,7 @@
 #include "core/pair_record.h"
 
 #include <map>
+#include <string_view>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -96,10 +97,25 @@ std::vector<std::pair<size_t, std::vector<std::string>>> split_rows(const std::s
 
 }  // namespace
 
-std::vector<PairRecord> parse_pairs_tsv(const std::string& text, const std::string& source) {
+std::vector<PairRecord> parse_pairs_tsv(const std::string& given, const std::string& source) {
+  // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first column.
+  const std::string_view bom = "\xEF\xBB\xBF";
+  const std::string text =
+      given.compare(0, bom.size(), bom) == 0 ? given.substr(bom.size()) : given;
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && (text[first] == '{' || text[first] == '[')) {
+    throw UserError(source +
+                    ": expected a split TSV (a tab-separated header task_id, task_type, "
+                    "premise_type, premise, hypothesis, label), found JSON");
+  }
   auto rows = split_rows(text, source);
   if (rows.empty()) throw UserError(source + ": empty file (expected a header line)");
   const auto& header = rows[0].second;
+  if (header.size() == 1 && header[0].find(',') != std::string::npos) {
+    throw UserError(source +
+                    ": expected tab-separated columns, found commas in the header (a "
+                    "comma-separated file? cohex's split files separate columns by tabs)");
+  }
   std::map<std::string, size_t> col;
   for (size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   for (const auto& name : kPairColumns) {

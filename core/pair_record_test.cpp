@@ -45,5 +45,32 @@ TEST(PairRecord, MissingColumnIsAnError) {
   EXPECT_THROW(parse_pairs_tsv("", "x.tsv"), UserError);
 }
 
+// Issue 22, item 4: errors that point the right way.
+std::string parse_error(const std::string& text) {
+  try {
+    parse_pairs_tsv(text, "in.csv");
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(PairRecord, AByteOrderMarkIsAccepted) {
+  const std::string text =
+      "\xEF\xBB\xBFtask_id\ttask_type\tpremise_type\tpremise\thypothesis\tlabel\n"
+      "a\tb\tplan\tp\th\tE\n";
+  auto rows = parse_pairs_tsv(text, "bom.tsv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].task_id, "a");
+}
+
+TEST(PairRecord, CommaSeparatedAndJsonFilesAreNamedAsSuch) {
+  EXPECT_NE(parse_error("task_id,task_type,premise_type,premise,hypothesis,label\na,b,plan,p,h,E\n")
+                .find("expected tab-separated columns, found commas"),
+            std::string::npos);
+  EXPECT_NE(parse_error("{\"premise\": \"p\", \"hypothesis\": \"h\"}\n").find("found JSON"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cohex

@@ -18,6 +18,7 @@ std::string format_duration(double s) {
 }  // namespace
 
 void Progress::set_quiet(bool quiet) { g_quiet = quiet; }
+bool Progress::quiet() { return g_quiet; }
 
 Progress::Progress(std::string label, long long total, double plain_interval_s)
     : label_(std::move(label)),

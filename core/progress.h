@@ -2,8 +2,12 @@
 // Progress reporting on stderr: a redrawn bar on a terminal, plain periodic lines otherwise
 // (CI logs, pipes), so that long work is never silent.
 
+#include <fmt/format.h>
+
 #include <chrono>
+#include <cstdio>
 #include <string>
+#include <utility>
 
 namespace cohex {
 
@@ -24,6 +28,8 @@ class Progress {
 
   /// Globally silences all progress output (for --quiet).
   static void set_quiet(bool quiet);
+  /// Whether --quiet is in force.
+  static bool quiet();
 
  private:
   void draw(bool final_line);
@@ -38,5 +44,13 @@ class Progress {
   std::chrono::steady_clock::time_point start_;
   std::chrono::steady_clock::time_point last_draw_;
 };
+
+/// A status line on stderr (which stage a long command is in, where it wrote), silenced by
+/// --quiet like the progress bars; errors, warnings and a command's result are not status.
+template <typename... Args>
+void status(fmt::format_string<Args...> format, Args&&... args) {
+  if (Progress::quiet()) return;
+  fmt::print(stderr, format, std::forward<Args>(args)...);
+}
 
 }  // namespace cohex

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/output_dir.h"
 #include "core/run_info.h"
 #include "datagen/dataset.h"
 
@@ -163,15 +164,15 @@ PairSplit paper_split(const PairSets& pairs, const SplitOptions& options) {
 }
 
 PairSplit write_split_files(const SplitFilesOptions& options, const std::string& command) {
+  OutputDirRule rule;
+  rule.command = "split";
+  rule.force = options.force;
+  rule.inputs = {options.robofail_path, options.counterfactual_path};
+  check_output_dir(options.out_dir, rule);
   std::vector<Triplet> robofail = read_triplets_json(options.robofail_path);
   std::vector<Triplet> counterfactual = read_triplets_json(options.counterfactual_path);
   PairSplit split =
       paper_split(build_pairs(robofail, counterfactual, options.pairs), options.split);
-  const std::filesystem::path dir(options.out_dir);
-  write_pairs_tsv((dir / "train.csv").string(), split.train);
-  write_pairs_tsv((dir / "val.csv").string(), split.val);
-  write_pairs_tsv((dir / "test.csv").string(), split.test);
-  if (command.empty()) return split;
   Json config;
   config["robofail"] = options.robofail_path;
   config["counterfactual"] = options.counterfactual_path;
@@ -183,7 +184,12 @@ PairSplit write_split_files(const SplitFilesOptions& options, const std::string&
   config["hold_out_unseen_counterfactuals"] = options.pairs.hold_out_unseen_counterfactuals;
   config["rows"] = {
       {"train", split.train.size()}, {"val", split.val.size()}, {"test", split.test.size()}};
-  write_run_info(options.out_dir, command, config, options.split.seed);
+  write_output_dir(options.out_dir, rule, [&](const std::filesystem::path& tmp) {
+    write_pairs_tsv((tmp / "train.csv").string(), split.train);
+    write_pairs_tsv((tmp / "val.csv").string(), split.val);
+    write_pairs_tsv((tmp / "test.csv").string(), split.test);
+    if (!command.empty()) write_run_info(tmp.string(), command, config, options.split.seed);
+  });
   return split;
 }
 

@@ -76,6 +76,7 @@ struct SplitFilesOptions {
   std::string robofail_path;        // RoboFail_generated(_w_SRL).json
   std::string counterfactual_path;  // CounterFactual_generated.json
   std::string out_dir;              // receives train.csv, val.csv, test.csv
+  bool force = false;               // replace out_dir even when it is not a previous split
   PairOptions pairs;                // unseen task types
   SplitOptions split;               // seed and sizes
 };
@@ -83,7 +84,8 @@ struct SplitFilesOptions {
 /// Runs the split described by `options`, writes the three files and, when `command` is not
 /// empty, out_dir/run_info.json (core/run_info.h: `command`, the seed and the resolved
 /// settings; callers that record provenance themselves pass none). Returns the split. Nothing
-/// is written unless both datasets parse and the split succeeds.
+/// is written unless both datasets parse and the split succeeds; out_dir is built beside and
+/// renamed into place under the output-folder rule of core/output_dir.h (checked first).
 PairSplit write_split_files(const SplitFilesOptions& options, const std::string& command = "");
 
 /// Parses a comma-separated list of task types ("make salad, warm water"): items trimmed,

@@ -63,8 +63,10 @@ std::vector<Coherence> parse_predictions_jsonl(const std::string& text,
       f.require("premise_type", &value);
       premise_type = value;
     }
+    // What `cohex predict` writes beside the label (one predictions format, issue 22).
     f.get("probs", &ignored);
     f.get("logits", &ignored);
+    f.get("model_label", &ignored);
     f.finish();
     auto c = parse_coherence(label);
     if (!c) {

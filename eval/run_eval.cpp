@@ -27,18 +27,6 @@ const PaperRow* reference_row(const std::string& system_name, std::string* label
   return row;
 }
 
-void check_out_dir(const fs::path& dir) {
-  std::error_code ec;
-  if (!fs::exists(dir, ec)) return;
-  if (!fs::is_directory(dir, ec)) {
-    throw UserError(dir.string() + ": --out exists and is not a folder");
-  }
-  if (fs::is_empty(dir, ec) || fs::exists(dir / "report.json", ec)) return;
-  throw UserError(dir.string() +
-                  ": --out exists and holds files but no report.json; refusing to replace it "
-                  "(choose a new folder or remove it)");
-}
-
 std::string default_system_name(const EvalCommandOptions& o) {
   fs::path p = o.model_dir.empty() ? fs::path(o.predictions_path) : fs::path(o.model_dir);
   if (!p.has_filename()) p = p.parent_path();  // "runs/model/" → "runs/model"
@@ -54,7 +42,9 @@ std::string default_system_name(const EvalCommandOptions& o) {
 void write_eval_outputs(const fs::path& dir,
                         const EvalResult& result,
                         const WriteOptions& options) {
-  check_out_dir(dir);
+  OutputDirRule rule = options.out_rule;
+  if (rule.command.empty()) rule.command = "eval";
+  check_output_dir(dir, rule);
   const Metrics& all = result.subset("all");
   std::string reference_label;
   const PaperRow* reference = reference_row(options.info.system_name, &reference_label);
@@ -64,7 +54,7 @@ void write_eval_outputs(const fs::path& dir,
       confusion_svg(all, "Confusion matrix, all test pairs: " + options.info.system_name);
   std::string f1 = f1_svg(all, options.info.system_name, reference, reference_label,
                           "Per-class F1, all test pairs (Table I)");
-  write_dir_atomic(dir, [&](const fs::path& tmp) {
+  write_output_dir(dir, rule, [&](const fs::path& tmp) {
     write_file_atomic(tmp / "report.json", report);
     write_file_atomic(tmp / "report.md", markdown);
     write_file_atomic(tmp / "confusion.svg", confusion);
@@ -84,11 +74,14 @@ EvalResult run_eval(const EvalCommandOptions& o, const std::string& command) {
   if (o.max_length < 8) throw UserError("cohex eval: --max-length must be at least 8");
   if (o.out_dir.empty()) throw UserError("cohex eval: --out is required");
   // Fail on an unusable --out before spending minutes on a model run.
-  check_out_dir(o.out_dir);
+  WriteOptions w;
+  w.out_rule.command = "eval";
+  w.out_rule.force = o.force;
+  w.out_rule.inputs = {o.data_path, o.model_dir, o.predictions_path};
+  check_output_dir(o.out_dir, w.out_rule);
 
   std::vector<PairRecord> data = read_pairs_tsv(o.data_path);
   std::vector<Coherence> labels;
-  WriteOptions w;
   w.info.system_name = o.system_name.empty() ? default_system_name(o) : o.system_name;
   w.info.data_source = o.data_path;
   if (!o.model_dir.empty()) {

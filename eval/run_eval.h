@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/json_fields.h"
+#include "core/output_dir.h"
 #include "eval/report.h"
 
 namespace cohex::eval {
@@ -16,14 +17,16 @@ struct WriteOptions {
   std::string command;            // the command line, recorded in run_info.json
   Json config = Json::object();   // the resolved settings, recorded in run_info.json
   std::string predictions_jsonl;  // predictions.jsonl's content; empty = no such file
+  OutputDirRule out_rule;         // who may replace `dir` (command "eval"; force, inputs)
 };
 
 /// Writes the report folder `dir` atomically (write_dir_atomic): report.json, report.md,
 /// confusion.svg and f1.svg (both for the `all` subset, f1.svg beside the paper's Table I
 /// "Ours" row), predictions.jsonl when given, and run_info.json.
 ///
-/// To protect model folders and data from a mistyped --out, an existing `dir` is replaced only
-/// when it is empty or holds a previous report.json; anything else is a UserError.
+/// To protect model folders and data from a mistyped --out, `dir` follows the output-folder rule
+/// of core/output_dir.h (options.out_rule): an existing `dir` is replaced only when it is empty
+/// or a previous eval output, or with force; anything else is a UserError.
 void write_eval_outputs(const std::filesystem::path& dir,
                         const EvalResult& result,
                         const WriteOptions& options);
@@ -38,6 +41,7 @@ struct EvalCommandOptions {
   int max_length = 512;          // truncation length in tokens, specials included (model runs)
   std::string system_name;       // our row's name; empty = the model folder's or file's name
   EvalOptions eval;              // subset definitions
+  bool force = false;            // replace out_dir even when it is not a previous eval output
 };
 
 /// Runs `cohex eval`: reads the data, gets predictions (by running the model through

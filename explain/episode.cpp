@@ -213,6 +213,14 @@ Episode parse_episode(const Json& doc, const std::string& where) {
     datagen::Action a = datagen::parse_action(resolved, w + ": field \"resolved\"");
     for (const auto& arg : datagen::action_objects(a)) {
       std::string id = resolve_argument(ep.after[k], arg);
+      // The failing step may act on an object that is not in the scene at all: in a "missing"
+      // failure the step that would have made it (slicing the bread) was skipped. That absence
+      // is the failure, not a malformed episode; the observation shows the rest, as
+      // datagen::observe does.
+      const bool failed = static_cast<int>(k) == ep.failure_step ||
+                          (plan[k].is_object() && plan[k].contains("ok") &&
+                           plan[k]["ok"].is_boolean() && !plan[k]["ok"].get<bool>());
+      if (id.empty() && failed) continue;
       if (id.empty()) {
         throw UserError(w + ": argument \"" + arg + "\" of " + resolved +
                         " names no node of the scene graph after the step");

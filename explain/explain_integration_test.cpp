@@ -155,7 +155,7 @@ void every_family(const fs::path& model, const std::string& name, bool both = tr
     while (pos < text.size()) {
       size_t nl = text.find('\n', pos);
       Json p = Json::parse(text.substr(pos, nl - pos));
-      EXPECT_EQ(p.at("coherence"), "E") << text.substr(pos, nl - pos);
+      EXPECT_EQ(p.at("label"), "E") << text.substr(pos, nl - pos);  // predictions format
       ++lines;
       pos = nl + 1;
     }

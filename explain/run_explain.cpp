@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/output_dir.h"
 #include "core/progress.h"
 #include "explain/model_classifier.h"
 #include "explain/render.h"
@@ -10,6 +11,12 @@ namespace cohex::explain {
 
 ExplainSummary run_explain(const ExplainOptions& options) {
   if (options.max_length < 0) throw UserError("--max-length must be 0 (none) or positive");
+  OutputDirRule rule;
+  rule.command = "explain";
+  rule.force = options.force;
+  rule.inputs = {options.episode, options.model};
+  // Before the model is loaded, so that a refused folder costs nothing.
+  check_output_dir(options.out, rule);
   // The episode first: a bad file fails fast, before the model is loaded.
   Episode ep = read_episode(options.episode, options.index);
   model::PredictOptions predict;
@@ -25,7 +32,7 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   std::string json = doc.dump(1) + "\n";
   std::string svg = explanation_svg(ep, result);
   std::string html = explanation_html(ep, result);
-  write_dir_atomic(options.out, [&](const std::filesystem::path& tmp) {
+  write_output_dir(options.out, rule, [&](const std::filesystem::path& tmp) {
     write_file_atomic(tmp / "explanation.json", json);
     write_file_atomic(tmp / "explanation.svg", svg);
     write_file_atomic(tmp / "explanation.html", html);

@@ -14,7 +14,8 @@ struct ExplainOptions {
   std::string episode;   // episode JSON (one object or an array, as `datagen --episodes`)
   int index = 0;         // which episode of the file (0-based)
   std::string model;     // Hugging Face model folder with NLI label names
-  std::string out;       // output folder (replaced atomically)
+  std::string out;       // output folder (replaced atomically; core/output_dir.h rule)
+  bool force = false;    // --force: replace a folder that is not a previous explain output
   int max_length = 512;  // truncation length of each pair, special tokens included
   RefineOptions refine;  // search settings
 };

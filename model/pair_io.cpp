@@ -1,5 +1,7 @@
 #include "model/pair_io.h"
 
+#include <stdexcept>
+
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
@@ -7,11 +9,10 @@
 
 namespace cohex::model {
 
-std::vector<std::pair<std::string, std::string>> read_text_pairs(
-    const std::filesystem::path& path) {
+std::vector<TextPair> read_pair_rows(const std::filesystem::path& path) {
   const std::string text = read_file(path);
   const std::string source = path.string();
-  std::vector<std::pair<std::string, std::string>> pairs;
+  std::vector<TextPair> pairs;
   size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && text[first] == '{') {
     size_t pos = 0, line_no = 0;
@@ -25,20 +26,36 @@ std::vector<std::pair<std::string, std::string>> read_text_pairs(
       const std::string where = source + ": line " + std::to_string(line_no);
       Json record = parse_json(line, where);
       if (!record.is_object()) throw UserError(where + ": expected a JSON object");
-      std::string fields[2];
+      TextPair pair;
+      std::string* fields[2] = {&pair.premise, &pair.hypothesis};
       const char* names[2] = {"premise", "hypothesis"};
       for (int k = 0; k < 2; ++k) {
         auto it = record.find(names[k]);
         if (it == record.end() || !it->is_string()) {
           throw UserError(where + ": field \"" + names[k] + "\" missing or not a string");
         }
-        fields[k] = it->get<std::string>();
+        *fields[k] = it->get<std::string>();
       }
-      pairs.emplace_back(std::move(fields[0]), std::move(fields[1]));
+      for (auto [name, field] :
+           {std::pair{"task_id", &pair.task_id}, std::pair{"premise_type", &pair.premise_type}}) {
+        auto it = record.find(name);
+        if (it != record.end() && it->is_string()) *field = it->get<std::string>();
+      }
+      pairs.push_back(std::move(pair));
     }
     return pairs;
   }
   for (auto& r : parse_pairs_tsv(text, source)) {
+    pairs.push_back({std::move(r.premise), std::move(r.hypothesis), std::move(r.task_id),
+                     std::move(r.premise_type)});
+  }
+  return pairs;
+}
+
+std::vector<std::pair<std::string, std::string>> read_text_pairs(
+    const std::filesystem::path& path) {
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (auto& r : read_pair_rows(path)) {
     pairs.emplace_back(std::move(r.premise), std::move(r.hypothesis));
   }
   return pairs;
@@ -52,12 +69,32 @@ std::string encoding_jsonl(const Encoding& e) {
   return j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
 }
 
-std::string prediction_jsonl(const Prediction& p) {
+std::vector<std::string> prediction_keys(const ClassifierConfig& config) {
+  try {
+    std::vector<std::string> keys;
+    for (Coherence c : coherence_labels(config)) keys.push_back(to_string(c));
+    return keys;
+  } catch (const UserError&) {
+    return config.id2label;  // labels without coherence names keep their own
+  }
+}
+
+std::string prediction_jsonl(const Prediction& p,
+                             const std::vector<std::string>& keys,
+                             const TextPair* row) {
+  if (keys.size() != p.probs.size()) {
+    throw std::logic_error("prediction_jsonl: " + std::to_string(keys.size()) + " keys for " +
+                           std::to_string(p.probs.size()) + " outputs");
+  }
   OrderedJson j;
+  if (row != nullptr && !row->task_id.empty()) j["task_id"] = row->task_id;
+  if (row != nullptr && !row->premise_type.empty()) j["premise_type"] = row->premise_type;
+  j["label"] = keys[static_cast<size_t>(p.label_index)];
+  OrderedJson probs = OrderedJson::object();
+  for (size_t k = 0; k < keys.size(); ++k) probs[keys[k]] = p.probs[k];
+  j["probs"] = probs;
   j["logits"] = p.logits;
-  j["probs"] = p.probs;
-  j["label"] = p.label;
-  j["coherence"] = p.coherence ? OrderedJson(to_string(*p.coherence)) : OrderedJson(nullptr);
+  j["model_label"] = p.label;
   return j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
 }
 
@@ -72,9 +109,16 @@ std::string tokenize_pairs_jsonl(const Tokenizer& tokenizer,
   return out;
 }
 
-std::string predictions_jsonl(const std::vector<Prediction>& predictions) {
+std::string predictions_jsonl(const std::vector<Prediction>& predictions,
+                              const std::vector<std::string>& keys,
+                              const std::vector<TextPair>& rows) {
+  if (!rows.empty() && rows.size() != predictions.size()) {
+    throw std::logic_error("predictions_jsonl: rows and predictions differ in size");
+  }
   std::string out;
-  for (const auto& p : predictions) out += prediction_jsonl(p);
+  for (size_t i = 0; i < predictions.size(); ++i) {
+    out += prediction_jsonl(predictions[i], keys, rows.empty() ? nullptr : &rows[i]);
+  }
   return out;
 }
 

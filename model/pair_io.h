@@ -11,6 +11,18 @@
 
 namespace cohex::model {
 
+/// One pair as read from a file, with its split-TSV identity when the file has one.
+struct TextPair {
+  std::string premise;
+  std::string hypothesis;
+  std::string task_id;       // the split TSV's task_id ("" for JSONL without one)
+  std::string premise_type;  // the split TSV's premise_type ("" for JSONL without one)
+};
+
+/// The pairs of a file, as read_text_pairs reads them, with task_id and premise_type kept (from
+/// the TSV's columns, or from JSONL fields of those names when present).
+std::vector<TextPair> read_pair_rows(const std::filesystem::path& path);
+
 /// (premise, hypothesis) pairs from a file: JSONL (one object per non-blank line with string
 /// fields "premise" and "hypothesis"; other fields are ignored) when the first non-blank
 /// character is '{', else a split TSV as `cohex split` writes (core/pair_record.h). Errors are
@@ -20,16 +32,27 @@ std::vector<std::pair<std::string, std::string>> read_text_pairs(const std::file
 /// One JSONL line (with '\n') for `cohex tokenize`: {"tokens", "input_ids", "token_type_ids"}.
 std::string encoding_jsonl(const Encoding& encoding);
 
-/// One JSONL line (with '\n') for `cohex predict`: {"logits", "probs", "label", "coherence"},
-/// coherence null when the model's labels have no coherence names.
-std::string prediction_jsonl(const Prediction& prediction);
+/// The key of each output index in predictions files: the coherence letter (C, E, N) when every
+/// label of the model maps to one (coherence_labels), else the model's own label names.
+std::vector<std::string> prediction_keys(const ClassifierConfig& config);
+
+/// One JSONL line (with '\n') in the predictions format that `cohex eval --predictions` reads
+/// (issue 22: one format everywhere): {"task_id", "premise_type" (when `row` has them), "label"
+/// (keys[label_index]), "probs" (an object keyed by `keys`), "logits" (the model's output order),
+/// "model_label" (the model's own name of the label)}.
+std::string prediction_jsonl(const Prediction& prediction,
+                             const std::vector<std::string>& keys,
+                             const TextPair* row = nullptr);
 
 /// The JSONL of `cohex tokenize`: one encoding_jsonl line per pair (encode_pair, `max_length`).
 std::string tokenize_pairs_jsonl(const Tokenizer& tokenizer,
                                  const std::vector<std::pair<std::string, std::string>>& pairs,
                                  int max_length);
 
-/// The JSONL of `cohex predict`: one prediction_jsonl line per prediction, in order.
-std::string predictions_jsonl(const std::vector<Prediction>& predictions);
+/// The JSONL of `cohex predict`: one prediction_jsonl line per prediction, in order; `rows`
+/// (empty, or one per prediction) gives each line its task_id and premise_type.
+std::string predictions_jsonl(const std::vector<Prediction>& predictions,
+                              const std::vector<std::string>& keys,
+                              const std::vector<TextPair>& rows = {});
 
 }  // namespace cohex::model

@@ -7,6 +7,8 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/interrupt.h"
+#include "core/output_dir.h"
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "datagen/dataset.h"
@@ -66,8 +68,10 @@ SplitPaths prepare_split(const ExperimentConfig& config, const fs::path& out_dir
       s.counterfactual_path = resolve_data_path(config.data.cf, "");
       s.out_dir = dir.string();
       s.split.seed = static_cast<uint32_t>(config.data.split_seed);
+      // The experiment owns its folder (claimed in run_experiment); data/ is its own part.
+      s.force = true;
       datagen::write_split_files(s);
-      fmt::print(stderr, "experiment: split written to {}\n", dir.string());
+      status("experiment: split written to {}\n", dir.string());
     }
   }
   for (const auto* p : {&paths.train, &paths.val, &paths.test}) {
@@ -191,6 +195,15 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                            : !config.output_dir.empty() ? fs::path(config.output_dir)
                                                         : fs::path("experiments") / config.name;
 
+  // The output-folder rule (core/output_dir.h), checked before anything runs (a dry run too).
+  // The experiment fills its folder in place and reuses finished runs, so "ours" means continue.
+  OutputDirRule out_rule;
+  out_rule.command = "experiment";
+  out_rule.force = options.force;
+  out_rule.inputs = {options.config_path, config.data.split_dir, config.data.rf, config.data.cf,
+                     models_dir};
+  check_output_dir(out_dir, out_rule);
+
   ExperimentSummary summary;
   summary.name = config.name;
   summary.description = config.description;
@@ -241,8 +254,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     summary.systems.push_back(std::move(r));
   }
   for (const auto& s : summary.systems) {
-    fmt::print(stderr, "experiment {}: {:<40} {}\n", config.name, s.name,
-               s.skipped ? "SKIPPED — " + s.skip_reason : s.mode);
+    status("experiment {}: {:<40} {}\n", config.name, s.name,
+           s.skipped ? "SKIPPED — " + s.skip_reason : s.mode);
   }
   if (options.dry_run) return summary;
 
@@ -251,12 +264,23 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   SplitPaths split;
   std::string generated;
   if (any) {
+    claim_output_dir(out_dir, out_rule);
     split = prepare_split(config, out_dir);
     generated = prepare_generated(config, out_dir);
     summary.test_source = split.test;
     summary.test = read_pairs_tsv(split.test);
   }
 
+  // SIGINT/SIGTERM: the training in progress stops after its step with a checkpoint; between
+  // runs, the experiment stops before the next one. Either way a rerun continues.
+  InterruptScope interrupts;
+  const auto stop_message = [&](int sig, const std::string& what) {
+    return fmt::format(
+        "{}: experiment {} interrupted{}; finished runs in {} are kept; run the "
+        "same `cohex experiment` command again to continue (finished runs are "
+        "reused, an interrupted training resumes from its checkpoint)",
+        signal_name(sig), config.name, what, out_dir.string());
+  };
   for (size_t i = 0; i < config.systems.size(); ++i) {
     if (!runnable[i]) continue;
     const SystemConfig& sys = config.systems[i];
@@ -268,6 +292,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     const std::vector<long long> sys_seeds =
         sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
     for (long long seed : sys_seeds) {
+      if (const int sig = pending_interrupt()) {
+        throw Interrupted(sig,
+                          stop_message(sig, " before " + sys.name + fmt::format(" seed {}", seed)));
+      }
       const fs::path run_dir =
           out_dir / "runs" / slug(sys.name) /
           (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
@@ -296,13 +324,19 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         eval_max_length = tc.model.max_length;
         const fs::path best = run_dir / "train" / "best";
         if (fs::exists(run_dir / "train" / "metrics.json") && fs::exists(best / "config.json")) {
-          fmt::print(stderr, "experiment: {} seed {}: reusing finished training in {}\n", sys.name,
-                     seed, (run_dir / "train").string());
+          status("experiment: {} seed {}: reusing finished training in {}\n", sys.name, seed,
+                 (run_dir / "train").string());
         } else {
           train::RunOptions ro;
           ro.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
+          ro.force = true;  // runs/ belongs to the experiment, whose folder was claimed
           ro.command = options.command;
-          train::run_training(tc, ro);
+          try {
+            train::run_training(tc, ro);
+          } catch (const Interrupted& e) {
+            throw Interrupted(e.signal(),
+                              stop_message(e.signal(), " (" + std::string(e.what()) + ")"));
+          }
         }
         eval_model = best.string();
       }
@@ -312,6 +346,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
       eo.max_length = eval_max_length;
       eo.out_dir = (run_dir / "eval").string();
       eo.system_name = sys.name;
+      eo.force = true;  // as for training: inside the experiment's claimed folder
       RunResult run;
       run.seed = seed;
       run.eval = eval::run_eval(eo, options.command);
@@ -325,7 +360,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   write_file_atomic(out_dir / "results.md", results_markdown(summary));
   write_file_atomic(out_dir / "results.json", results_json(summary).dump(2) + "\n");
   write_run_info(out_dir.string(), options.command, summary.config, seeds.front());
-  fmt::print(stderr, "experiment: results in {}\n", (out_dir / "results.md").string());
+  status("experiment: results in {}\n", (out_dir / "results.md").string());
   return summary;
 }
 

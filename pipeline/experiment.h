@@ -18,6 +18,8 @@ struct ExperimentRunOptions {
   std::string output_dir;        // overrides experiments/<name> ("" keeps it)
   bool dry_run = false;          // only list what would run and what is skipped
   std::string command;           // the command line, for run_info.json
+  bool force = false;            // write into an output folder that is not a previous experiment's
+  std::string config_path;       // the experiment file (an input the output may not hold)
 };
 
 /// Keeps the training pairs `filter` selects (see TrainDataFilter); `seed` drives the

@@ -4,10 +4,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <set>
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/interrupt.h"
+#include "core/output_dir.h"
 #include "core/paths.h"
 #include "core/progress.h"
 #include "core/run_info.h"
@@ -35,27 +36,6 @@ double seconds_since(Clock::time_point start) {
 std::string resolve_against(const std::string& path, const std::string& dir) {
   if (path.empty() || fs::path(path).is_absolute() || dir.empty()) return path;
   return (fs::path(dir) / path).lexically_normal().string();
-}
-
-// The entries run_quickstart writes at the top of its folder: an existing folder holding
-// anything else is not a previous quickstart and is never replaced.
-const std::set<std::string> kOutEntries = {"generated", "paper-split", "quickstart.md",
-                                           "quickstart.json", "run_info.json"};
-
-void check_out_dir(const fs::path& out) {
-  std::error_code ec;
-  if (!fs::exists(out, ec)) return;
-  if (!fs::is_directory(out, ec)) throw UserError(out.string() + ": --out exists and is a file");
-  std::vector<std::string> foreign;
-  for (const auto& e : fs::directory_iterator(out)) {
-    const std::string name = e.path().filename().string();
-    if (!kOutEntries.count(name)) foreign.push_back(name);
-  }
-  if (foreign.empty()) return;
-  std::string list;
-  for (size_t i = 0; i < foreign.size() && i < 5; ++i) list += (i ? ", " : "") + foreign[i];
-  throw UserError(out.string() + ": --out holds files that are not a previous quickstart's (" +
-                  list + "); refusing to replace it (choose another --out or move them)");
 }
 
 // The most frequent label of `pairs` (ties: the first in C, E, N order).
@@ -109,8 +89,8 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   track.test_pairs = static_cast<long long>(test_pairs.size());
 
   // (b) A DeBERTa-v3-style vocabulary, from the training pairs only (no test text).
-  fmt::print(stderr, "quickstart [{}]: SentencePiece vocabulary ({} pieces wanted)\n", in.name,
-             config.vocab_size);
+  status("quickstart [{}]: SentencePiece vocabulary ({} pieces wanted)\n", in.name,
+         config.vocab_size);
   const fs::path vocab_dir = in.dir / "vocab";
   std::vector<std::string> texts;
   for (const PairRecord& p : train_pairs) {
@@ -151,11 +131,10 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   }
   track.epochs = tc.train.epochs;
   track.learning_rate = tc.train.learning_rate;
-  fmt::print(stderr,
-             "quickstart [{}]: training from scratch on {} pairs ({} epochs, learning rate {:g}, "
-             "batch size {})\n",
-             in.name, track.train_pairs, tc.train.epochs, tc.train.learning_rate,
-             tc.train.batch_size);
+  status(
+      "quickstart [{}]: training from scratch on {} pairs ({} epochs, learning rate {:g}, "
+      "batch size {})\n",
+      in.name, track.train_pairs, tc.train.epochs, tc.train.learning_rate, tc.train.batch_size);
   train::RunOptions ro;
   ro.command = command;
   train::TrainResult tr = train::run_training(tc, ro);
@@ -167,7 +146,7 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   }
 
   // (d) Tables I–IV on the test split, and the majority-class baseline beside them.
-  fmt::print(stderr, "quickstart [{}]: evaluating on {} test pairs\n", in.name, track.test_pairs);
+  status("quickstart [{}]: evaluating on {} test pairs\n", in.name, track.test_pairs);
   eval::EvalCommandOptions eo;
   eo.data_path = in.test;
   eo.model_dir = tr.best_dir.string();
@@ -192,8 +171,8 @@ QuickstartTrack run_track(const QuickstartConfig& config,
 
 // (a) Generates the counterfactual data and splits it as the paper does.
 void generate_data(const QuickstartConfig& config, int count, const fs::path& dir) {
-  fmt::print(stderr, "quickstart [generated]: generating {} counterfactual triplets ({})\n", count,
-             config.datagen);
+  status("quickstart [generated]: generating {} counterfactual triplets ({})\n", count,
+         config.datagen);
   datagen::DatagenOptions d;
   d.config = config.datagen;
   d.out = (dir / "dataset.json").string();
@@ -214,10 +193,10 @@ void generate_data(const QuickstartConfig& config, int count, const fs::path& di
   write_pairs_tsv((dir / "data" / "train.csv").string(), split.train);
   write_pairs_tsv((dir / "data" / "val.csv").string(), split.val);
   write_pairs_tsv((dir / "data" / "test.csv").string(), split.test);
-  fmt::print(stderr,
-             "quickstart [generated]: split {} train / {} val / {} test pairs ({} of them from "
-             "the unseen task types)\n",
-             split.train.size(), split.val.size(), split.test.size(), pairs.test_only.size());
+  status(
+      "quickstart [generated]: split {} train / {} val / {} test pairs ({} of them from "
+      "the unseen task types)\n",
+      split.train.size(), split.val.size(), split.test.size(), pairs.test_only.size());
 }
 
 OrderedJson config_json(const QuickstartConfig& c) {
@@ -331,7 +310,11 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
   const QuickstartConfig config = load_quickstart_config(config_path);
   const QuickstartSizes sizes = quickstart_sizes(config, options);
   const fs::path out = fs::absolute(options.out).lexically_normal();
-  check_out_dir(out);
+  OutputDirRule rule;
+  rule.command = "quickstart";
+  rule.force = options.force;
+  rule.inputs = {config_path};
+  check_output_dir(out, rule);
 
   // The authors' data, when present, for the second track (e).
   QuickstartResult result;
@@ -349,9 +332,9 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
   } else {
     result.paper_split_note = "skipped (--no-paper-split)";
   }
-  fmt::print(stderr, "quickstart: {} triplets, budget {:g} min (scale {:.2f}), output {}\n",
-             sizes.count, options.minutes > 0 ? options.minutes : config.reference_minutes,
-             sizes.scale, out.string());
+  status("quickstart: {} triplets, budget {:g} min (scale {:.2f}), output {}\n", sizes.count,
+         options.minutes > 0 ? options.minutes : config.reference_minutes, sizes.scale,
+         out.string());
 
   OrderedJson resolved;
   resolved["config"] = config_json(config);
@@ -364,56 +347,71 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
   resolved["paper_split"] = coexp ? Json(coexp->string()) : Json(nullptr);
   resolved["out"] = out.string();
 
-  write_dir_atomic(out, [&](const fs::path& tmp) {
-    // (a)-(d) on generated data.
-    const fs::path gen = tmp / "generated";
-    generate_data(config, sizes.count, gen);
-    TrackInputs g;
-    g.name = "generated";
-    g.title = fmt::format(
-        "Generated counterfactual data ({} triplets, all ten task types; "
-        "unseen: {})",
-        sizes.count, fmt::join(config.unseen_task_types, ", "));
-    g.dir = gen;
-    g.final_dir = out / "generated";
-    g.train = (gen / "data" / "train.csv").string();
-    g.val = (gen / "data" / "val.csv").string();
-    g.test = (gen / "data" / "test.csv").string();
-    g.set = config.set;
-    g.epochs = sizes.epochs;
-    g.max_train_pairs = options.max_train_pairs;
-    result.tracks.push_back(run_track(config, g, options.command));
+  // The whole quickstart is built in a temporary folder, which an interrupt removes: nothing is
+  // left half-written, and a rerun starts again.
+  InterruptScope interrupts;
+  try {
+    write_output_dir(out, rule, [&](const fs::path& tmp) {
+      // (a)-(d) on generated data.
+      const fs::path gen = tmp / "generated";
+      generate_data(config, sizes.count, gen);
+      TrackInputs g;
+      g.name = "generated";
+      g.title = fmt::format(
+          "Generated counterfactual data ({} triplets, all ten task types; "
+          "unseen: {})",
+          sizes.count, fmt::join(config.unseen_task_types, ", "));
+      g.dir = gen;
+      g.final_dir = out / "generated";
+      g.train = (gen / "data" / "train.csv").string();
+      g.val = (gen / "data" / "val.csv").string();
+      g.test = (gen / "data" / "test.csv").string();
+      g.set = config.set;
+      g.epochs = sizes.epochs;
+      g.max_train_pairs = options.max_train_pairs;
+      result.tracks.push_back(run_track(config, g, options.command));
 
-    // (e) The same model and recipe on the paper's own split.
-    if (coexp) {
-      const fs::path pre = *coexp / "preprocessed";
-      TrackInputs p;
-      p.name = "paper-split";
-      p.title = "The paper's split (the authors' preprocessed/{train,val,test}.csv)";
-      p.dir = tmp / "paper-split";
-      p.final_dir = out / "paper-split";
-      p.train = (pre / "train.csv").string();
-      p.val = (pre / "val.csv").string();
-      p.test = (pre / "test.csv").string();
-      p.set = config.paper_set;
-      p.epochs = sizes.paper_epochs;
-      p.epoch_scale = sizes.scale;
-      p.max_train_pairs = options.max_train_pairs;
-      result.tracks.push_back(run_track(config, p, options.command));
-    }
-    result.seconds = seconds_since(started);
-    result.text = format_quickstart(result, options.out);
+      // (e) The same model and recipe on the paper's own split.
+      if (coexp) {
+        const fs::path pre = *coexp / "preprocessed";
+        TrackInputs p;
+        p.name = "paper-split";
+        p.title = "The paper's split (the authors' preprocessed/{train,val,test}.csv)";
+        p.dir = tmp / "paper-split";
+        p.final_dir = out / "paper-split";
+        p.train = (pre / "train.csv").string();
+        p.val = (pre / "val.csv").string();
+        p.test = (pre / "test.csv").string();
+        p.set = config.paper_set;
+        p.epochs = sizes.paper_epochs;
+        p.epoch_scale = sizes.scale;
+        p.max_train_pairs = options.max_train_pairs;
+        result.tracks.push_back(run_track(config, p, options.command));
+      }
+      result.seconds = seconds_since(started);
+      result.text = format_quickstart(result, options.out);
 
-    OrderedJson summary;
-    summary["tracks"] = OrderedJson::array();
-    for (const auto& t : result.tracks) summary["tracks"].push_back(track_json(t));
-    summary["paper_split_note"] = result.paper_split_note;
-    summary["seconds"] = std::round(result.seconds * 10.0) / 10.0;
-    summary["resolved"] = resolved;
-    write_file_atomic(tmp / "quickstart.json", summary.dump(2) + "\n");
-    write_file_atomic(tmp / "quickstart.md", result.text);
-    write_run_info(tmp.string(), options.command, Json::parse(resolved.dump()), config.seed);
-  });
+      OrderedJson summary;
+      summary["tracks"] = OrderedJson::array();
+      for (const auto& t : result.tracks) summary["tracks"].push_back(track_json(t));
+      summary["paper_split_note"] = result.paper_split_note;
+      summary["seconds"] = std::round(result.seconds * 10.0) / 10.0;
+      summary["resolved"] = resolved;
+      write_file_atomic(tmp / "quickstart.json", summary.dump(2) + "\n");
+      write_file_atomic(tmp / "quickstart.md", result.text);
+      write_run_info(tmp.string(), options.command, Json::parse(resolved.dump()), config.seed);
+      // The trainer and the evaluator recorded where they wrote, which is the temporary folder:
+      // every path is made the one it will have once renamed into place.
+      relocate_recorded_paths(tmp, tmp.string(), out.string());
+    });
+  } catch (const Interrupted& e) {
+    throw Interrupted(e.signal(), signal_name(e.signal()) +
+                                      ": quickstart interrupted; its temporary folder "
+                                      "was removed and " +
+                                      out.string() +
+                                      " was left as it was; run it again "
+                                      "to start over");
+  }
   return result;
 }
 

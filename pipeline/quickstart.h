@@ -60,6 +60,7 @@ struct QuickstartOptions {
   std::optional<int> max_train_pairs;  // a stratified sample of at most this many training
                                        // pairs per data set (CI-sized runs); nullopt = all
   std::string command;                 // the command line, for run_info.json
+  bool force = false;                  // replace `out` even when it is not a previous quickstart
 };
 
 /// The work a budget implies: the generated triplet count scales linearly with

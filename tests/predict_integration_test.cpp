@@ -15,6 +15,8 @@ namespace cohex {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::run_cohex;
+using testing::shell_quote;
 
 const char* const kModels[] = {"deberta-v3-tiny", "bert-tiny", "roberta-tiny"};
 
@@ -78,25 +80,31 @@ TEST(PredictIntegration, BatchSizesAgreeAndMatchGolden) {
       ASSERT_EQ(l1.size(), want.size()) << "case " << i;
       ASSERT_EQ(l4.size(), want.size()) << "case " << i;
       size_t best = 0;
-      double prob_sum = 0;
       for (size_t k = 0; k < want.size(); ++k) {
         EXPECT_NEAR(l1[k], l4[k], 1e-5) << "case " << i << " logit " << k;
         EXPECT_NEAR(l1[k], want[k], atol) << "case " << i << " logit " << k;
         if (l1[k] > l1[best]) best = k;
-        prob_sum += one[i].at("probs")[k].get<double>();
       }
-      EXPECT_NEAR(prob_sum, 1.0, 1e-5) << "case " << i;
       std::string label = config.at("id2label").at(std::to_string(best)).get<std::string>();
-      EXPECT_EQ(one[i].at("label"), label) << "case " << i;
-      // Coherence by label name; bert-tiny's LABEL_k names have none.
-      if (std::string(name) == "bert-tiny") {
-        EXPECT_TRUE(one[i].at("coherence").is_null()) << "case " << i;
-      } else {
+      EXPECT_EQ(one[i].at("model_label"), label) << "case " << i;
+      // The label and the probabilities' keys are coherence letters when the model's label
+      // names map to them; bert-tiny's LABEL_k names do not, and keep their own.
+      std::string key = label;
+      if (std::string(name) != "bert-tiny") {
         std::string lower;
         for (char ch : label) lower += static_cast<char>(std::tolower(ch));
-        std::string want_c = lower == "entailment" ? "E" : lower == "neutral" ? "N" : "C";
-        EXPECT_EQ(one[i].at("coherence"), want_c) << "case " << i;
+        key = lower == "entailment" ? "E" : lower == "neutral" ? "N" : "C";
       }
+      EXPECT_EQ(one[i].at("label"), key) << "case " << i;
+      const Json& probs = one[i].at("probs");
+      ASSERT_TRUE(probs.is_object()) << probs.dump();
+      ASSERT_EQ(probs.size(), want.size());
+      double prob_sum = 0;
+      for (const auto& [k, v] : probs.items()) {
+        prob_sum += v.get<double>();
+        EXPECT_LE(v.get<double>(), probs.at(key).get<double>()) << k;  // the label is argmax
+      }
+      EXPECT_NEAR(prob_sum, 1.0, 1e-5) << "case " << i;
     }
   }
 }
@@ -123,7 +131,43 @@ TEST(PredictIntegration, SplitTsvInputGivesTheSameLogits) {
   ASSERT_EQ(from_jsonl.size(), from_tsv.size());
   for (size_t i = 0; i < from_tsv.size(); ++i) {
     EXPECT_EQ(from_tsv[i].at("logits"), from_jsonl[i].at("logits")) << "case " << i;
+    // The TSV's row identity travels into the predictions, for eval to check the alignment.
+    EXPECT_EQ(from_tsv[i].at("task_id"), "t");
+    EXPECT_EQ(from_tsv[i].at("premise_type"), "plan");
+    EXPECT_FALSE(from_jsonl[i].contains("task_id"));
   }
+}
+
+// Issue 22, item 3: `cohex predict`'s output is accepted by `cohex eval --predictions` as it is,
+// and scores exactly what `cohex eval --model` scores on the same split.
+TEST(PredictIntegration, PredictOutputIsEvalInput) {
+  const fs::path model = testing::fixtures_dir() / "deberta-v3-tiny";
+  const fs::path tmp = testing::make_temp_dir("predict-eval");
+  std::vector<PairRecord> test =
+      read_pairs_tsv((testing::coexp_dir() / "preprocessed/test.csv").string());
+  test.resize(40);
+  const fs::path data = tmp / "test.csv";
+  write_pairs_tsv(data.string(), test);
+  auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --input " +
+                     shell_quote(data.string()) + " --max-length 128 --batch-size 8 --output " +
+                     shell_quote((tmp / "pred.jsonl").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cohex("-q eval --data " + shell_quote(data.string()) + " --predictions " +
+                shell_quote((tmp / "pred.jsonl").string()) + " --out " +
+                shell_quote((tmp / "from-predict").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run_cohex("-q eval --data " + shell_quote(data.string()) + " --model " +
+                shell_quote(model.string()) + " --max-length 128 --batch-size 8 --out " +
+                shell_quote((tmp / "from-model").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const Json a = read_json_file((tmp / "from-predict/report.json").string());
+  const Json b = read_json_file((tmp / "from-model/report.json").string());
+  EXPECT_EQ(a.at("subsets"), b.at("subsets"));
+  // Eval's own predictions.jsonl has the same shape: label and probs keyed by C/E/N.
+  const std::string first = read_file(tmp / "from-model/predictions.jsonl");
+  const Json line = Json::parse(first.substr(0, first.find('\n')));
+  EXPECT_TRUE(line.at("probs").is_object());
+  EXPECT_TRUE(line.at("probs").contains("E"));
 }
 
 TEST(PredictIntegration, TokenizePrintsGoldenIds) {

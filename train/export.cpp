@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/output_dir.h"
 #include "model/auto.h"
 #include "model/batching.h"
 #include "model/deberta_v2.h"
@@ -73,7 +74,7 @@ Json export_config(const model::SequenceClassifierImpl& m) {
   return config;
 }
 
-ExportResult export_model(const fs::path& checkpoint, const fs::path& out) {
+ExportResult export_model(const fs::path& checkpoint, const fs::path& out, bool force) {
   ExportResult result;
   result.source = checkpoint;
   if (!fs::exists(checkpoint / "config.json") && fs::exists(checkpoint / "best" / "config.json")) {
@@ -85,12 +86,13 @@ ExportResult export_model(const fs::path& checkpoint, const fs::path& out) {
                     "final/ or a training output folder)");
   }
   result.out = out;
-  // save_pretrained replaces `out` as a whole: never let that be a folder of something else.
-  std::error_code ec;
-  if (fs::exists(out) &&
-      !(fs::is_directory(out) && (fs::is_empty(out, ec) || fs::exists(out / "config.json")))) {
-    throw UserError(out.string() + ": exists and is not a model folder; choose a new --out");
-  }
+  // The folder is replaced as a whole: the output-folder rule decides whether it may be, before
+  // the model is loaded.
+  OutputDirRule rule;
+  rule.command = "export";
+  rule.force = force;
+  rule.inputs = {checkpoint.string(), result.source.string()};
+  check_output_dir(out, rule);
   InitializedModel loaded = load_model_folder(result.source);
   // Rebuilt from the export config, so that the in-memory model is exactly what is saved.
   Json config = export_config(*loaded.model);
@@ -101,15 +103,17 @@ ExportResult export_model(const fs::path& checkpoint, const fs::path& out) {
     throw std::runtime_error("export of " + result.source.string() +
                              ": the rebuilt model does not match the loaded one's tensors");
   }
-  model::save_pretrained(*exported, *loaded.tokenizer, out);
-
-  InitializedModel reloaded = load_model_folder(out);
-  torch::Tensor before = probe_logits(*loaded.model, *loaded.tokenizer);
-  torch::Tensor after = probe_logits(*reloaded.model, *reloaded.tokenizer);
-  if (!torch::equal(before, after)) {
-    throw std::runtime_error("export of " + result.source.string() + " to " + out.string() +
-                             " changed the model's logits");
-  }
+  // Checked before it is renamed into place, so a failed check leaves `out` as it was.
+  write_output_dir(out, rule, [&](const fs::path& tmp) {
+    model::save_pretrained(*exported, *loaded.tokenizer, tmp);
+    InitializedModel reloaded = load_model_folder(tmp);
+    torch::Tensor before = probe_logits(*loaded.model, *loaded.tokenizer);
+    torch::Tensor after = probe_logits(*reloaded.model, *reloaded.tokenizer);
+    if (!torch::equal(before, after)) {
+      throw std::runtime_error("export of " + result.source.string() + " to " + out.string() +
+                               " changed the model's logits");
+    }
+  });
   return result;
 }
 

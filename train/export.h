@@ -26,7 +26,10 @@ Json export_config(const model::SequenceClassifierImpl& model);
 /// atomically: config.json (export_config), model.safetensors and the tokenizer files. The
 /// written folder is reloaded and checked to give bit-identical logits on a probe pair; a
 /// mismatch throws std::runtime_error (a bug, never expected). Optimiser state is not copied.
+/// `out` follows the output-folder rule (core/output_dir.h): created, or replaced when it is a
+/// previous export, or anything but the working directory and the inputs with `force`.
 ExportResult export_model(const std::filesystem::path& checkpoint,
-                          const std::filesystem::path& out);
+                          const std::filesystem::path& out,
+                          bool force = false);
 
 }  // namespace cohex::train

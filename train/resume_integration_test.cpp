@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <sstream>
 #include <thread>
 
@@ -65,6 +67,27 @@ class ResumeTest : public ::testing::Test {
     return lines;
   }
 
+  // Starts `cohex --quiet train --config config` in a child process (stderr to `log` when
+  // given) and returns once out/checkpoint-6 is complete (or after two minutes).
+  static pid_t start_training(const fs::path& config,
+                              const fs::path& out,
+                              const fs::path& log = {}) {
+    pid_t pid = ::fork();
+    if (pid == 0) {
+      std::string cfg = config.string();
+      if (!log.empty()) std::freopen(log.c_str(), "w", stderr);
+      ::execl(COHEX_BINARY, COHEX_BINARY, "--quiet", "train", "--config", cfg.c_str(),
+              static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    while (pid > 0 && !fs::exists(out / "checkpoint-6" / "trainer_state.json") &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+    return pid;
+  }
+
   fs::path dir_;
 };
 
@@ -76,20 +99,9 @@ TEST_F(ResumeTest, KilledAfterFirstCheckpointThenResumedIsBitIdentical) {
   ASSERT_EQ(a.exit_code, 0) << a.output;
 
   // Start the second run and SIGKILL it as soon as its first checkpoint is complete.
-  pid_t pid = ::fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    std::string cfg = killed.string();
-    ::execl(COHEX_BINARY, COHEX_BINARY, "--quiet", "train", "--config", cfg.c_str(),
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
   const fs::path out = dir_ / "killed";
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-  while (!fs::exists(out / "checkpoint-6" / "trainer_state.json") &&
-         std::chrono::steady_clock::now() < deadline) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-  }
+  const pid_t pid = start_training(killed, out);
+  ASSERT_GE(pid, 0);
   ::kill(pid, SIGKILL);
   int status = 0;
   ::waitpid(pid, &status, 0);
@@ -101,7 +113,8 @@ TEST_F(ResumeTest, KilledAfterFirstCheckpointThenResumedIsBitIdentical) {
   auto refused = run_cohex(train_command(killed));
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("--resume"), std::string::npos) << refused.output;
-  auto resumed = run_cohex(train_command(killed, " --resume"));
+  // Not --quiet: the "resuming from" status line is what is checked (-q silences it).
+  auto resumed = run_cohex("train --config " + shell_quote(killed.string()) + " --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming from"), std::string::npos) << resumed.output;
 
@@ -123,6 +136,47 @@ TEST_F(ResumeTest, KilledAfterFirstCheckpointThenResumedIsBitIdentical) {
       fs::exists(out / ("checkpoint-" + std::to_string(6 * kEpochs)) / "optimizer.safetensors"));
 }
 
+// Issue 22, item 5: SIGINT (and SIGTERM) stop the run after the step in progress with a
+// complete checkpoint of it, say so, exit 130 (143), and --resume then gives the uninterrupted
+// run's weights bit for bit.
+TEST_F(ResumeTest, InterruptedRunStopsAtASafePointAndResumes) {
+  const fs::path whole = write_config("whole-int", 0);
+  auto a = run_cohex(train_command(whole));
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  for (int sig : {SIGINT, SIGTERM}) {
+    SCOPED_TRACE(sig);
+    const std::string name = sig == SIGINT ? "int" : "term";
+    const fs::path config = write_config(name, 0);
+    const fs::path out = dir_ / name;
+    const fs::path log = dir_ / (name + ".log");
+    const pid_t pid = start_training(config, out, log);
+    ASSERT_GE(pid, 0);
+    ::kill(pid, sig);
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by the signal instead of stopping";
+    ASSERT_FALSE(fs::exists(out / "final")) << "the run finished before the signal";
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+    const std::string message = read_file(log);
+    EXPECT_NE(message.find("interrupted after step"), std::string::npos) << message;
+    EXPECT_NE(message.find("--resume"), std::string::npos) << message;
+    // The step it stopped after has a complete checkpoint (named in the message).
+    int stopped_at = 0;
+    for (const auto& e : fs::directory_iterator(out)) {
+      const std::string f = e.path().filename().string();
+      if (f.rfind("checkpoint-", 0) == 0)
+        stopped_at = std::max(stopped_at, std::stoi(f.substr(11)));
+    }
+    EXPECT_NE(message.find("checkpoint-" + std::to_string(stopped_at)), std::string::npos)
+        << message;
+    auto resumed = run_cohex(train_command(config, " --resume"));
+    ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+    for (const char* file : {"final/model.safetensors", "best/model.safetensors"}) {
+      EXPECT_EQ(test::bytes_of(dir_ / "whole-int" / file), test::bytes_of(out / file)) << file;
+    }
+  }
+}
+
 TEST_F(ResumeTest, ResumesFromAMidEpochCheckpoint) {
   // Checkpoints every 4 steps of 6-step epochs: checkpoint-4 is in the middle of epoch 0, so
   // resuming from it needs the data position within the epoch and the shuffled order.
@@ -135,8 +189,9 @@ TEST_F(ResumeTest, ResumesFromAMidEpochCheckpoint) {
   const fs::path b = dir_ / "steps-b";
   fs::create_directories(b);
   fs::copy(dir_ / "steps-a" / "checkpoint-4", b / "checkpoint-4", fs::copy_options::recursive);
-  auto resumed = run_cohex(
-      train_command(write_config("steps-b", 5), extra + " --set train.epochs=2 --resume"));
+  // Not --quiet: the "resuming from …checkpoint-4" status line is checked.
+  auto resumed = run_cohex("train --config " + shell_quote(write_config("steps-b", 5).string()) +
+                           extra + " --set train.epochs=2 --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("checkpoint-4"), std::string::npos) << resumed.output;
   EXPECT_EQ(test::bytes_of(dir_ / "steps-a" / "final" / "model.safetensors"),

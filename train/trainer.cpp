@@ -11,6 +11,8 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/interrupt.h"
+#include "core/output_dir.h"
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "model/auto.h"
@@ -76,19 +78,28 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
   const TrainOptions& t = config.train;
   if (t.threads > 0) model::set_threads(t.threads);
   const fs::path out(config.output_dir);
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (!fs::is_directory(out)) throw UserError(out.string() + ": cannot create the output folder");
+  // The output-folder rule (core/output_dir.h) is checked now, but the folder is created only
+  // once the model and the data have loaded: a bad init or data file leaves nothing behind.
+  OutputDirRule rule;
+  rule.command = "train";
+  rule.flag = "output_dir";
+  rule.force = run.force;
+  rule.inputs = {config.data.train, config.data.val, config.data.test, config.model.init,
+                 config.model.tokenizer};
 
   std::optional<fs::path> checkpoint;
   if (run.resume) {
-    remove_stale_temporaries(out);
     checkpoint = newest_checkpoint(out);
   } else if (fs::exists(out / "train_log.jsonl") || newest_checkpoint(out)) {
     throw UserError(out.string() +
                     ": already holds a training run; pass --resume to continue it, or choose "
                     "another output_dir");
   }
+  // A folder holding a cohex checkpoint is a training run's, whoever copied it there: resuming
+  // reads it and writes only the trainer's own files.
+  if (checkpoint) rule.force = true;
+  check_output_dir(out, rule);
+  if (run.resume) remove_stale_temporaries(out);
 
   // The seed fixes a fresh head's initialisation; dropout's stream continues from here (or from
   // the checkpoint's saved generator state).
@@ -97,11 +108,10 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
       checkpoint ? load_model_folder(*checkpoint) : initialize_model(config.model);
   model::SequenceClassifier model = init.model;
   const model::Tokenizer& tokenizer = *init.tokenizer;
-  fmt::print(stderr, "cohex train: {}\n",
-             checkpoint ? "resuming from " + checkpoint->string() : init.note);
+  status("cohex train: {}\n", checkpoint ? "resuming from " + checkpoint->string() : init.note);
   if (run.resume && !checkpoint) {
-    fmt::print(stderr, "cohex train: no complete checkpoint in {}; starting from the beginning\n",
-               out.string());
+    status("cohex train: no complete checkpoint in {}; starting from the beginning\n",
+           out.string());
   }
 
   const std::vector<int64_t> output_index =
@@ -147,6 +157,7 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
     set_cpu_rng_state(st.value("rng_state", std::string()), source);
     log_content = saved.log;
   }
+  claim_output_dir(out, rule);
   TrainLog log(out / "train_log.jsonl", log_content);
   write_run_info(out.string(), run.command.empty() ? "cohex train" : run.command, to_json(config),
                  t.seed);
@@ -155,6 +166,22 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
   const bool token_types = model->uses_token_type_ids();
   const ScoreOptions score_options{t.batch_size, pad_id, token_types, t.label_smoothing, t.bf16};
   const int64_t n = static_cast<int64_t>(train_split.size());
+
+  // A complete checkpoint of the step just taken (what --resume continues from).
+  int64_t checkpointed_step = -1;
+  auto save_checkpoint = [&] {
+    Json state;
+    state["format"] = kStateFormat;
+    state["cohex_version"] = version();
+    state["git_commit"] = git_commit();
+    state["scheduler"] = scheduler.state();
+    state["rng_state"] = cpu_rng_state();
+    state["config"] = resume_key(config);
+    write_checkpoint(out / checkpoint_name(scheduler.step()), *model, tokenizer,
+                     CheckpointState{state, optimizer.state(), log.content()});
+    prune_checkpoints(out, t.keep_checkpoints);
+    checkpointed_step = scheduler.step();
+  };
 
   // Validation, best model and checkpoint after the step just taken.
   auto validate = [&] {
@@ -168,24 +195,17 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
     for (auto it = metrics.begin(); it != metrics.end(); ++it) line[it.key()] = it.value();
     log.append(line);
     // On a terminal, clear the progress bar's line first (the next update redraws it).
-    fmt::print(stderr, "{}cohex train: step {} (epoch {:.2f}): val macro-F1 {:.4f}, loss {:.4f}\n",
-               ::isatty(STDERR_FILENO) ? "\r\033[K" : "", scheduler.step(),
-               scheduler.epoch_progress(), score.metrics.macro_f1, score.loss);
+    status("{}cohex train: step {} (epoch {:.2f}): val macro-F1 {:.4f}, loss {:.4f}\n",
+           ::isatty(STDERR_FILENO) ? "\r\033[K" : "", scheduler.step(), scheduler.epoch_progress(),
+           score.metrics.macro_f1, score.loss);
     if (scheduler.record_validation(score.metrics.macro_f1, score.loss, Json(metrics))) {
       model::save_pretrained(*model, tokenizer, out / "best");
     }
-    Json state;
-    state["format"] = kStateFormat;
-    state["cohex_version"] = version();
-    state["git_commit"] = git_commit();
-    state["scheduler"] = scheduler.state();
-    state["rng_state"] = cpu_rng_state();
-    state["config"] = resume_key(config);
-    write_checkpoint(out / checkpoint_name(scheduler.step()), *model, tokenizer,
-                     CheckpointState{state, optimizer.state(), log.content()});
-    prune_checkpoints(out, t.keep_checkpoints);
+    save_checkpoint();
   };
 
+  // SIGINT/SIGTERM stop the loop after the step in progress, with a checkpoint of it.
+  InterruptScope interrupts;
   model->train();
   Progress progress("train", scheduler.total_steps());
   progress.update(scheduler.step());
@@ -235,6 +255,15 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
       progress.update(scheduler.step(), fmt::format("epoch {:.2f} loss {:.4f} {:.1f} ex/s",
                                                     scheduler.epoch_progress(), loss_value, per_s));
       if (scheduler.validation_due()) validate();
+      if (const int sig = pending_interrupt()) {
+        if (checkpointed_step != scheduler.step()) save_checkpoint();
+        progress.finish("interrupted");
+        throw Interrupted(
+            sig, fmt::format("{}: training interrupted after step {} of {}; {} holds a complete "
+                             "checkpoint of it; continue with the same command and --resume",
+                             signal_name(sig), scheduler.step(), scheduler.total_steps(),
+                             (out / checkpoint_name(scheduler.step())).string()));
+      }
     }
   } catch (const TrainingDiverged& e) {
     progress.finish("stopped");

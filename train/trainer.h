@@ -14,6 +14,7 @@ namespace cohex::train {
 struct RunOptions {
   bool resume = false;  // continue from the newest complete checkpoint in output_dir
   std::string command;  // the command line, for run_info.json
+  bool force = false;   // take an output_dir that is not a previous train output (--force)
 };
 
 /// What a finished run reports.

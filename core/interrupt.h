@@ -1,0 +1,42 @@
+#pragma once
+// Interrupts at safe points (issue 22, item 5): while an InterruptScope is alive, SIGINT and
+// SIGTERM only set a flag, which long-running loops poll between steps (the trainer after each
+// optimiser step) to stop where everything on disk is consistent, say what is there and how to
+// go on, and exit 130 / 143 as a shell expects. A second signal while the first is pending
+// kills the process at once (the default action), so a stuck run can still be stopped.
+
+#include <stdexcept>
+#include <string>
+
+namespace cohex {
+
+/// Thrown at a safe point after SIGINT or SIGTERM. main() prints what() and exits with
+/// exit_code() (128 + the signal number: 130 for SIGINT, 143 for SIGTERM).
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted(int signal, const std::string& message)
+      : std::runtime_error(message), signal_(signal) {}
+  int signal() const { return signal_; }
+  int exit_code() const { return 128 + signal_; }
+
+ private:
+  int signal_;
+};
+
+/// Installs the flag-setting handlers for its lifetime and restores the previous ones after.
+/// Scopes nest (an experiment's training inside the experiment's scope).
+class InterruptScope {
+ public:
+  InterruptScope();
+  ~InterruptScope();
+  InterruptScope(const InterruptScope&) = delete;
+  InterruptScope& operator=(const InterruptScope&) = delete;
+};
+
+/// The pending signal (SIGINT or SIGTERM), or 0 when none arrived.
+int pending_interrupt();
+
+/// "SIGINT" / "SIGTERM" / "signal N".
+std::string signal_name(int signal);
+
+}  // namespace cohex

@@ -1,0 +1,304 @@
+// The command-line contract of issue 22, item 1 ("one output-folder rule"): every command that
+// writes a folder (split, explain, eval, train, export, experiment, quickstart) creates it, or
+// replaces it only when it holds a previous output of the same command, and otherwise refuses
+// with exit 2 naming the folder and what is in it. `.`, its parents and an input's own folder
+// are refused even with --force. Each test runs the command as a user would and checks the exit
+// status, the message and the files left on disk (nothing deleted, no temporary left behind).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <vector>
+
+#include "core/file_util.h"
+#include "core/json_fields.h"
+#include "core/output_dir.h"
+#include "tests/command.h"
+#include "tests/testing.h"
+
+namespace cohex {
+namespace {
+namespace fs = std::filesystem;
+using testing::run_cohex;
+using testing::shell_quote;
+
+std::string q(const fs::path& p) { return shell_quote(p.string()); }
+
+fs::path model_fixture() { return testing::fixtures_dir() / "deberta-v3-tiny"; }
+
+// Every file under `dir` with its content: what "nothing changed" is compared on.
+std::map<std::string, std::string> snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    const std::string rel = fs::relative(e.path(), dir).string();
+    files[rel] = e.is_regular_file() ? read_file(e.path()) : std::string("<dir>");
+  }
+  return files;
+}
+
+// The inputs every command reads, laid out once per process in one folder (`in`), so that a
+// test can aim a command's output at the folder that holds its inputs.
+struct Inputs {
+  fs::path in;            // holds every file below
+  fs::path rf, cf;        // the authors' datasets (copies)
+  fs::path test_csv;      // the authors' test split (copy)
+  fs::path predictions;   // one {"label"} line per test_csv row
+  fs::path episodes;      // datagen --episodes output
+  fs::path model;         // copy of the tiny DeBERTa-v3 fixture
+  fs::path train_config;  // a train config reading test_csv
+  fs::path experiment;    // an experiment config reading test_csv's folder
+  fs::path quickstart;    // configs/quickstart.json with absolute paths
+};
+
+const Inputs& inputs() {
+  static Inputs in;
+  if (!in.in.empty()) return in;
+  in.in = testing::make_temp_dir("cli-contract-inputs") / "in";
+  fs::create_directories(in.in);
+  const fs::path coexp = testing::coexp_dir();
+  in.rf = in.in / "RoboFail_generated_w_SRL.json";
+  in.cf = in.in / "CounterFactual_generated.json";
+  fs::copy_file(coexp / "RoboFail_generated_w_SRL.json", in.rf);
+  fs::copy_file(coexp / "CounterFactual_generated.json", in.cf);
+  in.test_csv = in.in / "test.csv";
+  fs::copy_file(coexp / "preprocessed/test.csv", in.test_csv);
+  for (const char* f : {"train.csv", "val.csv"}) {
+    fs::copy_file(coexp / "preprocessed" / f, in.in / f);
+  }
+  std::string preds;
+  const std::string tsv = read_file(in.test_csv);
+  const size_t rows = static_cast<size_t>(std::count(tsv.begin(), tsv.end(), '\n')) - 1;
+  for (size_t i = 0; i < rows; ++i) preds += "{\"label\": \"N\"}\n";
+  in.predictions = in.in / "predictions.jsonl";
+  write_file_atomic(in.predictions, preds);
+  in.episodes = in.in / "episodes.json";
+  auto r = run_cohex("-q datagen --config " +
+                     q(testing::source_dir() / "configs/datagen/paper-cf.json") +
+                     " --episodes --count 4 --seed 11 --out " + q(in.episodes));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  in.model = in.in / "model";
+  fs::copy(model_fixture(), in.model, fs::copy_options::recursive);
+
+  Json train = read_json_file((testing::source_dir() / "configs/train/paper.json").string());
+  train["model"]["init"] = in.model.string();
+  train["model"]["max_length"] = 64;
+  train["data"] = {{"train", (in.in / "train.csv").string()},
+                   {"val", (in.in / "val.csv").string()},
+                   {"test", ""}};
+  train["train"]["epochs"] = 1;
+  train["output_dir"] = (in.in / "unused-run").string();
+  in.train_config = in.in / "train.json";
+  write_file_atomic(in.train_config, train.dump(2));
+
+  Json experiment = {
+      {"name", "contract"},
+      {"data", {{"split_dir", in.in.string()}}},
+      {"seeds", {0}},
+      {"systems", {{{"name", "Zero"}, {"model", in.model.string()}, {"mode", "zero-shot"}}}}};
+  in.experiment = in.in / "experiment.json";
+  write_file_atomic(in.experiment, experiment.dump(2));
+
+  const fs::path configs = testing::source_dir() / "configs";
+  Json quick = read_json_file((configs / "quickstart.json").string());
+  for (const char* key : {"datagen", "architecture", "recipe"}) {
+    quick[key] = (configs / quick[key].get<std::string>()).string();
+  }
+  in.quickstart = in.in / "quickstart.json";
+  write_file_atomic(in.quickstart, quick.dump(2));
+  return in;
+}
+
+// One folder-writing command: its arguments up to (not including) the output flag, the flag,
+// and what is left after it.
+struct Command {
+  std::string name;
+  std::function<std::string(const std::string& out)> args;  // full argument list for `out`
+  std::function<fs::path()> input_folder;                   // a folder that holds one of its inputs
+};
+
+std::vector<Command> folder_commands() {
+  const Inputs& in = inputs();
+  std::vector<Command> c;
+  c.push_back({"split",
+               [&](const std::string& out) {
+                 return "split --rf " + q(in.rf) + " --cf " + q(in.cf) + " --out " + out;
+               },
+               [&] { return in.in; }});
+  c.push_back({"explain",
+               [&](const std::string& out) {
+                 return "explain --episode " + q(in.episodes) + " --model " + q(in.model) +
+                        " --out " + out;
+               },
+               [&] { return in.in; }});
+  c.push_back({"eval",
+               [&](const std::string& out) {
+                 return "eval --data " + q(in.test_csv) + " --predictions " + q(in.predictions) +
+                        " --out " + out;
+               },
+               [&] { return in.in; }});
+  c.push_back({"train",
+               [&](const std::string& out) {
+                 return "train --config " + q(in.train_config) + " --set output_dir=" + out;
+               },
+               [&] { return in.in; }});
+  c.push_back({"export",
+               [&](const std::string& out) {
+                 return "export --checkpoint " + q(in.model) + " --out " + out;
+               },
+               [&] { return in.model; }});
+  c.push_back(
+      {"experiment",
+       [&](const std::string& out) { return "experiment " + q(in.experiment) + " --out " + out; },
+       [&] { return in.in; }});
+  c.push_back({"quickstart",
+               [&](const std::string& out) {
+                 return "quickstart --config " + q(in.quickstart) +
+                        " --count 100 --epochs 1 --max-train-pairs 20 --no-paper-split --out " +
+                        out;
+               },
+               [&] { return in.in; }});
+  return c;
+}
+
+// Entries of `dir` that look like a temporary folder or file cohex left behind.
+std::vector<std::string> leftovers(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.find(".tmp-") != std::string::npos) out.push_back(name);
+  }
+  return out;
+}
+
+// A folder of the user's: a file and a subfolder with a file.
+fs::path precious_folder(const fs::path& parent) {
+  const fs::path dir = parent / "precious";
+  fs::create_directories(dir / "chapters");
+  write_file_atomic(dir / "thesis.txt", "my thesis\n");
+  write_file_atomic(dir / "chapters" / "one.txt", "chapter one\n");
+  return dir;
+}
+
+TEST(CliContract, NoCommandReplacesAFolderOfForeignFiles) {
+  for (const Command& c : folder_commands()) {
+    SCOPED_TRACE(c.name);
+    const fs::path parent = testing::make_temp_dir("cli-contract-foreign");
+    const fs::path dir = precious_folder(parent);
+    const auto before = snapshot(dir);
+    auto r = run_cohex(c.args(q(dir)));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(dir.string()), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("thesis.txt"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("--force"), std::string::npos) << r.output;
+    EXPECT_EQ(snapshot(dir), before);
+    EXPECT_EQ(leftovers(parent), std::vector<std::string>{});
+  }
+}
+
+TEST(CliContract, NoCommandWritesIntoTheWorkingDirectoryOrAParent) {
+  for (const Command& c : folder_commands()) {
+    for (const char* out : {".", ".."}) {
+      SCOPED_TRACE(c.name + " --out " + out);
+      const fs::path top = testing::make_temp_dir("cli-contract-cwd");
+      const fs::path cwd = top / "work";
+      fs::create_directories(cwd);
+      write_file_atomic(cwd / "keep.txt", "keep\n");
+      write_file_atomic(top / "keep-too.txt", "keep\n");
+      const auto before = snapshot(top);
+      // --force too: these folders are never taken.
+      auto r = testing::run_command("cd " + q(cwd) + " && " + shell_quote(COHEX_BINARY) + " " +
+                                    c.args(out) + " --force");
+      EXPECT_EQ(r.exit_code, 2) << r.output;
+      EXPECT_NE(r.output.find("working directory"), std::string::npos) << r.output;
+      EXPECT_EQ(snapshot(top), before);
+    }
+  }
+}
+
+TEST(CliContract, NoCommandWritesOverItsOwnInputsFolder) {
+  const fs::path in = inputs().in;
+  const auto before = snapshot(in);
+  for (const Command& c : folder_commands()) {
+    SCOPED_TRACE(c.name);
+    const fs::path dir = c.input_folder();
+    auto r = run_cohex(c.args(q(dir)) + " --force");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("holds the input"), std::string::npos) << r.output;
+    // The folder above the inputs holds them too.
+    r = run_cohex(c.args(q(in.parent_path())) + " --force");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_EQ(snapshot(in), before);
+    EXPECT_EQ(leftovers(in.parent_path()), std::vector<std::string>{});
+  }
+}
+
+TEST(CliContract, AFileIsNotAnOutputFolder) {
+  for (const Command& c : folder_commands()) {
+    SCOPED_TRACE(c.name);
+    const fs::path file = testing::make_temp_dir("cli-contract-file") / "notes.txt";
+    write_file_atomic(file, "notes\n");
+    auto r = run_cohex(c.args(q(file)) + " --force");
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("is a file"), std::string::npos) << r.output;
+    EXPECT_EQ(read_file(file), "notes\n");
+  }
+}
+
+TEST(CliContract, AnotherCommandsOutputIsRefused) {
+  const Inputs& in = inputs();
+  const fs::path dir = testing::make_temp_dir("cli-contract-other") / "split";
+  auto r = run_cohex("split --rf " + q(in.rf) + " --cf " + q(in.cf) + " --out " + q(dir));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(output_dir_owner(dir), "split");
+  const auto before = snapshot(dir);
+  r = run_cohex("eval --data " + q(in.test_csv) + " --predictions " + q(in.predictions) +
+                " --out " + q(dir));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("output of `cohex split`"), std::string::npos) << r.output;
+  EXPECT_EQ(snapshot(dir), before);
+}
+
+TEST(CliContract, APreviousOutputOfTheSameCommandIsReplaced) {
+  const Inputs& in = inputs();
+  const fs::path parent = testing::make_temp_dir("cli-contract-again");
+  const fs::path dir = parent / "report";
+  const std::string args =
+      "eval --data " + q(in.test_csv) + " --predictions " + q(in.predictions) + " --out " + q(dir);
+  auto r = run_cohex(args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / kOutputMarker));
+  write_file_atomic(dir / "stale.txt", "from before\n");  // part of the old output now
+  r = run_cohex(args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "report.json"));
+  EXPECT_FALSE(fs::exists(dir / "stale.txt"));  // replaced as a whole
+  EXPECT_EQ(leftovers(parent), std::vector<std::string>{});
+}
+
+TEST(CliContract, ForceReplacesAFolderOfForeignFiles) {
+  const Inputs& in = inputs();
+  const fs::path parent = testing::make_temp_dir("cli-contract-force");
+  const fs::path dir = precious_folder(parent);
+  auto r =
+      run_cohex("split --rf " + q(in.rf) + " --cf " + q(in.cf) + " --out " + q(dir) + " --force");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "train.csv"));
+  EXPECT_FALSE(fs::exists(dir / "thesis.txt"));
+  EXPECT_EQ(output_dir_owner(dir), "split");
+  EXPECT_EQ(leftovers(parent), std::vector<std::string>{});
+}
+
+TEST(CliContract, TrainWithABadInitLeavesNoOutputFolder) {
+  const Inputs& in = inputs();
+  const fs::path out = testing::make_temp_dir("cli-contract-train") / "run";
+  auto r = run_cohex("train --config " + q(in.train_config) + " --set output_dir=" + q(out) +
+                     " --set model.init=" + q(in.in / "no-such-model"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << r.output;
+}
+
+}  // namespace
+}  // namespace cohex
