@@ -39,7 +39,7 @@ function(cohex_library name dir)
   list(FILTER srcs EXCLUDE REGEX "_test\\.cpp$")
   if(srcs)
     add_library(${name} STATIC ${srcs})
-    cohex_skip_pch_without_torch(${srcs})
+    cohex_unity_batches(${name} ${srcs})
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARGN})
     target_compile_options(${name} PRIVATE -Wall -Wextra)
@@ -51,19 +51,14 @@ function(cohex_library name dir)
   endif()
 endfunction()
 
-# cohex_tests(DIR [PCH] LIBS...): the tests of one folder, DIR/*_test.cpp, linked into one
+# cohex_tests(DIR LIBS...): the tests of one folder, DIR/*_test.cpp, linked into one
 # executable per label (DIR_unit_tests, DIR_golden_tests, DIR_integration_tests) rather than one
 # per file: linking a LibTorch-sized binary costs far more than compiling a test, so 47 links
 # became 15 (issue 19). CTest still sees every test by its GoogleTest name. The label comes from
 # the file name: *_golden_test.cpp -> golden, *_integration_test.cpp -> integration, otherwise
-# unit. PCH reuses cohex_model's precompiled torch header.
+# unit. Sources are compiled in unity batches (cmake/torch_sources.cmake).
 function(cohex_tests dir)
   set(libs ${ARGN})
-  set(pch OFF)
-  if(libs AND "${ARGV1}" STREQUAL "PCH")
-    list(REMOVE_AT libs 0)
-    set(pch ON)
-  endif()
   file(GLOB tests CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/${dir}/*_test.cpp)
   set(unit_srcs)
   set(golden_srcs)
@@ -86,12 +81,10 @@ function(cohex_tests dir)
     set(exe ${dir}_${label}_tests)
     add_executable(${exe} ${srcs})
     target_link_libraries(${exe} PRIVATE ${libs} cohex_testing GTest::gtest_main)
-    if(pch)
-      target_precompile_headers(${exe} REUSE_FROM cohex_model)
-      cohex_skip_pch_without_torch(${srcs})
-    endif()
+    cohex_unity_batches(${exe} ${srcs})
     target_compile_definitions(${exe} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
-                               COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+                               COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                               COHEX_BUILD_DIR="${CMAKE_BINARY_DIR}")
     # Only tests that run the CLI need the binary built first.
     foreach(t ${srcs})
       file(READ ${t} body)
@@ -115,16 +108,11 @@ add_library(cohex_spm SHARED model/spm_shim/spm_shim.cpp)
 target_link_libraries(cohex_spm PRIVATE PkgConfig::SENTENCEPIECE sentencepiece_train)
 set_target_properties(cohex_spm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
-# On the one source that needs it: GCC refuses a PCH built with -D flags that the reusing
-# target lacks, so cohex_model's target-wide definitions must stay those of its dependents.
+# On the one source that needs it (a source with its own definitions is compiled outside the
+# unity batches).
 set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIONS
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
 add_dependencies(cohex_model cohex_spm)
-# One precompiled torch header, built once and reused by every target that includes LibTorch
-# (a PUBLIC PCH would make each of them, every test included, compile its own copy). Only the
-# sources that include LibTorch use it: loading the 620 MB .gch costs as much as parsing torch.h,
-# so for the others it is pure cost (cmake/torch_sources.cmake).
-target_precompile_headers(cohex_model PRIVATE <torch/torch.h> <nlohmann/json.hpp>)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model)
 cohex_library(cohex_train train cohex_model cohex_eval)
@@ -132,17 +120,13 @@ cohex_library(cohex_train train cohex_model cohex_eval)
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)
 # Coherent explanations of one episode (composition, refinement, the figure).
 cohex_library(cohex_explain explain cohex_model cohex_datagen cohex_eval)
-foreach(t cohex_eval cohex_train cohex_pipeline cohex_explain)
-  target_precompile_headers(${t} REUSE_FROM cohex_model)
-endforeach()
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(cohex ${cli_srcs})
 target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval cohex_datagen
                       cohex_model CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-target_precompile_headers(cohex REUSE_FROM cohex_model)
-cohex_skip_pch_without_torch(${cli_srcs})
+cohex_unity_batches(cohex ${cli_srcs})
 
 # Test helpers (finding ../shared, running the CLI).
 add_library(cohex_testing STATIC tests/testing.cpp)
@@ -153,12 +137,38 @@ target_compile_definitions(cohex_testing PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURC
 
 cohex_tests(core cohex_core)
 cohex_tests(datagen cohex_datagen)
-cohex_tests(model PCH cohex_model)
-cohex_tests(eval PCH cohex_eval)
-cohex_tests(train PCH cohex_train)
-cohex_tests(pipeline PCH cohex_pipeline)
-cohex_tests(explain PCH cohex_explain)
+cohex_tests(model cohex_model)
+cohex_tests(eval cohex_eval)
+cohex_tests(train cohex_train)
+cohex_tests(pipeline cohex_pipeline)
+cohex_tests(explain cohex_explain)
 # The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
 find_package(ZLIB REQUIRED)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
-cohex_tests(tests PCH cohex_pipeline)
+cohex_tests(tests cohex_pipeline)
+
+# Install (issue 19): `cmake --install build --prefix DIR` puts the binary in DIR/bin, the
+# SentencePiece shim it dlopens in DIR/lib/cohex (model/sentencepiece.cpp looks there) and the
+# configs it reads in DIR/share/cohex/configs (core/paths.h configs_dir()), so the installed
+# cohex runs from any working directory without the source tree.
+include(GNUInstallDirs)
+install(TARGETS cohex RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS cohex_spm LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/cohex)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cohex/configs)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
+# `cpack -G DEB` (run in build/) makes cohex_<version>_amd64.deb. Its dependencies are the
+# runtime packages of what scripts/bootstrap.sh installs (libtorch1.13 brings the rest of
+# LibTorch's own); libopenblas0-pthread because Debian's LibTorch is ~20x slower on the
+# reference BLAS.
+set(CPACK_PACKAGE_NAME cohex)
+set(CPACK_PACKAGE_VENDOR "cohex")
+set(CPACK_PACKAGE_CONTACT "cohex developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY
+    "Coherence assessment of multimodal explanations of robot failures (LibTorch)")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS
+    "libtorch1.13, libsentencepiece0, libfmt9, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libstdc++6")
+include(CPack)

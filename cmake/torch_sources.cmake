@@ -1,15 +1,8 @@
-# cohex_skip_pch_without_torch(SOURCES...): marks every source that does not include LibTorch,
-# directly or through cohex's own headers, with SKIP_PRECOMPILE_HEADERS.
-#
-# Why (issue 19): the one precompiled header (<torch/torch.h>, 620 MB as a .gch) is loaded by
-# every source of a target that reuses it, and loading it costs about as much as parsing
-# torch.h itself: eval/metrics.cpp took 0.5 s without it and 13 s with it, cli/cmd_split.cpp
-# 10 s and 25 s (2-core machine, -O3). 94 of cohex's 138 sources need no LibTorch at all.
-#
-# The scan follows `#include "..."` lines that name a file of the source tree; a source needs
-# the header when some file it reaches includes <torch/...>, <ATen/...> or <c10/...>. The
-# result only decides speed, never correctness: a source that gains a torch include later
-# still compiles (it parses torch itself until CMake re-runs).
+# _cohex_file_needs_torch(FILE OUT_VAR): whether FILE includes LibTorch, directly or through
+# cohex's own headers. The scan follows `#include "..."` lines that name a file of the source
+# tree; a file needs LibTorch when some file it reaches includes <torch/...>, <ATen/...> or
+# <c10/...>. The answer only decides how sources are batched (below), never correctness.
+# 94 of cohex's 138 sources need no LibTorch at all.
 
 function(_cohex_file_needs_torch file out_var)
   get_property(known GLOBAL PROPERTY "COHEX_TORCH_${file}" SET)
@@ -44,11 +37,35 @@ function(_cohex_file_needs_torch file out_var)
   set(${out_var} ${result} PARENT_SCOPE)
 endfunction()
 
-function(cohex_skip_pch_without_torch)
+
+# cohex_unity_batches(TARGET SOURCES...): compiles the target's sources in unity batches
+# (CMake's UNITY_BUILD_MODE GROUP), sources that include LibTorch and sources that do not in
+# separate batches, so that a batch without LibTorch never parses it.
+#
+# Why (issue 19): parsing <torch/torch.h> costs ~12 s per translation unit on our 2-core
+# machines, about what loading a precompiled header of it costs (the .gch is 620 MB), so a
+# PCH saves little; a batch of four pays it once. Batches stay small so that an edit still
+# recompiles little, and so that two cores have work to share.
+set(COHEX_TORCH_BATCH 4 CACHE STRING "LibTorch sources per unity batch")
+set(COHEX_PLAIN_BATCH 6 CACHE STRING "other sources per unity batch")
+function(cohex_unity_batches target)
+  set(torch_n 0)
+  set(plain_n 0)
   foreach(src ${ARGN})
+    get_source_file_property(skip ${src} SKIP_UNITY_BUILD_INCLUSION)
+    if(skip)
+      continue()
+    endif()
     _cohex_file_needs_torch(${src} needs)
-    if(NOT needs)
-      set_source_files_properties(${src} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+    if(needs)
+      math(EXPR batch "${torch_n} / ${COHEX_TORCH_BATCH}")
+      math(EXPR torch_n "${torch_n} + 1")
+      set_source_files_properties(${src} PROPERTIES UNITY_GROUP "torch_${batch}")
+    else()
+      math(EXPR batch "${plain_n} / ${COHEX_PLAIN_BATCH}")
+      math(EXPR plain_n "${plain_n} + 1")
+      set_source_files_properties(${src} PROPERTIES UNITY_GROUP "plain_${batch}")
     endif()
   endforeach()
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
 endfunction()

@@ -13,6 +13,28 @@ namespace fs = std::filesystem;
 
 fs::path source_dir() { return fs::path(COHEX_SOURCE_DIR); }
 
+fs::path executable_dir() {
+  std::error_code ec;
+  fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path();
+}
+
+fs::path configs_dir() {
+  if (const char* env = std::getenv("COHEX_CONFIGS_DIR"); env && *env) {
+    if (!fs::is_directory(env)) {
+      throw UserError(std::string("COHEX_CONFIGS_DIR=") + env + ": not a directory");
+    }
+    return fs::path(env);
+  }
+  const fs::path exe = executable_dir();
+  if (!exe.empty() && exe.filename() == "bin") {
+    const fs::path installed = exe.parent_path() / "share" / "cohex" / "configs";
+    std::error_code ec;
+    if (fs::is_directory(installed, ec)) return installed;
+  }
+  return source_dir() / "configs";
+}
+
 std::optional<fs::path> find_coexp_dir() {
   if (const char* env = std::getenv("COHEX_COEXP_DIR"); env && *env) {
     if (!fs::is_directory(env)) {

@@ -32,4 +32,13 @@ std::string resolve_coexp_path(const std::string& path, const std::string& where
 /// The source tree cohex was built from (for locating configs/ when run from elsewhere).
 std::filesystem::path source_dir();
 
+/// The folder of cohex's own configs (quickstart.json, datagen/, tasks/, models/, train/), in
+/// this order: $COHEX_CONFIGS_DIR; `<prefix>/share/cohex/configs` when the running binary is
+/// `<prefix>/bin/cohex` (cmake --install, the .deb), so an installed cohex never reads the tree
+/// it was built from; else the source tree's configs/ (a build folder).
+std::filesystem::path configs_dir();
+
+/// The folder holding the running executable (from /proc/self/exe; empty if unknown).
+std::filesystem::path executable_dir();
+
 }  // namespace cohex

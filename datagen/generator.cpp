@@ -537,7 +537,7 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     config.count = *options.count;
   }
   std::string tasks_dir = config.tasks_dir.empty()
-                              ? (cohex::source_dir() / "configs" / "tasks").string()
+                              ? (cohex::configs_dir() / "tasks").string()
                               : config.tasks_dir;
   std::vector<TaskSpec> library = read_task_library(tasks_dir);
   std::optional<SeedPool> seeds;

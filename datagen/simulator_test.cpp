@@ -13,14 +13,14 @@
 namespace cohex::datagen {
 namespace {
 
-std::vector<TaskSpec> library() {
+std::vector<TaskSpec> task_library() {
   return read_task_library((testing::source_dir() / "configs" / "tasks").string());
 }
 
 Action A(const std::string& thor) { return parse_action(thor, "test"); }
 
 TEST(Simulator, LibraryHasTheTenRoboFailTasks) {
-  auto lib = library();
+  auto lib = task_library();
   std::vector<std::string> names;
   for (const auto& t : lib) names.push_back(t.name);
   for (const char* want : {"boil water", "heat potato", "make coffee", "toast bread", "water plant",
@@ -31,7 +31,7 @@ TEST(Simulator, LibraryHasTheTenRoboFailTasks) {
 }
 
 TEST(Simulator, EveryTaskPlanReachesItsGoal) {
-  for (const auto& t : library()) {
+  for (const auto& t : task_library()) {
     for (const auto& v : t.variants) {
       Episode ep = run_episode(v.scene, v.plan, v.goal);
       EXPECT_EQ(ep.failure_step, -1)
@@ -46,7 +46,7 @@ TEST(Simulator, EveryTaskPlanReachesItsGoal) {
 
 TEST(Simulator, PreconditionsAndEffects) {
   const TaskSpec* t = nullptr;
-  auto lib = library();
+  auto lib = task_library();
   t = find_task(lib, "heat potato");
   ASSERT_NE(t, nullptr);
   Scene s = t->variants[0].scene;
@@ -89,7 +89,7 @@ TEST(Simulator, PreconditionsAndEffects) {
 }
 
 TEST(Simulator, WaterAndCoffee) {
-  auto lib = library();
+  auto lib = task_library();
   const TaskSpec* t = find_task(lib, "makeCoffee");
   ASSERT_NE(t, nullptr);
   const TaskVariant& v = t->variants[0];
@@ -113,7 +113,7 @@ TEST(Simulator, WaterAndCoffee) {
 TEST(Simulator, EveryInjectedFailureFailsAtTheRecordedStep) {
   InjectionOptions opt;
   int total = 0;
-  for (const auto& t : library()) {
+  for (const auto& t : task_library()) {
     for (const auto& v : t.variants) {
       for (Family f : kAllFamilies) {
         for (bool c : {false, true}) {
@@ -149,7 +149,7 @@ TEST(Simulator, EveryInjectedFailureFailsAtTheRecordedStep) {
 }
 
 TEST(Simulator, ObservationFollowsThePapersFilter) {
-  auto lib = library();
+  auto lib = task_library();
   const TaskVariant& v = find_task(lib, "boil water")->variants[0];
   Episode ep = run_episode(v.scene, v.plan, v.goal);
   ObservationOptions opt;
@@ -179,7 +179,7 @@ TEST(Simulator, SentencesAndPlanStepsParseBack) {
   opt.max_distractors = 3;
   Rng rng(11);
   int checked = 0;
-  for (const auto& t : library()) {
+  for (const auto& t : task_library()) {
     for (const auto& v : t.variants) {
       Episode ep = run_episode(v.scene, v.plan, v.goal);
       for (const auto& s : ep.steps) {

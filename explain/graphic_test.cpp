@@ -13,14 +13,12 @@
 namespace cohex::explain {
 namespace {
 
-Episode sample() { return parse_episode(testdata::episode(), "test.json: episode 0"); }
-
 bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
 TEST(EpisodeTest, ReadsPlanFailureGraphsAndResolvesArguments) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   EXPECT_EQ(ep.task, "boil water");
   ASSERT_EQ(ep.plan.size(), 6u);
   EXPECT_EQ(ep.failure_step, 4);
@@ -70,7 +68,7 @@ TEST(EpisodeTest, ErrorsNameTheEpisodeAndTheField) {
 }
 
 TEST(SubGraphTest, KeepsTheArgumentsAndEveryVertexWithAnEdgeToThem) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   SubGraph sg = observation_subgraph(ep, 4);  // (pick_up, Pot), egg on the pot
   EXPECT_EQ(sg.arguments, (std::vector<std::string>{"Pot"}));
   EXPECT_EQ(sg.nodes,
@@ -88,7 +86,7 @@ TEST(SubGraphTest, KeepsTheArgumentsAndEveryVertexWithAnEdgeToThem) {
 }
 
 TEST(SubGraphTest, TheGripperAndWhatItCarriedAreArguments) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   SubGraph held = observation_subgraph(ep, 1);  // pick up pot: the pot is now in the gripper
   EXPECT_EQ(held.held, "Pot");
   EXPECT_EQ(held.sentences.front(), "pot is inside robot gripper");
@@ -101,7 +99,7 @@ TEST(SubGraphTest, TheGripperAndWhatItCarriedAreArguments) {
 }
 
 TEST(PremiseTest, UsesThePaperTemplates) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   EXPECT_EQ(plan_premise(ep, 1), "To boil water, robot has this plan - move to pot, pick up pot.");
   EXPECT_EQ(observation_premise(ep, 1),
             "Robot attempts to pick up pot. Robot sees pot is inside robot gripper, pot (empty "
@@ -109,7 +107,7 @@ TEST(PremiseTest, UsesThePaperTemplates) {
 }
 
 TEST(KeyFrameTest, OnlyStepsThatChangeTheSceneGraph) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   // Steps 0 (move to pot) and 2 (move to stove burner) change nothing a graph shows.
   EXPECT_EQ(key_frames(ep), (std::vector<int>{1, 3, 4}));
   Json doc = testdata::episode();
@@ -119,7 +117,7 @@ TEST(KeyFrameTest, OnlyStepsThatChangeTheSceneGraph) {
 }
 
 TEST(TemplateTest, FillsTaskActionAndTime) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   EXPECT_EQ(template_text(ep, 4),
             "The robot failed to complete boil water because it was unable to perform pick up "
             "pot at 00:27");

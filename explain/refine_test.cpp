@@ -32,8 +32,6 @@ class RuleClassifier : public PairClassifier {
   std::function<Coherence(const std::string&, const std::string&)> rule_;
 };
 
-Episode sample() { return parse_episode(testdata::episode(), "test.json: episode 0"); }
-
 TEST(SearchOrderTest, NearestToTheFailureFirst) {
   EXPECT_EQ(search_order({1, 3, 4}, 4), (std::vector<int>{3, 1}));
   EXPECT_EQ(search_order({0, 1, 2, 3, 5}, 2), (std::vector<int>{1, 3, 0, 5}));
@@ -41,7 +39,7 @@ TEST(SearchOrderTest, NearestToTheFailureFirst) {
 }
 
 TEST(RefineTest, SupportedExplanationIsKept) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   RuleClassifier cls([](auto&, auto&) { return Coherence::kE; });
   ExplanationResult r = explain_episode(ep, cls);
   ASSERT_TRUE(r.refined);
@@ -53,7 +51,7 @@ TEST(RefineTest, SupportedExplanationIsKept) {
 }
 
 TEST(RefineTest, UnsupportedTextSearchesOnlyKeyFramesNearestFirst) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   const std::string obs1 = observation_premise(ep, 1);
   RuleClassifier cls(
       [&](const std::string& p, auto&) { return p == obs1 ? Coherence::kE : Coherence::kN; });
@@ -74,7 +72,7 @@ TEST(RefineTest, UnsupportedTextSearchesOnlyKeyFramesNearestFirst) {
 }
 
 TEST(RefineTest, SearchingEveryStepWhenAsked) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   RuleClassifier cls([](auto&, auto&) { return Coherence::kN; });
   RefineOptions opt;
   opt.key_frames_only = false;
@@ -84,7 +82,7 @@ TEST(RefineTest, SearchingEveryStepWhenAsked) {
 }
 
 TEST(RefineTest, FallsBackToOneGraphicPartAlone) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   const std::string plan3 = plan_premise(ep, 3), obs3 = observation_premise(ep, 3);
   RuleClassifier cls([&](const std::string& p, auto&) {
     return p == plan3 ? Coherence::kC : p == obs3 ? Coherence::kE : Coherence::kN;
@@ -101,7 +99,7 @@ TEST(RefineTest, FallsBackToOneGraphicPartAlone) {
 }
 
 TEST(RefineTest, NothingSupportsTheTextSaysWhy) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   RuleClassifier cls([](auto&, auto&) { return Coherence::kN; });
   ExplanationResult r = explain_episode(ep, cls);
   EXPECT_FALSE(r.refined);
@@ -114,7 +112,7 @@ TEST(RefineTest, NothingSupportsTheTextSaysWhy) {
 }
 
 TEST(RefineTest, ContradictedTextIsReplacedByTheTemplateAndRechecked) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   const std::string tmpl = template_text(ep, 4);
   RuleClassifier cls(
       [&](auto&, const std::string& h) { return h == tmpl ? Coherence::kE : Coherence::kC; });
@@ -134,7 +132,7 @@ TEST(RefineTest, ContradictedTextIsReplacedByTheTemplateAndRechecked) {
 }
 
 TEST(RefineTest, ContradictedTemplateEndsWithAReason) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   RuleClassifier cls([](auto&, auto&) { return Coherence::kC; });
   ExplanationResult r = explain_episode(ep, cls);
   EXPECT_FALSE(r.refined);
@@ -142,7 +140,7 @@ TEST(RefineTest, ContradictedTemplateEndsWithAReason) {
 }
 
 TEST(RefineTest, UnsupportedTemplateGoesThroughTheKeyFrameSearch) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   const std::string tmpl = template_text(ep, 4), plan3 = plan_premise(ep, 3);
   RuleClassifier cls([&](const std::string& p, const std::string& h) {
     if (h != tmpl) return Coherence::kC;
@@ -156,7 +154,7 @@ TEST(RefineTest, UnsupportedTemplateGoesThroughTheKeyFrameSearch) {
 }
 
 TEST(RenderTest, SubGraphBoxesDoNotOverlapAndTextWraps) {
-  Episode ep = sample();
+  Episode ep = testdata::sample_episode();
   for (int step = 0; step <= 4; ++step) {
     SubGraph sg = observation_subgraph(ep, step);
     auto boxes = layout_subgraph(ep.after[static_cast<size_t>(step)], sg);

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/json_fields.h"
+#include "explain/episode.h"
 
 namespace cohex::explain::testdata {
 
@@ -84,5 +85,8 @@ inline Json episode() {
           {"observations", obs},
           {"explanation", "The robot could not pick up the pot because an egg was on it."}};
 }
+
+/// episode() read by the episode reader, as the tests use it.
+inline Episode sample_episode() { return parse_episode(episode(), "test.json: episode 0"); }
 
 }  // namespace cohex::explain::testdata

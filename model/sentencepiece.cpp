@@ -25,21 +25,24 @@ struct ShimApi {
   int (*train)(const char*, char*, int) = nullptr;
 };
 
-// The shim is looked for next to the running binary first (an installed or copied build), then
-// at the path it was built to.
+// The shim is looked for next to the running binary first (a copied build), then where
+// `cmake --install` puts it (<prefix>/lib/cohex/ for <prefix>/bin/cohex), then at the path it
+// was built to.
 const ShimApi& shim() {
   static ShimApi api;
   static std::once_flag once;
   std::call_once(once, [] {
-    std::string candidates[2];
+    std::string candidates[3];
     char exe[4096];
     ssize_t n = ::readlink("/proc/self/exe", exe, sizeof exe - 1);
     if (n > 0) {
       exe[n] = '\0';
       std::string dir(exe);
-      candidates[0] = dir.substr(0, dir.rfind('/') + 1) + "libcohex_spm.so";
+      dir = dir.substr(0, dir.rfind('/') + 1);  // ".../bin/"
+      candidates[0] = dir + "libcohex_spm.so";
+      candidates[1] = dir + "../lib/cohex/libcohex_spm.so";
     }
-    candidates[1] = COHEX_SPM_SHIM_PATH;
+    candidates[2] = COHEX_SPM_SHIM_PATH;
     void* h = nullptr;
     std::string errors;
     for (const auto& c : candidates) {

@@ -285,7 +285,7 @@ QuickstartConfig load_quickstart_config(const std::string& path) {
 }
 
 std::string default_quickstart_config() {
-  return (source_dir() / "configs" / "quickstart.json").string();
+  return (configs_dir() / "quickstart.json").string();
 }
 
 QuickstartSizes quickstart_sizes(const QuickstartConfig& config, const QuickstartOptions& options) {
