@@ -40,7 +40,7 @@ void add_explain_command(CLI::App& app) {
   sub->callback([opts] {
     explain::ExplainSummary s = explain::run_explain(*opts);
     if (s.found) {
-      std::fprintf(stderr, "explain: ⊨ %s\n", s.text.c_str());
+      std::fprintf(stderr, "explain: ⊨ %s\n", s.preview.c_str());
     } else {
       std::fprintf(stderr, "explain: no coherent explanation found (%s): %s\n", s.verdict.c_str(),
                    s.reason.c_str());

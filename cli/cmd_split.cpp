@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <memory>
 
 #include "cli/commands.h"
@@ -64,7 +65,8 @@ void add_split_command(CLI::App& app) {
         options.robofail_path, options.counterfactual_path, options.out_dir, flags->seed,
         options.split.test_size, options.split.val_size, flags->unseen_tasks);
     datagen::PairSplit split = datagen::write_split_files(options, command);
-    fmt::print("wrote {}/train.csv ({} pairs), val.csv ({}), test.csv ({})\n", options.out_dir,
+    fmt::print("wrote {} ({} pairs), val.csv ({}), test.csv ({})\n",
+               (std::filesystem::path(options.out_dir) / "train.csv").lexically_normal().string(),
                split.train.size(), split.val.size(), split.test.size());
   });
 }

@@ -4,12 +4,14 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <set>
 #include <stdexcept>
 
 #include "core/error.h"
 #include "core/output_dir.h"
 #include "core/run_info.h"
 #include "datagen/dataset.h"
+#include "datagen/pairs.h"
 
 namespace cohex::datagen {
 
@@ -163,6 +165,33 @@ PairSplit paper_split(const PairSets& pairs, const SplitOptions& options) {
   return split;
 }
 
+namespace {
+
+// Mistakes that would otherwise split without a word (issue 22): the two files swapped (the
+// RoboFail side then has no annotated record and the split holds no RoboFail pair), or a
+// held-out task type that no RoboFail record has (a typo holds out nothing).
+void check_split_inputs(const std::vector<Triplet>& robofail, const SplitFilesOptions& options) {
+  std::set<std::string> types;
+  for (const Triplet& t : robofail) {
+    if (t.comment) types.insert(task_type_of(t.task_id));
+  }
+  if (types.empty()) {
+    throw UserError("--rf " + options.robofail_path + ": none of its " +
+                    std::to_string(robofail.size()) +
+                    " records has a \"comment\" (RoboFail's annotated records do, and only those "
+                    "are used); are --rf and --cf swapped?");
+  }
+  for (const std::string& type : options.pairs.unseen_task_types) {
+    if (types.count(type)) continue;
+    std::string known;
+    for (const std::string& k : types) known += (known.empty() ? "" : ", ") + k;
+    throw UserError("--unseen-tasks: no annotated RoboFail record of " + options.robofail_path +
+                    " has task type \"" + type + "\" (it has: " + known + ")");
+  }
+}
+
+}  // namespace
+
 PairSplit write_split_files(const SplitFilesOptions& options, const std::string& command) {
   OutputDirRule rule;
   rule.command = "split";
@@ -171,6 +200,7 @@ PairSplit write_split_files(const SplitFilesOptions& options, const std::string&
   check_output_dir(options.out_dir, rule);
   std::vector<Triplet> robofail = read_triplets_json(options.robofail_path);
   std::vector<Triplet> counterfactual = read_triplets_json(options.counterfactual_path);
+  check_split_inputs(robofail, options);
   PairSplit split =
       paper_split(build_pairs(robofail, counterfactual, options.pairs), options.split);
   Json config;

@@ -41,6 +41,19 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   s.found = result.refined.has_value();
   s.verdict = s.found ? "E" : to_string(result.base_verdict);
   s.text = s.found ? result.refined->text : result.base_text;
+  // The text can run to thousands of words (a refined explanation lists the whole sub-graph);
+  // the summary line shows its start, the files hold all of it.
+  s.preview = s.text;
+  constexpr size_t kPreview = 200;
+  if (s.preview.size() > kPreview) {
+    size_t cut = s.preview.rfind(' ', kPreview);
+    if (cut == std::string::npos || cut < kPreview / 2) {
+      cut = kPreview;
+      while (cut > 0 && (static_cast<unsigned char>(s.preview[cut]) & 0xC0) == 0x80) --cut;
+    }
+    s.preview = s.preview.substr(0, cut) + " … (" + std::to_string(s.text.size()) +
+                " bytes in all, in explanation.json)";
+  }
   s.reason = result.reason;
   s.classifications = result.classifications;
   return s;

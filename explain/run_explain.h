@@ -25,6 +25,7 @@ struct ExplainSummary {
   bool found = false;   // a coherent (⊨) explanation was found
   std::string verdict;  // "E" when found, else the base verdict
   std::string text;     // the presented text (or the base text)
+  std::string preview;  // its first words (at most ~200 bytes), for the summary line
   std::string reason;   // why none was found
   int classifications = 0;
 };

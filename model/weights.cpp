@@ -259,9 +259,19 @@ void log_load_report(const LoadReport& report, const std::string& source) {
                "cohex: warning: {}: {} weights not in the checkpoint, newly initialised: {}\n",
                source, report.missing.size(), join(report.missing));
   }
-  if (!report.unexpected.empty()) {
+  // Transformers 4.27 saves the embeddings' position_ids buffer (an arange, derived state that
+  // cohex computes) with every BERT/RoBERTa/DeBERTa checkpoint; leaving it unused is expected,
+  // as in Transformers, and not worth a warning on every load (issue 22).
+  std::vector<std::string> unexpected;
+  for (const auto& name : report.unexpected) {
+    const std::string suffix = "embeddings.position_ids";
+    const bool derived = name.size() >= suffix.size() &&
+                         name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0;
+    if (!derived) unexpected.push_back(name);
+  }
+  if (!unexpected.empty()) {
     fmt::print(stderr, "cohex: warning: {}: {} checkpoint tensors not used by the model: {}\n",
-               source, report.unexpected.size(), join(report.unexpected));
+               source, unexpected.size(), join(unexpected));
   }
 }
 

@@ -132,9 +132,10 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   track.epochs = tc.train.epochs;
   track.learning_rate = tc.train.learning_rate;
   status(
-      "quickstart [{}]: training from scratch on {} pairs ({} epochs, learning rate {:g}, "
+      "quickstart [{}]: training from scratch on {} pairs ({} epoch{}, learning rate {:g}, "
       "batch size {})\n",
-      in.name, track.train_pairs, tc.train.epochs, tc.train.learning_rate, tc.train.batch_size);
+      in.name, track.train_pairs, tc.train.epochs, tc.train.epochs == 1 ? "" : "s",
+      tc.train.learning_rate, tc.train.batch_size);
   train::RunOptions ro;
   ro.command = command;
   train::TrainResult tr = train::run_training(tc, ro);

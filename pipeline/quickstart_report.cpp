@@ -54,10 +54,10 @@ std::string table(const std::vector<Row>& rows) {
 std::string track_text(const QuickstartTrack& t, bool with_paper_rows) {
   std::string s = "## " + t.title + "\n\n";
   s += fmt::format(
-      "{} train / {} val / {} test pairs; vocabulary {} pieces; {} parameters; {} epochs at "
+      "{} train / {} val / {} test pairs; vocabulary {} pieces; {} parameters; {} epoch{} at "
       "learning rate {:g} ({} steps); best validation macro-F1 {:.2f}; {}.\n\n",
       t.train_pairs, t.val_pairs, t.test_pairs, t.vocab_pieces, t.parameters, t.epochs,
-      t.learning_rate, t.steps, t.best_val_macro_f1, duration(t.seconds));
+      t.epochs == 1 ? "" : "s", t.learning_rate, t.steps, t.best_val_macro_f1, duration(t.seconds));
   const std::string baseline_name = fmt::format(
       "majority class (always {} {})", coherence_symbol(t.majority), to_string(t.majority));
   for (const eval::PaperTable& pt : eval::paper_tables()) {

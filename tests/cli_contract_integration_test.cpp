@@ -300,5 +300,31 @@ TEST(CliContract, TrainWithABadInitLeavesNoOutputFolder) {
   EXPECT_FALSE(fs::exists(out)) << r.output;
 }
 
+// Issue 22: `split` with the two files swapped, or a held-out task type no RoboFail record has,
+// used to exit 0; both are errors naming the flag, and nothing is written.
+TEST(CliContract, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
+  const Inputs& in = inputs();
+  const fs::path out = testing::make_temp_dir("cli-contract-split") / "split";
+  auto r = run_cohex("split --rf " + q(in.cf) + " --cf " + q(in.rf) + " --out " + q(out));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("swapped"), std::string::npos) << r.output;
+  r = run_cohex("split --rf " + q(in.rf) + " --cf " + q(in.cf) + " --out " + q(out) +
+                " --unseen-tasks 'make salad,bogus task'");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("\"bogus task\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("make salad"), std::string::npos) << r.output;  // the known ones
+  EXPECT_FALSE(fs::exists(out));
+}
+
+// Issue 22: global flags after the subcommand, and -q silencing status lines.
+TEST(CliContract, GlobalFlagsWorkAfterTheSubcommand) {
+  const Inputs& in = inputs();
+  const fs::path out = testing::make_temp_dir("cli-contract-flags") / "report";
+  auto r = run_cohex("eval --data " + q(in.test_csv) + " --predictions " + q(in.predictions) +
+                     " --out " + q(out) + " --threads 1 -q");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(out / "report.json"));
+}
+
 }  // namespace
 }  // namespace cohex
