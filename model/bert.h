@@ -89,6 +89,7 @@ class BertForSequenceClassificationImpl : public SequenceClassifierImpl {
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.common; }
   bool uses_token_type_ids() const override { return true; }
+  int64_t max_input_length() const override { return config_.max_position_embeddings; }
 
  private:
   torch::Tensor run(const Batch& batch, bool first_token_only);

@@ -57,6 +57,10 @@ class SequenceClassifierImpl : public torch::nn::Module {
 
   /// Whether the model reads Batch::token_type_ids (false for RoBERTa-style models).
   virtual bool uses_token_type_ids() const = 0;
+
+  /// The longest input, in tokens with the special ones, that the architecture can embed (its
+  /// absolute position rows); 0 when unlimited (DeBERTa-v3's relative positions only).
+  virtual int64_t max_input_length() const { return 0; }
 };
 
 using SequenceClassifier = std::shared_ptr<SequenceClassifierImpl>;

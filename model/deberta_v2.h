@@ -286,6 +286,10 @@ class DebertaV2ClassifierImpl : public SequenceClassifierImpl {
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.base; }
   bool uses_token_type_ids() const override { return config_.type_vocab_size > 0; }
+  // Absolute positions only when position_biased_input (DeBERTa-v2); v3 has none.
+  int64_t max_input_length() const override {
+    return config_.position_biased_input ? config_.max_position_embeddings : 0;
+  }
   const DebertaV2Config& deberta_config() const { return config_; }
 
  private:

@@ -1,5 +1,7 @@
 #include "model/predict.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <numeric>
 
@@ -9,12 +11,27 @@
 
 namespace cohex::model {
 
+int effective_max_length(const SequenceClassifierImpl& model, int requested) {
+  const int64_t limit = model.max_input_length();
+  if (limit <= 0 || (requested > 0 && requested <= limit)) return requested;
+  // As Hugging Face's tokenizers truncate to model_max_length: a longer (or no) limit would
+  // only fail inside the forward pass, with no pair named (issue 22).
+  fmt::print(stderr,
+             "cohex: warning: {} exceeds the {} positions of this {} model "
+             "(max_position_embeddings in its config.json); truncating pairs to {} tokens\n",
+             requested == 0 ? std::string("no truncation (max length 0)")
+                            : "max length " + std::to_string(requested),
+             limit, model.config().model_type, limit);
+  return static_cast<int>(limit);
+}
+
 std::vector<Prediction> predict(SequenceClassifierImpl& model,
                                 const Tokenizer& tokenizer,
                                 const std::vector<std::pair<std::string, std::string>>& pairs,
                                 const PredictOptions& options) {
   if (options.batch_size <= 0) throw UserError("batch size must be positive");
   if (options.max_length < 0) throw UserError("max length must be 0 (none) or positive");
+  const int max_length = effective_max_length(model, options.max_length);
   torch::NoGradGuard no_grad;
   model.eval();
   const auto& id2label = model.config().id2label;
@@ -33,7 +50,7 @@ std::vector<Prediction> predict(SequenceClassifierImpl& model,
   std::vector<Encoding> encodings;
   encodings.reserve(pairs.size());
   for (const auto& [premise, hypothesis] : pairs) {
-    encodings.push_back(tokenizer.encode_pair(premise, hypothesis, options.max_length));
+    encodings.push_back(tokenizer.encode_pair(premise, hypothesis, max_length));
   }
   // Longest first, so that similar lengths share a batch (little padding) and an out-of-memory
   // shows at once; stable, so that equal lengths keep their input order.

@@ -27,6 +27,10 @@ struct Prediction {
   std::optional<Coherence> coherence;  // label mapped by name; nullopt if the labels don't map
 };
 
+/// The truncation length to use with `model`: `requested` (0 = none) when the model can embed
+/// it, else the model's max_input_length(), with a warning on stderr naming both.
+int effective_max_length(const SequenceClassifierImpl& model, int requested);
+
 /// Classifies (premise, hypothesis) pairs: tokenises each (truncated to max_length), runs the
 /// model without autograd in eval() mode, in batches of pairs of similar length (sorted by
 /// length, each batch padded to its own longest), on the device of the model's parameters.

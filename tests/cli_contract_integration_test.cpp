@@ -326,5 +326,31 @@ TEST(CliContract, GlobalFlagsWorkAfterTheSubcommand) {
   EXPECT_TRUE(fs::exists(out / "report.json"));
 }
 
+// Issue 22, item 4: lengths are checked against the model's positions before any work. predict
+// lowers its default (512) to bert-tiny's 256 positions and says so; train refuses a
+// model.max_length its init cannot embed, before creating output_dir.
+TEST(CliContract, LengthsAreCheckedAgainstTheModelsPositions) {
+  const Inputs& in = inputs();
+  const fs::path dir = testing::make_temp_dir("cli-contract-length");
+  std::string long_premise;
+  for (int i = 0; i < 400; ++i) long_premise += "the robot moved the mug to the sink. ";
+  write_file_atomic(dir / "long.jsonl",
+                    Json({{"premise", long_premise}, {"hypothesis", "it failed"}}).dump() + "\n");
+  const fs::path bert = testing::fixtures_dir() / "bert-tiny";
+  auto r = run_cohex("predict --model " + q(bert) + " --input " + q(dir / "long.jsonl") +
+                     " --output " + q(dir / "pred.jsonl"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("exceeds the 256 positions"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir / "pred.jsonl"));
+
+  const fs::path out = dir / "run";
+  r = run_cohex("train --config " + q(in.train_config) + " --set output_dir=" + q(out) +
+                " --set model.init=" + q(bert) + " --set model.max_length=512");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("model.max_length 512 exceeds the 256 positions"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+
 }  // namespace
 }  // namespace cohex

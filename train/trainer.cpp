@@ -121,6 +121,17 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
     coherence_of_output[static_cast<size_t>(output_index[c])] = static_cast<Coherence>(c);
   }
   const int max_len = config.model.max_length;
+  // A recorded setting is never changed behind the user's back (predict lowers its default
+  // instead): a length the architecture cannot embed fails here, before any folder is made,
+  // rather than in the first forward pass (issue 22).
+  if (const int64_t limit = model->max_input_length();
+      limit > 0 && (max_len == 0 || max_len > limit)) {
+    throw UserError(fmt::format(
+        "model.max_length {} exceeds the {} positions of {} (max_position_embeddings in its "
+        "config.json); set model.max_length to at most {}",
+        max_len == 0 ? std::string("0 (no truncation)") : std::to_string(max_len), limit,
+        config.model.init, limit));
+  }
   EncodedSplit train_split = encode_split(config.data.train, tokenizer, output_index, max_len,
                                           /*allow_empty=*/false);
   EncodedSplit val_split = encode_split(config.data.val, tokenizer, output_index, max_len,
