@@ -536,9 +536,8 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     if (*options.count < 1) throw UserError("--count must be >= 1");
     config.count = *options.count;
   }
-  std::string tasks_dir = config.tasks_dir.empty()
-                              ? (cohex::configs_dir() / "tasks").string()
-                              : config.tasks_dir;
+  std::string tasks_dir =
+      config.tasks_dir.empty() ? (cohex::configs_dir() / "tasks").string() : config.tasks_dir;
   std::vector<TaskSpec> library = read_task_library(tasks_dir);
   std::optional<SeedPool> seeds;
   if (!options.seed_episodes.empty()) {

@@ -285,9 +285,7 @@ QuickstartConfig load_quickstart_config(const std::string& path) {
   return parse_quickstart_config(doc, path, fs::path(path).parent_path().string());
 }
 
-std::string default_quickstart_config() {
-  return (configs_dir() / "quickstart.json").string();
-}
+std::string default_quickstart_config() { return (configs_dir() / "quickstart.json").string(); }
 
 QuickstartSizes quickstart_sizes(const QuickstartConfig& config, const QuickstartOptions& options) {
   if (options.minutes < 0 || options.minutes > 24 * 60) {
