@@ -31,17 +31,12 @@ std::string read_file(const fs::path& path) {
   return ss.str();
 }
 
-namespace {
-
-// "explained/" names the folder "explained": without this its filename() is empty and the
-// temporary sibling would be "explained/..tmp-…", inside it.
+// Without it, the temporary sibling of "explained/" would be "explained/..tmp-…", inside it.
 fs::path without_trailing_separator(const fs::path& path) {
   fs::path p = path;
   while (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
   return p;
 }
-
-}  // namespace
 
 fs::path temp_sibling(const fs::path& given) {
   static std::atomic<unsigned> counter{0};

@@ -23,6 +23,10 @@ void write_file_atomic(const std::filesystem::path& path, const std::string& con
 void write_dir_atomic(const std::filesystem::path& dir,
                       const std::function<void(const std::filesystem::path& tmp)>& fill);
 
+/// `path` without trailing separators: "explained/" names the folder "explained" (whose
+/// filename() would otherwise be empty).
+std::filesystem::path without_trailing_separator(const std::filesystem::path& path);
+
 /// A temporary sibling name for `path` (same folder, so that rename(2) is atomic).
 std::filesystem::path temp_sibling(const std::filesystem::path& path);
 

@@ -21,8 +21,7 @@ fs::path canonical_of(const fs::path& p) {
   fs::path c = fs::weakly_canonical(fs::absolute(p, ec), ec);
   if (ec) c = fs::absolute(p).lexically_normal();
   // weakly_canonical keeps a trailing separator ("out/"): drop it so components compare.
-  if (!c.has_filename() && c.has_parent_path() && c != c.root_path()) c = c.parent_path();
-  return c;
+  return without_trailing_separator(c);
 }
 
 // True when `a` is `b` or a folder above it.

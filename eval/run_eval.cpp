@@ -44,7 +44,6 @@ void write_eval_outputs(const fs::path& dir,
                         const WriteOptions& options) {
   OutputDirRule rule = options.out_rule;
   if (rule.command.empty()) rule.command = "eval";
-  check_output_dir(dir, rule);
   const Metrics& all = result.subset("all");
   std::string reference_label;
   const PaperRow* reference = reference_row(options.info.system_name, &reference_label);
