@@ -14,17 +14,6 @@ namespace cohex {
 namespace {
 namespace fs = std::filesystem;
 
-// The message of the UserError `f` throws ("" if it throws none).
-template <typename F>
-std::string refusal(F f) {
-  try {
-    f();
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
-}
-
 OutputDirRule rule(const std::string& command, bool force = false) {
   OutputDirRule r;
   r.command = command;
@@ -56,7 +45,7 @@ TEST_F(OutputDirTest, OnlyTheSameCommandsOutputIsOurs) {
   write_file_atomic(dir / "train.csv", "x\n");
   EXPECT_EQ(output_dir_owner(dir), "split");
   EXPECT_EQ(check_output_dir(dir, rule("split")), OutputDirState::kOurs);
-  const std::string msg = refusal([&] { check_output_dir(dir, rule("eval")); });
+  const std::string msg = testing::user_error_of([&] { check_output_dir(dir, rule("eval")); });
   EXPECT_NE(msg.find("the output of `cohex split`"), std::string::npos) << msg;
   EXPECT_EQ(check_output_dir(dir, rule("eval", /*force=*/true)), OutputDirState::kForeign);
 }
@@ -67,7 +56,7 @@ TEST_F(OutputDirTest, ForeignFilesAreNamedAndRefusedWithoutForce) {
   for (const char* f : {"a.txt", "b.txt", "c.txt", "d.txt", "thesis.txt"}) {
     write_file_atomic(dir / f, "x");
   }
-  const std::string msg = refusal([&] { check_output_dir(dir, rule("explain")); });
+  const std::string msg = testing::user_error_of([&] { check_output_dir(dir, rule("explain")); });
   EXPECT_NE(msg.find(dir.string()), std::string::npos) << msg;
   EXPECT_NE(msg.find("a.txt, b.txt, c.txt, d.txt and 2 more"), std::string::npos) << msg;
   EXPECT_NE(msg.find("--force"), std::string::npos) << msg;
@@ -94,9 +83,11 @@ TEST_F(OutputDirTest, WorkingDirectoryParentsHomeAndInputsAreNeverTaken) {
   fs::current_path(cwd);
   for (const char* p : {".", "..", "./", "../..", ""}) {
     SCOPED_TRACE(p);
-    EXPECT_NE(refusal([&] { check_output_dir(p, rule("eval", true)); }), "");
+    EXPECT_NE(testing::user_error_of([&] { check_output_dir(p, rule("eval", true)); }), "");
   }
-  EXPECT_NE(refusal([&] { check_output_dir(cwd, rule("eval", true)); }).find("working directory"),
+  EXPECT_NE(testing::user_error_of([&] {
+              check_output_dir(cwd, rule("eval", true));
+            }).find("working directory"),
             std::string::npos);
   EXPECT_EQ(check_output_dir("sub", rule("eval")), OutputDirState::kAbsent);
 
@@ -104,25 +95,29 @@ TEST_F(OutputDirTest, WorkingDirectoryParentsHomeAndInputsAreNeverTaken) {
   r.inputs = {(root_ / "data" / "test.csv").string()};
   fs::create_directories(root_ / "data");
   write_file_atomic(root_ / "data" / "test.csv", "x");
-  EXPECT_NE(refusal([&] { check_output_dir(root_ / "data", r); }).find("holds the input"),
-            std::string::npos);
-  EXPECT_NE(refusal([&] { check_output_dir(root_ / "data" / "test.csv", r); }), "");
+  EXPECT_NE(
+      testing::user_error_of([&] { check_output_dir(root_ / "data", r); }).find("holds the input"),
+      std::string::npos);
+  EXPECT_NE(testing::user_error_of([&] { check_output_dir(root_ / "data" / "test.csv", r); }), "");
   // A trailing slash or a `..` detour names the same folder.
-  EXPECT_NE(refusal([&] { check_output_dir((root_ / "data").string() + "/", r); }), "");
-  EXPECT_NE(refusal([&] { check_output_dir(root_ / "work" / ".." / "data", r); }), "");
+  EXPECT_NE(testing::user_error_of([&] { check_output_dir((root_ / "data").string() + "/", r); }),
+            "");
+  EXPECT_NE(testing::user_error_of([&] { check_output_dir(root_ / "work" / ".." / "data", r); }),
+            "");
   // Beside the input is fine.
   EXPECT_EQ(check_output_dir(root_ / "data-out", r), OutputDirState::kAbsent);
 
   if (const char* home = std::getenv("HOME"); home != nullptr && fs::is_directory(home)) {
-    EXPECT_NE(refusal([&] { check_output_dir(home, rule("eval", true)); }), "");
+    EXPECT_NE(testing::user_error_of([&] { check_output_dir(home, rule("eval", true)); }), "");
   }
 }
 
 TEST_F(OutputDirTest, AFileIsRefused) {
   write_file_atomic(root_ / "notes.txt", "x");
-  EXPECT_NE(
-      refusal([&] { check_output_dir(root_ / "notes.txt", rule("eval", true)); }).find("is a file"),
-      std::string::npos);
+  EXPECT_NE(testing::user_error_of([&] {
+              check_output_dir(root_ / "notes.txt", rule("eval", true));
+            }).find("is a file"),
+            std::string::npos);
 }
 
 TEST_F(OutputDirTest, WriteOutputDirAddsTheMarkerAndKeepsTheOldFolderOnFailure) {

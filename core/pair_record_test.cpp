@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "tests/testing.h"
 
 namespace cohex {
 namespace {
@@ -47,12 +48,7 @@ TEST(PairRecord, MissingColumnIsAnError) {
 
 // Issue 22, item 4: errors that point the right way.
 std::string parse_error(const std::string& text) {
-  try {
-    parse_pairs_tsv(text, "in.csv");
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::user_error_of([&] { parse_pairs_tsv(text, "in.csv"); });
 }
 
 TEST(PairRecord, AByteOrderMarkIsAccepted) {

@@ -25,12 +25,7 @@ fs::path write_config(const std::string& text) {
 
 std::string error_of(const std::string& text) {
   const fs::path path = write_config(text);
-  try {
-    load_experiment_config(path.string());
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::user_error_of([&] { load_experiment_config(path.string()); });
 }
 
 TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {

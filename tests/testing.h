@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <string>
 
+#include "core/error.h"
+
 namespace cohex::testing {
 
 /// ../shared/fixtures/hf-tiny (or $COHEX_FIXTURES_DIR). Fails the calling test (ADD_FAILURE +
@@ -27,6 +29,18 @@ struct CommandResult {
 
 /// Runs `cohex <args>` (args is shell-quoted by the caller) and captures its output.
 CommandResult run_cohex(const std::string& args);
+
+/// The message of the UserError `f()` throws; "" when it throws none (any other exception
+/// propagates, failing the test).
+template <typename F>
+std::string user_error_of(F&& f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "";
+}
 
 /// Quotes a string for /bin/sh.
 std::string shell_quote(const std::string& s);

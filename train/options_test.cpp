@@ -23,12 +23,7 @@ Json minimal_doc() {
 }
 
 std::string error_of(const Json& doc) {
-  try {
-    parse_train_config(doc, "c.json");
-  } catch (const UserError& e) {
-    return e.what();
-  }
-  return "";
+  return testing::user_error_of([&] { parse_train_config(doc, "c.json"); });
 }
 
 TEST(TrainConfig, DefaultsAreThePaperRecipe) {
