@@ -114,7 +114,7 @@ set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIO
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
 add_dependencies(cohex_model cohex_spm)
 cohex_library(cohex_datagen datagen cohex_core)
-cohex_library(cohex_eval eval cohex_model)
+cohex_library(cohex_eval eval cohex_model cohex_datagen)
 cohex_library(cohex_train train cohex_model cohex_eval)
 # Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)

@@ -37,6 +37,11 @@ void add_datagen_command(CLI::App& app) {
                   "RoboFail JSON (e.g. RoboFail_generated.json) to sample plans and observation "
                   "sentences from")
       ->check(CLI::ExistingFile);
+  sub->add_option("--exclude-task-types", flags->options.exclude_task_types,
+                  "comma-separated task names or types never to draw (added to the config's "
+                  "exclude_task_types), e.g. 'make salad,warm water,store egg' to keep the "
+                  "paper's unseen task types (Table IV) out of training data")
+      ->delimiter(',');
   sub->add_flag("--episodes", flags->options.episodes,
                 "write full episodes (plan, failure step, scene graph per step, explanation) "
                 "instead of triplets");

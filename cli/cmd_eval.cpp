@@ -46,6 +46,10 @@ void add_eval_command(CLI::App& app) {
                   "comma-separated task types of the `unseen` subset (Table IV; default: "
                   "make salad,warm water,store egg)")
       ->delimiter(',');
+  sub->add_option("--train", opts->train_paths,
+                  "training data (split TSV or JSON dataset; repeatable) for the `novel` subset: "
+                  "test pairs whose premise and hypothesis are not those of a training pair; "
+                  "default: the training file recorded in the model's run_info.json");
   sub->callback([opts] {
     std::string command = "cohex eval --data " + opts->data_path;
     if (!opts->model_dir.empty()) command += " --model " + opts->model_dir;
@@ -60,9 +64,10 @@ void add_eval_command(CLI::App& app) {
       }
       command += " --unseen-task-types '" + joined + "'";
     }
+    for (const std::string& t : opts->train_paths) command += " --train " + t;
     eval::EvalResult result = eval::run_eval(*opts, command);
     for (const eval::SubsetMetrics& s : result.subsets) {
-      fmt::print("{:<12} n = {:>4}  accuracy {:.3f}  macro-F1 {:.3f}\n", s.name, s.metrics.n,
+      fmt::print("{:<22} n = {:>4}  accuracy {:.3f}  macro-F1 {:.3f}\n", s.name, s.metrics.n,
                  s.metrics.accuracy, s.metrics.macro_f1);
     }
     fmt::print("wrote {}/report.md\n", opts->out_dir);

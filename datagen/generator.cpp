@@ -178,7 +178,9 @@ GeneratorConfig parse_generator_config(const Json& doc,
   std::string description, plan_style = "counterfactual";
   f.get("description", &description);
   f.get("tasks_dir", &c.tasks_dir);
+  f.get("extra_tasks_dirs", &c.extra_tasks_dirs);
   f.get("tasks", &c.tasks);
+  f.get("exclude_task_types", &c.exclude_task_types);
   f.get("count", &c.count);
   f.get("seed", &c.seed);
   f.get("task_weights", &c.task_weights);
@@ -219,8 +221,15 @@ GeneratorConfig parse_generator_config(const Json& doc,
     }
     if (w < 0) throw UserError(source + ": family_weights: \"" + k + "\" must be >= 0");
   }
-  if (!c.tasks_dir.empty() && std::filesystem::path(c.tasks_dir).is_relative()) {
-    c.tasks_dir = (std::filesystem::path(base_dir) / c.tasks_dir).lexically_normal().string();
+  auto resolve = [&](std::string* dir) {
+    if (!dir->empty() && std::filesystem::path(*dir).is_relative()) {
+      *dir = (std::filesystem::path(base_dir) / *dir).lexically_normal().string();
+    }
+  };
+  resolve(&c.tasks_dir);
+  for (std::string& dir : c.extra_tasks_dirs) {
+    if (dir.empty()) throw UserError(source + ": \"extra_tasks_dirs\" holds an empty path");
+    resolve(&dir);
   }
   return c;
 }
@@ -228,6 +237,58 @@ GeneratorConfig parse_generator_config(const Json& doc,
 GeneratorConfig read_generator_config(const std::string& path) {
   auto base = std::filesystem::path(path).parent_path().string();
   return parse_generator_config(read_json_file(path), path, base.empty() ? "." : base);
+}
+
+std::vector<TaskSpec> read_generator_library(const GeneratorConfig& config) {
+  std::string tasks_dir =
+      config.tasks_dir.empty() ? (cohex::configs_dir() / "tasks").string() : config.tasks_dir;
+  std::vector<TaskSpec> library = read_task_library(tasks_dir);
+  for (const std::string& dir : config.extra_tasks_dirs) {
+    for (TaskSpec& t : read_task_library(dir)) {
+      for (const TaskSpec& have : library) {
+        if (have.name == t.name || have.task_type == t.task_type) {
+          throw UserError(t.source + ": task \"" + t.name + "\" (" + t.task_type +
+                          ") is already in the library, from " + have.source);
+        }
+      }
+      library.push_back(std::move(t));
+    }
+  }
+  return library;
+}
+
+std::vector<const TaskSpec*> selected_tasks(const GeneratorConfig& config,
+                                            const std::vector<TaskSpec>& library) {
+  std::vector<const TaskSpec*> excluded;
+  for (const std::string& name : config.exclude_task_types) {
+    const TaskSpec* t = find_task(library, name);
+    if (!t) {
+      throw UserError("datagen config: exclude_task_types: \"" + name +
+                      "\" is not in the task library");
+    }
+    excluded.push_back(t);
+  }
+  auto is_excluded = [&](const TaskSpec* t) {
+    return std::find(excluded.begin(), excluded.end(), t) != excluded.end();
+  };
+  std::vector<const TaskSpec*> tasks;
+  if (config.tasks.empty()) {
+    for (const auto& t : library) {
+      if (!is_excluded(&t)) tasks.push_back(&t);
+    }
+  } else {
+    for (const auto& name : config.tasks) {
+      const TaskSpec* t = find_task(library, name);
+      if (!t) throw UserError("datagen config: task \"" + name + "\" is not in the task library");
+      if (is_excluded(t)) {
+        throw UserError("datagen config: task \"" + name +
+                        "\" is listed in both \"tasks\" and \"exclude_task_types\"");
+      }
+      tasks.push_back(t);
+    }
+  }
+  if (tasks.empty()) throw UserError("datagen config: exclude_task_types leaves no task to draw");
+  return tasks;
 }
 
 std::pair<Verdict, Verdict> label_record(const Episode& ep,
@@ -258,17 +319,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
   GenerationReport& rep = report ? *report : local;
   rep = GenerationReport{};
   rep.requested = config.count;
-  // The tasks to draw from, in configuration order.
-  std::vector<const TaskSpec*> tasks;
-  if (config.tasks.empty()) {
-    for (const auto& t : library) tasks.push_back(&t);
-  } else {
-    for (const auto& name : config.tasks) {
-      const TaskSpec* t = find_task(library, name);
-      if (!t) throw UserError("datagen config: task \"" + name + "\" is not in the task library");
-      tasks.push_back(t);
-    }
-  }
+  const std::vector<const TaskSpec*> tasks = selected_tasks(config, library);
   for (const auto& [k, w] : config.task_weights) {
     if (!find_task(library, k)) {
       throw UserError("datagen config: task_weights: \"" + k + "\" is not in the task library");
@@ -536,9 +587,10 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     if (*options.count < 1) throw UserError("--count must be >= 1");
     config.count = *options.count;
   }
-  std::string tasks_dir =
-      config.tasks_dir.empty() ? (cohex::configs_dir() / "tasks").string() : config.tasks_dir;
-  std::vector<TaskSpec> library = read_task_library(tasks_dir);
+  config.exclude_task_types.insert(config.exclude_task_types.end(),
+                                   options.exclude_task_types.begin(),
+                                   options.exclude_task_types.end());
+  std::vector<TaskSpec> library = read_generator_library(config);
   std::optional<SeedPool> seeds;
   if (!options.seed_episodes.empty()) {
     seeds = build_seed_pool(read_triplets_json(options.seed_episodes));

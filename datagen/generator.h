@@ -26,7 +26,13 @@ struct GeneratorConfig {
   std::string tasks_dir;                              // task library folder; relative paths in a
                                                       // config file resolve against its folder;
                                                       // empty: <source tree>/configs/tasks
+  std::vector<std::string> extra_tasks_dirs;          // more task folders, joined to tasks_dir's
+                                                      // library (e.g. ../tasks-extended); relative
+                                                      // paths as tasks_dir
   std::vector<std::string> tasks;                     // task names or types; empty = all in library
+  std::vector<std::string> exclude_task_types;        // task names or types never drawn (e.g. the
+                                                      // paper's unseen make salad, warm water,
+                                                      // store egg: Table IV stays unseen)
   int count = 620;                                    // triplets to generate
   uint64_t seed = 2024;                               // random seed
   std::map<std::string, double> task_weights;         // share per task (name or type); default 1
@@ -48,6 +54,16 @@ GeneratorConfig parse_generator_config(const Json& doc,
 
 /// Reads a config file.
 GeneratorConfig read_generator_config(const std::string& path);
+
+/// The task library a config draws from: tasks_dir's (default <configs>/tasks) and every
+/// extra_tasks_dirs' tasks, in that order. UserError when two share a name or task type.
+std::vector<TaskSpec> read_generator_library(const GeneratorConfig& config);
+
+/// The tasks `config` draws from, in configuration order: config.tasks (all of `library` when
+/// empty) without exclude_task_types. UserError when a listed task is not in the library, is
+/// also excluded, an excluded name is not in the library, or nothing is left.
+std::vector<const TaskSpec*> selected_tasks(const GeneratorConfig& config,
+                                            const std::vector<TaskSpec>& library);
 
 /// One generated record with what produced it.
 struct GeneratedRecord {
@@ -99,7 +115,8 @@ struct DatagenOptions {
   std::optional<uint64_t> seed;  // overrides the config's seed
   std::optional<int> count;      // overrides the config's count
   std::string seed_episodes;     // RoboFail JSON to sample plans and observations from
-  bool episodes = false;         // write full episodes (issue 9) instead of triplets
+  std::vector<std::string> exclude_task_types;  // added to the config's exclude_task_types
+  bool episodes = false;                        // write full episodes (issue 9) instead of triplets
 };
 
 /// Reads the config and the task library, generates, and writes `out` atomically: the

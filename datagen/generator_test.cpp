@@ -218,6 +218,52 @@ TEST(Generator, ConfigErrors) {
   EXPECT_NE(err(R"({"colour": 1})").find("unknown key \"colour\""), std::string::npos);
 }
 
+// Issue 15, items 4 and 5: extra task folders join the library; excluded task types are never
+// drawn, and contradictory or unknown exclusions are errors.
+TEST(Generator, ExtraTaskFoldersAndExcludedTaskTypes) {
+  GeneratorConfig c = read_generator_config(config_path("seen-plus-new.json"));
+  ASSERT_EQ(c.extra_tasks_dirs.size(), 1u);
+  std::vector<TaskSpec> lib = read_generator_library(c);
+  EXPECT_GE(lib.size(), 30u);
+  std::vector<const TaskSpec*> tasks = selected_tasks(c, lib);
+  EXPECT_EQ(tasks.size(), lib.size() - 3);
+  for (const TaskSpec* t : tasks) {
+    for (const char* unseen : {"make salad", "warm water", "store egg"}) EXPECT_NE(t->name, unseen);
+  }
+  c.count = 150;
+  GenerationReport rep;
+  std::set<std::string> types;
+  for (const auto& r : generate(c, lib, nullptr, &rep)) {
+    types.insert(r.task->name);
+    EXPECT_NE(r.task->name, "make salad");
+  }
+  EXPECT_EQ(rep.generated, 150);
+  EXPECT_GE(types.size(), 25u);  // old and new task types alike
+
+  auto error_of = [&](const GeneratorConfig& config) {
+    return testing::user_error_of([&] { selected_tasks(config, lib); });
+  };
+  GeneratorConfig both = c;
+  both.tasks = {"boil water", "make salad"};
+  EXPECT_NE(error_of(both).find("both \"tasks\" and \"exclude_task_types\""), std::string::npos);
+  GeneratorConfig unknown = c;
+  unknown.exclude_task_types = {"juggle eggs"};
+  EXPECT_NE(error_of(unknown).find("\"juggle eggs\" is not in the task library"),
+            std::string::npos);
+  GeneratorConfig nothing = c;
+  nothing.tasks.clear();
+  nothing.exclude_task_types.clear();
+  for (const TaskSpec& t : lib) nothing.exclude_task_types.push_back(t.task_type);
+  EXPECT_NE(error_of(nothing).find("leaves no task"), std::string::npos);
+  // The same folder twice: every task collides.
+  GeneratorConfig twice = c;
+  twice.extra_tasks_dirs.push_back(c.extra_tasks_dirs[0]);
+  EXPECT_NE(testing::user_error_of([&] {
+              read_generator_library(twice);
+            }).find("is already in the library"),
+            std::string::npos);
+}
+
 TEST(Generator, Cli) {
   auto dir = testing::make_temp_dir("datagen");
   std::string out = (dir / "cf.json").string();
@@ -244,6 +290,19 @@ TEST(Generator, Cli) {
                          testing::shell_quote((dir / "x.json").string()));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("\"count\""), std::string::npos) << r.output;
+  // --exclude-task-types adds to the config's exclusions.
+  std::string seen = (dir / "seen.json").string();
+  r = testing::run_cohex("-q datagen --config " +
+                         testing::shell_quote(config_path("all-tasks.json")) +
+                         " --count 40 --exclude-task-types 'make salad,warm water,store egg' "
+                         "--out " +
+                         testing::shell_quote(seen));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const Triplet& t : read_triplets_json(seen)) {
+    for (const char* unseen : {"makeSalad", "warmWater", "storeEgg"}) {
+      EXPECT_NE(t.task_id.rfind(unseen, 0), 0u) << t.task_id;
+    }
+  }
 }
 
 }  // namespace

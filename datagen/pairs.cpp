@@ -1,6 +1,9 @@
 #include "datagen/pairs.h"
 
 #include <algorithm>
+#include <filesystem>
+
+#include "datagen/dataset.h"
 
 namespace cohex::datagen {
 
@@ -67,6 +70,15 @@ std::vector<PairRecord> triplet_pairs(const Triplet& t) {
   const std::string task_type = task_type_of(t.task_id);
   return {{t.task_id, task_type, "observation", observation_premise(t), t.explanation, t.l_obs_exp},
           {t.task_id, task_type, "plan", plan_premise(t), t.explanation, t.l_plan_exp}};
+}
+
+std::vector<PairRecord> read_pairs_file(const std::string& path) {
+  if (std::filesystem::path(path).extension() != ".json") return read_pairs_tsv(path);
+  std::vector<PairRecord> pairs;
+  for (const Triplet& t : read_triplets_json(path)) {
+    for (auto& p : triplet_pairs(t)) pairs.push_back(std::move(p));
+  }
+  return pairs;
 }
 
 PairSets build_pairs(const std::vector<Triplet>& robofail,

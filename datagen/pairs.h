@@ -30,6 +30,10 @@ std::string plan_premise(const Triplet& triplet);
 /// The two pairs of a triplet, observation first (labelled L_obs_exp), then plan (L_plan_exp).
 std::vector<PairRecord> triplet_pairs(const Triplet& triplet);
 
+/// The pairs of a file: a JSON dataset (a `.json` file of triplets, e.g. a generator output)
+/// gives triplet_pairs() of every record in file order; anything else is read as a split TSV.
+std::vector<PairRecord> read_pairs_file(const std::string& path);
+
 /// How triplets become the pair pool (the split's input) and the test-only list.
 struct PairOptions {
   std::vector<std::string> unseen_task_types = kPaperUnseenTaskTypes;  // RoboFail task types

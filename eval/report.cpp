@@ -13,8 +13,50 @@
 namespace cohex::eval {
 
 const std::vector<std::string> kSubsetNames = {"all", "plan", "observation", "unseen", "triplet"};
+const char* const kNovelSubset = "novel";
+const char* const kRoboFailSubset = "source:robofail";
+const char* const kCounterfactualSubset = "source:counterfactual";
+const char* const kFamilySubsetPrefix = "family:";
+
+PairKeys pair_keys(const std::vector<PairRecord>& pairs) {
+  PairKeys keys;
+  for (const PairRecord& p : pairs) keys.emplace(p.premise, p.hypothesis);
+  return keys;
+}
+
+bool is_counterfactual_pair(const PairRecord& pair) {
+  return pair.task_id.find("autogen") != std::string::npos;
+}
+
+std::string counterfactual_family(const std::string& task_id) {
+  static const std::string kMarker = "autogen_";
+  auto at = task_id.find(kMarker);
+  return at == std::string::npos ? "" : task_id.substr(at + kMarker.size());
+}
 
 namespace {
+
+// Report order of the subsets after kSubsetNames: novel, the two sources, then the families by
+// name with the entailing variant first ("dropped_e" before "dropped_c"), as the authors'
+// tables list them.
+int extra_rank(const std::string& name) {
+  if (name == kNovelSubset) return 0;
+  if (name == kRoboFailSubset) return 1;
+  if (name == kCounterfactualSubset) return 2;
+  return 3;
+}
+
+bool extra_before(const std::string& a, const std::string& b) {
+  int ra = extra_rank(a), rb = extra_rank(b);
+  if (ra != rb || ra < 3) return ra < rb;
+  auto key = [](const std::string& n) {
+    bool e = n.size() > 2 && n.compare(n.size() - 2, 2, "_e") == 0;
+    bool c = n.size() > 2 && n.compare(n.size() - 2, 2, "_c") == 0;
+    std::string stem = (e || c) ? n.substr(0, n.size() - 2) : n;
+    return std::make_pair(stem, e ? 0 : c ? 1 : 2);
+  };
+  return key(a) < key(b);
+}
 
 constexpr std::array<Coherence, kNumCoherence> kClasses = {Coherence::kC, Coherence::kE,
                                                            Coherence::kN};
@@ -44,6 +86,19 @@ const Metrics& EvalResult::subset(const std::string& name) const {
   throw std::out_of_range("EvalResult: no subset \"" + name + "\"");
 }
 
+bool EvalResult::has_subset(const std::string& name) const {
+  for (const SubsetMetrics& s : subsets) {
+    if (s.name == name) return true;
+  }
+  return false;
+}
+
+std::vector<std::string> EvalResult::subset_names() const {
+  std::vector<std::string> names;
+  for (const SubsetMetrics& s : subsets) names.push_back(s.name);
+  return names;
+}
+
 EvalResult evaluate(const std::vector<PairRecord>& data,
                     const std::vector<Coherence>& predictions,
                     const EvalOptions& options) {
@@ -65,6 +120,8 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
   };
   std::vector<std::string> triplet_order;
   std::map<std::string, TripletLabels> triplets;
+  std::vector<std::string> extras = {kRoboFailSubset, kCounterfactualSubset};
+  if (options.training_pairs) extras.push_back(kNovelSubset);
 
   for (size_t i = 0; i < data.size(); ++i) {
     const PairRecord& p = data[i];
@@ -76,6 +133,20 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
     if (std::find(options.unseen_task_types.begin(), options.unseen_task_types.end(),
                   p.task_type) != options.unseen_task_types.end()) {
       add("unseen", g, y);
+    }
+    if (options.training_pairs && !options.training_pairs->count({p.premise, p.hypothesis})) {
+      add(kNovelSubset, g, y);
+    }
+    if (is_counterfactual_pair(p)) {
+      add(kCounterfactualSubset, g, y);
+      std::string family = counterfactual_family(p.task_id);
+      if (!family.empty()) {
+        std::string name = kFamilySubsetPrefix + family;
+        if (!gold_by_subset.count(name)) extras.push_back(name);
+        add(name, g, y);
+      }
+    } else {
+      add(kRoboFailSubset, g, y);
     }
     auto [it, inserted] = triplets.try_emplace(p.task_id);
     if (inserted) triplet_order.push_back(p.task_id);
@@ -91,7 +162,10 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
   }
 
   EvalResult result;
-  for (const std::string& name : kSubsetNames) {
+  std::sort(extras.begin(), extras.end(), extra_before);
+  std::vector<std::string> names = kSubsetNames;
+  names.insert(names.end(), extras.begin(), extras.end());
+  for (const std::string& name : names) {
     result.subsets.push_back({name, compute_metrics(gold_by_subset[name], pred_by_subset[name])});
   }
   return result;
@@ -129,8 +203,23 @@ EvalResult parse_report_json(const Json& doc, const std::string& source) {
   JsonFields top(doc, source);
   const Json& subsets = top.object("subsets");
   top.finish();
+  std::vector<std::string> extras;
+  for (const auto& item : subsets.items()) {
+    const std::string& name = item.key();
+    if (std::find(kSubsetNames.begin(), kSubsetNames.end(), name) != kSubsetNames.end()) continue;
+    if (name != kNovelSubset && name != kRoboFailSubset && name != kCounterfactualSubset &&
+        name.rfind(kFamilySubsetPrefix, 0) != 0) {
+      throw UserError(source + ": subsets: unknown subset \"" + name + "\" (expected one of " +
+                      fmt::format("{}", fmt::join(kSubsetNames, ", ")) +
+                      ", novel, source:robofail, source:counterfactual, family:<family>)");
+    }
+    extras.push_back(name);
+  }
+  std::sort(extras.begin(), extras.end(), extra_before);
+  std::vector<std::string> names = kSubsetNames;
+  names.insert(names.end(), extras.begin(), extras.end());
   EvalResult result;
-  for (const std::string& name : kSubsetNames) {
+  for (const std::string& name : names) {
     std::string where = source + ": subsets." + name;
     if (!subsets.contains(name) || !subsets[name].is_object()) {
       throw UserError(where + ": missing (expected an object)");
@@ -235,6 +324,38 @@ void append_subset_table(std::string* md,
   *md += "\n";
 }
 
+// The subsets beyond the paper's tables, one row each.
+void append_extra_subsets(std::string* md, const EvalResult& result, const ReportInfo& info) {
+  *md += "## Leakage-aware and per-source subsets (not in the paper)\n\n";
+  if (result.has_subset(kNovelSubset)) {
+    *md +=
+        "`novel`: test pairs whose premise and hypothesis are not both those of a training "
+        "pair of `" +
+        md_escape(info.training_source) + "`. ";
+  } else {
+    *md +=
+        "`novel` is not reported: no training data was given (`--train`) or recorded in "
+        "the model's run_info.json. ";
+  }
+  *md +=
+      "`source:*`: RoboFail (free-text) and counterfactual pairs; `family:*`: counterfactual "
+      "pairs by failure family and variant (task_id suffix).\n\n";
+  *md += "| Subset | n | ⊥ (C) F1 | ⊨ (E) F1 | ⊭ (N) F1 | macro-F1 |\n";
+  *md += "| --- | ---: | ---: | ---: | ---: | ---: |\n";
+  for (const SubsetMetrics& s : result.subsets) {
+    if (std::find(kSubsetNames.begin(), kSubsetNames.end(), s.name) != kSubsetNames.end()) {
+      continue;
+    }
+    const Metrics& m = s.metrics;
+    *md += "| " + md_escape(s.name) + " | " + std::to_string(m.n) + " | " +
+           (m.n == 0 ? std::string("– | – | – | –")
+                     : f2(m.per_class[0].f1) + " | " + f2(m.per_class[1].f1) + " | " +
+                           f2(m.per_class[2].f1) + " | " + f2(m.macro_f1)) +
+           " |\n";
+  }
+  *md += "\n";
+}
+
 }  // namespace
 
 std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
@@ -257,6 +378,8 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
                       "Triplet level (not in the paper): task_ids with both pairs, labels "
                       "composed by the paper's rule",
                       result.subset("triplet"), ours, nullptr, info.system_name);
+
+  append_extra_subsets(&md, result, info);
 
   md += "## Summary\n\n| Subset | n | accuracy | macro-F1 | weighted F1 |\n";
   md += "| --- | ---: | ---: | ---: | ---: |\n";

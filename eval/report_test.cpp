@@ -6,9 +6,11 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/json_fields.h"
 #include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
 #include "eval/svg.h"
+#include "tests/testing.h"
 #include "tests/xml_check.h"
 
 namespace cohex::eval {
@@ -62,8 +64,14 @@ void expect_same(const Metrics& a, const Metrics& b) {
 TEST(Evaluate, SubsetsSelectTheRightRows) {
   Fixture f;
   EvalResult r = evaluate(f.data, f.predicted);
-  ASSERT_EQ(r.subsets.size(), kSubsetNames.size());
-  for (size_t i = 0; i < kSubsetNames.size(); ++i) EXPECT_EQ(r.subsets[i].name, kSubsetNames[i]);
+  // The paper's subsets, then the two sources (no training data given: no `novel`; no
+  // counterfactual task_id: no family).
+  std::vector<std::string> want = kSubsetNames;
+  want.insert(want.end(), {"source:robofail", "source:counterfactual"});
+  EXPECT_EQ(r.subset_names(), want);
+  EXPECT_EQ(r.subset("source:robofail").n, 6);
+  EXPECT_EQ(r.subset("source:counterfactual").n, 0);
+  EXPECT_FALSE(r.has_subset("novel"));
   EXPECT_EQ(r.subset("all").n, 6);
   EXPECT_EQ(r.subset("plan").n, 4);
   EXPECT_EQ(r.subset("observation").n, 2);
@@ -135,7 +143,7 @@ TEST(ReportJson, HasTheIssueSchemaAndRoundTrips) {
   const OrderedJson& subsets = j.at("subsets");
   std::vector<std::string> names;
   for (auto it = subsets.begin(); it != subsets.end(); ++it) names.push_back(it.key());
-  EXPECT_EQ(names, kSubsetNames);
+  EXPECT_EQ(names, r.subset_names());
   const OrderedJson& all = subsets.at("all");
   std::vector<std::string> keys;
   for (auto it = all.begin(); it != all.end(); ++it) keys.push_back(it.key());
@@ -152,13 +160,142 @@ TEST(ReportJson, HasTheIssueSchemaAndRoundTrips) {
     EXPECT_TRUE(pc.at("f1").is_number());
   }
   EvalResult back = parse_report_json(Json::parse(j.dump()), "report.json");
-  for (const std::string& name : kSubsetNames) {
+  EXPECT_EQ(back.subset_names(), r.subset_names());
+  for (const std::string& name : r.subset_names()) {
     SCOPED_TRACE(name);
     expect_same(back.subset(name), r.subset(name));
   }
   Json broken = Json::parse(j.dump());
   broken["subsets"]["plan"].erase("macro_f1");
   EXPECT_THROW(parse_report_json(broken, "report.json"), UserError);
+}
+
+// Hand-computed leakage and source subsets: two RoboFail pairs, four counterfactual pairs of
+// two families; rows 0 and 3 are training pairs (premise and hypothesis both match), row 4
+// matches a training premise with another hypothesis and so stays novel.
+TEST(Evaluate, NovelSourceAndFamilySubsetsByHand) {
+  std::vector<PairRecord> data = {
+      {"rf-1_gt_exp", "boil water", "plan", "P0", "H0", "E"},
+      {"rf-2_gt_exp", "boil water", "observation", "P1", "H1", "N"},
+      {"heatPotato-a-autogen_wrong_order_c", "heat potato", "plan", "P2", "H2", "C"},
+      {"heatPotato-a-autogen_wrong_order_c", "heat potato", "observation", "P3", "H2", "N"},
+      {"boilWater-b-autogen_dropped_e", "boil water", "plan", "P4", "H9", "N"},
+      {"boilWater-b-autogen_dropped_e", "boil water", "observation", "P5", "H4", "E"},
+  };
+  std::vector<Coherence> predicted = {Coherence::kE, Coherence::kE, Coherence::kC,
+                                      Coherence::kN, Coherence::kE, Coherence::kE};
+  EvalOptions o;
+  o.training_pairs = PairKeys{{"P0", "H0"}, {"P3", "H2"}, {"P4", "H4"}};
+  EvalResult r = evaluate(data, predicted, o);
+  std::vector<std::string> want = kSubsetNames;
+  // Families in name order, _e before _c.
+  want.insert(want.end(), {"novel", "source:robofail", "source:counterfactual", "family:dropped_e",
+                           "family:wrong_order_c"});
+  EXPECT_EQ(r.subset_names(), want);
+  auto check = [&](const std::string& name, const std::vector<int>& rows) {
+    SCOPED_TRACE(name);
+    expect_same(r.subset(name), compute_metrics(gold_of(data, rows), pick(predicted, rows)));
+  };
+  check("novel", {1, 2, 4, 5});
+  check("source:robofail", {0, 1});
+  check("source:counterfactual", {2, 3, 4, 5});
+  check("family:dropped_e", {4, 5});
+  check("family:wrong_order_c", {2, 3});
+  // By hand: novel gold N, C, N, E vs predicted E, C, E, E → C and E perfect-ish, N missed.
+  const Metrics& novel = r.subset("novel");
+  EXPECT_EQ(novel.n, 4);
+  EXPECT_DOUBLE_EQ(novel.accuracy, 0.5);
+  EXPECT_DOUBLE_EQ(novel.of(Coherence::kC).f1, 1.0);
+  EXPECT_DOUBLE_EQ(novel.of(Coherence::kE).f1, 0.5);  // P = 1/3, R = 1
+  EXPECT_DOUBLE_EQ(novel.of(Coherence::kN).f1, 0.0);
+  EXPECT_DOUBLE_EQ(novel.macro_f1, 0.5);
+  // An empty training set makes every pair novel.
+  o.training_pairs = PairKeys{};
+  EXPECT_EQ(evaluate(data, predicted, o).subset("novel").n, 6);
+}
+
+TEST(Evaluate, SubsetsMatchScikitLearnGolden) {
+  Json doc =
+      read_json_file((cohex::testing::source_dir() / "eval/testdata/subset_report.json").string());
+  std::vector<PairRecord> data;
+  for (const Json& r : doc.at("data")) {
+    data.push_back({r.at("task_id"), r.at("task_type"), r.at("premise_type"), r.at("premise"),
+                    r.at("hypothesis"), r.at("label")});
+  }
+  std::vector<Coherence> predicted;
+  for (char c : doc.at("predicted").get<std::string>()) {
+    predicted.push_back(*parse_coherence(std::string(1, c)));
+  }
+  EvalOptions o;
+  o.training_pairs = PairKeys{};
+  for (const Json& t : doc.at("training_pairs")) o.training_pairs->emplace(t.at(0), t.at(1));
+  EvalResult r = evaluate(data, predicted, o);
+  const Json& golden = doc.at("subsets");
+  ASSERT_GE(golden.size(), 10u);
+  size_t extra = 0;
+  for (const std::string& name : r.subset_names()) {
+    if (std::find(kSubsetNames.begin(), kSubsetNames.end(), name) == kSubsetNames.end()) ++extra;
+  }
+  EXPECT_EQ(extra, golden.size());  // no subset more or less than scikit-learn's side
+  constexpr double kTol = 1e-12;
+  for (const auto& item : golden.items()) {
+    SCOPED_TRACE(item.key());
+    ASSERT_TRUE(r.has_subset(item.key()));
+    const Metrics& m = r.subset(item.key());
+    const Json& g = item.value();
+    EXPECT_EQ(m.n, g.at("n").get<long long>());
+    EXPECT_NEAR(m.accuracy, g.at("accuracy").get<double>(), kTol);
+    EXPECT_NEAR(m.macro_f1, g.at("macro_f1").get<double>(), kTol);
+    EXPECT_NEAR(m.weighted_f1, g.at("weighted_f1").get<double>(), kTol);
+    for (Coherence k : {Coherence::kC, Coherence::kE, Coherence::kN}) {
+      const Json& pc = g.at("per_class").at(to_string(k));
+      EXPECT_NEAR(m.of(k).precision, pc.at("precision").get<double>(), kTol) << to_string(k);
+      EXPECT_NEAR(m.of(k).recall, pc.at("recall").get<double>(), kTol) << to_string(k);
+      EXPECT_NEAR(m.of(k).f1, pc.at("f1").get<double>(), kTol) << to_string(k);
+    }
+    for (int gi = 0; gi < kNumCoherence; ++gi) {
+      for (int p = 0; p < kNumCoherence; ++p) {
+        EXPECT_EQ(m.confusion[gi][p], g.at("confusion").at("matrix").at(gi).at(p).get<long long>());
+      }
+    }
+  }
+}
+
+// One RoboFail training pair and one novel counterfactual pair, evaluated with `novel`.
+EvalResult two_source_result(bool with_training = true) {
+  std::vector<PairRecord> data = {
+      {"rf-1_gt_exp", "boil water", "plan", "P0", "H0", "E"},
+      {"boilWater-b-autogen_dropped_e", "boil water", "plan", "P4", "H9", "N"},
+  };
+  EvalOptions o;
+  if (with_training) o.training_pairs = PairKeys{{"P0", "H0"}};
+  return evaluate(data, {Coherence::kE, Coherence::kN}, o);
+}
+
+TEST(ReportJson, ExtraSubsetsRoundTripAndUnknownOnesAreRefused) {
+  EvalResult r = two_source_result();
+  Json j = Json::parse(report_json(r).dump());  // Json sorts keys: order must be restored
+  EvalResult back = parse_report_json(j, "report.json");
+  EXPECT_EQ(back.subset_names(), r.subset_names());
+  expect_same(back.subset("novel"), r.subset("novel"));
+  j["subsets"]["family-typo"] = j["subsets"]["novel"];
+  EXPECT_NE(testing::user_error_of([&] {
+              parse_report_json(j, "report.json");
+            }).find("unknown subset \"family-typo\""),
+            std::string::npos);
+}
+
+TEST(ReportMarkdown, ListsTheExtraSubsets) {
+  EvalResult r = two_source_result();
+  ReportInfo info;
+  info.training_source = "train.csv";
+  std::string md = report_markdown(r, info);
+  EXPECT_NE(md.find("| novel | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| family:dropped\\_e | 1 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("`train.csv`"), std::string::npos);
+  EXPECT_LT(md.find("Table IV"), md.find("| novel |"));
+  EvalResult without = two_source_result(/*with_training=*/false);
+  EXPECT_NE(report_markdown(without, info).find("`novel` is not reported"), std::string::npos);
 }
 
 TEST(ReportMarkdown, ShowsPaperTablesBesideOurs) {

@@ -1,8 +1,11 @@
 #include "eval/run_eval.h"
 
+#include <fmt/format.h>
+
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/run_info.h"
+#include "datagen/pairs.h"
 #include "eval/model_predictions.h"
 #include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
@@ -38,6 +41,28 @@ std::string default_system_name(const EvalCommandOptions& o) {
 }
 
 }  // namespace
+
+std::string recorded_training_file(const std::string& model_dir) {
+  for (fs::path dir : {fs::path(model_dir), fs::path(model_dir).parent_path()}) {
+    const fs::path info = dir / "run_info.json";
+    if (dir.empty() || !fs::is_regular_file(info)) continue;
+    Json doc;
+    try {
+      doc = read_json_file(info.string());
+    } catch (const UserError&) {
+      continue;  // not ours to judge here; the model loader reads what it needs
+    }
+    const Json* train = nullptr;
+    if (doc.contains("config") && doc["config"].is_object() && doc["config"].contains("data") &&
+        doc["config"]["data"].is_object() && doc["config"]["data"].contains("train")) {
+      train = &doc["config"]["data"]["train"];
+    }
+    if (train != nullptr && train->is_string() && fs::is_regular_file(train->get<std::string>())) {
+      return train->get<std::string>();
+    }
+  }
+  return "";
+}
 
 void write_eval_outputs(const fs::path& dir,
                         const EvalResult& result,
@@ -95,7 +120,22 @@ EvalResult run_eval(const EvalCommandOptions& o, const std::string& command) {
     w.info.predictions_source = o.predictions_path;
     labels = read_predictions_jsonl(o.predictions_path, data);
   }
-  EvalResult result = evaluate(data, labels, o.eval);
+  EvalOptions eval_options = o.eval;
+  std::vector<std::string> train_paths = o.train_paths;
+  if (train_paths.empty() && !o.model_dir.empty()) {
+    std::string recorded = recorded_training_file(o.model_dir);
+    if (!recorded.empty()) train_paths.push_back(recorded);
+  }
+  if (!train_paths.empty()) {
+    PairKeys keys;
+    for (const std::string& path : train_paths) {
+      PairKeys more = pair_keys(datagen::read_pairs_file(path));
+      keys.insert(more.begin(), more.end());
+    }
+    eval_options.training_pairs = std::move(keys);
+    w.info.training_source = fmt::format("{}", fmt::join(train_paths, "`, `"));
+  }
+  EvalResult result = evaluate(data, labels, eval_options);
 
   w.command = command;
   w.config = {
@@ -106,7 +146,8 @@ EvalResult run_eval(const EvalCommandOptions& o, const std::string& command) {
       {"batch_size", o.batch_size},
       {"max_length", o.max_length},
       {"name", w.info.system_name},
-      {"unseen_task_types", o.eval.unseen_task_types}};
+      {"unseen_task_types", o.eval.unseen_task_types},
+      {"train", train_paths}};
   write_eval_outputs(o.out_dir, result, w);
   return result;
 }

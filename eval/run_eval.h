@@ -41,8 +41,16 @@ struct EvalCommandOptions {
   int max_length = 512;          // truncation length in tokens, specials included (model runs)
   std::string system_name;       // our row's name; empty = the model folder's or file's name
   EvalOptions eval;              // subset definitions
-  bool force = false;            // replace out_dir even when it is not a previous eval output
+  // Training data for the `novel` subset: split TSVs or JSON datasets, their pairs united;
+  // empty: the training file recorded in the model's run_info.json (--model), if any.
+  std::vector<std::string> train_paths;
+  bool force = false;  // replace out_dir even when it is not a previous eval output
 };
+
+/// The training file a model folder's run records: data.train of the run_info.json of `model_dir`
+/// or of its parent (a run's best/ or checkpoint-<step>/), when that file still exists; empty
+/// otherwise.
+std::string recorded_training_file(const std::string& model_dir);
 
 /// Runs `cohex eval`: reads the data, gets predictions (by running the model through
 /// model/predict.h, whose labels are mapped to E/N/C by name, or from the predictions file),

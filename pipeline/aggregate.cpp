@@ -34,11 +34,81 @@ std::string cell(const std::vector<double>& values) {
   return fmt::format("{:.2f} ± {:.2f}", ms.mean, ms.std);
 }
 
+// The subsets the runs report (every run of an experiment has the same: one test split, one
+// `novel` reference), in report order; the paper's when nothing ran.
+std::vector<std::string> subset_names_of(const ExperimentSummary& summary) {
+  for (const auto& s : summary.systems) {
+    if (!s.skipped && !s.runs.empty()) return s.runs.front().eval.subset_names();
+  }
+  return eval::kSubsetNames;
+}
+
+bool is_paper_subset(const std::string& name) {
+  return std::find(eval::kSubsetNames.begin(), eval::kSubsetNames.end(), name) !=
+         eval::kSubsetNames.end();
+}
+
 std::vector<Coherence> gold_of(const std::vector<PairRecord>& test) {
   std::vector<Coherence> gold;
   gold.reserve(test.size());
   for (const auto& p : test) gold.push_back(*parse_coherence(p.label));
   return gold;
+}
+
+// The subsets beyond the paper (issue 15): novel and the sources with per-class cells, then the
+// failure families as one macro-F1 table (rows families, columns systems).
+void append_extra_subsets(std::string* md, const ExperimentSummary& summary) {
+  std::vector<std::string> families;
+  const SystemResult* first = nullptr;
+  for (const auto& s : summary.systems) {
+    if (!s.skipped && !s.runs.empty() && first == nullptr) first = &s;
+  }
+  if (first == nullptr) return;
+  auto n_of = [&](const std::string& name) { return first->runs.front().eval.subset(name).n; };
+  for (const auto& name : subset_names_of(summary)) {
+    if (is_paper_subset(name)) continue;
+    if (name.rfind(eval::kFamilySubsetPrefix, 0) == 0) {
+      families.push_back(name);
+      continue;
+    }
+    if (name == eval::kNovelSubset) {
+      *md += fmt::format(
+          "## `novel` — test pairs that no system trained on (n = {})\n\n"
+          "Test pairs whose premise and hypothesis are not both those of a pair in the "
+          "training split, the generated data or an added file (the paper's test split "
+          "shares 91 pairs with its train.csv).\n\n",
+          n_of(name));
+    } else {
+      *md += fmt::format("## `{}` (n = {})\n\n", name, n_of(name));
+    }
+    *md += "| System | ⊥ (C) | ⊨ (E) | ⊭ (N) | Macro-F1 |\n|---|---|---|---|---|\n";
+    for (const auto& s : summary.systems) {
+      if (s.skipped) continue;
+      *md +=
+          fmt::format("| {} | {} | {} | {} | {} |\n", s.name, cell(collect(s, name, Coherence::kC)),
+                      cell(collect(s, name, Coherence::kE)), cell(collect(s, name, Coherence::kN)),
+                      cell(collect(s, name, std::nullopt)));
+    }
+    *md += "\n";
+  }
+  if (families.empty()) return;
+  *md += "## Counterfactual test pairs by failure family (macro-F1)\n\n| Family | n |";
+  std::string rule = "|---|---|";
+  for (const auto& s : summary.systems) {
+    if (s.skipped) continue;
+    *md += " " + s.name + " |";
+    rule += "---|";
+  }
+  *md += "\n" + rule + "\n";
+  for (const auto& name : families) {
+    *md += fmt::format("| {} | {} |", name.substr(std::string(eval::kFamilySubsetPrefix).size()),
+                       n_of(name));
+    for (const auto& s : summary.systems) {
+      if (!s.skipped) *md += " " + cell(collect(s, name, std::nullopt)) + " |";
+    }
+    *md += "\n";
+  }
+  *md += "\n";
 }
 
 }  // namespace
@@ -115,8 +185,9 @@ OrderedJson results_json(const ExperimentSummary& summary) {
     js["seeds"] = OrderedJson::array();
     for (const auto& r : s.runs) js["seeds"].push_back(r.seed);
     OrderedJson subsets;
-    for (const auto& name : eval::kSubsetNames) {
+    for (const auto& name : subset_names_of(summary)) {
       OrderedJson sub;
+      sub["n"] = s.runs.empty() ? 0 : s.runs.front().eval.subset(name).n;
       for (Coherence c : kOrder) {
         auto v = collect(s, name, c);
         MeanStd ms = mean_std(v);
@@ -178,6 +249,8 @@ std::string results_markdown(const ExperimentSummary& summary) {
     if (!any_ran) md += "\n(no system ran: see the skipped systems below)\n";
     md += "\n";
   }
+
+  append_extra_subsets(&md, summary);
 
   md += "## Macro-F1 confidence intervals (Table I subset)\n\n";
   md += fmt::format(

@@ -26,16 +26,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-bool is_counterfactual(const PairRecord& p) {
-  return p.task_id.find("autogen") != std::string::npos;
-}
-
-// The failure family of a counterfactual task_id: the suffix after "autogen_".
-std::string family_of(const std::string& task_id) {
-  auto pos = task_id.find("autogen_");
-  return pos == std::string::npos ? "" : task_id.substr(pos + 8);
-}
-
 // A folder name for a system: letters and digits kept, runs of anything else → '-'.
 std::string slug(const std::string& name) {
   std::string out;
@@ -82,16 +72,15 @@ SplitPaths prepare_split(const ExperimentConfig& config, const fs::path& out_dir
 
 }  // namespace
 
-// The experiment's generated dataset, <out>/data/generated.json, made once (issue 6 ablation).
-static std::string prepare_generated(const ExperimentConfig& config, const fs::path& out_dir) {
-  if (config.generate.config.empty()) return "";
-  const fs::path path = out_dir / "data" / "generated.json";
+// A generated dataset at `path` (<out>/data/generated*.json), made once (issue 6 ablation).
+static std::string prepare_generated(const GeneratedDataConfig& g, const fs::path& path) {
+  if (g.config.empty()) return "";
   if (fs::exists(path)) return path.string();
   datagen::DatagenOptions d;
-  d.config = config.generate.config;
+  d.config = g.config;
   d.out = path.string();
-  if (config.generate.seed >= 0) d.seed = static_cast<uint64_t>(config.generate.seed);
-  if (config.generate.count > 0) d.count = config.generate.count;
+  if (g.seed >= 0) d.seed = static_cast<uint64_t>(g.seed);
+  if (g.count > 0) d.count = g.count;
   fs::create_directories(path.parent_path());
   datagen::GenerationReport report = datagen::run_datagen(d);
   std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
@@ -116,7 +105,7 @@ static std::string prepare_scratch_model(const ExperimentConfig& config,
     }
   };
   add_texts(read_pairs_tsv(train_split));
-  if (!generated.empty()) add_texts(read_extra_pairs(generated));
+  if (!generated.empty()) add_texts(datagen::read_pairs_file(generated));
   model::DebertaV3VocabOptions vo;
   vo.vocab_size = config.vocabulary.size;
   Progress progress("vocabulary", 1);
@@ -129,27 +118,18 @@ static std::string prepare_scratch_model(const ExperimentConfig& config,
   return (dir / "config.json").string();
 }
 
-std::vector<PairRecord> read_extra_pairs(const std::string& path) {
-  if (fs::path(path).extension() != ".json") return read_pairs_tsv(path);
-  std::vector<PairRecord> pairs;
-  for (const auto& t : datagen::read_triplets_json(path)) {
-    auto two = datagen::triplet_pairs(t);
-    pairs.insert(pairs.end(), two.begin(), two.end());
-  }
-  return pairs;
-}
-
 std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
                                            const TrainDataFilter& filter,
                                            long long seed,
-                                           const std::string& generated) {
+                                           const std::string& generated,
+                                           const std::string& system_generated) {
   std::vector<PairRecord> kept;
   for (const auto& p : train) {
-    const bool cf = is_counterfactual(p);
+    const bool cf = eval::is_counterfactual_pair(p);
     if (filter.exclude == "counterfactual" && cf) continue;
     if (filter.exclude == "robofail" && !cf) continue;
     if (cf && !filter.families.empty()) {
-      const std::string fam = family_of(p.task_id);
+      const std::string fam = eval::counterfactual_family(p.task_id);
       if (std::find(filter.families.begin(), filter.families.end(), fam) == filter.families.end()) {
         continue;
       }
@@ -161,8 +141,12 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
     if (generated.empty()) throw UserError("train_data.add_generated: no generated dataset");
     extras.push_back(generated);
   }
+  if (!filter.generate.config.empty()) {
+    if (system_generated.empty()) throw UserError("train_data.generate: no generated dataset");
+    extras.push_back(system_generated);
+  }
   for (const auto& extra : extras) {
-    auto more = read_extra_pairs(extra);
+    auto more = datagen::read_pairs_file(extra);
     kept.insert(kept.end(), more.begin(), more.end());
   }
   if (filter.fraction < 1.0 && !kept.empty()) {
@@ -177,6 +161,52 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
   }
   if (kept.empty()) throw UserError("train_data filter keeps no training pairs");
   return kept;
+}
+
+void check_unseen_stay_unseen(const std::vector<PairRecord>& train,
+                              const std::vector<std::string>& unseen_task_types,
+                              const std::string& where) {
+  std::map<std::string, int> leaked;
+  for (const PairRecord& p : train) {
+    if (std::find(unseen_task_types.begin(), unseen_task_types.end(), p.task_type) !=
+        unseen_task_types.end()) {
+      ++leaked[p.task_type];
+    }
+  }
+  if (leaked.empty()) return;
+  std::vector<std::string> parts;
+  for (const auto& [type, n] : leaked) parts.push_back(fmt::format("{} of \"{}\"", n, type));
+  throw UserError(fmt::format(
+      "{}: the training data holds {} pair(s) of task types that the evaluated `unseen` subset "
+      "(Table IV) holds out: {}; unseen task types must never be trained on (give the generator "
+      "config \"exclude_task_types\", or change the experiment's \"unseen_task_types\")",
+      where,
+      [&] {
+        int n = 0;
+        for (const auto& kv : leaked) n += kv.second;
+        return n;
+      }(),
+      fmt::join(parts, ", ")));
+}
+
+void check_generator_keeps_unseen_out(const std::string& generator_config,
+                                      const std::vector<std::string>& unseen_task_types,
+                                      const std::string& where) {
+  const datagen::GeneratorConfig g = datagen::read_generator_config(generator_config);
+  const std::vector<datagen::TaskSpec> library = datagen::read_generator_library(g);
+  std::vector<std::string> leaked;
+  for (const datagen::TaskSpec* t : datagen::selected_tasks(g, library)) {
+    if (std::find(unseen_task_types.begin(), unseen_task_types.end(), t->name) !=
+        unseen_task_types.end()) {
+      leaked.push_back(t->name);
+    }
+  }
+  if (leaked.empty()) return;
+  throw UserError(fmt::format(
+      "{}: generator config {} draws the task type(s) {}, which the evaluated `unseen` subset "
+      "(Table IV) holds out; add them to its \"exclude_task_types\" (unseen task types must "
+      "never be trained on)",
+      where, generator_config, fmt::join(leaked, ", ")));
 }
 
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir) {
@@ -219,6 +249,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                      {"seed", config.generate.seed},
                      {"count", config.generate.count}};
   cfg["vocabulary"] = {{"size", config.vocabulary.size}};
+  cfg["unseen_task_types"] = config.unseen_task_types;
   cfg["systems"] = OrderedJson::array();
   for (const auto& s : config.systems) {
     cfg["systems"].push_back({{"name", s.name},
@@ -229,6 +260,16 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                               {"recipe", s.recipe},
                               {"set", s.set},
                               {"max_length", s.max_length},
+                              {"train_data",
+                               {{"exclude", s.train_data.exclude},
+                                {"families", s.train_data.families},
+                                {"fraction", s.train_data.fraction},
+                                {"add", s.train_data.add},
+                                {"add_generated", s.train_data.add_generated},
+                                {"generate",
+                                 {{"config", s.train_data.generate.config},
+                                  {"seed", s.train_data.generate.seed},
+                                  {"count", s.train_data.generate.count}}}}},
                               {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());
@@ -257,18 +298,56 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     status("experiment {}: {:<40} {}\n", config.name, s.name,
            s.skipped ? "SKIPPED — " + s.skip_reason : s.mode);
   }
+  // Unseen task types stay unseen (issue 15, item 4): refuse a generator that could draw one
+  // before anything runs, a dry run included.
+  if (!config.generate.config.empty()) {
+    bool used = false;
+    for (const auto& s : config.systems) used |= s.train_data.add_generated;
+    if (used) {
+      check_generator_keeps_unseen_out(config.generate.config, config.unseen_task_types,
+                                       "generate");
+    }
+  }
+  for (const auto& s : config.systems) {
+    if (!s.train_data.generate.config.empty()) {
+      check_generator_keeps_unseen_out(s.train_data.generate.config, config.unseen_task_types,
+                                       s.source + ": train_data.generate");
+    }
+  }
   if (options.dry_run) return summary;
 
   bool any = false;
   for (bool r : runnable) any |= r;
   SplitPaths split;
   std::string generated;
+  std::vector<std::string> system_generated(config.systems.size());
+  std::vector<std::string> novel_reference;
   if (any) {
     claim_output_dir(out_dir, out_rule);
     split = prepare_split(config, out_dir);
-    generated = prepare_generated(config, out_dir);
+    generated = prepare_generated(config.generate, out_dir / "data" / "generated.json");
+    for (size_t i = 0; i < config.systems.size(); ++i) {
+      const SystemConfig& sys = config.systems[i];
+      if (!runnable[i] || sys.train_data.generate.config.empty()) continue;
+      system_generated[i] = prepare_generated(
+          sys.train_data.generate, out_dir / "data" / ("generated-" + slug(sys.name) + ".json"));
+    }
     summary.test_source = split.test;
     summary.test = read_pairs_tsv(split.test);
+    // `novel` (issue 15): the test pairs that no system can have trained on, one subset for
+    // every system so that rows compare: not in the split's train file, the generated data or
+    // any added file (before filtering, a superset of every system's training pairs).
+    novel_reference.push_back(split.train);
+    if (!generated.empty()) novel_reference.push_back(generated);
+    for (const std::string& g : system_generated) {
+      if (!g.empty()) novel_reference.push_back(g);
+    }
+    for (const auto& sys : config.systems) {
+      for (const auto& a : sys.train_data.add) {
+        if (std::find(novel_reference.begin(), novel_reference.end(), a) == novel_reference.end())
+          novel_reference.push_back(a);
+      }
+    }
   }
 
   // SIGINT/SIGTERM: the training in progress stops after its step with a checkpoint; between
@@ -305,10 +384,14 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
       if (sys.mode == "fine-tune") {
         std::string train_path = split.train;
         if (!sys.train_data.is_identity()) {
-          auto pairs =
-              filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed, generated);
+          auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed,
+                                          generated, system_generated[i]);
+          check_unseen_stay_unseen(pairs, config.unseen_task_types, sys.source);
           train_path = (run_dir / "train.tsv").string();
           write_pairs_tsv(train_path, pairs);
+        } else {
+          check_unseen_stay_unseen(read_pairs_tsv(split.train), config.unseen_task_types,
+                                   sys.source + " (training split " + split.train + ")");
         }
         std::vector<std::string> overrides = sys.set;
         overrides.push_back("model.init=" + model_dir);
@@ -346,6 +429,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
       eo.max_length = eval_max_length;
       eo.out_dir = (run_dir / "eval").string();
       eo.system_name = sys.name;
+      eo.eval.unseen_task_types = config.unseen_task_types;
+      eo.train_paths = novel_reference;
       eo.force = true;  // as for training: inside the experiment's claimed folder
       RunResult run;
       run.seed = seed;

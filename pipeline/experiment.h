@@ -24,15 +24,25 @@ struct ExperimentRunOptions {
 
 /// Keeps the training pairs `filter` selects (see TrainDataFilter); `seed` drives the
 /// stratified fraction sample (numpy-compatible RandomState, as the paper split). `generated`
-/// is the experiment's generated dataset (JSON), appended when filter.add_generated.
+/// is the experiment's generated dataset (JSON), appended when filter.add_generated;
+/// `system_generated` the system's own (filter.generate), appended when it is configured.
 std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
                                            const TrainDataFilter& filter,
                                            long long seed,
-                                           const std::string& generated = "");
+                                           const std::string& generated = "",
+                                           const std::string& system_generated = "");
 
-/// The pairs of an extra training file: a split TSV, or (.json) a dataset in the authors'
-/// schema whose triplets give their observation and plan pairs (datagen/pairs.h).
-std::vector<PairRecord> read_extra_pairs(const std::string& path);
+/// Refuses (UserError naming `where`) training pairs of a task type in `unseen_task_types`:
+/// the `unseen` subset (Table IV) must hold task types that no training data has seen.
+void check_unseen_stay_unseen(const std::vector<PairRecord>& train,
+                              const std::vector<std::string>& unseen_task_types,
+                              const std::string& where);
+
+/// The same check on a generator config before anything is generated: UserError when it can
+/// draw a task of an unseen type (add them to its exclude_task_types).
+void check_generator_keeps_unseen_out(const std::string& generator_config,
+                                      const std::vector<std::string>& unseen_task_types,
+                                      const std::string& where);
 
 /// The folder a system's checkpoint is expected in: `model` if absolute or an existing
 /// relative path, else models_dir/model. For an architecture system: its architecture file.

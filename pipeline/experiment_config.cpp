@@ -16,6 +16,22 @@ std::string resolve_data_path(const std::string& path, const std::string& dir) {
   return (fs::path(dir) / p).lexically_normal().string();
 }
 
+static void parse_generated_config(const Json& doc,
+                                   const std::string& source,
+                                   const std::string& dir,
+                                   GeneratedDataConfig* g) {
+  JsonFields f(doc, source);
+  f.get("config", &g->config);
+  f.get("seed", &g->seed);
+  f.get("count", &g->count);
+  f.finish();
+  if (!g->config.empty()) g->config = resolve_data_path(g->config, dir);
+  if (g->count < 0) throw UserError(source + ": count must be >= 0");
+  if (g->config.empty() && (g->count != 0 || g->seed != -1)) {
+    throw UserError(source + ": seed and count need a \"config\" (a generator config)");
+  }
+}
+
 SystemConfig parse_system_config(const Json& doc,
                                  const std::string& source,
                                  const std::string& dir) {
@@ -38,7 +54,9 @@ SystemConfig parse_system_config(const Json& doc,
   t.get("fraction", &s.train_data.fraction);
   t.get("add", &s.train_data.add);
   t.get("add_generated", &s.train_data.add_generated);
+  const Json& generate = t.object("generate");
   t.finish();
+  parse_generated_config(generate, source + ": train_data.generate", dir, &s.train_data.generate);
   if (s.mode != "zero-shot" && s.mode != "fine-tune") {
     throw UserError(source + ": key \"mode\" must be zero-shot or fine-tune, got \"" + s.mode +
                     "\"");
@@ -83,6 +101,7 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   f.get("models_dir", &c.models_dir);
   f.get("output_dir", &c.output_dir);
   f.get("bootstrap_samples", &c.bootstrap_samples);
+  f.get("unseen_task_types", &c.unseen_task_types);
   const Json& data = f.object("data");
   const Json& generate = f.object("generate");
   const Json& vocabulary = f.object("vocabulary");
@@ -96,13 +115,7 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   d.get("cf", &c.data.cf);
   d.get("split_seed", &c.data.split_seed);
   d.finish();
-  JsonFields g(generate, path + ": generate");
-  g.get("config", &c.generate.config);
-  g.get("seed", &c.generate.seed);
-  g.get("count", &c.generate.count);
-  g.finish();
-  if (!c.generate.config.empty()) c.generate.config = resolve_data_path(c.generate.config, dir);
-  if (c.generate.count < 0) throw UserError(path + ": generate.count must be >= 0");
+  parse_generated_config(generate, path + ": generate", dir, &c.generate);
   JsonFields v(vocabulary, path + ": vocabulary");
   v.get("size", &c.vocabulary.size);
   v.finish();

@@ -9,6 +9,16 @@
 
 namespace cohex::pipeline {
 
+/// A counterfactual dataset the experiment generates with `cohex datagen` semantics, once: the
+/// experiment's `generate` section into <output>/data/generated.json (systems append its pairs
+/// with train_data.add_generated), a system's train_data.generate into
+/// <output>/data/generated-<system>.json (that system's own).
+struct GeneratedDataConfig {
+  std::string config;   // generator config (configs/datagen/*.json); "" = none
+  long long seed = -1;  // generator seed; -1 = the config's
+  int count = 0;        // triplets; 0 = the config's
+};
+
 /// Which pairs of the training split a system trains on (dataset ablations, Sec. V).
 struct TrainDataFilter {
   // "" keeps every pair; "robofail" drops the RoboFail pairs; "counterfactual" drops the
@@ -24,9 +34,13 @@ struct TrainDataFilter {
   std::vector<std::string> add;
   // Append the pairs of the experiment's `generate` dataset (issue 6 ablation).
   bool add_generated = false;
+  // Append the pairs of a dataset generated for this system alone (issue 15 ablation: one
+  // generator setting per row).
+  GeneratedDataConfig generate;
 
   bool is_identity() const {
-    return exclude.empty() && families.empty() && fraction == 1.0 && add.empty() && !add_generated;
+    return exclude.empty() && families.empty() && fraction == 1.0 && add.empty() &&
+           !add_generated && generate.config.empty();
   }
 };
 
@@ -56,14 +70,6 @@ struct ExperimentData {
   long long split_seed = 0;  // random_state of both train_test_split calls
 };
 
-/// A counterfactual dataset the experiment generates with `cohex datagen` semantics, once, into
-/// <output>/data/generated.json; systems append its pairs with train_data.add_generated.
-struct GeneratedDataConfig {
-  std::string config;   // generator config (configs/datagen/*.json); "" = none
-  long long seed = -1;  // generator seed; -1 = the config's
-  int count = 0;        // triplets; 0 = the config's
-};
-
 /// The vocabulary of from-scratch (`architecture`) systems: a DeBERTa-v3-style SentencePiece
 /// model trained once on the training split's texts plus the generated dataset's, so that every
 /// such system shares one tokenizer.
@@ -83,6 +89,9 @@ struct ExperimentConfig {
   std::string models_dir = "models";   // where the hub checkpoints are expected
   std::string output_dir;              // "" = experiments/<name>
   int bootstrap_samples = 1000;        // resamples for the macro-F1 95% CI; 0 = none
+  // Task types of the `unseen` subset (Table IV); no training pair of a fine-tuned system may
+  // have one (the experiment refuses to run otherwise).
+  std::vector<std::string> unseen_task_types = {"make salad", "warm water", "store egg"};
 };
 
 /// Reads an experiment file. `systems` entries are file names (relative to the experiment file)

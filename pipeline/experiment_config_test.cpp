@@ -36,8 +36,10 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
     "systems": [
       {"name": "A", "model": "m", "mode": "zero-shot", "max_length": 128},
       {"name": "B", "architecture": "arch.json", "mode": "fine-tune", "recipe": "r.json",
-       "train_data": {"exclude": "counterfactual", "add_generated": true, "fraction": 0.5}}
-    ]})");
+       "train_data": {"exclude": "counterfactual", "add_generated": true, "fraction": 0.5}},
+      {"name": "C", "model": "m", "mode": "fine-tune", "recipe": "r.json",
+       "train_data": {"generate": {"config": "own.json", "count": 6200, "seed": 9}}}
+    ], "unseen_task_types": ["cook egg"]})");
   const fs::path dir = path.parent_path();
   ExperimentConfig c = load_experiment_config(path.string());
   EXPECT_EQ(c.name, "x");
@@ -46,7 +48,12 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
   EXPECT_EQ(c.generate.config, (dir / "gen.json").string());
   EXPECT_EQ(c.generate.count, 10);
   EXPECT_EQ(c.vocabulary.size, 500);
-  ASSERT_EQ(c.systems.size(), 2u);
+  ASSERT_EQ(c.systems.size(), 3u);
+  EXPECT_EQ(c.unseen_task_types, std::vector<std::string>{"cook egg"});
+  EXPECT_EQ(c.systems[2].train_data.generate.config, (dir / "own.json").string());
+  EXPECT_EQ(c.systems[2].train_data.generate.count, 6200);
+  EXPECT_EQ(c.systems[2].train_data.generate.seed, 9);
+  EXPECT_FALSE(c.systems[2].train_data.is_identity());
   EXPECT_EQ(c.systems[0].max_length, 128);
   EXPECT_EQ(c.systems[0].model, "m");  // relative to models_dir, not to the file
   EXPECT_EQ(c.systems[1].architecture, (dir / "arch.json").string());
@@ -106,6 +113,20 @@ TEST(ExperimentConfig, RulesBetweenKeys) {
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "vocabulary": {"size": 2},
                          "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
                 .find("vocabulary.size"),
+            std::string::npos);
+  // A system's own generated data needs a generator config; unknown keys in it are refused.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "fine-tune",
+                                      "recipe": "r.json",
+                                      "train_data": {"generate": {"count": 10}}}]})")
+                .find("train_data.generate: seed and count need a \"config\""),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "fine-tune",
+                                      "recipe": "r.json",
+                                      "train_data": {"generate": {"config": "g.json",
+                                                                  "size": 10}}}]})")
+                .find("unknown key \"size\""),
             std::string::npos);
   // A wrong type names the key.
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "seeds": "0",

@@ -12,6 +12,7 @@
 #include "core/pair_record.h"
 #include "eval/metrics.h"
 #include "eval/report.h"
+#include "eval/run_eval.h"
 #include "tests/testing.h"
 #include "tests/xml_check.h"
 
@@ -57,14 +58,28 @@ TEST(EvalIntegration, PredictionsFileOnTestSplit) {
   write_file_atomic(preds, predictions_text(data, predicted));
   fs::path out = tmp / "report";
 
+  const std::string train_csv = (fs::path(test_csv()).parent_path() / "train.csv").string();
   auto r = run_cohex("eval --data " + shell_quote(test_csv()) + " --predictions " +
                      shell_quote(preds.string()) + " --out " + shell_quote(out.string()) +
-                     " --name Ours");
+                     " --name Ours --train " + shell_quote(train_csv));
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   Json report = read_json_file((out / "report.json").string());
   const Json& subsets = report.at("subsets");
-  EXPECT_EQ(subsets.size(), 5u);
+  // Five paper subsets, novel, two sources, ten families.
+  EXPECT_EQ(subsets.size(), 18u);
+  // The measured facts of issue 15: 91 of the 364 test pairs also occur in train.csv; 253
+  // CounterFactual and 111 RoboFail pairs.
+  EXPECT_EQ(subsets.at("novel").at("n"), 364 - 91);
+  EXPECT_EQ(subsets.at("source:counterfactual").at("n"), 253);
+  EXPECT_EQ(subsets.at("source:robofail").at("n"), 111);
+  EXPECT_EQ(subsets.at("family:action-failed_c").at("n"), 41);
+  EXPECT_EQ(subsets.at("family:missing_c").at("n"), 16);
+  long long family_total = 0;
+  for (const auto& item : subsets.items()) {
+    if (item.key().rfind("family:", 0) == 0) family_total += item.value().at("n").get<long long>();
+  }
+  EXPECT_EQ(family_total, 253);
   EXPECT_EQ(subsets.at("all").at("n"), 364);
   EXPECT_EQ(subsets.at("plan").at("n"), 180);
   EXPECT_EQ(subsets.at("observation").at("n"), 184);
@@ -72,9 +87,12 @@ TEST(EvalIntegration, PredictionsFileOnTestSplit) {
   EXPECT_GT(subsets.at("triplet").at("n").get<int>(), 0);
 
   // The file's numbers are eval/metrics' numbers on the same labels, for every subset.
-  eval::EvalResult expected = eval::evaluate(data, predicted);
+  eval::EvalOptions with_train;
+  with_train.training_pairs = eval::pair_keys(read_pairs_tsv(train_csv));
+  eval::EvalResult expected = eval::evaluate(data, predicted, with_train);
   eval::EvalResult got = eval::parse_report_json(report, "report.json");
-  for (const std::string& name : eval::kSubsetNames) {
+  ASSERT_EQ(got.subset_names(), expected.subset_names());
+  for (const std::string& name : expected.subset_names()) {
     SCOPED_TRACE(name);
     const eval::Metrics& e = expected.subset(name);
     const eval::Metrics& g = got.subset(name);
@@ -99,8 +117,9 @@ TEST(EvalIntegration, PredictionsFileOnTestSplit) {
   EXPECT_GT(got.subset("all").accuracy, 0.7);
 
   std::string md = read_file(out / "report.md");
-  for (const char* s : {"Table I", "Table IV", "| Ours (paper) | 0.87 | 0.85 | 0.91 | 0.87 |",
-                        "Δ this run − paper Ours"}) {
+  for (const char* s :
+       {"Table I", "Table IV", "| Ours (paper) | 0.87 | 0.85 | 0.91 | 0.87 |",
+        "Δ this run − paper Ours", "| novel | 273 |", "| source:counterfactual | 253 |"}) {
     EXPECT_NE(md.find(s), std::string::npos) << s;
   }
   for (const char* svg : {"confusion.svg", "f1.svg"}) {
@@ -113,10 +132,38 @@ TEST(EvalIntegration, PredictionsFileOnTestSplit) {
   EXPECT_NE(info.at("command").get<std::string>().find("cohex eval"), std::string::npos);
   EXPECT_FALSE(fs::exists(out / "predictions.jsonl"));  // no model was run
 
-  // A second run replaces the report folder.
+  EXPECT_EQ(info.at("config").at("train"), Json::array({train_csv}));
+
+  // A second run replaces the report folder; without --train there is no `novel`.
   auto again = run_cohex("eval --data " + shell_quote(test_csv()) + " --predictions " +
                          shell_quote(preds.string()) + " --out " + shell_quote(out.string()));
   ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_FALSE(read_json_file((out / "report.json").string()).at("subsets").contains("novel"));
+
+  // A training file that does not exist is a user error, and the report is left as it was.
+  auto missing = run_cohex("eval --data " + shell_quote(test_csv()) + " --predictions " +
+                           shell_quote(preds.string()) + " --out " + shell_quote(out.string()) +
+                           " --train " + shell_quote((tmp / "nope.csv").string()));
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("nope.csv"), std::string::npos) << missing.output;
+}
+
+// `novel` without --train: the training file a run recorded in run_info.json (the model folder's
+// own, or its parent's for a run's best/), and nothing when the recorded file is gone.
+TEST(EvalIntegration, RecordedTrainingFileDefinesNovel) {
+  fs::path tmp = testing::make_temp_dir("eval-it-recorded");
+  fs::create_directories(tmp / "run" / "best");
+  write_file_atomic(tmp / "train.tsv", "x");
+  write_file_atomic(tmp / "run" / "run_info.json",
+                    Json({{"command", "cohex train"},
+                          {"config", {{"data", {{"train", (tmp / "train.tsv").string()}}}}}})
+                        .dump());
+  EXPECT_EQ(eval::recorded_training_file((tmp / "run" / "best").string()),
+            (tmp / "train.tsv").string());
+  EXPECT_EQ(eval::recorded_training_file((tmp / "run").string()), (tmp / "train.tsv").string());
+  fs::remove(tmp / "train.tsv");
+  EXPECT_EQ(eval::recorded_training_file((tmp / "run" / "best").string()), "");
+  EXPECT_EQ(eval::recorded_training_file(tmp.string()), "");
 }
 
 TEST(EvalIntegration, BadPredictionsAreUserErrorsNamingTheLine) {

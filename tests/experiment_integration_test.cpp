@@ -84,6 +84,74 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   }
   EXPECT_EQ(skipped, std::set<std::string>{"Not downloaded"});
   EXPECT_TRUE(fs::exists(out / "run_info.json"));
+
+  // Issue 15: "Ours" trains on a dataset generated for it alone; `novel` excludes the test pairs
+  // of the training split (91 of 364) and of every generated dataset, the same for every row.
+  EXPECT_TRUE(fs::exists(out / "data" / "generated-ours.json"));
+  for (const char* heading :
+       {"## `novel`", "## `source:robofail` (n = 111)", "## `source:counterfactual` (n = 253)",
+        "## Counterfactual test pairs by failure family"}) {
+    EXPECT_NE(md.find(heading), std::string::npos) << heading << "\n" << md;
+  }
+  long long novel_n = -1;
+  for (const Json& s : systems) {
+    if (s.value("skipped", false)) continue;
+    const long long n = s.at("subsets").at("novel").at("n").get<long long>();
+    if (novel_n < 0) novel_n = n;
+    EXPECT_EQ(n, novel_n) << s.at("name");
+  }
+  EXPECT_GT(novel_n, 200);
+  EXPECT_LE(novel_n, 364 - 91);
+}
+
+// Issue 15, item 4: a configuration whose training data holds a task type of the evaluated
+// `unseen` subset is refused with a clear error — before anything runs for a generator that can
+// draw one (a dry run included), and before training for an added file that holds one.
+TEST(ExperimentIntegration, UnseenTaskTypesInTrainingDataAreRefused) {
+  const fs::path tmp = testing::make_temp_dir("experiment-unseen");
+  testing::coexp_dir();
+  const std::string system =
+      R"("name": "Leaky", "model": "deberta-v3-tiny", "mode": "fine-tune", "recipe": ")" +
+      (testing::source_dir() / "configs/train/paper.json").string() +
+      R"(", "set": ["train.epochs=1"])";
+  auto run = [&](const std::string& name, const std::string& extra, const std::string& flags) {
+    const fs::path config = tmp / (name + ".json");
+    write_file_atomic(config, R"({"name": ")" + name +
+                                  R"(", "data": {"split_dir": "coexp:preprocessed"}, )" + extra);
+    return run_cohex("experiment " + shell_quote(config.string()) + " --models-dir " +
+                     shell_quote(testing::fixtures_dir().string()) + " --out " +
+                     shell_quote((tmp / ("out-" + name)).string()) + flags);
+  };
+  // all-tasks.json draws all ten RoboFail task types, the unseen three among them.
+  const std::string all_tasks = (testing::source_dir() / "configs/datagen/all-tasks.json").string();
+  auto r = run("gen",
+               R"("generate": {"config": ")" + all_tasks + R"(", "count": 10}, "systems": [{)" +
+                   system + R"(, "train_data": {"add_generated": true}}]})",
+               " --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  for (const char* s : {"make salad", "warm water", "store egg", "exclude_task_types"}) {
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+  }
+  r = run("own",
+          R"("systems": [{)" + system + R"(, "train_data": {"generate": {"config": ")" + all_tasks +
+              R"("}}}]})",
+          " --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("train_data.generate"), std::string::npos) << r.output;
+
+  // An added training file with a "make salad" pair: refused before any training step.
+  const fs::path leaky = tmp / "leaky.tsv";
+  write_file_atomic(leaky,
+                    "task_id\ttask_type\tpremise_type\tpremise\thypothesis\tlabel\n"
+                    "makeSalad-1_gt_exp\tmake salad\tplan\tTo make salad, robot has this plan - "
+                    "x.\tIt failed.\tN\n");
+  r = run(
+      "add",
+      R"("systems": [{)" + system + R"(, "train_data": {"add": [")" + leaky.string() + R"("]}}]})",
+      "");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("1 of \"make salad\""), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(tmp / "out-add" / "runs" / "leaky" / "seed-0" / "train"));
 }
 
 TEST(ExperimentIntegration, PaperConfigWithoutCheckpointsListsEverySystemAsSkipped) {
