@@ -5,7 +5,9 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "datagen/dataset.h"
 #include "datagen/family_compare.h"
+#include "datagen/fidelity.h"
 #include "datagen/stats.h"
 
 namespace cohex::cli {
@@ -16,6 +18,12 @@ struct StatsFlags {
   std::string path;
   bool json = false;
   std::string compare;  // a JSON dataset to compare failure families with
+};
+
+struct CompareFlags {
+  std::string reference;  // the reference JSON dataset (the authors' CounterFactual file)
+  std::string generated;  // the generated JSON dataset
+  bool json = false;
 };
 
 }  // namespace
@@ -38,6 +46,27 @@ void add_data_command(CLI::App& app) {
     datagen::DatasetStats s = datagen::file_stats(flags->path);
     if (!flags->compare.empty()) datagen::add_family_comparison(&s, flags->path, flags->compare);
     fmt::print("{}", flags->json ? datagen::format_stats_json(s) : datagen::format_stats_text(s));
+  });
+
+  auto cmp = std::make_shared<CompareFlags>();
+  auto* compare = data->add_subcommand(
+      "compare",
+      "Generator fidelity (issue 15): per failure family, the share of the reference's "
+      "explanation, plan-step and observation sentences whose skeleton (objects, tasks and "
+      "actions as slots) the generated dataset has, and both files' pair labels side by side");
+  compare->add_option("GENERATED", cmp->generated, "the generated JSON dataset (cohex datagen)")
+      ->required();
+  compare
+      ->add_option("--reference", cmp->reference,
+                   "the reference JSON dataset, e.g. ../shared/coexp/CounterFactual_generated.json")
+      ->required();
+  compare->add_flag("--json", cmp->json, "print the coverage as JSON");
+  compare->callback([cmp] {
+    datagen::FidelityReport r = datagen::compare_datasets(
+        datagen::read_triplets_json(cmp->reference), datagen::read_triplets_json(cmp->generated),
+        cmp->reference, cmp->generated);
+    fmt::print("{}",
+               cmp->json ? datagen::format_fidelity_json(r) : datagen::format_fidelity_text(r));
   });
 }
 

@@ -176,9 +176,100 @@ std::string clause(const Injection& inj, int k) {
   return "";
 }
 
+// The authors' templates, read off CounterFactual_generated.json (every explanation of its 620
+// records is one of these with objects, actions and the task filled in; counts per family: 2
+// wrong order, 4 dropped, 4 blocking, 4 action failed, 4 missing).
+std::string authors_sentence(const Injection& inj, const std::string& task, int k) {
+  const EpisodeStep& step = inj.episode.steps.at(static_cast<size_t>(inj.explained_step));
+  const Proposition& c = inj.claim;
+  switch (inj.family) {
+    case Family::kWrongOrder: {
+      // before(p, q): "it p before doing - q" / "q after p".
+      const std::string p = plan_text(inj.claim_written[0]);
+      const std::string q = plan_text(inj.claim_written[1]);
+      if (k == 0) return "The robot fails because it " + p + " before doing - " + q;
+      return "Wrong plan - " + q + " after " + p;
+    }
+    case Family::kDropped: {
+      const std::string x = display_name(c.objects[0]);
+      const std::string y = display_name(step.action.object);
+      switch (k) {
+        case 0:
+          return "dropped " + x + " while moving";
+        case 1:
+          return x + " was dropped by the robot.";
+        case 2:
+          return "Robot failed to keep " + x + " in the gripper while moving to " + y + ".";
+        default:
+          return "The robot failed to do " + task + " because it dropped " + x +
+                 " while moving to " + y;
+      }
+    }
+    case Family::kBlocking: {
+      const std::string b = display_name(c.objects[0]);
+      const std::string t = display_name(c.objects[1]);
+      switch (k) {
+        case 0:
+          return "The robot failed to perform " + to_thor(step.action) + " because " + b +
+                 " is blocking " + t;
+        case 1:
+          return "Robot could not " + plan_text(step.action) + " because " + b + " is blocking " +
+                 t;
+        case 2:
+          return b + " is blocking " + t;
+        default:
+          return t + " is being blocked by " + b;
+      }
+    }
+    case Family::kActionFailed: {
+      const std::string thor = to_thor(step.action);
+      switch (k) {
+        case 0:
+          return "Failed to do " + thor;
+        case 1:
+          return "The robot failed to perform " + task + " because it failed to execute " + thor +
+                 ".";
+        case 2:
+          return "The robot failed to complete " + task + " because it failed to execute " + thor;
+        default:
+          // "did not put_in mug": REFLECT's action name, the first argument's display name.
+          return "The robot failed to perform " + task + " because did not " +
+                 action_name(step.action.kind) + " " + display_name(step.action.object);
+      }
+    }
+    case Family::kMissing: {
+      // missing_before(d, f): d is the missing step, f the step that fails. The first template
+      // names d where it says "execute" and f where it says "did not do", as the authors' file
+      // does (its stray parenthesis kept).
+      const std::string d = plan_text(inj.claim_written[0]);
+      const std::string f = plan_text(inj.claim_written[1]);
+      switch (k) {
+        case 0:
+          return "Robot failed to execute - " + d + ") because it did not do " + f +
+                 " before executing it.";
+        case 1:
+          return "The robot failed because the step of " + d + " is missing before " + f;
+        case 2:
+          return "The robot failed because there is no " + d + " action in the plan before " + f +
+                 ".";
+        default:
+          return "The robot can't " + f + " without doing " + d + " before.";
+      }
+    }
+  }
+  return "";
+}
+
 }  // namespace
 
 int phrasing_count(Family) { return kLeads * kClauses; }
+
+int authors_phrasing_count(Family family) { return family == Family::kWrongOrder ? 2 : 4; }
+
+std::optional<std::string> explain_authors(const Injection& inj, const std::string& task, int k) {
+  if (inj.family == Family::kBlocking && inj.claim.pred == Pred::kOccupied) return std::nullopt;
+  return authors_sentence(inj, task, k % authors_phrasing_count(inj.family));
+}
 
 std::string refinement_template(const std::string& task,
                                 const std::string& action,

@@ -84,6 +84,20 @@ int phrasing_count(Family family);
 /// to complete [TASK] because it was unable to perform [ACTION] at [TIME]".
 std::string explain(const Injection& injection, const std::string& task_name, int phrasing);
 
+/// The number of the authors' explanation templates for a family (issue 15, item 3): the
+/// sentences of their CounterFactual file with objects, actions and the task as slots.
+int authors_phrasing_count(Family family);
+
+/// The explanation of an injection in the authors' template `phrasing` (0 ≤ phrasing <
+/// authors_phrasing_count), with their wording quirks kept ("Failed to do (put_in, Mug,
+/// CoffeeMachine)", "The robot fails because it turn on faucet before doing - put pot in sink",
+/// "Robot failed to execute - pick up mug) because it did not do put mug on countertop before
+/// executing it."). nullopt for an occupied-receptacle claim: the authors' blocking family has
+/// no such sentence (their blocking records all block a pick-up).
+std::optional<std::string> explain_authors(const Injection& injection,
+                                           const std::string& task_name,
+                                           int phrasing);
+
 /// The paper's refinement template with its slots filled (issue 9 reuses it).
 std::string refinement_template(const std::string& task_name,
                                 const std::string& action_text,

@@ -188,6 +188,7 @@ GeneratorConfig parse_generator_config(const Json& doc,
   f.get("extra_objects", &c.extra_objects);
   f.get("seed_plan_share", &c.seed_plan_share);
   f.get("plan_style", &plan_style);
+  f.get("authors_phrasing_share", &c.authors_phrasing_share);
   f.get("max_attempts", &c.max_attempts);
   read_observation_options(f.object("observation"), source + ": observation", &c.observation);
   read_injection_options(f.object("injection"), source + ": injection", &c.injection);
@@ -203,6 +204,9 @@ GeneratorConfig parse_generator_config(const Json& doc,
   if (c.count < 1) throw UserError(source + ": \"count\" must be >= 1");
   if (c.extra_objects < 0) throw UserError(source + ": \"extra_objects\" must be >= 0");
   if (c.max_attempts < 1) throw UserError(source + ": \"max_attempts\" must be >= 1");
+  if (c.authors_phrasing_share < 0 || c.authors_phrasing_share > 1) {
+    throw UserError(source + ": \"authors_phrasing_share\" must be in [0, 1]");
+  }
   if (c.seed_plan_share < 0 || c.seed_plan_share > 1) {
     throw UserError(source + ": \"seed_plan_share\" must be in [0, 1]");
   }
@@ -413,7 +417,17 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
         items.insert(items.begin() + static_cast<long>(rng.index(items.size() + 1)), pool[k]);
     }
     int phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
-    std::string explanation = explain(inj, task.name, phrasing);
+    std::string explanation;
+    std::string phrasing_name = std::to_string(phrasing);
+    // Drawn only when asked for, so that configs without the key generate what they always did.
+    if (config.authors_phrasing_share > 0 && rng.chance(config.authors_phrasing_share)) {
+      int k = static_cast<int>(rng.index(static_cast<size_t>(authors_phrasing_count(cell.family))));
+      if (auto theirs = explain_authors(inj, task.name, k)) {
+        explanation = *theirs;
+        phrasing_name = "authors-" + std::to_string(k);
+      }
+    }
+    if (explanation.empty()) explanation = explain(inj, task.name, phrasing);
     auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
     Coherence label = compose({plan_v.label, obs_v.label});
     Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
@@ -482,8 +496,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     rec.scene_variant = variant_id;
     rec.injection = std::move(inj);
     rec.observation = std::move(items);
-    rec.explanation_phrasing =
-        std::string(family_name(cell.family)) + "/" + std::to_string(phrasing);
+    rec.explanation_phrasing = std::string(family_name(cell.family)) + "/" + phrasing_name;
     records.push_back(std::move(rec));
     if (on_record) on_record(static_cast<int>(records.size()));
     return true;

@@ -42,6 +42,9 @@ struct GeneratorConfig {
   double seed_plan_share = 0.5;                       // with seed episodes: share of records whose
                                                       // plan comes from the seed file
   PlanStyle plan_style = PlanStyle::kCounterfactual;  // wording of plan steps
+  double authors_phrasing_share = 0.0;                // share of explanations in the authors'
+                                                      // templates (explain_authors), the rest in
+                                                      // cohex's phrasings; 0 = cohex's only
   ObservationOptions observation;                     // observation rendering
   InjectionOptions injection;                         // failure injection
   int max_attempts = 400;                             // tries per record before a cell is given up
@@ -72,7 +75,7 @@ struct GeneratedRecord {
   std::string scene_variant;                 // the variant id (or "seed:<k>" for a seed plan)
   Injection injection;                       // the failure, its run and the claim
   std::vector<ObservationItem> observation;  // the rendered observation with its facts
-  std::string explanation_phrasing;          // "<family>/<k>"
+  std::string explanation_phrasing;          // "<family>/<k>" or "<family>/authors-<k>"
 };
 
 /// Totals of a generation run.
