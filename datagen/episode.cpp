@@ -143,9 +143,14 @@ std::string state_sentence(const std::string& name, const std::vector<std::strin
   return name + " (" + join_states(phrases) + ")";
 }
 
-std::string edge_sentence(const GraphEdge& e, bool inverse) {
+std::string edge_sentence(const GraphEdge& e, bool inverse, bool short_form) {
   std::string a = display_name(e.source);
   std::string b = display_name(e.target);
+  if (short_form && e.relation != Relation::kInside && e.relation != Relation::kOnTop) {
+    std::string s = edge_sentence(e, inverse, false);
+    size_t is = s.find(" is ");
+    return is == std::string::npos ? s : s.erase(is, 3);
+  }
   switch (e.relation) {
     case Relation::kInside:
       return a + " is inside " + b;
@@ -259,6 +264,11 @@ std::vector<ObservationItem> observe(const Scene& after,
   shown.insert(support_nb.begin(), support_nb.end());
   shown.insert(spatial_nb.begin(), spatial_nb.end());
 
+  // Drawn only when asked for, so that configs without the option observe what they always did.
+  auto short_form = [&](const GraphEdge& e) {
+    return opt.short_spatial_phrasing > 0 && e.relation != Relation::kInside &&
+           e.relation != Relation::kOnTop && rng->chance(opt.short_spatial_phrasing);
+  };
   std::vector<ObservationItem> items;
   {
     ObservationItem g;
@@ -285,7 +295,7 @@ std::vector<ObservationItem> observe(const Scene& after,
   for (const auto& e : edges) {
     if (!shows_edge(e, args, shown)) continue;
     bool inverse = e.relation != Relation::kInside && rng->chance(opt.inverse_phrasing);
-    items.push_back({edge_sentence(e, inverse), {edge_fact(e)}});
+    items.push_back({edge_sentence(e, inverse, short_form(e)), {edge_fact(e)}});
     mentioned.insert(e.source);
     mentioned.insert(e.target);
   }
@@ -303,7 +313,7 @@ std::vector<ObservationItem> observe(const Scene& after,
     for (const auto& e : edges) {
       if (e.target == kGripperId || shown.count(e.source) || shown.count(e.target)) continue;
       bool inverse = e.relation != Relation::kInside && rng->chance(opt.inverse_phrasing);
-      pool.push_back({edge_sentence(e, inverse), {edge_fact(e)}});
+      pool.push_back({edge_sentence(e, inverse, short_form(e)), {edge_fact(e)}});
     }
     size_t n = std::min(pool.size(), rng->index(static_cast<size_t>(opt.max_distractors) + 1));
     rng->shuffle(&pool);

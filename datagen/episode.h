@@ -78,13 +78,16 @@ struct ObservationItem {
 
 /// How observations are rendered.
 struct ObservationOptions {
-  int max_support_neighbours = 5;  // at most this many neighbours linked by in/on edges
-  int max_spatial_neighbours = 2;  // at most this many linked only by left/right/beside edges
-  int max_distractors = 0;         // up to this many sentences about unrelated objects (the
-                                   // authors' observations carry such context)
-  double inverse_phrasing = 0.3;   // share of edges read backwards ("pot is below egg",
-                                   // "tomato is on the right of pan")
-  bool shuffle = true;             // mix the sentence order (the authors' order varies)
+  int max_support_neighbours = 5;       // at most this many neighbours linked by in/on edges
+  int max_spatial_neighbours = 2;       // at most this many linked only by left/right/beside edges
+  int max_distractors = 0;              // up to this many sentences about unrelated objects (the
+                                        // authors' observations carry such context)
+  double inverse_phrasing = 0.3;        // share of edges read backwards ("pot is below egg",
+                                        // "tomato is on the right of pan")
+  double short_spatial_phrasing = 0.0;  // share of left/right/beside sentences without "is"
+                                        // ("sink on the left of fridge"), as a quarter of the
+                                        // authors' are; 0 = always with "is"
+  bool shuffle = true;                  // mix the sentence order (the authors' order varies)
 };
 
 /// The paper's filter (Sec. III-A) on a scene graph: the action's arguments and the vertices
@@ -121,7 +124,7 @@ std::string state_sentence(const Object& object);
 std::string state_sentence(const std::string& name, const std::vector<std::string>& phrases);
 
 /// The sentence for an edge, optionally read backwards.
-std::string edge_sentence(const GraphEdge& edge, bool inverse);
+std::string edge_sentence(const GraphEdge& edge, bool inverse, bool short_form = false);
 
 /// The fact an edge states (right_of read as left_of, the gripper edge as holding).
 Proposition edge_fact(const GraphEdge& edge);

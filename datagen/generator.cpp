@@ -29,6 +29,7 @@ void read_observation_options(const Json& j, const std::string& where, Observati
   f.get("max_spatial_neighbours", &o->max_spatial_neighbours);
   f.get("max_distractors", &o->max_distractors);
   f.get("inverse_phrasing", &o->inverse_phrasing);
+  f.get("short_spatial_phrasing", &o->short_spatial_phrasing);
   f.get("shuffle", &o->shuffle);
   f.finish();
   if (o->max_support_neighbours < 0 || o->max_spatial_neighbours < 0 || o->max_distractors < 0) {
@@ -36,6 +37,9 @@ void read_observation_options(const Json& j, const std::string& where, Observati
   }
   if (o->inverse_phrasing < 0 || o->inverse_phrasing > 1) {
     throw UserError(where + ": \"inverse_phrasing\" must be in [0, 1]");
+  }
+  if (o->short_spatial_phrasing < 0 || o->short_spatial_phrasing > 1) {
+    throw UserError(where + ": \"short_spatial_phrasing\" must be in [0, 1]");
   }
 }
 

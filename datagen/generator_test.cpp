@@ -264,6 +264,35 @@ TEST(Generator, ExtraTaskFoldersAndExcludedTaskTypes) {
             std::string::npos);
 }
 
+// Issue 15: left/right/beside sentences without "is", as a quarter of the authors' are; the
+// sentence's facts are the same, and nothing else changes.
+TEST(Generator, ShortSpatialPhrasing) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.count = 120;
+  c.observation.short_spatial_phrasing = 1.0;
+  GenerationReport rep;
+  int short_forms = 0;
+  for (const GeneratedRecord& r : generate(c, library(), nullptr, &rep)) {
+    for (const ObservationItem& item : r.observation) {
+      const std::string& s = item.sentence;
+      EXPECT_EQ(s.find(" is on the left of "), std::string::npos) << s;
+      EXPECT_EQ(s.find(" is on the right of "), std::string::npos) << s;
+      EXPECT_EQ(s.find(" is beside "), std::string::npos) << s;
+      bool spatial = s.find(" on the left of ") != std::string::npos ||
+                     s.find(" on the right of ") != std::string::npos ||
+                     s.find(" beside ") != std::string::npos;
+      if (!spatial) continue;
+      ++short_forms;
+      // It reads back into the facts it was rendered from.
+      auto parsed = parse_observation_sentence(s);
+      ASSERT_TRUE(parsed.has_value()) << s;
+      EXPECT_EQ(parsed->facts, item.facts) << s;
+    }
+  }
+  EXPECT_GT(short_forms, 20);
+  EXPECT_EQ(rep.generated, 120);
+}
+
 TEST(Generator, Cli) {
   auto dir = testing::make_temp_dir("datagen");
   std::string out = (dir / "cf.json").string();

@@ -67,6 +67,8 @@ std::vector<Coherence> parse_predictions_jsonl(const std::string& text,
     f.get("probs", &ignored);
     f.get("logits", &ignored);
     f.get("model_label", &ignored);
+    f.get("rule_read", &ignored);    // `cohex rules`: whether the text was read
+    f.get("rule_reason", &ignored);  // and what decided its label
     f.finish();
     auto c = parse_coherence(label);
     if (!c) {

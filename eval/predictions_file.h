@@ -24,8 +24,8 @@ struct PredictionRow {
 ///
 /// Each non-empty line is a JSON object with "label" (exactly "E", "N" or "C") and optionally
 /// "task_id" and "premise_type", which must then equal those of the data row of the same
-/// position, and "probs"/"logits"/"model_label" (accepted and ignored: the metrics need only
-/// labels; `cohex predict` writes them). Other keys
+/// position, and "probs"/"logits"/"model_label" (`cohex predict`) and "rule_read"/"rule_reason"
+/// (`cohex rules`), accepted and ignored: the metrics need only labels. Other keys
 /// are rejected. Blank lines are allowed only at the end. A missing or extra line, a mismatch
 /// or a malformed line is a UserError naming `source` and the line number.
 std::vector<Coherence> parse_predictions_jsonl(const std::string& text,

@@ -341,6 +341,14 @@ TEST(PredictionsFile, ParsesAndChecksRows) {
   }
   text += "\n\n";  // trailing blank lines are fine
   EXPECT_EQ(parse_predictions_jsonl(text, "p.jsonl", f.data), f.predicted);
+  // What `cohex rules` adds (an unread pair is written as N with rule_read false).
+  std::string rules;
+  for (size_t i = 0; i < f.data.size(); ++i) {
+    rules += "{\"label\": \"" + std::string(to_string(f.predicted[i])) +
+             "\", \"rule_read\": " + (i % 2 ? "true" : "false") +
+             ", \"rule_reason\": \"why\"}\n";
+  }
+  EXPECT_EQ(parse_predictions_jsonl(rules, "p.jsonl", f.data), f.predicted);
 }
 
 void expect_user_error(const std::string& text,
