@@ -91,6 +91,33 @@ Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rn
   return scene;
 }
 
+// The authors' scenes show appliances in states their plans never set ("fridge (open)",
+// "microwave (closed and turned on)"): each fixed openable or toggleable object that no step of
+// `plan` names is, with probability `share`, opened (openable) or switched on (otherwise).
+void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
+  if (share <= 0) return;
+  std::set<std::string> touched;
+  for (const Action& a : plan) {
+    for (const auto& id : action_objects(resolve_action(*scene, a))) touched.insert(id);
+  }
+  std::vector<std::string> ids;
+  for (const Object& o : scene->objects()) {
+    if (o.type && o.type->fixed() && !touched.count(o.id) &&
+        (o.type->has(kOpenable) || o.type->has(kToggleable))) {
+      ids.push_back(o.id);
+    }
+  }
+  for (const std::string& id : ids) {
+    if (!rng->chance(share)) continue;
+    Object* o = scene->find(id);
+    if (o->type->has(kOpenable)) {
+      o->state.open = true;
+    } else {
+      o->state.on = true;
+    }
+  }
+}
+
 std::set<std::string> mentioned_objects(const std::vector<ObservationItem>& items,
                                         const Action& resolved) {
   std::set<std::string> out;
@@ -190,6 +217,7 @@ GeneratorConfig parse_generator_config(const Json& doc,
   f.get("task_weights", &c.task_weights);
   f.get("family_weights", &c.family_weights);
   f.get("extra_objects", &c.extra_objects);
+  f.get("background_state_share", &c.background_state_share);
   f.get("seed_plan_share", &c.seed_plan_share);
   f.get("plan_style", &plan_style);
   f.get("authors_phrasing_share", &c.authors_phrasing_share);
@@ -207,6 +235,9 @@ GeneratorConfig parse_generator_config(const Json& doc,
   }
   if (c.count < 1) throw UserError(source + ": \"count\" must be >= 1");
   if (c.extra_objects < 0) throw UserError(source + ": \"extra_objects\" must be >= 0");
+  if (c.background_state_share < 0 || c.background_state_share > 1) {
+    throw UserError(source + ": \"background_state_share\" must be in [0, 1]");
+  }
   if (c.max_attempts < 1) throw UserError(source + ": \"max_attempts\" must be >= 1");
   if (c.authors_phrasing_share < 0 || c.authors_phrasing_share > 1) {
     throw UserError(source + ": \"authors_phrasing_share\" must be in [0, 1]");
@@ -383,6 +414,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
         variant_id = "seed:" + std::to_string(k) + "@" + variant.id;
       }
     }
+    set_background_states(&scene, plan, config.background_state_share, &rng);
     auto candidates = enumerate_injections(scene, plan, goal, cell.family, cell.contradicting,
                                            config.injection, &rng);
     if (candidates.empty()) {

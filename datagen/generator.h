@@ -39,6 +39,10 @@ struct GeneratorConfig {
   std::map<std::string, double> family_weights;       // share per "<family>_<e|c>"; default 1
   int extra_objects = 2;                              // up to this many distractor objects added to
                                                       // each sampled scene
+  double background_state_share = 0.0;                // chance that an appliance the plan never
+                                                      // touches starts open (fridge, microwave) or
+                                                      // on, as the authors' scenes show them
+                                                      // ("fridge (open)"); 0 = as the task file
   double seed_plan_share = 0.5;                       // with seed episodes: share of records whose
                                                       // plan comes from the seed file
   PlanStyle plan_style = PlanStyle::kCounterfactual;  // wording of plan steps

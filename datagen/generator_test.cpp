@@ -293,6 +293,39 @@ TEST(Generator, ShortSpatialPhrasing) {
   EXPECT_EQ(rep.generated, 120);
 }
 
+// Issue 15: appliances the plan never touches may start open or on, as in the authors' scenes;
+// what the plan uses keeps the task file's state (every plan still reaches its goal).
+TEST(Generator, BackgroundStates) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.count = 80;
+  c.background_state_share = 1.0;
+  GenerationReport rep;
+  int open_fridge = 0;
+  for (const GeneratedRecord& r : generate(c, library(), nullptr, &rep)) {
+    for (const ObservationItem& item : r.observation)
+      open_fridge += item.sentence == "fridge (open)";
+    // The plan's own appliances start as the task file has them.
+    const Scene& start = r.injection.episode.initial;
+    const TaskVariant* variant = nullptr;
+    for (const TaskVariant& v : r.task->variants) {
+      if (v.id == r.scene_variant) variant = &v;
+    }
+    ASSERT_NE(variant, nullptr) << r.scene_variant;
+    for (const EpisodeStep& step : r.injection.episode.steps) {
+      for (const std::string& id : action_objects(step.resolved)) {
+        const Object* now = start.find(id);
+        const Object* was = variant->scene.find(id);
+        if (now && was && now->type && now->type->fixed()) {
+          EXPECT_EQ(now->state.open, was->state.open) << id;
+          EXPECT_EQ(now->state.on, was->state.on) << id;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(rep.generated, 80);
+  EXPECT_GT(open_fridge, 0);
+}
+
 TEST(Generator, Cli) {
   auto dir = testing::make_temp_dir("datagen");
   std::string out = (dir / "cf.json").string();
