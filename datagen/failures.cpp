@@ -202,9 +202,15 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
         }
       }
       break;
-    case Family::kMissing:
+    case Family::kMissing: {
+      auto may_miss = [&](const Action& a) {
+        const auto& names = opt.missing_actions;
+        return names.empty() ||
+               std::find(names.begin(), names.end(), action_name(a.kind)) != names.end();
+      };
       if (!contradicting) {
         for (int d = 0; d < n; ++d) {
+          if (!may_miss(plan[d])) continue;
           std::vector<Action> p = plan;
           p.erase(p.begin() + d);
           Injection inj = make("deleted", p, Fault{});
@@ -218,6 +224,8 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
       } else {
         for (int s = 1; s < n; ++s) {
           auto ds = establishers(base, s);
+          ds.erase(std::remove_if(ds.begin(), ds.end(), [&](int d) { return !may_miss(plan[d]); }),
+                   ds.end());
           if (ds.empty()) continue;
           int d = ds[rng->index(ds.size())];
           Proposition claim = claim_actions(Pred::kMissingBefore, {R(d), R(s)});
@@ -234,6 +242,7 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
         }
       }
       break;
+    }
     case Family::kDropped:
       for (int s = 0; s < n; ++s) {
         const std::string& carried = base.steps[s].carried;

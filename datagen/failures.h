@@ -61,6 +61,9 @@ struct InjectionOptions {
   // types that may already occupy a one-object receptacle
   int max_swap_distance = 3;   // wrong order: the reversed actions are at most this far apart
   int max_props_per_step = 2;  // blockers/occupants tried per step
+  // REFLECT action names the missing family may claim missing ("pick_up": the authors' 43 of
+  // 44 missing records claim a pick-up missing before a put); empty = any action.
+  std::vector<std::string> missing_actions;
 };
 
 /// Every injection of `family` (and variant) that the plan admits in `scene`, each simulated

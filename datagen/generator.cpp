@@ -49,7 +49,18 @@ void read_injection_options(const Json& j, const std::string& where, InjectionOp
   f.get("occupant_types", &o->occupant_types);
   f.get("max_swap_distance", &o->max_swap_distance);
   f.get("max_props_per_step", &o->max_props_per_step);
+  f.get("missing_actions", &o->missing_actions);
   f.finish();
+  for (const std::string& name : o->missing_actions) {
+    bool known = false;
+    for (int k = 0; k <= static_cast<int>(ActionKind::kPour); ++k) {
+      known = known || name == action_name(static_cast<ActionKind>(k));
+    }
+    if (!known) {
+      throw UserError(where + ": missing_actions: \"" + name +
+                      "\" is not a REFLECT action name (e.g. pick_up, put_on, toggle_on)");
+    }
+  }
   for (const auto* list : {&o->blocker_types, &o->occupant_types}) {
     for (const auto& t : *list) {
       const ObjectType* type = find_type(t);

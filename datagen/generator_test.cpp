@@ -326,6 +326,28 @@ TEST(Generator, BackgroundStates) {
   EXPECT_GT(open_fridge, 0);
 }
 
+// Issue 15: the missing family may be restricted to the actions the authors claim missing (a
+// pick-up before a put, 43 of their 44 records).
+TEST(Generator, MissingActionsRestrictTheClaim) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.count = 60;
+  c.family_weights = {{"missing_e", 1}, {"missing_c", 1}};
+  c.injection.missing_actions = {"pick_up"};
+  GenerationReport rep;
+  auto records = generate(c, library(), nullptr, &rep);
+  EXPECT_EQ(rep.generated, 60);
+  for (const GeneratedRecord& r : records) {
+    ASSERT_EQ(r.injection.claim.pred, Pred::kMissingBefore);
+    EXPECT_EQ(r.injection.claim.actions[0].kind, ActionKind::kPickUp) << r.triplet.explanation;
+  }
+  EXPECT_NE(testing::user_error_of([] {
+              parse_generator_config(
+                  Json::parse(R"({"injection": {"missing_actions": ["teleport"]}})"), "cfg.json",
+                  ".");
+            }).find("\"teleport\" is not a REFLECT action name"),
+            std::string::npos);
+}
+
 TEST(Generator, Cli) {
   auto dir = testing::make_temp_dir("datagen");
   std::string out = (dir / "cf.json").string();
