@@ -315,16 +315,26 @@ Verdict judge_observation(const std::vector<Proposition>& facts,
     case Pred::kBlocking: {
       const std::string& b = c[0];
       const std::string& t = c[1];
+      // Seeing B on T is direct evidence that outweighs what else the observation says of B:
+      // the authors' blocking_e observations keep B's old place next to the new one ("egg is on
+      // top of second countertop", "egg is on top of pot"; CounterFactual_generated.json, all
+      // labelled E). A simulated scene never shows both (B has one support).
+      bool b_on_t = std::any_of(facts.begin(), facts.end(), [&](const Proposition& f) {
+        return f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] == t;
+      });
       for (const auto& f : facts) {
-        bool refutes = (f.pred == Pred::kOnTop && f.objects[0] == t && f.objects[1] == b) ||
-                       (f.pred == Pred::kHolding && f.objects[0] == t) ||
-                       (f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] != t) ||
-                       side_by_side(f, b, t);
+        bool refutes =
+            (f.pred == Pred::kOnTop && f.objects[0] == t && f.objects[1] == b) ||
+            (f.pred == Pred::kHolding && f.objects[0] == t) ||
+            (!b_on_t && f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] != t) ||
+            (!b_on_t && side_by_side(f, b, t));
         if (refutes) return verdict(Coherence::kC, f, "contradicts", claim);
       }
       const ObjectType* tt = type_of_id(t);
       Action pick{ActionKind::kPickUp, t, ""};
-      if (same_action(ctx.action, pick) && !(tt && tt->carrier)) {
+      // A carrier carries what lies on it, but not furniture: the authors label "fridge is
+      // blocking plate" (the fridge on the plate) E (blocking_e, CounterFactual_generated.json).
+      if (same_action(ctx.action, pick) && (!(tt && tt->carrier) || fixed_object(b))) {
         for (const auto& f : facts) {
           if (f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] == t) {
             return {Coherence::kE, f.to_string() + " entails " + claim.to_string() + " when " + t +
@@ -362,19 +372,54 @@ Verdict judge_observation(const std::vector<Proposition>& facts,
       return {};
     }
     case Pred::kFailed: {
-      if (!same_action(ctx.action, claim.actions[0])) return {};
-      auto eff = effect_fact(claim.actions[0]);
+      const Action& a = claim.actions[0];
+      if (!same_action(ctx.action, a)) return {};
+      auto eff = effect_fact(a);
       if (!eff) return {};
+      // A pour also fills what it pours into (apply_effects): the target's fill state is
+      // evidence too. The authors' make-coffee records show only the sink ("sink (filled with
+      // liquid)": action-failed_c, "sink (empty)": action-failed_e).
+      auto target_state = [&](const Proposition& f, bool filled) {
+        if (a.kind != ActionKind::kPour || f.pred != Pred::kState || f.objects[0] != a.target) {
+          return false;
+        }
+        const std::string& w = f.objects[1];
+        return filled ? w == "filled_water" || w == "filled_coffee" : w == "empty";
+      };
       for (const auto& f : facts) {
-        if (f == *eff) {
-          return {Coherence::kC, f.to_string() + " shows that " + to_key(claim.actions[0]) +
+        if (f == *eff || target_state(f, true)) {
+          return {Coherence::kC, f.to_string() + " shows that " + to_key(a) +
                                      " succeeded, contradicting " + claim.to_string()};
         }
       }
+      // An on-top edge is always the direct support (Scene::edges derives only inside edges),
+      // so X on Y is inside R only through Y, and the observation of a put into R would show Y
+      // inside R (R is an argument: shows_edge). The authors show a failed put so ("pot is on
+      // top of cabinet" after "put pot in sink": action-failed_e).
+      auto elsewhere = [&](const Proposition& f) {
+        if (eff->pred != Pred::kInside || f.pred != Pred::kOnTop ||
+            f.objects[0] != eff->objects[0] || f.objects[1] == eff->objects[1]) {
+          return false;
+        }
+        return std::none_of(facts.begin(), facts.end(), [&](const Proposition& g) {
+          return g.pred == Pred::kInside && g.objects[0] == f.objects[1] &&
+                 g.objects[1] == eff->objects[1];
+        });
+      };
       for (const auto& f : facts) {
         if (facts_conflict(f, *eff)) {
           return {Coherence::kE, f.to_string() + " denies the effect " + eff->to_string() +
                                      ", entailing " + claim.to_string()};
+        }
+      }
+      for (const auto& f : facts) {
+        if (elsewhere(f)) {
+          return {Coherence::kE, f.to_string() + " denies the effect " + eff->to_string() +
+                                     ", entailing " + claim.to_string()};
+        }
+        if (target_state(f, false)) {
+          return {Coherence::kE, f.to_string() + " shows that " + to_key(a) +
+                                     " poured nothing, entailing " + claim.to_string()};
         }
       }
       return {};

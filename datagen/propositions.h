@@ -90,10 +90,12 @@ struct Verdict {
 /// Judges one hypothesis proposition against an observation's facts: dropped(X) is
 /// contradicted by holding(X) and entailed by on_top(X, Floor) or by an empty gripper after a
 /// navigation that carried X; blocking(B, T) is entailed by on_top(B, T) when T is to be picked
-/// up (T not a carrier), contradicted by T resting on B, B resting elsewhere, B beside T or T
-/// held; occupied(R, O) is entailed by O in/on R (R holding one thing) during a put into R,
-/// contradicted by O held, beside R, or in/on other furniture; failed(A) for the attempted A is
-/// entailed by a fact that conflicts with A's effect and contradicted by the effect itself;
+/// up (T not a carrier, or B furniture), contradicted by T resting on B, T held, or (unless B
+/// is seen on T) B resting elsewhere or beside T; occupied(R, O) is entailed by O in/on R (R
+/// holding one thing) during a put into R, contradicted by O held, beside R, or in/on other
+/// furniture; failed(A) for the attempted A is entailed by a fact that conflicts with A's
+/// effect (for a put of X into R also X on top of something not shown inside R; for a pour
+/// also its target empty) and contradicted by the effect itself (or a pour's target filled);
 /// missing_before(D, F) for the attempted F is contradicted by D's or F's effect and entailed
 /// by a fact that conflicts with D's effect. Scene facts as hypotheses: equal → E, conflicting
 /// → C.
