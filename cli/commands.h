@@ -13,6 +13,7 @@ void add_predict_command(CLI::App& app);     // cli/cmd_predict.cpp
 void add_split_command(CLI::App& app);       // cli/cmd_split.cpp
 void add_data_command(CLI::App& app);        // cli/cmd_data.cpp
 void add_datagen_command(CLI::App& app);     // cli/cmd_datagen.cpp
+void add_rules_command(CLI::App& app);       // cli/cmd_rules.cpp
 void add_explain_command(CLI::App& app);     // cli/cmd_explain.cpp
 void add_train_command(CLI::App& app);       // cli/cmd_train.cpp
 void add_export_command(CLI::App& app);      // cli/cmd_export.cpp

@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
   cohex::cli::add_split_command(app);
   cohex::cli::add_data_command(app);
   cohex::cli::add_datagen_command(app);
+  cohex::cli::add_rules_command(app);
   cohex::cli::add_explain_command(app);
   cohex::cli::add_tokenize_command(app);
   cohex::cli::add_predict_command(app);
