@@ -181,7 +181,7 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
     case Family::kWrongOrder:
       for (int j = 0; j < n; ++j) {
         for (int k = j + 1; k < n && k - j <= opt.max_swap_distance; ++k) {
-          if (R(j) == R(k) || !shares_object(R(j), R(k))) continue;
+          if (R(j) == R(k) || (!opt.swap_unrelated && !shares_object(R(j), R(k)))) continue;
           std::vector<Action> p = plan;
           std::swap(p[j], p[k]);
           Injection inj = make("swapped", p, Fault{});

@@ -59,8 +59,11 @@ struct InjectionOptions {
   // types that may land on top of an object to be picked up
   std::vector<std::string> occupant_types = {"Cup", "Bowl", "Plate", "Apple", "Kettle"};
   // types that may already occupy a one-object receptacle
-  int max_swap_distance = 3;   // wrong order: the reversed actions are at most this far apart
-  int max_props_per_step = 2;  // blockers/occupants tried per step
+  int max_swap_distance = 3;    // wrong order: the reversed actions are at most this far apart
+  bool swap_unrelated = false;  // wrong order may also reverse actions that share no argument,
+                                // as the authors' do ("move to coffee machine" before "pour mug
+                                // into sink"); false: only actions on a common object
+  int max_props_per_step = 2;   // blockers/occupants tried per step
   // REFLECT action names the missing family may claim missing ("pick_up": the authors' 43 of
   // 44 missing records claim a pick-up missing before a put); empty = any action.
   std::vector<std::string> missing_actions;

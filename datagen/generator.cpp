@@ -50,6 +50,7 @@ void read_injection_options(const Json& j, const std::string& where, InjectionOp
   f.get("max_swap_distance", &o->max_swap_distance);
   f.get("max_props_per_step", &o->max_props_per_step);
   f.get("missing_actions", &o->missing_actions);
+  f.get("swap_unrelated", &o->swap_unrelated);
   f.finish();
   for (const std::string& name : o->missing_actions) {
     bool known = false;
@@ -104,7 +105,7 @@ Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rn
 
 // The authors' scenes show appliances in states their plans never set ("fridge (open)",
 // "microwave (closed and turned on)"): each fixed openable or toggleable object that no step of
-// `plan` names is, with probability `share`, opened (openable) or switched on (otherwise).
+// `plan` names is, with probability `share`, opened or switched on.
 void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
   if (share <= 0) return;
   std::set<std::string> touched;
@@ -121,7 +122,10 @@ void set_background_states(Scene* scene, const std::vector<Action>& plan, double
   for (const std::string& id : ids) {
     if (!rng->chance(share)) continue;
     Object* o = scene->find(id);
-    if (o->type->has(kOpenable)) {
+    // Both kinds (a microwave): open ("microwave (open and turned off)") or, as often, closed
+    // and running ("microwave (closed and turned on)").
+    bool openable = o->type->has(kOpenable), toggleable = o->type->has(kToggleable);
+    if (openable && (!toggleable || rng->chance(0.5))) {
       o->state.open = true;
     } else {
       o->state.on = true;

@@ -348,6 +348,30 @@ TEST(Generator, MissingActionsRestrictTheClaim) {
             std::string::npos);
 }
 
+// Issue 15: with swap_unrelated, wrong order also reverses actions on different objects.
+TEST(Generator, SwapUnrelatedReversesActionsOnDifferentObjects) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.count = 80;
+  c.family_weights = {{"wrong_order_e", 1}, {"wrong_order_c", 1}};
+  auto unrelated = [&] {
+    GenerationReport rep;
+    int n = 0;
+    for (const GeneratedRecord& r : generate(c, library(), nullptr, &rep)) {
+      const auto& a = r.injection.claim.actions;
+      std::set<std::string> x;
+      for (const auto& id : action_objects(a[0])) x.insert(id);
+      bool shared = false;
+      for (const auto& id : action_objects(a[1])) shared = shared || x.count(id);
+      n += !shared;
+    }
+    EXPECT_EQ(rep.generated, 80);
+    return n;
+  };
+  EXPECT_EQ(unrelated(), 0);
+  c.injection.swap_unrelated = true;
+  EXPECT_GT(unrelated(), 0);
+}
+
 TEST(Generator, Cli) {
   auto dir = testing::make_temp_dir("datagen");
   std::string out = (dir / "cf.json").string();
