@@ -206,6 +206,7 @@ OrderedJson results_json(const ExperimentSummary& summary) {
       js["macro_f1_ci95"] = {ci.first, ci.second};
       js["bootstrap_samples"] = summary.bootstrap_samples;
     }
+    if (!s.notes.empty()) js["notes"] = s.notes;
     js["runs"] = OrderedJson::array();
     for (const auto& r : s.runs) js["runs"].push_back(r.dir);
     systems.push_back(js);
@@ -234,7 +235,9 @@ std::string results_markdown(const ExperimentSummary& summary) {
     md += "| System | Source | ⊥ (C) | ⊨ (E) | ⊭ (N) | Macro-F1 |\n|---|---|---|---|---|---|\n";
     for (const auto& s : summary.systems) {
       if (s.skipped) continue;
-      std::string seeds = s.runs.size() == 1 ? "1 run" : fmt::format("{} seeds", s.runs.size());
+      std::string seeds = s.mode == "rules"    ? "rules"
+                          : s.runs.size() == 1 ? "1 run"
+                                               : fmt::format("{} seeds", s.runs.size());
       md +=
           fmt::format("| {} | cohex ({}) | {} | {} | {} | {} |\n", s.name, seeds,
                       cell(collect(s, name, Coherence::kC)), cell(collect(s, name, Coherence::kE)),
@@ -274,6 +277,15 @@ std::string results_markdown(const ExperimentSummary& summary) {
     md += "## Skipped systems\n\n";
     for (const auto& s : summary.systems) {
       if (s.skipped) md += fmt::format("- **{}**: {}\n", s.name, s.skip_reason);
+    }
+    md += "\n";
+  }
+  bool any_note = false;
+  for (const auto& s : summary.systems) any_note |= !s.notes.empty();
+  if (any_note) {
+    md += "## Notes\n\n";
+    for (const auto& s : summary.systems) {
+      for (const auto& n : s.notes) md += "- " + n + "\n";
     }
     md += "\n";
   }

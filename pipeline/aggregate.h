@@ -28,6 +28,7 @@ struct SystemResult {
   bool skipped = false;     // true when it could not run
   std::string skip_reason;  // why, and what to download where
   std::vector<RunResult> runs;
+  std::vector<std::string> notes;  // lines results.md lists under "Notes" (e.g. rule coverage)
 };
 
 /// Mean and sample standard deviation (n − 1; 0 for a single value).

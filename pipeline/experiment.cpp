@@ -15,6 +15,7 @@
 #include "datagen/generator.h"
 #include "datagen/numpy_random.h"
 #include "datagen/pairs.h"
+#include "datagen/rule_checker.h"
 #include "datagen/split.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
@@ -209,6 +210,42 @@ void check_generator_keeps_unseen_out(const std::string& generator_config,
       where, generator_config, fmt::join(leaked, ", ")));
 }
 
+// The "rules" row (issue 15, item 2): the rule checker's labels of the test pairs, the pairs it
+// cannot read scored as N, and its coverage as a note.
+static RunResult run_rules_system(const SystemConfig& sys,
+                                  const std::string& test_path,
+                                  const std::vector<PairRecord>& test,
+                                  const std::vector<std::string>& novel_reference,
+                                  const std::vector<std::string>& unseen_task_types,
+                                  const fs::path& out_dir,
+                                  const std::string& command,
+                                  std::vector<std::string>* notes) {
+  const fs::path run_dir = out_dir / "runs" / slug(sys.name) / "rules";
+  fs::create_directories(run_dir);
+  const datagen::RuleCheckRun checked = datagen::check_pairs(test);
+  const fs::path predictions = run_dir / "predictions.jsonl";
+  write_file_atomic(predictions, datagen::format_rule_predictions(test, checked.results));
+  const datagen::RuleTally& t = checked.summary.total;
+  notes->push_back(fmt::format(
+      "{}: the rule checker read {} of {} test pairs ({:.1f}%); the {} it could not read are "
+      "scored as N",
+      sys.name, t.read, t.pairs, t.read_pct(), t.pairs - t.read));
+  eval::EvalCommandOptions eo;
+  eo.data_path = test_path;
+  eo.predictions_path = predictions.string();
+  eo.out_dir = (run_dir / "eval").string();
+  eo.system_name = sys.name;
+  eo.eval.unseen_task_types = unseen_task_types;
+  eo.train_paths = novel_reference;
+  eo.force = true;  // inside the experiment's claimed folder
+  RunResult run;
+  run.seed = 0;
+  run.eval = eval::run_eval(eo, command);
+  run.predictions = eval::read_predictions_jsonl(predictions.string(), test);
+  run.dir = run_dir.string();
+  return run;
+}
+
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir) {
   if (!system.architecture.empty()) return system.architecture;
   fs::path p(system.model);
@@ -281,8 +318,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     r.name = s.name;
     r.mode = s.mode;
     r.hub_id = s.hub_id;
-    const std::string dir = system_model_dir(s, models_dir);
-    if (!s.architecture.empty()) {
+    const std::string dir = s.mode == "rules" ? "" : system_model_dir(s, models_dir);
+    if (s.mode == "rules") {
+      // Nothing to download: the rule checker reads the test pairs.
+    } else if (!s.architecture.empty()) {
       if (!fs::exists(dir)) throw UserError(s.source + ": architecture file not found: " + dir);
     } else if (!fs::exists(fs::path(dir) / "config.json")) {
       r.skipped = true;
@@ -364,6 +403,12 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     if (!runnable[i]) continue;
     const SystemConfig& sys = config.systems[i];
     SystemResult& result = summary.systems[i];
+    if (sys.mode == "rules") {
+      result.runs.push_back(run_rules_system(sys, split.test, summary.test, novel_reference,
+                                             config.unseen_task_types, out_dir, options.command,
+                                             &result.notes));
+      continue;
+    }
     const std::string model_dir =
         sys.architecture.empty()
             ? system_model_dir(sys, models_dir)

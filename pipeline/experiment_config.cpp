@@ -57,9 +57,19 @@ SystemConfig parse_system_config(const Json& doc,
   const Json& generate = t.object("generate");
   t.finish();
   parse_generated_config(generate, source + ": train_data.generate", dir, &s.train_data.generate);
-  if (s.mode != "zero-shot" && s.mode != "fine-tune") {
-    throw UserError(source + ": key \"mode\" must be zero-shot or fine-tune, got \"" + s.mode +
-                    "\"");
+  if (s.mode != "zero-shot" && s.mode != "fine-tune" && s.mode != "rules") {
+    throw UserError(source + ": key \"mode\" must be zero-shot, fine-tune or rules, got \"" +
+                    s.mode + "\"");
+  }
+  if (s.mode == "rules") {
+    // The rule checker (datagen/rule_checker.h) reads the test pairs' text: no model, no data.
+    if (!s.model.empty() || !s.architecture.empty() || !s.recipe.empty() || !s.set.empty() ||
+        !s.train_data.is_identity()) {
+      throw UserError(source +
+                      ": a rules system takes no \"model\", \"architecture\", \"recipe\", "
+                      "\"set\" or \"train_data\" (it labels the test pairs by the paper's rules)");
+    }
+    return s;
   }
   if (s.mode == "fine-tune" && s.recipe.empty()) {
     throw UserError(source +

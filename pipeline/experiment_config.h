@@ -51,7 +51,8 @@ struct SystemConfig {
   std::string model;             // its folder: absolute, or relative to the experiment's models_dir
   std::string architecture;      // or an architecture config (configs/models/*.json): a model
                                  // trained from scratch with the experiment's vocabulary
-  std::string mode;              // "zero-shot" (predict with the NLI head) or "fine-tune"
+  std::string mode;              // "zero-shot" (predict with the NLI head), "fine-tune", or
+                                 // "rules" (the rule checker on the test text; no model)
   std::string recipe;            // training config (configs/train/*.json) for mode fine-tune
   std::vector<std::string> set;  // --set overrides applied to the recipe
   TrainDataFilter train_data;    // which training pairs (fine-tune only)

@@ -128,6 +128,15 @@ TEST(ExperimentConfig, RulesBetweenKeys) {
                                                                   "size": 10}}}]})")
                 .find("unknown key \"size\""),
             std::string::npos);
+  // A rules system takes no model or training.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "R", "mode": "rules", "model": "m"}]})")
+                .find("a rules system takes no"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "R", "mode": "guess"}]})")
+                .find("zero-shot, fine-tune or rules"),
+            std::string::npos);
   // A wrong type names the key.
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "seeds": "0",
                          "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")

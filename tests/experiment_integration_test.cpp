@@ -1,7 +1,8 @@
 // `cohex experiment` end to end (issue 5): the paper's five rows with the tiny Hugging Face
 // fixtures standing in for the checkpoints, on the authors' split: two zero-shot systems, three
-// fine-tuned ones over two seeds, one system whose checkpoint is absent; and the paper's own
-// configs/paper/all.json with no checkpoints at all, which must list every system as skipped.
+// fine-tuned ones over two seeds, the rule checker's row, one system whose checkpoint is
+// absent; and the paper's own configs/paper/all.json with no checkpoints at all, which must list
+// every system as skipped.
 
 #include <gtest/gtest.h>
 
@@ -44,7 +45,8 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
     EXPECT_NE(md.find(std::string("## ") + table), std::string::npos) << table << "\n" << md;
   }
   for (const char* name : {"RoBERTa-large-MNLI", "DeBERTa-v3-base-NLI", "DeBERTa-v3-base", "BERT",
-                           "Ours", "Not downloaded"}) {
+                           "Ours", "Not downloaded", "| Rules | cohex (rules) |",
+                           "Rules: the rule checker read "}) {
     EXPECT_NE(md.find(name), std::string::npos) << name;
   }
   EXPECT_NE(md.find("## Skipped systems"), std::string::npos);
@@ -55,7 +57,7 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   const Json results = parse_json(read_file(out / "results.json"), "results.json");
   ASSERT_TRUE(results.contains("systems")) << results.dump(2);
   const Json& systems = results["systems"];
-  ASSERT_EQ(systems.size(), 6u);
+  ASSERT_EQ(systems.size(), 7u);
   std::set<std::string> skipped;
   for (const Json& s : systems) {
     const std::string name = s.at("name").get<std::string>();
@@ -63,7 +65,7 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
       skipped.insert(name);
       continue;
     }
-    const size_t want_runs = s.at("mode") == "zero-shot" ? 1u : 2u;
+    const size_t want_runs = s.at("mode") == "fine-tune" ? 2u : 1u;
     ASSERT_EQ(s.at("runs").size(), want_runs) << name;
     for (const Json& run : s.at("runs")) {
       const fs::path dir = run.get<std::string>();
