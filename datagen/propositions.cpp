@@ -386,10 +386,12 @@ Verdict judge_observation(const std::vector<Proposition>& facts,
         const std::string& w = f.objects[1];
         return filled ? w == "filled_water" || w == "filled_coffee" : w == "empty";
       };
-      for (const auto& f : facts) {
-        if (f == *eff || target_state(f, true)) {
-          return {Coherence::kC, f.to_string() + " shows that " + to_key(a) +
-                                     " succeeded, contradicting " + claim.to_string()};
+      for (int pass = 0; pass < 2; ++pass) {
+        for (const auto& f : facts) {
+          if (pass == 0 ? f == *eff : target_state(f, true)) {
+            return {Coherence::kC, f.to_string() + " shows that " + to_key(a) +
+                                       " succeeded, contradicting " + claim.to_string()};
+          }
         }
       }
       // An on-top edge is always the direct support (Scene::edges derives only inside edges),
