@@ -161,18 +161,6 @@ RuleCheckRun check_pairs(const std::vector<PairRecord>& pairs, const RuleCheckOp
   return run;
 }
 
-std::vector<PairRecord> read_rule_pairs(const std::string& path) {
-  const std::string ext = ".json";
-  if (path.size() >= ext.size() && path.compare(path.size() - ext.size(), ext.size(), ext) == 0) {
-    std::vector<PairRecord> pairs;
-    for (const auto& t : read_triplets_json(path)) {
-      for (auto& p : triplet_pairs(t)) pairs.push_back(std::move(p));
-    }
-    return pairs;
-  }
-  return read_pairs_tsv(path);
-}
-
 std::string format_rule_predictions(const std::vector<PairRecord>& pairs,
                                     const std::vector<RuleCheck>& results) {
   std::string out;
@@ -226,7 +214,7 @@ Json rule_report_json(const std::string& data,
 RuleCheckRun run_rules(const RulesOptions& options) {
   if (options.data.empty()) throw UserError("rules: --data is required");
   if (options.out.empty()) throw UserError("rules: --out is required");
-  std::vector<PairRecord> pairs = read_rule_pairs(options.data);
+  std::vector<PairRecord> pairs = read_pairs_file(options.data);
   RuleCheckRun run = check_pairs(pairs, options.check);
   write_file_atomic(options.out, format_rule_predictions(pairs, run.results));
   if (!options.report.empty()) {

@@ -77,15 +77,11 @@ RuleCheckRun check_pairs(const std::vector<PairRecord>& pairs,
 
 /// What `cohex rules` was asked to do.
 struct RulesOptions {
-  std::string data;        // split TSV (train/val/test.csv) or a triplet JSON dataset (.json)
+  std::string data;        // split TSV or a triplet JSON dataset (.json): read_pairs_file()
   std::string out;         // predictions JSON Lines, written atomically
   std::string report;      // report JSON (summary, unread and disagreeing pairs); "" = none
   RuleCheckOptions check;  // how pairs are read and judged
 };
-
-/// The pairs of `path`: a JSON dataset (name ending ".json", the authors' triplet schema) gives
-/// two pairs per triplet (datagen::triplet_pairs), anything else is read as a split TSV.
-std::vector<PairRecord> read_rule_pairs(const std::string& path);
 
 /// One line per pair, in the format `cohex eval --predictions` reads: {"task_id",
 /// "premise_type", "label", "rule_read", "rule_reason"}; an unread pair has label "N" and
