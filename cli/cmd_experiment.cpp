@@ -16,6 +16,7 @@ void add_experiment_command(CLI::App& app) {
     std::string seeds;
     std::string out;
     bool dry_run = false;
+    bool report_only = false;
     bool force = false;
   };
   auto opts = std::make_shared<Options>();
@@ -33,11 +34,15 @@ void add_experiment_command(CLI::App& app) {
                   "holds a previous run of an experiment (finished runs are reused)");
   add_force_flag(sub, &opts->force);
   sub->add_flag("--dry-run", opts->dry_run, "only list which systems would run or be skipped");
+  sub->add_flag("--report-only", opts->report_only,
+                "write results.md/json from the runs that have finished (unfinished seeds are "
+                "named in the notes); train and generate nothing");
   sub->callback([opts] {
     pipeline::ExperimentRunOptions ro;
     ro.models_dir = opts->models_dir;
     ro.output_dir = opts->out;
     ro.dry_run = opts->dry_run;
+    ro.report_only = opts->report_only;
     ro.force = opts->force;
     ro.config_path = opts->config;
     ro.command = "cohex experiment " + opts->config;

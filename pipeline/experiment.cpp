@@ -364,11 +364,16 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   if (any) {
     claim_output_dir(out_dir, out_rule);
     split = prepare_split(config, out_dir);
-    generated = prepare_generated(config.generate, out_dir / "data" / "generated.json");
+    // --report-only generates nothing: a dataset that is not there yet leaves its runs unfinished.
+    auto generated_at = [&](const GeneratedDataConfig& g, const fs::path& path) {
+      if (options.report_only) return g.config.empty() || !fs::exists(path) ? "" : path.string();
+      return prepare_generated(g, path);
+    };
+    generated = generated_at(config.generate, out_dir / "data" / "generated.json");
     for (size_t i = 0; i < config.systems.size(); ++i) {
       const SystemConfig& sys = config.systems[i];
       if (!runnable[i] || sys.train_data.generate.config.empty()) continue;
-      system_generated[i] = prepare_generated(
+      system_generated[i] = generated_at(
           sys.train_data.generate, out_dir / "data" / ("generated-" + slug(sys.name) + ".json"));
     }
     summary.test_source = split.test;
@@ -409,12 +414,34 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                                              &result.notes));
       continue;
     }
+    const std::vector<long long> sys_seeds =
+        sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
+    if (options.report_only && sys.mode == "fine-tune") {
+      // Only the seeds whose training finished are evaluated; the others are named.
+      std::vector<long long> unfinished;
+      for (long long seed : sys_seeds) {
+        const fs::path train_dir =
+            out_dir / "runs" / slug(sys.name) / fmt::format("seed-{}", seed) / "train";
+        if (!fs::exists(train_dir / "metrics.json") ||
+            !fs::exists(train_dir / "best" / "config.json"))
+          unfinished.push_back(seed);
+      }
+      if (!unfinished.empty()) {
+        result.notes.push_back(fmt::format(
+            "{}: seed(s) {} not finished yet (reported with --report-only; run the experiment "
+            "again to finish them)",
+            sys.name, fmt::join(unfinished, ", ")));
+      }
+      if (unfinished.size() == sys_seeds.size()) {
+        result.skipped = true;
+        result.skip_reason = "no finished training yet (--report-only)";
+        continue;
+      }
+    }
     const std::string model_dir =
         sys.architecture.empty()
             ? system_model_dir(sys, models_dir)
             : prepare_scratch_model(config, sys.architecture, split.train, generated, out_dir);
-    const std::vector<long long> sys_seeds =
-        sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
     for (long long seed : sys_seeds) {
       if (const int sig = pending_interrupt()) {
         throw Interrupted(sig,
@@ -454,6 +481,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         if (fs::exists(run_dir / "train" / "metrics.json") && fs::exists(best / "config.json")) {
           status("experiment: {} seed {}: reusing finished training in {}\n", sys.name, seed,
                  (run_dir / "train").string());
+        } else if (options.report_only) {
+          continue;  // named in the notes above
         } else {
           train::RunOptions ro;
           ro.resume = fs::exists(run_dir / "train" / "train_log.jsonl");

@@ -17,6 +17,7 @@ struct ExperimentRunOptions {
   std::vector<long long> seeds;  // overrides the config's seeds (empty keeps them)
   std::string output_dir;        // overrides experiments/<name> ("" keeps it)
   bool dry_run = false;          // only list what would run and what is skipped
+  bool report_only = false;      // write results from the finished runs; train or generate nothing
   std::string command;           // the command line, for run_info.json
   bool force = false;            // write into an output folder that is not a previous experiment's
   std::string config_path;       // the experiment file (an input the output may not hold)

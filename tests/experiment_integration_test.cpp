@@ -104,6 +104,22 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   }
   EXPECT_GT(novel_n, 200);
   EXPECT_LE(novel_n, 364 - 91);
+
+  // --report-only rewrites the results from the finished runs and trains nothing; with one
+  // seed's training gone, that seed is named as unfinished and the row keeps the other.
+  fs::remove_all(out / "runs" / "bert" / "seed-1");
+  auto again = run_cohex("--threads 2 experiment " + shell_quote(config.string()) +
+                         " --models-dir " + shell_quote(testing::fixtures_dir().string()) +
+                         " --out " + shell_quote(out.string()) + " --report-only");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_FALSE(fs::exists(out / "runs" / "bert" / "seed-1" / "train"));
+  const std::string md2 = read_file(out / "results.md");
+  EXPECT_NE(md2.find("BERT: seed(s) 1 not finished yet"), std::string::npos) << md2;
+  const Json results2 = parse_json(read_file(out / "results.json"), "results.json");
+  for (const Json& s : results2["systems"]) {
+    if (s.at("name") == "BERT") EXPECT_EQ(s.at("runs").size(), 1u);
+    if (s.at("name") == "Ours") EXPECT_EQ(s.at("runs").size(), 2u);
+  }
 }
 
 // Issue 15, item 4: a configuration whose training data holds a task type of the evaluated
