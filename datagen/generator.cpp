@@ -682,8 +682,12 @@ GenerationReport run_datagen(const DatagenOptions& options) {
 std::string format_report(const GenerationReport& r, const std::string& out) {
   std::string s = "datagen: wrote " + std::to_string(r.generated) + " of " +
                   std::to_string(r.requested) + " records to " + out + "\n";
-  for (const auto& [why, n] : r.rejected) {
-    s += "datagen: rejected " + std::to_string(n) + " candidate(s): " + why + "\n";
+  // The rejection counts are detail (status), silenced by --quiet; the result line and the
+  // warnings are not (issue 22).
+  if (!Progress::quiet()) {
+    for (const auto& [why, n] : r.rejected) {
+      s += "datagen: rejected " + std::to_string(n) + " candidate(s): " + why + "\n";
+    }
   }
   for (const auto& w : r.warnings) s += "datagen: warning: " + w + "\n";
   return s;

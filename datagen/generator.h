@@ -131,7 +131,8 @@ struct DatagenOptions {
 /// `episodes`, a JSON array of episode_json(). Returns the report (the caller prints it).
 GenerationReport run_datagen(const DatagenOptions& options);
 
-/// The report as lines for stderr: totals, the rejections by reason, the warnings.
+/// The report as lines for stderr: totals, the rejections by reason (not under --quiet), the
+/// warnings.
 std::string format_report(const GenerationReport& report, const std::string& out);
 
 }  // namespace cohex::datagen

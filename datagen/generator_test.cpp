@@ -380,6 +380,15 @@ TEST(Generator, Cli) {
                               " --count 30 --seed 4 --out " + testing::shell_quote(out));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_EQ(read_triplets_json(out).size(), 30u);
+  // -q keeps the result line and drops the rejection counts (this run rejects one candidate,
+  // which the run without -q below reports).
+  EXPECT_NE(r.output.find("datagen: wrote 30 of 30 records"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("datagen: rejected"), std::string::npos) << r.output;
+  auto loud =
+      testing::run_cohex("datagen --config " + testing::shell_quote(config_path("paper-cf.json")) +
+                         " --count 30 --seed 4 --out " + testing::shell_quote(out));
+  ASSERT_EQ(loud.exit_code, 0) << loud.output;
+  EXPECT_NE(loud.output.find("datagen: rejected"), std::string::npos) << loud.output;
   std::string eps = (dir / "episodes.json").string();
   r = testing::run_cohex("-q datagen --episodes --config " +
                          testing::shell_quote(config_path("all-tasks.json")) +
