@@ -117,6 +117,18 @@ TEST(Fidelity, TheAuthorsFileCoversItself) {
   EXPECT_EQ(all.observations_covered, all.observations);
 }
 
+TEST(Fidelity, CompareCommand) {
+  const std::string cf = (testing::coexp_dir() / "CounterFactual_generated.json").string();
+  auto r = testing::run_cohex("data compare --json --reference " + testing::shell_quote(cf) + " " +
+                              testing::shell_quote(cf));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"explanations_share\": 1.0"), std::string::npos) << r.output;
+  auto bad =
+      testing::run_cohex("data compare --reference /no/such.json " + testing::shell_quote(cf));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("/no/such.json"), std::string::npos) << bad.output;
+}
+
 // A skeleton with every plan step ("<act> <obj>", "<act> <obj> on <obj>") as one slot: the
 // template of a sentence, whatever kinds of action fill it.
 std::string step_template(std::string s) {
