@@ -67,6 +67,11 @@ void add_eval_command(CLI::App& app) {
     for (const std::string& t : opts->train_paths) command += " --train " + t;
     eval::EvalResult result = eval::run_eval(*opts, command);
     for (const eval::SubsetMetrics& s : result.subsets) {
+      // An empty subset has no score (0.000 would read as a model that got everything wrong).
+      if (s.metrics.n == 0) {
+        fmt::print("{:<22} n =    0  (no pairs of this subset in the data)\n", s.name);
+        continue;
+      }
       fmt::print("{:<22} n = {:>4}  accuracy {:.3f}  macro-F1 {:.3f}\n", s.name, s.metrics.n,
                  s.metrics.accuracy, s.metrics.macro_f1);
     }

@@ -326,6 +326,25 @@ TEST(CliContract, GlobalFlagsWorkAfterTheSubcommand) {
   EXPECT_TRUE(fs::exists(out / "report.json"));
 }
 
+// An empty subset is reported as such, not as a score of 0.000 (issue 22): two plan pairs of a
+// seen task type leave `observation`, `unseen` and `triplet` empty.
+TEST(CliContract, EvalSaysWhenASubsetIsEmpty) {
+  const fs::path dir = testing::make_temp_dir("cli-contract-empty");
+  write_file_atomic(dir / "two.tsv",
+                    "task_id\ttask_type\tpremise_type\tpremise\thypothesis\tlabel\n"
+                    "a\tboil water\tplan\tP\tH\tE\n"
+                    "b\tboil water\tplan\tQ\tH\tN\n");
+  write_file_atomic(dir / "two.jsonl", "{\"label\": \"E\"}\n{\"label\": \"C\"}\n");
+  auto r = run_cohex("eval --data " + q(dir / "two.tsv") + " --predictions " +
+                     q(dir / "two.jsonl") + " --out " + q(dir / "report"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("unseen                 n =    0  (no pairs of this subset in the data)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("plan                   n =    2  accuracy 0.500"), std::string::npos)
+      << r.output;
+}
+
 // Issue 22, item 4: lengths are checked against the model's positions before any work. predict
 // lowers its default (512) to bert-tiny's 256 positions and says so; train refuses a
 // model.max_length its init cannot embed, before creating output_dir.
