@@ -7,6 +7,7 @@
 #include "core/file_util.h"
 #include "datagen/dataset.h"
 #include "datagen/pairs.h"
+#include "datagen/stats.h"
 #include "datagen/world.h"
 
 namespace cohex::datagen {
@@ -135,8 +136,7 @@ RuleCheck check_pair(const PairRecord& pair, const RuleCheckOptions& options) {
 }
 
 std::string pair_family(const std::string& task_id) {
-  auto at = task_id.find("autogen_");
-  if (at != std::string::npos) return task_id.substr(at + 8);
+  if (task_id.find("autogen_") != std::string::npos) return failure_family(task_id).value_or("");
   const std::string exp = "_exp";
   if (task_id.size() >= exp.size() &&
       task_id.compare(task_id.size() - exp.size(), exp.size(), exp) == 0) {

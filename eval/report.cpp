@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/run_info.h"
+#include "datagen/stats.h"
 #include "eval/paper_numbers.h"
 
 namespace cohex::eval {
@@ -26,12 +27,6 @@ PairKeys pair_keys(const std::vector<PairRecord>& pairs) {
 
 bool is_counterfactual_pair(const PairRecord& pair) {
   return pair.task_id.find("autogen") != std::string::npos;
-}
-
-std::string counterfactual_family(const std::string& task_id) {
-  static const std::string kMarker = "autogen_";
-  auto at = task_id.find(kMarker);
-  return at == std::string::npos ? "" : task_id.substr(at + kMarker.size());
 }
 
 namespace {
@@ -139,9 +134,8 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
     }
     if (is_counterfactual_pair(p)) {
       add(kCounterfactualSubset, g, y);
-      std::string family = counterfactual_family(p.task_id);
-      if (!family.empty()) {
-        std::string name = kFamilySubsetPrefix + family;
+      if (const auto family = datagen::failure_family(p.task_id)) {
+        std::string name = kFamilySubsetPrefix + *family;
         if (!gold_by_subset.count(name)) extras.push_back(name);
         add(name, g, y);
       }

@@ -42,10 +42,6 @@ PairKeys pair_keys(const std::vector<PairRecord>& pairs);
 /// authors' CounterFactual file and cohex's generator name them ("boilWater-x-autogen_dropped_e").
 bool is_counterfactual_pair(const PairRecord& pair);
 
-/// The failure family and variant of a counterfactual task_id, the suffix after "autogen_"
-/// ("dropped_e"); empty when there is none.
-std::string counterfactual_family(const std::string& task_id);
-
 /// What the subsets are made of.
 struct EvalOptions {
   // Task types held out of training (paper Sec. V, Table IV); pairs whose task_type is one of

@@ -52,14 +52,10 @@ std::string recorded_training_file(const std::string& model_dir) {
     } catch (const UserError&) {
       continue;  // not ours to judge here; the model loader reads what it needs
     }
-    const Json* train = nullptr;
-    if (doc.contains("config") && doc["config"].is_object() && doc["config"].contains("data") &&
-        doc["config"]["data"].is_object() && doc["config"]["data"].contains("train")) {
-      train = &doc["config"]["data"]["train"];
-    }
-    if (train != nullptr && train->is_string() && fs::is_regular_file(train->get<std::string>())) {
-      return train->get<std::string>();
-    }
+    static const Json::json_pointer kTrain("/config/data/train");
+    if (!doc.contains(kTrain) || !doc.at(kTrain).is_string()) continue;
+    const std::string train = doc.at(kTrain).get<std::string>();
+    if (fs::is_regular_file(train)) return train;
   }
   return "";
 }

@@ -17,6 +17,7 @@
 #include "datagen/pairs.h"
 #include "datagen/rule_checker.h"
 #include "datagen/split.h"
+#include "datagen/stats.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
@@ -130,7 +131,7 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
     if (filter.exclude == "counterfactual" && cf) continue;
     if (filter.exclude == "robofail" && !cf) continue;
     if (cf && !filter.families.empty()) {
-      const std::string fam = eval::counterfactual_family(p.task_id);
+      const std::string fam = datagen::failure_family(p.task_id).value_or("");
       if (std::find(filter.families.begin(), filter.families.end(), fam) == filter.families.end()) {
         continue;
       }
@@ -168,10 +169,12 @@ void check_unseen_stay_unseen(const std::vector<PairRecord>& train,
                               const std::vector<std::string>& unseen_task_types,
                               const std::string& where) {
   std::map<std::string, int> leaked;
+  int total = 0;
   for (const PairRecord& p : train) {
     if (std::find(unseen_task_types.begin(), unseen_task_types.end(), p.task_type) !=
         unseen_task_types.end()) {
       ++leaked[p.task_type];
+      ++total;
     }
   }
   if (leaked.empty()) return;
@@ -181,13 +184,7 @@ void check_unseen_stay_unseen(const std::vector<PairRecord>& train,
       "{}: the training data holds {} pair(s) of task types that the evaluated `unseen` subset "
       "(Table IV) holds out: {}; unseen task types must never be trained on (give the generator "
       "config \"exclude_task_types\", or change the experiment's \"unseen_task_types\")",
-      where,
-      [&] {
-        int n = 0;
-        for (const auto& kv : leaked) n += kv.second;
-        return n;
-      }(),
-      fmt::join(parts, ", ")));
+      where, total, fmt::join(parts, ", ")));
 }
 
 void check_generator_keeps_unseen_out(const std::string& generator_config,
@@ -210,6 +207,22 @@ void check_generator_keeps_unseen_out(const std::string& generator_config,
       where, generator_config, fmt::join(leaked, ", ")));
 }
 
+// How a run of the experiment is scored on the test split (its folder's eval/).
+static eval::EvalCommandOptions test_eval_options(const std::string& system_name,
+                                                  const std::string& test_path,
+                                                  const fs::path& run_dir,
+                                                  const std::vector<std::string>& unseen_task_types,
+                                                  const std::vector<std::string>& novel_reference) {
+  eval::EvalCommandOptions eo;
+  eo.data_path = test_path;
+  eo.out_dir = (run_dir / "eval").string();
+  eo.system_name = system_name;
+  eo.eval.unseen_task_types = unseen_task_types;
+  eo.train_paths = novel_reference;
+  eo.force = true;  // inside the experiment's claimed folder
+  return eo;
+}
+
 // The "rules" row (issue 15, item 2): the rule checker's labels of the test pairs, the pairs it
 // cannot read scored as N, and its coverage as a note.
 static RunResult run_rules_system(const SystemConfig& sys,
@@ -230,14 +243,9 @@ static RunResult run_rules_system(const SystemConfig& sys,
       "{}: the rule checker read {} of {} test pairs ({:.1f}%); the {} it could not read are "
       "scored as N",
       sys.name, t.read, t.pairs, t.read_pct(), t.pairs - t.read));
-  eval::EvalCommandOptions eo;
-  eo.data_path = test_path;
+  eval::EvalCommandOptions eo =
+      test_eval_options(sys.name, test_path, run_dir, unseen_task_types, novel_reference);
   eo.predictions_path = predictions.string();
-  eo.out_dir = (run_dir / "eval").string();
-  eo.system_name = sys.name;
-  eo.eval.unseen_task_types = unseen_task_types;
-  eo.train_paths = novel_reference;
-  eo.force = true;  // inside the experiment's claimed folder
   RunResult run;
   run.seed = 0;
   run.eval = eval::run_eval(eo, command);
@@ -416,15 +424,19 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     }
     const std::vector<long long> sys_seeds =
         sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
+    auto run_dir_of = [&](long long seed) {
+      return out_dir / "runs" / slug(sys.name) /
+             (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
+    };
+    auto training_finished = [](const fs::path& run_dir) {
+      return fs::exists(run_dir / "train" / "metrics.json") &&
+             fs::exists(run_dir / "train" / "best" / "config.json");
+    };
     if (options.report_only && sys.mode == "fine-tune") {
       // Only the seeds whose training finished are evaluated; the others are named.
       std::vector<long long> unfinished;
       for (long long seed : sys_seeds) {
-        const fs::path train_dir =
-            out_dir / "runs" / slug(sys.name) / fmt::format("seed-{}", seed) / "train";
-        if (!fs::exists(train_dir / "metrics.json") ||
-            !fs::exists(train_dir / "best" / "config.json"))
-          unfinished.push_back(seed);
+        if (!training_finished(run_dir_of(seed))) unfinished.push_back(seed);
       }
       if (!unfinished.empty()) {
         result.notes.push_back(fmt::format(
@@ -447,9 +459,9 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         throw Interrupted(sig,
                           stop_message(sig, " before " + sys.name + fmt::format(" seed {}", seed)));
       }
-      const fs::path run_dir =
-          out_dir / "runs" / slug(sys.name) /
-          (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
+      const fs::path run_dir = run_dir_of(seed);
+      // --report-only: an unfinished seed is named in the notes above; nothing is written for it.
+      if (options.report_only && sys.mode == "fine-tune" && !training_finished(run_dir)) continue;
       fs::create_directories(run_dir);
       std::string eval_model = model_dir;
       int eval_max_length = sys.max_length > 0 ? sys.max_length : 512;
@@ -478,11 +490,9 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         train::TrainConfig tc = train::load_train_config(sys.recipe, overrides);
         eval_max_length = tc.model.max_length;
         const fs::path best = run_dir / "train" / "best";
-        if (fs::exists(run_dir / "train" / "metrics.json") && fs::exists(best / "config.json")) {
+        if (training_finished(run_dir)) {
           status("experiment: {} seed {}: reusing finished training in {}\n", sys.name, seed,
                  (run_dir / "train").string());
-        } else if (options.report_only) {
-          continue;  // named in the notes above
         } else {
           train::RunOptions ro;
           ro.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
@@ -497,15 +507,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         }
         eval_model = best.string();
       }
-      eval::EvalCommandOptions eo;
-      eo.data_path = split.test;
+      eval::EvalCommandOptions eo = test_eval_options(sys.name, split.test, run_dir,
+                                                      config.unseen_task_types, novel_reference);
       eo.model_dir = eval_model;
       eo.max_length = eval_max_length;
-      eo.out_dir = (run_dir / "eval").string();
-      eo.system_name = sys.name;
-      eo.eval.unseen_task_types = config.unseen_task_types;
-      eo.train_paths = novel_reference;
-      eo.force = true;  // as for training: inside the experiment's claimed folder
       RunResult run;
       run.seed = seed;
       run.eval = eval::run_eval(eo, options.command);
