@@ -11,6 +11,7 @@ namespace cohex::cli {
 
 void add_eval_command(CLI::App& app) {
   auto opts = std::make_shared<eval::EvalCommandOptions>();
+  auto unseen_types = std::make_shared<std::vector<std::string>>();
   auto* sub = app.add_subcommand(
       "eval",
       "Evaluate a model (--model) or a predictions file (--predictions) on a split TSV and "
@@ -36,34 +37,40 @@ void add_eval_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   sub->add_option("--max-length", opts->max_length,
-                  "truncation length in tokens, special tokens included (with --model)")
+                  "truncation length in tokens, special tokens included (with --model); 0 = no "
+                  "truncation, as predict, tokenize and explain")
       ->capture_default_str()
-      ->check(CLI::Range(8, 1 << 20));
+      ->check(CLI::NonNegativeNumber);
   sub->add_option("--name", opts->system_name,
                   "system name of our row in report.md (a paper system name, e.g. Ours or BERT, "
                   "adds a difference row); default: the model folder's or file's name");
-  sub->add_option("--unseen-task-types", opts->eval.unseen_task_types,
-                  "comma-separated task types of the `unseen` subset (Table IV; default: "
-                  "make salad,warm water,store egg)")
-      ->delimiter(',');
+  auto* unseen = sub->add_option(
+      "--unseen-task-types", *unseen_types,
+      "comma-separated task types of the `unseen` subset (Table IV); default: those the split "
+      "folder's run_info.json records (`cohex split --unseen-task-types`), the paper's make salad, "
+      "warm water, store egg for the authors' files, else none");
+  unseen->delimiter(',');
+  sub->add_flag("--allow-seen-unseen", opts->allow_seen_unseen,
+                "score Table IV even when the training data (--train, or the model's recorded "
+                "training file) holds one of its task types (diagnostics; refused otherwise)");
   sub->add_option("--train", opts->train_paths,
                   "training data (split TSV or JSON dataset; repeatable) for the `novel` subset: "
                   "test pairs whose premise and hypothesis are not those of a training pair; "
                   "default: the training file recorded in the model's run_info.json");
-  sub->callback([opts] {
+  sub->callback([opts, unseen, unseen_types] {
     std::string command = "cohex eval --data " + opts->data_path;
     if (!opts->model_dir.empty()) command += " --model " + opts->model_dir;
     if (!opts->predictions_path.empty()) command += " --predictions " + opts->predictions_path;
     command += " --out " + opts->out_dir + " --batch-size " + std::to_string(opts->batch_size) +
                " --max-length " + std::to_string(opts->max_length);
     if (!opts->system_name.empty()) command += " --name " + opts->system_name;
-    if (opts->eval.unseen_task_types != eval::EvalOptions{}.unseen_task_types) {
+    if (unseen->count() > 0) {
+      opts->unseen_task_types = *unseen_types;
       std::string joined;
-      for (const std::string& t : opts->eval.unseen_task_types) {
-        joined += (joined.empty() ? "" : ",") + t;
-      }
+      for (const std::string& t : *unseen_types) joined += (joined.empty() ? "" : ",") + t;
       command += " --unseen-task-types '" + joined + "'";
     }
+    if (opts->allow_seen_unseen) command += " --allow-seen-unseen";
     for (const std::string& t : opts->train_paths) command += " --train " + t;
     eval::EvalResult result = eval::run_eval(*opts, command);
     for (const eval::SubsetMetrics& s : result.subsets) {

@@ -18,6 +18,7 @@ void add_experiment_command(CLI::App& app) {
     bool dry_run = false;
     bool report_only = false;
     bool force = false;
+    bool allow_seen_unseen = false;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -37,6 +38,9 @@ void add_experiment_command(CLI::App& app) {
   sub->add_flag("--report-only", opts->report_only,
                 "write results.md/json from the runs that have finished (unfinished seeds are "
                 "named in the notes); train and generate nothing");
+  sub->add_flag("--allow-seen-unseen", opts->allow_seen_unseen,
+                "run even when the training data holds one of Table IV's task types "
+                "(diagnostics; refused otherwise)");
   sub->callback([opts] {
     pipeline::ExperimentRunOptions ro;
     ro.models_dir = opts->models_dir;
@@ -45,6 +49,7 @@ void add_experiment_command(CLI::App& app) {
     ro.report_only = opts->report_only;
     ro.force = opts->force;
     ro.config_path = opts->config;
+    ro.allow_seen_unseen = opts->allow_seen_unseen;
     ro.command = "cohex experiment " + opts->config;
     if (!opts->seeds.empty()) ro.seeds = parse_seeds(opts->seeds);
     auto config = pipeline::load_experiment_config(opts->config);

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/paths.h"
 #include "datagen/split.h"
 
 namespace cohex::cli {
@@ -29,11 +30,11 @@ void add_split_command(CLI::App& app) {
       "and split them as the authors did (stratified, seed 0): writes train.csv, val.csv, "
       "test.csv and run_info.json to --out");
   sub->add_option("--rf", flags->files.robofail_path,
-                  "RoboFail dataset JSON (e.g. RoboFail_generated_w_SRL.json); only records with "
-                  "a comment are used")
+                  "RoboFail dataset JSON (e.g. coexp:RoboFail_generated_w_SRL.json, the authors' "
+                  "file); only records with a comment are used")
       ->required();
   sub->add_option("--cf", flags->files.counterfactual_path,
-                  "CounterFactual dataset JSON (e.g. CounterFactual_generated.json)")
+                  "CounterFactual dataset JSON (e.g. coexp:CounterFactual_generated.json)")
       ->required();
   sub->add_option("--out", flags->files.out_dir,
                   "folder that receives the split files: created, or replaced when it holds a "
@@ -51,17 +52,31 @@ void add_split_command(CLI::App& app) {
                   "fraction of the remaining train pairs that goes to val")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--unseen-tasks", flags->unseen_tasks,
-                  "comma-separated RoboFail task types kept out of train/val and appended to "
-                  "test (\"\" for none)")
-      ->capture_default_str();
-  sub->callback([flags] {
+  auto* types = sub->add_option("--unseen-task-types", flags->unseen_tasks,
+                                "comma-separated RoboFail task types kept out of train/val and "
+                                "appended to test (\"\" for none); recorded in run_info.json, "
+                                "so that eval and experiment score Table IV on them")
+                    ->capture_default_str();
+  // The spelling before issue 22's one-name-per-thing rule; eval and train say "task types".
+  auto* old_name = sub->add_option("--unseen-tasks", flags->unseen_tasks,
+                                   "deprecated spelling of --unseen-task-types");
+  types->excludes(old_name);
+  old_name->excludes(types);
+  sub->callback([flags, old_name] {
+    if (old_name->count() > 0) {
+      fmt::print(stderr,
+                 "cohex split: warning: --unseen-tasks is deprecated; use "
+                 "--unseen-task-types\n");
+    }
     datagen::SplitFilesOptions options = flags->files;
+    // coexp:NAME is the authors' data folder, as for eval, train and experiment.
+    options.robofail_path = resolve_coexp_path(options.robofail_path, "--rf");
+    options.counterfactual_path = resolve_coexp_path(options.counterfactual_path, "--cf");
     options.split.seed = static_cast<uint32_t>(flags->seed);
     options.pairs.unseen_task_types = datagen::parse_task_type_list(flags->unseen_tasks);
     std::string command = fmt::format(
         "cohex split --rf {} --cf {} --out {} --seed {} --test-size {} --val-size {} "
-        "--unseen-tasks \"{}\"",
+        "--unseen-task-types \"{}\"",
         options.robofail_path, options.counterfactual_path, options.out_dir, flags->seed,
         options.split.test_size, options.split.val_size, flags->unseen_tasks);
     datagen::PairSplit split = datagen::write_split_files(options, command);

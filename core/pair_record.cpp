@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/json_fields.h"
 #include "core/labels.h"
 
 namespace cohex {
@@ -40,6 +41,47 @@ std::string format_pairs_tsv(const std::vector<PairRecord>& pairs) {
 }
 
 namespace {
+
+// The offset of the first byte that is not well-formed UTF-8 (RFC 3629: no overlong forms, no
+// surrogates, nothing above U+10FFFF), or npos. JSON Lines are checked by the JSON parser; the
+// TSV reader checks the same, so that one file is refused alike in either format (issue 22).
+size_t invalid_utf8_at(const std::string& s) {
+  const auto* b = reinterpret_cast<const unsigned char*>(s.data());
+  const size_t n = s.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = b[i];
+    size_t len = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the allowed range of the second byte
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if (c >= 0xC2 && c <= 0xDF) {
+      len = 2;
+    } else if (c >= 0xE0 && c <= 0xEF) {
+      len = 3;
+      if (c == 0xE0) lo = 0xA0;  // overlong
+      if (c == 0xED) hi = 0x9F;  // surrogates
+    } else if (c >= 0xF0 && c <= 0xF4) {
+      len = 4;
+      if (c == 0xF0) lo = 0x90;  // overlong
+      if (c == 0xF4) hi = 0x8F;  // above U+10FFFF
+    } else {
+      return i;
+    }
+    if (i + len > n || b[i + 1] < lo || b[i + 1] > hi) return i;
+    for (size_t k = 2; k < len; ++k) {
+      if (b[i + k] < 0x80 || b[i + k] > 0xBF) return i;
+    }
+    i += len;
+  }
+  return std::string::npos;
+}
+
+// A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first column.
+std::string without_bom(const std::string& text) {
+  const std::string_view bom = "\xEF\xBB\xBF";
+  return text.compare(0, bom.size(), bom) == 0 ? text.substr(bom.size()) : text;
+}
 
 // Splits CSV-style records with '\t' separators and '"' quoting. Returns rows of fields and
 // the 1-based line number where each row starts.
@@ -98,10 +140,7 @@ std::vector<std::pair<size_t, std::vector<std::string>>> split_rows(const std::s
 }  // namespace
 
 std::vector<PairRecord> parse_pairs_tsv(const std::string& given, const std::string& source) {
-  // A UTF-8 byte-order mark (spreadsheet exports write one) is not part of the first column.
-  const std::string_view bom = "\xEF\xBB\xBF";
-  const std::string text =
-      given.compare(0, bom.size(), bom) == 0 ? given.substr(bom.size()) : given;
+  const std::string text = without_bom(given);
   const size_t first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && (text[first] == '{' || text[first] == '[')) {
     throw UserError(source +
@@ -111,6 +150,13 @@ std::vector<PairRecord> parse_pairs_tsv(const std::string& given, const std::str
   auto rows = split_rows(text, source);
   if (rows.empty()) throw UserError(source + ": empty file (expected a header line)");
   const auto& header = rows[0].second;
+  if (header == std::vector<std::string>{"premise", "hypothesis"}) {
+    throw UserError(source +
+                    ": a two-column premise/hypothesis file holds no labels (it is input for "
+                    "predict and tokenize); labelled pairs need the six columns task_id, "
+                    "task_type, premise_type, premise, hypothesis, label, or JSON Lines with "
+                    "\"premise\", \"hypothesis\" and \"label\"");
+  }
   if (header.size() == 1 && header[0].find(',') != std::string::npos) {
     throw UserError(source +
                     ": expected tab-separated columns, found commas in the header (a "
@@ -137,6 +183,12 @@ std::vector<PairRecord> parse_pairs_tsv(const std::string& given, const std::str
     if (f.size() != header.size()) {
       throw UserError(where + ": expected 6 tab-separated fields, got " + std::to_string(f.size()));
     }
+    for (size_t k = 0; k < f.size(); ++k) {
+      if (const size_t at = invalid_utf8_at(f[k]); at != std::string::npos) {
+        throw UserError(where + ": field \"" + header[k] + "\" is not valid UTF-8 (byte " +
+                        std::to_string(at + 1) + " of the field)");
+      }
+    }
     PairRecord p;
     p.task_id = f[col["task_id"]];
     p.task_type = f[col["task_type"]];
@@ -158,6 +210,78 @@ std::vector<PairRecord> parse_pairs_tsv(const std::string& given, const std::str
 
 std::vector<PairRecord> read_pairs_tsv(const std::string& path) {
   return parse_pairs_tsv(read_file(path), path);
+}
+
+std::vector<PairRecord> parse_pairs_jsonl(const std::string& text, const std::string& source) {
+  std::vector<PairRecord> out;
+  size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    const size_t nl = text.find('\n', pos);
+    const size_t end = nl == std::string::npos ? text.size() : nl;
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = source + ": line " + std::to_string(line_no);
+    const Json record = parse_json(line, where);
+    if (!record.is_object()) throw UserError(where + ": expected a JSON object");
+    PairRecord p;
+    auto field = [&](const char* name, std::string* to, bool required) {
+      auto it = record.find(name);
+      if (it == record.end()) {
+        if (required) throw UserError(where + ": field \"" + name + "\" missing");
+        return;
+      }
+      if (!it->is_string()) {
+        throw UserError(where + ": field \"" + name + "\" must be a string, got " +
+                        it->type_name());
+      }
+      *to = it->get<std::string>();
+    };
+    field("premise", &p.premise, true);
+    field("hypothesis", &p.hypothesis, true);
+    field("label", &p.label, true);
+    field("task_id", &p.task_id, false);
+    field("task_type", &p.task_type, false);
+    field("premise_type", &p.premise_type, false);
+    if (!parse_coherence(p.label)) {
+      throw UserError(where + ": field \"label\" must be one of E, N, C, got \"" + p.label + "\"");
+    }
+    if (!p.premise_type.empty() && p.premise_type != "plan" && p.premise_type != "observation") {
+      throw UserError(where + ": field \"premise_type\" must be plan or observation, got \"" +
+                      p.premise_type + "\"");
+    }
+    out.push_back(std::move(p));
+  }
+  if (out.empty()) throw UserError(source + ": no pairs (every line is blank)");
+  return out;
+}
+
+std::vector<PairRecord> parse_labelled_pairs(const std::string& given, const std::string& source) {
+  const std::string text = without_bom(given);
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && text[first] == '{') return parse_pairs_jsonl(text, source);
+  return parse_pairs_tsv(text, source);
+}
+
+TextPairRows parse_two_column_tsv(const std::string& given, const std::string& source) {
+  const std::string text = without_bom(given);
+  TextPairRows out;
+  const auto rows = split_rows(text, source);
+  if (rows.empty() || rows[0].second != std::vector<std::string>{"premise", "hypothesis"}) {
+    return out;
+  }
+  out.matched = true;
+  for (size_t r = 1; r < rows.size(); ++r) {
+    const auto& [line, f] = rows[r];
+    if (f.size() != 2) {
+      throw UserError(source + ": line " + std::to_string(line) +
+                      ": expected 2 tab-separated fields (premise, hypothesis), got " +
+                      std::to_string(f.size()));
+    }
+    out.pairs.emplace_back(f[0], f[1]);
+  }
+  return out;
 }
 
 void write_pairs_tsv(const std::string& path, const std::vector<PairRecord>& pairs) {

@@ -3,6 +3,7 @@
 // split TSV files that hold them (the layout of the authors' preprocessed/{train,val,test}.csv).
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cohex {
@@ -36,6 +37,24 @@ std::vector<PairRecord> parse_pairs_tsv(const std::string& text, const std::stri
 
 /// Reads a split TSV file (see parse_pairs_tsv).
 std::vector<PairRecord> read_pairs_tsv(const std::string& path);
+
+/// Parses labelled pairs as JSON Lines (issue 22: one pairs format everywhere): one object per
+/// non-blank line with string fields "premise", "hypothesis" and "label" (E, N or C) and
+/// optional "task_id", "task_type" and "premise_type" (plan or observation); other fields (a
+/// prediction's "probs", ...) are ignored. Errors name `source`, the line and the field.
+std::vector<PairRecord> parse_pairs_jsonl(const std::string& text, const std::string& source);
+
+/// Labelled pairs in either format, chosen by content: JSON Lines when the first non-blank
+/// character is '{', else a split TSV.
+std::vector<PairRecord> parse_labelled_pairs(const std::string& text, const std::string& source);
+
+/// Unlabelled pairs of a two-column TSV whose header is "premise<TAB>hypothesis" (the input of
+/// predict and tokenize); `matched` is false when the header is not those two columns.
+struct TextPairRows {
+  std::vector<std::pair<std::string, std::string>> pairs;  // (premise, hypothesis) per row
+  bool matched = false;  // whether the header was premise, hypothesis
+};
+TextPairRows parse_two_column_tsv(const std::string& text, const std::string& source);
 
 /// Writes a split TSV file atomically.
 void write_pairs_tsv(const std::string& path, const std::vector<PairRecord>& pairs);

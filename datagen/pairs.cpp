@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 
+#include "core/file_util.h"
 #include "datagen/dataset.h"
 
 namespace cohex::datagen {
@@ -73,9 +74,13 @@ std::vector<PairRecord> triplet_pairs(const Triplet& t) {
 }
 
 std::vector<PairRecord> read_pairs_file(const std::string& path) {
-  if (std::filesystem::path(path).extension() != ".json") return read_pairs_tsv(path);
+  const std::string text = read_file(path);
+  const size_t first = text.find_first_not_of(" \t\r\n");
+  const bool dataset = std::filesystem::path(path).extension() == ".json" ||
+                       (first != std::string::npos && text[first] == '[');
+  if (!dataset) return parse_labelled_pairs(text, path);
   std::vector<PairRecord> pairs;
-  for (const Triplet& t : read_triplets_json(path)) {
+  for (const Triplet& t : parse_triplets_json(text, path)) {
     for (auto& p : triplet_pairs(t)) pairs.push_back(std::move(p));
   }
   return pairs;

@@ -30,8 +30,9 @@ std::string plan_premise(const Triplet& triplet);
 /// The two pairs of a triplet, observation first (labelled L_obs_exp), then plan (L_plan_exp).
 std::vector<PairRecord> triplet_pairs(const Triplet& triplet);
 
-/// The pairs of a file: a JSON dataset (a `.json` file of triplets, e.g. a generator output)
-/// gives triplet_pairs() of every record in file order; anything else is read as a split TSV.
+/// The pairs of a file, by content: a JSON dataset (a `.json` file, or one whose first character
+/// is '[': triplets, e.g. a generator output) gives triplet_pairs() of every record in file
+/// order; JSON Lines of labelled pairs and split TSVs as core's parse_labelled_pairs reads them.
 std::vector<PairRecord> read_pairs_file(const std::string& path);
 
 /// How triplets become the pair pool (the split's input) and the test-only list.

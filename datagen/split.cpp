@@ -185,8 +185,9 @@ void check_split_inputs(const std::vector<Triplet>& robofail, const SplitFilesOp
     if (types.count(type)) continue;
     std::string known;
     for (const std::string& k : types) known += (known.empty() ? "" : ", ") + k;
-    throw UserError("--unseen-tasks: no annotated RoboFail record of " + options.robofail_path +
-                    " has task type \"" + type + "\" (it has: " + known + ")");
+    throw UserError("--unseen-task-types: no annotated RoboFail record of " +
+                    options.robofail_path + " has task type \"" + type + "\" (it has: " + known +
+                    ")");
   }
 }
 

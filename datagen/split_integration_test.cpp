@@ -76,6 +76,10 @@ TEST(SplitIntegration, NoUnseenTasksMovesThemIntoThePool) {
       testing::shell_quote((coexp / "CounterFactual_generated.json").string()) + " --out " +
       testing::shell_quote(out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
+  // The spelling before --unseen-task-types still works, with a warning (issue 22).
+  EXPECT_NE(r.output.find("--unseen-tasks is deprecated; use --unseen-task-types"),
+            std::string::npos)
+      << r.output;
   // 1500 pairs: test = ceil(0.2 * 1500) = 300, val = ceil(0.1 * 1200) = 120.
   EXPECT_EQ(data_rows(read_file(out / "test.csv")), 300u);
   EXPECT_EQ(data_rows(read_file(out / "val.csv")), 120u);

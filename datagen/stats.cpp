@@ -124,10 +124,11 @@ DatasetStats pair_stats(const std::vector<PairRecord>& pairs, const std::string&
 DatasetStats file_stats(const std::string& path) {
   const std::string text = read_file(path);
   auto first = text.find_first_not_of(" \t\r\n");
-  bool json = (first != std::string::npos && (text[first] == '[' || text[first] == '{')) ||
+  // A JSON dataset ('[' or a .json name), else labelled pairs: JSON Lines ('{') or a split TSV.
+  bool json = (first != std::string::npos && text[first] == '[') ||
               (path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0);
   if (json) return triplet_stats(parse_triplets_json(text, path), path);
-  return pair_stats(parse_pairs_tsv(text, path), path);
+  return pair_stats(parse_labelled_pairs(text, path), path);
 }
 
 std::string format_stats_text(const DatasetStats& stats) {

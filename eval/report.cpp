@@ -8,7 +8,9 @@
 
 #include "core/error.h"
 #include "core/run_info.h"
+#include "datagen/pairs.h"
 #include "datagen/stats.h"
+#include "datagen/unseen_tasks.h"
 #include "eval/paper_numbers.h"
 
 namespace cohex::eval {
@@ -364,9 +366,28 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
         " (F1 per class and macro-F1, as published, two decimals)\n";
   md += "- Classes: ⊥ = C (contradiction), ⊨ = E (supported), ⊭ = N (not supported)\n\n";
 
+  std::vector<std::string> paper_unseen = datagen::kPaperUnseenTaskTypes;
+  std::vector<std::string> unseen = info.unseen_task_types;
+  std::sort(paper_unseen.begin(), paper_unseen.end());
+  std::sort(unseen.begin(), unseen.end());
   for (const PaperTable& t : paper_tables()) {
-    append_subset_table(&md, t.table + ": " + t.description, result.subset(t.subset), ours, &t,
+    if (t.subset != "unseen") {
+      append_subset_table(&md, t.table + ": " + t.description, result.subset(t.subset), ours, &t,
+                          info.system_name);
+      continue;
+    }
+    // Table IV on the split's own held-out task types (issue 25); the paper's rows only beside
+    // the paper's three.
+    const bool paper_rows = unseen == paper_unseen;
+    std::string heading = t.table + ": " + datagen::unseen_caption(info.unseen_task_types);
+    if (!info.unseen_source.empty()) heading += ", from " + info.unseen_source;
+    append_subset_table(&md, heading, result.subset(t.subset), ours, paper_rows ? &t : nullptr,
                         info.system_name);
+    if (!paper_rows && result.subset(t.subset).n > 0) {
+      md +=
+          "(The paper's rows are not shown: its Table IV holds out make salad, warm water and "
+          "store egg.)\n\n";
+    }
   }
   append_subset_table(&md,
                       "Triplet level (not in the paper): task_ids with both pairs, labels "

@@ -102,6 +102,10 @@ struct ReportInfo {
   std::string data_source;            // the evaluated data file, as given
   std::string predictions_source;     // the model folder or predictions file, as given
   std::string training_source;        // what `novel` is relative to; empty: no such subset
+  // Table IV's task types (EvalOptions::unseen_task_types) and where they came from; the
+  // paper's Table IV rows are printed only when they are the paper's three.
+  std::vector<std::string> unseen_task_types = {"make salad", "warm water", "store egg"};
+  std::string unseen_source;  // e.g. "split7/run_info.json"; empty: not said
 };
 
 /// report.md: one table per paper table (rows = systems, columns ⊥ / ⊨ / ⊭ / macro-F1) with our

@@ -7,6 +7,7 @@
 #include "core/paths.h"
 #include "core/run_info.h"
 #include "datagen/pairs.h"
+#include "datagen/unseen_tasks.h"
 #include "eval/model_predictions.h"
 #include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
@@ -96,7 +97,9 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
     throw UserError("cohex eval: give exactly one of --model DIR and --predictions FILE");
   }
   if (o.batch_size < 1) throw UserError("cohex eval: --batch-size must be at least 1");
-  if (o.max_length < 8) throw UserError("cohex eval: --max-length must be at least 8");
+  if (o.max_length != 0 && o.max_length < 8) {
+    throw UserError("cohex eval: --max-length must be 0 (no truncation) or at least 8");
+  }
   if (o.out_dir.empty()) throw UserError("cohex eval: --out is required");
   // Fail on an unusable --out before spending minutes on a model run.
   WriteOptions w;
@@ -105,10 +108,41 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   w.out_rule.inputs = {o.data_path, o.model_dir, o.predictions_path};
   check_output_dir(o.out_dir, w.out_rule);
 
-  std::vector<PairRecord> data = read_pairs_tsv(o.data_path);
+  std::vector<PairRecord> data = datagen::read_pairs_file(o.data_path);
   std::vector<Coherence> labels;
+  // The subsets first (Table IV's task types, the training data of `novel`), so that a wrong
+  // setting fails before a model run.
   w.info.system_name = o.system_name.empty() ? default_system_name(o) : o.system_name;
   w.info.data_source = o.data_path;
+  EvalOptions eval_options = o.eval;
+  const datagen::UnseenTaskTypes unseen =
+      datagen::resolve_unseen_task_types(o.data_path, o.unseen_task_types, "--unseen-task-types");
+  eval_options.unseen_task_types = unseen.types;
+  w.info.unseen_task_types = unseen.types;
+  w.info.unseen_source = unseen.source;
+  std::vector<std::string> train_paths = o.train_paths;
+  if (train_paths.empty() && !o.model_dir.empty()) {
+    std::string recorded = recorded_training_file(o.model_dir);
+    if (!recorded.empty()) train_paths.push_back(recorded);
+  }
+  if (!train_paths.empty()) {
+    PairKeys keys;
+    for (const std::string& path : train_paths) {
+      const std::vector<PairRecord> train = datagen::read_pairs_file(path);
+      // A held-out task type in the training data makes Table IV a seen-task score (issue 25).
+      if (!o.allow_seen_unseen) {
+        datagen::check_unseen_stay_unseen(
+            train, unseen.types, path,
+            "Table IV's task types are " + unseen.source +
+                "; evaluate with --unseen-task-types naming the split's held-out task types, or "
+                "pass --allow-seen-unseen to score them anyway (diagnostics)");
+      }
+      PairKeys more = pair_keys(train);
+      keys.insert(more.begin(), more.end());
+    }
+    eval_options.training_pairs = std::move(keys);
+    w.info.training_source = fmt::format("{}", fmt::join(train_paths, "`, `"));
+  }
   if (!o.model_dir.empty()) {
     w.info.predictions_source = "model " + o.model_dir;
     ModelRunOptions run;
@@ -121,21 +155,6 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
     w.info.predictions_source = o.predictions_path;
     labels = read_predictions_jsonl(o.predictions_path, data);
   }
-  EvalOptions eval_options = o.eval;
-  std::vector<std::string> train_paths = o.train_paths;
-  if (train_paths.empty() && !o.model_dir.empty()) {
-    std::string recorded = recorded_training_file(o.model_dir);
-    if (!recorded.empty()) train_paths.push_back(recorded);
-  }
-  if (!train_paths.empty()) {
-    PairKeys keys;
-    for (const std::string& path : train_paths) {
-      PairKeys more = pair_keys(datagen::read_pairs_file(path));
-      keys.insert(more.begin(), more.end());
-    }
-    eval_options.training_pairs = std::move(keys);
-    w.info.training_source = fmt::format("{}", fmt::join(train_paths, "`, `"));
-  }
   EvalResult result = evaluate(data, labels, eval_options);
 
   w.command = command;
@@ -147,7 +166,9 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
       {"batch_size", o.batch_size},
       {"max_length", o.max_length},
       {"name", w.info.system_name},
-      {"unseen_task_types", o.eval.unseen_task_types},
+      {"unseen_task_types", unseen.types},
+      {"unseen_task_types_from", unseen.source},
+      {"allow_seen_unseen", o.allow_seen_unseen},
       {"train", train_paths}};
   write_eval_outputs(o.out_dir, result, w);
   return result;

@@ -3,6 +3,7 @@
 // write the report folder. The trainer and the experiment runner call these too.
 
 #include <filesystem>
+#include <optional>
 #include <string>
 
 #include "core/json_fields.h"
@@ -40,7 +41,14 @@ struct EvalCommandOptions {
   int batch_size = 32;           // pairs per forward pass (model runs only)
   int max_length = 512;          // truncation length in tokens, specials included (model runs)
   std::string system_name;       // our row's name; empty = the model folder's or file's name
-  EvalOptions eval;              // subset definitions
+  EvalOptions eval;              // subset definitions (unseen_task_types: resolved, below)
+  // --unseen-task-types; unset: the split folder's run_info.json or the paper's three for the
+  // authors' files (datagen::resolve_unseen_task_types decides; an explicit list that
+  // disagrees with the split folder's is an error).
+  std::optional<std::vector<std::string>> unseen_task_types;
+  // --allow-seen-unseen: score Table IV even when a training file holds one of its task types
+  // (diagnostics; refused otherwise).
+  bool allow_seen_unseen = false;
   // Training data for the `novel` subset: split TSVs or JSON datasets, their pairs united;
   // empty: the training file recorded in the model's run_info.json (--model), if any.
   std::vector<std::string> train_paths;

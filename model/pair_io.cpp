@@ -45,6 +45,14 @@ std::vector<TextPair> read_pair_rows(const std::filesystem::path& path) {
     }
     return pairs;
   }
+  // A two-column premise/hypothesis TSV (unlabelled pairs), else the authors' six columns.
+  TextPairRows two = parse_two_column_tsv(text, source);
+  if (two.matched) {
+    for (auto& [premise, hypothesis] : two.pairs) {
+      pairs.push_back({std::move(premise), std::move(hypothesis), "", ""});
+    }
+    return pairs;
+  }
   for (auto& r : parse_pairs_tsv(text, source)) {
     pairs.push_back({std::move(r.premise), std::move(r.hypothesis), std::move(r.task_id),
                      std::move(r.premise_type)});

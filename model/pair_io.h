@@ -25,8 +25,9 @@ std::vector<TextPair> read_pair_rows(const std::filesystem::path& path);
 
 /// (premise, hypothesis) pairs from a file: JSONL (one object per non-blank line with string
 /// fields "premise" and "hypothesis"; other fields are ignored) when the first non-blank
-/// character is '{', else a split TSV as `cohex split` writes (core/pair_record.h). Errors are
-/// UserErrors naming the file, the line and the field.
+/// character is '{', else a TSV: two columns with the header "premise<TAB>hypothesis", or a
+/// split TSV as `cohex split` writes (core/pair_record.h). Errors are UserErrors naming the
+/// file, the line and the field.
 std::vector<std::pair<std::string, std::string>> read_text_pairs(const std::filesystem::path& path);
 
 /// One JSONL line (with '\n') for `cohex tokenize`: {"tokens", "input_ids", "token_type_ids"}.

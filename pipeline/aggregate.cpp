@@ -212,6 +212,7 @@ OrderedJson results_json(const ExperimentSummary& summary) {
     systems.push_back(js);
   }
   out["systems"] = systems;
+  out["unseen_task_types"] = {{"types", summary.unseen.types}, {"from", summary.unseen.source}};
   out["config"] = summary.config;
   return out;
 }
@@ -227,8 +228,15 @@ std::string results_markdown(const ExperimentSummary& summary) {
 
   for (const auto& name : eval::kSubsetNames) {
     const eval::PaperTable* paper = eval::paper_table_for(name);
+    // Table IV is on the split's own held-out task types (issue 25); the paper's rows are its
+    // three and are printed only beside those.
+    const bool unseen = name == "unseen";
+    const bool paper_rows = paper && (!unseen || summary.unseen.paper);
     if (paper) {
-      md += fmt::format("## {} — {}\n\n", paper->table, paper->description);
+      md +=
+          fmt::format("## {} — {}\n\n", paper->table,
+                      unseen ? datagen::unseen_caption(summary.unseen.types) : paper->description);
+      if (unseen) md += fmt::format("Held-out task types from {}.\n\n", summary.unseen.source);
     } else {
       md += "## Triplet level (plan and observation pairs composed; not in the paper)\n\n";
     }
@@ -243,11 +251,16 @@ std::string results_markdown(const ExperimentSummary& summary) {
                       cell(collect(s, name, Coherence::kC)), cell(collect(s, name, Coherence::kE)),
                       cell(collect(s, name, Coherence::kN)), cell(collect(s, name, std::nullopt)));
     }
-    if (paper) {
+    if (paper_rows) {
       for (const auto& row : paper->rows) {
         md += fmt::format("| {} | paper | {:.2f} | {:.2f} | {:.2f} | {:.2f} |\n", row.system,
                           row.f1[0], row.f1[1], row.f1[2], row.macro_f1);
       }
+    }
+    if (paper && !paper_rows) {
+      md +=
+          "\n(the paper's rows are not shown: its Table IV holds out make salad, warm water "
+          "and store egg)\n";
     }
     if (!any_ran) md += "\n(no system ran: see the skipped systems below)\n";
     md += "\n";

@@ -18,9 +18,11 @@
 #include "datagen/rule_checker.h"
 #include "datagen/split.h"
 #include "datagen/stats.h"
+#include "datagen/unseen_tasks.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
+#include "train/options.h"
 #include "train/trainer.h"
 
 namespace cohex::pipeline {
@@ -46,7 +48,9 @@ struct SplitPaths {
   std::string train, val, test;
 };
 
-SplitPaths prepare_split(const ExperimentConfig& config, const fs::path& out_dir) {
+SplitPaths prepare_split(const ExperimentConfig& config,
+                         const std::vector<std::string>& unseen_task_types,
+                         const fs::path& out_dir) {
   SplitPaths paths;
   if (!config.data.split_dir.empty()) {
     fs::path dir = resolve_data_path(config.data.split_dir, "");
@@ -60,9 +64,15 @@ SplitPaths prepare_split(const ExperimentConfig& config, const fs::path& out_dir
       s.counterfactual_path = resolve_data_path(config.data.cf, "");
       s.out_dir = dir.string();
       s.split.seed = static_cast<uint32_t>(config.data.split_seed);
-      // The experiment owns its folder (claimed in run_experiment); data/ is its own part.
+      s.pairs.unseen_task_types = unseen_task_types;
+      // The experiment owns its folder (claimed in run_experiment); data/ is its own part. Its
+      // run_info.json records the held-out task types, so the split is scored alike anywhere.
       s.force = true;
-      datagen::write_split_files(s);
+      datagen::write_split_files(
+          s, fmt::format("cohex split (for experiment {}) --rf {} --cf {} --seed {} "
+                         "--unseen-task-types \"{}\"",
+                         config.name, s.robofail_path, s.counterfactual_path,
+                         config.data.split_seed, fmt::join(unseen_task_types, ",")));
       status("experiment: split written to {}\n", dir.string());
     }
   }
@@ -165,28 +175,6 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
   return kept;
 }
 
-void check_unseen_stay_unseen(const std::vector<PairRecord>& train,
-                              const std::vector<std::string>& unseen_task_types,
-                              const std::string& where) {
-  std::map<std::string, int> leaked;
-  int total = 0;
-  for (const PairRecord& p : train) {
-    if (std::find(unseen_task_types.begin(), unseen_task_types.end(), p.task_type) !=
-        unseen_task_types.end()) {
-      ++leaked[p.task_type];
-      ++total;
-    }
-  }
-  if (leaked.empty()) return;
-  std::vector<std::string> parts;
-  for (const auto& [type, n] : leaked) parts.push_back(fmt::format("{} of \"{}\"", n, type));
-  throw UserError(fmt::format(
-      "{}: the training data holds {} pair(s) of task types that the evaluated `unseen` subset "
-      "(Table IV) holds out: {}; unseen task types must never be trained on (give the generator "
-      "config \"exclude_task_types\", or change the experiment's \"unseen_task_types\")",
-      where, total, fmt::join(parts, ", ")));
-}
-
 void check_generator_keeps_unseen_out(const std::string& generator_config,
                                       const std::vector<std::string>& unseen_task_types,
                                       const std::string& where) {
@@ -207,6 +195,69 @@ void check_generator_keeps_unseen_out(const std::string& generator_config,
       where, generator_config, fmt::join(leaked, ", ")));
 }
 
+// How to fix a training split that holds an unseen task type.
+constexpr const char* kUnseenHint =
+    "give the generator config \"exclude_task_types\", make the split with those task types "
+    "held out (`cohex split --unseen-task-types`), or set \"data.unseen_task_types\"";
+
+datagen::UnseenTaskTypes experiment_unseen_task_types(const ExperimentConfig& config) {
+  if (config.data.split_dir.empty()) {
+    // rf/cf: the experiment makes the split, so its setting (default the paper's) is the split's.
+    datagen::UnseenTaskTypes u;
+    u.types = config.data.unseen_task_types.value_or(datagen::kPaperUnseenTaskTypes);
+    u.source = config.data.unseen_task_types ? "data.unseen_task_types"
+                                             : "the paper's three (data.unseen_task_types unset)";
+    u.paper = u.types == datagen::kPaperUnseenTaskTypes;
+    return u;
+  }
+  const fs::path dir = resolve_data_path(config.data.split_dir, "");
+  return datagen::resolve_unseen_task_types(
+      (dir / "test.csv").string(), config.data.unseen_task_types, "data.unseen_task_types");
+}
+
+// What the real run will read, checked before anything runs, a dry run included (issue 22): the
+// split files (or the datasets to split) and every fine-tuned system's recipe with its `set`
+// overrides, parsed as the run will parse them (unknown keys and bad values are errors here).
+static void check_experiment_inputs(const ExperimentConfig& config,
+                                    const std::vector<bool>& runnable,
+                                    const std::string& config_path) {
+  const std::string where = config_path.empty() ? "experiment config" : config_path;
+  if (!config.data.split_dir.empty()) {
+    const fs::path dir = resolve_data_path(config.data.split_dir, "");
+    for (const char* name : {"train.csv", "val.csv", "test.csv"}) {
+      if (!fs::is_regular_file(dir / name)) {
+        throw UserError(fmt::format("{}: data.split_dir: {}: split file not found", where,
+                                    (dir / name).string()));
+      }
+    }
+  } else {
+    for (const auto& [key, path] : {std::pair{"rf", config.data.rf}, {"cf", config.data.cf}}) {
+      const std::string resolved = resolve_data_path(path, "");
+      if (!fs::is_regular_file(resolved)) {
+        throw UserError(fmt::format("{}: data.{}: file not found: {}", where, key, resolved));
+      }
+    }
+  }
+  for (size_t i = 0; i < config.systems.size(); ++i) {
+    const SystemConfig& sys = config.systems[i];
+    if (!runnable[i] || sys.mode != "fine-tune") continue;
+    Json doc = read_json_file(sys.recipe);
+    // The experiment fills the data, the init and the output folder of every run itself.
+    for (const char* filled : {"data.train=-", "data.val=-", "model.init=-", "output_dir=-"}) {
+      apply_override(&doc, filled);
+    }
+    const std::string source = sys.source + ": recipe " + sys.recipe + " with the system's \"set\"";
+    for (const std::string& o : sys.set) {
+      try {
+        apply_override(&doc, o);
+      } catch (const UserError& e) {
+        throw UserError(source + ": " + e.what());
+      }
+    }
+    train::parse_train_config(doc, source);
+  }
+}
+
 // How a run of the experiment is scored on the test split (its folder's eval/).
 static eval::EvalCommandOptions test_eval_options(const std::string& system_name,
                                                   const std::string& test_path,
@@ -217,7 +268,8 @@ static eval::EvalCommandOptions test_eval_options(const std::string& system_name
   eo.data_path = test_path;
   eo.out_dir = (run_dir / "eval").string();
   eo.system_name = system_name;
-  eo.eval.unseen_task_types = unseen_task_types;
+  eo.unseen_task_types = unseen_task_types;
+  eo.allow_seen_unseen = true;  // the experiment checked its training data (run_experiment)
   eo.train_paths = novel_reference;
   eo.force = true;  // inside the experiment's claimed folder
   return eo;
@@ -279,7 +331,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                      models_dir};
   check_output_dir(out_dir, out_rule);
 
+  // Table IV's task types: the split's own (issue 25), decided before anything runs.
+  const datagen::UnseenTaskTypes unseen = experiment_unseen_task_types(config);
   ExperimentSummary summary;
+  summary.unseen = unseen;
   summary.name = config.name;
   summary.description = config.description;
   summary.bootstrap_samples = config.bootstrap_samples;
@@ -294,7 +349,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                      {"seed", config.generate.seed},
                      {"count", config.generate.count}};
   cfg["vocabulary"] = {{"size", config.vocabulary.size}};
-  cfg["unseen_task_types"] = config.unseen_task_types;
+  cfg["data"]["unseen_task_types"] = unseen.types;
+  cfg["data"]["unseen_task_types_from"] = unseen.source;
   cfg["systems"] = OrderedJson::array();
   for (const auto& s : config.systems) {
     cfg["systems"].push_back({{"name", s.name},
@@ -351,14 +407,25 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     bool used = false;
     for (const auto& s : config.systems) used |= s.train_data.add_generated;
     if (used) {
-      check_generator_keeps_unseen_out(config.generate.config, config.unseen_task_types,
-                                       "generate");
+      check_generator_keeps_unseen_out(config.generate.config, unseen.types, "generate");
     }
   }
   for (const auto& s : config.systems) {
     if (!s.train_data.generate.config.empty()) {
-      check_generator_keeps_unseen_out(s.train_data.generate.config, config.unseen_task_types,
+      check_generator_keeps_unseen_out(s.train_data.generate.config, unseen.types,
                                        s.source + ": train_data.generate");
+    }
+  }
+  check_experiment_inputs(config, runnable, options.config_path);
+  // A split whose training file holds a Table IV task type would report seen tasks as unseen.
+  if (!config.data.split_dir.empty() && !options.allow_seen_unseen) {
+    const fs::path train = fs::path(resolve_data_path(config.data.split_dir, "")) / "train.csv";
+    if (fs::is_regular_file(train)) {
+      datagen::check_unseen_stay_unseen(
+          read_pairs_tsv(train.string()), unseen.types,
+          options.config_path + ": data.split_dir " + train.string(),
+          fmt::format("Table IV's task types are {}; {}", unseen.source, kUnseenHint) +
+              ", or pass --allow-seen-unseen (diagnostics)");
     }
   }
   if (options.dry_run) return summary;
@@ -371,7 +438,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   std::vector<std::string> novel_reference;
   if (any) {
     claim_output_dir(out_dir, out_rule);
-    split = prepare_split(config, out_dir);
+    split = prepare_split(config, unseen.types, out_dir);
     // --report-only generates nothing: a dataset that is not there yet leaves its runs unfinished.
     auto generated_at = [&](const GeneratedDataConfig& g, const fs::path& path) {
       if (options.report_only) return g.config.empty() || !fs::exists(path) ? "" : path.string();
@@ -418,7 +485,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     SystemResult& result = summary.systems[i];
     if (sys.mode == "rules") {
       result.runs.push_back(run_rules_system(sys, split.test, summary.test, novel_reference,
-                                             config.unseen_task_types, out_dir, options.command,
+                                             unseen.types, out_dir, options.command,
                                              &result.notes));
       continue;
     }
@@ -470,12 +537,15 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         if (!sys.train_data.is_identity()) {
           auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed,
                                           generated, system_generated[i]);
-          check_unseen_stay_unseen(pairs, config.unseen_task_types, sys.source);
+          if (!options.allow_seen_unseen) {
+            datagen::check_unseen_stay_unseen(pairs, unseen.types, sys.source, kUnseenHint);
+          }
           train_path = (run_dir / "train.tsv").string();
           write_pairs_tsv(train_path, pairs);
-        } else {
-          check_unseen_stay_unseen(read_pairs_tsv(split.train), config.unseen_task_types,
-                                   sys.source + " (training split " + split.train + ")");
+        } else if (!options.allow_seen_unseen) {
+          datagen::check_unseen_stay_unseen(read_pairs_tsv(split.train), unseen.types,
+                                            sys.source + " (training split " + split.train + ")",
+                                            kUnseenHint);
         }
         std::vector<std::string> overrides = sys.set;
         overrides.push_back("model.init=" + model_dir);
@@ -507,8 +577,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
         }
         eval_model = best.string();
       }
-      eval::EvalCommandOptions eo = test_eval_options(sys.name, split.test, run_dir,
-                                                      config.unseen_task_types, novel_reference);
+      eval::EvalCommandOptions eo =
+          test_eval_options(sys.name, split.test, run_dir, unseen.types, novel_reference);
       eo.model_dir = eval_model;
       eo.max_length = eval_max_length;
       RunResult run;

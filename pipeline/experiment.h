@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/pair_record.h"
+#include "datagen/unseen_tasks.h"
 #include "pipeline/aggregate.h"
 #include "pipeline/experiment_config.h"
 
@@ -21,6 +22,8 @@ struct ExperimentRunOptions {
   std::string command;           // the command line, for run_info.json
   bool force = false;            // write into an output folder that is not a previous experiment's
   std::string config_path;       // the experiment file (an input the output may not hold)
+  bool allow_seen_unseen = false;  // score Table IV even when training data holds one of its
+                                   // task types (diagnostics; refused otherwise)
 };
 
 /// Keeps the training pairs `filter` selects (see TrainDataFilter); `seed` drives the
@@ -33,14 +36,14 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
                                            const std::string& generated = "",
                                            const std::string& system_generated = "");
 
-/// Refuses (UserError naming `where`) training pairs of a task type in `unseen_task_types`:
-/// the `unseen` subset (Table IV) must hold task types that no training data has seen.
-void check_unseen_stay_unseen(const std::vector<PairRecord>& train,
-                              const std::vector<std::string>& unseen_task_types,
-                              const std::string& where);
+/// The experiment's `unseen` task types (Table IV): for split_dir the split's own
+/// (datagen::resolve_unseen_task_types on its test.csv, data.unseen_task_types as the explicit
+/// setting); for rf/cf, which the experiment splits itself, data.unseen_task_types or the
+/// paper's three. UserError when the setting disagrees with the split folder's record.
+datagen::UnseenTaskTypes experiment_unseen_task_types(const ExperimentConfig& config);
 
-/// The same check on a generator config before anything is generated: UserError when it can
-/// draw a task of an unseen type (add them to its exclude_task_types).
+/// datagen::check_unseen_stay_unseen's check on a generator config before anything is generated:
+/// UserError when it can draw a task of an unseen type (add them to its exclude_task_types).
 void check_generator_keeps_unseen_out(const std::string& generator_config,
                                       const std::vector<std::string>& unseen_task_types,
                                       const std::string& where);

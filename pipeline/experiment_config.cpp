@@ -111,7 +111,11 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   f.get("models_dir", &c.models_dir);
   f.get("output_dir", &c.output_dir);
   f.get("bootstrap_samples", &c.bootstrap_samples);
-  f.get("unseen_task_types", &c.unseen_task_types);
+  if (doc.is_object() && doc.contains("unseen_task_types")) {
+    throw UserError(path +
+                    ": \"unseen_task_types\" is now \"data.unseen_task_types\", and is needed "
+                    "only when the split folder does not record its held-out task types");
+  }
   const Json& data = f.object("data");
   const Json& generate = f.object("generate");
   const Json& vocabulary = f.object("vocabulary");
@@ -124,6 +128,11 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   d.get("rf", &c.data.rf);
   d.get("cf", &c.data.cf);
   d.get("split_seed", &c.data.split_seed);
+  if (data.is_object() && data.contains("unseen_task_types")) {
+    std::vector<std::string> types;
+    d.get("unseen_task_types", &types);
+    c.data.unseen_task_types = types;
+  }
   d.finish();
   parse_generated_config(generate, path + ": generate", dir, &c.generate);
   JsonFields v(vocabulary, path + ": vocabulary");

@@ -2,6 +2,7 @@
 // Typed experiment configs: one file per system of the paper (configs/paper/*.json) and lists of
 // systems with their data and seeds (configs/paper/all.json, ablations in configs/ablations/).
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,6 +70,10 @@ struct ExperimentData {
   std::string rf;
   std::string cf;
   long long split_seed = 0;  // random_state of both train_test_split calls
+  // Task types of the `unseen` subset (Table IV); unset = the split folder's run_info.json, the
+  // paper's three for the authors' files or for rf/cf (datagen/unseen_tasks.h decides). No
+  // training pair of a fine-tuned system may have one (the experiment refuses to run otherwise).
+  std::optional<std::vector<std::string>> unseen_task_types;
 };
 
 /// The vocabulary of from-scratch (`architecture`) systems: a DeBERTa-v3-style SentencePiece
@@ -90,9 +95,6 @@ struct ExperimentConfig {
   std::string models_dir = "models";   // where the hub checkpoints are expected
   std::string output_dir;              // "" = experiments/<name>
   int bootstrap_samples = 1000;        // resamples for the macro-F1 95% CI; 0 = none
-  // Task types of the `unseen` subset (Table IV); no training pair of a fine-tuned system may
-  // have one (the experiment refuses to run otherwise).
-  std::vector<std::string> unseen_task_types = {"make salad", "warm water", "store egg"};
 };
 
 /// Reads an experiment file. `systems` entries are file names (relative to the experiment file)

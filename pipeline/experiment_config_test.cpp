@@ -30,7 +30,8 @@ std::string error_of(const std::string& text) {
 
 TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
   const fs::path path = write_config(R"({
-    "name": "x", "data": {"split_dir": "splits"}, "seeds": [3, 4],
+    "name": "x", "data": {"split_dir": "splits", "unseen_task_types": ["cook egg"]},
+    "seeds": [3, 4],
     "generate": {"config": "gen.json", "count": 10},
     "vocabulary": {"size": 500},
     "systems": [
@@ -39,7 +40,7 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
        "train_data": {"exclude": "counterfactual", "add_generated": true, "fraction": 0.5}},
       {"name": "C", "model": "m", "mode": "fine-tune", "recipe": "r.json",
        "train_data": {"generate": {"config": "own.json", "count": 6200, "seed": 9}}}
-    ], "unseen_task_types": ["cook egg"]})");
+    ]})");
   const fs::path dir = path.parent_path();
   ExperimentConfig c = load_experiment_config(path.string());
   EXPECT_EQ(c.name, "x");
@@ -49,7 +50,7 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
   EXPECT_EQ(c.generate.count, 10);
   EXPECT_EQ(c.vocabulary.size, 500);
   ASSERT_EQ(c.systems.size(), 3u);
-  EXPECT_EQ(c.unseen_task_types, std::vector<std::string>{"cook egg"});
+  EXPECT_EQ(c.data.unseen_task_types, std::vector<std::string>{"cook egg"});
   EXPECT_EQ(c.systems[2].train_data.generate.config, (dir / "own.json").string());
   EXPECT_EQ(c.systems[2].train_data.generate.count, 6200);
   EXPECT_EQ(c.systems[2].train_data.generate.seed, 9);
@@ -78,6 +79,11 @@ TEST(ExperimentConfig, UnknownKeysAreErrorsNamingTheKey) {
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "generate": {"cfg": "g"},
                          "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
                 .find("cfg"),
+            std::string::npos);
+  // The held-out task types moved into `data` (issue 25); the old place says where they went.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "unseen_task_types": ["a"],
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
+                .find("is now \"data.unseen_task_types\""),
             std::string::npos);
 }
 

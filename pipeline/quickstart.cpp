@@ -154,8 +154,10 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   eo.out_dir = (in.dir / "eval").string();
   eo.max_length = tc.model.max_length > 0 ? tc.model.max_length : 512;
   eo.system_name = "quickstart (from scratch)";
-  eo.eval.unseen_task_types = config.unseen_task_types;
+  eo.unseen_task_types = config.unseen_task_types;       // the quickstart's own split's
+  eo.eval.unseen_task_types = config.unseen_task_types;  // and its baseline's, below
   track.eval = eval::run_eval(eo, command);
+  track.unseen_task_types = config.unseen_task_types;
 
   track.majority = majority_label(train_pairs);
   track.baseline = eval::evaluate(

@@ -79,22 +79,23 @@ QuickstartSizes quickstart_sizes(const QuickstartConfig& config, const Quickstar
 
 /// One data set the quickstart trained and evaluated on.
 struct QuickstartTrack {
-  std::string name;                    // "generated" or "paper-split"
-  std::string title;                   // heading of its tables
-  std::filesystem::path dir;           // its folder (final location)
-  long long train_pairs = 0;           // pairs in train.csv
-  long long val_pairs = 0;             // pairs in val.csv
-  long long test_pairs = 0;            // pairs in test.csv
-  int vocab_pieces = 0;                // SentencePiece pieces
-  long long parameters = 0;            // model parameters
-  int epochs = 0;                      // training epochs
-  double learning_rate = 0.0;          // peak learning rate
-  long long steps = 0;                 // optimiser steps
-  double best_val_macro_f1 = 0.0;      // validation macro-F1 of the evaluated (best) model
-  eval::EvalResult eval;               // the model on the test split
-  Coherence majority = Coherence::kN;  // the most frequent training label
-  eval::EvalResult baseline;           // always predicting `majority`, on the test split
-  double seconds = 0.0;                // wall time of the track
+  std::string name;                            // "generated" or "paper-split"
+  std::string title;                           // heading of its tables
+  std::filesystem::path dir;                   // its folder (final location)
+  long long train_pairs = 0;                   // pairs in train.csv
+  long long val_pairs = 0;                     // pairs in val.csv
+  long long test_pairs = 0;                    // pairs in test.csv
+  int vocab_pieces = 0;                        // SentencePiece pieces
+  long long parameters = 0;                    // model parameters
+  int epochs = 0;                              // training epochs
+  double learning_rate = 0.0;                  // peak learning rate
+  long long steps = 0;                         // optimiser steps
+  double best_val_macro_f1 = 0.0;              // validation macro-F1 of the evaluated (best) model
+  eval::EvalResult eval;                       // the model on the test split
+  std::vector<std::string> unseen_task_types;  // Table IV's task types
+  Coherence majority = Coherence::kN;          // the most frequent training label
+  eval::EvalResult baseline;                   // always predicting `majority`, on the test split
+  double seconds = 0.0;                        // wall time of the track
 };
 
 /// What a quickstart run did.

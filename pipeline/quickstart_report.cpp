@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "datagen/unseen_tasks.h"
 #include "eval/paper_numbers.h"
 #include "pipeline/quickstart.h"
 
@@ -62,7 +63,9 @@ std::string track_text(const QuickstartTrack& t, bool with_paper_rows) {
       "majority class (always {} {})", coherence_symbol(t.majority), to_string(t.majority));
   for (const eval::PaperTable& pt : eval::paper_tables()) {
     const eval::Metrics& m = t.eval.subset(pt.subset);
-    s += fmt::format("{}: {} (n = {})\n\n", pt.table, pt.description, m.n);
+    s += fmt::format(
+        "{}: {} (n = {})\n\n", pt.table,
+        pt.subset == "unseen" ? datagen::unseen_caption(t.unseen_task_types) : pt.description, m.n);
     if (m.n == 0) {
       s += "No pairs of this subset in the test split.\n\n";
       continue;

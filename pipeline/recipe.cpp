@@ -13,6 +13,7 @@
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "datagen/generator.h"
+#include "datagen/unseen_tasks.h"
 #include "pipeline/experiment.h"
 #include "train/corpus.h"
 #include "train/options.h"
@@ -41,7 +42,7 @@ Json recipe_json(const RecipeConfig& c) {
   j["finetune_set"] = c.finetune_set;
   j["max_length"] = c.max_length;
   j["seeds"] = c.seeds;
-  j["unseen_task_types"] = c.unseen_task_types;
+  j["unseen_task_types"] = c.unseen_task_types ? Json(*c.unseen_task_types) : Json(nullptr);
   j["bootstrap_samples"] = c.bootstrap_samples;
   j["output_dir"] = c.output_dir;
   return j;
@@ -67,7 +68,11 @@ RecipeConfig load_recipe_config(const std::string& path) {
   f.get("finetune_set", &c.finetune_set);
   f.get("max_length", &c.max_length);
   f.get("seeds", &c.seeds);
-  f.get("unseen_task_types", &c.unseen_task_types);
+  if (doc.is_object() && doc.contains("unseen_task_types")) {
+    std::vector<std::string> types;
+    f.get("unseen_task_types", &types);
+    c.unseen_task_types = types;
+  }
   f.get("bootstrap_samples", &c.bootstrap_samples);
   f.get("output_dir", &c.output_dir);
   f.finish();
@@ -110,7 +115,12 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   rule.command = "recipe";
   rule.force = options.force;
   rule.inputs = {config.source, split_dir, options.init};
-  check_generator_keeps_unseen_out(config.generate.config, config.unseen_task_types, config.source);
+  // Table IV's task types are the split's (issue 25): every stage keeps them out.
+  const std::vector<std::string> unseen =
+      datagen::resolve_unseen_task_types(split_dir + "/test.csv", config.unseen_task_types,
+                                         config.source + ": unseen_task_types")
+          .types;
+  check_generator_keeps_unseen_out(config.generate.config, unseen, config.source);
   claim_output_dir(out, rule);
 
   // Wall seconds per stage; a skipped stage keeps the time measured when it ran.
@@ -154,7 +164,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
     stage("vocab", out / "vocab" / "config.json", [&] {
       train::VocabOptions v;
       v.inputs = {train, generated};
-      v.excluded_task_types = config.unseen_task_types;
+      v.excluded_task_types = unseen;
       v.out = out / "vocab";
       v.vocab_size = config.vocab_size;
       v.architecture = config.architecture;
@@ -166,11 +176,10 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
       const fs::path dir = out / "pretrain";
       stage("pretrain", dir / "metrics.json", [&] {
         train::PretrainConfig pc = train::load_pretrain_config(
-            config.pretrain, {"model.init=" + init,
-                              "model.tokenizer=", "corpus.files=" + quoted_list({train, generated}),
-                              "corpus.val_files=[]",
-                              "corpus.exclude_task_types=" + quoted_list(config.unseen_task_types),
-                              "output_dir=" + dir.string()});
+            config.pretrain,
+            {"model.init=" + init, "model.tokenizer=",
+             "corpus.files=" + quoted_list({train, generated}), "corpus.val_files=[]",
+             "corpus.exclude_task_types=" + quoted_list(unseen), "output_dir=" + dir.string()});
         train::RunOptions ro = resumable;
         ro.resume = fs::exists(dir / "train_log.jsonl");
         train::run_pretraining(pc, ro);
@@ -199,7 +208,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   ec.data.split_dir = split_dir;
   ec.generate = config.generate;  // made above: the experiment reuses it (novel subset)
   ec.seeds = options.seeds.empty() ? config.seeds : options.seeds;
-  ec.unseen_task_types = config.unseen_task_types;
+  ec.data.unseen_task_types = unseen;
   ec.bootstrap_samples = config.bootstrap_samples;
   ec.output_dir = (out / "finetune").string();
   SystemConfig s;

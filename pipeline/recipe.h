@@ -38,7 +38,9 @@ struct RecipeConfig {
   std::vector<std::string> finetune_set;         // --set overrides of that config
   int max_length = 256;                          // training and evaluation truncation
   std::vector<long long> seeds = {0, 1, 2};      // fine-tuning seeds
-  std::vector<std::string> unseen_task_types = {"make salad", "warm water", "store egg"};
+  // Table IV's task types, kept out of every stage's data; unset = the split folder's record
+  // (datagen::resolve_unseen_task_types: run_info.json, or the paper's three for the authors').
+  std::optional<std::vector<std::string>> unseen_task_types;
   int bootstrap_samples = 1000;  // macro-F1 CI resamples
   std::string output_dir;        // "" = experiments/<name>
   std::string source;            // the file it was read from

@@ -16,6 +16,7 @@
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "core/output_dir.h"
+#include "core/pair_record.h"
 #include "tests/command.h"
 #include "tests/testing.h"
 
@@ -338,7 +339,7 @@ TEST(CliContract, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("swapped"), std::string::npos) << r.output;
   r = run_cohex("split --rf " + q(in.rf) + " --cf " + q(in.cf) + " --out " + q(out) +
-                " --unseen-tasks 'make salad,bogus task'");
+                " --unseen-task-types 'make salad,bogus task'");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("\"bogus task\""), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("make salad"), std::string::npos) << r.output;  // the known ones
@@ -398,6 +399,93 @@ TEST(CliContract, LengthsAreCheckedAgainstTheModelsPositions) {
   EXPECT_NE(r.output.find("model.max_length 512 exceeds the 256 positions"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(out));
+}
+
+// Issue 22, item 3: one pairs format everywhere. The same labelled pairs as JSON Lines are read
+// by eval, data stats, rules and train (by content, whatever the name), and a two-column
+// premise/hypothesis TSV by predict; where labels are needed the two-column file is named.
+TEST(CliContract, OnePairsFormatForEveryCommand) {
+  const fs::path dir = testing::make_temp_dir("cli-contract-formats");
+  const std::vector<PairRecord> pairs = {
+      {"a", "boil water", "plan", "To boil water, robot has this plan - move to pot.",
+       "The robot dropped the pot.", "N"},
+      {"b", "boil water", "observation", "Robot attempts to pick up pot. Robot sees pot.",
+       "The robot failed.", "E"}};
+  std::string jsonl;
+  for (const PairRecord& p : pairs) {
+    jsonl +=
+        Json{{"task_id", p.task_id}, {"task_type", p.task_type},   {"premise_type", p.premise_type},
+             {"premise", p.premise}, {"hypothesis", p.hypothesis}, {"label", p.label}}
+            .dump() +
+        "\n";
+  }
+  write_file_atomic(dir / "pairs.data", jsonl);  // no telling extension: chosen by content
+  write_pairs_tsv((dir / "pairs.tsv").string(), pairs);
+  write_file_atomic(dir / "preds.jsonl", "{\"label\": \"N\"}\n{\"label\": \"E\"}\n");
+  for (const char* data : {"pairs.data", "pairs.tsv"}) {
+    auto r = run_cohex("eval --data " + q(dir / data) + " --predictions " + q(dir / "preds.jsonl") +
+                       " --out " + q(dir / (std::string("ev-") + data)));
+    ASSERT_EQ(r.exit_code, 0) << data << ": " << r.output;
+    EXPECT_NE(r.output.find("all                    n =    2  accuracy 1.000"), std::string::npos)
+        << r.output;
+  }
+  auto r = run_cohex("data stats --json " + q(dir / "pairs.data"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(parse_json(r.output, "stats").at("records").get<int>(), 2);
+  r = run_cohex("rules --data " + q(dir / "pairs.data") + " --out " + q(dir / "rules.jsonl"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+
+  write_file_atomic(dir / "two.tsv", "premise\thypothesis\nP one\tH one\nP two\tH two\n");
+  r = run_cohex("predict --model " + q(testing::fixtures_dir() / "deberta-v3-tiny") + " --input " +
+                q(dir / "two.tsv") + " --output " + q(dir / "two-pred.jsonl"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string predictions = read_file(dir / "two-pred.jsonl");
+  EXPECT_EQ(std::count(predictions.begin(), predictions.end(), '\n'), 2) << predictions;
+  // --max-length 0 is "no truncation" in eval as in predict (issue 22's small inconsistencies).
+  r = run_cohex("eval --data " + q(dir / "pairs.data") + " --model " +
+                q(testing::fixtures_dir() / "deberta-v3-tiny") + " --max-length 0 --out " +
+                q(dir / "ev-model"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  r = run_cohex("eval --data " + q(dir / "two.tsv") + " --predictions " + q(dir / "preds.jsonl") +
+                " --out " + q(dir / "ev-two"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("a two-column premise/hypothesis file holds no labels"),
+            std::string::npos)
+      << r.output;
+}
+
+// Issue 22, item 4: `experiment --dry-run` resolves what the real run will read: a missing
+// split folder and a typo in a system's `set` fail the dry run, naming the file and the key,
+// and nothing is written.
+TEST(CliContract, DryRunChecksWhatTheRunWillRead) {
+  const fs::path dir = testing::make_temp_dir("cli-contract-dry-run");
+  const std::string recipe = (testing::source_dir() / "configs/train/paper.json").string();
+  const auto config = [&](const std::string& name, const std::string& split, const char* set) {
+    write_file_atomic(dir / name, Json{{"name", "dry"},
+                                       {"data", {{"split_dir", split}}},
+                                       {"systems",
+                                        {{{"name", "BERT"},
+                                          {"model", "bert-tiny"},
+                                          {"mode", "fine-tune"},
+                                          {"recipe", recipe},
+                                          {"set", {set}}}}}}
+                                      .dump());
+    return "experiment " + q(dir / name) + " --dry-run --models-dir " + q(testing::fixtures_dir()) +
+           " --out " + q(dir / "out");
+  };
+  auto r = run_cohex(config("missing.json", (dir / "no-such-split").string(), "train.epochs=1"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("data.split_dir: " + (dir / "no-such-split" / "train.csv").string() +
+                          ": split file not found"),
+            std::string::npos)
+      << r.output;
+  r = run_cohex(config("typo.json", "coexp:preprocessed", "train.epochz=1"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("recipe " + recipe), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("epochz"), std::string::npos) << r.output;
+  r = run_cohex(config("fine.json", "coexp:preprocessed", "train.epochs=1"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
 }  // namespace

@@ -273,12 +273,14 @@ OrderedJson BenchResult::to_json() const {
   j["seq"] = seq;
   j["threads"] = threads;
   j["bf16"] = bf16;
-  j["train_step_s"] = train_step_s;
-  j["infer_batch_s"] = infer_batch_s;
+  // A mode that was not run has no time (null), not a time of 0 s (issue 22).
+  const auto measured = [](double v) { return v > 0 ? OrderedJson(v) : OrderedJson(nullptr); };
+  j["train_step_s"] = measured(train_step_s);
+  j["infer_batch_s"] = measured(infer_batch_s);
   j["tokens_per_s"] = tokens_per_s;
   j["forward_gflop"] = forward_gflop;
-  j["gflops"] = gflops;
-  j["infer_gflops"] = infer_gflops;
+  j["gflops"] = measured(gflops);
+  j["infer_gflops"] = measured(infer_gflops);
   j["gemm_gflops"] = gemm_gflops;
   j["peak_rss_mb"] = peak_rss_mb;
   j["openblas_coretype"] = openblas_coretype;

@@ -62,6 +62,12 @@ TEST(Bench, TinyRunReportsEveryField) {
   }
   EXPECT_EQ(j["arch"], "tiny");
   EXPECT_EQ(j["batch"], 2);
+  // Inference only: the training step was not timed, so its fields are null, not 0.
+  o.mode = "infer";
+  const OrderedJson infer = run_bench(o).to_json();
+  EXPECT_TRUE(infer["train_step_s"].is_null());
+  EXPECT_TRUE(infer["gflops"].is_null());
+  EXPECT_GT(infer["infer_batch_s"].get<double>(), 0.0);
 }
 
 }  // namespace

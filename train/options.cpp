@@ -80,6 +80,11 @@ void parse_data(const Json& j, const std::string& where, DataOptions* d) {
   f.require("train", &d->train);
   f.require("val", &d->val);
   f.get("test", &d->test);
+  if (j.is_object() && j.contains("unseen_task_types")) {
+    std::vector<std::string> types;
+    f.get("unseen_task_types", &types);
+    d->unseen_task_types = types;
+  }
   f.finish();
   if (d->train.empty()) throw UserError(f.where() + ": key \"train\" must not be empty");
   if (d->val.empty()) throw UserError(f.where() + ": key \"val\" must not be empty");
@@ -228,6 +233,8 @@ Json to_json(const TrainConfig& c) {
   j["data"]["train"] = c.data.train;
   j["data"]["val"] = c.data.val;
   j["data"]["test"] = c.data.test;
+  // Written only when set, so that the resume key of runs made before the key existed holds.
+  if (c.data.unseen_task_types) j["data"]["unseen_task_types"] = *c.data.unseen_task_types;
   j["train"] = to_json(c.train);
   j["output_dir"] = c.output_dir;
   return j;

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <optional>
 
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
+#include "datagen/unseen_tasks.h"
+#include "eval/metrics.h"
 #include "model/auto.h"
 #include "model/autocast.h"
 #include "train/data.h"
@@ -53,6 +56,13 @@ class ClassificationObjective : public Objective {
     if (!config.data.test.empty()) {
       test_ = encode_split(config.data.test, tokenizer, output_index, max_len,
                            /*allow_empty=*/true);
+      // Table IV of the test scoring: the split's held-out task types (issue 25), never trained on.
+      unseen_ = datagen::resolve_unseen_task_types(config.data.test, config.data.unseen_task_types,
+                                                   "data.unseen_task_types");
+      datagen::check_unseen_stay_unseen(train_.rows, unseen_.types, config.data.train,
+                                        "Table IV's task types are " + unseen_.source +
+                                            "; set data.unseen_task_types to the "
+                                            "task types this training data holds out");
     }
     score_options_ =
         ScoreOptions{options_.batch_size, tokenizer.pad_id(), model->uses_token_type_ids(),
@@ -101,6 +111,19 @@ class ClassificationObjective : public Objective {
     SplitScore s = evaluate_split(model, *test_, coherence_of_output_, score_options_);
     OrderedJson j = metrics_json(s.metrics);
     j["loss"] = s.loss;
+    std::vector<Coherence> gold, predicted;
+    for (size_t i = 0; i < test_->size(); ++i) {
+      const std::string& type = test_->rows[i].task_type;
+      if (std::find(unseen_.types.begin(), unseen_.types.end(), type) == unseen_.types.end()) {
+        continue;
+      }
+      gold.push_back(test_->gold[i]);
+      predicted.push_back(s.predicted[i]);
+    }
+    OrderedJson unseen = metrics_json(eval::compute_metrics(gold, predicted));
+    unseen["task_types"] = unseen_.types;
+    unseen["from"] = unseen_.source;
+    j["unseen"] = unseen;
     return Json(j);
   }
 
@@ -114,6 +137,7 @@ class ClassificationObjective : public Objective {
   EncodedSplit train_;
   EncodedSplit val_;
   std::optional<EncodedSplit> test_;
+  datagen::UnseenTaskTypes unseen_;  // the test scoring's Table IV task types
   ScoreOptions score_options_;
 };
 

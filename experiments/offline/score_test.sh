@@ -1,15 +1,20 @@
 #!/bin/sh
-# Issue 16, offline recipe: scores the paper's test split ONCE for each reported row of
-# selection round 1 (run after run_selection.sh; every choice was made on validation before).
+# Issue 16, offline recipe: scores the paper's test split ONCE for each reported row (run after
+# run_selection.sh for round 1's rows and run_selection_r2.sh for round 2's; every choice was
+# made on validation before). A row whose report exists is not scored again.
 # `novel` is relative to the union of every row's training data (train.csv and the generated
 # pairs of the coherence stage and the pre-training corpus), the same subset for every row.
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 SEEDS=${SEEDS:-"0 1 2"}
-for row in scratch mlm rtd coh-scratch coh-mlm; do
+# ROW:RUN-PREFIX, the runs being $E/runs/RUN-PREFIX-s<seed>.
+for spec in scratch:ft-scratch mlm:ft-mlm rtd:ft-rtd coh-scratch:ft-coh-scratch \
+            coh-mlm:ft-coh-mlm coh-scratch-h128:r2-h128/ft-coh-scratch; do
+  row=${spec%%:*}
   for seed in $SEEDS; do
-    run="$E/runs/ft-$row-s$seed"
+    run="$E/runs/${spec#*:}-s$seed"
+    [ -d "$run/best" ] || continue  # a round not run here
     [ -f "$run/test/report.json" ] || "$COHEX" -q eval --data coexp:preprocessed/test.csv \
       --model "$run/best" --max-length 256 --name "$row" --out "$run/test" \
       --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null

@@ -7,7 +7,9 @@ import statistics
 import sys
 
 runs = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "experiments/offline/runs")
-rows = ["scratch", "mlm", "rtd", "coh-scratch", "coh-mlm"]
+# (row, its seeds' run folders under RUNS): round 1's five rows, then round 2's larger encoder.
+rows = [(r, f"ft-{r}-s*") for r in ["scratch", "mlm", "rtd", "coh-scratch", "coh-mlm"]]
+rows.append(("coh-scratch-h128", "r2-h128/ft-coh-scratch-s*"))
 subsets = [("all", "Table I"), ("unseen", "Table IV"), ("novel", "novel"),
            ("source:counterfactual", "CF pairs"), ("source:robofail", "RoboFail pairs")]
 
@@ -21,8 +23,8 @@ def ms(values):
 
 print("| row | val macro-F1 | " + " | ".join(name for _, name in subsets) + " |")
 print("|---|---|" + "---|" * len(subsets))
-for row in rows:
-    seeds = sorted(runs.glob(f"ft-{row}-s*"))
+for row, pattern in rows:
+    seeds = sorted(runs.glob(pattern))
     val = [json.load(open(s / "metrics.json"))["best"]["val"]["macro_f1"] for s in seeds]
     cells = []
     for key, _ in subsets:
