@@ -167,25 +167,35 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
   return result;
 }
 
+namespace {
+
+// The score keys of a subset entry and of its per-class entries: null when the subset is empty
+// (no score, rather than a 0.000 that reads as a model that got everything wrong; issue 22).
+constexpr const char* kScoreKeys[] = {"accuracy", "macro_f1", "weighted_f1"};
+constexpr const char* kClassScoreKeys[] = {"precision", "recall", "f1"};
+
+}  // namespace
+
 OrderedJson report_json(const EvalResult& result) {
   OrderedJson subsets = OrderedJson::object();
   for (const SubsetMetrics& s : result.subsets) {
     const Metrics& m = s.metrics;
+    const auto score = [&](double v) { return m.n == 0 ? OrderedJson(nullptr) : OrderedJson(v); };
     OrderedJson per_class = OrderedJson::object();
     for (Coherence c : kClasses) {
       const ClassMetrics& cm = m.of(c);
-      per_class[to_string(c)] = {{"precision", cm.precision},
-                                 {"recall", cm.recall},
-                                 {"f1", cm.f1},
+      per_class[to_string(c)] = {{"precision", score(cm.precision)},
+                                 {"recall", score(cm.recall)},
+                                 {"f1", score(cm.f1)},
                                  {"support", cm.support}};
     }
     OrderedJson matrix = OrderedJson::array();
     for (const auto& row : m.confusion) matrix.push_back(row);
     OrderedJson entry;
     entry["n"] = m.n;
-    entry["accuracy"] = m.accuracy;
-    entry["macro_f1"] = m.macro_f1;
-    entry["weighted_f1"] = m.weighted_f1;
+    entry["accuracy"] = score(m.accuracy);
+    entry["macro_f1"] = score(m.macro_f1);
+    entry["weighted_f1"] = score(m.weighted_f1);
     entry["per_class"] = per_class;
     entry["confusion"] = {{"labels", {"C", "E", "N"}}, {"matrix", matrix}};
     subsets[s.name] = entry;
@@ -220,7 +230,21 @@ EvalResult parse_report_json(const Json& doc, const std::string& source) {
     if (!subsets.contains(name) || !subsets[name].is_object()) {
       throw UserError(where + ": missing (expected an object)");
     }
-    JsonFields f(subsets.at(name), where);
+    // An empty subset's null scores read back as the 0 that Metrics holds for n = 0.
+    Json entry = subsets.at(name);
+    if (entry.contains("n") && entry["n"] == 0) {
+      for (const char* k : kScoreKeys) {
+        if (entry.contains(k) && entry[k].is_null()) entry[k] = 0.0;
+      }
+      if (entry.contains("per_class") && entry["per_class"].is_object()) {
+        for (auto& [label, cj] : entry["per_class"].items()) {
+          for (const char* k : kClassScoreKeys) {
+            if (cj.is_object() && cj.contains(k) && cj[k].is_null()) cj[k] = 0.0;
+          }
+        }
+      }
+    }
+    JsonFields f(entry, where);
     Metrics m;
     f.require("n", &m.n);
     f.require("accuracy", &m.accuracy);

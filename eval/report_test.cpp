@@ -111,6 +111,22 @@ TEST(Evaluate, TaskIdWithTwoPairsOfOneTypeIsNoTriplet) {
   EXPECT_EQ(r.subset("observation").macro_f1, 0.0);
 }
 
+// report.json: an empty subset has null scores (issue 22), and reads back as n = 0.
+TEST(Evaluate, EmptySubsetsHaveNullScoresAndReadBack) {
+  std::vector<PairRecord> data = {row("a", "boil water", "plan", "C"),
+                                  row("b", "boil water", "plan", "E")};
+  const EvalResult r = evaluate(data, {Coherence::kC, Coherence::kN});
+  const OrderedJson j = report_json(r);
+  EXPECT_TRUE(j["subsets"]["observation"]["macro_f1"].is_null());
+  EXPECT_TRUE(j["subsets"]["observation"]["per_class"]["C"]["recall"].is_null());
+  EXPECT_EQ(j["subsets"]["observation"]["per_class"]["C"]["support"], 0);
+  EXPECT_DOUBLE_EQ(j["subsets"]["plan"]["accuracy"].get<double>(), 0.5);
+  const EvalResult back = parse_report_json(Json::parse(j.dump()), "report.json");
+  EXPECT_EQ(back.subset("observation").n, 0);
+  EXPECT_EQ(back.subset("observation").macro_f1, 0.0);
+  expect_same(back.subset("plan"), r.subset("plan"));
+}
+
 TEST(Evaluate, UnseenTaskTypesAreConfigurable) {
   Fixture f;
   EvalOptions o;
@@ -345,8 +361,7 @@ TEST(PredictionsFile, ParsesAndChecksRows) {
   std::string rules;
   for (size_t i = 0; i < f.data.size(); ++i) {
     rules += "{\"label\": \"" + std::string(to_string(f.predicted[i])) +
-             "\", \"rule_read\": " + (i % 2 ? "true" : "false") +
-             ", \"rule_reason\": \"why\"}\n";
+             "\", \"rule_read\": " + (i % 2 ? "true" : "false") + ", \"rule_reason\": \"why\"}\n";
   }
   EXPECT_EQ(parse_predictions_jsonl(rules, "p.jsonl", f.data), f.predicted);
 }

@@ -389,9 +389,13 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
       if (!fs::exists(dir)) throw UserError(s.source + ": architecture file not found: " + dir);
     } else if (!fs::exists(fs::path(dir) / "config.json")) {
       r.skipped = true;
+      // A folder that exists without config.json is an incomplete download, not a missing one.
       r.skip_reason = fmt::format(
-          "checkpoint not found: download {} into {}/ (e.g. `git clone "
-          "https://huggingface.co/{} {}`)",
+          "{}: download {} into {}/ (e.g. `git clone https://huggingface.co/{} {}`)",
+          fs::is_directory(dir) ? fmt::format("{}/ has no config.json (not a complete Hugging "
+                                              "Face model folder)",
+                                              dir)
+                                : std::string("checkpoint not found"),
           s.hub_id.empty() ? "the model" : s.hub_id, dir, s.hub_id, dir);
     }
     runnable.push_back(!r.skipped);

@@ -107,8 +107,11 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
           resolve_coexp_path(options.split_dir.empty() ? config.split_dir : options.split_dir,
                              "split_dir"))
           .string();
-  const std::string train = split_dir + "/train.csv", val = split_dir + "/val.csv";
-  for (const std::string& f : {train, val, split_dir + "/test.csv"}) {
+  // Joined as paths, so that a split_dir given with a trailing '/' names no "dir//train.csv".
+  const fs::path split_path = fs::path(split_dir).lexically_normal();
+  const std::string train = (split_path / "train.csv").string();
+  const std::string val = (split_path / "val.csv").string();
+  for (const std::string& f : {train, val, (split_path / "test.csv").string()}) {
     if (!fs::is_regular_file(f)) throw UserError(f + ": split file not found");
   }
   OutputDirRule rule;
@@ -117,7 +120,8 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   rule.inputs = {config.source, split_dir, options.init};
   // Table IV's task types are the split's (issue 25): every stage keeps them out.
   const std::vector<std::string> unseen =
-      datagen::resolve_unseen_task_types(split_dir + "/test.csv", config.unseen_task_types,
+      datagen::resolve_unseen_task_types((split_path / "test.csv").string(),
+                                         config.unseen_task_types,
                                          config.source + ": unseen_task_types")
           .types;
   check_generator_keeps_unseen_out(config.generate.config, unseen, config.source);

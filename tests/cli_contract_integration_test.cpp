@@ -373,6 +373,13 @@ TEST(CliContract, EvalSaysWhenASubsetIsEmpty) {
       << r.output;
   EXPECT_NE(r.output.find("plan                   n =    2  accuracy 0.500"), std::string::npos)
       << r.output;
+  // report.json says the same: an empty subset has null scores, not 0.
+  const Json report = read_json_file((dir / "report" / "report.json").string());
+  const Json& unseen = report.at("subsets").at("unseen");
+  EXPECT_EQ(unseen.at("n"), 0);
+  EXPECT_TRUE(unseen.at("macro_f1").is_null()) << unseen.dump();
+  EXPECT_TRUE(unseen.at("per_class").at("E").at("f1").is_null()) << unseen.dump();
+  EXPECT_DOUBLE_EQ(report.at("subsets").at("plan").at("accuracy").get<double>(), 0.5);
 }
 
 // Issue 22, item 4: lengths are checked against the model's positions before any work. predict
@@ -486,6 +493,36 @@ TEST(CliContract, DryRunChecksWhatTheRunWillRead) {
   r = run_cohex(config("fine.json", "coexp:preprocessed", "train.epochs=1"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+// Issue 22's small inconsistencies that a command line shows: `quickstart --minutes 0` is
+// refused by the flag's check (it printed a 300-digit range), and a model folder without
+// config.json is named as an incomplete download, not as a checkpoint that is not there.
+TEST(CliContract, SmallInconsistencies) {
+  const fs::path dir = testing::make_temp_dir("cli-contract-small");
+  auto r = run_cohex("quickstart --minutes 0 --out " + q(dir / "qs"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--minutes"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "qs"));
+  fs::create_directories(dir / "models" / "half-downloaded");
+  write_file_atomic(dir / "exp.json",
+                    Json{{"name", "small"},
+                         {"data", {{"split_dir", "coexp:preprocessed"}}},
+                         {"systems",
+                          {{{"name", "A"}, {"model", "half-downloaded"}, {"mode", "zero-shot"}},
+                           {{"name", "B"}, {"model", "absent"}, {"mode", "zero-shot"}}}}}
+                        .dump());
+  r = run_cohex("experiment " + q(dir / "exp.json") + " --dry-run --models-dir " +
+                q(dir / "models") + " --out " + q(dir / "out"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("half-downloaded/ has no config.json (not a complete Hugging Face model "
+                          "folder)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("checkpoint not found: download the model into " +
+                          (dir / "models" / "absent").string()),
+            std::string::npos)
+      << r.output;
 }
 
 }  // namespace

@@ -33,10 +33,4 @@ for seed in $SEEDS; do
     --config "$C/finetune.json" --resume --set "model.init=$R/coherence-scratch/best" \
     --set "train.seed=$seed" --set "output_dir=$out"
 done
-/usr/bin/python3 - "$R" <<'PY'
-import json, statistics, sys, pathlib
-v = [json.load(open(m))["best"]["val"]["macro_f1"]
-     for m in sorted(pathlib.Path(sys.argv[1]).glob("ft-*-s*/metrics.json"))]
-sd = statistics.stdev(v) if len(v) > 1 else 0.0
-print(f"coh-scratch h128 val macro-F1 {statistics.mean(v):.3f} ± {sd:.3f}  ({', '.join(f'{x:.3f}' for x in v)})")
-PY
+# The validation table: /usr/bin/python3 experiments/offline/summarize.py
