@@ -4,6 +4,26 @@
 // with exit 2 naming the folder and what is in it. `.`, its parents and an input's own folder
 // are refused even with --force. Each test runs the command as a user would and checks the exit
 // status, the message and the files left on disk (nothing deleted, no temporary left behind).
+//
+// Where each line item of issue 22 is tested (this file unless a file is named):
+//   explain deleting a folder, `--out .`     NoCommandReplacesAFolderOfForeignFiles,
+//                                            NoCommandWritesIntoTheWorkingDirectoryOrAParent, ...
+//   the README's explain example             explain/episode_reader_integration_test.cpp
+//                                            (ReadmeExplainExampleRunsAsWritten, 5,000 episodes)
+//   predict output into eval --predictions   tests/predict_integration_test.cpp
+//   2-column TSV, JSONL for eval/train/stats  OnePairsFormatForEveryCommand; core/pair_record_test
+//   invalid UTF-8, commas, BOM, a folder      core/pair_record_test.cpp, core/file_util_test.cpp
+//   lengths against the model's positions    LengthsAreCheckedAgainstTheModelsPositions
+//   bad init leaves an empty output_dir      TrainWithABadInitLeavesNoOutputFolder
+//   experiment --dry-run reads too little    DryRunChecksWhatTheRunWillRead
+//   split swapped files, unknown task type   SplitRefusesSwappedFilesAndUnknownTaskTypes
+//   quickstart citing its temporary folder   pipeline/quickstart_integration_test.cpp
+//   SIGINT to train                          train/resume_integration_test.cpp (Interrupted...)
+//   global flags after the subcommand, -q    GlobalFlagsWorkAfterTheSubcommand
+//   empty subsets as 0.000                   EvalSaysWhenASubsetIsEmpty; eval/report_test.cpp
+//   --minutes 0, a folder without config.json SmallInconsistencies
+//   --unseen-tasks vs --unseen-task-types    datagen/split_integration_test.cpp (deprecation)
+//   bench --mode infer --json                train/bench_test.cpp
 
 #include <gtest/gtest.h>
 
