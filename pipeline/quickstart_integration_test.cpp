@@ -136,6 +136,17 @@ TEST(QuickstartIntegration, ReducedRunWritesEveryArtefact) {
     EXPECT_EQ(e.path().filename().string().find(".qs.tmp"), std::string::npos)
         << "temporary folder left behind: " << e.path();
   }
+  // Issue 22: the paths recorded inside (report.md, run_info.json, trainer_state.json, ...) are
+  // the final ones, never the temporary folder the quickstart was built in.
+  int recorded = 0;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    const std::string ext = e.path().extension().string();
+    if (!e.is_regular_file() || (ext != ".json" && ext != ".md" && ext != ".jsonl")) continue;
+    ++recorded;
+    EXPECT_EQ(read_file(e.path()).find(".qs.tmp"), std::string::npos)
+        << e.path() << " cites the temporary folder";
+  }
+  EXPECT_GT(recorded, 10);
 
   // The generated data: ten task types, the three unseen ones only in test.
   const fs::path gen = out / "generated";

@@ -17,8 +17,10 @@
 //   bad init leaves an empty output_dir      TrainWithABadInitLeavesNoOutputFolder
 //   experiment --dry-run reads too little    DryRunChecksWhatTheRunWillRead
 //   split swapped files, unknown task type   SplitRefusesSwappedFilesAndUnknownTaskTypes
+//   SIGINT to train                          train/resume_integration_test.cpp (Interrupted...);
+//                                            experiment, quickstart:
+//                                            tests/interrupt_integration_test
 //   quickstart citing its temporary folder   pipeline/quickstart_integration_test.cpp
-//   SIGINT to train                          train/resume_integration_test.cpp (Interrupted...)
 //   global flags after the subcommand, -q    GlobalFlagsWorkAfterTheSubcommand
 //   empty subsets as 0.000                   EvalSaysWhenASubsetIsEmpty; eval/report_test.cpp
 //   --minutes 0, a folder without config.json SmallInconsistencies
@@ -374,6 +376,17 @@ TEST(CliContract, GlobalFlagsWorkAfterTheSubcommand) {
                      " --out " + q(out) + " --threads 1 -q");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(fs::exists(out / "report.json"));
+  // -q silences progress and status lines, not the result.
+  const fs::path dir = out.parent_path();
+  const std::string datagen = "datagen --config " +
+                              q(testing::source_dir() / "configs/datagen/paper-cf.json") +
+                              " --count 5 --out ";
+  r = run_cohex(datagen + q(dir / "loud.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("datagen: 5/5"), std::string::npos) << r.output;
+  r = run_cohex(datagen + q(dir / "quiet.json") + " -q");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "datagen: wrote 5 of 5 records to " + (dir / "quiet.json").string() + "\n");
 }
 
 // An empty subset is reported as such, not as a score of 0.000 (issue 22): two plan pairs of a
