@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/error.h"
 #include "core/file_util.h"
 #include "model/auto.h"
 #include "model/pair_io.h"
@@ -35,11 +36,14 @@ void add_predict_command(CLI::App& app) {
                   "Hugging Face model folder (config.json, model.safetensors or "
                   "pytorch_model.bin, tokenizer files)")
       ->required();
-  sub->add_option("--input", flags->input,
-                  "pairs: JSONL with \"premise\" and \"hypothesis\" per line, or a split TSV "
-                  "written by `cohex split`")
-      ->required();
-  sub->add_option("--output", flags->output, "JSONL file to write (atomically); default stdout");
+  auto* data = sub->add_option("--data", flags->input,
+                               "pairs: JSONL with \"premise\" and \"hypothesis\" per line, a "
+                               "premise/hypothesis TSV, or a split TSV written by `cohex split`");
+  auto* out =
+      sub->add_option("--out", flags->output, "JSONL file to write (atomically); default stdout");
+  // The spellings before issue 22's one-name-per-thing rule (eval, rules: --data, --out).
+  add_deprecated_alias(sub, data, "--input", &flags->input);
+  add_deprecated_alias(sub, out, "--output", &flags->output);
   sub->add_option("--batch-size", flags->options.batch_size, "pairs per forward pass")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
@@ -49,6 +53,7 @@ void add_predict_command(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->callback([flags] {
+    if (flags->input.empty()) throw UserError("cohex predict: --data is required");
     auto rows = model::read_pair_rows(flags->input);
     std::vector<std::pair<std::string, std::string>> pairs;
     for (const auto& r : rows) pairs.emplace_back(r.premise, r.hypothesis);

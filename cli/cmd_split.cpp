@@ -58,16 +58,8 @@ void add_split_command(CLI::App& app) {
                                 "so that eval and experiment score Table IV on them")
                     ->capture_default_str();
   // The spelling before issue 22's one-name-per-thing rule; eval and train say "task types".
-  auto* old_name = sub->add_option("--unseen-tasks", flags->unseen_tasks,
-                                   "deprecated spelling of --unseen-task-types");
-  types->excludes(old_name);
-  old_name->excludes(types);
-  sub->callback([flags, old_name] {
-    if (old_name->count() > 0) {
-      fmt::print(stderr,
-                 "cohex split: warning: --unseen-tasks is deprecated; use "
-                 "--unseen-task-types\n");
-    }
+  add_deprecated_alias(sub, types, "--unseen-tasks", &flags->unseen_tasks);
+  sub->callback([flags] {
     datagen::SplitFilesOptions options = flags->files;
     // coexp:NAME is the authors' data folder, as for eval, train and experiment.
     options.robofail_path = resolve_coexp_path(options.robofail_path, "--rf");

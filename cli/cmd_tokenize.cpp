@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/error.h"
 #include "model/pair_io.h"
 #include "model/tokenizer.h"
 
@@ -29,16 +30,18 @@ void add_tokenize_command(CLI::App& app) {
   sub->add_option("--model", flags->model_dir,
                   "Hugging Face model folder (config.json and the tokenizer files)")
       ->required();
-  sub->add_option("--input", flags->input,
-                  "pairs: JSONL with \"premise\" and \"hypothesis\" per line, or a split TSV "
-                  "written by `cohex split`")
-      ->required();
+  auto* data = sub->add_option("--data", flags->input,
+                               "pairs: JSONL with \"premise\" and \"hypothesis\" per line, a "
+                               "premise/hypothesis TSV, or a split TSV written by `cohex split`");
+  // The spelling before issue 22's one-name-per-thing rule (eval, rules, predict: --data).
+  add_deprecated_alias(sub, data, "--input", &flags->input);
   sub->add_option("--max-length", flags->max_length,
                   "truncate each pair (longest_first) to this many tokens, special tokens "
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->callback([flags] {
+    if (flags->input.empty()) throw UserError("cohex tokenize: --data is required");
     auto tokenizer = model::load_tokenizer(flags->model_dir);
     auto pairs = model::read_text_pairs(flags->input);
     std::string out = model::tokenize_pairs_jsonl(*tokenizer, pairs, flags->max_length);

@@ -3,6 +3,7 @@
 // flags into the library's option struct and calls the library; no logic lives in cli/.
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,25 @@ void add_bench_command(CLI::App& app);       // cli/cmd_bench.cpp
 /// core/output_dir.h): take a folder that is not a previous output of the command. `folder`
 /// names the option or key that gives the folder, for the help text. Defined in cli/main.cpp.
 CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder = "--out");
+
+/// The old spelling of an option (issue 22: one name for one thing): `old_name` sets the same
+/// `variable` as `option`, excludes it, and warns on stderr naming the new spelling when used.
+template <typename T>
+CLI::Option* add_deprecated_alias(CLI::App* sub,
+                                  CLI::Option* option,
+                                  const std::string& old_name,
+                                  T* variable) {
+  const std::string command = sub->get_name();
+  const std::string new_name = option->get_name();
+  CLI::Option* old = sub->add_option(old_name, *variable, "deprecated spelling of " + new_name)
+                         ->each([command, old_name, new_name](const std::string&) {
+                           std::fprintf(stderr, "cohex %s: warning: %s is deprecated; use %s\n",
+                                        command.c_str(), old_name.c_str(), new_name.c_str());
+                         });
+  option->excludes(old);
+  old->excludes(option);
+  return old;
+}
 
 /// A --seeds value: comma-separated integers. UserError otherwise.
 std::vector<long long> parse_seeds(const std::string& text);

@@ -147,8 +147,8 @@ void every_family(const fs::path& model, const std::string& name, bool both = tr
     // The model itself, through another command, agrees that the presented pairs are ⊨.
     fs::path in = dir / "refined.jsonl", preds = dir / "preds.jsonl";
     write_file_atomic(in, recheck);
-    auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --input " +
-                       shell_quote(in.string()) + " --output " + shell_quote(preds.string()));
+    auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --data " +
+                       shell_quote(in.string()) + " --out " + shell_quote(preds.string()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     std::string text = read_file(preds);
     size_t pos = 0, lines = 0;

@@ -43,7 +43,7 @@ for f in "${also[@]}"; do ref_also+=(--length-of "$f"); done
 # cohex bench takes the global length from --data as well; pass the longest explicitly instead so
 # that no training epoch runs.
 longest_pair() {  # tokens of the longest pair of a split, as `cohex tokenize` encodes it
-  "$cohex" -q tokenize --model "$tokenizer" --input "$1" |
+  "$cohex" -q tokenize --model "$tokenizer" --data "$1" |
     "$python" -c 'import json,sys; print(max(len(json.loads(l)["input_ids"]) for l in sys.stdin))'
 }
 longest=$(longest_pair "$split")

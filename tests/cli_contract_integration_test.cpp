@@ -426,8 +426,8 @@ TEST(CliContract, LengthsAreCheckedAgainstTheModelsPositions) {
   write_file_atomic(dir / "long.jsonl",
                     Json({{"premise", long_premise}, {"hypothesis", "it failed"}}).dump() + "\n");
   const fs::path bert = testing::fixtures_dir() / "bert-tiny";
-  auto r = run_cohex("predict --model " + q(bert) + " --input " + q(dir / "long.jsonl") +
-                     " --output " + q(dir / "pred.jsonl"));
+  auto r = run_cohex("predict --model " + q(bert) + " --data " + q(dir / "long.jsonl") + " --out " +
+                     q(dir / "pred.jsonl"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("exceeds the 256 positions"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(dir / "pred.jsonl"));
@@ -476,8 +476,8 @@ TEST(CliContract, OnePairsFormatForEveryCommand) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
 
   write_file_atomic(dir / "two.tsv", "premise\thypothesis\nP one\tH one\nP two\tH two\n");
-  r = run_cohex("predict --model " + q(testing::fixtures_dir() / "deberta-v3-tiny") + " --input " +
-                q(dir / "two.tsv") + " --output " + q(dir / "two-pred.jsonl"));
+  r = run_cohex("predict --model " + q(testing::fixtures_dir() / "deberta-v3-tiny") + " --data " +
+                q(dir / "two.tsv") + " --out " + q(dir / "two-pred.jsonl"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string predictions = read_file(dir / "two-pred.jsonl");
   EXPECT_EQ(std::count(predictions.begin(), predictions.end(), '\n'), 2) << predictions;
@@ -556,6 +556,25 @@ TEST(CliContract, SmallInconsistencies) {
                           (dir / "models" / "absent").string()),
             std::string::npos)
       << r.output;
+  // One name for one thing: pairs in are --data and a file out is --out, as in eval and rules;
+  // the old spellings still work, with a warning.
+  write_file_atomic(dir / "two.tsv", "premise\thypothesis\nP\tH\n");
+  const std::string model = q(testing::fixtures_dir() / "deberta-v3-tiny");
+  r = run_cohex("predict --model " + model + " --input " + q(dir / "two.tsv") + " --output " +
+                q(dir / "old.jsonl"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("cohex predict: warning: --input is deprecated; use --data"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("--output is deprecated; use --out"), std::string::npos) << r.output;
+  r = run_cohex("predict --model " + model + " --data " + q(dir / "two.tsv") + " --out " +
+                q(dir / "new.jsonl"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("deprecated"), std::string::npos) << r.output;
+  EXPECT_EQ(read_file(dir / "old.jsonl"), read_file(dir / "new.jsonl"));
+  r = run_cohex("tokenize --model " + model);
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cohex tokenize: --data is required"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -50,7 +50,7 @@ std::vector<Json> run_predict(const fs::path& model,
                               const fs::path& out,
                               int batch_size) {
   auto r = testing::run_cohex("-q predict --model " + testing::shell_quote(model.string()) +
-                              " --input " + testing::shell_quote(input.string()) + " --output " +
+                              " --data " + testing::shell_quote(input.string()) + " --out " +
                               testing::shell_quote(out.string()) + " --batch-size " +
                               std::to_string(batch_size));
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -148,8 +148,8 @@ TEST(PredictIntegration, PredictOutputIsEvalInput) {
   test.resize(40);
   const fs::path data = tmp / "test.csv";
   write_pairs_tsv(data.string(), test);
-  auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --input " +
-                     shell_quote(data.string()) + " --max-length 128 --batch-size 8 --output " +
+  auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --data " +
+                     shell_quote(data.string()) + " --max-length 128 --batch-size 8 --out " +
                      shell_quote((tmp / "pred.jsonl").string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run_cohex("-q eval --data " + shell_quote(data.string()) + " --predictions " +
@@ -179,7 +179,7 @@ TEST(PredictIntegration, TokenizePrintsGoldenIds) {
     auto tmp = testing::make_temp_dir("tokenize");
     fs::path input = write_inputs(golden, tmp);
     auto r = testing::run_cohex("tokenize --model " + testing::shell_quote(model.string()) +
-                                " --input " + testing::shell_quote(input.string()));
+                                " --data " + testing::shell_quote(input.string()));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     write_file_atomic(tmp / "out.jsonl", r.output);
     auto lines = read_jsonl(tmp / "out.jsonl");
@@ -200,8 +200,8 @@ TEST(PredictIntegration, BadInputIsExitStatus2) {
   auto tmp = testing::make_temp_dir("predict-bad");
   write_file_atomic(tmp / "bad.jsonl", "{\"premise\": \"a\"}\n");
   auto r = testing::run_cohex("-q predict --model " + testing::shell_quote(model.string()) +
-                              " --input " + testing::shell_quote((tmp / "bad.jsonl").string()) +
-                              " --output " + testing::shell_quote((tmp / "out.jsonl").string()));
+                              " --data " + testing::shell_quote((tmp / "bad.jsonl").string()) +
+                              " --out " + testing::shell_quote((tmp / "out.jsonl").string()));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("line 1"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("hypothesis"), std::string::npos) << r.output;

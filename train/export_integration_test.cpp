@@ -77,8 +77,8 @@ TEST_F(ExportTest, TrainedCheckpointExportsToAHuggingFaceFolderWithIdenticalLogi
   // `cohex predict` on the export prints the same logits as on the checkpoint.
   auto predict = [&](const fs::path& model_dir, const char* name) {
     const fs::path file = dir_ / name;
-    auto p = run_cohex("--quiet predict --model " + shell_quote(model_dir.string()) + " --input " +
-                       shell_quote((dir_ / "train.tsv").string()) + " --output " +
+    auto p = run_cohex("--quiet predict --model " + shell_quote(model_dir.string()) + " --data " +
+                       shell_quote((dir_ / "train.tsv").string()) + " --out " +
                        shell_quote(file.string()));
     EXPECT_EQ(p.exit_code, 0) << p.output;
     return test::bytes_of(file);
