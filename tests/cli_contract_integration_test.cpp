@@ -474,6 +474,13 @@ TEST(CliContract, OnePairsFormatForEveryCommand) {
   EXPECT_EQ(parse_json(r.output, "stats").at("records").get<int>(), 2);
   r = run_cohex("rules --data " + q(dir / "pairs.data") + " --out " + q(dir / "rules.jsonl"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
+  // train reads the same JSON Lines for its training and validation pairs.
+  r = run_cohex("--quiet train --config " + q(inputs().train_config) +
+                " --set data.train=" + q(dir / "pairs.data") +
+                " --set data.val=" + q(dir / "pairs.data") + " --set output_dir=" + q(dir / "run"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(read_json_file((dir / "run" / "metrics.json").string()).at("best").at("val").at("n"),
+            2);
 
   write_file_atomic(dir / "two.tsv", "premise\thypothesis\nP one\tH one\nP two\tH two\n");
   r = run_cohex("predict --model " + q(testing::fixtures_dir() / "deberta-v3-tiny") + " --data " +
