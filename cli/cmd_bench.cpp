@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "core/paths.h"
 #include "train/bench.h"
 #include "train/bench_data.h"
 
@@ -68,6 +69,13 @@ void add_bench_command(CLI::App& app) {
   sub->add_flag("--json", flags->json, "print one JSON object instead of a summary");
   sub->callback([flags] {
     if (!flags->data.train.empty() || !flags->data.infer.empty()) {
+      // Split files as every command names them: coexp:preprocessed/train.csv is the authors'.
+      if (!flags->data.train.empty()) {
+        flags->data.train = resolve_coexp_path(flags->data.train, "--data");
+      }
+      if (!flags->data.infer.empty()) {
+        flags->data.infer = resolve_coexp_path(flags->data.infer, "--infer-data");
+      }
       train::DataBenchResult r = train::run_data_bench(flags->options, flags->data);
       fmt::print("{}", flags->json ? r.to_json().dump() + "\n" : train::format_data_bench(r));
       return;

@@ -15,6 +15,7 @@ void add_recipe_command(CLI::App& app) {
     std::string config;
     pipeline::RecipeRunOptions run;
     std::string seeds;
+    bool dry_run = false;
   };
   auto flags = std::make_shared<Flags>();
   auto* sub = app.add_subcommand(
@@ -31,6 +32,8 @@ void add_recipe_command(CLI::App& app) {
                   "another split folder with train.csv, val.csv and test.csv (coexp:REL allowed)");
   sub->add_option("--seeds", flags->seeds, "comma-separated fine-tuning seeds (e.g. 0,1,2)");
   sub->add_option("--out", flags->run.output_dir, "output folder (default: the config's)");
+  sub->add_flag("--dry-run", flags->dry_run,
+                "check every input and stage config and list the stages; write nothing");
   add_force_flag(sub, &flags->run.force);
   sub->callback([flags] {
     pipeline::RecipeConfig config = pipeline::load_recipe_config(flags->config);
@@ -42,6 +45,10 @@ void add_recipe_command(CLI::App& app) {
       flags->run.seeds = parse_seeds(flags->seeds);
     }
     if (!flags->run.output_dir.empty()) flags->run.command += " --out " + flags->run.output_dir;
+    if (flags->dry_run) {
+      fmt::print("{}", pipeline::plan_recipe(config, flags->run));
+      return;
+    }
     pipeline::ExperimentSummary summary = pipeline::run_recipe(config, flags->run);
     fmt::print("{}", pipeline::results_markdown(summary));
   });

@@ -42,6 +42,26 @@ Json parse_json(const std::string& text, const std::string& source) {
   }
 }
 
+void for_each_json_line(
+    const std::string& text,
+    const std::string& source,
+    const std::function<void(const Json& record, const std::string& where)>& fn) {
+  size_t pos = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  size_t line_no = 0;
+  while (pos < text.size()) {
+    const size_t nl = text.find('\n', pos);
+    const size_t end = nl == std::string::npos ? text.size() : nl;
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    const std::string where = source + ": line " + std::to_string(line_no);
+    const Json record = parse_json(line, where);
+    if (!record.is_object()) throw UserError(where + ": expected a JSON object");
+    fn(record, where);
+  }
+}
+
 Json read_json_file(const std::string& path) { return parse_json(read_file(path), path); }
 
 void apply_override(Json* doc, const std::string& assignment) {

@@ -1,6 +1,7 @@
 #pragma once
 // Typed reading of JSON objects into option structs, rejecting unknown keys.
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -94,6 +95,14 @@ Json parse_json(const std::string& text, const std::string& source);
 
 /// Reads and parses a JSON file (UserError naming the file on any failure).
 Json read_json_file(const std::string& path);
+
+/// Calls `fn(record, where)` for each non-blank line of JSON Lines `text` (a leading UTF-8 BOM
+/// skipped); `where` is "SOURCE: line N". A line that is not a JSON object is a UserError naming
+/// the line. The one JSON Lines reader of the pairs files (issue 22: one pairs format).
+void for_each_json_line(
+    const std::string& text,
+    const std::string& source,
+    const std::function<void(const Json& record, const std::string& where)>& fn);
 
 /// Applies a `--set key.sub=value` override to a JSON document. The value is parsed as JSON when
 /// it parses (numbers, booleans, arrays), else taken as a string.

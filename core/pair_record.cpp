@@ -214,17 +214,7 @@ std::vector<PairRecord> read_pairs_tsv(const std::string& path) {
 
 std::vector<PairRecord> parse_pairs_jsonl(const std::string& text, const std::string& source) {
   std::vector<PairRecord> out;
-  size_t pos = 0, line_no = 0;
-  while (pos < text.size()) {
-    const size_t nl = text.find('\n', pos);
-    const size_t end = nl == std::string::npos ? text.size() : nl;
-    const std::string line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_no;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = source + ": line " + std::to_string(line_no);
-    const Json record = parse_json(line, where);
-    if (!record.is_object()) throw UserError(where + ": expected a JSON object");
+  for_each_json_line(text, source, [&](const Json& record, const std::string& where) {
     PairRecord p;
     auto field = [&](const char* name, std::string* to, bool required) {
       auto it = record.find(name);
@@ -252,7 +242,7 @@ std::vector<PairRecord> parse_pairs_jsonl(const std::string& text, const std::st
                       p.premise_type + "\"");
     }
     out.push_back(std::move(p));
-  }
+  });
   if (out.empty()) throw UserError(source + ": no pairs (every line is blank)");
   return out;
 }

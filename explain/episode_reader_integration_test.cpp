@@ -1,6 +1,7 @@
 // Issue 22, item 2: datagen writes only what explain accepts. 5,000 generated episodes of every
 // task type and failure family go through the episode reader and the graphic's sub-graph at
-// their failure step; and the README's explain example runs exactly as written.
+// their failure step. (The README's explain example runs as written in
+// tests/readme_examples_integration_test.cpp, with every other README command.)
 
 #include <gtest/gtest.h>
 
@@ -12,7 +13,6 @@
 #include "core/json_fields.h"
 #include "explain/episode.h"
 #include "explain/graphic.h"
-#include "tests/command.h"
 #include "tests/testing.h"
 
 namespace cohex::explain {
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 using testing::run_cohex;
 using testing::shell_quote;
 
-TEST(EpisodeReader, FiveThousandGeneratedEpisodesAreAccepted) {
+TEST(DatagenWritesWhatExplainAccepts, FiveThousandGeneratedEpisodes) {
   const fs::path dir = testing::make_temp_dir("episodes-5000");
   const std::string config = (testing::source_dir() / "configs/datagen/all-tasks.json").string();
   std::set<std::string> task_types;
@@ -63,35 +63,6 @@ TEST(EpisodeReader, FiveThousandGeneratedEpisodesAreAccepted) {
       EXPECT_GT(families[key], 0) << key;
     }
   }
-}
-
-TEST(EpisodeReader, ReadmeExplainExampleRunsAsWritten) {
-  // README "Explaining a failure": the two commands, from a fresh folder, with the tiny
-  // DeBERTa-v3 fixture as DIR (its labels are NLI names).
-  const fs::path cwd = testing::make_temp_dir("readme-explain");
-  const std::string source = testing::source_dir().string();
-  const std::string model = (testing::fixtures_dir() / "deberta-v3-tiny").string();
-  const std::string readme = read_file(testing::source_dir() / "README.md");
-  const std::string gen =
-      "build/cohex datagen --config configs/datagen/paper-cf.json --episodes --count 20 --out "
-      "episodes.json";
-  const std::string explain =
-      "build/cohex explain --episode episodes.json --index 3 --model DIR --out explained/";
-  ASSERT_NE(readme.find(gen), std::string::npos) << "the README's example changed";
-  ASSERT_NE(readme.find(explain), std::string::npos) << "the README's example changed";
-  // build/cohex and configs/ as the README's reader has them: links in the fresh folder.
-  fs::create_directories(cwd / "build");
-  fs::create_symlink(COHEX_BINARY, cwd / "build" / "cohex");
-  fs::create_symlink(fs::path(source) / "configs", cwd / "configs");
-  std::string with_model = explain;
-  with_model.replace(with_model.find("DIR"), 3, shell_quote(model));
-  for (const std::string& command : {gen, with_model}) {
-    SCOPED_TRACE(command);
-    auto c = testing::run_command("cd " + shell_quote(cwd.string()) + " && " + command);
-    ASSERT_EQ(c.exit_code, 0) << c.output;
-  }
-  EXPECT_TRUE(fs::exists(cwd / "explained" / "explanation.json"));
-  EXPECT_TRUE(fs::exists(cwd / "explained" / "explanation.html"));
 }
 
 }  // namespace

@@ -13,19 +13,11 @@ std::vector<TextPair> read_pair_rows(const std::filesystem::path& path) {
   const std::string text = read_file(path);
   const std::string source = path.string();
   std::vector<TextPair> pairs;
-  size_t first = text.find_first_not_of(" \t\r\n");
+  // A UTF-8 byte-order mark is skipped here and by both readers (issue 22: BOM accepted).
+  const size_t start = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  const size_t first = text.find_first_not_of(" \t\r\n", start);
   if (first != std::string::npos && text[first] == '{') {
-    size_t pos = 0, line_no = 0;
-    while (pos < text.size()) {
-      size_t nl = text.find('\n', pos);
-      size_t end = nl == std::string::npos ? text.size() : nl;
-      std::string line = text.substr(pos, end - pos);
-      pos = end + 1;
-      ++line_no;
-      if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-      const std::string where = source + ": line " + std::to_string(line_no);
-      Json record = parse_json(line, where);
-      if (!record.is_object()) throw UserError(where + ": expected a JSON object");
+    for_each_json_line(text, source, [&](const Json& record, const std::string& where) {
       TextPair pair;
       std::string* fields[2] = {&pair.premise, &pair.hypothesis};
       const char* names[2] = {"premise", "hypothesis"};
@@ -42,7 +34,7 @@ std::vector<TextPair> read_pair_rows(const std::filesystem::path& path) {
         if (it != record.end() && it->is_string()) *field = it->get<std::string>();
       }
       pairs.push_back(std::move(pair));
-    }
+    });
     return pairs;
   }
   // A two-column premise/hypothesis TSV (unlabelled pairs), else the authors' six columns.

@@ -97,34 +97,121 @@ RecipeConfig load_recipe_config(const std::string& path) {
   return c;
 }
 
-ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
-  const fs::path out =
-      fs::absolute(!options.output_dir.empty()  ? fs::path(options.output_dir)
-                   : !config.output_dir.empty() ? fs::path(config.output_dir)
-                                                : fs::path("experiments") / config.name);
-  const std::string split_dir =
-      fs::absolute(
-          resolve_coexp_path(options.split_dir.empty() ? config.split_dir : options.split_dir,
-                             "split_dir"))
-          .string();
+namespace {
+
+// What both the run and --dry-run resolve before anything is written.
+struct ResolvedRecipe {
+  fs::path out;                     // the recipe's output folder
+  std::string split_dir;            // absolute
+  std::string train, val, test;     // the split files
+  std::vector<std::string> unseen;  // Table IV's task types, kept out of every stage
+  OutputDirRule rule;               // how the output folder may be taken
+};
+
+ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
+  ResolvedRecipe r;
+  r.out = fs::absolute(!options.output_dir.empty()  ? fs::path(options.output_dir)
+                       : !config.output_dir.empty() ? fs::path(config.output_dir)
+                                                    : fs::path("experiments") / config.name);
+  r.split_dir = fs::absolute(resolve_coexp_path(
+                                 options.split_dir.empty() ? config.split_dir : options.split_dir,
+                                 "split_dir"))
+                    .string();
   // Joined as paths, so that a split_dir given with a trailing '/' names no "dir//train.csv".
-  const fs::path split_path = fs::path(split_dir).lexically_normal();
-  const std::string train = (split_path / "train.csv").string();
-  const std::string val = (split_path / "val.csv").string();
-  for (const std::string& f : {train, val, (split_path / "test.csv").string()}) {
+  const fs::path split_path = fs::path(r.split_dir).lexically_normal();
+  r.train = (split_path / "train.csv").string();
+  r.val = (split_path / "val.csv").string();
+  r.test = (split_path / "test.csv").string();
+  for (const std::string& f : {r.train, r.val, r.test}) {
     if (!fs::is_regular_file(f)) throw UserError(f + ": split file not found");
   }
-  OutputDirRule rule;
-  rule.command = "recipe";
-  rule.force = options.force;
-  rule.inputs = {config.source, split_dir, options.init};
+  if (!options.init.empty() && !fs::is_regular_file(fs::path(options.init) / "config.json")) {
+    throw UserError("--init " + options.init +
+                    ": not a model folder (no config.json; expected e.g. a pretrain run's "
+                    "final/ or a train run's best/)");
+  }
+  r.rule.command = "recipe";
+  r.rule.force = options.force;
+  r.rule.inputs = {config.source, r.split_dir, options.init};
   // Table IV's task types are the split's (issue 25): every stage keeps them out.
-  const std::vector<std::string> unseen =
-      datagen::resolve_unseen_task_types((split_path / "test.csv").string(),
-                                         config.unseen_task_types,
-                                         config.source + ": unseen_task_types")
-          .types;
-  check_generator_keeps_unseen_out(config.generate.config, unseen, config.source);
+  r.unseen = datagen::resolve_unseen_task_types(r.test, config.unseen_task_types,
+                                                config.source + ": unseen_task_types")
+                 .types;
+  check_generator_keeps_unseen_out(config.generate.config, r.unseen, config.source);
+  return r;
+}
+
+}  // namespace
+
+std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
+  const ResolvedRecipe r = resolve_recipe(config, options);
+  const OutputDirState state = check_output_dir(r.out, r.rule);
+  // The stage configs as the run will read them: the recipe fills their data, init and output
+  // folder itself, so those keys are given placeholders that parse.
+  if (!config.pretrain.empty()) {
+    Json doc = read_json_file(config.pretrain);
+    for (const char* filled : {"model.init=-", "corpus.files=[\"-\"]", "output_dir=-"}) {
+      apply_override(&doc, filled);
+    }
+    train::parse_pretrain_config(doc, config.pretrain);
+  }
+  for (const std::string& path : {config.coherence, config.finetune}) {
+    if (path.empty()) continue;
+    Json doc = read_json_file(path);
+    for (const char* filled : {"data.train=-", "data.val=-", "model.init=-", "output_dir=-"}) {
+      apply_override(&doc, filled);
+    }
+    if (path == config.finetune) {
+      for (const std::string& o : config.finetune_set) {
+        try {
+          apply_override(&doc, o);
+        } catch (const UserError& e) {
+          throw UserError(config.source + ": finetune_set: " + e.what());
+        }
+      }
+    }
+    train::parse_train_config(doc, path);
+  }
+  const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
+  std::string plan = fmt::format(
+      "recipe {} (dry run: every input found and parsed; nothing written)\n"
+      "  output folder  {} ({})\n  split          {}\n  Table IV types  {}\n",
+      config.name, r.out.string(),
+      state == OutputDirState::kAbsent  ? "to be created"
+      : state == OutputDirState::kOurs  ? "a previous recipe's output; finished stages are kept"
+      : state == OutputDirState::kEmpty ? "empty"
+                                        : "not a recipe's output; taken because of --force",
+      r.split_dir, r.unseen.empty() ? "(none)" : quoted_list(r.unseen));
+  auto line = [&](const std::string& name, const fs::path& done, const std::string& what) {
+    plan += fmt::format("  {:<14} {} -> {}{}\n", name, what, done.parent_path().string(),
+                        fs::exists(done) ? " (done; skipped)" : "");
+  };
+  if (options.init.empty()) {
+    line("data", r.out / "finetune" / "data" / "generated.json",
+         fmt::format("{} ({} triplets)", config.generate.config, config.generate.count));
+    line("vocab", r.out / "vocab" / "config.json",
+         fmt::format("{} pieces, {}", config.vocab_size, config.architecture));
+    if (!config.pretrain.empty())
+      line("pretrain", r.out / "pretrain" / "metrics.json", config.pretrain);
+    if (!config.coherence.empty()) {
+      line("coherence", r.out / "coherence" / "metrics.json", config.coherence);
+    }
+  } else {
+    plan += fmt::format("  {:<14} {} (the stages before are not run)\n", "init", options.init);
+  }
+  plan += fmt::format("  {:<14} {} over seeds {} -> {}\n", "finetune+eval", config.finetune,
+                      Json(seeds).dump(), (r.out / "finetune").string());
+  return plan;
+}
+
+ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
+  const ResolvedRecipe r = resolve_recipe(config, options);
+  const fs::path& out = r.out;
+  const std::string& split_dir = r.split_dir;
+  const std::string& train = r.train;
+  const std::string& val = r.val;
+  const std::vector<std::string>& unseen = r.unseen;
+  const OutputDirRule& rule = r.rule;
   claim_output_dir(out, rule);
 
   // Wall seconds per stage; a skipped stage keeps the time measured when it ran.

@@ -60,6 +60,12 @@ struct RecipeRunOptions {
   bool force = false;            // take an output folder that is not a previous recipe's
 };
 
+/// `cohex recipe --dry-run`: resolves and checks everything the run reads (the recipe and its
+/// stage configs, the split files, Table IV's task types against the generator config, the
+/// --init folder, the output-folder rule) and returns the stages it would run, and which are
+/// done. Writes nothing; the same UserErrors as the run.
+std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& options);
+
 /// Runs the recipe (see the top of this file) and returns the fine-tuning experiment's summary.
 ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions& options);
 

@@ -1,31 +1,27 @@
-// The command-line contract of issue 22, item 1 ("one output-folder rule"): every command that
-// writes a folder (split, explain, eval, train, export, experiment, quickstart) creates it, or
-// replaces it only when it holds a previous output of the same command, and otherwise refuses
-// with exit 2 naming the folder and what is in it. `.`, its parents and an input's own folder
-// are refused even with --force. Each test runs the command as a user would and checks the exit
-// status, the message and the files left on disk (nothing deleted, no temporary left behind).
+// The command-line contract of issue 22. Each test runs a command as a user would and checks
+// the exit status, the message and the files left on disk (nothing deleted, no temporary left
+// behind). The test suites are the issue's six items, so `ctest -R <Item>` runs one of them:
 //
-// Where each line item of issue 22 is tested (this file unless a file is named):
-//   explain deleting a folder, `--out .`     NoCommandReplacesAFolderOfForeignFiles,
-//                                            NoCommandWritesIntoTheWorkingDirectoryOrAParent, ...
-//   the README's explain example             explain/episode_reader_integration_test.cpp
-//                                            (ReadmeExplainExampleRunsAsWritten, 5,000 episodes)
-//   predict output into eval --predictions   tests/predict_integration_test.cpp
-//   2-column TSV, JSONL for eval/train/stats  OnePairsFormatForEveryCommand; core/pair_record_test
-//   invalid UTF-8, commas, BOM, a folder      core/pair_record_test.cpp, core/file_util_test.cpp
-//   lengths against the model's positions    LengthsAreCheckedAgainstTheModelsPositions
-//   bad init leaves an empty output_dir      TrainWithABadInitLeavesNoOutputFolder
-//   experiment --dry-run reads too little    DryRunChecksWhatTheRunWillRead
-//   split swapped files, unknown task type   SplitRefusesSwappedFilesAndUnknownTaskTypes
-//   SIGINT to train                          train/resume_integration_test.cpp (Interrupted...);
-//                                            experiment, quickstart:
-//                                            tests/interrupt_integration_test
-//   quickstart citing its temporary folder   pipeline/quickstart_integration_test.cpp
-//   global flags after the subcommand, -q    GlobalFlagsWorkAfterTheSubcommand
-//   empty subsets as 0.000                   EvalSaysWhenASubsetIsEmpty; eval/report_test.cpp
-//   --minutes 0, a folder without config.json SmallInconsistencies
-//   --unseen-tasks vs --unseen-task-types    datagen/split_integration_test.cpp (deprecation)
-//   bench --mode infer --json                train/bench_test.cpp
+//   1. OneOutputFolderRule.*           (this file) every command that writes a folder (split,
+//      explain, eval, train, export, experiment, quickstart) creates it, or replaces it only when
+//      it holds a previous output of the same command; `.`, its parents and an input's own
+//      folder are refused even with --force.
+//   2. DatagenWritesWhatExplainAccepts.* (explain/episode_reader_integration_test.cpp: 5,000
+//      generated episodes) and ReadmeExamples.* (tests/readme_examples_integration_test.cpp:
+//      every README command as written, the explain example among them).
+//   3. OnePairsAndPredictionsFormat.*  (this file: JSONL and both TSVs for every command;
+//      tests/predict_integration_test.cpp: predict's output is eval's input).
+//   4. ErrorsPointTheRightWay.*        (this file: lengths against the model's positions, a bad
+//      init leaves no folder, --dry-run reads what the run reads, split's swapped files and
+//      unknown task types); "is a directory", commas, a BOM, invalid UTF-8:
+//      core/pair_record_test.cpp, core/file_util_test.cpp.
+//   5. Interrupts.*                    (tests/interrupt_integration_test.cpp: experiment,
+//      quickstart); train: ResumeTest.InterruptedRunStopsAtASafePointAndResumes.
+//   6. Consistency.*                   (this file: global flags after the subcommand and -q,
+//      empty subsets, --minutes 0, a folder without config.json); the deprecated
+//      `split --unseen-tasks`: datagen/split_integration_test.cpp; bench --mode infer --json:
+//      train/bench_test.cpp; quickstart citing its temporary folder:
+//      pipeline/quickstart_integration_test.cpp.
 
 #include <gtest/gtest.h>
 
@@ -234,7 +230,7 @@ fs::path precious_folder(const fs::path& parent) {
   return dir;
 }
 
-TEST(CliContract, NoCommandReplacesAFolderOfForeignFiles) {
+TEST(OneOutputFolderRule, NoCommandReplacesAFolderOfForeignFiles) {
   for (const Command& c : folder_commands()) {
     SCOPED_TRACE(c.name);
     const fs::path parent = testing::make_temp_dir("cli-contract-foreign");
@@ -250,7 +246,7 @@ TEST(CliContract, NoCommandReplacesAFolderOfForeignFiles) {
   }
 }
 
-TEST(CliContract, NoCommandWritesIntoTheWorkingDirectoryOrAParent) {
+TEST(OneOutputFolderRule, NoCommandWritesIntoTheWorkingDirectoryOrAParent) {
   for (const Command& c : folder_commands()) {
     for (const char* out : {".", ".."}) {
       SCOPED_TRACE(c.name + " --out " + out);
@@ -270,7 +266,7 @@ TEST(CliContract, NoCommandWritesIntoTheWorkingDirectoryOrAParent) {
   }
 }
 
-TEST(CliContract, NoCommandWritesOverItsOwnInputsFolder) {
+TEST(OneOutputFolderRule, NoCommandWritesOverItsOwnInputsFolder) {
   const fs::path in = inputs().in;
   const auto before = snapshot(in);
   for (const Command& c : folder_commands()) {
@@ -287,7 +283,7 @@ TEST(CliContract, NoCommandWritesOverItsOwnInputsFolder) {
   }
 }
 
-TEST(CliContract, AFileIsNotAnOutputFolder) {
+TEST(OneOutputFolderRule, AFileIsNotAnOutputFolder) {
   for (const Command& c : folder_commands()) {
     SCOPED_TRACE(c.name);
     const fs::path file = testing::make_temp_dir("cli-contract-file") / "notes.txt";
@@ -299,7 +295,7 @@ TEST(CliContract, AFileIsNotAnOutputFolder) {
   }
 }
 
-TEST(CliContract, AnotherCommandsOutputIsRefused) {
+TEST(OneOutputFolderRule, AnotherCommandsOutputIsRefused) {
   const Inputs& in = inputs();
   const fs::path dir = testing::make_temp_dir("cli-contract-other") / "split";
   auto r = run_cohex("split --rf " + q(in.rf) + " --cf " + q(in.cf) + " --out " + q(dir));
@@ -313,7 +309,7 @@ TEST(CliContract, AnotherCommandsOutputIsRefused) {
   EXPECT_EQ(snapshot(dir), before);
 }
 
-TEST(CliContract, APreviousOutputOfTheSameCommandIsReplaced) {
+TEST(OneOutputFolderRule, APreviousOutputOfTheSameCommandIsReplaced) {
   const Inputs& in = inputs();
   const fs::path parent = testing::make_temp_dir("cli-contract-again");
   const fs::path dir = parent / "report";
@@ -330,7 +326,7 @@ TEST(CliContract, APreviousOutputOfTheSameCommandIsReplaced) {
   EXPECT_EQ(leftovers(parent), std::vector<std::string>{});
 }
 
-TEST(CliContract, ForceReplacesAFolderOfForeignFiles) {
+TEST(OneOutputFolderRule, ForceReplacesAFolderOfForeignFiles) {
   const Inputs& in = inputs();
   const fs::path parent = testing::make_temp_dir("cli-contract-force");
   const fs::path dir = precious_folder(parent);
@@ -343,7 +339,7 @@ TEST(CliContract, ForceReplacesAFolderOfForeignFiles) {
   EXPECT_EQ(leftovers(parent), std::vector<std::string>{});
 }
 
-TEST(CliContract, TrainWithABadInitLeavesNoOutputFolder) {
+TEST(ErrorsPointTheRightWay, TrainWithABadInitLeavesNoOutputFolder) {
   const Inputs& in = inputs();
   const fs::path out = testing::make_temp_dir("cli-contract-train") / "run";
   auto r = run_cohex("train --config " + q(in.train_config) + " --set output_dir=" + q(out) +
@@ -354,7 +350,7 @@ TEST(CliContract, TrainWithABadInitLeavesNoOutputFolder) {
 
 // Issue 22: `split` with the two files swapped, or a held-out task type no RoboFail record has,
 // used to exit 0; both are errors naming the flag, and nothing is written.
-TEST(CliContract, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
+TEST(ErrorsPointTheRightWay, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
   const Inputs& in = inputs();
   const fs::path out = testing::make_temp_dir("cli-contract-split") / "split";
   auto r = run_cohex("split --rf " + q(in.cf) + " --cf " + q(in.rf) + " --out " + q(out));
@@ -369,7 +365,7 @@ TEST(CliContract, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
 }
 
 // Issue 22: global flags after the subcommand, and -q silencing status lines.
-TEST(CliContract, GlobalFlagsWorkAfterTheSubcommand) {
+TEST(Consistency, GlobalFlagsWorkAfterTheSubcommand) {
   const Inputs& in = inputs();
   const fs::path out = testing::make_temp_dir("cli-contract-flags") / "report";
   auto r = run_cohex("eval --data " + q(in.test_csv) + " --predictions " + q(in.predictions) +
@@ -391,7 +387,7 @@ TEST(CliContract, GlobalFlagsWorkAfterTheSubcommand) {
 
 // An empty subset is reported as such, not as a score of 0.000 (issue 22): two plan pairs of a
 // seen task type leave `observation`, `unseen` and `triplet` empty.
-TEST(CliContract, EvalSaysWhenASubsetIsEmpty) {
+TEST(Consistency, EvalSaysWhenASubsetIsEmpty) {
   const fs::path dir = testing::make_temp_dir("cli-contract-empty");
   write_file_atomic(dir / "two.tsv",
                     "task_id\ttask_type\tpremise_type\tpremise\thypothesis\tlabel\n"
@@ -418,7 +414,7 @@ TEST(CliContract, EvalSaysWhenASubsetIsEmpty) {
 // Issue 22, item 4: lengths are checked against the model's positions before any work. predict
 // lowers its default (512) to bert-tiny's 256 positions and says so; train refuses a
 // model.max_length its init cannot embed, before creating output_dir.
-TEST(CliContract, LengthsAreCheckedAgainstTheModelsPositions) {
+TEST(ErrorsPointTheRightWay, LengthsAreCheckedAgainstTheModelsPositions) {
   const Inputs& in = inputs();
   const fs::path dir = testing::make_temp_dir("cli-contract-length");
   std::string long_premise;
@@ -444,7 +440,7 @@ TEST(CliContract, LengthsAreCheckedAgainstTheModelsPositions) {
 // Issue 22, item 3: one pairs format everywhere. The same labelled pairs as JSON Lines are read
 // by eval, data stats, rules and train (by content, whatever the name), and a two-column
 // premise/hypothesis TSV by predict; where labels are needed the two-column file is named.
-TEST(CliContract, OnePairsFormatForEveryCommand) {
+TEST(OnePairsAndPredictionsFormat, OnePairsFormatForEveryCommand) {
   const fs::path dir = testing::make_temp_dir("cli-contract-formats");
   const std::vector<PairRecord> pairs = {
       {"a", "boil water", "plan", "To boil water, robot has this plan - move to pot.",
@@ -504,7 +500,7 @@ TEST(CliContract, OnePairsFormatForEveryCommand) {
 // Issue 22, item 4: `experiment --dry-run` resolves what the real run will read: a missing
 // split folder and a typo in a system's `set` fail the dry run, naming the file and the key,
 // and nothing is written.
-TEST(CliContract, DryRunChecksWhatTheRunWillRead) {
+TEST(ErrorsPointTheRightWay, DryRunChecksWhatTheRunWillRead) {
   const fs::path dir = testing::make_temp_dir("cli-contract-dry-run");
   const std::string recipe = (testing::source_dir() / "configs/train/paper.json").string();
   const auto config = [&](const std::string& name, const std::string& split, const char* set) {
@@ -535,10 +531,42 @@ TEST(CliContract, DryRunChecksWhatTheRunWillRead) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// `recipe --dry-run` reads what the recipe will read (its stage configs with the recipe's
+// finetune_set, the split, the --init folder) and writes nothing.
+TEST(ErrorsPointTheRightWay, RecipeDryRunChecksWhatTheRunWillRead) {
+  const fs::path dir = testing::make_temp_dir("cli-contract-recipe-dry-run");
+  const fs::path offline = testing::source_dir() / "configs/offline";
+  Json doc = read_json_file((offline / "recipe.json").string());
+  // The recipe's relative paths are relative to its file: written beside it, absolute.
+  doc["generate"]["config"] =
+      (offline / "../ablations/generator-fidelity/seen-plus-new-authors-80.json").string();
+  for (const char* key : {"architecture", "coherence", "finetune"}) {
+    doc[key] = (offline / doc[key].get<std::string>()).string();
+  }
+  doc["output_dir"] = (dir / "out").string();
+  doc["finetune_set"] = {"train.epochz=20"};
+  write_file_atomic(dir / "typo.json", doc.dump());
+  auto r = run_cohex("recipe " + q(dir / "typo.json") + " --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("epochz"), std::string::npos) << r.output;
+  doc["finetune_set"] = {"train.epochs=20"};
+  write_file_atomic(dir / "fine.json", doc.dump());
+  r = run_cohex("recipe " + q(dir / "fine.json") + " --dry-run --init " + q(dir));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("not a model folder (no config.json"), std::string::npos) << r.output;
+  r = run_cohex("recipe " + q(dir / "fine.json") + " --dry-run --split-dir " + q(dir));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("split file not found"), std::string::npos) << r.output;
+  r = run_cohex("recipe " + q(dir / "fine.json") + " --dry-run");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("finetune+eval"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 // Issue 22's small inconsistencies that a command line shows: `quickstart --minutes 0` is
 // refused by the flag's check (it printed a 300-digit range), and a model folder without
 // config.json is named as an incomplete download, not as a checkpoint that is not there.
-TEST(CliContract, SmallInconsistencies) {
+TEST(Consistency, SmallInconsistencies) {
   const fs::path dir = testing::make_temp_dir("cli-contract-small");
   auto r = run_cohex("quickstart --minutes 0 --out " + q(dir / "qs"));
   EXPECT_EQ(r.exit_code, 2) << r.output;

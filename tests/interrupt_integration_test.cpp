@@ -57,7 +57,7 @@ Stopped run_and_signal(const std::vector<std::string>& args,
   return s;
 }
 
-TEST(InterruptIntegration, ExperimentStopsBetweenStepsAndContinues) {
+TEST(Interrupts, ExperimentStopsBetweenStepsAndContinues) {
   const fs::path dir = testing::make_temp_dir("interrupt-experiment");
   const std::string recipe = (testing::source_dir() / "configs/train/paper.json").string();
   write_file_atomic(dir / "exp.json", Json{{"name", "int-test"},
@@ -95,7 +95,7 @@ TEST(InterruptIntegration, ExperimentStopsBetweenStepsAndContinues) {
   EXPECT_TRUE(fs::exists(out / "results.json"));
 }
 
-TEST(InterruptIntegration, QuickstartStopsAndLeavesNoTemporaryFolder) {
+TEST(Interrupts, QuickstartStopsAndLeavesNoTemporaryFolder) {
   const fs::path dir = testing::make_temp_dir("interrupt-quickstart");
   const fs::path out = dir / "qs";
   const auto temporary_exists = [&] {

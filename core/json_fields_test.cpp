@@ -1,0 +1,43 @@
+#include "core/json_fields.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+namespace cohex {
+namespace {
+
+std::string message_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const UserError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(ForEachJsonLine, SkipsBlankLinesAndABomAndNamesEachLine) {
+  std::vector<std::string> wheres;
+  std::vector<int> values;
+  for_each_json_line("\xEF\xBB\xBF{\"v\": 1}\n\n  \r\n{\"v\": 2}\r\n{\"v\": 3}", "p.jsonl",
+                     [&](const Json& record, const std::string& where) {
+                       values.push_back(record.at("v").get<int>());
+                       wheres.push_back(where);
+                     });
+  EXPECT_EQ(values, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(wheres,
+            (std::vector<std::string>{"p.jsonl: line 1", "p.jsonl: line 4", "p.jsonl: line 5"}));
+}
+
+TEST(ForEachJsonLine, RefusesAMalformedLineOrOneThatIsNotAnObject) {
+  auto noop = [](const Json&, const std::string&) {};
+  EXPECT_NE(message_of([&] {
+              for_each_json_line("{}\n{\"a\": }\n", "p.jsonl", noop);
+            }).find("p.jsonl: line 2: malformed JSON"),
+            std::string::npos);
+  EXPECT_EQ(message_of([&] { for_each_json_line("{}\n[1, 2]\n", "p.jsonl", noop); }),
+            "p.jsonl: line 2: expected a JSON object");
+}
+
+}  // namespace
+}  // namespace cohex
