@@ -12,9 +12,11 @@ namespace cohex::cli {
 
 namespace {
 struct ExportCommandOptions {
-  std::string checkpoint;  // the model folder to read
-  std::string out;         // the folder to write
-  bool force = false;      // replace `out` even when it is not a previous export
+  std::string checkpoint;               // the model folder to read
+  std::string out;                      // the folder to write
+  bool force = false;                   // replace `out` even when it is not a previous export
+  std::string format = "both";          // safetensors, bin or both
+  std::string max_shard_size = "10GB";  // Transformers 4.27's default
 };
 }  // namespace
 
@@ -23,8 +25,8 @@ void add_export_command(CLI::App& app) {
   auto* sub = app.add_subcommand(
       "export",
       "Write a trained model as a Hugging Face folder (config.json with architectures and "
-      "id2label/label2id, model.safetensors, tokenizer files) that Transformers' "
-      "AutoModelForSequenceClassification.from_pretrained loads");
+      "id2label/label2id, model.safetensors and/or pytorch_model.bin, tokenizer files) that "
+      "Transformers' AutoModelForSequenceClassification.from_pretrained loads");
   sub->add_option("--checkpoint", opts->checkpoint,
                   "model folder to export: a checkpoint-<step>/, best/ or final/ folder, or a "
                   "training output_dir (its best/ is taken)")
@@ -32,9 +34,21 @@ void add_export_command(CLI::App& app) {
   sub->add_option("--out", opts->out,
                   "folder to write: created, or replaced when it holds a previous export")
       ->required();
+  sub->add_option("--format", opts->format,
+                  "weight files: safetensors (model.safetensors), bin (pytorch_model.bin, which "
+                  "Transformers 4.2x loads without the safetensors package) or both")
+      ->capture_default_str();
+  sub->add_option("--max-shard-size", opts->max_shard_size,
+                  "shard the weights above this size, as save_pretrained does (e.g. 2GB, "
+                  "500MB, 1GiB; a bare number is bytes)")
+      ->capture_default_str();
   add_force_flag(sub, &opts->force);
   sub->callback([opts] {
-    train::ExportResult r = train::export_model(opts->checkpoint, opts->out, opts->force);
+    train::ExportOptions options;
+    options.format = model::parse_weights_format(opts->format);
+    options.max_shard_bytes = model::parse_shard_size(opts->max_shard_size);
+    options.force = opts->force;
+    train::ExportResult r = train::export_model(opts->checkpoint, opts->out, options);
     fmt::print("exported {} to {}\n", r.source.string(), r.out.string());
   });
 }

@@ -50,8 +50,7 @@ LoadedModel load_pretrained(const fs::path& dir, const LoadOptions& options) {
   LoadedModel loaded;
   loaded.model = create_classifier(config, config_path.string());
   // The file read_model_weights picks, so that errors and warnings name it.
-  fs::path weights_path =
-      fs::exists(dir / "model.safetensors") ? dir / "model.safetensors" : dir / "pytorch_model.bin";
+  const fs::path weights_path = weights_file(dir);
   TensorMap weights = read_model_weights(dir);
   loaded.report = load_weights(*loaded.model, weights, weights_path.string(),
                                loaded.model->config().initializer_range);

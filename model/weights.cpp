@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "model/pytorch_bin.h"
 
 namespace cohex::model {
 namespace fs = std::filesystem;
@@ -176,33 +177,87 @@ void write_safetensors(const fs::path& path,
 }
 
 TensorMap read_pytorch_bin(const fs::path& path) {
-  const std::string file = read_file(path);
-  std::vector<char> bytes(file.begin(), file.end());
-  torch::IValue value;
-  try {
-    value = torch::pickle_load(bytes);
-  } catch (const std::exception& e) {
-    std::string msg = e.what();
-    msg = msg.substr(0, msg.find('\n'));
-    throw UserError(path.string() + ": not a readable PyTorch checkpoint (" + msg + ")");
+  // cohex's own weights-only reader (model/pytorch_bin.h), never LibTorch's general unpickler.
+  TensorMap out;
+  for (auto& [name, tensor] : parse_pytorch_bin(read_file(path), path.string())) {
+    if (out.count(name)) throw UserError(path.string() + ": tensor \"" + name + "\" appears twice");
+    out[name] = to_compute_dtype(tensor);
   }
-  if (!value.isGenericDict()) {
-    throw UserError(path.string() + ": expected a state dict (a dict of tensors)");
+  return out;
+}
+
+fs::path weights_file(const fs::path& dir) {
+  // Transformers' order of preference: safetensors before pickles, one file before shards.
+  for (const char* name : {"model.safetensors", "model.safetensors.index.json", "pytorch_model.bin",
+                           "pytorch_model.bin.index.json"}) {
+    if (fs::exists(dir / name)) return dir / name;
+  }
+  throw UserError(dir.string() +
+                  ": no model.safetensors or pytorch_model.bin (nor a sharded index of either) "
+                  "in the folder");
+}
+
+TensorMap read_sharded_weights(const fs::path& index_path) {
+  const std::string index = index_path.string();
+  const std::string text = read_file(index_path);
+  nlohmann::json doc;
+  try {
+    doc = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw UserError(index + ": malformed JSON at byte " + std::to_string(e.byte));
+  }
+  if (!doc.is_object() || !doc.contains("weight_map") || !doc["weight_map"].is_object()) {
+    throw UserError(index + ": expected an object with a \"weight_map\" object (name -> shard)");
+  }
+  const bool safetensors =
+      index.size() > 17 &&
+      index.rfind(".safetensors.index.json") == index.size() - strlen(".safetensors.index.json");
+  std::map<std::string, std::set<std::string>> by_shard;  // shard file -> the names listed for it
+  for (const auto& [name, shard] : doc["weight_map"].items()) {
+    if (!shard.is_string())
+      throw UserError(index + ": weight_map \"" + name + "\" is not a string");
+    const std::string file = shard.get<std::string>();
+    // A shard is a file beside the index, never a path that leaves the folder.
+    if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..") {
+      throw UserError(index + ": weight_map \"" + name + "\": \"" + file +
+                      "\" is not a file name beside the index");
+    }
+    by_shard[file].insert(name);
   }
   TensorMap out;
-  for (const auto& item : value.toGenericDict()) {
-    if (!item.key().isString() || !item.value().isTensor()) {
-      throw UserError(path.string() + ": state dict entries must map names to tensors");
+  for (const auto& [file, names] : by_shard) {
+    const fs::path path = index_path.parent_path() / file;
+    if (!fs::is_regular_file(path)) {
+      throw UserError(index + ": shard " + file + " not found (beside the index)");
     }
-    out[item.key().toStringRef()] = to_compute_dtype(item.value().toTensor());
+    TensorMap shard = safetensors ? read_safetensors(path) : read_pytorch_bin(path);
+    for (auto& [name, tensor] : shard) {
+      // The weight map names one shard per tensor, so this also catches a tensor in two shards.
+      if (!names.count(name)) {
+        const auto& map = doc["weight_map"];
+        throw UserError(
+            path.string() + ": tensor \"" + name + "\" is not listed for this shard in " + index +
+            (map.contains(name) ? " (the index puts it in " + map[name].get<std::string>() + ")"
+                                : " (the index does not list it)"));
+      }
+      out[name] = std::move(tensor);
+    }
+    for (const std::string& name : names) {
+      if (!out.count(name)) {
+        throw UserError(index + ": tensor \"" + name + "\" is listed for " + file +
+                        ", which does not hold it");
+      }
+    }
   }
   return out;
 }
 
 TensorMap read_model_weights(const fs::path& dir) {
-  if (fs::exists(dir / "model.safetensors")) return read_safetensors(dir / "model.safetensors");
-  if (fs::exists(dir / "pytorch_model.bin")) return read_pytorch_bin(dir / "pytorch_model.bin");
-  throw UserError(dir.string() + ": no model.safetensors or pytorch_model.bin in the folder");
+  const fs::path file = weights_file(dir);
+  const std::string name = file.filename().string();
+  if (name == "model.safetensors") return read_safetensors(file);
+  if (name == "pytorch_model.bin") return read_pytorch_bin(file);
+  return read_sharded_weights(file);
 }
 
 LoadReport load_weights(torch::nn::Module& module,

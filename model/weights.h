@@ -26,12 +26,26 @@ void write_safetensors(const std::filesystem::path& path,
                        const TensorMap& tensors,
                        const std::map<std::string, std::string>& metadata = {});
 
-/// Reads a PyTorch zip-format `pytorch_model.bin` (torch::pickle_load); floating tensors are
-/// converted to F32. Errors throw UserError naming the file.
+/// Reads a PyTorch zip-format `pytorch_model.bin` with cohex's weights-only reader
+/// (parse_pytorch_bin: nothing in the file is executed, every offset is bounds-checked);
+/// floating tensors are converted to F32. Errors throw UserError naming the file.
 TensorMap read_pytorch_bin(const std::filesystem::path& path);
 
-/// The weights of a Hugging Face model folder: model.safetensors if present, else
-/// pytorch_model.bin; UserError if neither exists.
+/// The weights file of a Hugging Face model folder, in Transformers' order of preference:
+/// model.safetensors, model.safetensors.index.json, pytorch_model.bin,
+/// pytorch_model.bin.index.json. UserError if there is none.
+std::filesystem::path weights_file(const std::filesystem::path& dir);
+
+/// Reads a sharded checkpoint from its index (`*.safetensors.index.json` or
+/// `*.bin.index.json`, Transformers' format: {"metadata": ..., "weight_map": {name: shard}}),
+/// each shard with the bounds-checked readers above. A missing shard, a shard name that is not a
+/// file beside the index, a tensor a shard holds that the index does not list for it (which
+/// covers a tensor in two shards) and a listed tensor its shard does not hold are UserErrors
+/// naming the file.
+TensorMap read_sharded_weights(const std::filesystem::path& index);
+
+/// The weights of a Hugging Face model folder (weights_file), float16 and bfloat16 tensors
+/// upcast to float32.
 TensorMap read_model_weights(const std::filesystem::path& dir);
 
 /// What load_weights found.

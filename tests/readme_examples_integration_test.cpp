@@ -164,6 +164,15 @@ std::vector<Example> examples() {
          EXPECT_TRUE(
              fs::is_regular_file(cwd / "experiments/offline/runs/finetune/best/config.json"));
        }},
+      {"build/cohex export --checkpoint experiments/offline/runs/finetune --out exported --format "
+       "both",
+       {},
+       "",
+       true,
+       [](const CommandResult&, const fs::path& cwd) {
+         EXPECT_TRUE(fs::is_regular_file(cwd / "exported" / "pytorch_model.bin"));
+         EXPECT_TRUE(fs::is_regular_file(cwd / "exported" / "model.safetensors"));
+       }},
       {"build/cohex recipe configs/offline/recipe.json [--seeds 0,1,2] [--out DIR]",
        {{" [--seeds 0,1,2] [--out DIR]", " --seeds 0,1,2 --out recipe-run --dry-run"}},
        "DIR: recipe-run; a dry run (the recipe takes about 7 minutes)",

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <stdexcept>
 
 #include "core/error.h"
@@ -63,7 +64,28 @@ torch::Tensor probe_logits(model::SequenceClassifierImpl& m, const model::Tokeni
   return m.forward(b);
 }
 
+// The base model's attribute name in Transformers (its state-dict prefix).
+std::string base_model_prefix(const std::string& model_type) {
+  if (model_type == "deberta-v2") return "deberta";
+  return model_type;  // "bert", "roberta"
+}
+
 }  // namespace
+
+model::NamedTensors hf_state_dict(const model::SequenceClassifierImpl& m) {
+  model::NamedTensors tensors = model::ordered_state_dict(m);
+  const std::string embeddings = base_model_prefix(m.config().model_type) + ".embeddings.";
+  const std::string key = embeddings + "position_ids";
+  for (const auto& [name, t] : tensors) {
+    if (name == key) return tensors;
+  }
+  const int64_t positions = m.config().raw.value("max_position_embeddings", 512);
+  auto first = std::find_if(tensors.begin(), tensors.end(), [&](const auto& nt) {
+    return nt.first.compare(0, embeddings.size(), embeddings) == 0;
+  });
+  tensors.insert(first, {key, torch::arange(positions, torch::kInt64).unsqueeze(0)});
+  return tensors;
+}
 
 Json export_config(const model::SequenceClassifierImpl& m) {
   Json config = hf_ready_config(m.config().raw);
@@ -74,7 +96,9 @@ Json export_config(const model::SequenceClassifierImpl& m) {
   return config;
 }
 
-ExportResult export_model(const fs::path& checkpoint, const fs::path& out, bool force) {
+ExportResult export_model(const fs::path& checkpoint,
+                          const fs::path& out,
+                          const ExportOptions& options) {
   ExportResult result;
   result.source = checkpoint;
   if (!fs::exists(checkpoint / "config.json") && fs::exists(checkpoint / "best" / "config.json")) {
@@ -90,7 +114,7 @@ ExportResult export_model(const fs::path& checkpoint, const fs::path& out, bool 
   // the model is loaded.
   OutputDirRule rule;
   rule.command = "export";
-  rule.force = force;
+  rule.force = options.force;
   rule.inputs = {checkpoint.string(), result.source.string()};
   check_output_dir(out, rule);
   InitializedModel loaded = load_model_folder(result.source);
@@ -103,15 +127,31 @@ ExportResult export_model(const fs::path& checkpoint, const fs::path& out, bool 
     throw std::runtime_error("export of " + result.source.string() +
                              ": the rebuilt model does not match the loaded one's tensors");
   }
+  const torch::Tensor before = probe_logits(*loaded.model, *loaded.tokenizer);
   // Checked before it is renamed into place, so a failed check leaves `out` as it was.
   write_output_dir(out, rule, [&](const fs::path& tmp) {
+    // save_pretrained's folder (config.json, tokenizer files), then the weights as asked.
     model::save_pretrained(*exported, *loaded.tokenizer, tmp);
-    InitializedModel reloaded = load_model_folder(tmp);
-    torch::Tensor before = probe_logits(*loaded.model, *loaded.tokenizer);
-    torch::Tensor after = probe_logits(*reloaded.model, *reloaded.tokenizer);
-    if (!torch::equal(before, after)) {
-      throw std::runtime_error("export of " + result.source.string() + " to " + out.string() +
-                               " changed the model's logits");
+    fs::remove(tmp / "model.safetensors");
+    model::write_weights(tmp, hf_state_dict(*exported), options.format, options.max_shard_bytes);
+    // Each kind of weight file written, read back into a fresh model.
+    std::vector<fs::path> files;
+    for (const char* name : {"model.safetensors", "model.safetensors.index.json",
+                             "pytorch_model.bin", "pytorch_model.bin.index.json"}) {
+      if (fs::exists(tmp / name)) files.push_back(tmp / name);
+    }
+    for (const fs::path& file : files) {
+      const std::string name = file.filename().string();
+      const model::TensorMap weights = name == "model.safetensors" ? model::read_safetensors(file)
+                                       : name == "pytorch_model.bin"
+                                           ? model::read_pytorch_bin(file)
+                                           : model::read_sharded_weights(file);
+      model::SequenceClassifier reloaded =
+          build_classifier(config, weights, file.string(), /*report=*/nullptr);
+      if (!torch::equal(before, probe_logits(*reloaded, *loaded.tokenizer))) {
+        throw std::runtime_error("export of " + result.source.string() + " to " + out.string() +
+                                 ": " + name + " changed the model's logits");
+      }
     }
   });
   return result;
