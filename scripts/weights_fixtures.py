@@ -8,7 +8,10 @@
                       pytorch_model.bin.index.json
         OUT/fp16/     pytorch_model.bin with every floating tensor in float16
         OUT/bf16/     pytorch_model.bin with every floating tensor in bfloat16
-      each with the fixture's config.json and tokenizer files.
+      each with the fixture's config.json and tokenizer files; fp16/ and bf16/ also hold
+      golden.json, the logits of the fixture's golden cases (FIXTURE/../<name>.golden.json) from
+      scripts/hf_reference.py's restatement of Transformers 4.27 (proven against the real one by
+      its `check`) loaded with those weights, upcast to float32 as from_pretrained does.
   weights_fixtures.py check EXPORT FIXTURE
       Loads EXPORT/pytorch_model.bin with torch.load(weights_only=True) and checks that it holds
       the fixture's state dict: the same keys in the same order, dtypes, shapes and values.
@@ -56,11 +59,21 @@ def make(fixture: Path, out: Path):
     total = sum(t.numel() * t.element_size() for t in state.values())
     index = {"metadata": {"total_size": total}, "weight_map": weight_map}
     (d / "pytorch_model.bin.index.json").write_text(json.dumps(index, indent=2, sort_keys=True) + "\n")
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import hf_reference
+    golden = json.load(open(fixture.parent / f"{fixture.name}.golden.json"))
     for dtype, name in ((torch.float16, "fp16"), (torch.bfloat16, "bf16")):
         d = out / name
         copy_folder_files(fixture, d)
         torch.save({k: t.to(dtype) if t.is_floating_point() else t for k, t in state.items()},
                    d / "pytorch_model.bin")
+        _, model = hf_reference.load_fixture(str(d))
+        model.eval()
+        with torch.no_grad():
+            logits = [model(torch.tensor([c["input_ids"]]), torch.ones(1, len(c["input_ids"]),
+                                                                        dtype=torch.long))[0].tolist()
+                      for c in golden["cases"]]
+        (d / "golden.json").write_text(json.dumps({"logits": logits}) + "\n")
     print(f"ok   {len(shards)} shards, fp16, bf16")
 
 

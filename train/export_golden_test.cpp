@@ -1,7 +1,8 @@
 // Issue 21 against PyTorch itself (Debian's python3-torch, scripts/weights_fixtures.py):
 // a cohex pytorch_model.bin loads with torch.load(weights_only=True) as the very state dict
 // Transformers 4.27 saved for the fixture; checkpoints that torch.save wrote sharded, in
-// float16 and in bfloat16 load in cohex with the golden logits; an export cut into three shards
+// float16 and in bfloat16 load in cohex with the golden logits (for the half-precision files,
+// those of scripts/hf_reference.py on the same weights); an export cut into three shards
 // reloads with identical logits.
 
 #include <gtest/gtest.h>
@@ -78,12 +79,25 @@ TEST(ExportGolden, TorchSavedShardedAndHalfPrecisionCheckpointsGiveTheGoldenLogi
   const double atol = test::golden_deberta().at("atol").get<double>();
   EXPECT_EQ(model::weights_file(dir / "sharded"), dir / "sharded" / "pytorch_model.bin.index.json");
   EXPECT_LE(worst_vs_golden(dir / "sharded"), atol);
-  // Half precision rounds every weight (float16 keeps 11 bits, bfloat16 8), which alone moves
-  // the logits from the float32 golden ones: measured 1.3e-3 for float16, hence 2e-3 here
-  // rather than the issue's 1e-3.
-  EXPECT_LE(worst_vs_golden(dir / "fp16"), 2e-3);
-  EXPECT_LE(worst_vs_golden(dir / "bf16"), 2e-2);
-  EXPECT_GT(worst_vs_golden(dir / "fp16"), 0.0) << "the float16 file was read as float32";
+  // The half-precision models' own golden logits (the fixture's cases through
+  // scripts/hf_reference.py, Transformers 4.27 restated in PyTorch, on those weights upcast):
+  // within 1e-3 of cohex's (the issue's bound; the golden atol in practice).
+  for (const char* name : {"fp16", "bf16"}) {
+    const Json golden = read_json_file((dir / name / "golden.json").string());
+    const auto logits = case_logits(dir / name);
+    ASSERT_EQ(logits.size(), golden.at("logits").size()) << name;
+    double worst = 0;
+    for (size_t i = 0; i < logits.size(); ++i) {
+      const torch::Tensor want = torch::tensor(golden.at("logits").at(i).get<std::vector<float>>());
+      worst = std::max(worst, (logits[i] - want).abs().max().item<double>());
+    }
+    EXPECT_LE(worst, 1e-3) << name;
+    EXPECT_LE(worst, atol) << name;
+  }
+  // And they differ from the float32 golden ones (the rounding moves float16 logits by about
+  // 1e-3): the files were read in half precision, not replaced by float32 weights.
+  EXPECT_GT(worst_vs_golden(dir / "fp16"), 1e-5);
+  EXPECT_GT(worst_vs_golden(dir / "bf16"), 1e-5);
   // Reading is exact: the half-precision files give what the float32 weights rounded to that
   // precision give, bit for bit.
   for (const auto& [name, dtype] :
