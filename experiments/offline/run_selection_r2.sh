@@ -10,7 +10,7 @@ COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 C=configs/offline
 R=$E/runs/r2-h128
-SEEDS=${SEEDS:-"0 1 2"}
+SEEDS=${SEEDS-"0 1 2"}  # SEEDS="" runs the stages before fine-tuning only
 mkdir -p "$R"
 timed() {  # timed NAME COMMAND...: runs and appends "NAME seconds" to $R/timings.txt
   name=$1; shift

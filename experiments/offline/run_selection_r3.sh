@@ -3,20 +3,22 @@
 # (run_selection_r2.sh), fine-tuned for 20 epochs instead of 10 (two of round 2's three seeds had
 # their best validation score at the last step). Validation split only; one thread:
 #   sh experiments/offline/run_selection_r3.sh
+# EPOCHS=N fine-tunes for N epochs into ft<N>-coh-scratch-s<seed> (round 4: run_selection_r4.sh).
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 C=configs/offline
 R=$E/runs/r2-h128
 SEEDS=${SEEDS:-"0 1 2"}
+EPOCHS=${EPOCHS:-20}
 [ -f "$R/coherence-scratch/best/config.json" ] || {
   echo "run experiments/offline/run_selection_r2.sh first" >&2; exit 2; }
 for seed in $SEEDS; do
-  out="$R/ft20-coh-scratch-s$seed"
+  out="$R/ft$EPOCHS-coh-scratch-s$seed"
   start=$(date +%s)
   [ -f "$out/metrics.json" ] || { "$COHEX" -q train --config "$C/finetune.json" --resume \
-    --set "model.init=$R/coherence-scratch/best" --set train.epochs=20 \
+    --set "model.init=$R/coherence-scratch/best" --set "train.epochs=$EPOCHS" \
     --set "train.seed=$seed" --set "output_dir=$out";
-    echo "ft20-coh-scratch-s$seed $(( $(date +%s) - start ))" >> "$R/timings.txt"; }
+    echo "ft$EPOCHS-coh-scratch-s$seed $(( $(date +%s) - start ))" >> "$R/timings.txt"; }
 done
 # The validation table: /usr/bin/python3 experiments/offline/summarize.py

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Issue 16, offline recipe: scores the paper's test split ONCE for each reported row (run after
-# run_selection.sh for round 1, run_selection_r2.sh and run_selection_r3.sh for rounds 2 and 3; every choice was
+# run_selection.sh for round 1, run_selection_r2.sh, _r3.sh and _r4.sh for rounds 2 to 4; every choice was
 # made on validation before). A row whose report exists is not scored again.
 # `novel` is relative to the union of every row's training data (train.csv and the generated
 # pairs of the coherence stage and the pre-training corpus), the same subset for every row.
@@ -11,7 +11,8 @@ SEEDS=${SEEDS:-"0 1 2"}
 # ROW:RUN-PREFIX, the runs being $E/runs/RUN-PREFIX-s<seed>.
 for spec in scratch:ft-scratch mlm:ft-mlm rtd:ft-rtd coh-scratch:ft-coh-scratch \
             coh-mlm:ft-coh-mlm coh-scratch-h128:r2-h128/ft-coh-scratch \
-            coh-scratch-h128-ft20:r2-h128/ft20-coh-scratch; do
+            coh-scratch-h128-ft20:r2-h128/ft20-coh-scratch \
+            coh-scratch-h128-ft30:r2-h128/ft30-coh-scratch; do
   row=${spec%%:*}
   for seed in $SEEDS; do
     run="$E/runs/${spec#*:}-s$seed"

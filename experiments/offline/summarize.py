@@ -11,6 +11,7 @@ runs = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else "experiments/offline/r
 rows = [(r, f"ft-{r}-s*") for r in ["scratch", "mlm", "rtd", "coh-scratch", "coh-mlm"]]
 rows.append(("coh-scratch-h128", "r2-h128/ft-coh-scratch-s*"))
 rows.append(("coh-scratch-h128-ft20", "r2-h128/ft20-coh-scratch-s*"))  # round 3
+rows.append(("coh-scratch-h128-ft30", "r2-h128/ft30-coh-scratch-s*"))  # round 4
 subsets = [("all", "Table I"), ("unseen", "Table IV"), ("novel", "novel"),
            ("source:counterfactual", "CF pairs"), ("source:robofail", "RoboFail pairs")]
 
