@@ -57,6 +57,10 @@ void add_eval_command(CLI::App& app) {
                   "training data (split TSV or JSON dataset; repeatable) for the `novel` subset: "
                   "test pairs whose premise and hypothesis are not those of a training pair; "
                   "default: the training file recorded in the model's run_info.json");
+  sub->add_flag("--rules-first", opts->rules_first,
+                "a hybrid system: the rule checker (`cohex rules`) labels every pair whose text "
+                "it reads, the model or predictions file the rest; predictions.jsonl records "
+                "rule_read, rule_reason and fallback_label per pair");
   sub->callback([opts, unseen, unseen_types] {
     std::string command = "cohex eval --data " + opts->data_path;
     if (!opts->model_dir.empty()) command += " --model " + opts->model_dir;

@@ -131,8 +131,11 @@ RuleCheck check_pair(const PairRecord& pair, const RuleCheckOptions& options) {
   auto explanation = read_explanation(pair.hypothesis);
   if (!explanation) return unread("hypothesis not read", explanation.reason);
   const auto& claims = explanation.value->claims;
-  return pair.premise_type == "observation" ? check_observation(pair.premise, claims, options)
-                                            : check_plan(pair.premise, claims, options);
+  RuleCheck check = pair.premise_type == "observation"
+                        ? check_observation(pair.premise, claims, options)
+                        : check_plan(pair.premise, claims, options);
+  check.form = explanation.value->form;
+  return check;
 }
 
 std::string pair_family(const std::string& task_id) {
@@ -156,6 +159,12 @@ RuleCheckRun check_pairs(const std::vector<PairRecord>& pairs, const RuleCheckOp
       if (r.label && to_string(*r.label) == p.label) ++t->agree;
     }
     if (!r.label) ++run.summary.unread_kinds[r.unread_kind];
+    if (!r.form.empty()) {
+      RuleTally& form = run.summary.forms[r.form];
+      ++form.pairs;
+      if (r.label) ++form.read;
+      if (r.label && to_string(*r.label) == p.label) ++form.agree;
+    }
     run.results.push_back(std::move(r));
   }
   return run;
@@ -187,6 +196,8 @@ Json rule_report_json(const std::string& data,
   };
   Json families = Json::object();
   for (const auto& [name, t] : run.summary.families) families[name] = tally(t);
+  Json forms = Json::object();
+  for (const auto& [form, t] : run.summary.forms) forms[form] = tally(t);
   Json unread_rows = Json::array();
   Json disagreeing = Json::array();
   for (size_t i = 0; i < pairs.size() && i < run.results.size(); ++i) {
@@ -206,9 +217,13 @@ Json rule_report_json(const std::string& data,
       disagreeing.push_back(row);
     }
   }
-  return {{"data", data},          {"total", tally(run.summary.total)},
-          {"families", families},  {"unread_kinds", run.summary.unread_kinds},
-          {"unread", unread_rows}, {"disagreements", disagreeing}};
+  return {{"data", data},
+          {"total", tally(run.summary.total)},
+          {"families", families},
+          {"unread_kinds", run.summary.unread_kinds},
+          {"forms", forms},
+          {"unread", unread_rows},
+          {"disagreements", disagreeing}};
 }
 
 RuleCheckRun run_rules(const RulesOptions& options) {

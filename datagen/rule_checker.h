@@ -39,6 +39,9 @@ struct RuleCheck {
                                      // when read
   std::vector<Proposition> premise;  // the premise's propositions as judged
   std::vector<Proposition> claims;   // the hypothesis' propositions as judged
+  std::string form;                  // the explanation template that was read
+                                     // (ExplanationReading::form); empty when the
+                                     // explanation was not read
 };
 
 /// Reads and judges one pair.
@@ -63,6 +66,7 @@ struct RuleCheckSummary {
   RuleTally total;                            // every pair
   std::map<std::string, RuleTally> families;  // per pair_family()
   std::map<std::string, int> unread_kinds;    // RuleCheck::unread_kind → pairs
+  std::map<std::string, RuleTally> forms;     // per explanation template read (RuleCheck::form)
 };
 
 /// The checks of a list of pairs, with their summary against the pairs' own labels.
@@ -89,8 +93,8 @@ struct RulesOptions {
 std::string format_rule_predictions(const std::vector<PairRecord>& pairs,
                                     const std::vector<RuleCheck>& results);
 
-/// The report: totals and per-family counts, unread kinds, and every unread or disagreeing pair
-/// with its reason.
+/// The report: totals and per-family counts, unread kinds, the pairs and agreement per
+/// explanation template read, and every unread or disagreeing pair with its reason.
 Json rule_report_json(const std::string& data,
                       const std::vector<PairRecord>& pairs,
                       const RuleCheckRun& run);

@@ -301,6 +301,14 @@ TEST(RuleChecker, CommandFilesAndErrors) {
   EXPECT_EQ(report["total"]["agree"], 1);
   EXPECT_EQ(report["disagreements"].size(), 1u);
   EXPECT_EQ(report["unread"].size(), 1u);
+  // Both dropped pairs read the same template; the unread text has none.
+  ASSERT_EQ(report["forms"].size(), 1u) << report["forms"].dump();
+  const Json& form = report["forms"].begin().value();
+  EXPECT_EQ(form["pairs"], 2);
+  EXPECT_EQ(form["agree"], 1);
+  EXPECT_NE(report["forms"].begin().key().find("dropped"), std::string::npos)
+      << report["forms"].dump();
+  EXPECT_TRUE(run.results[2].form.empty());
   std::string summary = format_rule_summary(run.summary, options.data);
   EXPECT_NE(summary.find("dropped_e"), std::string::npos);
   EXPECT_NE(summary.find("robofail"), std::string::npos);

@@ -55,6 +55,8 @@ std::vector<Coherence> parse_predictions_jsonl(const std::string& text,
     f.get("model_label", &ignored);
     f.get("rule_read", &ignored);    // `cohex rules`: whether the text was read
     f.get("rule_reason", &ignored);  // and what decided its label
+    // `cohex eval --rules-first`: the label the rule checker's replaced.
+    f.get("fallback_label", &ignored);
     f.finish();
     auto c = parse_coherence(label);
     if (!c) {
@@ -98,6 +100,11 @@ std::string format_predictions_jsonl(const std::vector<PairRecord>& data,
     if (predictions[i].probs) {
       const auto& p = *predictions[i].probs;
       line["probs"] = {{"C", p[0]}, {"E", p[1]}, {"N", p[2]}};
+    }
+    if (const auto& rule = predictions[i].rule) {
+      line["rule_read"] = rule->read;
+      line["rule_reason"] = rule->reason;
+      line["fallback_label"] = to_string(rule->fallback);
     }
     out += line.dump() + "\n";
   }

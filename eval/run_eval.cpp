@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <stdexcept>
+
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/paths.h"
 #include "core/run_info.h"
 #include "datagen/pairs.h"
+#include "datagen/rule_checker.h"
 #include "datagen/unseen_tasks.h"
 #include "eval/model_predictions.h"
 #include "eval/paper_numbers.h"
@@ -88,6 +91,30 @@ void write_eval_outputs(const fs::path& dir,
   });
 }
 
+RulesFirstCounts apply_rules_first(const std::vector<PairRecord>& data,
+                                   std::vector<PredictionRow>* rows) {
+  if (rows->size() != data.size()) {
+    throw std::invalid_argument("apply_rules_first: data and predictions differ in size");
+  }
+  const datagen::RuleCheckRun run = datagen::check_pairs(data);
+  RulesFirstCounts counts;
+  for (size_t i = 0; i < data.size(); ++i) {
+    const datagen::RuleCheck& check = run.results[i];
+    PredictionRow& row = (*rows)[i];
+    PredictionRow::RuleOverride rule;
+    rule.read = check.label.has_value();
+    rule.reason = check.reason;
+    rule.fallback = row.label;
+    if (check.label) {
+      ++counts.read;
+      if (*check.label != row.label) ++counts.changed;
+      row.label = *check.label;
+    }
+    row.rule = rule;
+  }
+  return counts;
+}
+
 EvalResult run_eval(const EvalCommandOptions& options, const std::string& command) {
   // coexp:REL names a file of the authors' data, as in train and experiment configs.
   EvalCommandOptions o = options;
@@ -143,18 +170,32 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
     eval_options.training_pairs = std::move(keys);
     w.info.training_source = fmt::format("{}", fmt::join(train_paths, "`, `"));
   }
+  std::vector<PredictionRow> rows;
   if (!o.model_dir.empty()) {
     w.info.predictions_source = "model " + o.model_dir;
     ModelRunOptions run;
     run.batch_size = o.batch_size;
     run.max_length = o.max_length;
-    std::vector<PredictionRow> rows = predict_rows(o.model_dir, data, run);
-    for (const PredictionRow& r : rows) labels.push_back(r.label);
-    w.predictions_jsonl = format_predictions_jsonl(data, rows);
+    rows = predict_rows(o.model_dir, data, run);
   } else {
     w.info.predictions_source = o.predictions_path;
-    labels = read_predictions_jsonl(o.predictions_path, data);
+    for (Coherence c : read_predictions_jsonl(o.predictions_path, data)) {
+      PredictionRow row;
+      row.label = c;
+      rows.push_back(row);
+    }
   }
+  std::optional<RulesFirstCounts> rules;
+  if (o.rules_first) {
+    rules = apply_rules_first(data, &rows);
+    w.info.predictions_source = fmt::format(
+        "the rule checker where it reads the pair ({} of {} pairs; {} labels changed), {} "
+        "otherwise (--rules-first)",
+        rules->read, data.size(), rules->changed, w.info.predictions_source);
+  }
+  for (const PredictionRow& r : rows) labels.push_back(r.label);
+  // A predictions file is not copied unless the rule checker changed what it says.
+  if (!o.model_dir.empty() || rules) w.predictions_jsonl = format_predictions_jsonl(data, rows);
   EvalResult result = evaluate(data, labels, eval_options);
 
   w.command = command;
@@ -169,7 +210,12 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
       {"unseen_task_types", unseen.types},
       {"unseen_task_types_from", unseen.source},
       {"allow_seen_unseen", o.allow_seen_unseen},
-      {"train", train_paths}};
+      {"train", train_paths},
+      {"rules_first", o.rules_first}};
+  if (rules) {
+    w.config["rules_first_read"] = rules->read;
+    w.config["rules_first_changed"] = rules->changed;
+  }
   write_eval_outputs(o.out_dir, result, w);
   return result;
 }

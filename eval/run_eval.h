@@ -8,6 +8,7 @@
 
 #include "core/json_fields.h"
 #include "core/output_dir.h"
+#include "eval/predictions_file.h"
 #include "eval/report.h"
 
 namespace cohex::eval {
@@ -53,7 +54,23 @@ struct EvalCommandOptions {
   // empty: the training file recorded in the model's run_info.json (--model), if any.
   std::vector<std::string> train_paths;
   bool force = false;  // replace out_dir even when it is not a previous eval output
+  // --rules-first: a hybrid system. The rule checker (datagen/rule_checker.h) labels every pair
+  // whose text it reads (the authors' and cohex's templates); the model or predictions file
+  // labels the rest (free text, e.g. RoboFail's LLM explanations). Recorded per pair in
+  // predictions.jsonl and in run_info.json.
+  bool rules_first = false;
 };
+
+/// What --rules-first changed.
+struct RulesFirstCounts {
+  int read = 0;     // pairs the rule checker read, so labelled by it
+  int changed = 0;  // of those, pairs whose rule label differs from the model's or file's
+};
+
+/// Replaces the label of every pair the rule checker reads by the rule label (rows[i] predicts
+/// data[i]) and records the override in each row; returns the counts.
+RulesFirstCounts apply_rules_first(const std::vector<PairRecord>& data,
+                                   std::vector<PredictionRow>* rows);
 
 /// The training file a model folder's run records: data.train of the run_info.json of `model_dir`
 /// or of its parent (a run's best/ or checkpoint-<step>/), when that file still exists; empty

@@ -246,6 +246,7 @@ std::string results_markdown(const ExperimentSummary& summary) {
       std::string seeds = s.mode == "rules"    ? "rules"
                           : s.runs.size() == 1 ? "1 run"
                                                : fmt::format("{} seeds", s.runs.size());
+      if (s.mode == "hybrid") seeds = "rules, else " + seeds;
       md +=
           fmt::format("| {} | cohex ({}) | {} | {} | {} | {} |\n", s.name, seeds,
                       cell(collect(s, name, Coherence::kC)), cell(collect(s, name, Coherence::kE)),

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 
@@ -306,6 +307,44 @@ static RunResult run_rules_system(const SystemConfig& sys,
   return run;
 }
 
+// A "hybrid" row: the rule checker's label on the test pairs it reads and the fallback system's
+// prediction on the rest (cohex eval --rules-first over each of the fallback's runs), so the
+// row has the fallback's seeds and trains nothing.
+static void run_hybrid_system(const SystemConfig& sys,
+                              const SystemResult& fallback,
+                              const std::string& test_path,
+                              const std::vector<PairRecord>& test,
+                              const std::vector<std::string>& novel_reference,
+                              const std::vector<std::string>& unseen_task_types,
+                              const fs::path& out_dir,
+                              const std::string& command,
+                              SystemResult* result) {
+  if (fallback.runs.empty()) {
+    result->skipped = true;
+    result->skip_reason = "its fallback system " + fallback.name + " has no finished run";
+    return;
+  }
+  const datagen::RuleTally read = datagen::check_pairs(test).summary.total;
+  result->notes.push_back(fmt::format(
+      "{}: the rule checker labels the {} of {} test pairs it reads ({:.1f}%), {} the other {}",
+      sys.name, read.read, read.pairs, read.read_pct(), fallback.name, read.pairs - read.read));
+  for (const RunResult& base : fallback.runs) {
+    const fs::path run_dir = out_dir / "runs" / slug(sys.name) / fs::path(base.dir).filename();
+    fs::create_directories(run_dir);
+    eval::EvalCommandOptions eo =
+        test_eval_options(sys.name, test_path, run_dir, unseen_task_types, novel_reference);
+    eo.predictions_path = (fs::path(base.dir) / "eval" / "predictions.jsonl").string();
+    eo.rules_first = true;
+    RunResult run;
+    run.seed = base.seed;
+    run.eval = eval::run_eval(eo, command);
+    run.predictions =
+        eval::read_predictions_jsonl((run_dir / "eval" / "predictions.jsonl").string(), test);
+    run.dir = run_dir.string();
+    result->runs.push_back(std::move(run));
+  }
+}
+
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir) {
   if (!system.architecture.empty()) return system.architecture;
   fs::path p(system.model);
@@ -358,6 +397,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
                               {"model", system_model_dir(s, models_dir)},
                               {"architecture", s.architecture},
                               {"mode", s.mode},
+                              {"fallback", s.fallback},
                               {"recipe", s.recipe},
                               {"set", s.set},
                               {"max_length", s.max_length},
@@ -382,8 +422,16 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     r.name = s.name;
     r.mode = s.mode;
     r.hub_id = s.hub_id;
-    const std::string dir = s.mode == "rules" ? "" : system_model_dir(s, models_dir);
-    if (s.mode == "rules") {
+    const bool no_model = s.mode == "rules" || s.mode == "hybrid";
+    const std::string dir = no_model ? "" : system_model_dir(s, models_dir);
+    if (s.mode == "hybrid") {
+      // As runnable as its fallback (listed before: load_experiment_config checks).
+      for (size_t j = 0; j < runnable.size(); ++j) {
+        if (config.systems[j].name != s.fallback || runnable[j]) continue;
+        r.skipped = true;
+        r.skip_reason = "its fallback system " + s.fallback + " is skipped";
+      }
+    } else if (no_model) {
       // Nothing to download: the rule checker reads the test pairs.
     } else if (!s.architecture.empty()) {
       if (!fs::exists(dir)) throw UserError(s.source + ": architecture file not found: " + dir);
@@ -491,6 +539,14 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
       result.runs.push_back(run_rules_system(sys, split.test, summary.test, novel_reference,
                                              unseen.types, out_dir, options.command,
                                              &result.notes));
+      continue;
+    }
+    if (sys.mode == "hybrid") {
+      const auto fallback =
+          std::find_if(summary.systems.begin(), summary.systems.begin() + i,
+                       [&](const SystemResult& r) { return r.name == sys.fallback; });
+      run_hybrid_system(sys, *fallback, split.test, summary.test, novel_reference, unseen.types,
+                        out_dir, options.command, &result);
       continue;
     }
     const std::vector<long long> sys_seeds =

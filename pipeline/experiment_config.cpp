@@ -1,5 +1,6 @@
 #include "pipeline/experiment_config.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/error.h"
@@ -46,6 +47,7 @@ SystemConfig parse_system_config(const Json& doc,
   f.get("recipe", &s.recipe);
   f.get("set", &s.set);
   f.get("max_length", &s.max_length);
+  f.get("fallback", &s.fallback);
   const Json& td = f.object("train_data");
   f.finish();
   JsonFields t(td, source + ": train_data");
@@ -57,17 +59,27 @@ SystemConfig parse_system_config(const Json& doc,
   const Json& generate = t.object("generate");
   t.finish();
   parse_generated_config(generate, source + ": train_data.generate", dir, &s.train_data.generate);
-  if (s.mode != "zero-shot" && s.mode != "fine-tune" && s.mode != "rules") {
-    throw UserError(source + ": key \"mode\" must be zero-shot, fine-tune or rules, got \"" +
+  if (s.mode != "zero-shot" && s.mode != "fine-tune" && s.mode != "rules" && s.mode != "hybrid") {
+    throw UserError(source +
+                    ": key \"mode\" must be zero-shot, fine-tune, rules or hybrid, got \"" +
                     s.mode + "\"");
   }
-  if (s.mode == "rules") {
+  if ((s.mode == "hybrid") != !s.fallback.empty()) {
+    throw UserError(source + (s.mode == "hybrid"
+                                  ? ": a hybrid system needs \"fallback\", the name of the "
+                                    "model system whose predictions label what the rule checker "
+                                    "cannot read"
+                                  : ": \"fallback\" is for mode hybrid only"));
+  }
+  if (s.mode == "rules" || s.mode == "hybrid") {
     // The rule checker (datagen/rule_checker.h) reads the test pairs' text: no model, no data.
     if (!s.model.empty() || !s.architecture.empty() || !s.recipe.empty() || !s.set.empty() ||
-        !s.train_data.is_identity()) {
-      throw UserError(source +
-                      ": a rules system takes no \"model\", \"architecture\", \"recipe\", "
-                      "\"set\" or \"train_data\" (it labels the test pairs by the paper's rules)");
+        !s.train_data.is_identity() || s.max_length != 0) {
+      throw UserError(source + ": a " + s.mode +
+                      " system takes no \"model\", \"architecture\", \"recipe\", \"set\", "
+                      "\"train_data\" or \"max_length\" (it labels the test pairs by the "
+                      "paper's rules" +
+                      (s.mode == "hybrid" ? std::string(", the fallback system the rest)") : ")"));
     }
     return s;
   }
@@ -164,6 +176,18 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   // until the run (pipeline/experiment.cpp), so that an experiment parses without the data.
   for (std::string* p : {&c.data.split_dir, &c.data.rf, &c.data.cf}) {
     if (!is_coexp_path(*p)) *p = resolve_data_path(*p, dir);
+  }
+  for (size_t i = 0; i < c.systems.size(); ++i) {
+    const SystemConfig& s = c.systems[i];
+    if (s.mode != "hybrid") continue;
+    const auto fallback = std::find_if(c.systems.begin(), c.systems.begin() + i,
+                                       [&](const SystemConfig& o) { return o.name == s.fallback; });
+    if (fallback == c.systems.begin() + i ||
+        (fallback->mode != "fine-tune" && fallback->mode != "zero-shot")) {
+      throw UserError(s.source + ": \"fallback\": \"" + s.fallback +
+                      "\" is not the name of a zero-shot or fine-tune system listed before this "
+                      "one");
+    }
   }
   for (const auto& s : c.systems) {
     if (s.train_data.add_generated && c.generate.config.empty()) {

@@ -52,8 +52,11 @@ struct SystemConfig {
   std::string model;             // its folder: absolute, or relative to the experiment's models_dir
   std::string architecture;      // or an architecture config (configs/models/*.json): a model
                                  // trained from scratch with the experiment's vocabulary
-  std::string mode;              // "zero-shot" (predict with the NLI head), "fine-tune", or
-                                 // "rules" (the rule checker on the test text; no model)
+  std::string mode;              // "zero-shot" (predict with the NLI head), "fine-tune",
+                                 // "rules" (the rule checker on the test text; no model) or
+                                 // "hybrid" (the rule checker where it reads a pair, the
+                                 // `fallback` system's prediction elsewhere; trains nothing)
+  std::string fallback;          // mode hybrid: name of a model system listed before it
   std::string recipe;            // training config (configs/train/*.json) for mode fine-tune
   std::vector<std::string> set;  // --set overrides applied to the recipe
   TrainDataFilter train_data;    // which training pairs (fine-tune only)

@@ -141,7 +141,33 @@ TEST(ExperimentConfig, RulesBetweenKeys) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
                          "systems": [{"name": "R", "mode": "guess"}]})")
-                .find("zero-shot, fine-tune or rules"),
+                .find("zero-shot, fine-tune, rules or hybrid"),
+            std::string::npos);
+  // A hybrid system names an earlier model system as its fallback, and trains nothing itself.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "H", "mode": "hybrid"}]})")
+                .find("needs \"fallback\""),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "H", "mode": "hybrid", "fallback": "A"},
+                                     {"name": "A", "model": "m", "mode": "zero-shot"}]})")
+                .find("listed before"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "R", "mode": "rules"},
+                                     {"name": "H", "mode": "hybrid", "fallback": "R"}]})")
+                .find("not the name of a zero-shot or fine-tune system"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot"},
+                                     {"name": "H", "mode": "hybrid", "fallback": "A",
+                                      "recipe": "r.json"}]})")
+                .find("a hybrid system takes no"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot",
+                                      "fallback": "B"}]})")
+                .find("for mode hybrid only"),
             std::string::npos);
   // A wrong type names the key.
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "seeds": "0",

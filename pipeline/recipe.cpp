@@ -44,6 +44,7 @@ Json recipe_json(const RecipeConfig& c) {
   j["seeds"] = c.seeds;
   j["unseen_task_types"] = c.unseen_task_types ? Json(*c.unseen_task_types) : Json(nullptr);
   j["bootstrap_samples"] = c.bootstrap_samples;
+  j["hybrid_row"] = c.hybrid_row;
   j["output_dir"] = c.output_dir;
   return j;
 }
@@ -74,6 +75,7 @@ RecipeConfig load_recipe_config(const std::string& path) {
     c.unseen_task_types = types;
   }
   f.get("bootstrap_samples", &c.bootstrap_samples);
+  f.get("hybrid_row", &c.hybrid_row);
   f.get("output_dir", &c.output_dir);
   f.finish();
   if (c.generate.config.empty()) {
@@ -312,6 +314,14 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   s.max_length = config.max_length;
   s.source = config.source;
   ec.systems = {s};
+  if (config.hybrid_row) {
+    SystemConfig hybrid;
+    hybrid.name = s.name + " + rules";
+    hybrid.mode = "hybrid";
+    hybrid.fallback = s.name;
+    hybrid.source = config.source;
+    ec.systems.push_back(hybrid);
+  }
   ExperimentRunOptions eo;
   eo.command = options.command;
   eo.force = true;

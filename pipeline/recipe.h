@@ -42,6 +42,8 @@ struct RecipeConfig {
   // (datagen::resolve_unseen_task_types: run_info.json, or the paper's three for the authors').
   std::optional<std::vector<std::string>> unseen_task_types;
   int bootstrap_samples = 1000;  // macro-F1 CI resamples
+  bool hybrid_row = false;       // also report "Offline recipe + rules": the rule checker's label
+                                 // where it reads a test pair, the recipe's model elsewhere
   std::string output_dir;        // "" = experiments/<name>
   std::string source;            // the file it was read from
 };

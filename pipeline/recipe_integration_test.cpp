@@ -58,7 +58,8 @@ class RecipeTest : public ::testing::Test {
                    {"finetune", "train.json"},
                    {"max_length", 64},
                    {"seeds", {0}},
-                   {"bootstrap_samples", 0}};
+                   {"bootstrap_samples", 0},
+                   {"hybrid_row", true}};
     write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -82,6 +83,14 @@ TEST_F(RecipeTest, RunsEveryStageThenSkipsThemAndResumesARemovedOne) {
   }
   const std::string results = read_file(out / "finetune/results.md");
   EXPECT_NE(results.find("Offline recipe"), std::string::npos);
+  // The hybrid row scores the recipe's own runs with the rule checker first: no second training.
+  EXPECT_NE(results.find("| Offline recipe + rules | cohex (rules, else 1 run) |"),
+            std::string::npos)
+      << results;
+  EXPECT_FALSE(fs::exists(out / "finetune/runs/offline-recipe-rules/seed-0/train"));
+  const std::string hybrid_predictions =
+      read_file(out / "finetune/runs/offline-recipe-rules/seed-0/eval/predictions.jsonl");
+  EXPECT_NE(hybrid_predictions.find("\"fallback_label\""), std::string::npos);
   EXPECT_NE(first.output.find("Table I"), std::string::npos) << first.output;
   const std::string encoder = read_file(out / "pretrain/final/model.safetensors");
 
