@@ -39,6 +39,7 @@ Json recipe_json(const RecipeConfig& c) {
   j["pretrain"] = c.pretrain;
   j["coherence"] = c.coherence;
   j["finetune"] = c.finetune;
+  j["coherence_set"] = c.coherence_set;
   j["finetune_set"] = c.finetune_set;
   j["max_length"] = c.max_length;
   j["seeds"] = c.seeds;
@@ -66,6 +67,7 @@ RecipeConfig load_recipe_config(const std::string& path) {
   f.get("pretrain", &c.pretrain);
   f.get("coherence", &c.coherence);
   f.require("finetune", &c.finetune);
+  f.get("coherence_set", &c.coherence_set);
   f.get("finetune_set", &c.finetune_set);
   f.get("max_length", &c.max_length);
   f.get("seeds", &c.seeds);
@@ -157,22 +159,30 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
     }
     train::parse_pretrain_config(doc, config.pretrain);
   }
-  for (const std::string& path : {config.coherence, config.finetune}) {
-    if (path.empty()) continue;
-    Json doc = read_json_file(path);
+  struct StageConfig {
+    const std::string& path;
+    const std::vector<std::string>& set;
+    const char* key;
+  };
+  for (const StageConfig& stage :
+       {StageConfig{config.coherence, config.coherence_set, "coherence_set"},
+        StageConfig{config.finetune, config.finetune_set, "finetune_set"}}) {
+    if (stage.path.empty()) continue;
+    Json doc = read_json_file(stage.path);
     for (const char* filled : {"data.train=-", "data.val=-", "model.init=-", "output_dir=-"}) {
       apply_override(&doc, filled);
     }
-    if (path == config.finetune) {
-      for (const std::string& o : config.finetune_set) {
-        try {
-          apply_override(&doc, o);
-        } catch (const UserError& e) {
-          throw UserError(config.source + ": finetune_set: " + e.what());
-        }
+    for (const std::string& o : stage.set) {
+      try {
+        apply_override(&doc, o);
+      } catch (const UserError& e) {
+        throw UserError(config.source + ": " + stage.key + ": " + e.what());
       }
     }
-    train::parse_train_config(doc, path);
+    // A key the overrides add is named with the recipe key that added it.
+    train::parse_train_config(
+        doc, stage.set.empty() ? stage.path
+                               : config.source + ": " + stage.key + " applied to " + stage.path);
   }
   const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
   std::string plan = fmt::format(
@@ -282,10 +292,15 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
     if (!config.coherence.empty()) {
       const fs::path dir = out / "coherence";
       stage("coherence", dir / "metrics.json", [&] {
-        train::TrainConfig tc = train::load_train_config(
-            config.coherence,
-            {"model.init=" + init, "model.tokenizer=", "data.train=" + generated, "data.val=" + val,
-             "data.test=", max_length, "output_dir=" + dir.string()});
+        // The recipe's own settings first, then the stage's placements, which they may not move.
+        std::vector<std::string> overrides = config.coherence_set;
+        for (std::string o :
+             {"model.init=" + init, std::string("model.tokenizer="), "data.train=" + generated,
+              "data.val=" + val, std::string("data.test="), max_length,
+              "output_dir=" + dir.string()}) {
+          overrides.push_back(std::move(o));
+        }
+        train::TrainConfig tc = train::load_train_config(config.coherence, overrides);
         train::RunOptions ro = resumable;
         ro.resume = fs::exists(dir / "train_log.jsonl");
         train::run_training(tc, ro);

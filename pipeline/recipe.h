@@ -35,6 +35,8 @@ struct RecipeConfig {
   std::string pretrain;                          // pretrain config; "" = no pre-training stage
   std::string coherence;                         // train config of the coherence stage; "" = none
   std::string finetune;                          // train config of the paper's fine-tuning
+  std::vector<std::string> coherence_set;        // --set overrides of the coherence config
+                                                 // (e.g. "train.threads=1")
   std::vector<std::string> finetune_set;         // --set overrides of that config
   int max_length = 256;                          // training and evaluation truncation
   std::vector<long long> seeds = {0, 1, 2};      // fine-tuning seeds

@@ -532,7 +532,7 @@ TEST(ErrorsPointTheRightWay, DryRunChecksWhatTheRunWillRead) {
 }
 
 // `recipe --dry-run` reads what the recipe will read (its stage configs with the recipe's
-// finetune_set, the split, the --init folder) and writes nothing.
+// coherence_set and finetune_set, the split, the --init folder) and writes nothing.
 TEST(ErrorsPointTheRightWay, RecipeDryRunChecksWhatTheRunWillRead) {
   const fs::path dir = testing::make_temp_dir("cli-contract-recipe-dry-run");
   const fs::path offline = testing::source_dir() / "configs/offline";
@@ -544,9 +544,16 @@ TEST(ErrorsPointTheRightWay, RecipeDryRunChecksWhatTheRunWillRead) {
     doc[key] = (offline / doc[key].get<std::string>()).string();
   }
   doc["output_dir"] = (dir / "out").string();
-  doc["finetune_set"] = {"train.epochz=20"};
+  doc["coherence_set"] = {"train.threadz=1"};
   write_file_atomic(dir / "typo.json", doc.dump());
   auto r = run_cohex("recipe " + q(dir / "typo.json") + " --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("coherence_set"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("threadz"), std::string::npos) << r.output;
+  doc["coherence_set"] = {"train.threads=1"};
+  doc["finetune_set"] = {"train.epochz=20"};
+  write_file_atomic(dir / "typo.json", doc.dump());
+  r = run_cohex("recipe " + q(dir / "typo.json") + " --dry-run");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("epochz"), std::string::npos) << r.output;
   doc["finetune_set"] = {"train.epochs=20"};
