@@ -60,9 +60,9 @@ LoadedModel load_pretrained(const fs::path& dir, const LoadOptions& options) {
   return loaded;
 }
 
-void save_pretrained(SequenceClassifierImpl& model,
-                     const Tokenizer& tokenizer,
-                     const fs::path& dir) {
+void write_config_and_tokenizer(SequenceClassifierImpl& model,
+                                const Tokenizer& tokenizer,
+                                const fs::path& dir) {
   const ClassifierConfig& c = model.config();
   OrderedJson config = OrderedJson::parse(c.raw.dump());
   OrderedJson id2label = OrderedJson::object(), label2id = OrderedJson::object();
@@ -75,11 +75,17 @@ void save_pretrained(SequenceClassifierImpl& model,
   config["id2label"] = id2label;
   config["label2id"] = label2id;
   config.erase("num_labels");  // id2label defines the labels
+  write_file_atomic(dir / "config.json", config.dump(2) + "\n");
+  tokenizer.save(dir);
+}
+
+void save_pretrained(SequenceClassifierImpl& model,
+                     const Tokenizer& tokenizer,
+                     const fs::path& dir) {
   TensorMap tensors = state_dict(model);
   write_dir_atomic(dir, [&](const fs::path& tmp) {
-    write_file_atomic(tmp / "config.json", config.dump(2) + "\n");
+    write_config_and_tokenizer(model, tokenizer, tmp);
     write_safetensors(tmp / "model.safetensors", tensors, {{"format", "pt"}});
-    tokenizer.save(tmp);
   });
 }
 

@@ -39,4 +39,10 @@ void save_pretrained(SequenceClassifierImpl& model,
                      const Tokenizer& tokenizer,
                      const std::filesystem::path& dir);
 
+/// What save_pretrained writes besides the weights (config.json and the tokenizer files), into
+/// the existing folder `dir`: for writers of other weight formats (train/export.h).
+void write_config_and_tokenizer(SequenceClassifierImpl& model,
+                                const Tokenizer& tokenizer,
+                                const std::filesystem::path& dir);
+
 }  // namespace cohex::model

@@ -14,6 +14,10 @@
 namespace cohex::model {
 namespace {
 
+// The test reads the writer's zip with its own few lines on purpose, not with
+// pytorch_bin_read.cpp's parser: a layout bug shared by the writer and the reader would pass a
+// round trip, but not this independent reading of the central directory (and python3-torch's
+// reading in train/export_golden_test.cpp).
 uint64_t le(const std::string& b, size_t at, int n) {
   uint64_t v = 0;
   for (int i = 0; i < n; ++i)

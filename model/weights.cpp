@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/json_fields.h"
 #include "model/pytorch_bin.h"
 
 namespace cohex::model {
@@ -200,12 +201,7 @@ fs::path weights_file(const fs::path& dir) {
 TensorMap read_sharded_weights(const fs::path& index_path) {
   const std::string index = index_path.string();
   const std::string text = read_file(index_path);
-  nlohmann::json doc;
-  try {
-    doc = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw UserError(index + ": malformed JSON at byte " + std::to_string(e.byte));
-  }
+  const Json doc = parse_json(text, index);
   if (!doc.is_object() || !doc.contains("weight_map") || !doc["weight_map"].is_object()) {
     throw UserError(index + ": expected an object with a \"weight_map\" object (name -> shard)");
   }

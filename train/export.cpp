@@ -130,9 +130,8 @@ ExportResult export_model(const fs::path& checkpoint,
   const torch::Tensor before = probe_logits(*loaded.model, *loaded.tokenizer);
   // Checked before it is renamed into place, so a failed check leaves `out` as it was.
   write_output_dir(out, rule, [&](const fs::path& tmp) {
-    // save_pretrained's folder (config.json, tokenizer files), then the weights as asked.
-    model::save_pretrained(*exported, *loaded.tokenizer, tmp);
-    fs::remove(tmp / "model.safetensors");
+    // save_pretrained's folder (config.json, tokenizer files) with the weights as asked.
+    model::write_config_and_tokenizer(*exported, *loaded.tokenizer, tmp);
     model::write_weights(tmp, hf_state_dict(*exported), options.format, options.max_shard_bytes);
     // Each kind of weight file written, read back into a fresh model.
     std::vector<fs::path> files;
