@@ -106,6 +106,26 @@ Episode run_episode(const Scene& scene,
   return ep;
 }
 
+void continue_after_failure(Episode* ep) {
+  if (ep->failure_step < 0 || ep->steps.empty()) return;
+  Scene cur = ep->steps.back().after;
+  const EpisodeStep& last = ep->steps.back();
+  int clock = last.time_s + step_seconds(last.action.kind);
+  for (size_t i = ep->steps.size(); i < ep->plan.size(); ++i) {
+    EpisodeStep step;
+    step.action = ep->plan[i];
+    step.resolved = resolve_action(cur, ep->plan[i]);
+    step.time_s = clock;
+    step.carried = cur.held();
+    clock += step_seconds(ep->plan[i].kind);
+    StepOutcome out = execute(&cur, step.resolved);
+    step.ok = out.ok;
+    step.reason = out.reason;
+    step.after = cur;
+    ep->steps.push_back(std::move(step));
+  }
+}
+
 namespace {
 
 std::string join_states(const std::vector<std::string>& phrases) {

@@ -54,6 +54,7 @@ struct Episode {
   Scene initial;                   // O_0
   std::vector<Action> plan;        // the whole plan, as written
   std::vector<EpisodeStep> steps;  // executed steps, up to and including the first failure
+                                   // (and the rest of the plan after continue_after_failure)
   int failure_step = -1;           // index of the first failed step; -1 when none failed
   std::vector<Proposition> unmet;  // goal facts that did not hold at the end
   bool goal_reached() const { return failure_step < 0 && unmet.empty(); }
@@ -69,6 +70,13 @@ Episode run_episode(const Scene& scene,
                     const std::vector<Action>& plan,
                     const std::vector<Proposition>& goal,
                     const Fault* fault = nullptr);
+
+/// Executes the plan's steps after the first failure of `episode` (none when it did not fail or
+/// already ran to the end), appending them to its steps: the robot goes on with its plan, as
+/// the paper's episodes do, so that the key-frame search (Sec. III-C) has steps after the
+/// failure to look at. A later step that fails is recorded as failed and changes nothing (no
+/// fault applies there); failure_step stays the first failure and `unmet` is left as it was.
+void continue_after_failure(Episode* episode);
 
 /// One sentence of an observation and the facts it states.
 struct ObservationItem {

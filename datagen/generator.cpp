@@ -237,6 +237,7 @@ GeneratorConfig parse_generator_config(const Json& doc,
   f.get("plan_style", &plan_style);
   f.get("authors_phrasing_share", &c.authors_phrasing_share);
   f.get("max_attempts", &c.max_attempts);
+  f.get("continue_after_failure", &c.continue_after_failure);
   read_observation_options(f.object("observation"), source + ": observation", &c.observation);
   read_injection_options(f.object("injection"), source + ": injection", &c.injection);
   f.finish();
@@ -594,8 +595,10 @@ std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records) {
   return out;
 }
 
-Json episode_json(const GeneratedRecord& r) {
-  const Episode& ep = r.injection.episode;
+Json episode_json(const GeneratedRecord& r, bool continue_after_failure) {
+  // A copy: the record's episode (up to the failure) is what its labels were computed on.
+  Episode ep = r.injection.episode;
+  if (continue_after_failure) datagen::continue_after_failure(&ep);
   Json plan = Json::array();
   int clock = 5;
   for (size_t k = 0; k < ep.plan.size(); ++k) {
@@ -671,7 +674,7 @@ GenerationReport run_datagen(const DatagenOptions& options) {
   progress.finish();
   if (options.episodes) {
     Json all = Json::array();
-    for (const auto& r : records) all.push_back(episode_json(r));
+    for (const auto& r : records) all.push_back(episode_json(r, config.continue_after_failure));
     write_file_atomic(options.out, all.dump(1) + "\n");
   } else {
     write_triplets_json(options.out, triplets_of(records));

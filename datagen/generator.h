@@ -52,6 +52,10 @@ struct GeneratorConfig {
   ObservationOptions observation;                     // observation rendering
   InjectionOptions injection;                         // failure injection
   int max_attempts = 400;                             // tries per record before a cell is given up
+  bool continue_after_failure = false;                // episodes (--episodes) execute the rest of
+                                                      // the plan after the failure, so that
+                                                      // `cohex explain` can search later steps;
+                                                      // triplets are unchanged either way
 };
 
 /// Reads a config object; `base_dir` resolves a relative tasks_dir. Unknown keys are errors.
@@ -105,8 +109,11 @@ std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records);
 
 /// One full episode (issue 9, item 1): task, plan with times, failure and explained step,
 /// the scene graph before the run and after every executed step (nodes with states, edges with
-/// relations), the explanation, its labels and propositions.
-Json episode_json(const GeneratedRecord& record);
+/// relations), the explanation, its labels and propositions. With `continue_after_failure`
+/// the rest of the plan is executed after the failure (datagen::continue_after_failure) and
+/// its steps and scene graphs are written too; the failure step and the labels stay those of
+/// the record.
+Json episode_json(const GeneratedRecord& record, bool continue_after_failure = false);
 
 /// Labels a rendered record by the rules: returns {plan pair, observation pair} verdicts for the
 /// explanation `claims` at step `step` of `episode`.

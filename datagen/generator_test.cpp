@@ -191,6 +191,40 @@ TEST(Generator, AllTaskTypesAndEpisodes) {
   EXPECT_EQ(ep.at("explanation"), t.explanation);
 }
 
+// continue_after_failure (issue 23): the episode goes on after the failure, so that explain's
+// key-frame search has later steps; the steps up to the failure and the failure step itself
+// are those of the record, and without the option nothing changes.
+TEST(Generator, EpisodesContinueAfterTheFailureWhenAsked) {
+  auto recs = run(5, 60, "all-tasks.json");
+  int longer = 0;
+  for (const auto& r : recs) {
+    const Episode& run = r.injection.episode;
+    Json plain = episode_json(r);
+    Json cont = episode_json(r, true);
+    EXPECT_EQ(plain, episode_json(r, false));
+    ASSERT_EQ(plain.at("observations").size(), run.steps.size());
+    EXPECT_EQ(cont.at("failure_step"), plain.at("failure_step"));
+    const size_t n = run.plan.size();
+    ASSERT_EQ(cont.at("observations").size(), run.failure_step < 0 ? run.steps.size() : n);
+    for (size_t k = 0; k < run.steps.size(); ++k) {
+      EXPECT_EQ(cont["observations"][k], plain["observations"][k]) << k;
+      EXPECT_EQ(cont["plan"][k], plain["plan"][k]) << k;
+    }
+    for (size_t k = run.steps.size(); k < n; ++k) {
+      EXPECT_TRUE(cont["plan"][k].at("executed").get<bool>());
+      EXPECT_TRUE(cont["plan"][k].contains("ok"));
+      EXPECT_EQ(cont["observations"][k].at("time"), cont["plan"][k].at("time")) << k;
+    }
+    if (run.steps.size() < n) ++longer;
+  }
+  EXPECT_GT(longer, 0) << "no record failed before its last step";
+  GeneratorConfig c =
+      parse_generator_config(Json{{"count", 3}, {"continue_after_failure", true}}, "test", ".");
+  EXPECT_TRUE(c.continue_after_failure);
+  EXPECT_THROW(parse_generator_config(Json{{"continue_after_failure", "yes"}}, "test", "."),
+               UserError);
+}
+
 TEST(Generator, SeedEpisodesFromRoboFail) {
   auto rf = read_triplets_json((testing::coexp_dir() / "RoboFail_generated.json").string());
   SeedPool pool = build_seed_pool(rf);
