@@ -37,13 +37,35 @@ void add_explain_command(CLI::App& app) {
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag(
+      "!--every-step", opts->refine.key_frames_only,
+      "search every executed step, not only the key frames (steps whose scene graph changed)");
+  sub->add_flag("!--no-single-part", opts->refine.fallback_single,
+                "do not accept a step where one graphic part alone (plan or scene sub-graph) "
+                "supports the text when no step's whole graphic does");
+  sub->add_flag("!--before-failure-only", opts->refine.search_after_failure,
+                "search only the steps before the failure, even when the episode went on after "
+                "it (cohex datagen with \"continue_after_failure\")");
+  sub->add_option("--attempts", opts->refine.max_attempts,
+                  "l: try at most this many steps in each key-frame search, nearest to the "
+                  "failure first; 0 = every candidate")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--min-margin", opts->refine.min_margin,
+                  "a label whose two most probable classes differ by less than P is uncertain: "
+                  "an uncertain ⊨ is not presented as coherent, an uncertain ⊥ does not replace "
+                  "the text before the search; 0 trusts every label")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   sub->callback([opts] {
     explain::ExplainSummary s = explain::run_explain(*opts);
     if (s.found) {
-      std::fprintf(stderr, "explain: ⊨ %s\n", s.preview.c_str());
+      std::fprintf(stderr, "explain: ⊨ (%s) %s\n", s.outcome.c_str(), s.preview.c_str());
     } else {
-      std::fprintf(stderr, "explain: no coherent explanation found (%s): %s\n", s.verdict.c_str(),
-                   s.reason.c_str());
+      std::fprintf(stderr,
+                   "explain: no coherent explanation found (%s); presenting the template as the "
+                   "fallback (classifier: %s): %s\nexplain: %s\n",
+                   s.reason.c_str(), s.verdict.c_str(), s.outcome.c_str(), s.preview.c_str());
     }
     std::fprintf(stderr, "explain: %d classifications; wrote %s/explanation.{json,svg,html}\n",
                  s.classifications, opts->out.c_str());

@@ -1,8 +1,9 @@
 // `cohex explain` end to end (issue 9): on generated episodes of every failure family with the
 // deberta-v3-tiny fixture, each result is a refined explanation that the model itself (checked
-// again through `cohex predict`) classifies ⊨, or an explicit reason why none was found; bad
-// input exits 2; and explanation.html renders in headless Chromium to a non-blank screenshot
-// while explanation.svg is well-formed XML.
+// again through `cohex predict`) classifies ⊨, or the template presented as the fallback with
+// an explicit reason why nothing coherent was found (issue 23); bad input exits 2; and
+// explanation.html renders in headless Chromium to a non-blank screenshot while explanation.svg is
+// well-formed XML.
 
 #include <gtest/gtest.h>
 
@@ -45,12 +46,15 @@ fs::path episodes_file() {
   return path;
 }
 
+// The random fixture's margins are arbitrary (some above the default 0.1, some below): a margin
+// of 0 takes its labels as they come, so that the paths are those its labels drive.
 testing::CommandResult explain(int index,
                                const fs::path& out,
-                               const fs::path& model = model_dir()) {
+                               const fs::path& model = model_dir(),
+                               const std::string& extra = "--min-margin 0") {
   return run_cohex("explain --episode " + shell_quote(episodes_file().string()) + " --index " +
                    std::to_string(index) + " --model " + shell_quote(model.string()) + " --out " +
-                   shell_quote(out.string()));
+                   shell_quote(out.string()) + " " + extra);
 }
 
 // The random tiny model says "entailment" (its output 0) for almost every pair, which only
@@ -108,7 +112,9 @@ void every_family(const fs::path& model, const std::string& name, bool both = tr
               << doc["base"]["verdict"].get<std::string>() << ", "
               << doc["classifications"].get<int>() << " classifications, searched "
               << doc["searched"].dump() << " -> ";
-    if (fin.at("found").get<bool>()) {
+    EXPECT_TRUE(fin.at("presented").get<bool>());
+    ASSERT_TRUE(doc.at("refined").is_object());
+    if (fin.at("coherent").get<bool>()) {
       ++found;
       const Json& ref = doc.at("refined");
       std::cout << "⊨ at step " << ref["step"] << " (" << ref["how"].get<std::string>() << ", "
@@ -121,8 +127,10 @@ void every_family(const fs::path& model, const std::string& name, bool both = tr
         recheck += Json({{"premise", c["premise"]}, {"hypothesis", c["hypothesis"]}}).dump() + "\n";
       }
     } else {
-      std::cout << "none: " << fin.at("reason").get<std::string>() << "\n";
-      EXPECT_TRUE(doc.at("refined").is_null());
+      std::cout << "fallback (" << fin.at("verdict").get<std::string>()
+                << "): " << fin.at("reason").get<std::string>() << "\n";
+      EXPECT_TRUE(doc["refined"].at("fallback").get<bool>());
+      EXPECT_EQ(doc["refined"].at("text"), doc.at("template"));
       EXPECT_FALSE(fin.at("reason").get<std::string>().empty());
     }
     // Every classification has probabilities that sum to one.
@@ -142,7 +150,7 @@ void every_family(const fs::path& model, const std::string& name, bool both = tr
     EXPECT_NE(html.find(doc["base"]["text"].get<std::string>().substr(0, 10)), std::string::npos);
   }
   std::cout << "[ explain ] " << name << ": " << found << " of " << pick.size()
-            << " episodes ended coherent\n";
+            << " episodes ended coherent, the others with the template as the fallback\n";
   if (!recheck.empty()) {
     // The model itself, through another command, agrees that the presented pairs are ⊨.
     fs::path in = dir / "refined.jsonl", preds = dir / "preds.jsonl";
@@ -170,6 +178,30 @@ TEST(ExplainIntegration, UnsupportedAndContradictedPathsEndToEnd) {
   every_family(relabelled_model("contradiction"), "always-C", false);
 }
 
+// A margin no label of the random fixture reaches: nothing is coherent, the template is
+// presented as the fallback (uncertain when the classifier said ⊨ of it), and the options are
+// recorded.
+TEST(ExplainIntegration, AMarginNoLabelReachesPresentsTheTemplateAsTheFallback) {
+  fs::path dir = testing::make_temp_dir("explain-margin");
+  auto r = explain(0, dir / "out", model_dir(), "--min-margin 0.99 --attempts 2 --no-single-part");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  Json doc = read_json_file((dir / "out" / "explanation.json").string());
+  EXPECT_EQ(doc["options"]["min_margin"], 0.99);
+  EXPECT_EQ(doc["options"]["attempts"], 2);
+  EXPECT_FALSE(doc["options"]["single_part"].get<bool>());
+  EXPECT_LE(doc["searched"].size(), 2u);
+  const Json& fin = doc.at("final");
+  EXPECT_TRUE(fin.at("presented").get<bool>());
+  EXPECT_FALSE(fin.at("coherent").get<bool>());
+  EXPECT_NE(r.output.find("presenting the template as the fallback"), std::string::npos)
+      << r.output;
+  EXPECT_TRUE(doc["refined"]["fallback"].get<bool>());
+  EXPECT_EQ(doc["refined"]["text"], doc["template"]);
+  const std::string outcome = fin.at("outcome").get<std::string>();
+  EXPECT_EQ(outcome, doc["refined"]["verdict"] == "E" ? "uncertain" : "fallback");
+  EXPECT_FALSE(doc["base"]["certain"].get<bool>());
+}
+
 TEST(ExplainIntegration, BadInputExitsTwo) {
   fs::path dir = testing::make_temp_dir("explain-bad");
   auto r = explain(1000, dir / "out");
@@ -193,10 +225,15 @@ TEST(ExplainIntegration, BadInputExitsTwo) {
                 shell_quote((dir / "o").string()));
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("coherence"), std::string::npos) << r.output;
+  r = explain(0, dir / "o", model_dir(), "--min-margin 1.5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--min-margin"), std::string::npos) << r.output;
   r = run_cohex("explain --help");
   EXPECT_EQ(r.exit_code, 0);
-  EXPECT_NE(r.output.find("--episode"), std::string::npos);
-  EXPECT_NE(r.output.find("--max-length"), std::string::npos);
+  for (const char* opt : {"--episode", "--max-length", "--min-margin", "--attempts", "--every-step",
+                          "--no-single-part", "--before-failure-only"}) {
+    EXPECT_NE(r.output.find(opt), std::string::npos) << opt;
+  }
 }
 
 // Chromium comes with scripts/bootstrap.sh, so a missing browser is a failure, not a skip.

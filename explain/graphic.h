@@ -1,11 +1,13 @@
 #pragma once
 // The graphical explanation E^g = E^π ∪ E^{O_j} of a step j (paper Sec. III-A, issue 9 item 2):
 // E^π is the plan up to step j, E^{O_j} the scene sub-graph that the paper's filter keeps —
-// the vertices that are arguments of the action at j (with what the gripper holds) plus every
-// vertex with an edge to one of them. The filter and the sentences are datagen's (the same
-// code that rendered the training data), applied to the episode's scene-graph JSON; only the
-// random caps, inverse readings and shuffling of the generator are left out, so that the
-// explanation is deterministic and complete.
+// the vertices that are arguments of the action at j (with what the gripper carried into the
+// step and what it holds after it) plus every vertex with an edge to one of them, and every
+// edge between two vertices kept (so also one between two neighbours, which the paper's
+// filter leaves out; issue 23). The filter and the sentences are datagen's (the same code that
+// rendered the training data), applied to the episode's scene-graph JSON; only the random
+// caps, inverse readings and shuffling of the generator are left out, so that the explanation
+// is deterministic and complete.
 
 #include <set>
 #include <string>
@@ -22,13 +24,13 @@ struct SubGraph {
                                           // the step and what it holds after it (node ids)
   std::vector<std::string> nodes;         // the vertices shown: the gripper, then the others in
                                           // the graph's node order
-  std::vector<datagen::GraphEdge> edges;  // the edges shown (the gripper edge included when
-                                          // the gripper holds an object)
+  std::vector<datagen::GraphEdge> edges;  // the edges between shown vertices (the gripper edge
+                                          // included when the gripper holds an object)
   std::string held;                       // the object in the gripper after the step, or ""
   std::vector<std::string> sentences;     // the observation as the authors' sentences
 };
 
-/// E^{O_j}: the filter applied to the scene graph after step `step` (0 ≤ step ≤ failure step).
+/// E^{O_j}: the filter applied to the scene graph after step `step` (any observed step).
 SubGraph observation_subgraph(const Episode& episode, int step);
 
 /// E^π_j as the paper's plan premise: "To <task type>, robot has this plan - <steps 0..j>."

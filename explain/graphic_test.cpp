@@ -73,16 +73,32 @@ TEST(SubGraphTest, KeepsTheArgumentsAndEveryVertexWithAnEdgeToThem) {
   EXPECT_EQ(sg.arguments, (std::vector<std::string>{"Pot"}));
   EXPECT_EQ(sg.nodes,
             (std::vector<std::string>{"RobotGripper", "Pot", "Egg", "StoveBurner-1", "Tomato"}));
-  // Bowl and the countertop have no edge to the pot; the egg-on-burner edge joins two
-  // neighbours, neither an argument, so the filter leaves it out.
+  // Bowl and the countertop have no edge to the pot.
   EXPECT_FALSE(contains(sg.nodes, "Bowl"));
   EXPECT_FALSE(contains(sg.nodes, "CounterTop-1"));
-  EXPECT_EQ(sg.sentences,
-            (std::vector<std::string>{"nothing is inside robot gripper", "pot (empty and clean)",
-                                      "egg (not cracked)", "first stove burner (turned off)",
-                                      "pot is on top of first stove burner", "egg is on top of pot",
-                                      "tomato is beside pot"}));
-  EXPECT_EQ(sg.edges.size(), 3u);
+  // The egg-on-burner edge joins two neighbours, neither an argument: the paper's filter
+  // leaves it out, explain keeps it (issue 23), in the graph's edge order.
+  EXPECT_EQ(sg.sentences, (std::vector<std::string>{
+                              "nothing is inside robot gripper", "pot (empty and clean)",
+                              "egg (not cracked)", "first stove burner (turned off)",
+                              "pot is on top of first stove burner", "egg is on top of pot",
+                              "egg is on top of first stove burner", "tomato is beside pot"}));
+  ASSERT_EQ(sg.edges.size(), 4u);
+  EXPECT_EQ(sg.edges[2].source, "Egg");
+  EXPECT_EQ(sg.edges[2].target, "StoveBurner-1");
+}
+
+TEST(SubGraphTest, AnEdgeBetweenTwoNeighboursIsShownOneToAnOutsiderIsNot) {
+  Json doc = testdata::episode();
+  // Step 4 again, with the tomato (a neighbour: beside the pot) left of the bowl (no edge to
+  // the pot) and the egg (a neighbour) right of the tomato.
+  doc["observations"][4]["graph"]["edges"].push_back(testdata::edge("Egg", "right_of", "Tomato"));
+  Episode ep = parse_episode(doc, "t");
+  SubGraph sg = observation_subgraph(ep, 4);
+  EXPECT_TRUE(contains(sg.sentences, "egg is on the right of tomato"));
+  EXPECT_FALSE(contains(sg.sentences, "tomato is on the left of bowl"));
+  EXPECT_FALSE(contains(sg.nodes, "Bowl"));
+  EXPECT_EQ(sg.edges.size(), 5u);
 }
 
 TEST(SubGraphTest, TheGripperAndWhatItCarriedAreArguments) {

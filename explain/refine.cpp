@@ -1,8 +1,12 @@
 #include "explain/refine.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdlib>
+#include <map>
+#include <utility>
 
+#include "core/error.h"
 #include "explain/graphic.h"
 
 namespace cohex::explain {
@@ -21,40 +25,78 @@ std::vector<int> search_order(const std::vector<int>& candidates, int failure) {
   return out;
 }
 
+double label_margin(const PairLabel& label) {
+  std::array<double, 3> p = label.probs;
+  std::sort(p.begin(), p.end());
+  return p[2] - p[1];
+}
+
 namespace {
 
 std::string step_name(const char* part, int step) {
   return std::string(part) + std::to_string(step);
 }
 
+// The same (premise, hypothesis) pair comes back in the search: the plan premise of every
+// searched step is E^π_i, checked against the same text. A model is deterministic, so it is
+// asked once.
+class MemoClassifier : public PairClassifier {
+ public:
+  explicit MemoClassifier(PairClassifier& inner) : inner_(inner) {}
+  PairLabel classify(const std::string& premise, const std::string& hypothesis) override {
+    auto key = std::make_pair(premise, hypothesis);
+    auto it = memo_.find(key);
+    if (it != memo_.end()) return it->second;
+    ++calls;
+    return memo_[key] = inner_.classify(premise, hypothesis);
+  }
+  int calls = 0;
+
+ private:
+  PairClassifier& inner_;
+  std::map<std::pair<std::string, std::string>, PairLabel> memo_;
+};
+
+// The largest margin among the labels that carry `verdict` (-1 when none does).
+double verdict_margin(const std::vector<Classified>& classified, Coherence verdict) {
+  double best = -1;
+  for (const auto& c : classified) {
+    if (c.result.label == verdict) best = std::max(best, label_margin(c.result));
+  }
+  return best;
+}
+
 class Runner {
  public:
   Runner(const Episode& ep, PairClassifier& cls, const RefineOptions& opt, ExplanationResult* res)
-      : ep_(ep), cls_(cls), opt_(opt), res_(*res) {}
+      : ep_(ep), memo_(cls), opt_(opt), res_(*res) {}
 
-  // (E^π_j, E^t) and (E^{O_j}, E^t), composed with early stopping (Sec. III-B).
+  // (E^π_i, E^t) and (E^{O_j}, E^t), composed with early stopping (Sec. III-B). The plan
+  // premise is the plan up to the failure whatever step's observation is checked.
   const StepCheck& check(int step, const std::string& text, const std::string& phase) {
-    Explanation plan{step_name("E^pi_", step), plan_premise(ep_, step)};
+    const int i = res_.failure_step;
+    Explanation plan{step_name("E^pi_", i), plan_premise(ep_, i)};
     Explanation obs{step_name("E^O_", step), observation_premise(ep_, step)};
     Explanation t{"E^t", text};
-    return record(step, text, phase, compose_graphic_text(cls_, plan, obs, t));
+    return record(step, text, phase, compose_graphic_text(memo_, plan, obs, t));
   }
 
-  // The key-frame search for `text` (Sec. III-C, ⊭ case). True when it found an explanation.
-  bool search(const std::string& text, const std::string& phase, const std::string& how) {
-    const int i = res_.failure_step;
-    std::vector<int> candidates;
-    for (int j = 0; j < static_cast<int>(ep_.after.size()); ++j) {
-      bool key =
-          std::find(res_.key_frames.begin(), res_.key_frames.end(), j) != res_.key_frames.end();
-      if (key || !opt_.key_frames_only) {
-        candidates.push_back(j);
-      } else if (j != i &&
-                 std::find(res_.skipped.begin(), res_.skipped.end(), j) == res_.skipped.end()) {
-        res_.skipped.push_back(j);
-      }
+  bool coherent(const StepCheck& c) const {
+    return c.composition.verdict == Coherence::kE && c.certain;
+  }
+
+  // The key-frame search for `text` (Sec. III-C, ⊭ case), then the single-part fallback. True
+  // when it presented an explanation. `at_failure` is the check of `text` at step i.
+  bool search(const std::string& text,
+              size_t at_failure,
+              const std::string& phase,
+              const std::string& how,
+              const std::string& single_how,
+              const std::string& outcome) {
+    std::vector<int> order = search_order(candidates(), res_.failure_step);
+    if (opt_.max_attempts > 0 && static_cast<int>(order.size()) > opt_.max_attempts) {
+      order.resize(static_cast<size_t>(opt_.max_attempts));
     }
-    std::vector<int> order = search_order(candidates, i);
     std::vector<size_t> checks;
     for (int j : order) {
       if (std::find(res_.searched.begin(), res_.searched.end(), j) == res_.searched.end()) {
@@ -62,22 +104,24 @@ class Runner {
       }
       const StepCheck& c = check(j, text, phase);
       checks.push_back(res_.checks.size() - 1);
-      if (c.composition.verdict == Coherence::kE) {
-        present(j, "plan+observation", text, how, c.composition.classified);
+      if (coherent(c)) {
+        present(c, "plan+observation", how, outcome);
         return true;
       }
     }
     if (!opt_.fallback_single) return false;
-    // Fallback: one graphic part alone supports the text (the other one contradicted it, or
-    // the composition stopped before classifying it).
+    // One graphic part alone supports the text while the other contradicts it (or the
+    // composition stopped before classifying it): first the plan, the same at every step,
+    // then the observations in search order.
+    const StepCheck base = res_.checks[at_failure];
+    const Classified& plan = base.composition.classified.at(0);
+    if (plan.result.label == Coherence::kE && label_margin(plan.result) >= opt_.min_margin) {
+      present_part(base.step, text, "plan", plan, single_how, outcome);
+      return true;
+    }
     for (size_t k = 0; k < order.size(); ++k) {
       const int j = order[k];
       const Composition comp = res_.checks[checks[k]].composition;
-      const Classified& plan = comp.classified.at(0);
-      if (plan.result.label == Coherence::kE) {
-        present(j, "plan", text, "fallback", {plan});
-        return true;
-      }
       Classified obs;
       if (comp.classified.size() > 1) {
         obs = comp.classified[1];
@@ -85,46 +129,90 @@ class Runner {
         Explanation o{step_name("E^O_", j), observation_premise(ep_, j)};
         Explanation t{"E^t", text};
         const StepCheck& c =
-            record(j, text, "fallback", compose_comparisons(cls_, {o, t}, {{0, 1}}));
+            record(j, text, "single-part", compose_comparisons(memo_, {o, t}, {{0, 1}}));
         obs = c.composition.classified.at(0);
       }
-      if (obs.result.label == Coherence::kE) {
-        present(j, "observation", text, "fallback", {obs});
+      if (obs.result.label == Coherence::kE && label_margin(obs.result) >= opt_.min_margin) {
+        present_part(j, text, "observation", obs, single_how, outcome);
         return true;
       }
     }
     return false;
   }
 
-  void present(int step,
+  void present(const StepCheck& c,
                const std::string& graphic,
-               const std::string& text,
                const std::string& how,
-               const std::vector<Classified>& classified) {
+               const std::string& outcome) {
     Refined r;
-    r.step = step;
+    r.step = c.step;
+    r.plan_step = res_.failure_step;
     r.graphic = graphic;
-    r.text = text;
+    r.text = c.text;
     r.how = how;
-    r.verdict = Coherence::kE;
-    for (const auto& c : classified) {
-      if (c.result.label == Coherence::kE) r.support.push_back(c);
+    r.verdict = c.composition.verdict;
+    r.coherent = coherent(c);
+    r.outcome = r.coherent                                 ? outcome
+                : r.verdict == Coherence::kE && !c.certain ? "uncertain"
+                                                           : "fallback";
+    r.margin = verdict_margin(c.composition.classified, r.verdict);
+    for (const auto& k : c.composition.classified) {
+      if (k.result.label == r.verdict) r.support.push_back(k);
     }
     res_.refined = r;
   }
 
+  int model_calls() const { return memo_.calls; }
+
  private:
+  std::vector<int> candidates() {
+    const int i = res_.failure_step;
+    std::vector<int> out;
+    for (int j = 0; j < static_cast<int>(ep_.after.size()); ++j) {
+      if (j > i && !opt_.search_after_failure) break;
+      bool key =
+          std::find(res_.key_frames.begin(), res_.key_frames.end(), j) != res_.key_frames.end();
+      if (key || !opt_.key_frames_only) {
+        out.push_back(j);
+      } else if (j != i &&
+                 std::find(res_.skipped.begin(), res_.skipped.end(), j) == res_.skipped.end()) {
+        res_.skipped.push_back(j);
+      }
+    }
+    return out;
+  }
+
+  void present_part(int step,
+                    const std::string& text,
+                    const std::string& graphic,
+                    const Classified& part,
+                    const std::string& how,
+                    const std::string& outcome) {
+    Refined r;
+    r.step = step;
+    r.plan_step = res_.failure_step;
+    r.graphic = graphic;
+    r.text = text;
+    r.how = how;
+    r.outcome = outcome;
+    r.margin = label_margin(part.result);
+    r.support = {part};
+    res_.refined = r;
+  }
+
   const StepCheck& record(int step,
                           const std::string& text,
                           const std::string& phase,
                           Composition comp) {
     res_.classifications += static_cast<int>(comp.classified.size());
-    res_.checks.push_back({step, phase, text, std::move(comp)});
+    StepCheck c{step, res_.failure_step, phase, text, std::move(comp)};
+    c.certain = verdict_margin(c.composition.classified, c.composition.verdict) >= opt_.min_margin;
+    res_.checks.push_back(std::move(c));
     return res_.checks.back();
   }
 
   const Episode& ep_;
-  PairClassifier& cls_;
+  MemoClassifier memo_;
   const RefineOptions& opt_;
   ExplanationResult& res_;
 };
@@ -135,20 +223,33 @@ std::string steps_list(const std::vector<int>& steps) {
   return s;
 }
 
-std::string search_failure(const ExplanationResult& r, const std::string& what) {
+std::string search_failure(const ExplanationResult& r) {
   if (r.searched.empty()) {
-    return what +
-           "; no other key frame to search (the scene graph changes only at the failure "
-           "step" +
-           (r.skipped.empty() ? "" : "; steps " + steps_list(r.skipped) + " change nothing") + ")";
+    return "no other key frame to search (the scene graph changes only at the failure step" +
+           (r.skipped.empty() ? std::string()
+                              : "; steps " + steps_list(r.skipped) + " change nothing") +
+           ")";
   }
   std::string frames = r.searched.size() == 1
                            ? "the only other key frame (step " + steps_list(r.searched) + ")"
                            : "none of the " + std::to_string(r.searched.size()) +
                                  " key frames searched (steps " + steps_list(r.searched) + ")";
-  return what + "; " + (r.searched.size() == 1 ? "neither " : "") + frames +
+  return (r.searched.size() == 1 ? "neither " : "") + frames +
          (r.searched.size() == 1 ? " nor a part of it alone supports it"
                                  : " has a graphic that supports it, together or one part alone");
+}
+
+const char* verdict_phrase(const StepCheck& c) {
+  if (!c.certain) return "judged with too small a margin";
+  switch (c.composition.verdict) {
+    case Coherence::kE:
+      return "supported (⊨)";
+    case Coherence::kN:
+      return "not supported (⊭)";
+    case Coherence::kC:
+      return "contradicted (⊥)";
+  }
+  return "";
 }
 
 }  // namespace
@@ -156,44 +257,60 @@ std::string search_failure(const ExplanationResult& r, const std::string& what) 
 ExplanationResult explain_episode(const Episode& ep,
                                   PairClassifier& classifier,
                                   const RefineOptions& options) {
+  if (!(options.min_margin >= 0 && options.min_margin <= 1)) {
+    throw UserError("--min-margin must be in [0, 1], got " + std::to_string(options.min_margin));
+  }
+  if (options.max_attempts < 0) throw UserError("--attempts must be 0 (all) or positive");
   ExplanationResult res;
   res.failure_step = ep.failure_step;
   res.key_frames = key_frames(ep);
   res.base_text = ep.explanation;
   Runner run(ep, classifier, options, &res);
   const int i = ep.failure_step;
+  const std::string at_i = " at the failure step " + std::to_string(i);
   const StepCheck& base = run.check(i, ep.explanation, "base");
   res.base_verdict = base.composition.verdict;
-  switch (res.base_verdict) {
-    case Coherence::kE:
-      run.present(i, "plan+observation", ep.explanation, "kept", base.composition.classified);
-      break;
-    case Coherence::kN:
-      if (!run.search(ep.explanation, "search", "key-frame search")) {
-        res.reason = search_failure(
-            res, "the text is not supported (⊭) by the graphic of the failure step " +
-                     std::to_string(i));
-      }
-      break;
-    case Coherence::kC: {
-      // Sec. III-C: a contradicted text is replaced by the template, filled from the episode.
-      std::string t = template_text(ep, i);
-      res.template_text = t;
-      const StepCheck& c = run.check(i, t, "template");
-      if (c.composition.verdict == Coherence::kE) {
-        run.present(i, "plan+observation", t, "template", c.composition.classified);
-      } else if (c.composition.verdict == Coherence::kC) {
-        res.reason = "the text is contradicted (⊥) by the graphic of the failure step " +
-                     std::to_string(i) + ", and so is the template text that replaced it";
-      } else if (!run.search(t, "template-search", "template + key-frame search")) {
-        res.reason = search_failure(
-            res, "the text is contradicted (⊥) at the failure step " + std::to_string(i) +
-                     " and the template text that replaced it is not supported (⊭) there");
-      }
-      break;
-    }
+  res.base_certain = base.certain;
+  std::string why = "the text is " + std::string(verdict_phrase(base)) + at_i;
+  auto done = [&] {
+    res.model_calls = run.model_calls();
+    return res;
+  };
+  if (run.coherent(base)) {
+    run.present(base, "plan+observation", "kept", "as_given");
+    return done();
   }
-  return res;
+  // A firm ⊥ replaces the text at once (Sec. III-C); a ⊭ or an uncertain verdict searches the
+  // other key frames for a graphic that supports it first.
+  if (!(base.composition.verdict == Coherence::kC && base.certain)) {
+    if (run.search(ep.explanation, 0, "search", "key-frame search", "single part",
+                   "after_search")) {
+      return done();
+    }
+    why += "; " + search_failure(res);
+  }
+  const std::string t = template_text(ep, i);
+  res.template_text = t;
+  const size_t template_check = res.checks.size();
+  const StepCheck& c = run.check(i, t, "template");
+  if (run.coherent(c)) {
+    run.present(c, "plan+observation", "template", "by_template");
+    return done();
+  }
+  why += "; the template is " + std::string(verdict_phrase(c)) + " there";
+  const bool firm_c = c.composition.verdict == Coherence::kC && c.certain;
+  const size_t searched_before = res.searched.size();
+  if (!firm_c && run.search(t, template_check, "template-search", "template + key-frame search",
+                            "template single part", "by_template")) {
+    return done();
+  }
+  if (!firm_c && res.searched.size() > searched_before) {
+    why += " and at the key frames searched";
+  }
+  // The safe fallback: the template at the failure step, with the classifier's verdict on it.
+  run.present(res.checks[template_check], "plan+observation", "template fallback", "");
+  res.reason = why;
+  return done();
 }
 
 namespace {
@@ -222,8 +339,13 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
     checks.push_back({{"step", c.step},
                       {"phase", c.phase},
                       {"text", c.text},
+                      {"plan_premise", c.phase == "single-part"
+                                           ? OrderedJson(nullptr)
+                                           : OrderedJson("E^pi_" + std::to_string(c.plan_step))},
+                      {"observation_premise", "E^O_" + std::to_string(c.step)},
                       {"verdict", to_string(c.composition.verdict)},
                       {"symbol", coherence_symbol(c.composition.verdict)},
+                      {"certain", c.certain},
                       {"planned", c.composition.planned},
                       {"stopped_early", c.composition.stopped_early},
                       {"classifications", cls}});
@@ -236,15 +358,18 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
                     {"variant", ep.variant},
                     {"failure_step", i},
                     {"explained_step", ep.explained_step},
+                    {"steps_observed", static_cast<int>(ep.after.size())},
                     {"failure_action", fs.text},
                     {"failure_time", fs.time}};
-  std::string action = r.base_verdict == Coherence::kE   ? "kept as it is"
+  std::string action = !r.base_certain                   ? "uncertain: searched other key frames"
+                       : r.base_verdict == Coherence::kE ? "kept as it is"
                        : r.base_verdict == Coherence::kN ? "searched other key frames"
                                                          : "replaced the text by the template";
   doc["base"] = {{"step", i},
                  {"text", r.base_text},
                  {"verdict", to_string(r.base_verdict)},
                  {"symbol", coherence_symbol(r.base_verdict)},
+                 {"certain", r.base_certain},
                  {"action", action}};
   doc["template"] = r.template_text ? OrderedJson(*r.template_text) : OrderedJson(nullptr);
   doc["key_frames"] = r.key_frames;
@@ -252,25 +377,34 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
   doc["skipped"] = r.skipped;
   doc["checks"] = checks;
   doc["classifications"] = r.classifications;
+  doc["model_calls"] = r.model_calls;
   if (r.refined) {
     const Refined& f = *r.refined;
     const PlanStep& s = ep.plan[static_cast<size_t>(f.step)];
     OrderedJson support = OrderedJson::array();
     for (const auto& c : f.support) support.push_back(classified_json(c));
     doc["refined"] = {{"step", f.step},
+                      {"plan_step", f.plan_step},
                       {"time", s.time},
                       {"action", s.text},
                       {"graphic", f.graphic},
                       {"text", f.text},
                       {"how", f.how},
+                      {"outcome", f.outcome},
+                      {"fallback", f.how == "template fallback"},
                       {"verdict", to_string(f.verdict)},
                       {"symbol", coherence_symbol(f.verdict)},
+                      {"margin", f.margin},
                       {"support", support}};
-    doc["final"] = {{"found", true}, {"verdict", "E"}, {"reason", nullptr}};
   } else {
     doc["refined"] = nullptr;
-    doc["final"] = {{"found", false}, {"verdict", to_string(r.base_verdict)}, {"reason", r.reason}};
   }
+  const bool coherent = r.refined && r.refined->coherent;
+  doc["final"] = {{"presented", r.refined.has_value()},
+                  {"coherent", coherent},
+                  {"outcome", r.refined ? OrderedJson(r.refined->outcome) : OrderedJson(nullptr)},
+                  {"verdict", to_string(r.refined ? r.refined->verdict : r.base_verdict)},
+                  {"reason", coherent ? OrderedJson(nullptr) : OrderedJson(r.reason)}};
   return doc;
 }
 

@@ -1,16 +1,25 @@
 #pragma once
-// Coherent explanation generation (paper Sec. III-C, issue 9 item 4). The base explanation of a
-// failure at step i is E^m = (E^t, E^π_i ∪ E^{O_i}). Its composed verdict decides what is
+// Coherent explanation generation (paper Sec. III-C, issues 9 and 23). The base explanation of
+// a failure at step i is E^m = (E^t, E^π_i ∪ E^{O_i}). Its composed verdict decides what is
 // presented:
 //   ⊨  the explanation as it is;
 //   ⊭  the text is not supported by the graphic of step i: search the other time steps — only
-//      the key frames, where the scene graph changed — for a graphic E^g' ⊨ E^t, nearest to the
-//      failure first; if none composes to ⊨, fall back to a step where one graphic part alone
-//      supports the text (E^π_j ⊨ E^t or E^{O_j} ⊨ E^t);
+//      the key frames, where the scene graph changed, before the failure and after it when the
+//      episode goes on — for a graphic E^g' ⊨ E^t, nearest to the failure first; if none
+//      composes to ⊨, a step where one graphic part alone supports the text; failing that, the
+//      template below;
 //   ⊥  the text is contradicted: replace it by the paper's template "The robot failed to
 //      complete [TASK] because it was unable to perform [ACTION] at [TIME]" filled from the
 //      episode, and check again (a ⊭ then goes through the key-frame search with the new text).
-// Every classification is recorded with its probabilities, and so is every step searched.
+// The template is filled from the execution record itself, the safe fallback: when nothing
+// else is coherent it is presented whatever the classifier says of it, marked as the fallback
+// with that verdict. A searched step j shows E^{O_j}, but its plan premise stays E^π_i, the plan
+// up to the failure: the claim is about the failure, and a plan cut at j < i would no longer
+// hold the steps it names (nor would the plan after i be "the plan until the failure").
+// A label whose two most probable classes are closer than RefineOptions::min_margin is
+// uncertain: such a ⊨ is not presented as coherent and such a ⊥ does not by itself replace the
+// text (the search runs first). Every classification is recorded with its probabilities, and
+// so is every step searched and the premises each check used.
 
 #include <optional>
 #include <string>
@@ -24,26 +33,39 @@ namespace cohex::explain {
 
 /// How the search runs.
 struct RefineOptions {
-  bool key_frames_only = true;  // search only key frames (the paper); false: every step
-  bool fallback_single = true;  // allow the fallback to one graphic part alone
+  bool key_frames_only = true;       // search only key frames (the paper); false: every step
+  bool fallback_single = true;       // allow the fallback to one graphic part alone
+  bool search_after_failure = true;  // also search steps after the failure (when executed)
+  int max_attempts = 0;              // l: at most this many steps per search (0 = all)
+  double min_margin = 0.1;           // P(top) - P(second) below this makes a label uncertain
 };
 
 /// One time step checked against a text.
 struct StepCheck {
-  int step = -1;
-  std::string phase;  // "base", "search", "template", "template-search", "fallback"
-  std::string text;   // the hypothesis E^t checked
+  int step = -1;       // the step whose observation E^{O_j} was the premise
+  int plan_step = -1;  // the plan premise E^π: steps 0..plan_step (the failure step)
+  std::string phase;   // "base", "search", "template", "template-search", "single-part"
+  std::string text;    // the hypothesis E^t checked
   Composition composition;
+  bool certain = true;  // a label carrying the verdict has a margin >= min_margin
 };
 
-/// The explanation finally presented.
+/// The explanation finally presented (always one: the template is the last resort).
 struct Refined {
-  int step = -1;        // the time step whose graphic is shown
+  int step = -1;        // the time step whose scene sub-graph is shown
+  int plan_step = -1;   // the plan shown: steps 0..plan_step
   std::string graphic;  // "plan+observation", "plan" or "observation"
   std::string text;     // the textual explanation presented
-  std::string how;      // "kept", "key-frame search", "fallback", "template"
-  Coherence verdict = Coherence::kE;
-  std::vector<Classified> support;  // the classifications that make it ⊨
+  std::string how;      // "kept", "key-frame search", "single part", "template",
+                        // "template + key-frame search", "template single part",
+                        // "template fallback"
+  std::string outcome;  // "as_given", "after_search", "by_template" (all three ⊨ with margin),
+                        // "uncertain" (the fallback, ⊨ below the margin) or "fallback" (the
+                        // template, judged ⊭ or ⊥)
+  Coherence verdict = Coherence::kE;  // the classifier's composed verdict on what is presented
+  bool coherent = true;               // ⊨ with margin: not the fallback
+  double margin = 0;                  // the margin of the label that carried the verdict
+  std::vector<Classified> support;    // the classifications behind the verdict
 };
 
 /// The whole run.
@@ -52,14 +74,19 @@ struct ExplanationResult {
   std::vector<int> key_frames;  // of the episode
   std::string base_text;        // E^t
   Coherence base_verdict = Coherence::kN;
-  std::optional<std::string> template_text;  // the replacement text when the base was ⊥
+  bool base_certain = true;                  // the base verdict had the margin
+  std::optional<std::string> template_text;  // the template, when it was tried
   std::vector<StepCheck> checks;             // every check, in order (base first)
   std::vector<int> searched;                 // steps searched by the key-frame search, in order
   std::vector<int> skipped;                  // steps left out of the search (not key frames)
-  std::optional<Refined> refined;            // the coherent explanation, if one was found
-  std::string reason;                        // why none was found (when refined is empty)
-  int classifications = 0;                   // number of classifier calls
+  std::optional<Refined> refined;            // what is presented
+  std::string reason;       // why nothing coherent was found (when refined is the fallback)
+  int classifications = 0;  // classifications in the checks
+  int model_calls = 0;      // classifier calls (a pair checked twice is classified once)
 };
+
+/// P(top) - P(second) of a label's probabilities.
+double label_margin(const PairLabel& label);
 
 /// Runs the composition and refinement for `episode` with `classifier`.
 ExplanationResult explain_episode(const Episode& episode,

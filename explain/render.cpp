@@ -430,6 +430,15 @@ std::string verdict_words(Coherence c) {
 
 int shown_step(const ExplanationResult& r) { return r.refined ? r.refined->step : r.failure_step; }
 
+std::string how_words(const std::string& how) {
+  if (how == "kept") return "the explanation as it was given";
+  if (how == "template") return "the contradicted or unsupported text replaced by the template";
+  if (how == "single part") return "found by the key-frame search (one graphic part alone)";
+  if (how == "template + key-frame search") return "the template, found by the key-frame search";
+  if (how == "template single part") return "the template, one graphic part alone";
+  return "found by the key-frame search";
+}
+
 }  // namespace
 
 std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
@@ -438,11 +447,13 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
   const SubGraph sub = observation_subgraph(ep, shown);
   const SceneGraph& g = ep.after[static_cast<size_t>(shown)];
   const bool plan_part = !r.refined || r.refined->graphic != "observation";
+  // The plan premise is the plan up to the failure, whichever step's scene is shown.
+  const int plan_last = r.refined ? r.refined->plan_step : r.failure_step;
   std::string body;
   // Plan timeline.
   double top = 64;
   body += markup_el(kMargin, top - 14,
-                    plan_part ? "Plan " + math("π") + ": steps 0–" + std::to_string(shown) +
+                    plan_part ? "Plan " + math("π") + ": steps 0–" + std::to_string(plan_last) +
                                     " of " + std::to_string(n)
                               : std::string("Plan (not part of the explanation shown)"),
                     14, "font-weight=\"bold\" fill=\"#263238\"");
@@ -469,7 +480,7 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
       body += "<circle cx=\"38\" cy=\"" + num(cy) + "\" r=\"5.5\" fill=\"" + fill + "\" stroke=\"" +
               stroke + "\" stroke-width=\"1.5\"/>\n";
     }
-    bool in_plan = plan_part && k <= shown;
+    bool in_plan = plan_part && k <= plan_last;
     std::string colour = in_plan ? "#212121" : "#9e9e9e";
     std::string label = s.text;
     // Room for the tag at the right end of the row.
@@ -530,18 +541,20 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
   if (r.refined) {
     const Refined& f = *r.refined;
     para("Textual explanation", 13, "font-weight=\"bold\" fill=\"#263238\"");
-    para(f.text, 16, "fill=\"#1b5e20\"");
-    std::string how = f.how == "kept"       ? "the explanation as it was given"
-                      : f.how == "template" ? "the contradicted text replaced by the template"
-                      : f.how == "fallback"
-                          ? "found by the key-frame search (one graphic part alone)"
-                          : "found by the key-frame search";
+    para(f.text, 16, f.coherent ? "fill=\"#1b5e20\"" : "fill=\"#424242\"");
     std::string part = f.graphic == "plan+observation" ? "plan and scene sub-graph"
                        : f.graphic == "plan"           ? "the plan alone"
                                                        : "the scene sub-graph alone";
-    para(verdict_words(Coherence::kE) + " by " + part + " at step " + std::to_string(f.step) +
-             " — " + how,
-         13, "fill=\"#2e7d32\" font-weight=\"bold\"");
+    if (f.coherent) {
+      para(verdict_words(Coherence::kE) + " by " + part + " at step " + std::to_string(f.step) +
+               " — " + how_words(f.how),
+           13, "fill=\"#2e7d32\" font-weight=\"bold\"");
+    } else {
+      para("Fallback: the template filled from the execution record; the classifier says " +
+               verdict_words(f.verdict) + (f.outcome == "uncertain" ? " (uncertain)" : ""),
+           13, "fill=\"#e65100\" font-weight=\"bold\"");
+      para("No coherent explanation found: " + r.reason, 12, "fill=\"#c62828\"");
+    }
     if (f.text != r.base_text || f.step != r.failure_step) {
       para("Original text (" + verdict_words(r.base_verdict) + " at the failure step " +
                std::to_string(r.failure_step) + "): " + r.base_text,
@@ -607,6 +620,7 @@ std::string explanation_html(const Episode& ep, const ExplanationResult& r) {
        ".final{font-size:16px;padding:8px;border-radius:6px}\n"
        ".ok{background:#e8f5e9;border:1px solid #a5d6a7}\n"
        ".none{background:#fdecea;border:1px solid #ef9a9a}\n"
+       ".fallback{background:#fff3e0;border:1px solid #ffcc80}\n"
        "table{border-collapse:collapse;font-size:12px;width:100%}\n"
        "td,th{border:1px solid #e0e0e0;padding:3px 5px;text-align:left;vertical-align:top}\n"
        "th{background:#eceff1}\ntd.n{text-align:right;font-variant-numeric:tabular-nums}\n"
@@ -616,10 +630,16 @@ std::string explanation_html(const Episode& ep, const ExplanationResult& r) {
   h += "<p><b>Given</b> (" + e(verdict_words(r.base_verdict)) + " at the failure step " +
        std::to_string(r.failure_step) + "):<br>" + e(r.base_text) + "</p>\n";
   if (r.template_text) h += "<p><b>Template</b>: " + e(*r.template_text) + "</p>\n";
-  if (r.refined) {
+  if (r.refined && r.refined->coherent) {
     h += "<div class=\"final ok\"><b>Presented</b> (⊨, " + e(r.refined->graphic) + " at step " +
          std::to_string(r.refined->step) + ", " + e(r.refined->how) + "):<br>" +
          e(r.refined->text) + "</div>\n";
+  } else if (r.refined) {
+    h += "<div class=\"final fallback\"><b>Presented as the fallback</b> (the template, filled "
+         "from the execution record; the classifier says " +
+         std::string(coherence_symbol(r.refined->verdict)) +
+         (r.refined->outcome == "uncertain" ? ", uncertain" : "") + "):<br>" + e(r.refined->text) +
+         "</div>\n<p>No coherent explanation found: " + e(r.reason) + "</p>\n";
   } else {
     h += "<div class=\"final none\"><b>No coherent explanation found</b>: " + e(r.reason) +
          "</div>\n";

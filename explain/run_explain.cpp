@@ -29,6 +29,11 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   OrderedJson doc = result_json(ep, result);
   doc["model"] = options.model;
   doc["max_length"] = options.max_length;
+  doc["options"] = {{"key_frames_only", options.refine.key_frames_only},
+                    {"single_part", options.refine.fallback_single},
+                    {"search_after_failure", options.refine.search_after_failure},
+                    {"attempts", options.refine.max_attempts},
+                    {"min_margin", options.refine.min_margin}};
   std::string json = doc.dump(1) + "\n";
   std::string svg = explanation_svg(ep, result);
   std::string html = explanation_html(ep, result);
@@ -38,9 +43,10 @@ ExplainSummary run_explain(const ExplainOptions& options) {
     write_file_atomic(tmp / "explanation.html", html);
   });
   ExplainSummary s;
-  s.found = result.refined.has_value();
-  s.verdict = s.found ? "E" : to_string(result.base_verdict);
-  s.text = s.found ? result.refined->text : result.base_text;
+  s.found = result.refined && result.refined->coherent;
+  s.outcome = result.refined ? result.refined->outcome : "";
+  s.verdict = to_string(result.refined ? result.refined->verdict : result.base_verdict);
+  s.text = result.refined ? result.refined->text : result.base_text;
   // The text can run to thousands of words (a refined explanation lists the whole sub-graph);
   // the summary line shows its start, the files hold all of it.
   s.preview = s.text;

@@ -22,11 +22,12 @@ struct ExplainOptions {
 
 /// What a run produced (for the command's summary line).
 struct ExplainSummary {
-  bool found = false;   // a coherent (⊨) explanation was found
-  std::string verdict;  // "E" when found, else the base verdict
-  std::string text;     // the presented text (or the base text)
+  bool found = false;   // a coherent (⊨ with margin) explanation was found
+  std::string outcome;  // Refined::outcome ("as_given", ..., "fallback")
+  std::string verdict;  // the classifier's verdict on what is presented
+  std::string text;     // the presented text
   std::string preview;  // its first words (at most ~200 bytes), for the summary line
-  std::string reason;   // why none was found
+  std::string reason;   // why no coherent one was found (the template was presented)
   int classifications = 0;
 };
 
