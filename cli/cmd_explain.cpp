@@ -24,6 +24,10 @@ void add_explain_command(CLI::App& app) {
   sub->add_option("--index", opts->index, "which episode of the file (0-based)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--all", opts->all,
+                "explain every episode of the file: --out/episode-K/ for each, and summary.json "
+                "and summary.html counting the outcomes (as given, after search, by template, "
+                "uncertain, fallback)");
   sub->add_option("--model", opts->model,
                   "Hugging Face model folder whose labels are NLI names "
                   "(entailment/neutral/contradiction), e.g. a trained cohex model")
@@ -59,6 +63,16 @@ void add_explain_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   sub->callback([opts] {
     explain::ExplainSummary s = explain::run_explain(*opts);
+    if (opts->all) {
+      std::string counts;
+      for (const auto& [outcome, n] : s.outcomes) {
+        counts += (counts.empty() ? "" : ", ") + outcome + " " + std::to_string(n);
+      }
+      std::fprintf(stderr,
+                   "explain: %d episodes: %s; %d classifications; wrote %s/summary.{json,html}\n",
+                   s.episodes, counts.c_str(), s.classifications, opts->out.c_str());
+      return;
+    }
     if (s.found) {
       std::fprintf(stderr, "explain: ⊨ (%s) %s\n", s.outcome.c_str(), s.preview.c_str());
     } else {

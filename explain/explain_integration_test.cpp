@@ -202,6 +202,41 @@ TEST(ExplainIntegration, AMarginNoLabelReachesPresentsTheTemplateAsTheFallback) 
   EXPECT_FALSE(doc["base"]["certain"].get<bool>());
 }
 
+// --all (issue 23, item 4): every episode in its own folder, and a summary whose counts add up
+// to the episodes and agree with the folders' own explanation.json.
+TEST(ExplainIntegration, AllEpisodesWithASummary) {
+  fs::path dir = testing::make_temp_dir("explain-all");
+  fs::path few = dir / "few.json";
+  Json episodes = read_json_file(episodes_file().string());
+  Json six = Json::array();
+  for (size_t k = 0; k < 6; ++k) six.push_back(episodes[k]);
+  write_file_atomic(few, six.dump());
+  auto r = run_cohex("explain --all --episode " + shell_quote(few.string()) + " --model " +
+                     shell_quote(model_dir().string()) + " --out " +
+                     shell_quote((dir / "out").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("explain: 6 episodes"), std::string::npos) << r.output;
+  Json summary = read_json_file((dir / "out" / "summary.json").string());
+  EXPECT_EQ(summary.at("episodes"), 6);
+  int total = 0;
+  for (const auto& [k, v] : summary.at("outcomes").items()) total += v.get<int>();
+  EXPECT_EQ(total, 6);
+  int coherent = 0;
+  for (int k = 0; k < 6; ++k) {
+    Json doc = read_json_file(
+        (dir / "out" / ("episode-" + std::to_string(k)) / "explanation.json").string());
+    EXPECT_EQ(doc.at("index"), k);
+    EXPECT_EQ(summary["rows"][static_cast<size_t>(k)]["outcome"], doc["final"]["outcome"]);
+    coherent += doc["final"]["coherent"].get<bool>() ? 1 : 0;
+  }
+  EXPECT_EQ(summary.at("coherent"), coherent);
+  std::string html = read_file(dir / "out" / "summary.html");
+  EXPECT_NE(html.find("episode-5/explanation.html"), std::string::npos);
+  r = run_cohex("explain --all --index 2 --episode " + shell_quote(few.string()) + " --model " +
+                shell_quote(model_dir().string()) + " --out " + shell_quote((dir / "o2").string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+}
+
 TEST(ExplainIntegration, BadInputExitsTwo) {
   fs::path dir = testing::make_temp_dir("explain-bad");
   auto r = explain(1000, dir / "out");

@@ -1,48 +1,161 @@
 #include "explain/run_explain.h"
 
+#include <filesystem>
+#include <vector>
+
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/output_dir.h"
 #include "core/progress.h"
+#include "eval/svg.h"
 #include "explain/model_classifier.h"
 #include "explain/render.h"
 
 namespace cohex::explain {
 
-ExplainSummary run_explain(const ExplainOptions& options) {
-  if (options.max_length < 0) throw UserError("--max-length must be 0 (none) or positive");
-  OutputDirRule rule;
-  rule.command = "explain";
-  rule.force = options.force;
-  rule.inputs = {options.episode, options.model};
-  // Before the model is loaded, so that a refused folder costs nothing.
-  check_output_dir(options.out, rule);
-  // The episode first: a bad file fails fast, before the model is loaded.
-  Episode ep = read_episode(options.episode, options.index);
-  model::PredictOptions predict;
-  predict.batch_size = 1;
-  predict.max_length = options.max_length;
-  ModelClassifier classifier(options.model, predict);
-  // Each classification is one predict() call of one pair, whose progress line would be noise.
-  Progress::set_quiet(true);
-  ExplanationResult result = explain_episode(ep, classifier, options.refine);
-  OrderedJson doc = result_json(ep, result);
+namespace {
+
+// The three files of one explanation.
+struct Written {
+  ExplanationResult result;
+  std::string json, svg, html;
+};
+
+Written explain_one(const Episode& ep,
+                    PairClassifier& classifier,
+                    const ExplainOptions& options,
+                    int index) {
+  Written w;
+  w.result = explain_episode(ep, classifier, options.refine);
+  OrderedJson doc = result_json(ep, w.result);
   doc["model"] = options.model;
+  doc["episode_file"] = options.episode;
+  doc["index"] = index;
   doc["max_length"] = options.max_length;
   doc["options"] = {{"key_frames_only", options.refine.key_frames_only},
                     {"single_part", options.refine.fallback_single},
                     {"search_after_failure", options.refine.search_after_failure},
                     {"attempts", options.refine.max_attempts},
                     {"min_margin", options.refine.min_margin}};
-  std::string json = doc.dump(1) + "\n";
-  std::string svg = explanation_svg(ep, result);
-  std::string html = explanation_html(ep, result);
-  write_output_dir(options.out, rule, [&](const std::filesystem::path& tmp) {
-    write_file_atomic(tmp / "explanation.json", json);
-    write_file_atomic(tmp / "explanation.svg", svg);
-    write_file_atomic(tmp / "explanation.html", html);
-  });
+  w.json = doc.dump(1) + "\n";
+  w.svg = explanation_svg(ep, w.result);
+  w.html = explanation_html(ep, w.result);
+  return w;
+}
+
+void write_three(const std::filesystem::path& dir, const Written& w) {
+  std::filesystem::create_directories(dir);
+  write_file_atomic(dir / "explanation.json", w.json);
+  write_file_atomic(dir / "explanation.svg", w.svg);
+  write_file_atomic(dir / "explanation.html", w.html);
+}
+
+// The outcomes in the order the summary lists them (Refined::outcome).
+const char* const kOutcomes[] = {"as_given", "after_search", "by_template", "uncertain",
+                                 "fallback"};
+
+std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
+  auto e = [](const std::string& s) { return eval::xml_escape(s); };
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>cohex "
+      "explain summary</title>\n<style>body{font-family:sans-serif;margin:16px}table{border-"
+      "collapse:collapse;font-size:13px}td,th{border:1px solid #ddd;padding:3px 6px;text-align:"
+      "left}th{background:#eceff1}td.n{text-align:right}</style>\n</head>\n<body>\n";
+  h += "<h2>cohex explain: " + e(o.episode) + "</h2>\n<p>model " + e(o.model) + "</p>\n";
+  h += "<table>\n<tr><th>outcome</th><th>episodes</th></tr>\n";
+  for (const char* k : kOutcomes) {
+    h += "<tr><td>" + std::string(k) + "</td><td class=\"n\">" +
+         std::to_string(summary["outcomes"][k].get<int>()) + "</td></tr>\n";
+  }
+  h += "<tr><th>coherent</th><th>" + std::to_string(summary["coherent"].get<int>()) + " of " +
+       std::to_string(summary["episodes"].get<int>()) + "</th></tr>\n</table>\n";
+  h += "<h3>Episodes</h3>\n<table>\n<tr><th>index</th><th>task</th><th>family</th><th>base</th>"
+       "<th>outcome</th><th>how</th><th>step</th></tr>\n";
+  for (const auto& r : summary["rows"]) {
+    std::string dir = r["folder"].get<std::string>();
+    h += "<tr><td><a href=\"" + e(dir) + "/explanation.html\">" +
+         std::to_string(r["index"].get<int>()) + "</a></td><td>" + e(r["task"].get<std::string>()) +
+         "</td><td>" + e(r["family"].get<std::string>()) + "</td><td>" +
+         e(r["base"].get<std::string>()) + "</td><td>" + e(r["outcome"].get<std::string>()) +
+         "</td><td>" + e(r["how"].get<std::string>()) + "</td><td class=\"n\">" +
+         std::to_string(r["step"].get<int>()) + "</td></tr>\n";
+  }
+  return h + "</table>\n</body>\n</html>\n";
+}
+
+}  // namespace
+
+ExplainSummary run_explain(const ExplainOptions& options) {
+  if (options.max_length < 0) throw UserError("--max-length must be 0 (none) or positive");
+  if (options.all && options.index != 0) throw UserError("--all and --index exclude each other");
+  OutputDirRule rule;
+  rule.command = "explain";
+  rule.force = options.force;
+  rule.inputs = {options.episode, options.model};
+  // Before the model is loaded, so that a refused folder costs nothing.
+  check_output_dir(options.out, rule);
+  // The episodes first: a bad file fails fast, before the model is loaded.
+  std::vector<Episode> episodes;
+  const int n = options.all ? count_episodes(options.episode) : 1;
+  for (int k = 0; k < n; ++k) {
+    episodes.push_back(read_episode(options.episode, options.all ? k : options.index));
+  }
+  model::PredictOptions predict;
+  predict.batch_size = 1;
+  predict.max_length = options.max_length;
+  ModelClassifier classifier(options.model, predict);
+  // Each classification is one predict() call of one pair, whose progress line would be noise.
+  Progress::set_quiet(true);
+  std::vector<Written> written;
+  for (int k = 0; k < n; ++k) {
+    written.push_back(explain_one(episodes[static_cast<size_t>(k)], classifier, options,
+                                  options.all ? k : options.index));
+  }
   ExplainSummary s;
+  s.episodes = n;
+  OrderedJson summary;
+  if (options.all) {
+    OrderedJson rows = OrderedJson::array();
+    for (const char* k : kOutcomes) s.outcomes[k] = 0;
+    int coherent = 0;
+    for (int k = 0; k < n; ++k) {
+      const ExplanationResult& r = written[static_cast<size_t>(k)].result;
+      const Episode& ep = episodes[static_cast<size_t>(k)];
+      ++s.outcomes[r.refined->outcome];
+      coherent += r.refined->coherent ? 1 : 0;
+      s.classifications += r.classifications;
+      rows.push_back({{"index", k},
+                      {"folder", "episode-" + std::to_string(k)},
+                      {"task", ep.task},
+                      {"family", ep.failure_type + (ep.variant.empty() ? "" : "_" + ep.variant)},
+                      {"base", to_string(r.base_verdict) + std::string(r.base_certain ? "" : "?")},
+                      {"outcome", r.refined->outcome},
+                      {"how", r.refined->how},
+                      {"step", r.refined->step}});
+    }
+    summary["episode_file"] = options.episode;
+    summary["model"] = options.model;
+    summary["episodes"] = n;
+    summary["coherent"] = coherent;
+    summary["outcomes"] = OrderedJson::object();
+    for (const char* k : kOutcomes) summary["outcomes"][k] = s.outcomes[k];
+    summary["classifications"] = s.classifications;
+    summary["rows"] = rows;
+    s.found = coherent == n;
+  }
+  write_output_dir(options.out, rule, [&](const std::filesystem::path& tmp) {
+    if (!options.all) {
+      write_three(tmp, written.front());
+      return;
+    }
+    for (int k = 0; k < n; ++k) {
+      write_three(tmp / ("episode-" + std::to_string(k)), written[static_cast<size_t>(k)]);
+    }
+    write_file_atomic(tmp / "summary.json", summary.dump(1) + "\n");
+    write_file_atomic(tmp / "summary.html", summary_html(options, summary));
+  });
+  if (options.all) return s;
+  const ExplanationResult& result = written.front().result;
   s.found = result.refined && result.refined->coherent;
   s.outcome = result.refined ? result.refined->outcome : "";
   s.verdict = to_string(result.refined ? result.refined->verdict : result.base_verdict);

@@ -1,8 +1,11 @@
 #pragma once
 // `cohex explain` (issue 9, item 5): reads one episode, composes and refines its explanation
 // with a trained classifier, and writes explanation.json, explanation.svg and
-// explanation.html into one folder, atomically.
+// explanation.html into one folder, atomically. With --all (issue 23, item 4) it does so for
+// every episode of the file, one sub-folder each, with a summary of the outcomes
+// (summary.json, summary.html) beside them.
 
+#include <map>
 #include <string>
 
 #include "explain/refine.h"
@@ -13,6 +16,7 @@ namespace cohex::explain {
 struct ExplainOptions {
   std::string episode;   // episode JSON (one object or an array, as `datagen --episodes`)
   int index = 0;         // which episode of the file (0-based)
+  bool all = false;      // every episode: --out/episode-K/ each, and summary.{json,html}
   std::string model;     // Hugging Face model folder with NLI label names
   std::string out;       // output folder (replaced atomically; core/output_dir.h rule)
   bool force = false;    // --force: replace a folder that is not a previous explain output
@@ -29,6 +33,8 @@ struct ExplainSummary {
   std::string preview;  // its first words (at most ~200 bytes), for the summary line
   std::string reason;   // why no coherent one was found (the template was presented)
   int classifications = 0;
+  int episodes = 1;                     // episodes explained (--all: the file's)
+  std::map<std::string, int> outcomes;  // Refined::outcome -> episodes (--all)
 };
 
 /// Runs the whole command. UserError (exit 2) on a bad episode file, index or model folder.
