@@ -145,6 +145,7 @@ cohex_tests(explain cohex_explain)
 # The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
 find_package(ZLIB REQUIRED)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
+target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
 cohex_tests(tests cohex_pipeline)
 
 # Install (issue 19): `cmake --install build --prefix DIR` puts the binary in DIR/bin, the

@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
   cohex::cli::add_experiment_command(app);
   cohex::cli::add_recipe_command(app);
   cohex::cli::add_quickstart_command(app);
+  cohex::cli::add_report_command(app);
   cohex::cli::add_bench_command(app);
 
   try {

@@ -23,6 +23,7 @@
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
+#include "pipeline/html_report.h"
 #include "train/options.h"
 #include "train/trainer.h"
 
@@ -32,18 +33,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // A folder name for a system: letters and digits kept, runs of anything else → '-'.
-std::string slug(const std::string& name) {
-  std::string out;
-  for (unsigned char c : name) {
-    if (std::isalnum(c)) {
-      out += static_cast<char>(std::tolower(c));
-    } else if (!out.empty() && out.back() != '-') {
-      out += '-';
-    }
-  }
-  while (!out.empty() && out.back() == '-') out.pop_back();
-  return out.empty() ? "system" : out;
-}
+std::string slug(const std::string& name) { return file_slug(name, "system"); }
 
 struct SplitPaths {
   std::string train, val, test;
@@ -655,6 +645,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   write_file_atomic(out_dir / "results.json", results_json(summary).dump(2) + "\n");
   write_run_info(out_dir.string(), options.command, summary.config, seeds.front());
   status("experiment: results in {}\n", (out_dir / "results.md").string());
+  write_report_beside(out_dir, "experiment");  // report.html (issue 20)
   return summary;
 }
 

@@ -19,6 +19,7 @@
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
 #include "pipeline/experiment.h"
+#include "pipeline/html_report.h"
 #include "train/model_init.h"
 #include "train/trainer.h"
 
@@ -401,6 +402,7 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
       write_file_atomic(tmp / "quickstart.json", summary.dump(2) + "\n");
       write_file_atomic(tmp / "quickstart.md", result.text);
       write_run_info(tmp.string(), options.command, Json::parse(resolved.dump()), config.seed);
+      write_report_beside(tmp, "quickstart");  // report.html (issue 20)
       // The trainer and the evaluator recorded where they wrote, which is the temporary folder:
       // every path is made the one it will have once renamed into place.
       relocate_recorded_paths(tmp, tmp.string(), out.string());

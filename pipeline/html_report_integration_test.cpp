@@ -1,0 +1,321 @@
+// `cohex report` in a real browser (issue 20): the tiny experiment (tests/testdata/
+// experiment-tiny.json, about 10 s) is run once for the whole suite; its report.html, written by
+// `cohex experiment` beside results.md, and `cohex report`'s own, with --svg-dir and --csv, are
+// then opened in headless Chromium (Debian's, as explain's test does). Each filter is set in the
+// page's address, the DOM dumped after the script ran, and its visible rows counted against
+// counts taken from the run folders themselves (test.csv, predictions.jsonl, report.json), not
+// from the page. Console errors are read from Chromium's log; a host resolver that resolves
+// nothing turns any network request into one. The screenshot is decoded with zlib
+// (explain/png_check.h) for its size and its number of distinct colours (a blank page has one).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <map>
+#include <regex>
+
+#include "core/file_util.h"
+#include "core/json_fields.h"
+#include "core/pair_record.h"
+#include "explain/png_check.h"
+#include "tests/testing.h"
+#include "tests/xml_check.h"
+
+namespace cohex {
+namespace {
+namespace fs = std::filesystem;
+using testing::run_cohex;
+using testing::shell_quote;
+
+constexpr char kDoctype[] = "<!DOCTYPE html>\n";
+constexpr char kByConfidence[] = "system=BERT&gold=C&sort=conf-desc";
+
+// The checker has no DTD support; the one declaration the page starts with is taken off.
+std::string xml_error_of_page(const std::string& html) {
+  if (html.rfind(kDoctype, 0) != 0) return "page does not start with <!DOCTYPE html>";
+  return testing::xml_well_formedness_error(html.substr(sizeof(kDoctype) - 1));
+}
+
+class HtmlReportIntegration : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
+        << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium)";
+    dir_ = new fs::path(testing::make_temp_dir("html-report-it"));
+    const fs::path config = testing::source_dir() / "tests/testdata/experiment-tiny.json";
+    testing::coexp_dir();
+    auto r = run_cohex("--threads 2 experiment " + shell_quote(config.string()) + " --models-dir " +
+                       shell_quote(testing::fixtures_dir().string()) + " --out " +
+                       shell_quote(exp().string()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    auto rep = run_cohex("report " + shell_quote(exp().string()) + " --out " +
+                         shell_quote(page().string()) + " --svg-dir " +
+                         shell_quote((*dir_ / "svg").string()) + " --csv " +
+                         shell_quote((*dir_ / "csv").string()));
+    ASSERT_EQ(rep.exit_code, 0) << rep.output;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+
+  static fs::path exp() { return *dir_ / "tiny"; }
+  static fs::path page() { return *dir_ / "report.html"; }
+
+  // Chromium on the page with `fragment` as its address's hash; returns the DOM after the script
+  // ran (or the screenshot's bytes with `screenshot`), and the log in `*log`.
+  static std::string chromium(const std::string& fragment, std::string* log, bool screenshot) {
+    static int n = 0;
+    const fs::path out = *dir_ / ("chromium-" + std::to_string(++n));
+    fs::create_directories(out);
+    const fs::path result = out / (screenshot ? "shot.png" : "dom.html");
+    const std::string url = "file://" + fs::absolute(page()).string() + "#" + fragment;
+    const std::string cmd =
+        "cd " + shell_quote(out.string()) + " && HOME=" + shell_quote(out.string()) +
+        " timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
+        "--no-first-run --disable-extensions --disable-background-networking "
+        "--host-resolver-rules='MAP * ~NOTFOUND' --enable-logging=stderr --v=0 "
+        "--user-data-dir=" +
+        shell_quote((out / "profile").string()) +
+        (screenshot ? " --window-size=1400,1000 --screenshot=" + shell_quote(result.string()) +
+                          " " + shell_quote(url) + " >/dev/null"
+                    : " --dump-dom " + shell_quote(url) + " >" + shell_quote(result.string())) +
+        " 2>" + shell_quote((out / "chromium.log").string());
+    const int rc = std::system(cmd.c_str());
+    *log = read_file(out / "chromium.log");
+    EXPECT_EQ(rc, 0) << "chromium failed: " << *log;
+    return fs::exists(result) ? read_file(result) : "";
+  }
+
+  // The <tr class="pair ..."> start tags of the dumped DOM, and those the script left visible.
+  struct Rows {
+    std::vector<std::string> all, visible;
+  };
+  static Rows rows_of(const std::string& dom) {
+    Rows r;
+    static const std::regex tag("<tr class=\"pair [^>]*>");
+    for (auto it = std::sregex_iterator(dom.begin(), dom.end(), tag); it != std::sregex_iterator();
+         ++it) {
+      r.all.push_back(it->str());
+      if (it->str().find(" hidden=") == std::string::npos) r.visible.push_back(it->str());
+    }
+    return r;
+  }
+
+  static std::string attr(const std::string& tag, const std::string& name) {
+    const size_t at = tag.find(" " + name + "=\"");
+    if (at == std::string::npos) return "";
+    const size_t start = at + name.size() + 3;
+    return tag.substr(start, tag.find('"', start) - start);
+  }
+
+  // The DOM after the script ran with `fragment` in the address, each loaded once (Chromium
+  // takes seconds a page); fails on console errors and on a script that did not finish.
+  static const std::string& dom(const std::string& fragment) {
+    static std::map<std::string, std::string> cache;
+    auto it = cache.find(fragment);
+    if (it != cache.end()) return it->second;
+    std::string log;
+    std::string d = chromium(fragment, &log, false);
+    EXPECT_NE(d.find("data-report-script=\"ready\""), std::string::npos)
+        << fragment << ": the script did not finish\n"
+        << log;
+    expect_clean_console(log, fragment);
+    return cache.emplace(fragment, std::move(d)).first->second;
+  }
+  static Rows filtered(const std::string& fragment) { return rows_of(dom(fragment)); }
+
+  static void expect_clean_console(const std::string& log, const std::string& what) {
+    for (const std::string& line : split_lines(log)) {
+      // Console messages (errors, uncaught exceptions, failed loads) are logged as CONSOLE.
+      EXPECT_EQ(line.find("CONSOLE"), std::string::npos) << what << ": " << line;
+      EXPECT_EQ(line.find("net::ERR"), std::string::npos) << what << ": " << line;
+    }
+  }
+
+  static const Json& system_json(const Json& results, const std::string& name) {
+    for (const Json& s : results.at("systems")) {
+      if (s.at("name") == name) return s;
+    }
+    throw std::runtime_error("no system " + name);
+  }
+
+  static void check_page_beside_results();
+  static void check_fetches_nothing();
+  static void check_tables_in_dom();
+  static void check_filters();
+  static void check_screenshot();
+
+  static fs::path* dir_;
+};
+
+fs::path* HtmlReportIntegration::dir_ = nullptr;
+
+void HtmlReportIntegration::check_page_beside_results() {
+  ASSERT_TRUE(fs::exists(exp() / "report.html"));
+  ASSERT_TRUE(fs::exists(exp() / "results.md"));
+  const std::string html = read_file(page());
+  // Built from the same files by the same binary: `cohex report` gives the same page.
+  EXPECT_EQ(read_file(exp() / "report.html"), html);
+  EXPECT_EQ(xml_error_of_page(html), "");
+  for (const fs::path& svg : fs::directory_iterator(*dir_ / "svg")) {
+    if (svg.extension() != ".svg") continue;
+    std::string root;
+    EXPECT_EQ(testing::xml_well_formedness_error(read_file(svg), &root), "") << svg;
+    EXPECT_EQ(root, "svg") << svg;
+  }
+  // Curves for the three fine-tuned systems, confusion matrices for the six that ran.
+  size_t curves = 0, confusion = 0;
+  for (const fs::path& f : fs::directory_iterator(*dir_ / "svg")) {
+    curves += f.filename().string().find("-curves-") != std::string::npos;
+    confusion += f.filename().string().find("-confusion-") != std::string::npos;
+  }
+  EXPECT_EQ(curves, 3u);
+  EXPECT_EQ(confusion, 6u);
+  // The CSV files: BERT's Table I cell over its two seeds, and a header for every prediction.
+  const std::string summary = read_file(*dir_ / "csv" / "summary.csv");
+  EXPECT_NE(summary.find("\ntiny-fixtures,BERT,all,364,2,"), std::string::npos) << summary;
+  const std::string pairs_csv = read_file(*dir_ / "csv" / "pairs.csv");
+  EXPECT_EQ(pairs_csv.rfind("experiment,system,seed,index,task_id,", 0), 0u);
+  EXPECT_NE(read_file(*dir_ / "csv" / "curves.csv").find(",BERT,1,val_macro_f1,"),
+            std::string::npos);
+}
+
+void HtmlReportIntegration::check_fetches_nothing() {
+  const std::string html = read_file(page());
+  // Nothing a browser would load: no src, no href but in-page anchors, no url() or @import, no
+  // URL in any attribute, the script or the style sheet. (Text may quote a URL, e.g. a skipped
+  // system's `git clone https://...` hint; text is never fetched.)
+  EXPECT_EQ(html.find(" src="), std::string::npos);
+  static const std::regex href(" href=\"([^\"]*)\"");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), href); it != std::sregex_iterator();
+       ++it) {
+    EXPECT_EQ((*it)[1].str().rfind("#", 0), 0u) << it->str();
+  }
+  static const std::regex attr_url("=\"[^\"]*(https?:|file:|//)[^\"]*\"");
+  EXPECT_FALSE(std::regex_search(html, attr_url));
+  const size_t script = html.find("<script>");
+  ASSERT_NE(script, std::string::npos);
+  const std::string code = html.substr(script, html.find("</script>") - script);
+  const size_t style = html.find("<style>");
+  const std::string css = html.substr(style, html.find("</style>") - style);
+  for (const char* bad : {"http", "fetch(", "XMLHttpRequest", "import", "url(", "src"}) {
+    EXPECT_EQ(code.find(bad), std::string::npos) << bad;
+    EXPECT_EQ(css.find(bad), std::string::npos) << bad;
+  }
+}
+
+// A filter hides rows only: every table and every row is still in the DOM.
+void HtmlReportIntegration::check_tables_in_dom() {
+  const std::string& d = dom(kByConfidence);
+  for (const char* id : {"exp1-all", "exp1-plan", "exp1-observation", "exp1-unseen", "exp1-triplet",
+                         "exp1-novel", "exp1-source-robofail", "exp1-source-counterfactual",
+                         "exp1-families", "exp1-runs", "pairs"}) {
+    EXPECT_NE(d.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+  }
+  for (const char* text : {"Table I ", "Table II ", "Table III ", "Table IV ", "Learning curves",
+                           "Confusion matrices", "example/not-downloaded", "Error browser"}) {
+    EXPECT_NE(d.find(text), std::string::npos) << text;
+  }
+  // 9 runs (2 zero-shot, 3 × 2 seeds, rules) × 364 pairs, in the page as written and after the
+  // script (which hides, never removes).
+  EXPECT_EQ(rows_of(read_file(page())).visible.size(), 9u * 364u);
+  EXPECT_EQ(rows_of(d).all.size(), 9u * 364u);
+}
+
+void HtmlReportIntegration::check_filters() {
+  const std::vector<PairRecord> test =
+      read_pairs_tsv(testing::coexp_dir() / "preprocessed" / "test.csv");
+  const Json results = read_json_file((exp() / "results.json").string());
+  size_t gold_c = 0, dropped_e = 0;
+  for (const PairRecord& p : test) {
+    gold_c += p.label == "C";
+    dropped_e += p.task_id.size() > 18 &&
+                 p.task_id.compare(p.task_id.size() - 18, 18, "-autogen_dropped_e") == 0;
+  }
+  ASSERT_GT(gold_c, 0u);
+  ASSERT_GT(dropped_e, 0u);
+
+  // System and gold label, ordered by confidence: BERT's two seeds' C pairs, highest first.
+  Rows r = filtered(kByConfidence);
+  ASSERT_EQ(r.visible.size(), 2 * gold_c);
+  double previous = 2.0;
+  for (const std::string& tag : r.visible) {
+    EXPECT_EQ(attr(tag, "data-system"), "BERT");
+    EXPECT_EQ(attr(tag, "data-gold"), "C");
+    const double conf = std::stod(attr(tag, "data-conf"));
+    EXPECT_LE(conf, previous);
+    previous = conf;
+  }
+
+  // Predicted label and misclassified only: the rule checker's E predictions of another label,
+  // counted from its predictions.jsonl against test.csv.
+  const fs::path rules_run = system_json(results, "Rules").at("runs").at(0).get<std::string>();
+  const std::vector<std::string> lines = split_lines(read_file(rules_run / "predictions.jsonl"));
+  size_t wrong_e = 0;
+  for (size_t i = 0; i < test.size(); ++i) {
+    const std::string predicted = parse_json(lines.at(i), "rules").at("label");
+    wrong_e += predicted == "E" && test[i].label != "E";
+  }
+  ASSERT_GT(wrong_e, 0u);
+  r = filtered("system=Rules&pred=E&errors=1");
+  EXPECT_EQ(r.visible.size(), wrong_e);
+
+  // Subset: `novel` as the evaluation counted it (results.json), times Ours' two seeds.
+  const long long novel =
+      system_json(results, "Ours").at("subsets").at("novel").at("n").get<long long>();
+  r = filtered("subset=novel&system=Ours");
+  EXPECT_EQ(r.visible.size(), static_cast<size_t>(2 * novel));
+
+  // Family over all nine runs, 100 rows a page: the second page holds the rest.
+  const std::string& d = dom("family=dropped_e&size=100&page=2");
+  r = rows_of(d);
+  ASSERT_GT(9 * dropped_e, 100u);
+  EXPECT_EQ(r.visible.size(), 9 * dropped_e - 100);
+  for (const std::string& tag : r.visible) EXPECT_EQ(attr(tag, "data-family"), "dropped_e");
+  EXPECT_NE(d.find(std::to_string(9 * dropped_e) + " of 3276 rows match; showing 101–" +
+                   std::to_string(9 * dropped_e)),
+            std::string::npos);
+  EXPECT_NE(d.find("page 2 of 2"), std::string::npos);
+}
+
+void HtmlReportIntegration::check_screenshot() {
+  std::string log;
+  const std::string png = chromium("", &log, true);
+  expect_clean_console(log, "screenshot");
+  ASSERT_GT(png.size(), 1000u) << log;
+  const auto info = explain::testing::decode_png(png);
+  ASSERT_EQ(info.error, "");
+  EXPECT_EQ(info.width, 1400u);
+  EXPECT_EQ(info.height, 1000u);
+  // Tables, coloured paper rows and text: far more than the single colour of a blank page.
+  EXPECT_GT(info.distinct_colours, 50u);
+  if (const char* keep = std::getenv("COHEX_KEEP_SCREENSHOT")) {
+    write_file_atomic(keep, png);
+  }
+}
+
+// One test, so that CTest (which runs every test in a process of its own) runs the tiny
+// experiment once for all of these checks.
+TEST_F(HtmlReportIntegration, TinyExperimentReportInChromium) {
+  {
+    SCOPED_TRACE("ExperimentWritesTheSameWellFormedPageBesideResults");
+    check_page_beside_results();
+  }
+  {
+    SCOPED_TRACE("PageFetchesNothing");
+    check_fetches_nothing();
+  }
+  {
+    SCOPED_TRACE("EveryTableIsInTheDom");
+    check_tables_in_dom();
+  }
+  {
+    SCOPED_TRACE("EachFilterNarrowsTheRowsToTheRightCount");
+    check_filters();
+  }
+  {
+    SCOPED_TRACE("ScreenshotIsDrawn");
+    check_screenshot();
+  }
+}
+
+}  // namespace
+}  // namespace cohex

@@ -1,0 +1,314 @@
+// `cohex report`'s reading and writing (issue 20) on a small experiment folder written here:
+// six test pairs, a fine-tuned system over two seeds with a training log, the rule checker and
+// a skipped system. No model runs and no browser; html_report_integration_test.cpp opens a real
+// experiment's page in Chromium.
+
+#include "pipeline/html_report.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "eval/predictions_file.h"
+#include "pipeline/aggregate.h"
+#include "pipeline/html_report_script.h"
+#include "tests/testing.h"
+#include "tests/xml_check.h"
+
+namespace cohex::pipeline {
+namespace {
+namespace fs = std::filesystem;
+
+std::vector<PairRecord> test_pairs() {
+  return {
+      {"boilWater-1", "boil water", "plan", "plan text, with a comma", "it was \"hot\"", "C"},
+      {"boilWater-1", "boil water", "observation", "obs <1>", "hyp & more", "E"},
+      {"makeSalad-x-autogen_dropped_e", "make salad", "plan", "p3", "h3", "N"},
+      {"makeSalad-x-autogen_dropped_e", "make salad", "observation", "p4", "h4", "E"},
+      {"cookEgg-y-autogen_blocking_c", "cook egg", "plan", "p5", "h5", "C"},
+      {"cookEgg-y-autogen_blocking_c", "cook egg", "observation", "p6", "h6", "N"},
+  };
+}
+
+// Two of the six pairs occur in training: "in train", not `novel`.
+std::vector<PairRecord> train_pairs() {
+  std::vector<PairRecord> t = test_pairs();
+  return {t[0], t[4], {"other", "water plant", "plan", "p9", "h9", "N"}};
+}
+
+struct Fixture {
+  fs::path dir;
+  std::vector<PairRecord> test = test_pairs();
+  std::vector<std::vector<Coherence>> seeds = {
+      {Coherence::kC, Coherence::kN, Coherence::kN, Coherence::kE, Coherence::kE, Coherence::kN},
+      {Coherence::kC, Coherence::kE, Coherence::kN, Coherence::kN, Coherence::kC, Coherence::kN}};
+  std::vector<Coherence> rules = {Coherence::kC, Coherence::kE, Coherence::kE,
+                                  Coherence::kE, Coherence::kC, Coherence::kN};
+  eval::EvalOptions options;
+
+  Fixture() {
+    dir = testing::make_temp_dir("html-report") / "exp";
+    write_pairs_tsv((dir / "data" / "test.csv").string(), test);
+    write_pairs_tsv((dir / "data" / "train.csv").string(), train_pairs());
+    options.unseen_task_types = {"make salad"};
+    options.training_pairs = eval::pair_keys(train_pairs());
+    OrderedJson systems = OrderedJson::array();
+    OrderedJson runs = OrderedJson::array();
+    for (size_t s = 0; s < seeds.size(); ++s) {
+      const fs::path run = dir / "runs" / "model" / ("seed-" + std::to_string(s));
+      std::vector<eval::PredictionRow> rows;
+      for (Coherence c : seeds[s]) {
+        eval::PredictionRow r;
+        r.label = c;
+        std::array<double, kNumCoherence> p{0.1, 0.1, 0.1};
+        p[static_cast<int>(c)] = 0.8 - 0.1 * static_cast<double>(rows.size());
+        r.probs = p;
+        rows.push_back(r);
+      }
+      write_eval(run, seeds[s], eval::format_predictions_jsonl(test, rows));
+      std::string log;
+      for (int step = 1; step <= 4; ++step) {
+        log += "{\"step\":" + std::to_string(step) + ",\"loss\":" + std::to_string(1.0 / step) +
+               ",\"lr\":0.001,\"examples_per_s\":100}\n";
+      }
+      log += "{\"eval\":\"val\",\"step\":4,\"macro_f1\":0.5}\n";
+      write_file_atomic(run / "train" / "train_log.jsonl", log);
+      write_file_atomic(run / "train" / "run_info.json",
+                        R"({"seed": 0, "config": {"train": {"seed": 0}}, )"
+                        R"("started_at": "2026-01-01T00:00:00Z"})");
+      write_file_atomic(run / "train" / "metrics.json", "{}");
+      runs.push_back(run.string());
+    }
+    systems.push_back({{"name", "Model"},
+                       {"mode", "fine-tune"},
+                       {"seeds", {0, 1}},
+                       {"runs", runs},
+                       {"bootstrap_samples", 50}});
+    std::vector<eval::PredictionRow> rows;
+    for (Coherence c : rules) {
+      eval::PredictionRow r;
+      r.label = c;
+      rows.push_back(r);
+    }
+    // The rule checker's predictions lie beside its eval/ folder, as `cohex experiment` puts them.
+    const fs::path rules_run = dir / "runs" / "rules" / "rules";
+    write_eval(rules_run, rules, "");
+    write_file_atomic(rules_run / "predictions.jsonl", eval::format_predictions_jsonl(test, rows));
+    systems.push_back(
+        {{"name", "Rules"}, {"mode", "rules"}, {"seeds", {0}}, {"runs", {rules_run.string()}}});
+    systems.push_back({{"name", "Absent"},
+                       {"mode", "zero-shot"},
+                       {"skipped", true},
+                       {"reason", "checkpoint not found: download it"}});
+    OrderedJson results = {{"name", "unit"},
+                           {"description", "a & b"},
+                           {"test", (dir / "data" / "test.csv").string()},
+                           {"systems", systems},
+                           {"unseen_task_types", {{"types", {"make salad"}}, {"from", "here"}}}};
+    write_file_atomic(dir / "results.json", results.dump(2));
+  }
+
+  void write_eval(const fs::path& run,
+                  const std::vector<Coherence>& predicted,
+                  const std::string& predictions) {
+    write_file_atomic(run / "eval" / "report.json",
+                      eval::report_json(eval::evaluate(test, predicted, options)).dump());
+    if (!predictions.empty()) write_file_atomic(run / "eval" / "predictions.jsonl", predictions);
+    write_file_atomic(run / "eval" / "run_info.json",
+                      R"({"config": {"train": [")" + (dir / "data" / "train.csv").string() +
+                          R"("]}, "started_at": "2026-01-01T00:00:00Z"})");
+  }
+};
+
+size_t count_of(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+TEST(HtmlReport, ReadsTheExperimentFolder) {
+  Fixture f;
+  const std::vector<ReportExperiment> e = load_report_folder(f.dir);
+  ASSERT_EQ(e.size(), 1u);
+  ASSERT_EQ(e[0].systems.size(), 3u);
+  EXPECT_EQ(e[0].bootstrap_samples, 50);
+  const ReportSystem& model = e[0].systems[0];
+  ASSERT_EQ(model.runs.size(), 2u);
+  EXPECT_EQ(model.runs[1].seed, 1);
+  EXPECT_EQ(model.runs[1].predicted, f.seeds[1]);
+  EXPECT_EQ(model.runs[0].loss.size(), 4u);
+  EXPECT_EQ(model.runs[0].val_f1.size(), 1u);
+  EXPECT_DOUBLE_EQ(model.runs[0].examples_per_s, 100.0);
+  ASSERT_TRUE(model.runs[0].probs[0].has_value());
+  EXPECT_FALSE(e[0].systems[1].runs[0].probs[0].has_value());
+  EXPECT_EQ(e[0].systems[1].runs[0].predicted, f.rules);
+  EXPECT_TRUE(e[0].systems[2].skipped);
+  // in_train from the evaluation's own reference; family and source from the task id.
+  ASSERT_EQ(e[0].test.size(), 6u);
+  EXPECT_TRUE(e[0].test[0].in_train);
+  EXPECT_FALSE(e[0].test[1].in_train);
+  EXPECT_TRUE(e[0].test[4].in_train);
+  EXPECT_EQ(e[0].test[2].family, "dropped_e");
+  EXPECT_EQ(e[0].test[2].source, "counterfactual");
+  EXPECT_EQ(e[0].test[0].source, "robofail");
+  EXPECT_TRUE(e[0].test[3].unseen);
+  EXPECT_FALSE(e[0].test[4].unseen);
+}
+
+TEST(HtmlReport, PageIsWellFormedAndHoldsEveryRow) {
+  Fixture f;
+  const std::string html = html_report(load_report_folder(f.dir), kDefaultPageSize);
+  ASSERT_EQ(html.rfind("<!DOCTYPE html>\n", 0), 0u);
+  EXPECT_EQ(testing::xml_well_formedness_error(html.substr(16)), "");
+  // 3 runs × 6 pairs, in the HTML itself (readable with scripts off); escaped text.
+  EXPECT_EQ(count_of(html, "<tr class=\"pair "), 18u);
+  EXPECT_NE(html.find("hyp &amp; more"), std::string::npos);
+  EXPECT_NE(html.find("obs &lt;1&gt;"), std::string::npos);
+  EXPECT_EQ(html.find("http"), std::string::npos);
+  // Subset membership per row: the dropped_e plan pair is unseen, novel and counterfactual.
+  EXPECT_NE(html.find("data-subsets=\" all plan unseen novel source:counterfactual "
+                      "family:dropped_e \""),
+            std::string::npos);
+  for (const char* id : {"exp1-all", "exp1-plan", "exp1-observation", "exp1-unseen", "exp1-triplet",
+                         "exp1-novel", "exp1-families", "exp1-runs"}) {
+    EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
+  }
+  EXPECT_NE(html.find("checkpoint not found: download it"), std::string::npos);
+  // Curves for the trained system only; confusion matrices for both that ran.
+  EXPECT_EQ(count_of(html, "learning curves</text>"), 1u);
+  EXPECT_EQ(count_of(html, "confusion matrix on all test pairs"), 2u);
+}
+
+TEST(HtmlReport, CellsAreMeanAndSdOverSeedsWithTheExperimentsCi) {
+  Fixture f;
+  const std::vector<ReportExperiment> e = load_report_folder(f.dir);
+  const std::string html = html_report(e, kDefaultPageSize);
+  std::vector<double> macro;
+  std::vector<std::vector<Coherence>> runs;
+  for (const auto& p : f.seeds) {
+    macro.push_back(eval::evaluate(f.test, p, f.options).macro_f1());
+    runs.push_back(p);
+  }
+  const MeanStd ms = mean_std(macro);
+  ASSERT_GT(ms.std, 0.0);
+  EXPECT_NE(html.find(fmt::format("<b>{:.2f} ± {:.2f}</b>", ms.mean, ms.std)), std::string::npos);
+  // Table I's CI is results.json's (aggregate.h's bootstrap, same resamples).
+  std::vector<Coherence> gold;
+  for (const auto& p : f.test) gold.push_back(*parse_coherence(p.label));
+  const auto ci = bootstrap_macro_f1(gold, runs, 50);
+  EXPECT_NE(html.find(fmt::format("[{:.2f}, {:.2f}]", ci.first, ci.second)), std::string::npos);
+  // The paper's Table I rows sit beside ours; its Table IV rows do not (other unseen types).
+  EXPECT_EQ(count_of(html, "<tr class=\"paper\">"), 5u + 3u + 3u);
+}
+
+TEST(HtmlReport, ChartsAndCsvFiles) {
+  Fixture f;
+  const std::vector<ReportExperiment> e = load_report_folder(f.dir);
+  const std::vector<ReportChart> charts = report_charts(e[0], 0);
+  ASSERT_EQ(charts.size(), 1u + 1u + 1u + 2u);  // curves, classes, families, 2 confusion
+  for (const ReportChart& c : charts) {
+    std::string root;
+    EXPECT_EQ(testing::xml_well_formedness_error(c.svg, &root), "") << c.file;
+    EXPECT_EQ(root, "svg");
+  }
+  EXPECT_EQ(charts[0].file, "1-unit-curves-model.svg");
+  const std::vector<ReportCsv> csv = report_csvs(e);
+  ASSERT_EQ(csv.size(), 4u);
+  EXPECT_EQ(csv[3].file, "pairs.csv");
+  // A header and 18 rows; a field with a comma or quote is quoted, quotes doubled.
+  EXPECT_EQ(count_of(csv[3].content, "\n"), 19u);
+  EXPECT_NE(csv[3].content.find("\"plan text, with a comma\",\"it was \"\"hot\"\"\""),
+            std::string::npos);
+  EXPECT_EQ(count_of(csv[2].content, ",Model,0,loss,"), 4u);
+}
+
+TEST(HtmlReport, WritesThePageAndTheFoldersUnderTheOutputRule) {
+  Fixture f;
+  const fs::path out = f.dir.parent_path() / "out";
+  HtmlReportOptions o;
+  o.dirs = {f.dir.string()};
+  o.out = (out / "report.html").string();
+  o.svg_dir = (out / "svg").string();
+  o.csv_dir = (out / "csv").string();
+  EXPECT_EQ(write_html_report(o), 1u);
+  EXPECT_TRUE(fs::exists(out / "report.html"));
+  EXPECT_TRUE(fs::exists(out / "svg" / "1-unit-f1-per-class.svg"));
+  EXPECT_TRUE(fs::exists(out / "csv" / "tables.csv"));
+  // Written again: the folders are report's own output and are replaced.
+  EXPECT_EQ(write_html_report(o), 1u);
+  // A folder holding something else is refused unless --force.
+  write_file_atomic(out / "mine" / "notes.txt", "mine");
+  o.svg_dir = (out / "mine").string();
+  EXPECT_NE(testing::user_error_of([&] { write_html_report(o); }).find("mine"), std::string::npos);
+  o.force = true;
+  EXPECT_EQ(write_html_report(o), 1u);
+}
+
+TEST(HtmlReport, BadInputNamesTheFileAndField) {
+  Fixture f;
+  const fs::path pred = f.dir / "runs" / "model" / "seed-1" / "eval" / "predictions.jsonl";
+  std::string text = read_file(pred);
+  write_file_atomic(pred, text.substr(0, text.rfind('\n', text.size() - 2) + 1));  // one short
+  std::string error = testing::user_error_of([&] { load_report_folder(f.dir); });
+  EXPECT_NE(error.find(pred.string()), std::string::npos) << error;
+  EXPECT_NE(error.find("5 predictions but the test split has 6"), std::string::npos) << error;
+  write_file_atomic(pred, text + "{\"label\": \"X\"}\n");
+  error = testing::user_error_of([&] { load_report_folder(f.dir); });
+  EXPECT_NE(error.find("line 7"), std::string::npos) << error;
+
+  write_file_atomic(f.dir / "results.json", R"({"name": "x"})");
+  error = testing::user_error_of([&] { load_report_folder(f.dir); });
+  EXPECT_NE(error.find("results.json"), std::string::npos) << error;
+  EXPECT_NE(error.find("\"systems\""), std::string::npos) << error;
+  error = testing::user_error_of([&] { load_report_folder(f.dir / "runs"); });
+  EXPECT_NE(error.find("neither an experiment folder"), std::string::npos) << error;
+}
+
+// A quickstart folder: one experiment per track, the model's run and the majority baseline
+// (baseline.json: its label and report, no predictions file) as its rows.
+TEST(HtmlReport, ReadsAQuickstartFolder) {
+  Fixture f;
+  const fs::path q = f.dir.parent_path() / "quickstart";
+  const fs::path track = q / "generated";
+  fs::create_directories(track);
+  fs::copy(f.dir / "data", track / "data");
+  fs::copy(f.dir / "runs" / "model" / "seed-0", track, fs::copy_options::recursive);
+  eval::EvalOptions o = f.options;
+  o.training_pairs.reset();
+  const std::vector<Coherence> all_n(f.test.size(), Coherence::kN);
+  write_file_atomic(
+      track / "baseline.json",
+      OrderedJson{{"label", "N"}, {"report", eval::report_json(eval::evaluate(f.test, all_n, o))}}
+          .dump());
+  write_file_atomic(q / "quickstart.json",
+                    R"({"tracks": [{"name": "generated"}], "resolved": {"config": )"
+                    R"({"description": "d", "unseen_task_types": ["make salad"]}}})");
+  const std::vector<ReportExperiment> e = load_report_folder(q);
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].name, "quickstart / generated");
+  ASSERT_EQ(e[0].systems.size(), 2u);
+  EXPECT_EQ(e[0].systems[0].runs.at(0).predicted, f.seeds[0]);
+  EXPECT_EQ(e[0].systems[0].runs.at(0).loss.size(), 4u);
+  EXPECT_EQ(e[0].systems[1].name, "majority class (N)");
+  EXPECT_EQ(e[0].systems[1].runs.at(0).predicted, all_n);
+  EXPECT_TRUE(e[0].test.at(3).unseen);
+  const std::string html = html_report(e, kDefaultPageSize);
+  EXPECT_EQ(testing::xml_well_formedness_error(html.substr(16)), "");
+  EXPECT_EQ(count_of(html, "<tr class=\"pair "), 12u);
+  // The baseline has no `novel` subset: its row says so rather than showing zeros.
+  EXPECT_NE(html.find("<tr><td>majority class (N)</td><td>–</td>"), std::string::npos);
+}
+
+TEST(HtmlReport, InlineScriptAndStyleStayValidXml) {
+  // No CDATA: the inline script and style sheet must hold neither '<' nor '&'.
+  for (const char* text : {kReportScript, kReportCss}) {
+    EXPECT_EQ(std::string(text).find_first_of("<&"), std::string::npos);
+    EXPECT_EQ(std::string(text).find("]]>"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace cohex::pipeline
