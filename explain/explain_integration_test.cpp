@@ -2,7 +2,8 @@
 // deberta-v3-tiny fixture, each result is a refined explanation that the model itself (checked
 // again through `cohex predict`) classifies ⊨, or the template presented as the fallback with
 // an explicit reason why nothing coherent was found (issue 23); bad input exits 2; and
-// explanation.html renders in headless Chromium to a non-blank screenshot while explanation.svg is
+// explanation.html fits 800, 1000 and 1400 px in headless Chromium with no text or table clipped
+// (measured in the page), renders to a non-blank screenshot, and it and explanation.svg are
 // well-formed XML.
 
 #include <gtest/gtest.h>
@@ -271,26 +272,135 @@ TEST(ExplainIntegration, BadInputExitsTwo) {
   }
 }
 
-// Chromium comes with scripts/bootstrap.sh, so a missing browser is a failure, not a skip.
-TEST(ExplainIntegration, HtmlRendersInHeadlessChromium) {
+// Measures, in the page itself, every piece of text (its box, or its <text> element's in an
+// SVG) against the viewport and against every ancestor box that clips (overflow not visible),
+// each SVG's drawn size against its own (so a shrunk figure fails), the table against its
+// scroll box, and the page's sideways scroll; writes what fails into <pre id="cohex-check">
+// for --dump-dom.
+const char* const kMeasureScript = R"js(<script>
+(function () {
+  var W = document.documentElement.clientWidth, fails = [], n = 0;
+  function outside(r, c) {
+    return r.left < c.left - 0.5 || r.right > c.right + 0.5 || r.top < c.top - 0.5 ||
+        r.bottom > c.bottom + 0.5;
+  }
+  var walk = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT), t;
+  while ((t = walk.nextNode())) {
+    var el = t.parentElement;
+    if (!t.textContent.trim() || el.closest('script,style,title')) continue;
+    var r;
+    if (el.closest('svg')) {
+      r = el.closest('text').getBoundingClientRect();
+    } else {
+      var range = document.createRange();
+      range.selectNodeContents(t);
+      r = range.getBoundingClientRect();
+    }
+    if (r.width == 0 && r.height == 0) continue;
+    n++;
+    var bad = r.left < -0.5 || r.right > W + 0.5;
+    for (var p = el.parentElement; p; p = p.parentElement) {
+      var cs = getComputedStyle(p);
+      if ((cs.overflowX != 'visible' || cs.overflowY != 'visible') && p != document.body &&
+          outside(r, p.getBoundingClientRect())) bad = true;
+    }
+    if (bad) fails.push('clipped: ' + t.textContent.trim().slice(0, 50) + ' [' +
+                        Math.round(r.left) + ', ' + Math.round(r.right) + ']');
+  }
+  document.querySelectorAll('svg[viewBox]').forEach(function (s) {
+    var w = parseFloat(s.getAttribute('width')), r = s.getBoundingClientRect();
+    if (Math.abs(r.width - w) > 0.5) fails.push('svg drawn at ' + (r.width / w).toFixed(2));
+  });
+  document.querySelectorAll('table').forEach(function (tb) {
+    var r = tb.getBoundingClientRect();
+    if (outside(r, tb.parentElement.getBoundingClientRect()) || r.right > W + 0.5)
+      fails.push('table cut off at ' + Math.round(r.right));
+  });
+  if (document.documentElement.scrollWidth > W)
+    fails.push('page scrolls sideways: ' + document.documentElement.scrollWidth);
+  var pre = document.createElement('pre');
+  pre.id = 'cohex-check';
+  pre.textContent = 'viewport ' + W + ' texts ' + n + '\n' + fails.join('\n');
+  document.body.appendChild(pre);
+})();
+</script>
+)js";
+
+std::string chromium(const fs::path& dir, const std::string& args, const fs::path& page) {
+  return "cd " + shell_quote(dir.string()) + " && HOME=" + shell_quote(dir.string()) +
+         " timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
+         "--user-data-dir=" +
+         shell_quote((dir / "profile").string()) + " " + args + " " +
+         shell_quote("file://" + fs::absolute(page).string());
+}
+
+// The episode whose plan has the longest step text, so that wrapping is exercised.
+int longest_step_episode() {
+  Json episodes = read_json_file(episodes_file().string());
+  size_t best = 0, longest = 0;
+  for (size_t k = 0; k < episodes.size(); ++k) {
+    for (const auto& s : episodes[k]["plan"]) {
+      size_t len = s["text"].get<std::string>().size();
+      if (len > longest) {
+        longest = len;
+        best = k;
+      }
+    }
+  }
+  return static_cast<int>(best);
+}
+
+// Chromium comes with scripts/bootstrap.sh, so a missing browser is a failure, not a skip. One
+// explain run (the fallback path: the longest texts and most classifications), measured at
+// 800, 1000 and 1400 px (issue 23, item 3), and a screenshot at 1400.
+TEST(ExplainIntegration, HtmlFitsEveryWidthInHeadlessChromium) {
   ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
       << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium)";
   fs::path dir = testing::make_temp_dir("explain-chromium");
-  auto r = explain(0, dir / "out");
+  const int index = longest_step_episode();
+  const fs::path model = relabelled_model("neutral");
+  auto r = explain(index, dir / "out", model);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   std::string svg = read_file(dir / "out" / "explanation.svg");
   std::string root;
   EXPECT_EQ(testing::xml_well_formedness_error(svg, &root), "");
   EXPECT_EQ(root, "svg");
+  std::string html = read_file(dir / "out" / "explanation.html");
+  // Well-formed XML after the HTML doctype.
+  EXPECT_EQ(testing::xml_well_formedness_error(html.substr(html.find('\n') + 1), &root), "");
+  EXPECT_EQ(root, "html");
+  // The header names the model, the episode file and the index; step texts are whole.
+  EXPECT_NE(html.find("episode file " + episodes_file().string()), std::string::npos);
+  EXPECT_NE(html.find("index " + std::to_string(index)), std::string::npos);
+  EXPECT_NE(html.find("model " + model.string()), std::string::npos);
+  EXPECT_EQ(svg.find("…"), std::string::npos);
+  // A copy of the page that measures itself.
+  fs::path page = dir / "measured.html";
+  write_file_atomic(page,
+                    html.substr(0, html.rfind("</body>")) + kMeasureScript + "</body>\n</html>\n");
+  for (int width : {800, 1000, 1400}) {
+    SCOPED_TRACE("width " + std::to_string(width));
+    fs::path dom = dir / ("dom-" + std::to_string(width) + ".html");
+    std::string cmd =
+        chromium(dir, "--dump-dom --window-size=" + std::to_string(width) + ",1000", page) + " >" +
+        shell_quote(dom.string()) + " 2>" + shell_quote((dir / "chromium.log").string());
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << read_file(dir / "chromium.log");
+    std::string out = read_file(dom);
+    size_t at = out.find("<pre id=\"cohex-check\">");
+    ASSERT_NE(at, std::string::npos) << "the measuring script did not run";
+    at += 22;
+    std::string report = out.substr(at, out.find("</pre>", at) - at);
+    std::cout << "[ explain ] " << width << " px: " << report.substr(0, report.find('\n')) << "\n";
+    std::string first = "viewport " + std::to_string(width) + " texts ";
+    ASSERT_EQ(report.rfind(first, 0), 0u) << report;
+    EXPECT_GT(std::stoi(report.substr(first.size())), 60) << report;  // the page was measured
+    EXPECT_EQ(report.substr(report.find('\n') + 1), "") << "at " << width << " px";
+  }
   fs::path png = dir / "shot.png";
   std::string cmd =
-      "cd " + shell_quote(dir.string()) + " && HOME=" + shell_quote(dir.string()) +
-      " timeout 120 chromium --headless --no-sandbox --disable-gpu "
-      "--hide-scrollbars --user-data-dir=" +
-      shell_quote((dir / "profile").string()) + " --screenshot=" + shell_quote(png.string()) +
-      " --window-size=1400,900 " +
-      shell_quote("file://" + fs::absolute(dir / "out" / "explanation.html").string()) + " >" +
-      shell_quote((dir / "chromium.log").string()) + " 2>&1";
+      chromium(dir, "--screenshot=" + shell_quote(png.string()) + " --window-size=1400,900",
+               dir / "out" / "explanation.html") +
+      " >" + shell_quote((dir / "chromium.log").string()) + " 2>&1";
   int rc = std::system(cmd.c_str());
   ASSERT_EQ(rc, 0) << "chromium failed: " << read_file(dir / "chromium.log");
   ASSERT_TRUE(fs::exists(png)) << read_file(dir / "chromium.log");

@@ -353,32 +353,5 @@ TEST(RefineTest, AVerdictBelowTheMarginIsUncertain) {
   EXPECT_THROW(explain_episode(ep, cls, lenient), UserError);
 }
 
-TEST(RenderTest, SubGraphBoxesDoNotOverlapAndTextWraps) {
-  Episode ep = testdata::sample_episode();
-  for (int step = 0; step <= 4; ++step) {
-    SubGraph sg = observation_subgraph(ep, step);
-    auto boxes = layout_subgraph(ep.after[static_cast<size_t>(step)], sg);
-    ASSERT_EQ(boxes.size(), sg.nodes.size());
-    for (size_t a = 0; a < boxes.size(); ++a) {
-      for (size_t b = a + 1; b < boxes.size(); ++b) {
-        EXPECT_FALSE(boxes_overlap(boxes[a], boxes[b])) << boxes[a].id << " / " << boxes[b].id;
-      }
-    }
-  }
-  // The egg rests on the pot, which rests on the burner: three layers, top down.
-  SubGraph sg = observation_subgraph(ep, 4);
-  auto boxes = layout_subgraph(ep.after[4], sg);
-  auto y_of = [&](const std::string& id) {
-    for (const auto& b : boxes) {
-      if (b.id == id) return b.y;
-    }
-    return -1.0;
-  };
-  EXPECT_LT(y_of("Egg"), y_of("Pot"));
-  EXPECT_LT(y_of("Pot"), y_of("StoveBurner-1"));
-  auto lines = wrap_text("one two three four five six", 9);
-  EXPECT_EQ(lines, (std::vector<std::string>{"one two", "three", "four five", "six"}));
-}
-
 }  // namespace
 }  // namespace cohex::explain

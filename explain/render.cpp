@@ -1,10 +1,7 @@
 #include "explain/render.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <map>
-#include <set>
 
 #include "eval/svg.h"
 
@@ -15,22 +12,11 @@ namespace {
 using eval::xml_escape;
 
 const char* const kFont = "DejaVu Sans, Verdana, Arial, sans-serif";
-constexpr double kTimelineWidth = 400;  // left panel
-constexpr double kRowHeight = 22;       // one plan step
-constexpr double kLevelGap = 70;        // vertical room between layers (edge labels)
+constexpr double kTimelineWidth = 400;  // left panel of the SVG
+constexpr double kStepTextX = 96;       // where a step's text starts in the timeline
+constexpr double kLineHeight = 15;      // one line of a step's text
 constexpr double kMargin = 20;
-
-size_t utf8_length(const std::string& s) {
-  size_t n = 0;
-  for (unsigned char c : s) n += (c & 0xC0) != 0x80;
-  return n;
-}
-
-// A conservative width estimate: DejaVu Sans, the font Debian's Chromium falls back to, is
-// about 0.6 em wide per character on average; bold a little more.
-double text_width(const std::string& s, double size, bool bold = false) {
-  return static_cast<double>(utf8_length(s)) * size * (bold ? 0.66 : 0.6);
-}
+constexpr double kMinWidth = 1000;  // of the standalone SVG
 
 std::string num(double v) {
   char buf[32];
@@ -68,351 +54,108 @@ std::string rect_el(double x, double y, double w, double h, const std::string& e
          num(h) + "\" " + extra + "/>\n";
 }
 
-bool is_support(datagen::Relation r) {
-  return r == datagen::Relation::kInside || r == datagen::Relation::kOnTop;
+std::string path_d(const EdgeRoute& r) {
+  std::string d;
+  for (size_t k = 0; k < r.path.size(); ++k) {
+    d += (k == 0 ? "M " : " L ") + num(r.path[k].x) + " " + num(r.path[k].y);
+  }
+  return d;
 }
 
-std::string relation_label(datagen::Relation r) {
-  switch (r) {
-    case datagen::Relation::kInside:
-      return "inside";
-    case datagen::Relation::kOnTop:
-      return "on top of";
-    case datagen::Relation::kLeftOf:
-      return "left of";
-    case datagen::Relation::kRightOf:
-      return "right of";
-    case datagen::Relation::kBeside:
-      return "beside";
-  }
-  return "";
-}
+const char* const kMarkers =
+    "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"7\" "
+    "markerHeight=\"7\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#455a64\"/>"
+    "</marker><marker id=\"arrow-s\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
+    "markerWidth=\"7\" markerHeight=\"7\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
+    "fill=\"#6a7fdb\"/></marker></defs>\n";
 
-std::vector<std::string> node_states(const SceneGraph& g,
-                                     const std::string& id,
-                                     const SubGraph& sub) {
-  if (id == datagen::kGripperId && sub.held.empty()) return {"empty"};
-  const GraphNode* n = g.find(id);
-  return n ? n->states : std::vector<std::string>{};
-}
+const char* const kSupportStyle =
+    "fill=\"none\" stroke=\"#455a64\" stroke-width=\"1.6\" marker-end=\"url(#arrow)\"";
+const char* const kSpatialStyle =
+    "fill=\"none\" stroke=\"#6a7fdb\" stroke-width=\"1.4\" stroke-dasharray=\"5 3\" "
+    "marker-end=\"url(#arrow-s)\"";
 
-std::string node_name(const SceneGraph& g, const std::string& id) {
-  const GraphNode* n = g.find(id);
-  return n ? n->name : id;
-}
-
-// The support edges drawn: in/on edges between shown nodes, without those implied by nesting
-// (X on Y, Y in Z makes "X in Z" redundant in a picture that shows both).
-std::vector<datagen::GraphEdge> drawn_support(const SubGraph& sub, int* hidden) {
-  std::vector<datagen::GraphEdge> sup;
-  for (const auto& e : sub.edges) {
-    if (is_support(e.relation)) sup.push_back(e);
-  }
-  std::vector<datagen::GraphEdge> out;
-  for (const auto& e : sup) {
-    bool implied = false;
-    for (const auto& a : sup) {
-      if (a.source != e.source || a.target == e.target) continue;
-      for (const auto& b : sup) implied = implied || (b.source == a.target && b.target == e.target);
-    }
-    if (implied) {
-      ++*hidden;
-    } else {
-      out.push_back(e);
-    }
-  }
-  return out;
-}
-
-}  // namespace
-
-bool boxes_overlap(const NodeBox& a, const NodeBox& b) {
-  return a.x < b.x + b.w && b.x < a.x + a.w && a.y < b.y + b.h && b.y < a.y + a.h;
-}
-
-std::vector<std::string> wrap_text(const std::string& text, int max_chars) {
-  std::vector<std::string> lines;
-  std::string line;
-  size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find(' ', start);
-    if (end == std::string::npos) end = text.size();
-    std::string word = text.substr(start, end - start);
-    start = end + 1;
-    if (word.empty()) continue;
-    if (!line.empty() && static_cast<int>(utf8_length(line) + 1 + utf8_length(word)) > max_chars) {
-      lines.push_back(line);
-      line.clear();
-    }
-    line += (line.empty() ? "" : " ") + word;
-  }
-  if (!line.empty()) lines.push_back(line);
-  return lines;
-}
-
-std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, double gap) {
-  int hidden = 0;
-  const std::vector<datagen::GraphEdge> sup = drawn_support(sub, &hidden);
-  std::map<std::string, int> level;
-  for (const auto& id : sub.nodes) level[id] = 0;
-  // Longest-path layering: what rests on or in something sits one layer above it.
-  for (size_t round = 0; round < sub.nodes.size(); ++round) {
-    for (const auto& e : sup) {
-      if (level.count(e.source) && level.count(e.target)) {
-        level[e.source] = std::max(level[e.source], level[e.target] + 1);
-      }
-    }
-  }
-  // A vertex that only a spatial edge links to the rest (a tomato left of the bread, whose own
-  // support the filter left out) goes into its partner's layer, beside it, so that the edge
-  // is a short horizontal line rather than a diagonal across other edges.
-  std::map<std::string, std::string> partner;
-  auto in_support = [&](const std::string& id) {
-    for (const auto& e : sup) {
-      if (e.source == id || e.target == id) return true;
-    }
-    return false;
-  };
-  for (const auto& e : sub.edges) {
-    if (is_support(e.relation) || !level.count(e.source) || !level.count(e.target)) continue;
-    for (const auto& [x, y] : {std::pair(e.source, e.target), std::pair(e.target, e.source)}) {
-      if (!in_support(x) && in_support(y) && !partner.count(x)) {
-        partner[x] = y;
-        level[x] = level[y];
-      }
-    }
-  }
-  std::map<std::string, NodeBox> boxes;
-  int max_level = 0;
-  for (const auto& id : sub.nodes) {
-    NodeBox b;
-    b.id = id;
-    b.level = level[id];
-    max_level = std::max(max_level, b.level);
-    double w = text_width(node_name(g, id), 13, true);
-    auto states = node_states(g, id, sub);
-    for (const auto& s : states) w = std::max(w, text_width(s, 11));
-    b.w = std::max(90.0, w + 20);
-    b.h = 26 + 14.0 * static_cast<double>(states.size());
-    boxes[id] = b;
-  }
-  auto spatial_between = [&](const std::string& a, const std::string& b) -> double {
-    for (const auto& e : sub.edges) {
-      if (is_support(e.relation)) continue;
-      if ((e.source == a && e.target == b) || (e.source == b && e.target == a)) {
-        return text_width(relation_label(e.relation), 11) + 24;
-      }
-    }
-    return 0;
-  };
-  // Rows from the top (highest layer) down; row heights are their tallest box.
-  std::vector<double> row_y(static_cast<size_t>(max_level) + 1, 0);
-  double y = 0;
-  for (int l = max_level; l >= 0; --l) {
-    row_y[static_cast<size_t>(l)] = y;
-    double h = 0;
-    for (const auto& id : sub.nodes) {
-      if (boxes[id].level == l) h = std::max(h, boxes[id].h);
-    }
-    y += h + kLevelGap;
-  }
-  std::vector<NodeBox> out;
-  for (int l = 0; l <= max_level; ++l) {
-    // Order: layer 0 as the graph lists it; higher layers by the position of what they rest
-    // on, so that edges stay short and do not cross.
-    std::vector<std::pair<double, std::string>> row;
-    double next = 0;
-    for (const auto& id : sub.nodes) {
-      if (boxes[id].level != l) continue;
-      double want = next, n = 0, sum = 0;
-      for (const auto& e : sup) {
-        if (e.source != id) continue;
-        for (const auto& placed : out) {
-          if (placed.id == e.target) {
-            sum += placed.x + placed.w / 2;
-            ++n;
-          }
-        }
-      }
-      if (n > 0) want = sum / n;
-      row.push_back({want, id});
-      next += 1;
-    }
-    for (auto& [want, id] : row) {
-      auto it = partner.find(id);
-      if (it == partner.end()) continue;
-      for (const auto& [w, other] : row) {
-        if (other == it->second) want = w + 1e-3;  // right after its partner
-      }
-    }
-    if (l > 0) {
-      std::stable_sort(row.begin(), row.end(),
-                       [](const auto& a, const auto& b) { return a.first < b.first; });
-    }
-    double right = -1e9;
-    std::string prev;
-    for (const auto& [want, id] : row) {
-      NodeBox b = boxes[id];
-      double g_min = prev.empty() ? 0 : std::max(gap, spatial_between(prev, id));
-      double x = l == 0 ? (prev.empty() ? 0 : right + g_min) : want - b.w / 2;
-      if (!prev.empty()) x = std::max(x, right + g_min);
-      b.x = x;
-      b.y = row_y[static_cast<size_t>(l)];
-      right = b.x + b.w;
-      prev = id;
-      out.push_back(b);
-    }
-  }
-  double min_x = 0;
-  for (const auto& b : out) min_x = std::min(min_x, b.x);
-  for (auto& b : out) b.x -= min_x;
-  return out;
-}
-
-namespace {
-
-struct Rect {
-  double x, y, w, h;
-  bool overlaps(const Rect& o) const {
-    return x < o.x + o.w && o.x < x + w && y < o.y + o.h && o.y < y + h;
-  }
+struct BoxColours {
+  const char* fill;
+  const char* stroke;
 };
 
-// Draws the sub-graph at (x0, y0); returns the SVG and sets the bottom-right extent.
-std::string subgraph_svg(const SceneGraph& g,
-                         const SubGraph& sub,
-                         double x0,
-                         double y0,
-                         double* width,
-                         double* height,
-                         double* above) {
-  std::vector<NodeBox> boxes = layout_subgraph(g, sub);
-  std::map<std::string, NodeBox> at;
-  double w = 0, h = 0;
-  for (auto& b : boxes) {
-    b.x += x0;
-    b.y += y0;
-    at[b.id] = b;
-    w = std::max(w, b.x + b.w - x0);
-    h = std::max(h, b.y + b.h - y0);
-  }
-  std::vector<Rect> taken;
-  for (const auto& b : boxes) taken.push_back({b.x, b.y, b.w, b.h});
-  std::string edges_svg, labels_svg;
-  auto place_label = [&](const std::string& label,
-                         const std::vector<std::pair<double, double>>& spots) {
-    double lw = text_width(label, 11) + 8, lh = 15;
-    Rect r{spots[0].first - lw / 2, spots[0].second - lh / 2, lw, lh};
-    for (const auto& [cx, cy] : spots) {
-      Rect c{cx - lw / 2, cy - lh / 2, lw, lh};
-      bool clash = false;
-      for (const auto& t : taken) clash = clash || c.overlaps(t);
-      if (!clash) {
-        r = c;
-        break;
-      }
-    }
-    taken.push_back(r);
-    labels_svg += rect_el(r.x, r.y, r.w, r.h, "rx=\"3\" fill=\"#ffffff\" fill-opacity=\"0.92\"");
-    labels_svg += text_el(r.x + r.w / 2, r.y + 11.5, label, 11,
-                          "text-anchor=\"middle\" fill=\"#37474f\" font-style=\"italic\"");
+BoxColours colours(bool gripper, bool argument) {
+  if (gripper) return {"#fff8e1", "#f9a825"};
+  if (argument) return {"#e8f5e9", "#2e7d32"};
+  return {"#f5f5f5", "#9e9e9e"};
+}
+
+std::string box_el(double x, double y, double w, double h, bool gripper, bool argument) {
+  BoxColours c = colours(gripper, argument);
+  return rect_el(x, y, w, h,
+                 std::string("rx=\"6\" fill=\"") + c.fill + "\" stroke=\"" + c.stroke +
+                     "\" stroke-width=\"" + (argument ? "2" : "1.2") + "\"");
+}
+
+// The legend of the scene graph: what the box colours and the two kinds of edge mean. Drawn at
+// (x0, y0) in two columns; sets its size.
+std::string legend_svg(double x0, double y0, double* width, double* height) {
+  std::string s;
+  const double col = 215;
+  struct Item {
+    bool gripper, argument;
+    const char* text;
   };
-  int hidden = 0;
-  std::vector<datagen::GraphEdge> sup = drawn_support(sub, &hidden);
-  std::map<std::string, int> incoming, used;
-  for (const auto& e : sup) incoming[e.target]++;
-  for (const auto& e : sup) {
-    if (!at.count(e.source) || !at.count(e.target)) continue;
-    const NodeBox& s = at[e.source];
-    const NodeBox& t = at[e.target];
-    int k = used[e.target]++;
-    double sx = s.x + s.w / 2, tx = t.x + t.w * (k + 1) / (incoming[e.target] + 1.0);
-    // The source rests on the target and so is drawn above it (layout_subgraph); a graph with
-    // two supports for one object may break that, and then the edge goes upwards.
-    bool down = s.y < t.y;
-    double sy = down ? s.y + s.h : s.y, ty = down ? t.y : t.y + t.h;
-    edges_svg += "<line x1=\"" + num(sx) + "\" y1=\"" + num(sy) + "\" x2=\"" + num(tx) +
-                 "\" y2=\"" + num(ty) +
-                 "\" stroke=\"#455a64\" stroke-width=\"1.6\" marker-end=\"url(#arrow)\"/>\n";
-    std::vector<std::pair<double, double>> spots;
-    for (double f : {0.5, 0.35, 0.65, 0.25, 0.75}) {
-      spots.push_back({sx + (tx - sx) * f, sy + (ty - sy) * f});
-    }
-    place_label(relation_label(e.relation), spots);
+  const Item boxes[] = {{false, true, "argument of the action"},
+                        {true, false, "robot gripper"},
+                        {false, false, "related object"}};
+  for (int k = 0; k < 3; ++k) {
+    double y = y0 + 18.0 * k;
+    s += box_el(x0, y, 22, 13, boxes[k].gripper, boxes[k].argument);
+    s += text_el(x0 + 30, y + 11, boxes[k].text, 11, "fill=\"#546e7a\"");
   }
-  int arc = 0;
-  for (const auto& e : sub.edges) {
-    if (is_support(e.relation) || !at.count(e.source) || !at.count(e.target)) continue;
-    const NodeBox& a = at[e.source];
-    const NodeBox& b = at[e.target];
-    std::string style =
-        "fill=\"none\" stroke=\"#6a7fdb\" stroke-width=\"1.4\" "
-        "stroke-dasharray=\"5 3\" marker-end=\"url(#arrow-s)\"";
-    if (a.level == b.level) {
-      bool a_left = a.x < b.x;
-      const NodeBox& l = a_left ? a : b;
-      const NodeBox& r = a_left ? b : a;
-      bool adjacent = true;
-      for (const auto& o : boxes) {
-        if (o.level == a.level && o.x > l.x && o.x < r.x) adjacent = false;
-      }
-      if (adjacent) {
-        double y = l.y + std::min(l.h, r.h) / 2;
-        double x1 = a_left ? a.x + a.w : a.x, x2 = a_left ? b.x : b.x + b.w;
-        edges_svg += "<line x1=\"" + num(x1) + "\" y1=\"" + num(y) + "\" x2=\"" + num(x2) +
-                     "\" y2=\"" + num(y) + "\" " + style + "/>\n";
-        place_label(relation_label(e.relation),
-                    {{(x1 + x2) / 2, y - 11}, {(x1 + x2) / 2, y + 11}, {(x1 + x2) / 2, y - 26}});
-        continue;
-      }
-      double x1 = a.x + a.w / 2, x2 = b.x + b.w / 2, top = std::min(a.y, b.y);
-      double lift = 34 + 12.0 * (arc++ % 3);
-      edges_svg += "<path d=\"M " + num(x1) + " " + num(a.y) + " Q " + num((x1 + x2) / 2) + " " +
-                   num(top - 2 * lift) + " " + num(x2) + " " + num(b.y) + "\" " + style + "/>\n";
-      place_label(relation_label(e.relation),
-                  {{(x1 + x2) / 2, top - lift}, {(x1 + x2) / 2, top - lift - 16}});
-      continue;
-    }
-    double x1 = a.x + a.w / 2, y1 = a.y < b.y ? a.y + a.h : a.y;
-    double x2 = b.x + b.w / 2, y2 = a.y < b.y ? b.y : b.y + b.h;
-    edges_svg += "<line x1=\"" + num(x1) + "\" y1=\"" + num(y1) + "\" x2=\"" + num(x2) +
-                 "\" y2=\"" + num(y2) + "\" " + style + "/>\n";
-    place_label(relation_label(e.relation),
-                {{(x1 + x2) / 2, (y1 + y2) / 2}, {x1 + (x2 - x1) * 0.3, y1 + (y2 - y1) * 0.3}});
+  const double ex = x0 + col;
+  s += "<path d=\"M " + num(ex) + " " + num(y0 + 6) + " L " + num(ex + 26) + " " + num(y0 + 6) +
+       "\" " + kSupportStyle + "/>\n";
+  s += text_el(ex + 34, y0 + 10, "rests on / inside (drawn above it)", 11, "fill=\"#546e7a\"");
+  s += "<path d=\"M " + num(ex) + " " + num(y0 + 24) + " L " + num(ex + 26) + " " + num(y0 + 24) +
+       "\" " + kSpatialStyle + "/>\n";
+  s += text_el(ex + 34, y0 + 28, "beside / left of / right of", 11, "fill=\"#546e7a\"");
+  *width = col + 34 + text_width("rests on / inside (drawn above it)", 11);
+  *height = 3 * 18 - 5;
+  return s;
+}
+
+// The scene sub-graph with its legend at the origin; sets the size.
+std::string scene_svg(const SceneGraph& g, const SubGraph& sub, double* width, double* height) {
+  const SceneLayout lay = layout_scene(g, sub);
+  std::string edges, labels, nodes;
+  for (const auto& r : lay.edges) {
+    edges +=
+        "<path d=\"" + path_d(r) + "\" " + (r.support ? kSupportStyle : kSpatialStyle) + "/>\n";
+    labels += rect_el(r.lx, r.ly, r.lw, r.lh, "rx=\"3\" fill=\"#ffffff\" fill-opacity=\"0.92\"");
+    labels += text_el(r.lx + r.lw / 2, r.ly + 11.5, r.label, 11,
+                      "text-anchor=\"middle\" fill=\"#37474f\" font-style=\"italic\"");
   }
-  std::string nodes_svg;
-  for (const auto& b : boxes) {
-    bool arg = std::find(sub.arguments.begin(), sub.arguments.end(), b.id) != sub.arguments.end();
-    bool gripper = b.id == datagen::kGripperId;
-    std::string fill = gripper ? "#fff8e1" : arg ? "#e8f5e9" : "#f5f5f5";
-    std::string stroke = gripper ? "#f9a825" : arg ? "#2e7d32" : "#9e9e9e";
-    nodes_svg += rect_el(b.x, b.y, b.w, b.h,
-                         "rx=\"6\" fill=\"" + fill + "\" stroke=\"" + stroke +
-                             "\" stroke-width=\"" + (arg ? "2" : "1.2") + "\"");
-    nodes_svg += text_el(b.x + b.w / 2, b.y + 17, node_name(g, b.id), 13,
-                         "text-anchor=\"middle\" font-weight=\"bold\" fill=\"#212121\"");
+  for (const auto& b : lay.boxes) {
+    nodes += box_el(b.x, b.y, b.w, b.h, b.gripper, b.argument);
+    nodes += text_el(b.x + b.w / 2, b.y + 17, b.name, 13,
+                     "text-anchor=\"middle\" font-weight=\"bold\" fill=\"#212121\"");
     double ty = b.y + 32;
-    for (const auto& s : node_states(g, b.id, sub)) {
-      nodes_svg += text_el(b.x + b.w / 2, ty, s, 11, "text-anchor=\"middle\" fill=\"#5d4037\"");
+    for (const auto& s : b.lines) {
+      nodes += text_el(b.x + b.w / 2, ty, s, 11, "text-anchor=\"middle\" fill=\"#5d4037\"");
       ty += 14;
     }
   }
-  double min_y = y0;
-  for (const auto& t : taken) {
-    w = std::max(w, t.x + t.w - x0);
-    min_y = std::min(min_y, t.y);
-  }
-  *above = y0 - min_y;
-  std::string out = edges_svg + nodes_svg + labels_svg;
-  if (hidden > 0) {
-    out += text_el(x0, y0 + h + 22,
-                   std::to_string(hidden) + " relation" + (hidden == 1 ? "" : "s") +
+  std::string out = edges + nodes + labels;
+  double y = lay.height + 18;
+  if (lay.hidden > 0) {
+    out += text_el(0, y,
+                   std::to_string(lay.hidden) + " relation" + (lay.hidden == 1 ? "" : "s") +
                        " implied by nesting not drawn",
                    11, "fill=\"#757575\"");
-    h += 22;
+    y += 12;
   }
-  *width = w;
-  *height = h;
+  double lw = 0, lh = 0;
+  out += legend_svg(0, y, &lw, &lh);
+  *width = std::max(lay.width, lw) + 2;  // room for a 2 px stroke at the right edge
+  *height = y + lh + 2;
   return out;
 }
 
@@ -439,68 +182,138 @@ std::string how_words(const std::string& how) {
   return "found by the key-frame search";
 }
 
-}  // namespace
+// One plan step as both figures draw it.
+struct StepView {
+  bool failure = false, shown = false, key = false, in_plan = false;
+  std::string fill, stroke;  // of its marker: green done, red failed, hollow not executed
+  std::string tag;           // "failure", "shown", "failure · shown" or ""
+  std::string time;          // its time, or its index
+};
 
-std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
+StepView step_view(const Episode& ep, const ExplanationResult& r, int k) {
+  const PlanStep& s = ep.plan[static_cast<size_t>(k)];
   const int shown = shown_step(r);
-  const int n = static_cast<int>(ep.plan.size());
-  const SubGraph sub = observation_subgraph(ep, shown);
-  const SceneGraph& g = ep.after[static_cast<size_t>(shown)];
   const bool plan_part = !r.refined || r.refined->graphic != "observation";
   // The plan premise is the plan up to the failure, whichever step's scene is shown.
   const int plan_last = r.refined ? r.refined->plan_step : r.failure_step;
-  std::string body;
-  // Plan timeline.
-  double top = 64;
-  body += markup_el(kMargin, top - 14,
-                    plan_part ? "Plan " + math("π") + ": steps 0–" + std::to_string(plan_last) +
-                                    " of " + std::to_string(n)
-                              : std::string("Plan (not part of the explanation shown)"),
-                    14, "font-weight=\"bold\" fill=\"#263238\"");
-  for (int k = 0; k < n; ++k) {
-    const PlanStep& s = ep.plan[static_cast<size_t>(k)];
-    double y = top + k * kRowHeight;
-    bool failure = k == r.failure_step;
-    bool is_shown = k == shown;
-    if (failure || is_shown) {
-      body += rect_el(kMargin, y, kTimelineWidth - kMargin, kRowHeight - 2,
-                      std::string("rx=\"4\" fill=\"") + (failure ? "#fdecea" : "#e3f2fd") + "\"");
-    }
-    if (k > 0) {
-      body += "<line x1=\"38\" y1=\"" + num(y - kRowHeight / 2 + 4) + "\" x2=\"38\" y2=\"" +
-              num(y + 4) + "\" stroke=\"#b0bec5\" stroke-width=\"2\"/>\n";
-    }
-    bool key = std::find(r.key_frames.begin(), r.key_frames.end(), k) != r.key_frames.end();
-    std::string fill = !s.executed ? "#ffffff" : !s.ok || failure ? "#c62828" : "#2e7d32";
-    std::string stroke = s.executed ? fill : "#9e9e9e";
-    double cy = y + kRowHeight / 2 - 1;
-    if (key) {
-      body += rect_el(32, cy - 6, 12, 12, "fill=\"" + fill + "\" stroke=\"" + stroke + "\"");
-    } else {
-      body += "<circle cx=\"38\" cy=\"" + num(cy) + "\" r=\"5.5\" fill=\"" + fill + "\" stroke=\"" +
-              stroke + "\" stroke-width=\"1.5\"/>\n";
-    }
-    bool in_plan = plan_part && k <= plan_last;
-    std::string colour = in_plan ? "#212121" : "#9e9e9e";
-    std::string label = s.text;
-    // Room for the tag at the right end of the row.
-    size_t room = failure || is_shown ? 26 : 34;
-    if (utf8_length(label) > room) label = label.substr(0, room - 1) + "…";
-    body += text_el(52, cy + 4, s.time.empty() ? std::to_string(k) : s.time, 11,
-                    "fill=\"" + colour + "\" font-family=\"DejaVu Sans Mono, monospace\"");
-    body += text_el(96, cy + 4, label, 12,
-                    "fill=\"" + colour + "\"" + (failure ? " font-weight=\"bold\"" : ""));
-    std::string tag = failure && is_shown ? "failure · shown"
-                      : failure           ? "failure"
-                      : is_shown          ? "shown"
-                                          : "";
-    if (!tag.empty()) {
-      body += text_el(kTimelineWidth - 4, cy + 4, tag, 10,
-                      std::string("text-anchor=\"end\" font-weight=\"bold\" fill=\"") +
-                          (failure ? "#c62828" : "#1565c0") + "\"");
-    }
+  StepView v;
+  v.failure = k == r.failure_step;
+  v.shown = k == shown;
+  v.key = std::find(r.key_frames.begin(), r.key_frames.end(), k) != r.key_frames.end();
+  v.in_plan = plan_part && k <= plan_last;
+  v.fill = !s.executed ? "#ffffff" : !s.ok || v.failure ? "#c62828" : "#2e7d32";
+  v.stroke = s.executed ? v.fill : "#9e9e9e";
+  v.tag = v.failure && v.shown ? "failure · shown" : v.failure ? "failure" : v.shown ? "shown" : "";
+  v.time = s.time.empty() ? std::to_string(k) : s.time;
+  return v;
+}
+
+std::string marker_el(const StepView& v, double cx, double cy) {
+  if (v.key) {
+    return rect_el(cx - 6, cy - 6, 12, 12, "fill=\"" + v.fill + "\" stroke=\"" + v.stroke + "\"");
   }
-  double legend_y = top + n * kRowHeight + 16;
+  return "<circle cx=\"" + num(cx) + "\" cy=\"" + num(cy) + "\" r=\"5.5\" fill=\"" + v.fill +
+         "\" stroke=\"" + v.stroke + "\" stroke-width=\"1.5\"/>\n";
+}
+
+std::string plan_heading(const ExplanationResult& r, int steps, bool svg) {
+  const bool plan_part = !r.refined || r.refined->graphic != "observation";
+  if (!plan_part) return "Plan (not part of the explanation shown)";
+  const int plan_last = r.refined ? r.refined->plan_step : r.failure_step;
+  return "Plan " + (svg ? math("π") : std::string("E<sup>π</sup>")) + ": steps 0–" +
+         std::to_string(plan_last) + " of " + std::to_string(steps);
+}
+
+std::string title_of(const Episode& ep, const ExplanationResult& r) {
+  return "Why the robot failed to " + ep.task + " — " +
+         ep.plan[static_cast<size_t>(r.failure_step)].text + " failed at step " +
+         std::to_string(r.failure_step);
+}
+
+// "model M · episode file F · index K · family X (variant v)", the parts known.
+std::string meta_of(const Episode& ep, const FigureInfo& info) {
+  std::vector<std::string> parts;
+  if (!info.model.empty()) parts.push_back("model " + info.model);
+  if (!info.episode_file.empty()) parts.push_back("episode file " + info.episode_file);
+  if (info.index >= 0) parts.push_back("index " + std::to_string(info.index));
+  if (!ep.failure_type.empty()) {
+    parts.push_back("failure family " + ep.failure_type +
+                    (ep.variant.empty() ? "" : " (variant " + ep.variant + ")"));
+  }
+  std::string s;
+  for (const auto& p : parts) s += (s.empty() ? "" : " · ") + p;
+  return s;
+}
+
+std::string scene_rest(const Episode& ep, int shown) {
+  const PlanStep& ss = ep.plan[static_cast<size_t>(shown)];
+  return " at step " + std::to_string(shown) + (ss.time.empty() ? "" : " (" + ss.time + ")") +
+         ": " + ss.text;
+}
+
+}  // namespace
+
+std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const FigureInfo& info) {
+  const int shown = shown_step(r);
+  const int n = static_cast<int>(ep.plan.size());
+  const SubGraph sub = observation_subgraph(ep, shown);
+  double gw = 0, gh = 0;
+  const std::string graph_svg = scene_svg(ep.after[static_cast<size_t>(shown)], sub, &gw, &gh);
+  const double gx = kTimelineWidth + 40;
+  const double width = std::max(kMinWidth, gx + gw + kMargin);
+  auto chars_for = [](double room, double size, bool bold = false) {
+    return static_cast<int>(room / (size * (bold ? 0.66 : 0.6)));
+  };
+  std::string body;
+  double y = 26;
+  for (const auto& line : wrap_text(title_of(ep, r), chars_for(width - 2 * kMargin, 17, true))) {
+    body += text_el(kMargin, y, line, 17, "font-weight=\"bold\" fill=\"#102027\"");
+    y += 22;
+  }
+  for (const auto& line : wrap_text(meta_of(ep, info), chars_for(width - 2 * kMargin, 12))) {
+    body += text_el(kMargin, y - 4, line, 12, "fill=\"#546e7a\"");
+    y += 16;
+  }
+  const double top = y + 24;
+  // Plan timeline: every step's text in full, wrapped; the tag under the text.
+  body += markup_el(kMargin, top - 14, plan_heading(r, n, true), 14,
+                    "font-weight=\"bold\" fill=\"#263238\"");
+  const int step_chars = chars_for(kTimelineWidth - kStepTextX - 6, 12, true);
+  double row = top;
+  double prev_cy = -1;
+  for (int k = 0; k < n; ++k) {
+    const StepView v = step_view(ep, r, k);
+    const std::vector<std::string> lines =
+        wrap_text(ep.plan[static_cast<size_t>(k)].text, step_chars);
+    const double h = 7 + kLineHeight * std::max<size_t>(1, lines.size()) + (v.tag.empty() ? 0 : 12);
+    if (v.failure || v.shown) {
+      body += rect_el(kMargin, row, kTimelineWidth - kMargin, h - 2,
+                      std::string("rx=\"4\" fill=\"") + (v.failure ? "#fdecea" : "#e3f2fd") + "\"");
+    }
+    const double cy = row + 10;
+    if (prev_cy >= 0) {
+      body += "<line x1=\"38\" y1=\"" + num(prev_cy + 6) + "\" x2=\"38\" y2=\"" + num(cy - 6) +
+              "\" stroke=\"#b0bec5\" stroke-width=\"2\"/>\n";
+    }
+    prev_cy = cy;
+    body += marker_el(v, 38, cy);
+    const std::string colour = v.in_plan ? "#212121" : "#9e9e9e";
+    body += text_el(52, cy + 4, v.time, 11,
+                    "fill=\"" + colour + "\" font-family=\"DejaVu Sans Mono, monospace\"");
+    double ly = cy + 4;
+    for (const auto& line : lines) {
+      body += text_el(kStepTextX, ly, line, 12,
+                      "fill=\"" + colour + "\"" + (v.failure ? " font-weight=\"bold\"" : ""));
+      ly += kLineHeight;
+    }
+    if (!v.tag.empty()) {
+      body += text_el(
+          kStepTextX, ly - 2, v.tag, 10,
+          std::string("font-weight=\"bold\" fill=\"") + (v.failure ? "#c62828" : "#1565c0") + "\"");
+    }
+    row += h;
+  }
+  const double legend_y = row + 16;
   body += rect_el(kMargin + 4, legend_y - 9, 10, 10, "fill=\"#2e7d32\"");
   body +=
       text_el(kMargin + 20, legend_y, "key frame (scene graph changed)", 10, "fill=\"#546e7a\"");
@@ -508,32 +321,28 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
           "\" r=\"5\" fill=\"#2e7d32\"/>\n";
   body += text_el(kMargin + 20, legend_y + 16, "no change · red = failed · hollow = not executed",
                   10, "fill=\"#546e7a\"");
-  double timeline_bottom = legend_y + 24;
-  // Scene sub-graph.
-  const double gx = kTimelineWidth + 40;
-  const PlanStep& ss = ep.plan[static_cast<size_t>(shown)];
-  std::string rest = " at step " + std::to_string(shown) +
-                     (ss.time.empty() ? "" : " (" + ss.time + ")") + ": " + ss.text;
-  std::string header = "Scene sub-graph EO" + rest;  // for its width
-  body += markup_el(gx, top - 14,
-                    "Scene sub-graph " + math("O", std::to_string(shown)) + xml_escape(rest), 14,
-                    "font-weight=\"bold\" fill=\"#263238\"");
-  double gw = 0, gh = 0, above = 0;
-  // Drawn at 0 first: arcs of spatial edges and their labels may rise above the first layer,
-  // and the group is shifted down by as much.
-  std::string graph_svg = subgraph_svg(g, sub, gx, 0, &gw, &gh, &above);
-  const double graph_y = top + 10 + above;
-  body += "<g transform=\"translate(0 " + num(graph_y) + ")\">\n" + graph_svg + "</g>\n";
-  double graph_bottom = graph_y + gh;
-  double width = std::max(1000.0, gx + std::max(gw, text_width(header, 14, true)) + kMargin);
+  const double timeline_bottom = legend_y + 24;
+  // Scene sub-graph, its heading wrapped to the room right of the timeline.
+  double hy = top - 14;
+  std::vector<std::string> heading = wrap_text("Scene sub-graph EO" + scene_rest(ep, shown),
+                                               chars_for(width - gx - kMargin, 14, true));
+  for (size_t k = 0; k < heading.size(); ++k) {
+    std::string line = xml_escape(heading[k]);
+    // The first line starts with "Scene sub-graph EO", drawn as E^{O_j}.
+    if (k == 0) line = "Scene sub-graph " + math("O", std::to_string(shown)) + line.substr(18);
+    body += markup_el(gx, hy, line, 14, "font-weight=\"bold\" fill=\"#263238\"");
+    hy += 19;
+  }
+  const double graph_y = hy + 4;
+  body +=
+      "<g transform=\"translate(" + num(gx) + " " + num(graph_y) + ")\">\n" + graph_svg + "</g>\n";
   // The final text, wrapped beneath.
-  double y = std::max(timeline_bottom, graph_bottom) + 34;
+  y = std::max(timeline_bottom, graph_y + gh) + 34;
   body += "<line x1=\"" + num(kMargin) + "\" y1=\"" + num(y - 20) + "\" x2=\"" +
           num(width - kMargin) + "\" y2=\"" + num(y - 20) +
           "\" stroke=\"#cfd8dc\" stroke-width=\"1\"/>\n";
-  const int chars = static_cast<int>((width - 2 * kMargin) / (15 * 0.6));
   auto para = [&](const std::string& text, double size, const std::string& style) {
-    for (const auto& line : wrap_text(text, static_cast<int>(chars * 15 / size))) {
+    for (const auto& line : wrap_text(text, chars_for(width - 2 * kMargin, size, true))) {
       body += text_el(kMargin, y, line, size, style);
       y += size * 1.4;
     }
@@ -566,23 +375,13 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r) {
     para(r.base_text, 16, "fill=\"#424242\"");
     para("No coherent explanation found: " + r.reason, 13, "fill=\"#c62828\" font-weight=\"bold\"");
   }
-  double height = y + 10;
-  std::string title = "Why the robot failed to " + ep.task + " — " +
-                      ep.plan[static_cast<size_t>(r.failure_step)].text + " failed at step " +
-                      std::to_string(r.failure_step);
+  const double height = y + 10;
   std::string svg = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width) + "\" height=\"" +
          num(height) + "\" viewBox=\"0 0 " + num(width) + " " + num(height) + "\" font-family=\"" +
          kFont + "\">\n";
-  svg += "<title>" + xml_escape(title) + "</title>\n";
-  svg +=
-      "<defs><marker id=\"arrow\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" markerWidth=\"7\" "
-      "markerHeight=\"7\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" fill=\"#455a64\"/>"
-      "</marker><marker id=\"arrow-s\" viewBox=\"0 0 10 10\" refX=\"9\" refY=\"5\" "
-      "markerWidth=\"7\" markerHeight=\"7\" orient=\"auto\"><path d=\"M0,0 L10,5 L0,10 z\" "
-      "fill=\"#6a7fdb\"/></marker></defs>\n";
+  svg += "<title>" + xml_escape(title_of(ep, r)) + "</title>\n" + kMarkers;
   svg += rect_el(0, 0, width, height, "fill=\"#ffffff\"");
-  svg += text_el(kMargin, 26, title, 17, "font-weight=\"bold\" fill=\"#102027\"");
   svg += body;
   svg += "</svg>\n";
   return svg;
@@ -601,44 +400,97 @@ std::string html_name(const std::string& name) {
          (sub.empty() ? "" : "<sub>" + xml_escape(sub) + "</sub>");
 }
 
+// Panels that wrap rather than shrink (issue 23): each has a basis and may grow; the scene
+// keeps its drawn size and scrolls in its own box only where a window is narrower than it; so
+// does the table. overflow-wrap lets a long file name break instead of widening the page.
+const char* const kCss =
+    "body{margin:16px;color:#212121;background:#fafafa;overflow-wrap:anywhere}\n"
+    "header h1{font-size:20px;margin:0 0 4px}\n"
+    ".meta{font-size:13px;color:#546e7a;margin:0 0 14px}\n"
+    ".panels{display:flex;flex-wrap:wrap;gap:16px;align-items:flex-start}\n"
+    ".panel{background:#fff;border:1px solid #e0e0e0;border-radius:6px;padding:12px;"
+    "box-sizing:border-box;max-width:100%;min-width:0}\n"
+    ".panel h2{font-size:15px;margin:0 0 10px}\n.panel h3{font-size:14px;margin:14px 0 6px}\n"
+    ".plan{flex:1 1 320px}\n.scene{flex:0 1 auto;overflow-x:auto}\n"
+    ".scene svg{display:block}\n.text{flex:1 1 420px;font-size:14px}\n"
+    "ol.steps{list-style:none;margin:0;padding:0}\n"
+    "ol.steps li{display:flex;gap:8px;align-items:baseline;padding:3px 6px;border-radius:4px;"
+    "font-size:13px}\n"
+    "ol.steps li svg{flex:none;align-self:center}\n"
+    "ol.steps .t{flex:none;font-family:DejaVu Sans Mono,monospace;font-size:11px;width:40px}\n"
+    "ol.steps .x{flex:1 1 auto;min-width:0}\n.out{color:#9e9e9e}\n"
+    "li.failure{background:#fdecea;font-weight:bold}\nli.shown{background:#e3f2fd}\n"
+    ".tag{flex:none;font-size:11px;font-weight:bold;color:#1565c0}\n"
+    "li.failure .tag{color:#c62828}\n"
+    ".legend{font-size:11px;color:#546e7a;margin:8px 0 0}\n"
+    ".final{font-size:16px;padding:8px;border-radius:6px}\n"
+    ".ok{background:#e8f5e9;border:1px solid #a5d6a7}\n"
+    ".none{background:#fdecea;border:1px solid #ef9a9a}\n"
+    ".fallback{background:#fff3e0;border:1px solid #ffcc80}\n"
+    ".scroll{overflow-x:auto;max-width:100%}\n"
+    "table{border-collapse:collapse;font-size:12px}\n"
+    "td,th{border:1px solid #e0e0e0;padding:3px 5px;text-align:left;vertical-align:top;"
+    "overflow-wrap:normal}\n"
+    "th{background:#eceff1}\ntd.n{text-align:right;font-variant-numeric:tabular-nums}\n";
+
+std::string marker_svg(const StepView& v) {
+  return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"14\" height=\"14\">" +
+         marker_el(v, 7, 7) + "</svg>";
+}
+
 }  // namespace
 
-std::string explanation_html(const Episode& ep, const ExplanationResult& r) {
-  std::string svg = explanation_svg(ep, r);
-  // Inline SVG in HTML takes no XML prolog.
-  if (svg.rfind("<?xml", 0) == 0) svg = svg.substr(svg.find('\n') + 1);
+std::string explanation_html(const Episode& ep,
+                             const ExplanationResult& r,
+                             const FigureInfo& info) {
   auto e = [](const std::string& s) { return xml_escape(s); };
-  std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
-  h += "<title>cohex explanation: " + e(ep.task) + "</title>\n<style>\n";
-  h += "body{font-family:" + std::string(kFont) +
-       ";margin:16px;color:#212121;background:#fafafa}\n"
-       ".row{display:flex;gap:20px;align-items:flex-start}\n"
-       ".fig{flex:0 1 auto;background:#fff;border:1px solid #e0e0e0;border-radius:6px;"
-       "overflow:auto}\n.fig svg{display:block;max-width:100%;height:auto}\n"
-       ".text{flex:1 1 360px;min-width:300px;font-size:14px}\n"
-       ".text h2{font-size:16px;margin:0 0 8px}\n.text h3{font-size:14px;margin:14px 0 6px}\n"
-       ".final{font-size:16px;padding:8px;border-radius:6px}\n"
-       ".ok{background:#e8f5e9;border:1px solid #a5d6a7}\n"
-       ".none{background:#fdecea;border:1px solid #ef9a9a}\n"
-       ".fallback{background:#fff3e0;border:1px solid #ffcc80}\n"
-       "table{border-collapse:collapse;font-size:12px;width:100%}\n"
-       "td,th{border:1px solid #e0e0e0;padding:3px 5px;text-align:left;vertical-align:top}\n"
-       "th{background:#eceff1}\ntd.n{text-align:right;font-variant-numeric:tabular-nums}\n"
-       "</style>\n</head>\n<body>\n<div class=\"row\">\n<div class=\"fig\">\n";
-  h += svg;
-  h += "</div>\n<div class=\"text\">\n<h2>Textual explanation</h2>\n";
+  const int shown = shown_step(r);
+  const int n = static_cast<int>(ep.plan.size());
+  std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n";
+  h += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n";
+  h += "<title>cohex explanation: " + e(ep.task) +
+       "</title>\n<style>\nbody{font-family:" + std::string(kFont) + "}\n" + kCss +
+       "</style>\n</head>\n<body>\n";
+  h += "<header>\n<h1>" + e(title_of(ep, r)) + "</h1>\n<p class=\"meta\">" + e(meta_of(ep, info)) +
+       "</p>\n</header>\n<div class=\"panels\">\n";
+  // The plan.
+  h += "<section class=\"panel plan\">\n<h2>" + plan_heading(r, n, false) +
+       "</h2>\n<ol class=\"steps\">\n";
+  for (int k = 0; k < n; ++k) {
+    const StepView v = step_view(ep, r, k);
+    std::string cls = v.failure ? "failure" : v.shown ? "shown" : "";
+    h += "<li" + (cls.empty() ? "" : " class=\"" + cls + "\"") + ">" + marker_svg(v) +
+         "<span class=\"t" + (v.in_plan ? "" : " out") + "\">" + e(v.time) +
+         "</span><span class=\"x" + (v.in_plan ? "" : " out") + "\">" +
+         e(ep.plan[static_cast<size_t>(k)].text) + "</span>" +
+         (v.tag.empty() ? "" : "<span class=\"tag\">" + e(v.tag) + "</span>") + "</li>\n";
+  }
+  h += "</ol>\n<p class=\"legend\">square: key frame (the scene graph changed) · circle: no "
+       "change · red: failed · hollow: not executed · grey: not in the plan shown</p>\n"
+       "</section>\n";
+  // The scene sub-graph, at its drawn size.
+  double gw = 0, gh = 0;
+  const std::string graph =
+      scene_svg(ep.after[static_cast<size_t>(shown)], observation_subgraph(ep, shown), &gw, &gh);
+  h += "<section class=\"panel scene\">\n<h2>Scene sub-graph E<sup>O</sup><sub>" +
+       std::to_string(shown) + "</sub>" + e(scene_rest(ep, shown)) + "</h2>\n";
+  h += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(gw) + "\" height=\"" + num(gh) +
+       "\" viewBox=\"0 0 " + num(gw) + " " + num(gh) + "\" font-family=\"" + kFont + "\">\n" +
+       kMarkers + graph + "</svg>\n</section>\n";
+  // The text and the classifications.
+  h += "<section class=\"panel text\">\n<h2>Textual explanation</h2>\n";
   h += "<p><b>Given</b> (" + e(verdict_words(r.base_verdict)) + " at the failure step " +
-       std::to_string(r.failure_step) + "):<br>" + e(r.base_text) + "</p>\n";
+       std::to_string(r.failure_step) + "):<br/>" + e(r.base_text) + "</p>\n";
   if (r.template_text) h += "<p><b>Template</b>: " + e(*r.template_text) + "</p>\n";
   if (r.refined && r.refined->coherent) {
     h += "<div class=\"final ok\"><b>Presented</b> (⊨, " + e(r.refined->graphic) + " at step " +
-         std::to_string(r.refined->step) + ", " + e(r.refined->how) + "):<br>" +
+         std::to_string(r.refined->step) + ", " + e(r.refined->how) + "):<br/>" +
          e(r.refined->text) + "</div>\n";
   } else if (r.refined) {
     h += "<div class=\"final fallback\"><b>Presented as the fallback</b> (the template, filled "
          "from the execution record; the classifier says " +
          std::string(coherence_symbol(r.refined->verdict)) +
-         (r.refined->outcome == "uncertain" ? ", uncertain" : "") + "):<br>" + e(r.refined->text) +
+         (r.refined->outcome == "uncertain" ? ", uncertain" : "") + "):<br/>" + e(r.refined->text) +
          "</div>\n<p>No coherent explanation found: " + e(r.reason) + "</p>\n";
   } else {
     h += "<div class=\"final none\"><b>No coherent explanation found</b>: " + e(r.reason) +
@@ -648,8 +500,8 @@ std::string explanation_html(const Episode& ep, const ExplanationResult& r) {
   for (int s : r.searched) searched += (searched.empty() ? "" : ", ") + std::to_string(s);
   h += "<p>Key-frame search: " + (searched.empty() ? std::string("none") : "steps " + searched) +
        " · classifications: " + std::to_string(r.classifications) + "</p>\n";
-  h += "<h3>Classifications</h3>\n<table>\n<tr><th>phase</th><th>step</th><th>premise</th>"
-       "<th>label</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th></tr>\n";
+  h += "<h3>Classifications</h3>\n<div class=\"scroll\">\n<table>\n<tr><th>phase</th><th>step"
+       "</th><th>premise</th><th>label</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th></tr>\n";
   char buf[32];
   for (const auto& c : r.checks) {
     for (const auto& k : c.composition.classified) {
@@ -663,7 +515,7 @@ std::string explanation_html(const Episode& ep, const ExplanationResult& r) {
       h += "</tr>\n";
     }
   }
-  h += "</table>\n</div>\n</div>\n</body>\n</html>\n";
+  h += "</table>\n</div>\n</section>\n</div>\n</body>\n</html>\n";
   return h;
 }
 

@@ -38,8 +38,9 @@ Written explain_one(const Episode& ep,
                     {"attempts", options.refine.max_attempts},
                     {"min_margin", options.refine.min_margin}};
   w.json = doc.dump(1) + "\n";
-  w.svg = explanation_svg(ep, w.result);
-  w.html = explanation_html(ep, w.result);
+  const FigureInfo info{options.model, options.episode, index};
+  w.svg = explanation_svg(ep, w.result, info);
+  w.html = explanation_html(ep, w.result, info);
   return w;
 }
 
