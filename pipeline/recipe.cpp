@@ -194,6 +194,9 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
       : state == OutputDirState::kEmpty ? "empty"
                                         : "not a recipe's output; taken because of --force",
       r.split_dir, r.unseen.empty() ? "(none)" : quoted_list(r.unseen));
+  auto with_set = [](const std::vector<std::string>& set) {
+    return set.empty() ? std::string() : fmt::format(" (set {})", fmt::join(set, ", "));
+  };
   auto line = [&](const std::string& name, const fs::path& done, const std::string& what) {
     plan += fmt::format("  {:<14} {} -> {}{}\n", name, what, done.parent_path().string(),
                         fs::exists(done) ? " (done; skipped)" : "");
@@ -206,13 +209,16 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
     if (!config.pretrain.empty())
       line("pretrain", r.out / "pretrain" / "metrics.json", config.pretrain);
     if (!config.coherence.empty()) {
-      line("coherence", r.out / "coherence" / "metrics.json", config.coherence);
+      line("coherence", r.out / "coherence" / "metrics.json",
+           config.coherence + with_set(config.coherence_set));
     }
   } else {
     plan += fmt::format("  {:<14} {} (the stages before are not run)\n", "init", options.init);
   }
-  plan += fmt::format("  {:<14} {} over seeds {} -> {}\n", "finetune+eval", config.finetune,
-                      Json(seeds).dump(), (r.out / "finetune").string());
+  plan += fmt::format("  {:<14} {}{} over seeds {}{} -> {}\n", "finetune+eval", config.finetune,
+                      with_set(config.finetune_set), Json(seeds).dump(),
+                      config.hybrid_row ? ", and the rows with the rule checker first" : "",
+                      (r.out / "finetune").string());
   return plan;
 }
 

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Issue 16, offline recipe: scores the paper's test split ONCE for each reported row (run after
-# run_selection.sh for round 1, run_selection_r2.sh, _r3.sh and _r4.sh for rounds 2 to 4; every choice was
+# run_selection.sh for round 1, run_selection_r2.sh to _r5.sh for rounds 2 to 5; every choice was
 # made on validation before). A row whose report exists is not scored again.
 # `novel` is relative to the union of every row's training data (train.csv and the generated
 # pairs of the coherence stage and the pre-training corpus), the same subset for every row.
@@ -21,4 +21,13 @@ for spec in scratch:ft-scratch mlm:ft-mlm rtd:ft-rtd coh-scratch:ft-coh-scratch 
       --model "$run/best" --max-length 256 --name "$row" --out "$run/test" \
       --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null
   done
+done
+# Round 5 (run_selection_r5.sh): round 4's test predictions with the rule checker first.
+for seed in $SEEDS; do
+  run="$E/runs/r2-h128/ft30-coh-scratch-s$seed"
+  [ -f "$run/test/predictions.jsonl" ] || continue
+  [ -f "$run/test-hybrid/report.json" ] || "$COHEX" -q eval --data coexp:preprocessed/test.csv \
+    --predictions "$run/test/predictions.jsonl" --rules-first --name coh-scratch-h128-ft30-rules \
+    --out "$run/test-hybrid" \
+    --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null
 done

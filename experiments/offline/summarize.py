@@ -12,6 +12,10 @@ rows = [(r, f"ft-{r}-s*") for r in ["scratch", "mlm", "rtd", "coh-scratch", "coh
 rows.append(("coh-scratch-h128", "r2-h128/ft-coh-scratch-s*"))
 rows.append(("coh-scratch-h128-ft20", "r2-h128/ft20-coh-scratch-s*"))  # round 3
 rows.append(("coh-scratch-h128-ft30", "r2-h128/ft30-coh-scratch-s*"))  # round 4
+# Round 5: round 4's models with the rule checker first (cohex eval --rules-first); its val and
+# test reports sit in val-hybrid/ and test-hybrid/ of round 4's run folders.
+HYBRID = "coh-scratch-h128-ft30-rules"
+rows.append((HYBRID, "r2-h128/ft30-coh-scratch-s*"))
 subsets = [("all", "Table I"), ("unseen", "Table IV"), ("novel", "novel"),
            ("source:counterfactual", "CF pairs"), ("source:robofail", "RoboFail pairs")]
 
@@ -27,12 +31,17 @@ print("| row | val macro-F1 | " + " | ".join(name for _, name in subsets) + " |"
 print("|---|---|" + "---|" * len(subsets))
 for row, pattern in rows:
     seeds = sorted(runs.glob(pattern))
-    val = [json.load(open(s / "metrics.json"))["best"]["val"]["macro_f1"] for s in seeds]
+    if row == HYBRID:
+        seeds = [s for s in seeds if (s / "val-hybrid" / "report.json").exists()]
+        val = [json.load(open(s / "val-hybrid" / "report.json"))["subsets"]["all"]["macro_f1"]
+               for s in seeds]
+    else:
+        val = [json.load(open(s / "metrics.json"))["best"]["val"]["macro_f1"] for s in seeds]
     cells = []
     for key, _ in subsets:
         vals = []
         for s in seeds:
-            report = s / "test" / "report.json"
+            report = s / ("test-hybrid" if row == HYBRID else "test") / "report.json"
             if report.exists():
                 vals.append(json.load(open(report))["subsets"][key]["macro_f1"])
         cells.append(ms(vals))
