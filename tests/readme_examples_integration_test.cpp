@@ -101,6 +101,17 @@ std::vector<Example> examples() {
          EXPECT_TRUE(fs::is_regular_file(cwd / "explained" / "explanation.json"));
          EXPECT_TRUE(fs::is_regular_file(cwd / "explained" / "explanation.html"));
        }},
+      {"build/cohex report experiments/quickstart --out report.html [--svg-dir charts] [--csv "
+       "numbers]",
+       {{" [--svg-dir charts] [--csv numbers]", " --svg-dir charts --csv numbers"}},
+       "the optional parts are run too (brackets dropped); the quickstart above wrote "
+       "experiments/quickstart",
+       true,
+       [](const CommandResult&, const fs::path& cwd) {
+         EXPECT_TRUE(contains(read_file(cwd / "report.html"), "<html")) << "report.html";
+         EXPECT_FALSE(fs::is_empty(cwd / "charts"));
+         EXPECT_FALSE(fs::is_empty(cwd / "numbers"));
+       }},
       {"build/cohex split --rf coexp:RoboFail_generated_w_SRL.json --cf "
        "coexp:CounterFactual_generated.json --seed 7 --unseen-task-types \"water plant,cook "
        "egg,switch devices\" --out split7",
