@@ -139,7 +139,7 @@ std::vector<Example> examples() {
        }},
       {"build/cohex recipe configs/offline/recipe.json",
        {{"recipe.json", "recipe.json --dry-run"}},
-       "the recipe takes about 7 minutes; the dry run checks every input and stage config",
+       "the recipe takes about 80 minutes; the dry run checks every input and stage config",
        true,
        [](const CommandResult& r, const fs::path&) {
          EXPECT_TRUE(contains(r.output, "dry run")) << r.output;
