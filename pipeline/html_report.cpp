@@ -332,11 +332,6 @@ std::string experiment_html(const ReportExperiment& e, size_t index) {
   return h;
 }
 
-std::string prob_text(const std::optional<std::array<double, kNumCoherence>>& p) {
-  if (!p) return "–";
-  return fmt::format("C {:.2f} · E {:.2f} · N {:.2f}", (*p)[0], (*p)[1], (*p)[2]);
-}
-
 std::string options_html(const std::set<std::string>& values, const std::string& any) {
   std::string h = "<option value=\"\">" + any + "</option>";
   for (const std::string& v : values) {
@@ -345,8 +340,82 @@ std::string options_html(const std::set<std::string>& values, const std::string&
   return h;
 }
 
-// The error browser: a form the script reads, then every test pair of every run as one row
-// whose data-* attributes the filters compare.
+// A JSON string for the page's data block. The block is the text of a <script> element that an
+// XML checker also reads, so '<' (which could end it early as "</script>"), '>' and '&' are
+// written as \u escapes: JSON.parse gives the same string back.
+std::string json_text(const std::string& s) {
+  const std::string dumped = Json(s).dump(-1, ' ', false, Json::error_handler_t::replace);
+  std::string out;
+  out.reserve(dumped.size());
+  for (char c : dumped) {
+    if (c == '<') {
+      out += "\\u003c";
+    } else if (c == '>') {
+      out += "\\u003e";
+    } else if (c == '&') {
+      out += "\\u0026";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+// The error browser's rows as data for the script: per experiment its test pairs once and per
+// run its predictions, so the block is a fraction of the rows' HTML (10 920 rows: about a tenth).
+// Numbers are written as the rows show them (probabilities to 2 places, confidence to 4), so the
+// script's rows read exactly like the scripts-off table's.
+//   {"exps": [{"pairs": [[task_type, premise_type, family, source, in_train, gold, subsets,
+//                         premise, hypothesis], ...],
+//              "runs": [{"system", "seed", "pred": "CEN...", "probs": [[C, E, N] | null, ...],
+//                        "conf": [number | null, ...]}, ...]}, ...]}
+std::string browser_data(const std::vector<ReportExperiment>& experiments) {
+  std::string j = "{\"exps\":[";
+  for (size_t i = 0; i < experiments.size(); ++i) {
+    const ReportExperiment& e = experiments[i];
+    const std::vector<std::string> names = report_subsets(e);
+    j += i ? ",\n{\"pairs\":[" : "\n{\"pairs\":[";
+    for (size_t k = 0; k < e.test.size(); ++k) {
+      const ReportPair& p = e.test[k];
+      j += fmt::format("{}\n[{},{},{},{},{},{},{},{},{}]", k ? "," : "",
+                       json_text(p.pair.task_type), json_text(p.pair.premise_type),
+                       json_text(p.family), json_text(p.source), p.in_train ? 1 : 0,
+                       json_text(p.pair.label), json_text(subsets_attr(p, names)),
+                       json_text(p.pair.premise), json_text(p.pair.hypothesis));
+    }
+    j += "],\n\"runs\":[";
+    bool first_run = true;
+    for (const ReportSystem* s : ran_systems(e)) {
+      for (const ReportRun& r : s->runs) {
+        std::string pred, probs, conf;
+        for (size_t k = 0; k < e.test.size(); ++k) {
+          pred += to_string(r.predicted[k]);
+          const char* sep = k ? "," : "";
+          if (const auto& p = r.probs[k]) {
+            probs += fmt::format("{}[{:.2f},{:.2f},{:.2f}]", sep, (*p)[0], (*p)[1], (*p)[2]);
+            conf += fmt::format("{}{:.4f}", sep, (*p)[static_cast<int>(r.predicted[k])]);
+          } else {
+            probs += std::string(sep) + "null";
+            conf += std::string(sep) + "null";
+          }
+        }
+        j += fmt::format(
+            "{}\n{{\"system\":{},\"seed\":{},\"pred\":\"{}\",\"probs\":[{}],"
+            "\"conf\":[{}]}}",
+            first_run ? "" : ",", json_text(s->name), r.seed, pred, probs, conf);
+        first_run = false;
+      }
+    }
+    j += "]}";
+  }
+  return j + "]}\n";
+}
+
+// The error browser. With scripts on, the browser builds a DOM only for the page of rows the
+// script draws from the data block; the scripts-off tables lie inside <noscript>, which Chromium
+// then keeps as unparsed text. A 10-system, 3-seed page (10 920 rows) built its whole table's
+// DOM before and took 15 s or more to open on the 2-core machine (pipeline/html_report_bench.sh).
+// With scripts off the <noscript> tables are the browser and the (useless) form stays hidden.
 std::string browser_html(const std::vector<ReportExperiment>& experiments, long long page_size) {
   std::set<std::string> exps, systems, subsets, families;
   size_t total = 0;
@@ -371,7 +440,7 @@ std::string browser_html(const std::vector<ReportExperiment>& experiments, long 
       "time; the filters can also be set in the address, e.g. <code>report.html#system=BERT"
       "&amp;gold=C&amp;errors=1&amp;sort=conf-desc</code>. \"In train\": the pair also occurs in "
       "the training data the evaluation compared against (the complement of <code>novel</code>)."
-      "</p>\n<form id=\"filters\" class=\"filters\">\n",
+      "</p>\n<div id=\"browser\" hidden=\"hidden\">\n<form id=\"filters\" class=\"filters\">\n",
       total, page_size);
   auto select = [&](const char* name, const char* label, const std::string& options) {
     h += fmt::format("<label>{} <select name=\"{}\">{}</select></label>\n", label, name, options);
@@ -391,43 +460,59 @@ std::string browser_html(const std::vector<ReportExperiment>& experiments, long 
        std::to_string(total) +
        " rows</p>\n<p id=\"pager\"><button type=\"button\" id=\"prev\">previous page</button> "
        "<span id=\"page\"></span> <button type=\"button\" id=\"next\">next page</button></p>\n";
+  const std::string head = fmt::format(
+      "<thead><tr>{}<th>System</th><th>Seed</th><th>#</th><th>Task type</th><th>Premise</th>"
+      "<th>Family</th><th>Source</th><th>In train</th><th>Gold</th><th>Predicted</th>"
+      "<th>Probabilities</th><th>Confidence</th><th>Premise text</th><th>Hypothesis</th></tr>"
+      "</thead>\n",
+      experiments.size() > 1 ? "<th>Exp.</th>" : "");
   h += fmt::format(
-      "<table id=\"pairs\" data-page-size=\"{}\">\n<thead><tr>{}<th>System</th><th>Seed</th>"
-      "<th>#</th><th>Task type</th><th>Premise</th><th>Family</th><th>Source</th><th>In train</th>"
-      "<th>Gold</th><th>Predicted</th><th>Probabilities</th><th>Confidence</th>"
-      "<th>Premise text</th><th>Hypothesis</th></tr></thead>\n<tbody>\n",
-      page_size, experiments.size() > 1 ? "<th>Exp.</th>" : "");
+      "<table id=\"pairs\" class=\"pairs\" data-page-size=\"{}\">\n{}<tbody></tbody></table>\n"
+      "</div>\n<noscript>\n",
+      page_size, head);
+  // Scripts off: one row per test pair and one column per run (its prediction and confidence),
+  // so each pair's text is written once rather than once per run: a tenth of the bytes of one
+  // row per run, and the bytes are what a large page's load time follows even as <noscript>
+  // text (pipeline/html_report_bench.sh).
   for (size_t i = 0; i < experiments.size(); ++i) {
     const ReportExperiment& e = experiments[i];
-    const std::vector<std::string> names = report_subsets(e);
-    std::vector<std::string> pair_subsets;
-    for (const ReportPair& p : e.test) pair_subsets.push_back(subsets_attr(p, names));
-    for (const ReportSystem* s : ran_systems(e)) {
+    const std::vector<const ReportSystem*> ran = ran_systems(e);
+    h += fmt::format(
+        "<table id=\"pairs-all-{}\" class=\"pairs\">\n<caption>{}: every test pair, the "
+        "prediction and confidence of each run</caption>\n<thead><tr><th>#</th><th>Task type</th>"
+        "<th>Premise</th><th>Family</th><th>Source</th><th>In train</th><th>Gold</th>",
+        i + 1, xml_escape(e.name));
+    for (const ReportSystem* s : ran) {
       for (const ReportRun& r : s->runs) {
-        for (size_t k = 0; k < e.test.size(); ++k) {
-          const ReportPair& p = e.test[k];
-          const std::string pred = to_string(r.predicted[k]);
-          const auto& probs = r.probs[k];
-          const std::string conf =
-              probs ? fmt::format("{:.4f}", (*probs)[static_cast<int>(r.predicted[k])]) : "";
-          h += fmt::format(
-              "<tr class=\"pair {}\" data-exp=\"{}\" data-system=\"{}\" data-gold=\"{}\" "
-              "data-pred=\"{}\" data-family=\"{}\" data-subsets=\"{}\" data-conf=\"{}\">{}"
-              "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
-              "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td class=\"text\">{}</td>"
-              "<td class=\"text\">{}</td></tr>\n",
-              pred == p.pair.label ? "ok" : "wrong", i + 1, xml_escape(s->name), p.pair.label, pred,
-              xml_escape(p.family), xml_escape(pair_subsets[k]), conf,
-              experiments.size() > 1 ? fmt::format("<td>{}</td>", i + 1) : "", xml_escape(s->name),
-              r.seed, k + 1, xml_escape(p.pair.task_type), xml_escape(p.pair.premise_type),
-              xml_escape(p.family), p.source, p.in_train ? "yes" : "no", p.pair.label, pred,
-              prob_text(probs), conf.empty() ? "–" : conf, xml_escape(p.pair.premise),
-              xml_escape(p.pair.hypothesis));
-        }
+        h += fmt::format("<th>{} seed {}</th>", xml_escape(s->name), r.seed);
       }
     }
+    h += "<th>Premise text</th><th>Hypothesis</th></tr></thead>\n<tbody>\n";
+    for (size_t k = 0; k < e.test.size(); ++k) {
+      const ReportPair& p = e.test[k];
+      h += fmt::format(
+          "<tr class=\"pair\"><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
+          "<td>{}</td>",
+          k + 1, xml_escape(p.pair.task_type), xml_escape(p.pair.premise_type),
+          xml_escape(p.family), p.source, p.in_train ? "yes" : "no", p.pair.label);
+      for (const ReportSystem* s : ran) {
+        for (const ReportRun& r : s->runs) {
+          const std::string pred = to_string(r.predicted[k]);
+          const auto& probs = r.probs[k];
+          h += fmt::format(
+              "<td class=\"pred {}\">{}{}</td>", pred == p.pair.label ? "ok" : "wrong", pred,
+              probs ? fmt::format(" {:.4f}", (*probs)[static_cast<int>(r.predicted[k])]) : "");
+        }
+      }
+      h += fmt::format("<td class=\"text\">{}</td><td class=\"text\">{}</td></tr>\n",
+                       xml_escape(p.pair.premise), xml_escape(p.pair.hypothesis));
+    }
+    h += "</tbody></table>\n";
   }
-  return h + "</tbody></table>\n</section>\n";
+  h += "</noscript>\n";
+  h += "<script type=\"application/json\" id=\"pairs-data\">" + browser_data(experiments) +
+       "</script>\n";
+  return h + "</section>\n";
 }
 
 std::string csv_field(const std::string& s) {

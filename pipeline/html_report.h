@@ -7,8 +7,9 @@
 //
 // The page is XHTML-style (every tag closed, attributes quoted, entities escaped) so that an
 // XML checker validates it, holds no URL that a browser would fetch (inline SVG and CSS, one
-// small inline script), and is readable with scripts off: every row is in the HTML; the script
-// only filters, sorts and pages them.
+// small inline script), and is readable with scripts off: every row is in the HTML inside
+// <noscript>; with scripts on, the script builds only the shown page of rows from a JSON data
+// block and filters, sorts and pages over it.
 
 #include <array>
 #include <filesystem>

@@ -84,17 +84,23 @@ class HtmlReportIntegration : public ::testing::Test {
     return fs::exists(result) ? read_file(result) : "";
   }
 
-  // The <tr class="pair ..."> start tags of the dumped DOM, and those the script left visible.
+  // The <tr class="pair ..."> start tags the script put in the live table (#pairs) of the dumped
+  // DOM; the scripts-off tables inside <noscript> are not counted. The script builds the shown
+  // page only, so every row there is visible; one it hid would be a defect.
   struct Rows {
-    std::vector<std::string> all, visible;
+    std::vector<std::string> visible;
   };
   static Rows rows_of(const std::string& dom) {
     Rows r;
+    const size_t start = dom.find("<table id=\"pairs\"");
+    EXPECT_NE(start, std::string::npos) << "no live table";
+    if (start == std::string::npos) return r;
+    const std::string table = dom.substr(start, dom.find("</table>", start) - start);
     static const std::regex tag("<tr class=\"pair [^>]*>");
-    for (auto it = std::sregex_iterator(dom.begin(), dom.end(), tag); it != std::sregex_iterator();
-         ++it) {
-      r.all.push_back(it->str());
-      if (it->str().find(" hidden=") == std::string::npos) r.visible.push_back(it->str());
+    for (auto it = std::sregex_iterator(table.begin(), table.end(), tag);
+         it != std::sregex_iterator(); ++it) {
+      EXPECT_EQ(it->str().find(" hidden"), std::string::npos) << it->str();
+      r.visible.push_back(it->str());
     }
     return r;
   }
@@ -202,7 +208,8 @@ void HtmlReportIntegration::check_fetches_nothing() {
   }
 }
 
-// A filter hides rows only: every table and every row is still in the DOM.
+// Every table is in the DOM; every row is in the page as written (scripts off) and, unfiltered,
+// in the script's table.
 void HtmlReportIntegration::check_tables_in_dom() {
   const std::string& d = dom(kByConfidence);
   for (const char* id : {"exp1-all", "exp1-plan", "exp1-observation", "exp1-unseen", "exp1-triplet",
@@ -214,10 +221,24 @@ void HtmlReportIntegration::check_tables_in_dom() {
                            "Confusion matrices", "example/not-downloaded", "Error browser"}) {
     EXPECT_NE(d.find(text), std::string::npos) << text;
   }
-  // 9 runs (2 zero-shot, 3 × 2 seeds, rules) × 364 pairs, in the page as written and after the
-  // script (which hides, never removes).
-  EXPECT_EQ(rows_of(read_file(page())).visible.size(), 9u * 364u);
-  EXPECT_EQ(rows_of(d).all.size(), 9u * 364u);
+  // 9 runs (2 zero-shot, 3 × 2 seeds, rules) × 364 pairs: in the page as written, inside
+  // <noscript>, one row per pair and a prediction cell per run; and with no filter, all of them
+  // on the script's one page (20 000 rows a page), none repeated.
+  const std::string html = read_file(page());
+  const size_t noscript = html.find("<noscript>");
+  ASSERT_NE(noscript, std::string::npos);
+  const std::string off = html.substr(noscript, html.find("</noscript>") - noscript);
+  auto count = [](const std::string& text, const std::string& needle) {
+    size_t n = 0;
+    for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count(off, "<tr class=\"pair\">"), 364u);
+  EXPECT_EQ(count(off, "<td class=\"pred "), 9u * 364u);
+  const std::string& all = dom("");
+  EXPECT_EQ(rows_of(all).visible.size(), 9u * 364u);
+  EXPECT_NE(all.find("3276 of 3276 rows match; showing 1–3276"), std::string::npos);
 }
 
 void HtmlReportIntegration::check_filters() {

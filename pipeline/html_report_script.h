@@ -2,8 +2,10 @@
 // The report page's inline style sheet and script (issue 20). The page is also checked as XML,
 // which an inline script can only pass without CDATA sections when it holds no '<' and no '&':
 // comparisons are written with '>', conjunctions as nested ifs, and '&' as a character code.
-// The script only filters, sorts and pages rows that are already in the HTML, so the page reads
-// the same with scripts off; it fetches nothing.
+// Every row is in the HTML inside <noscript>, so the page reads the same with scripts off; with
+// scripts on the script builds only the shown page of rows from the page's JSON data block
+// (html_report.cpp's browser_data) and filters, sorts and pages over that data. It fetches
+// nothing.
 
 namespace cohex::pipeline {
 
@@ -31,26 +33,39 @@ form.filters { display: flex; flex-wrap: wrap; gap: 1em; margin: 0.6em 0; }
 /* The error browser is the bulk of a large page: laid out only once scrolled to (a
    10-system, 3-seed page, 10 920 rows, loaded in a third of the time on the 2-core machine). */
 #errors { content-visibility: auto; contain-intrinsic-size: auto 20000px; }
-#pairs { font-size: 12px; }
-#pairs td.text { max-width: 28em; white-space: pre-wrap; }
-#pairs tr.wrong td { background: #fdf0f0; }
-#pairs tr.ok td { background: #f3faf3; }
+table.pairs { font-size: 12px; }
+table.pairs td.text { max-width: 28em; white-space: pre-wrap; }
+table.pairs tr.wrong td { background: #fdf0f0; }
+table.pairs tr.ok td { background: #f3faf3; }
+table.pairs td.pred.wrong { background: #fdf0f0; }
+table.pairs td.pred.ok { background: #f3faf3; }
 #pager button { margin: 0 0.4em; }
 )css";
 
 inline constexpr const char* kReportScript = R"js(
 (function () {
   'use strict';
+  var data = JSON.parse(document.getElementById('pairs-data').textContent);
   var table = document.getElementById('pairs');
   var body = table.tBodies[0];
-  var rows = Array.prototype.slice.call(body.rows);
-  rows.forEach(function (r, i) { r.setAttribute('data-index', String(i)); });
   var form = document.getElementById('filters');
   var shown = document.getElementById('shown');
   var pageLabel = document.getElementById('page');
   var pageSize = parseInt(table.getAttribute('data-page-size'), 10) || 20000;
   var page = 1;
   var names = ['exp', 'system', 'subset', 'gold', 'pred', 'family', 'errors', 'sort'];
+  var several = data.exps.length > 1;
+
+  // One entry per row, in the order of the scripts-off table: experiment, run, pair.
+  var rows = [];
+  data.exps.forEach(function (e, ei) {
+    e.runs.forEach(function (r) {
+      e.pairs.forEach(function (p, k) {
+        rows.push({exp: String(ei + 1), run: r, pair: p, k: k, pred: r.pred.charAt(k),
+          conf: r.conf[k], index: rows.length});
+      });
+    });
+  });
 
   // Filters from the address: ?system=BERT or #system=BERT, joined by the character 38.
   function addressParams() {
@@ -72,31 +87,70 @@ inline constexpr const char* kReportScript = R"js(
     return el ? el.value : '';
   }
 
+  // pair: [task type, premise type, family, source, in train, gold, subsets, premise, hypothesis]
   function matches(r, f) {
-    var d = r.dataset;
-    if (f.exp) { if (d.exp !== f.exp) return false; }
-    if (f.system) { if (d.system !== f.system) return false; }
-    if (f.subset) { if (d.subsets.indexOf(' ' + f.subset + ' ') === -1) return false; }
-    if (f.gold) { if (d.gold !== f.gold) return false; }
-    if (f.pred) { if (d.pred !== f.pred) return false; }
-    if (f.family) { if (d.family !== f.family) return false; }
-    if (f.errors === '1') { if (d.gold === d.pred) return false; }
+    var p = r.pair;
+    if (f.exp) { if (r.exp !== f.exp) return false; }
+    if (f.system) { if (r.run.system !== f.system) return false; }
+    if (f.subset) { if (p[6].indexOf(' ' + f.subset + ' ') === -1) return false; }
+    if (f.gold) { if (p[5] !== f.gold) return false; }
+    if (f.pred) { if (r.pred !== f.pred) return false; }
+    if (f.family) { if (p[2] !== f.family) return false; }
+    if (f.errors === '1') { if (p[5] === r.pred) return false; }
     return true;
   }
 
   // Rows without a confidence (the rule checker's) go last in either order.
   function byConfidence(sign) {
     return function (a, b) {
-      var x = parseFloat(a.dataset.conf);
-      var y = parseFloat(b.dataset.conf);
-      var ia = parseInt(a.getAttribute('data-index'), 10);
-      var ib = parseInt(b.getAttribute('data-index'), 10);
-      if (isNaN(x)) { return isNaN(y) ? ia - ib : 1; }
-      if (isNaN(y)) return -1;
-      return x === y ? ia - ib : sign * (x - y);
+      var x = a.conf;
+      var y = b.conf;
+      if (x === null) { return y === null ? a.index - b.index : 1; }
+      if (y === null) return -1;
+      return x === y ? a.index - b.index : sign * (x - y);
     };
   }
 
+  function cell(tr, text, cls) {
+    var td = document.createElement('td');
+    if (cls) td.className = cls;
+    td.textContent = text;
+    tr.appendChild(td);
+  }
+
+  // The row as the scripts-off table has it, with the data-* attributes the tests read.
+  function rowElement(r) {
+    var p = r.pair;
+    var probs = r.run.probs[r.k];
+    var conf = r.conf === null ? '' : r.conf.toFixed(4);
+    var tr = document.createElement('tr');
+    tr.className = 'pair ' + (r.pred === p[5] ? 'ok' : 'wrong');
+    tr.setAttribute('data-exp', r.exp);
+    tr.setAttribute('data-system', r.run.system);
+    tr.setAttribute('data-gold', p[5]);
+    tr.setAttribute('data-pred', r.pred);
+    tr.setAttribute('data-family', p[2]);
+    tr.setAttribute('data-conf', conf);
+    if (several) cell(tr, r.exp);
+    cell(tr, r.run.system);
+    cell(tr, String(r.run.seed));
+    cell(tr, String(r.k + 1));
+    cell(tr, p[0]);
+    cell(tr, p[1]);
+    cell(tr, p[2]);
+    cell(tr, p[3]);
+    cell(tr, p[4] ? 'yes' : 'no');
+    cell(tr, p[5]);
+    cell(tr, r.pred);
+    cell(tr, probs === null ? '–' : 'C ' + probs[0].toFixed(2) + ' · E ' +
+        probs[1].toFixed(2) + ' · N ' + probs[2].toFixed(2));
+    cell(tr, conf || '–');
+    cell(tr, p[7], 'text');
+    cell(tr, p[8], 'text');
+    return tr;
+  }
+
+  // Only the shown page of rows becomes DOM: a large page's cost is its DOM, not this loop.
   function apply() {
     var f = {};
     names.forEach(function (n) { f[n] = value(n); });
@@ -109,12 +163,8 @@ inline constexpr const char* kReportScript = R"js(
     var first = (page - 1) * pageSize;
     var last = Math.min(hit.length, first + pageSize);
     var fragment = document.createDocumentFragment();
-    rows.forEach(function (r) { r.hidden = true; });
-    hit.forEach(function (r, i) {
-      if (i >= first) { if (last > i) r.hidden = false; }
-      fragment.appendChild(r);
-    });
-    rows.forEach(function (r) { if (r.hidden) fragment.appendChild(r); });
+    hit.slice(first, last).forEach(function (r) { fragment.appendChild(rowElement(r)); });
+    body.textContent = '';
     body.appendChild(fragment);
     shown.setAttribute('data-matching', String(hit.length));
     shown.textContent = hit.length + ' of ' + rows.length + ' rows match' +
@@ -134,6 +184,9 @@ inline constexpr const char* kReportScript = R"js(
   document.getElementById('prev').addEventListener('click', function () { page -= 1; apply(); });
   document.getElementById('next').addEventListener('click', function () { page += 1; apply(); });
   apply();
+  document.getElementById('browser').hidden = false;
+  // How long the page took from navigation to its first rows (pipeline/html_report_bench.sh).
+  document.documentElement.setAttribute('data-report-ms', performance.now().toFixed(0));
   document.documentElement.setAttribute('data-report-script', 'ready');
 })();
 )js";

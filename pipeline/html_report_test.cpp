@@ -158,20 +158,35 @@ TEST(HtmlReport, ReadsTheExperimentFolder) {
   EXPECT_FALSE(e[0].test[4].unseen);
 }
 
+// The page's error-browser data block (<script type="application/json" id="pairs-data">).
+Json browser_data_of(const std::string& html) {
+  const std::string open = "<script type=\"application/json\" id=\"pairs-data\">";
+  const size_t at = html.find(open);
+  if (at == std::string::npos) return Json();
+  const size_t start = at + open.size();
+  return parse_json(html.substr(start, html.find("</script>", start) - start), "pairs-data");
+}
+
 TEST(HtmlReport, PageIsWellFormedAndHoldsEveryRow) {
   Fixture f;
   const std::string html = html_report(load_report_folder(f.dir), kDefaultPageSize);
   ASSERT_EQ(html.rfind("<!DOCTYPE html>\n", 0), 0u);
   EXPECT_EQ(testing::xml_well_formedness_error(html.substr(16)), "");
-  // 3 runs × 6 pairs, in the HTML itself (readable with scripts off); escaped text.
-  EXPECT_EQ(count_of(html, "<tr class=\"pair "), 18u);
-  EXPECT_NE(html.find("hyp &amp; more"), std::string::npos);
-  EXPECT_NE(html.find("obs &lt;1&gt;"), std::string::npos);
+  // Scripts off: inside <noscript>, 6 pairs with a prediction cell for each of 3 runs (2 wrong
+  // of the first seed's 6, 1 of the second's, 1 of the rules'); escaped text.
+  const size_t noscript = html.find("<noscript>");
+  ASSERT_NE(noscript, std::string::npos);
+  const std::string rows = html.substr(noscript, html.find("</noscript>") - noscript);
+  EXPECT_EQ(count_of(rows, "<tr class=\"pair\">"), 6u);
+  EXPECT_EQ(count_of(rows, "<td class=\"pred "), 18u);
+  EXPECT_EQ(count_of(rows, "<td class=\"pred wrong\">"), 2u + 1u + 1u);
+  EXPECT_NE(rows.find("<th>Model seed 1</th>"), std::string::npos);
+  EXPECT_NE(rows.find("<td class=\"pred ok\">C 0.8000</td>"), std::string::npos);
+  EXPECT_NE(rows.find("hyp &amp; more"), std::string::npos);
+  EXPECT_NE(rows.find("obs &lt;1&gt;"), std::string::npos);
+  // Scripts on: the live table starts empty; the script builds its rows from the data block.
+  EXPECT_NE(html.find("<tbody></tbody></table>"), std::string::npos);
   EXPECT_EQ(html.find("http"), std::string::npos);
-  // Subset membership per row: the dropped_e plan pair is unseen, novel and counterfactual.
-  EXPECT_NE(html.find("data-subsets=\" all plan unseen novel source:counterfactual "
-                      "family:dropped_e \""),
-            std::string::npos);
   for (const char* id : {"exp1-all", "exp1-plan", "exp1-observation", "exp1-unseen", "exp1-triplet",
                          "exp1-novel", "exp1-families", "exp1-runs"}) {
     EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
@@ -180,6 +195,48 @@ TEST(HtmlReport, PageIsWellFormedAndHoldsEveryRow) {
   // Curves for the trained system only; confusion matrices for both that ran.
   EXPECT_EQ(count_of(html, "learning curves</text>"), 1u);
   EXPECT_EQ(count_of(html, "confusion matrix on all test pairs"), 2u);
+}
+
+// The data block holds every row: the pairs once, each run's predictions, probabilities and
+// confidences, with '<', '>' and '&' escaped so that it cannot end its <script> early and the
+// page stays XML.
+TEST(HtmlReport, DataBlockHoldsEveryRowEscaped) {
+  Fixture f;
+  const std::string html = html_report(load_report_folder(f.dir), kDefaultPageSize);
+  const size_t at = html.find("id=\"pairs-data\">");
+  ASSERT_NE(at, std::string::npos);
+  const std::string block = html.substr(at, html.find("</script>", at) - at);
+  EXPECT_EQ(block.find_first_of("<&", 1), std::string::npos);
+  EXPECT_NE(block.find("hyp \\u0026 more"), std::string::npos);
+  EXPECT_NE(block.find("obs \\u003c1\\u003e"), std::string::npos);
+  const Json data = browser_data_of(html);
+  ASSERT_EQ(data.at("exps").size(), 1u);
+  const Json& e = data.at("exps").at(0);
+  ASSERT_EQ(e.at("pairs").size(), 6u);
+  EXPECT_EQ(e.at("pairs").at(1).at(8), "hyp & more");
+  EXPECT_EQ(e.at("pairs").at(1).at(7), "obs <1>");
+  EXPECT_EQ(e.at("pairs").at(0).at(4), 1);  // in train
+  EXPECT_EQ(e.at("pairs").at(1).at(4), 0);
+  // Subset membership per pair: the dropped_e plan pair is unseen, novel and counterfactual.
+  EXPECT_EQ(e.at("pairs").at(2).at(6),
+            " all plan unseen novel source:counterfactual family:dropped_e ");
+  EXPECT_EQ(e.at("pairs").at(2).at(2), "dropped_e");
+  ASSERT_EQ(e.at("runs").size(), 3u);
+  const std::vector<std::vector<Coherence>> preds = {f.seeds[0], f.seeds[1], f.rules};
+  for (size_t r = 0; r < 3; ++r) {
+    std::string letters;
+    for (Coherence c : preds[r]) letters += to_string(c);
+    EXPECT_EQ(e.at("runs").at(r).at("pred"), letters) << r;
+    EXPECT_EQ(e.at("runs").at(r).at("probs").size(), 6u);
+    EXPECT_EQ(e.at("runs").at(r).at("conf").size(), 6u);
+  }
+  EXPECT_EQ(e.at("runs").at(1).at("system"), "Model");
+  EXPECT_EQ(e.at("runs").at(1).at("seed"), 1);
+  // The fixture's confidence falls by 0.1 a pair; the rule checker has none.
+  EXPECT_DOUBLE_EQ(e.at("runs").at(0).at("conf").at(2).get<double>(), 0.6);
+  EXPECT_DOUBLE_EQ(e.at("runs").at(0).at("probs").at(2).at(2).get<double>(), 0.6);
+  EXPECT_TRUE(e.at("runs").at(2).at("conf").at(0).is_null());
+  EXPECT_TRUE(e.at("runs").at(2).at("probs").at(0).is_null());
 }
 
 TEST(HtmlReport, CellsAreMeanAndSdOverSeedsWithTheExperimentsCi) {
@@ -297,7 +354,9 @@ TEST(HtmlReport, ReadsAQuickstartFolder) {
   EXPECT_TRUE(e[0].test.at(3).unseen);
   const std::string html = html_report(e, kDefaultPageSize);
   EXPECT_EQ(testing::xml_well_formedness_error(html.substr(16)), "");
-  EXPECT_EQ(count_of(html, "<tr class=\"pair "), 12u);
+  EXPECT_EQ(count_of(html, "<tr class=\"pair\">"), 6u);
+  EXPECT_EQ(count_of(html, "<td class=\"pred "), 12u);
+  EXPECT_EQ(browser_data_of(html).at("exps").at(0).at("runs").size(), 2u);
   // The baseline has no `novel` subset: its row says so rather than showing zeros.
   EXPECT_NE(html.find("<tr><td>majority class (N)</td><td>–</td>"), std::string::npos);
 }
