@@ -12,15 +12,6 @@ namespace {
 constexpr const char* kFont = "DejaVu Sans, Arial, Helvetica, sans-serif";
 constexpr std::array<const char*, kNumCoherence> kClassLabels = {"⊥ (C)", "⊨ (E)", "⊭ (N)"};
 
-std::string svg_open(int width, int height) {
-  return fmt::format(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"{0}\" height=\"{1}\" "
-      "viewBox=\"0 0 {0} {1}\" font-family=\"{2}\">\n"
-      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
-      width, height, kFont);
-}
-
 std::string text(
     double x, double y, const std::string& content, int size, const std::string& extra = "") {
   return fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"{}\" {}>{}</text>\n", x, y, size,
@@ -36,6 +27,15 @@ std::string blend(std::array<int, 3> from, std::array<int, 3> to, double t) {
 }
 
 }  // namespace
+
+std::string svg_open(int width, int height) {
+  return fmt::format(
+      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"{0}\" height=\"{1}\" "
+      "viewBox=\"0 0 {0} {1}\" font-family=\"{2}\">\n"
+      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
+      width, height, kFont);
+}
 
 std::string xml_escape(const std::string& s) {
   std::string out;

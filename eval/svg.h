@@ -13,6 +13,10 @@ namespace cohex::eval {
 /// Escapes &, <, >, " and ' for XML text and attribute values.
 std::string xml_escape(const std::string& text);
 
+/// The start of a standalone SVG document of `width` × `height` px: XML prolog, <svg> with
+/// viewBox and cohex's chart font, and a white background (the charts' one opening).
+std::string svg_open(int width, int height);
+
 /// A heat-mapped 3×3 confusion matrix, rows gold and columns predicted (C, E, N, shown as
 /// ⊥ / ⊨ / ⊭). Each cell shows its count and its share of the gold row; the shade is that share,
 /// so a perfect classifier is a dark diagonal whatever the class sizes.

@@ -17,22 +17,12 @@ namespace cohex::pipeline {
 
 namespace {
 
-constexpr const char* kFont = "DejaVu Sans, Arial, Helvetica, sans-serif";
 // Tableau 10: distinguishable, and readable on white; systems and seeds cycle through it.
 constexpr const char* kPalette[] = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2", "#59a14f",
                                     "#edc948", "#b07aa1", "#ff9da7", "#9c755f", "#bab0ac"};
 constexpr size_t kPaletteSize = sizeof(kPalette) / sizeof(kPalette[0]);
 
 std::string colour(size_t i) { return kPalette[i % kPaletteSize]; }
-
-std::string svg_open(int width, int height) {
-  return fmt::format(
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-      "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"{0}\" height=\"{1}\" "
-      "viewBox=\"0 0 {0} {1}\" font-family=\"{2}\">\n"
-      "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"#ffffff\"/>\n",
-      width, height, kFont);
-}
 
 std::string text(double x, double y, const std::string& s, int size, const std::string& extra) {
   return fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"{}\" {}>{}</text>\n", x, y, size,
@@ -142,7 +132,7 @@ std::string curves_svg(const ReportSystem& s, const std::string& experiment) {
     f1.push_back({name, colour(i), r.val_f1});
     lr.push_back({name, colour(i), r.lr});
   }
-  std::string svg = svg_open(kWidth, kHeight);
+  std::string svg = eval::svg_open(kWidth, kHeight);
   svg += text(10, 20, fmt::format("{} — {}: learning curves", experiment, s.name), 15,
               "font-weight=\"bold\"");
   svg += line_panel(0, 28, kPanelW, kPanelH, "training loss", loss);
@@ -165,7 +155,7 @@ std::string bars_svg(const std::string& title,
   const int height = static_cast<int>(top + plot_h + 70 + 18 * ((systems.size() + 5) / 6));
   const double bottom = top + plot_h;
   auto y_of = [&](double v) { return bottom - std::clamp(v, 0.0, 1.0) * plot_h; };
-  std::string svg = svg_open(width, height);
+  std::string svg = eval::svg_open(width, height);
   svg += text(10, 24, title, 15, "font-weight=\"bold\"");
   for (int k = 0; k <= 4; ++k) {
     const double v = k / 4.0;
