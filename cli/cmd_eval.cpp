@@ -61,6 +61,9 @@ void add_eval_command(CLI::App& app) {
                 "a hybrid system: the rule checker (`cohex rules`) labels every pair whose text "
                 "it reads, the model or predictions file the rest; predictions.jsonl records "
                 "rule_read, rule_reason and fallback_label per pair");
+  sub->add_flag("--rules-free-text", opts->rules_free_text,
+                "with --rules-first: the rule checker also reads free-text explanations that "
+                "match no template (`cohex rules --free-text`)");
   sub->callback([opts, unseen, unseen_types] {
     std::string command = "cohex eval --data " + opts->data_path;
     if (!opts->model_dir.empty()) command += " --model " + opts->model_dir;

@@ -29,6 +29,11 @@ void add_rules_command(CLI::App& app) {
   sub->add_option("--report", options->report,
                   "report JSON: read % and agreement % with the file's labels per family, and "
                   "every unread or disagreeing pair with its reason");
+  sub->add_flag("--free-text", options->check.free_text,
+                "also read explanations that match no template by free-text cues (\"picked up "
+                "the book instead of the pan\", \"never opened the fridge\", \"the mug was "
+                "dirty\", \"toggled on the toaster before ...\"); the form read is "
+                "\"free text: <cues>\" in the report");
   sub->callback([options] {
     datagen::RuleCheckRun run = datagen::run_rules(*options);
     std::fputs(datagen::format_rule_summary(run.summary, options->data).c_str(), stderr);

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "datagen/dataset.h"
+#include "datagen/free_text_reader.h"
 #include "datagen/pairs.h"
 #include "datagen/stats.h"
 #include "datagen/world.h"
@@ -77,8 +78,58 @@ RuleCheck judged(const Verdict& v,
   return r;
 }
 
+// Free-text claims against a premise's steps (the attempted action, or the plan), with the
+// last of them the failing step:
+// - the placeholder of a missing step's claim becomes the failing step; a step "missing"
+//   before a navigation is no claim (a robot moves anywhere unprepared: "never opened the
+//   microwave" said of the move to it is about a later step), nor one that is the failing step
+//   itself ("did not turn on the faucet" of the turn-on that failed says it failed);
+// - a put whose object and target a premise step shares takes that step's kind: free text
+//   says "put the mug inside the sink" of the step "put mug on sink";
+// - free text describes the moment of the failure, so when it names a failed action other
+//   than the observed one, its scene facts are about another moment than this observation's
+//   and assert nothing of it (RoboFail observes several steps of one episode against one
+//   explanation).
+std::vector<Proposition> bind_free_text(std::vector<Proposition> claims,
+                                        const std::vector<Action>& steps,
+                                        bool observation) {
+  std::optional<Action> failing;
+  if (!steps.empty()) failing = steps.back();
+  auto same_put = [&](Action& a) {
+    if (a.kind != ActionKind::kPutIn && a.kind != ActionKind::kPutOn) return;
+    for (const auto& s : steps) {
+      if ((s.kind == ActionKind::kPutIn || s.kind == ActionKind::kPutOn) && s.object == a.object &&
+          s.target == a.target) {
+        a.kind = s.kind;
+      }
+    }
+  };
+  for (auto& c : claims) {
+    for (auto& a : c.actions) same_put(a);
+  }
+  bool other_moment = false;
+  for (const auto& c : claims) {
+    if (observation && c.pred == Pred::kFailed && failing && c.actions[0] != *failing) {
+      other_moment = true;
+    }
+  }
+  std::vector<Proposition> out;
+  for (auto c : claims) {
+    if (c.pred == Pred::kMissingBefore && is_failing_step(c.actions[1])) {
+      if (!failing || failing->kind == ActionKind::kNavigate || c.actions[0] == *failing) continue;
+      c.actions[1] = *failing;
+    }
+    const bool scene = c.pred == Pred::kHolding || c.pred == Pred::kState ||
+                       c.pred == Pred::kInside || c.pred == Pred::kOnTop;
+    if (scene && other_moment) continue;
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
 RuleCheck check_observation(const std::string& premise_text,
                             const std::vector<Proposition>& read_claims,
+                            bool free_text,
                             const RuleCheckOptions& options) {
   auto premise = read_observation_premise(premise_text, options.reader);
   if (!premise) return unread("premise not read", premise.reason);
@@ -93,6 +144,7 @@ RuleCheck check_observation(const std::string& premise_text,
     for (auto& a : c.actions) a = fill_unnamed(ground(a, shown), ctx.action);
     claims.push_back(std::move(c));
   }
+  if (free_text) claims = bind_free_text(std::move(claims), {*ctx.action}, true);
   std::vector<Proposition> facts = obs.facts;
   Proposition attempt;
   attempt.pred = Pred::kAttempt;
@@ -113,11 +165,16 @@ RuleCheck check_observation(const std::string& premise_text,
 }
 
 RuleCheck check_plan(const std::string& premise_text,
-                     const std::vector<Proposition>& claims,
+                     std::vector<Proposition> claims,
+                     bool free_text,
                      const RuleCheckOptions& options) {
   auto premise = read_plan_premise(premise_text, options.reader);
   if (!premise) return unread("premise not read", premise.reason);
-  std::vector<Proposition> facts = plan_facts(premise.value->steps);
+  const auto& steps = premise.value->steps;
+  std::vector<Proposition> facts = plan_facts(steps);
+  // The plan runs until the failure (pairs.h: plan_premise), so its last step is the one
+  // that failed.
+  if (free_text) claims = bind_free_text(std::move(claims), steps, false);
   return judged(label_plan_pair(facts, claims), facts, claims);
 }
 
@@ -129,11 +186,21 @@ RuleCheck check_pair(const PairRecord& pair, const RuleCheckOptions& options) {
                   "premise_type \"" + pair.premise_type + "\" is neither observation nor plan");
   }
   auto explanation = read_explanation(pair.hypothesis);
+  bool free_text = false;
+  if (!explanation && options.free_text) {
+    auto free = read_free_text_explanation(pair.hypothesis);
+    if (free) {
+      explanation = std::move(free);
+      free_text = true;
+    } else {
+      explanation.reason += "; " + free.reason;
+    }
+  }
   if (!explanation) return unread("hypothesis not read", explanation.reason);
   const auto& claims = explanation.value->claims;
   RuleCheck check = pair.premise_type == "observation"
-                        ? check_observation(pair.premise, claims, options)
-                        : check_plan(pair.premise, claims, options);
+                        ? check_observation(pair.premise, claims, free_text, options)
+                        : check_plan(pair.premise, claims, free_text, options);
   check.form = explanation.value->form;
   return check;
 }

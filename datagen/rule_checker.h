@@ -29,6 +29,8 @@ struct RuleCheckOptions {
                                    // as the simulator resolves it (Scene::resolve)
   bool presuppose_carried = true;  // dropped(X) presupposes that the robot carried X when the
                                    // observation does not show what it holds
+  bool free_text = false;          // read an explanation no template matches with the
+                                   // free-text cues of free_text_reader.h (RoboFail's LLM text)
 };
 
 /// The rule label of one pair.

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
 
@@ -68,6 +69,37 @@ TEST(RulesFirst, ThePredictionsFileRecordsTheOverrideAndReadsBack) {
   ASSERT_EQ(back.size(), 2u);
   EXPECT_EQ(back[0], Coherence::kE);
   EXPECT_EQ(back[1], Coherence::kN);
+}
+
+TEST(RulesFirst, FreeTextIsReadOnlyWhenAsked) {
+  const std::vector<PairRecord> data = {
+      {"warmWater-2_gt_step_9_gt_exp", "warm water", "observation",
+       "Robot attempts to pick up cup. Robot sees bowl is inside robot gripper.",
+       "The robot failed to pick up the cup and instead picked up a bowl.", "E"}};
+  std::vector<PredictionRow> rows(1);
+  rows[0].label = Coherence::kN;
+  EXPECT_EQ(apply_rules_first(data, &rows).read, 0);
+  EXPECT_EQ(rows[0].label, Coherence::kN);
+  const RulesFirstCounts counts = apply_rules_first(data, &rows, /*free_text=*/true);
+  EXPECT_EQ(counts.read, 1);
+  EXPECT_EQ(counts.changed, 1);
+  EXPECT_EQ(rows[0].label, Coherence::kE);
+  ASSERT_TRUE(rows[0].rule);
+  EXPECT_NE(rows[0].rule->reason.find("holding(Bowl)"), std::string::npos) << rows[0].rule->reason;
+}
+
+TEST(RulesFirst, FreeTextNeedsRulesFirst) {
+  EvalCommandOptions o;
+  o.data_path = "pairs.tsv";
+  o.predictions_path = "p.jsonl";
+  o.out_dir = "out";
+  o.rules_free_text = true;
+  try {
+    run_eval(o, "cohex eval");
+    FAIL() << "--rules-free-text without --rules-first was accepted";
+  } catch (const UserError& e) {
+    EXPECT_NE(std::string(e.what()).find("--rules-free-text"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -92,11 +92,14 @@ void write_eval_outputs(const fs::path& dir,
 }
 
 RulesFirstCounts apply_rules_first(const std::vector<PairRecord>& data,
-                                   std::vector<PredictionRow>* rows) {
+                                   std::vector<PredictionRow>* rows,
+                                   bool free_text) {
   if (rows->size() != data.size()) {
     throw std::invalid_argument("apply_rules_first: data and predictions differ in size");
   }
-  const datagen::RuleCheckRun run = datagen::check_pairs(data);
+  datagen::RuleCheckOptions check_options;
+  check_options.free_text = free_text;
+  const datagen::RuleCheckRun run = datagen::check_pairs(data, check_options);
   RulesFirstCounts counts;
   for (size_t i = 0; i < data.size(); ++i) {
     const datagen::RuleCheck& check = run.results[i];
@@ -128,6 +131,9 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
     throw UserError("cohex eval: --max-length must be 0 (no truncation) or at least 8");
   }
   if (o.out_dir.empty()) throw UserError("cohex eval: --out is required");
+  if (o.rules_free_text && !o.rules_first) {
+    throw UserError("cohex eval: --rules-free-text reads free text for --rules-first; give both");
+  }
   // Fail on an unusable --out before spending minutes on a model run.
   WriteOptions w;
   w.out_rule.command = "eval";
@@ -187,7 +193,7 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   }
   std::optional<RulesFirstCounts> rules;
   if (o.rules_first) {
-    rules = apply_rules_first(data, &rows);
+    rules = apply_rules_first(data, &rows, o.rules_free_text);
     w.info.predictions_source = fmt::format(
         "the rule checker where it reads the pair ({} of {} pairs; {} labels changed), {} "
         "otherwise (--rules-first)",
@@ -211,7 +217,8 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
       {"unseen_task_types_from", unseen.source},
       {"allow_seen_unseen", o.allow_seen_unseen},
       {"train", train_paths},
-      {"rules_first", o.rules_first}};
+      {"rules_first", o.rules_first},
+      {"rules_free_text", o.rules_free_text}};
   if (rules) {
     w.config["rules_first_read"] = rules->read;
     w.config["rules_first_changed"] = rules->changed;

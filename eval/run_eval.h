@@ -59,6 +59,9 @@ struct EvalCommandOptions {
   // labels the rest (free text, e.g. RoboFail's LLM explanations). Recorded per pair in
   // predictions.jsonl and in run_info.json.
   bool rules_first = false;
+  // --rules-free-text: with --rules-first, the rule checker also reads explanations that no
+  // template matches by the free-text cues of datagen/free_text_reader.h (issue 16).
+  bool rules_free_text = false;
 };
 
 /// What --rules-first changed.
@@ -70,7 +73,8 @@ struct RulesFirstCounts {
 /// Replaces the label of every pair the rule checker reads by the rule label (rows[i] predicts
 /// data[i]) and records the override in each row; returns the counts.
 RulesFirstCounts apply_rules_first(const std::vector<PairRecord>& data,
-                                   std::vector<PredictionRow>* rows);
+                                   std::vector<PredictionRow>* rows,
+                                   bool free_text = false);
 
 /// The training file a model folder's run records: data.train of the run_info.json of `model_dir`
 /// or of its parent (a run's best/ or checkpoint-<step>/), when that file still exists; empty

@@ -278,7 +278,9 @@ static RunResult run_rules_system(const SystemConfig& sys,
                                   std::vector<std::string>* notes) {
   const fs::path run_dir = out_dir / "runs" / slug(sys.name) / "rules";
   fs::create_directories(run_dir);
-  const datagen::RuleCheckRun checked = datagen::check_pairs(test);
+  datagen::RuleCheckOptions check;
+  check.free_text = sys.free_text;
+  const datagen::RuleCheckRun checked = datagen::check_pairs(test, check);
   const fs::path predictions = run_dir / "predictions.jsonl";
   write_file_atomic(predictions, datagen::format_rule_predictions(test, checked.results));
   const datagen::RuleTally& t = checked.summary.total;
@@ -314,7 +316,9 @@ static void run_hybrid_system(const SystemConfig& sys,
     result->skip_reason = "its fallback system " + fallback.name + " has no finished run";
     return;
   }
-  const datagen::RuleTally read = datagen::check_pairs(test).summary.total;
+  datagen::RuleCheckOptions check;
+  check.free_text = sys.free_text;
+  const datagen::RuleTally read = datagen::check_pairs(test, check).summary.total;
   result->notes.push_back(fmt::format(
       "{}: the rule checker labels the {} of {} test pairs it reads ({:.1f}%), {} the other {}",
       sys.name, read.read, read.pairs, read.read_pct(), fallback.name, read.pairs - read.read));
@@ -325,6 +329,7 @@ static void run_hybrid_system(const SystemConfig& sys,
         test_eval_options(sys.name, test_path, run_dir, unseen_task_types, novel_reference);
     eo.predictions_path = (fs::path(base.dir) / "eval" / "predictions.jsonl").string();
     eo.rules_first = true;
+    eo.rules_free_text = sys.free_text;
     RunResult run;
     run.seed = base.seed;
     run.eval = eval::run_eval(eo, command);

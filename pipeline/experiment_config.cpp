@@ -48,6 +48,7 @@ SystemConfig parse_system_config(const Json& doc,
   f.get("set", &s.set);
   f.get("max_length", &s.max_length);
   f.get("fallback", &s.fallback);
+  f.get("free_text", &s.free_text);
   const Json& td = f.object("train_data");
   f.finish();
   JsonFields t(td, source + ": train_data");
@@ -70,6 +71,9 @@ SystemConfig parse_system_config(const Json& doc,
                                     "model system whose predictions label what the rule checker "
                                     "cannot read"
                                   : ": \"fallback\" is for mode hybrid only"));
+  }
+  if (s.free_text && s.mode != "rules" && s.mode != "hybrid") {
+    throw UserError(source + ": \"free_text\" is for modes rules and hybrid only");
   }
   if (s.mode == "rules" || s.mode == "hybrid") {
     // The rule checker (datagen/rule_checker.h) reads the test pairs' text: no model, no data.

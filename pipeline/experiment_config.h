@@ -57,6 +57,8 @@ struct SystemConfig {
                                  // "hybrid" (the rule checker where it reads a pair, the
                                  // `fallback` system's prediction elsewhere; trains nothing)
   std::string fallback;          // mode hybrid: name of a model system listed before it
+  bool free_text = false;        // modes rules and hybrid: the checker also reads free-text
+                                 // explanations (`cohex rules --free-text`)
   std::string recipe;            // training config (configs/train/*.json) for mode fine-tune
   std::vector<std::string> set;  // --set overrides applied to the recipe
   TrainDataFilter train_data;    // which training pairs (fine-tune only)

@@ -169,6 +169,12 @@ TEST(ExperimentConfig, RulesBetweenKeys) {
                                       "fallback": "B"}]})")
                 .find("for mode hybrid only"),
             std::string::npos);
+  // "free_text" (the checker's free-text reader) is for the rule checker's rows only.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot",
+                                      "free_text": true}]})")
+                .find("\"free_text\" is for modes rules and hybrid only"),
+            std::string::npos);
   // A wrong type names the key.
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "seeds": "0",
                          "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
