@@ -19,6 +19,7 @@ void add_experiment_command(CLI::App& app) {
     bool report_only = false;
     bool force = false;
     bool allow_seen_unseen = false;
+    std::string init;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -38,6 +39,11 @@ void add_experiment_command(CLI::App& app) {
   sub->add_flag("--report-only", opts->report_only,
                 "write results.md/json from the runs that have finished (unfinished seeds are "
                 "named in the notes); train and generate nothing");
+  sub->add_option("--init", opts->init,
+                  "start every checkpoint system (zero-shot, and fine-tune without "
+                  "\"architecture\") from this model folder instead of its own, e.g. an "
+                  "offline-trained model when the hub's is not downloadable; results.md and "
+                  "results.json say which rows it replaced");
   sub->add_flag("--allow-seen-unseen", opts->allow_seen_unseen,
                 "run even when the training data holds one of Table IV's task types "
                 "(diagnostics; refused otherwise)");
@@ -50,7 +56,9 @@ void add_experiment_command(CLI::App& app) {
     ro.force = opts->force;
     ro.config_path = opts->config;
     ro.allow_seen_unseen = opts->allow_seen_unseen;
+    ro.init = opts->init;
     ro.command = "cohex experiment " + opts->config;
+    if (!opts->init.empty()) ro.command += " --init " + opts->init;
     if (!opts->seeds.empty()) ro.seeds = parse_seeds(opts->seeds);
     auto config = pipeline::load_experiment_config(opts->config);
     pipeline::run_experiment(config, ro);

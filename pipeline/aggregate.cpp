@@ -176,6 +176,7 @@ OrderedJson results_json(const ExperimentSummary& summary) {
     js["name"] = s.name;
     js["mode"] = s.mode;
     js["hub_id"] = s.hub_id;
+    if (!s.init.empty()) js["init"] = s.init;
     if (s.skipped) {
       js["skipped"] = true;
       js["reason"] = s.skip_reason;
@@ -247,6 +248,7 @@ std::string results_markdown(const ExperimentSummary& summary) {
                           : s.runs.size() == 1 ? "1 run"
                                                : fmt::format("{} seeds", s.runs.size());
       if (s.mode == "hybrid") seeds = "rules, else " + seeds;
+      if (!s.init.empty()) seeds += "; init " + s.init;
       md +=
           fmt::format("| {} | cohex ({}) | {} | {} | {} | {} |\n", s.name, seeds,
                       cell(collect(s, name, Coherence::kC)), cell(collect(s, name, Coherence::kE)),

@@ -26,6 +26,7 @@ struct SystemResult {
   std::string name;         // row name
   std::string mode;         // zero-shot | fine-tune
   std::string hub_id;       // the checkpoint it starts from
+  std::string init;         // the model folder `--init` started it from instead ("" = its own)
   bool skipped = false;     // true when it could not run
   std::string skip_reason;  // why, and what to download where
   std::vector<RunResult> runs;

@@ -347,8 +347,50 @@ std::string system_model_dir(const SystemConfig& system, const std::string& mode
   return (fs::path(models_dir) / p).string();
 }
 
-ExperimentSummary run_experiment(const ExperimentConfig& config,
+// Finished runs in the output folder are reused (continuation), so a folder whose runs started
+// from other checkpoints (an earlier run with or without --init) would mix them in one row.
+static void refuse_other_checkpoints(const fs::path& out_dir, const Json& config) {
+  const fs::path info = out_dir / "run_info.json";
+  if (!fs::is_regular_file(info)) return;
+  const Json before = parse_json(read_file(info), info.string());
+  const Json* systems = before.contains("config") ? &before["config"]["systems"] : nullptr;
+  if (!systems || !systems->is_array()) return;
+  for (const Json& now : config["systems"]) {
+    for (const Json& was : *systems) {
+      if (was.value("name", "") != now.value("name", "") ||
+          was.value("model", "") == now.value("model", "")) {
+        continue;
+      }
+      throw UserError(fmt::format(
+          "{}: its runs of {} started from {}, this run would start from {}; give another --out "
+          "(finished runs are reused)",
+          out_dir.string(), now.value("name", ""), was.value("model", ""), now.value("model", "")));
+    }
+  }
+}
+
+std::vector<std::string> apply_init_override(ExperimentConfig* config, const std::string& init) {
+  if (init.empty()) return {};
+  if (!fs::is_regular_file(fs::path(init) / "config.json")) {
+    throw UserError("--init " + init +
+                    ": not a model folder (no config.json); give a checkpoint folder, e.g. a "
+                    "`cohex train` run's best/ or an offline pre-trained encoder");
+  }
+  const std::string dir = fs::absolute(init).lexically_normal().string();
+  std::vector<std::string> replaced;
+  for (auto& s : config->systems) {
+    if ((s.mode != "zero-shot" && s.mode != "fine-tune") || !s.architecture.empty()) continue;
+    s.model = dir;
+    replaced.push_back(s.name);
+  }
+  return replaced;
+}
+
+ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                                  const ExperimentRunOptions& options) {
+  // --init (issue 24): the same systems from another starting checkpoint, said in every table.
+  ExperimentConfig config = given_config;
+  const std::vector<std::string> init_replaced = apply_init_override(&config, options.init);
   const std::string models_dir =
       options.models_dir.empty() ? config.models_dir : options.models_dir;
   const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
@@ -387,28 +429,32 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
   cfg["data"]["unseen_task_types_from"] = unseen.source;
   cfg["systems"] = OrderedJson::array();
   for (const auto& s : config.systems) {
-    cfg["systems"].push_back({{"name", s.name},
-                              {"hub_id", s.hub_id},
-                              {"model", system_model_dir(s, models_dir)},
-                              {"architecture", s.architecture},
-                              {"mode", s.mode},
-                              {"fallback", s.fallback},
-                              {"recipe", s.recipe},
-                              {"set", s.set},
-                              {"max_length", s.max_length},
-                              {"train_data",
-                               {{"exclude", s.train_data.exclude},
-                                {"families", s.train_data.families},
-                                {"fraction", s.train_data.fraction},
-                                {"add", s.train_data.add},
-                                {"add_generated", s.train_data.add_generated},
-                                {"generate",
-                                 {{"config", s.train_data.generate.config},
-                                  {"seed", s.train_data.generate.seed},
-                                  {"count", s.train_data.generate.count}}}}},
-                              {"source", s.source}});
+    cfg["systems"].push_back(
+        {{"name", s.name},
+         {"hub_id", s.hub_id},
+         {"model", system_model_dir(s, models_dir)},
+         {"init_override",
+          std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end()},
+         {"architecture", s.architecture},
+         {"mode", s.mode},
+         {"fallback", s.fallback},
+         {"recipe", s.recipe},
+         {"set", s.set},
+         {"max_length", s.max_length},
+         {"train_data",
+          {{"exclude", s.train_data.exclude},
+           {"families", s.train_data.families},
+           {"fraction", s.train_data.fraction},
+           {"add", s.train_data.add},
+           {"add_generated", s.train_data.add_generated},
+           {"generate",
+            {{"config", s.train_data.generate.config},
+             {"seed", s.train_data.generate.seed},
+             {"count", s.train_data.generate.count}}}}},
+         {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());
+  refuse_other_checkpoints(out_dir, summary.config);
 
   // Which systems can run: their checkpoint folder must hold a config.json.
   std::vector<bool> runnable;
@@ -417,6 +463,12 @@ ExperimentSummary run_experiment(const ExperimentConfig& config,
     r.name = s.name;
     r.mode = s.mode;
     r.hub_id = s.hub_id;
+    if (std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end()) {
+      r.init = s.model;
+      const auto& own = given_config.systems[&s - config.systems.data()];
+      r.notes.push_back(fmt::format("{}: started from {} (--init) instead of {}", s.name, s.model,
+                                    own.hub_id.empty() ? own.model : own.hub_id));
+    }
     const bool no_model = s.mode == "rules" || s.mode == "hybrid";
     const std::string dir = no_model ? "" : system_model_dir(s, models_dir);
     if (s.mode == "hybrid") {

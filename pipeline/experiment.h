@@ -24,7 +24,15 @@ struct ExperimentRunOptions {
   std::string config_path;       // the experiment file (an input the output may not hold)
   bool allow_seen_unseen = false;  // score Table IV even when training data holds one of its
                                    // task types (diagnostics; refused otherwise)
+  std::string init;  // --init: a model folder every checkpoint system (zero-shot, fine-tune
+                     // without "architecture") starts from instead of its own ("" keeps each
+                     // system's); recorded per system in results.md and results.json
 };
+
+/// The systems of `config` with --init applied: every zero-shot or fine-tune system that names a
+/// checkpoint starts from `init` instead (its hub_id stays, for the record). UserError when
+/// `init` holds no config.json. Returns the names of the systems it replaced.
+std::vector<std::string> apply_init_override(ExperimentConfig* config, const std::string& init);
 
 /// Keeps the training pairs `filter` selects (see TrainDataFilter); `seed` drives the
 /// stratified fraction sample (numpy-compatible RandomState, as the paper split). `generated`

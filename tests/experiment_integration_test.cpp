@@ -122,6 +122,57 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   }
 }
 
+// Issue 24: --init runs systems whose hub checkpoint is absent from another model folder, and
+// every table and results.json say which rows it replaced; without it they are skipped, and a
+// folder that is no model is refused before anything runs.
+TEST(ExperimentIntegration, InitReplacesMissingCheckpoints) {
+  const fs::path config = testing::source_dir() / "tests/testdata/experiment-init.json";
+  const fs::path tmp = testing::make_temp_dir("experiment-init");
+  testing::coexp_dir();
+  const std::string base = "--threads 2 experiment " + shell_quote(config.string()) +
+                           " --models-dir " + shell_quote((tmp / "models").string());
+  auto dry = run_cohex(base + " --dry-run --out " + shell_quote((tmp / "dry").string()));
+  ASSERT_EQ(dry.exit_code, 0) << dry.output;
+  EXPECT_EQ(count_of(dry.output, "SKIPPED"), 2) << dry.output;
+
+  auto bad = run_cohex(base + " --init " + shell_quote(tmp.string()) + " --out " +
+                       shell_quote((tmp / "bad").string()));
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--init " + tmp.string() + ": not a model folder"), std::string::npos)
+      << bad.output;
+  EXPECT_FALSE(fs::exists(tmp / "bad"));
+
+  const fs::path init = testing::fixtures_dir() / "deberta-v3-tiny";
+  const fs::path out = tmp / "out";
+  auto r = run_cohex(base + " --init " + shell_quote(init.string()) + " --out " +
+                     shell_quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("SKIPPED"), std::string::npos) << r.output;
+  const std::string md = read_file(out / "results.md");
+  const std::string init_dir = fs::absolute(init).lexically_normal().string();
+  // Both rows of each of the five tables name the init; the notes say what it replaced.
+  EXPECT_EQ(count_of(md, "; init " + init_dir), 2 * 5) << md;
+  EXPECT_NE(md.find("Ours: started from " + init_dir +
+                    " (--init) instead of MoritzLaurer/DeBERTa-v3-base-mnli-fever-anli"),
+            std::string::npos)
+      << md;
+  const Json results = parse_json(read_file(out / "results.json"), "results.json");
+  ASSERT_EQ(results["systems"].size(), 2u);
+  for (const Json& s : results["systems"]) {
+    EXPECT_FALSE(s.value("skipped", false)) << s.dump(2);
+    EXPECT_EQ(s.value("init", ""), init_dir) << s.dump(2);
+    EXPECT_EQ(s.value("hub_id", ""), "MoritzLaurer/DeBERTa-v3-base-mnli-fever-anli");
+  }
+  const Json info = parse_json(read_file(out / "run_info.json"), "run_info.json");
+  EXPECT_NE(info.dump().find("--init"), std::string::npos) << info.dump(2);
+  // The folder's runs started from the init: continuing it from another checkpoint is refused.
+  const fs::path other = testing::fixtures_dir() / "bert-tiny";
+  auto mixed = run_cohex(base + " --init " + shell_quote(other.string()) + " --out " +
+                         shell_quote(out.string()));
+  EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
+  EXPECT_NE(mixed.output.find("give another --out"), std::string::npos) << mixed.output;
+}
+
 // Issue 15, item 4: a configuration whose training data holds a task type of the evaluated
 // `unseen` subset is refused with a clear error — before anything runs for a generator that can
 // draw one (a dry run included), and before training for an added file that holds one.
