@@ -46,6 +46,7 @@ Json recipe_json(const RecipeConfig& c) {
   j["unseen_task_types"] = c.unseen_task_types ? Json(*c.unseen_task_types) : Json(nullptr);
   j["bootstrap_samples"] = c.bootstrap_samples;
   j["hybrid_row"] = c.hybrid_row;
+  j["hybrid_free_text"] = c.hybrid_free_text;
   j["output_dir"] = c.output_dir;
   return j;
 }
@@ -78,6 +79,7 @@ RecipeConfig load_recipe_config(const std::string& path) {
   }
   f.get("bootstrap_samples", &c.bootstrap_samples);
   f.get("hybrid_row", &c.hybrid_row);
+  f.get("hybrid_free_text", &c.hybrid_free_text);
   f.get("output_dir", &c.output_dir);
   f.finish();
   if (c.generate.config.empty()) {
@@ -217,7 +219,9 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
   }
   plan += fmt::format("  {:<14} {}{} over seeds {}{} -> {}\n", "finetune+eval", config.finetune,
                       with_set(config.finetune_set), Json(seeds).dump(),
-                      config.hybrid_row ? ", and the rows with the rule checker first" : "",
+                      config.hybrid_row || config.hybrid_free_text
+                          ? ", and the rows with the rule checker first"
+                          : "",
                       (r.out / "finetune").string());
   return plan;
 }
@@ -335,11 +339,13 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   s.max_length = config.max_length;
   s.source = config.source;
   ec.systems = {s};
-  if (config.hybrid_row) {
+  for (const bool free_text : {false, true}) {
+    if (!(free_text ? config.hybrid_free_text : config.hybrid_row)) continue;
     SystemConfig hybrid;
-    hybrid.name = s.name + " + rules";
+    hybrid.name = s.name + (free_text ? " + rules (free text)" : " + rules");
     hybrid.mode = "hybrid";
     hybrid.fallback = s.name;
+    hybrid.free_text = free_text;
     hybrid.source = config.source;
     ec.systems.push_back(hybrid);
   }

@@ -43,11 +43,13 @@ struct RecipeConfig {
   // Table IV's task types, kept out of every stage's data; unset = the split folder's record
   // (datagen::resolve_unseen_task_types: run_info.json, or the paper's three for the authors').
   std::optional<std::vector<std::string>> unseen_task_types;
-  int bootstrap_samples = 1000;  // macro-F1 CI resamples
-  bool hybrid_row = false;       // also report "Offline recipe + rules": the rule checker's label
-                                 // where it reads a test pair, the recipe's model elsewhere
-  std::string output_dir;        // "" = experiments/<name>
-  std::string source;            // the file it was read from
+  int bootstrap_samples = 1000;   // macro-F1 CI resamples
+  bool hybrid_row = false;        // also report "Offline recipe + rules": the rule checker's label
+                                  // where it reads a test pair, the recipe's model elsewhere
+  bool hybrid_free_text = false;  // also report "Offline recipe + rules (free text)": the same
+                                  // with the checker's free-text reader (`--rules-free-text`)
+  std::string output_dir;         // "" = experiments/<name>
+  std::string source;             // the file it was read from
 };
 
 /// Reads a recipe file: unknown keys, wrong types and missing stage files are UserErrors naming

@@ -59,7 +59,8 @@ class RecipeTest : public ::testing::Test {
                    {"max_length", 64},
                    {"seeds", {0}},
                    {"bootstrap_samples", 0},
-                   {"hybrid_row", true}};
+                   {"hybrid_row", true},
+                   {"hybrid_free_text", true}};
     write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -88,6 +89,9 @@ TEST_F(RecipeTest, RunsEveryStageThenSkipsThemAndResumesARemovedOne) {
             std::string::npos)
       << results;
   EXPECT_FALSE(fs::exists(out / "finetune/runs/offline-recipe-rules/seed-0/train"));
+  EXPECT_NE(results.find("| Offline recipe + rules (free text) | cohex (rules, else 1 run) |"),
+            std::string::npos)
+      << results;
   const std::string hybrid_predictions =
       read_file(out / "finetune/runs/offline-recipe-rules/seed-0/eval/predictions.jsonl");
   EXPECT_NE(hybrid_predictions.find("\"fallback_label\""), std::string::npos);

@@ -1,6 +1,6 @@
 #!/bin/sh
 # Issue 16, offline recipe: scores the paper's test split ONCE for each reported row (run after
-# run_selection.sh for round 1, run_selection_r2.sh to _r5.sh for rounds 2 to 5; every choice was
+# run_selection.sh for round 1, run_selection_r2.sh to _r6.sh for rounds 2 to 6; every choice was
 # made on validation before). A row whose report exists is not scored again.
 # `novel` is relative to the union of every row's training data (train.csv and the generated
 # pairs of the coherence stage and the pre-training corpus), the same subset for every row.
@@ -29,5 +29,16 @@ for seed in $SEEDS; do
   [ -f "$run/test-hybrid/report.json" ] || "$COHEX" -q eval --data coexp:preprocessed/test.csv \
     --predictions "$run/test/predictions.jsonl" --rules-first --name coh-scratch-h128-ft30-rules \
     --out "$run/test-hybrid" \
+    --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null
+done
+# Round 6 (run_selection_r6.sh): round 4's test predictions with the rule checker first, its
+# free-text reader included (chosen on the grouped cross-validation of folds/run_folds.sh).
+for seed in $SEEDS; do
+  run="$E/runs/r2-h128/ft30-coh-scratch-s$seed"
+  [ -f "$run/test/predictions.jsonl" ] || continue
+  [ -f "$run/test-hybrid-free-text/report.json" ] || "$COHEX" -q eval \
+    --data coexp:preprocessed/test.csv --predictions "$run/test/predictions.jsonl" \
+    --rules-first --rules-free-text --name coh-scratch-h128-ft30-rules-free-text \
+    --out "$run/test-hybrid-free-text" \
     --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null
 done

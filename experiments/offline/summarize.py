@@ -16,6 +16,11 @@ rows.append(("coh-scratch-h128-ft30", "r2-h128/ft30-coh-scratch-s*"))  # round 4
 # test reports sit in val-hybrid/ and test-hybrid/ of round 4's run folders.
 HYBRID = "coh-scratch-h128-ft30-rules"
 rows.append((HYBRID, "r2-h128/ft30-coh-scratch-s*"))
+# Round 6: the same with the rule checker's free-text reader (--rules-free-text), in
+# val-hybrid-free-text/ and test-hybrid-free-text/.
+FREE = "coh-scratch-h128-ft30-rules-free-text"
+rows.append((FREE, "r2-h128/ft30-coh-scratch-s*"))
+REPORTS = {HYBRID: "hybrid", FREE: "hybrid-free-text"}
 subsets = [("all", "Table I"), ("unseen", "Table IV"), ("novel", "novel"),
            ("source:counterfactual", "CF pairs"), ("source:robofail", "RoboFail pairs")]
 
@@ -31,9 +36,10 @@ print("| row | val macro-F1 | " + " | ".join(name for _, name in subsets) + " |"
 print("|---|---|" + "---|" * len(subsets))
 for row, pattern in rows:
     seeds = sorted(runs.glob(pattern))
-    if row == HYBRID:
-        seeds = [s for s in seeds if (s / "val-hybrid" / "report.json").exists()]
-        val = [json.load(open(s / "val-hybrid" / "report.json"))["subsets"]["all"]["macro_f1"]
+    if row in REPORTS:
+        val_dir = "val-" + REPORTS[row]
+        seeds = [s for s in seeds if (s / val_dir / "report.json").exists()]
+        val = [json.load(open(s / val_dir / "report.json"))["subsets"]["all"]["macro_f1"]
                for s in seeds]
     else:
         val = [json.load(open(s / "metrics.json"))["best"]["val"]["macro_f1"] for s in seeds]
@@ -41,7 +47,7 @@ for row, pattern in rows:
     for key, _ in subsets:
         vals = []
         for s in seeds:
-            report = s / ("test-hybrid" if row == HYBRID else "test") / "report.json"
+            report = s / ("test-" + REPORTS[row] if row in REPORTS else "test") / "report.json"
             if report.exists():
                 vals.append(json.load(open(report))["subsets"][key]["macro_f1"])
         cells.append(ms(vals))

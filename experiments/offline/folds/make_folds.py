@@ -1,0 +1,45 @@
+#!/usr/bin/env python3
+"""Issue 16, selection set for free-text levers: train.csv's 138 RoboFail pairs in three folds
+grouped by task type (validation holds 11 RoboFail pairs, 10 of whose records are also in
+train.csv, so it measures memory, not reading). For each fold F writes
+  train-minus-F.tsv  train.csv without F's RoboFail pairs (its counterfactual pairs stay), and
+  fold-F.tsv         F's RoboFail pairs.
+Usage: make_folds.py COEXP_PREPROCESSED_DIR OUT_DIR"""
+import csv
+import os
+import sys
+
+FOLDS = {
+    "a": {"make coffee", "toast bread"},
+    "b": {"heat potato", "boil water"},
+    "c": {"water plant", "switch devices", "cook egg"},
+}
+
+
+def main():
+    src, out = sys.argv[1], sys.argv[2]
+    os.makedirs(out, exist_ok=True)
+    csv.field_size_limit(10**8)
+    with open(os.path.join(src, "train.csv"), newline="") as f:
+        reader = csv.DictReader(f, delimiter="\t")
+        fields, rows = reader.fieldnames, list(reader)
+    for name, types in FOLDS.items():
+        def held(r):
+            return "autogen" not in r["task_id"] and r["task_type"] in types
+        for fname, keep in (("train-minus-%s.tsv" % name, lambda r: not held(r)),
+                            ("fold-%s.tsv" % name, held)):
+            tmp = os.path.join(out, fname + ".tmp")
+            with open(tmp, "w", newline="") as f:
+                w = csv.DictWriter(f, fieldnames=fields, delimiter="\t", lineterminator="\n")
+                w.writeheader()
+                n = 0
+                for r in rows:
+                    if keep(r):
+                        w.writerow(r)
+                        n += 1
+            os.replace(tmp, os.path.join(out, fname))
+            print(fname, n)
+
+
+if __name__ == "__main__":
+    main()

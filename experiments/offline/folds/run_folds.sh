@@ -1,0 +1,36 @@
+#!/bin/sh
+# Issue 16, selection round 6: does the rule checker's free-text reader (`--rules-free-text`)
+# beat the model on RoboFail pairs of task types the model was not fine-tuned on? Validation
+# cannot tell (its 11 RoboFail pairs: 10 share their record with train.csv). Three folds of
+# train.csv's RoboFail pairs grouped by task type (make_folds.py); for each, round 3's model
+# (h128 encoder, coherence stage, 20 epochs) is fine-tuned on train.csv without the fold's
+# RoboFail pairs and scored on them with and without the checker. One seed, one thread each;
+# folds run side by side:
+#   sh experiments/offline/folds/run_folds.sh
+set -eu
+COHEX=${COHEX:-build/cohex}
+E=experiments/offline
+R=$E/runs/folds
+EPOCHS=${EPOCHS:-20}
+[ -f "$E/runs/r2-h128/coherence-scratch/best/config.json" ] || {
+  echo "run experiments/offline/run_selection_r2.sh first" >&2; exit 2; }
+python3 "$E/folds/make_folds.py" "${COHEX_COEXP_DIR:-../shared/coexp}/preprocessed" "$R/data"
+for fold in a b c; do
+  (
+    out="$R/ft$EPOCHS-minus-$fold"
+    [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
+      --resume --set "model.init=$E/runs/r2-h128/coherence-scratch/best" \
+      --set "data.train=$R/data/train-minus-$fold.tsv" --set "train.epochs=$EPOCHS" \
+      --set "train.seed=0" --set "output_dir=$out"
+    [ -f "$out/fold-model/report.json" ] || "$COHEX" -q eval --data "$R/data/fold-$fold.tsv" \
+      --model "$out/best" --max-length 256 --name "minus-$fold" --out "$out/fold-model" \
+      > /dev/null
+    for mode in rules free-text; do
+      flag=""; [ "$mode" = free-text ] && flag="--rules-free-text"
+      [ -f "$out/fold-$mode/report.json" ] || "$COHEX" -q eval --data "$R/data/fold-$fold.tsv" \
+        --predictions "$out/fold-model/predictions.jsonl" --rules-first $flag \
+        --name "minus-$fold-$mode" --out "$out/fold-$mode" > /dev/null
+    done
+  ) &
+done
+wait
