@@ -116,6 +116,9 @@ add_dependencies(cohex_model cohex_spm)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model cohex_datagen)
 cohex_library(cohex_train train cohex_model cohex_eval)
+# c10d's Gloo process group (train/distributed.cpp, issue 17): ProcessGroupGloo.hpp declares it
+# only with these set, as PyTorch's own build does; the Gloo headers are Debian's libgloo-dev.
+target_compile_definitions(cohex_train PRIVATE USE_C10D_GLOO USE_DISTRIBUTED)
 # Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)
 # Coherent explanations of one episode (composition, refinement, the figure).

@@ -27,6 +27,7 @@ void add_recipe_command(CLI::App& app);      // cli/cmd_recipe.cpp
 void add_quickstart_command(CLI::App& app);  // cli/cmd_quickstart.cpp
 void add_bench_command(CLI::App& app);       // cli/cmd_bench.cpp
 void add_report_command(CLI::App& app);      // cli/cmd_report.cpp
+void add_launch_command(CLI::App& app);      // cli/cmd_launch.cpp
 
 /// `--force` of every command that writes a folder (the output-folder rule of
 /// core/output_dir.h): take a folder that is not a previous output of the command. `folder`

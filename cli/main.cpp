@@ -101,6 +101,7 @@ int main(int argc, char** argv) {
   cohex::cli::add_quickstart_command(app);
   cohex::cli::add_report_command(app);
   cohex::cli::add_bench_command(app);
+  cohex::cli::add_launch_command(app);
 
   try {
     app.parse(argc, argv);

@@ -8,10 +8,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # chromium: the explain integration test screenshots explanation.html headlessly.
+# libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training, issue 17).
 # python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
 # LibTorch 1.13), checked against the golden fixture by a golden test.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
+          libgloo-dev
           ninja-build)
 missing=()
 for p in "${packages[@]}"; do

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 
 #include "core/error.h"
@@ -63,6 +64,7 @@ Json resume_key_of(Json config) {
   config.erase("output_dir");
   config["train"].erase("threads");
   config["train"].erase("keep_checkpoints");
+  config["train"].erase("dist_timeout_s");
   return config;
 }
 
@@ -73,6 +75,45 @@ std::vector<int64_t> Objective::arrange(std::vector<int64_t> order, int64_t /*ba
 TrainingLoop::TrainingLoop(LoopSettings settings) : settings_(std::move(settings)) {
   const TrainOptions& t = settings_.train;
   if (t.threads > 0) model::set_threads(t.threads);
+  ProcessGroup* group = settings_.group.get();
+  if (group) {
+    // Every rank must train the same thing: compare each rank's config with rank 0's.
+    const std::vector<std::string> configs = group->gather("config", settings_.resume_key.dump());
+    const Json first = Json::parse(configs[0]);
+    for (int r = 1; r < group->world_size(); ++r) {
+      const Json other = Json::parse(configs[r]);
+      const Json patch = Json::diff(first, other);
+      if (patch.empty()) continue;
+      const Json::json_pointer at(patch.front().value("path", std::string()));
+      auto value_of = [&](const Json& j) { return j.contains(at) ? j.at(at).dump() : "(none)"; };
+      throw UserError(fmt::format(
+          "distributed training: rank {}'s config differs from rank 0's at {} (rank 0: {}, "
+          "rank {}: {}); start every rank with the same config",
+          r, at.to_string(), value_of(first), r, value_of(other)));
+    }
+    if (!writer()) {
+      // Rank 0 checks the output folder and chooses the checkpoint; the others follow it.
+      Progress::set_quiet(true);
+      const std::string chosen = group->from_rank0("checkpoint", "");
+      if (chosen.rfind("error:", 0) == 0) throw UserError(chosen.substr(6));
+      if (!chosen.empty()) checkpoint_ = fs::path(chosen);
+      torch::manual_seed(static_cast<uint64_t>(t.seed));
+      return;
+    }
+  }
+  try {
+    check_output_dir_and_resume();
+  } catch (const UserError& e) {
+    if (group) group->from_rank0("checkpoint", std::string("error:") + e.what());
+    throw;
+  }
+  if (group) group->from_rank0("checkpoint", checkpoint_ ? checkpoint_->string() : "");
+  // The seed fixes a fresh model's (or head's) initialisation; dropout's stream continues from
+  // here (or from the checkpoint's saved generator state).
+  torch::manual_seed(static_cast<uint64_t>(t.seed));
+}
+
+void TrainingLoop::check_output_dir_and_resume() {
   const fs::path& out = settings_.output_dir;
   // The output-folder rule (core/output_dir.h) is checked now, but the folder is created only
   // once the objective's model and data have loaded: a bad init or data file leaves nothing.
@@ -92,9 +133,6 @@ TrainingLoop::TrainingLoop(LoopSettings settings) : settings_(std::move(settings
   if (checkpoint_) rule_.force = true;
   check_output_dir(out, rule_);
   if (settings_.run.resume) remove_stale_temporaries(out);
-  // The seed fixes a fresh model's (or head's) initialisation; dropout's stream continues from
-  // here (or from the checkpoint's saved generator state).
-  torch::manual_seed(static_cast<uint64_t>(t.seed));
 }
 
 void TrainingLoop::run(Objective& objective) {
@@ -105,8 +143,13 @@ void TrainingLoop::run(Objective& objective) {
     status("cohex {}: no complete checkpoint in {}; starting from the beginning\n", name,
            out.string());
   }
+  ProcessGroup* group = settings_.group.get();
+  const bool writes = writer();
+  const int world = group ? group->world_size() : 1;
   const int64_t n = objective.examples();
-  scheduler_.emplace(t, n);
+  // Each rank's share of an epoch (DistributedSampler: padded to a multiple of the world size).
+  const int64_t n_local = (n + world - 1) / world;
+  scheduler_.emplace(t, n_local);
   TrainingScheduler& scheduler = *scheduler_;
   AdamW optimizer(named_parameters_for_decay(objective.module()),
                   AdamWOptions{t.adam_beta1, t.adam_beta2, t.adam_epsilon, t.weight_decay});
@@ -128,20 +171,40 @@ void TrainingLoop::run(Objective& objective) {
           "the same config",
           source, op.value("path", std::string("?")), op.value("value", Json()).dump()));
     }
+    const int saved_world = st.value("world_size", 1);
+    if (saved_world != world) {
+      throw UserError(fmt::format(
+          "{}: the checkpoint was made by {} process(es), this run has {}; resume with the same "
+          "number of ranks (each rank's share of an epoch depends on it)",
+          source, saved_world, world));
+    }
     scheduler.restore(st.at("scheduler"), source);
     optimizer.load_state(saved.optimizer, (*checkpoint_ / "optimizer.safetensors").string());
     set_cpu_rng_state(st.value("rng_state", std::string()), source);
     log_content = saved.log;
   }
-  claim_output_dir(out, rule_);
-  TrainLog log(out / "train_log.jsonl", log_content);
-  write_run_info(out.string(),
-                 settings_.run.command.empty() ? "cohex " + name : settings_.run.command,
-                 settings_.config, t.seed);
+  if (group) {
+    // Rank 0's weights on every rank (a fresh head is drawn per rank from the same seed, but a
+    // checkpoint or init read elsewhere need not be byte-equal), as DDP does at construction.
+    std::vector<torch::Tensor> params;
+    for (auto& p : objective.module().parameters()) params.push_back(p);
+    for (auto& b : objective.module().buffers()) params.push_back(b);
+    group->broadcast(params);
+  }
+  std::optional<TrainLog> log;
+  if (writes) {
+    claim_output_dir(out, rule_);
+    log.emplace(out / "train_log.jsonl", log_content);
+    write_run_info(out.string(),
+                   settings_.run.command.empty() ? "cohex " + name : settings_.run.command,
+                   settings_.config, t.seed);
+  }
 
   // A complete checkpoint of the step just taken (what --resume continues from).
   int64_t checkpointed_step = -1;
   auto save_checkpoint = [&] {
+    checkpointed_step = scheduler.step();
+    if (!writes) return;
     Json state;
     state["format"] = kStateFormat;
     state["cohex_version"] = version();
@@ -149,11 +212,11 @@ void TrainingLoop::run(Objective& objective) {
     state["scheduler"] = scheduler.state();
     state["rng_state"] = cpu_rng_state();
     state["config"] = settings_.resume_key;
+    state["world_size"] = world;
     write_checkpoint(
         out / checkpoint_name(scheduler.step()), [&](const fs::path& dir) { objective.save(dir); },
-        CheckpointState{state, optimizer.state(), log.content()});
+        CheckpointState{state, optimizer.state(), log->content()});
     prune_checkpoints(out, t.keep_checkpoints);
-    checkpointed_step = scheduler.step();
   };
 
   // Validation, best model and checkpoint after the step just taken.
@@ -164,11 +227,11 @@ void TrainingLoop::run(Objective& objective) {
     line["step"] = scheduler.step();
     line["epoch"] = scheduler.epoch_progress();
     for (auto it = v.metrics.begin(); it != v.metrics.end(); ++it) line[it.key()] = it.value();
-    log.append(line);
+    if (log) log->append(line);
     // On a terminal, clear the progress bar's line first (the next update redraws it).
     status("{}cohex {}: step {} (epoch {:.2f}): {}\n", ::isatty(STDERR_FILENO) ? "\r\033[K" : "",
            name, scheduler.step(), scheduler.epoch_progress(), v.summary);
-    if (scheduler.record_validation(v.macro_f1, v.loss, Json(v.metrics))) {
+    if (scheduler.record_validation(v.macro_f1, v.loss, Json(v.metrics)) && writes) {
       objective.save(out / "best");
     }
     save_checkpoint();
@@ -188,18 +251,34 @@ void TrainingLoop::run(Objective& objective) {
         order_epoch = scheduler.epoch();
         order = objective.arrange(
             epoch_order(n, t.shuffle, static_cast<uint64_t>(t.seed), order_epoch), t.batch_size);
+        if (group) order = shard_order(order, group->rank(), world);
       }
       const int64_t first = scheduler.batch_in_epoch() * t.batch_size;
       std::vector<int64_t> rows(order.begin() + first,
-                                order.begin() + std::min<int64_t>(n, first + t.batch_size));
+                                order.begin() + std::min<int64_t>(n_local, first + t.batch_size));
 
       // The optimiser step (Hugging Face Trainer's training_step + optimizer/scheduler step).
       const double lr = schedule.rate(scheduler.step());
       optimizer.zero_grad();
       StepLoss step = objective.loss(rows, scheduler.step());
-      const double loss_value = step.loss.item<double>();
-      scheduler.check_finite("loss", loss_value);
+      double loss_value = step.loss.item<double>();
       step.loss.backward();
+      if (group) {
+        // DDP's all-reduce, before clipping: every rank steps with the global batch's gradient
+        // (each rank's batch a mean over equally many rows). A parameter the batch did not
+        // reach contributes zeros, so that every rank reduces the same buckets.
+        std::vector<torch::Tensor> grads;
+        for (const auto& p : optimizer.params()) {
+          torch::Tensor param = p.tensor;
+          if (!param.grad().defined()) param.mutable_grad() = torch::zeros_like(param);
+          grads.push_back(param.grad());
+        }
+        group->average(grads);
+        loss_value = group->sum(loss_value) / world;
+        step.examples *= world;
+        step.tokens = static_cast<int64_t>(group->sum(static_cast<double>(step.tokens)));
+      }
+      scheduler.check_finite("loss", loss_value);
       const double grad_norm = clip_grad_norm(optimizer.params(), t.max_grad_norm);
       scheduler.check_finite("gradient norm", grad_norm);  // would poison the weights
       optimizer.step(lr);
@@ -222,11 +301,14 @@ void TrainingLoop::run(Objective& objective) {
         rate = fmt::format("{:.0f} tok/s", tokens_per_s);
       }
       for (auto it = step.extra.begin(); it != step.extra.end(); ++it) line[it.key()] = it.value();
-      log.append(line);
+      if (log) log->append(line);
       progress.update(scheduler.step(), fmt::format("epoch {:.2f} loss {:.4f} {}",
                                                     scheduler.epoch_progress(), loss_value, rate));
       if (scheduler.validation_due()) validate();
-      if (const int sig = pending_interrupt()) {
+      int sig = pending_interrupt();
+      // A signal to one rank stops them all after the same step.
+      if (group && group->sum(sig ? 1.0 : 0.0) > 0 && !sig) sig = SIGTERM;
+      if (sig) {
         if (checkpointed_step != scheduler.step()) save_checkpoint();
         progress.finish("interrupted");
         throw Interrupted(
@@ -244,7 +326,9 @@ void TrainingLoop::run(Objective& objective) {
                                  : "; no checkpoint was written yet"));
   }
   progress.finish();
-  objective.save(out / "final");
+  if (writes) objective.save(out / "final");
+  // The other ranks wait for rank 0's final/ (a caller may read it next).
+  if (group) group->barrier();
 }
 
 }  // namespace cohex::train

@@ -23,6 +23,7 @@
 
 #include "core/json_fields.h"
 #include "core/output_dir.h"
+#include "train/distributed.h"
 #include "train/options.h"
 #include "train/scheduler.h"
 
@@ -88,11 +89,18 @@ struct LoopSettings {
   Json config;                       // the resolved config, for run_info.json
   std::vector<std::string> inputs;   // files the run reads (never inside output_dir)
   RunOptions run;                    // resume, force, the command line
+  // Data parallelism (issue 17; train/distributed.h), nullptr for one process: weights
+  // broadcast from rank 0, each rank a DistributedSampler shard of every epoch's order (padded
+  // by repetition), gradients averaged over ranks before clipping, so that clipping, AdamW and
+  // the schedule see what one process with world_size × train.batch_size rows would see; rank 0
+  // alone writes the output folder, the others read its checkpoints (a shared folder, for
+  // --resume on several hosts). Every rank validates on the whole validation set.
+  std::shared_ptr<ProcessGroup> group;
 };
 
 /// The part of a resolved config (to_json) that a resumed run must share with its checkpoint:
-/// all but output_dir, train.threads and train.keep_checkpoints (where it writes, how fast, how
-/// many checkpoints it keeps).
+/// all but output_dir, train.threads, train.keep_checkpoints and train.dist_timeout_s (where it
+/// writes, how fast, how many checkpoints it keeps, how long it waits for other ranks).
 Json resume_key_of(Json config);
 
 /// One run of the loop, writing in settings.output_dir:
@@ -126,7 +134,12 @@ class TrainingLoop {
   /// The policy's state after run(): steps, best and last validation.
   const TrainingScheduler& scheduler() const { return *scheduler_; }
 
+  /// Whether this process writes the run's files (one process, or rank 0 of a group).
+  bool writer() const { return !settings_.group || settings_.group->rank() == 0; }
+
  private:
+  void check_output_dir_and_resume();  // rank 0's (or the only process's) part of the constructor
+
   LoopSettings settings_;
   OutputDirRule rule_;  // checked by the constructor, claimed by run()
   std::optional<std::filesystem::path> checkpoint_;

@@ -140,6 +140,7 @@ void parse_train_options(const Json& j, const std::string& where, TrainOptions* 
   if (!eval_every.is_null()) t->eval_every = parse_eval_every(f, eval_every);
   f.get("select_best", &t->select_best);
   f.get("keep_checkpoints", &t->keep_checkpoints);
+  f.get("dist_timeout_s", &t->dist_timeout_s);
   f.finish();
 
   check_at_least(f, "epochs", t->epochs, 1);
@@ -163,6 +164,7 @@ void parse_train_options(const Json& j, const std::string& where, TrainOptions* 
   check_at_least(f, "threads", t->threads, 0);
   check_one_of(f, "select_best", t->select_best, kSelectBest);
   check_at_least(f, "keep_checkpoints", t->keep_checkpoints, 0);
+  check_at_least(f, "dist_timeout_s", t->dist_timeout_s, 1.0);
 }
 
 namespace {
@@ -270,6 +272,7 @@ Json to_json(const TrainOptions& t) {
   jt["eval_every"] = t.eval_every.epoch ? Json("epoch") : Json(t.eval_every.steps);
   jt["select_best"] = t.select_best;
   jt["keep_checkpoints"] = t.keep_checkpoints;
+  jt["dist_timeout_s"] = t.dist_timeout_s;
   return jt;
 }
 

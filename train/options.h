@@ -60,6 +60,8 @@ struct TrainOptions {
   EvalEvery eval_every;                      // "epoch" or a step count
   std::string select_best = "val_macro_f1";  // val_macro_f1 (higher) | val_loss (lower) | last
   int keep_checkpoints = 1;                  // newest checkpoint-<step>/ folders kept; 0 = all
+  double dist_timeout_s = 1800;              // distributed runs (train/distributed.h): how long
+                                             // a rendezvous or collective may wait for a rank
 };
 
 /// The whole config file.

@@ -113,6 +113,7 @@ PretrainResult run_pretraining(const PretrainConfig& config, const RunOptions& r
   settings.inputs.push_back(config.model.init);
   settings.inputs.push_back(config.model.tokenizer);
   settings.run = run;
+  settings.group = process_group_from_environment(config.train.dist_timeout_s);
   TrainingLoop loop(settings);
   std::unique_ptr<PretrainObjective> objective;
   if (config.objective.type == "rtd") {
@@ -134,7 +135,7 @@ PretrainResult run_pretraining(const PretrainConfig& config, const RunOptions& r
   metrics["best"] = {{"step", scheduler.best_step()},
                      {"epoch", scheduler.best_epoch()},
                      {"val", scheduler.best_metrics()}};
-  write_file_atomic(out / "metrics.json", metrics.dump(2) + "\n");
+  if (loop.writer()) write_file_atomic(out / "metrics.json", metrics.dump(2) + "\n");
 
   PretrainResult r;
   r.output_dir = out;

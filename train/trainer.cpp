@@ -155,15 +155,17 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
   settings.inputs = {config.data.train, config.data.val, config.data.test, config.model.init,
                      config.model.tokenizer};
   settings.run = run;
+  settings.group = process_group_from_environment(t.dist_timeout_s);
   TrainingLoop loop(settings);
   ClassificationObjective objective(config, loop.checkpoint());
   loop.run(objective);
   const TrainingScheduler& scheduler = loop.scheduler();
 
-  // Test scores of the final and the best model (the best one is reloaded from best/).
-  Json final_test = objective.score_test(objective.model());
+  // Test scores of the final and the best model (the best one is reloaded from best/), by the
+  // process that writes the run (rank 0 of a distributed run).
+  Json final_test = loop.writer() ? objective.score_test(objective.model()) : Json();
   Json best_test = final_test;
-  if (objective.has_test() && scheduler.best_step() != scheduler.step()) {
+  if (loop.writer() && objective.has_test() && scheduler.best_step() != scheduler.step()) {
     InitializedModel best = load_model_folder(out / "best");
     best_test = objective.score_test(*best.model);
   }
@@ -178,7 +180,7 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
                      {"epoch", scheduler.best_epoch()},
                      {"val", scheduler.best_metrics()},
                      {"test", best_test}};
-  write_file_atomic(out / "metrics.json", metrics.dump(2) + "\n");
+  if (loop.writer()) write_file_atomic(out / "metrics.json", metrics.dump(2) + "\n");
 
   TrainResult result;
   result.output_dir = out;
