@@ -147,7 +147,7 @@ TEST_F(DistributedTest, ARankWithAnotherConfigEndsEveryRank) {
 
 TEST_F(DistributedTest, ALostRankEndsTheOthersWithoutAHang) {
   const int port = 29900 + static_cast<int>(::getpid() % 500);
-  const fs::path config = write_config("lost", 4, 1e-3, /*epochs=*/400);
+  const fs::path config = write_config("lost", 4, 1e-3, /*epochs=*/40);
   const pid_t r0 = start_rank(0, port, config, dir_ / "r0.log");
   const pid_t r1 = start_rank(1, port, config, dir_ / "r1.log");
   // Wait until training is under way (ten steps logged), then kill rank 1.
@@ -168,6 +168,24 @@ TEST_F(DistributedTest, ALostRankEndsTheOthersWithoutAHang) {
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count(), 60);
   EXPECT_NE(read_file(dir_ / "r0.log").find("another rank has stopped"), std::string::npos)
       << read_file(dir_ / "r0.log");
+
+  // --resume continues from rank 0's last checkpoint and ends bit for bit where an
+  // uninterrupted two-rank run ends.
+  auto resumed = run_cohex("launch --nproc 2 -- --quiet train --config " +
+                           shell_quote(config.string()) + " --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  auto whole = run_cohex("launch --nproc 2 -- --quiet train --config " +
+                         shell_quote(write_config("whole", 4, 1e-3, /*epochs=*/40).string()));
+  ASSERT_EQ(whole.exit_code, 0) << whole.output;
+  const auto wa = model::read_safetensors(dir_ / "lost/final/model.safetensors");
+  const auto wb = model::read_safetensors(dir_ / "whole/final/model.safetensors");
+  ASSERT_EQ(wa.size(), wb.size());
+  for (const auto& [name, t] : wa) EXPECT_TRUE(torch::equal(t, wb.at(name))) << name;
+  // One process cannot continue a two-rank checkpoint.
+  auto alone = run_cohex("--quiet train --config " + shell_quote(config.string()) + " --resume");
+  EXPECT_EQ(alone.exit_code, 2) << alone.output;
+  EXPECT_NE(alone.output.find("made by 2 process(es), this run has 1"), std::string::npos)
+      << alone.output;
 }
 
 TEST(DistributedEnv, AnIncompleteEnvironmentNamesTheVariable) {
