@@ -263,6 +263,7 @@ void TrainingLoop::run(Objective& objective) {
       StepLoss step = objective.loss(rows, scheduler.step());
       double loss_value = step.loss.item<double>();
       step.loss.backward();
+      double allreduce_s = 0.0;
       if (group) {
         // DDP's all-reduce, before clipping: every rank steps with the global batch's gradient
         // (each rank's batch a mean over equally many rows). A parameter the batch did not
@@ -273,7 +274,10 @@ void TrainingLoop::run(Objective& objective) {
           if (!param.grad().defined()) param.mutable_grad() = torch::zeros_like(param);
           grads.push_back(param.grad());
         }
+        const auto reduce_start = std::chrono::steady_clock::now();
         group->average(grads);
+        allreduce_s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
         loss_value = group->sum(loss_value) / world;
         step.examples *= world;
         step.tokens = static_cast<int64_t>(group->sum(static_cast<double>(step.tokens)));
@@ -300,6 +304,7 @@ void TrainingLoop::run(Objective& objective) {
         line["tokens_per_s"] = round_to(tokens_per_s, 0.1);
         rate = fmt::format("{:.0f} tok/s", tokens_per_s);
       }
+      if (group) line["allreduce_s"] = round_to(allreduce_s, 1e-4);  // rank 0's wait included
       for (auto it = step.extra.begin(); it != step.extra.end(); ++it) line[it.key()] = it.value();
       if (log) log->append(line);
       progress.update(scheduler.step(), fmt::format("epoch {:.2f} loss {:.4f} {}",

@@ -105,7 +105,8 @@ Json resume_key_of(Json config);
 
 /// One run of the loop, writing in settings.output_dir:
 ///   train_log.jsonl   one line per optimiser step {"step", "epoch", "loss", "lr", "grad_norm",
-///                     "examples_per_s"[, "tokens_per_s"][, the objective's extra fields]} (lr
+///                     "examples_per_s"[, "tokens_per_s"][, "allreduce_s" when distributed][,
+///                     the objective's extra fields]} (lr
 ///                     the rate used in the step, grad_norm before clipping) and one per
 ///                     validation {"eval": "val", "step", "epoch", the objective's metrics}
 ///   checkpoint-<step>/ at every validation (train/checkpoint.h), the newest
