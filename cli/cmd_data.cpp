@@ -8,6 +8,7 @@
 #include "datagen/dataset.h"
 #include "datagen/family_compare.h"
 #include "datagen/fidelity.h"
+#include "datagen/scale.h"
 #include "datagen/stats.h"
 
 namespace cohex::cli {
@@ -36,13 +37,23 @@ void add_data_command(CLI::App& app) {
       "stats",
       "Count records per label, task type and premise type (for a JSON dataset also the pair "
       "labels of each record and the generator's failure families)");
-  stats->add_option("FILE", flags->path, "a JSON dataset or a split TSV (train.csv, ...)")
+  stats
+      ->add_option("FILE", flags->path,
+                   "a JSON dataset, a split TSV (train.csv, ...) or a generator config "
+                   "(configs/datagen/*.json: the distinct space per task and family)")
       ->required();
   stats->add_flag("--json", flags->json, "print the counts as JSON instead of aligned text");
   stats->add_option("--compare", flags->compare,
                     "a second JSON dataset (e.g. the authors' CounterFactual_generated.json): "
                     "print both files' failure-family and label counts side by side");
   stats->callback([flags] {
+    if (datagen::is_generator_config_file(flags->path)) {
+      // A generator config (configs/datagen/*.json): the distinct space per task and family.
+      datagen::SpaceEstimate e = datagen::config_space(flags->path);
+      fmt::print("{}", flags->json ? datagen::format_space_json(e, flags->path)
+                                   : datagen::format_space_text(e, flags->path));
+      return;
+    }
     datagen::DatasetStats s = datagen::file_stats(flags->path);
     if (!flags->compare.empty()) datagen::add_family_comparison(&s, flags->path, flags->compare);
     fmt::print("{}", flags->json ? datagen::format_stats_json(s) : datagen::format_stats_text(s));

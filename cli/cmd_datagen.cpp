@@ -2,8 +2,12 @@
 
 #include <cstdio>
 #include <memory>
+#include <string>
+#include <tuple>
+#include <utility>
 
 #include "cli/commands.h"
+#include "core/error.h"
 #include "datagen/generator.h"
 
 namespace cohex::cli {
@@ -14,7 +18,23 @@ struct DatagenFlags {
   datagen::DatagenOptions options;
   uint64_t seed = 0;
   int count = 0;
+  std::string shard;
 };
+
+// "K/N" → {K, N}; UserError otherwise.
+std::pair<int, int> parse_shard(const std::string& text) {
+  size_t slash = text.find('/');
+  try {
+    if (slash != std::string::npos) {
+      size_t a = 0, b = 0;
+      int k = std::stoi(text.substr(0, slash), &a);
+      int n = std::stoi(text.substr(slash + 1), &b);
+      if (a == slash && b == text.size() - slash - 1 && n >= 1 && k >= 0 && k < n) return {k, n};
+    }
+  } catch (const std::exception&) {
+  }
+  throw UserError("--shard: expected K/N with 0 <= K < N (e.g. 0/4), got \"" + text + "\"");
+}
 
 }  // namespace
 
@@ -28,7 +48,10 @@ void add_datagen_command(CLI::App& app) {
                   "generator config, e.g. configs/datagen/paper-cf.json")
       ->required()
       ->check(CLI::ExistingFile);
-  sub->add_option("--out", flags->options.out, "output JSON file (written atomically)")->required();
+  sub->add_option("--out", flags->options.out,
+                  "output file (written atomically): JSON, or JSON Lines when it ends in .jsonl "
+                  "(\"scale\" configs)")
+      ->required();
   auto* seed = sub->add_option("--seed", flags->seed, "random seed (overrides the config's)");
   auto* count =
       sub->add_option("--count", flags->count, "number of records (overrides the config's)")
@@ -45,7 +68,17 @@ void add_datagen_command(CLI::App& app) {
   sub->add_flag("--episodes", flags->options.episodes,
                 "write full episodes (plan, failure step, scene graph per step, explanation) "
                 "instead of triplets");
+  sub->add_option("--shard", flags->shard,
+                  "with a \"scale\" config: write shard K of N (0-based, e.g. 0/4); the shards' "
+                  "files concatenated in order are the single run's bytes");
+  sub->add_option("--workers", flags->options.workers,
+                  "with a \"scale\" config: threads making records (the output is the same "
+                  "for any number)")
+      ->check(CLI::PositiveNumber);
   sub->callback([flags, seed, count] {
+    if (!flags->shard.empty()) {
+      std::tie(flags->options.shard, flags->options.shards) = parse_shard(flags->shard);
+    }
     if (*seed) flags->options.seed = flags->seed;
     if (*count) flags->options.count = flags->count;
     datagen::GenerationReport report = datagen::run_datagen(flags->options);

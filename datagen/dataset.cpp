@@ -151,33 +151,55 @@ std::vector<Triplet> read_triplets_json(const std::string& path) {
   return parse_triplets_json(read_file(path), path);
 }
 
-std::string format_triplets_json(const std::vector<Triplet>& triplets) {
-  OrderedJson doc = OrderedJson::array();
-  for (const auto& t : triplets) {
-    OrderedJson r;
-    r["task_id"] = t.task_id;
-    r["plan_until_failure"] = t.plan_until_failure;
-    r["action"] = t.action;
-    r["observation"] = t.observation;
-    r["explanation"] = t.explanation;
-    r["label"] = t.label;
-    r["L_plan_exp"] = t.l_plan_exp;
-    r["L_obs_exp"] = t.l_obs_exp;
-    if (t.comment) r["comment"] = *t.comment;
-    // SRL frames hold one key each, so the sorted keys of Json keep the authors' order.
-    if (t.srl) r["SRL"] = OrderedJson::parse(t.srl->dump());
-    for (auto it = t.extra.begin(); it != t.extra.end(); ++it) {
-      r[it.key()] = OrderedJson::parse(it.value().dump());
-    }
-    doc.push_back(std::move(r));
+namespace {
+
+// One record as the authors' files order its keys.
+OrderedJson ordered_record(const Triplet& t) {
+  OrderedJson r;
+  r["task_id"] = t.task_id;
+  r["plan_until_failure"] = t.plan_until_failure;
+  r["action"] = t.action;
+  r["observation"] = t.observation;
+  r["explanation"] = t.explanation;
+  r["label"] = t.label;
+  r["L_plan_exp"] = t.l_plan_exp;
+  r["L_obs_exp"] = t.l_obs_exp;
+  if (t.comment) r["comment"] = *t.comment;
+  // SRL frames hold one key each, so the sorted keys of Json keep the authors' order.
+  if (t.srl) r["SRL"] = OrderedJson::parse(t.srl->dump());
+  for (auto it = t.extra.begin(); it != t.extra.end(); ++it) {
+    r[it.key()] = OrderedJson::parse(it.value().dump());
   }
+  return r;
+}
+
+std::string dump_ascii(const OrderedJson& doc, int indent) {
   try {
     // Python's json.dump(indent=1) with its default ensure_ascii=True.
-    return doc.dump(/*indent=*/1, /*indent_char=*/' ', /*ensure_ascii=*/true);
+    return doc.dump(indent, /*indent_char=*/' ', /*ensure_ascii=*/true);
   } catch (const nlohmann::json::type_error& e) {
     throw UserError(std::string("cannot serialise dataset (invalid UTF-8 in a string?): ") +
                     e.what());
   }
+}
+
+}  // namespace
+
+std::string format_triplets_json(const std::vector<Triplet>& triplets) {
+  OrderedJson doc = OrderedJson::array();
+  for (const auto& t : triplets) doc.push_back(ordered_record(t));
+  return dump_ascii(doc, 1);
+}
+
+std::string format_triplet_element(const Triplet& triplet) {
+  OrderedJson doc = OrderedJson::array();
+  doc.push_back(ordered_record(triplet));
+  std::string text = dump_ascii(doc, 1);  // "[\n {...}\n]"
+  return text.substr(2, text.size() - 4);
+}
+
+std::string format_triplet_line(const Triplet& triplet) {
+  return dump_ascii(ordered_record(triplet), -1);
 }
 
 void write_triplets_json(const std::string& path, const std::vector<Triplet>& triplets) {

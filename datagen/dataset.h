@@ -38,6 +38,13 @@ void validate_triplet(const Triplet& triplet, const std::string& where);
 /// keys. Reading an authors' file and formatting it again gives the same bytes.
 std::string format_triplets_json(const std::vector<Triplet>& triplets);
 
+/// One record as format_triplets_json writes it inside the array (each line indented by one
+/// space, no separator): "[\n" + elements joined by ",\n" + "\n]" is format_triplets_json.
+std::string format_triplet_element(const Triplet& triplet);
+
+/// One record on one line (JSON Lines, ASCII with \u escapes, keys in the same order).
+std::string format_triplet_line(const Triplet& triplet);
+
 /// Validates every triplet (including unique task_ids) and writes the file atomically (a
 /// temporary sibling renamed into place), so a failure never leaves half a file.
 void write_triplets_json(const std::string& path, const std::vector<Triplet>& triplets);

@@ -145,12 +145,14 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
                                             Family family,
                                             bool contradicting,
                                             const InjectionOptions& opt,
-                                            Rng* rng) {
+                                            Rng* rng,
+                                            int only_attempt) {
   std::vector<Injection> out;
   Episode base = run_episode(scene, plan, goal);
   if (!base.goal_reached()) return out;
   const int n = static_cast<int>(base.steps.size());
   auto R = [&](int i) { return base.steps[i].resolved; };
+  int attempts = 0;
   auto make = [&](std::string cause, std::vector<Action> p, Fault fault) {
     Injection inj;
     inj.family = family;
@@ -158,7 +160,12 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
     inj.cause = std::move(cause);
     inj.plan = std::move(p);
     inj.fault = std::move(fault);
-    inj.episode = run_episode(scene, inj.plan, goal, inj.fault.step >= 0 ? &inj.fault : nullptr);
+    inj.attempt = attempts++;
+    // A candidate that is not asked for is not run: its episode has no steps and no failure,
+    // which every family's check below discards.
+    if (only_attempt < 0 || inj.attempt == only_attempt) {
+      inj.episode = run_episode(scene, inj.plan, goal, inj.fault.step >= 0 ? &inj.fault : nullptr);
+    }
     return inj;
   };
   // Keeps a faulted run when it fails exactly at the fault's step.

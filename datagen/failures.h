@@ -50,6 +50,7 @@ struct Injection {
                                       // plan_until_failure
   Proposition claim;                  // what the explanation asserts
   std::vector<Action> claim_written;  // claim.actions as the plan writes them (for text)
+  int attempt = -1;                   // which simulated candidate of enumerate_injections it was
 };
 
 /// What an injection may use.
@@ -72,13 +73,17 @@ struct InjectionOptions {
 /// Every injection of `family` (and variant) that the plan admits in `scene`, each simulated
 /// and kept only when its run fails where recorded. `plan` must run without failure from
 /// `scene` and reach `goal` (else the result is empty). Deterministic given `rng`'s state.
+/// With `only_attempt` >= 0 only the candidate whose Injection::attempt it is gets simulated
+/// (the random draws stay those of a full enumeration): the result is that injection or
+/// nothing, at the cost of two runs instead of one per candidate.
 std::vector<Injection> enumerate_injections(const Scene& scene,
                                             const std::vector<Action>& plan,
                                             const std::vector<Proposition>& goal,
                                             Family family,
                                             bool contradicting,
                                             const InjectionOptions& options,
-                                            Rng* rng);
+                                            Rng* rng,
+                                            int only_attempt = -1);
 
 /// The number of phrasings explain() knows for a family (lead-ins × cause clauses).
 int phrasing_count(Family family);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <set>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -12,6 +13,7 @@
 #include "core/progress.h"
 #include "datagen/dataset.h"
 #include "datagen/pairs.h"
+#include "datagen/scale.h"
 
 namespace cohex::datagen {
 
@@ -43,6 +45,23 @@ void read_observation_options(const Json& j, const std::string& where, Observati
   }
 }
 
+void read_scale_options(const Json& j, const std::string& where, ScaleOptions* o) {
+  JsonFields f(j, where);
+  f.get("renumber_instances", &o->expansion.renumber_instances);
+  f.get("substitute_types", &o->expansion.substitute_types);
+  f.get("reorder_steps", &o->expansion.reorder_steps);
+  f.get("insert_waypoints", &o->expansion.insert_waypoints);
+  f.get("max_variants_per_task", &o->expansion.max_variants_per_task);
+  f.get("scene_layouts", &o->scene_layouts);
+  f.get("observation_draws", &o->observation_draws);
+  f.finish();
+  if (o->expansion.max_variants_per_task < 1) {
+    throw UserError(where + ": \"max_variants_per_task\" must be >= 1");
+  }
+  if (o->scene_layouts < 1) throw UserError(where + ": \"scene_layouts\" must be >= 1");
+  if (o->observation_draws < 1) throw UserError(where + ": \"observation_draws\" must be >= 1");
+}
+
 void read_injection_options(const Json& j, const std::string& where, InjectionOptions* o) {
   JsonFields f(j, where);
   f.get("blocker_types", &o->blocker_types);
@@ -71,66 +90,6 @@ void read_injection_options(const Json& j, const std::string& where, InjectionOp
     }
   }
   if (o->max_swap_distance < 1) throw UserError(where + ": \"max_swap_distance\" must be >= 1");
-}
-
-// Adds up to `max_extra` distractor objects on the task's surfaces, some beside a neighbour.
-Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rng* rng) {
-  Scene scene = base;
-  std::vector<std::string> types;
-  for (const auto& t : task.distractor_types) {
-    if (scene.resolve(t).empty()) types.push_back(t);
-  }
-  std::vector<std::string> surfaces;
-  for (const auto& s : task.distractor_surfaces) {
-    if (scene.find(s)) surfaces.push_back(s);
-  }
-  if (types.empty() || surfaces.empty() || max_extra <= 0) return scene;
-  rng->shuffle(&types);
-  size_t n = std::min(types.size(), rng->index(static_cast<size_t>(max_extra) + 1));
-  for (size_t i = 0; i < n; ++i) {
-    const std::string& surface = rng->choice(surfaces);
-    std::vector<std::string> neighbours = scene.children(surface);
-    Object o;
-    o.id = types[i];
-    o.parent = surface;
-    o.parent_relation = Relation::kOnTop;
-    scene.add_object(o, task.source + ": distractor");
-    if (!neighbours.empty() && rng->chance(0.6)) {
-      static const Relation kRel[] = {Relation::kLeftOf, Relation::kRightOf, Relation::kBeside};
-      scene.add_spatial({types[i], kRel[rng->index(3)], rng->choice(neighbours)});
-    }
-  }
-  return scene;
-}
-
-// The authors' scenes show appliances in states their plans never set ("fridge (open)",
-// "microwave (closed and turned on)"): each fixed openable or toggleable object that no step of
-// `plan` names is, with probability `share`, opened or switched on.
-void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
-  if (share <= 0) return;
-  std::set<std::string> touched;
-  for (const Action& a : plan) {
-    for (const auto& id : action_objects(resolve_action(*scene, a))) touched.insert(id);
-  }
-  std::vector<std::string> ids;
-  for (const Object& o : scene->objects()) {
-    if (o.type && o.type->fixed() && !touched.count(o.id) &&
-        (o.type->has(kOpenable) || o.type->has(kToggleable))) {
-      ids.push_back(o.id);
-    }
-  }
-  for (const std::string& id : ids) {
-    if (!rng->chance(share)) continue;
-    Object* o = scene->find(id);
-    // Both kinds (a microwave): open ("microwave (open and turned off)") or, as often, closed
-    // and running ("microwave (closed and turned on)").
-    bool openable = o->type->has(kOpenable), toggleable = o->type->has(kToggleable);
-    if (openable && (!toggleable || rng->chance(0.5))) {
-      o->state.open = true;
-    } else {
-      o->state.on = true;
-    }
-  }
 }
 
 std::set<std::string> mentioned_objects(const std::vector<ObservationItem>& items,
@@ -216,6 +175,105 @@ void apportion(std::vector<Cell>* cells, size_t n_tasks, int count) {
 
 }  // namespace
 
+// Adds up to `max_extra` distractor objects on the task's surfaces, some beside a neighbour.
+Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rng* rng) {
+  Scene scene = base;
+  std::vector<std::string> types;
+  for (const auto& t : task.distractor_types) {
+    if (scene.resolve(t).empty()) types.push_back(t);
+  }
+  std::vector<std::string> surfaces;
+  for (const auto& s : task.distractor_surfaces) {
+    if (scene.find(s)) surfaces.push_back(s);
+  }
+  if (types.empty() || surfaces.empty() || max_extra <= 0) return scene;
+  rng->shuffle(&types);
+  size_t n = std::min(types.size(), rng->index(static_cast<size_t>(max_extra) + 1));
+  for (size_t i = 0; i < n; ++i) {
+    const std::string& surface = rng->choice(surfaces);
+    std::vector<std::string> neighbours = scene.children(surface);
+    Object o;
+    o.id = types[i];
+    o.parent = surface;
+    o.parent_relation = Relation::kOnTop;
+    scene.add_object(o, task.source + ": distractor");
+    if (!neighbours.empty() && rng->chance(0.6)) {
+      static const Relation kRel[] = {Relation::kLeftOf, Relation::kRightOf, Relation::kBeside};
+      scene.add_spatial({types[i], kRel[rng->index(3)], rng->choice(neighbours)});
+    }
+  }
+  return scene;
+}
+
+// The authors' scenes show appliances in states their plans never set ("fridge (open)",
+// "microwave (closed and turned on)"): each fixed openable or toggleable object that no step of
+// `plan` names is, with probability `share`, opened or switched on.
+void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
+  if (share <= 0) return;
+  std::set<std::string> touched;
+  for (const Action& a : plan) {
+    for (const auto& id : action_objects(resolve_action(*scene, a))) touched.insert(id);
+  }
+  std::vector<std::string> ids;
+  for (const Object& o : scene->objects()) {
+    if (o.type && o.type->fixed() && !touched.count(o.id) &&
+        (o.type->has(kOpenable) || o.type->has(kToggleable))) {
+      ids.push_back(o.id);
+    }
+  }
+  for (const std::string& id : ids) {
+    if (!rng->chance(share)) continue;
+    Object* o = scene->find(id);
+    // Both kinds (a microwave): open ("microwave (open and turned off)") or, as often, closed
+    // and running ("microwave (closed and turned on)").
+    bool openable = o->type->has(kOpenable), toggleable = o->type->has(kToggleable);
+    if (openable && (!toggleable || rng->chance(0.5))) {
+      o->state.open = true;
+    } else {
+      o->state.on = true;
+    }
+  }
+}
+
+std::vector<int> apportion_cells(const std::vector<double>& weights, size_t n_tasks, int count) {
+  std::vector<Cell> cells;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    cells.push_back({nullptr, Family::kActionFailed, false, weights[i], 0});
+  }
+  apportion(&cells, n_tasks, count);
+  std::vector<int> out;
+  for (const auto& c : cells) out.push_back(c.quota);
+  return out;
+}
+
+std::vector<double> cell_weights(const GeneratorConfig& config,
+                                 const std::vector<TaskSpec>& library,
+                                 const std::vector<const TaskSpec*>& tasks) {
+  for (const auto& [k, w] : config.task_weights) {
+    if (!find_task(library, k)) {
+      throw UserError("datagen config: task_weights: \"" + k + "\" is not in the task library");
+    }
+  }
+  auto task_weight = [&](const TaskSpec* t) {
+    for (const auto& [k, w] : config.task_weights) {
+      if (k == t->name || k == t->task_type) return w;
+    }
+    return config.task_weights.empty() ? 1.0 : 0.0;
+  };
+  auto family_weight = [&](Family f, bool c) {
+    auto it = config.family_weights.find(cell_key(f, c));
+    if (it != config.family_weights.end()) return it->second;
+    return config.family_weights.empty() ? 1.0 : 0.0;
+  };
+  std::vector<double> out;
+  for (const TaskSpec* t : tasks) {
+    for (Family f : kAllFamilies) {
+      for (bool c : {false, true}) out.push_back(task_weight(t) * family_weight(f, c));
+    }
+  }
+  return out;
+}
+
 GeneratorConfig parse_generator_config(const Json& doc,
                                        const std::string& source,
                                        const std::string& base_dir) {
@@ -240,6 +298,8 @@ GeneratorConfig parse_generator_config(const Json& doc,
   f.get("continue_after_failure", &c.continue_after_failure);
   read_observation_options(f.object("observation"), source + ": observation", &c.observation);
   read_injection_options(f.object("injection"), source + ": injection", &c.injection);
+  c.scale = doc.is_object() && doc.contains("scale");
+  if (c.scale) read_scale_options(f.object("scale"), source + ": scale", &c.scale_options);
   f.finish();
   if (plan_style == "counterfactual") {
     c.plan_style = PlanStyle::kCounterfactual;
@@ -365,6 +425,58 @@ std::pair<Verdict, Verdict> label_record(const Episode& ep,
           label_observation_pair(facts, claims, ctx)};
 }
 
+Triplet build_triplet(const Injection& inj,
+                      const std::vector<ObservationItem>& items,
+                      const std::string& explanation,
+                      const Verdict& plan_v,
+                      const Verdict& obs_v,
+                      PlanStyle plan_style,
+                      const std::string& variant_id) {
+  const int i = inj.explained_step;
+  const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
+  Triplet t;
+  for (int k = 0; k <= i; ++k) {
+    t.plan_until_failure.push_back(
+        plan_text(inj.episode.steps[static_cast<size_t>(k)].action, plan_style));
+  }
+  t.action = plan_text(step.action);
+  for (const auto& item : items) t.observation.push_back(item.sentence);
+  t.explanation = explanation;
+  t.label = to_string(compose({plan_v.label, obs_v.label}));
+  t.l_plan_exp = to_string(plan_v.label);
+  t.l_obs_exp = to_string(obs_v.label);
+  Json props;
+  Json plan_props = Json::array();
+  for (int k = 0; k <= i; ++k) {
+    Proposition p;
+    p.pred = Pred::kStep;
+    p.step = k;
+    p.actions = {inj.episode.steps[static_cast<size_t>(k)].resolved};
+    plan_props.push_back(p.to_string());
+  }
+  Json obs_props = Json::array();
+  for (const auto& item : items) {
+    for (const auto& f : item.facts) obs_props.push_back(f.to_string());
+  }
+  Proposition att;
+  att.pred = Pred::kAttempt;
+  att.actions = {step.resolved};
+  obs_props.push_back(att.to_string());
+  props["plan"] = plan_props;
+  props["observation"] = obs_props;
+  props["explanation"] = Json::array({inj.claim.to_string()});
+  if (!step.carried.empty()) props["carried"] = step.carried;
+  t.extra["failure_type"] = family_name(inj.family);
+  t.extra["variant"] = inj.contradicting ? "c" : "e";
+  t.extra["propositions"] = props;
+  t.extra["label_reasons"] = {{"plan", plan_v.why}, {"observation", obs_v.why}};
+  t.extra["cause"] = inj.cause;
+  t.extra["failure_step"] = inj.episode.failure_step;
+  t.extra["explained_step"] = i;
+  t.extra["scene_variant"] = variant_id;
+  return t;
+}
+
 std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
                                       const std::vector<TaskSpec>& library,
                                       const SeedPool* seeds,
@@ -375,31 +487,17 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
   rep = GenerationReport{};
   rep.requested = config.count;
   const std::vector<const TaskSpec*> tasks = selected_tasks(config, library);
-  for (const auto& [k, w] : config.task_weights) {
-    if (!find_task(library, k)) {
-      throw UserError("datagen config: task_weights: \"" + k + "\" is not in the task library");
-    }
-  }
-  auto task_weight = [&](const TaskSpec* t) {
-    for (const auto& [k, w] : config.task_weights) {
-      if (k == t->name || k == t->task_type) return w;
-    }
-    return config.task_weights.empty() ? 1.0 : 0.0;
-  };
-  auto family_weight = [&](Family f, bool c) {
-    auto it = config.family_weights.find(cell_key(f, c));
-    if (it != config.family_weights.end()) return it->second;
-    return config.family_weights.empty() ? 1.0 : 0.0;
-  };
-  // Quotas per (task, family, variant): both margins rounded by largest remainder.
   std::vector<Cell> cells;
   double total = 0;
-  for (const TaskSpec* t : tasks) {
-    for (Family f : kAllFamilies) {
-      for (bool c : {false, true}) {
-        double w = task_weight(t) * family_weight(f, c);
-        cells.push_back({t, f, c, w, 0});
-        total += w;
+  {
+    std::vector<double> weights = cell_weights(config, library, tasks);
+    size_t i = 0;
+    for (const TaskSpec* t : tasks) {
+      for (Family f : kAllFamilies) {
+        for (bool c : {false, true}) {
+          cells.push_back({t, f, c, weights[i], 0});
+          total += weights[i++];
+        }
       }
     }
   }
@@ -407,7 +505,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
   apportion(&cells, tasks.size(), config.count);
 
   Rng rng(config.seed);
-  std::set<std::string> seen_pairs, seen_ids;
+  std::unordered_set<std::string> seen_pairs, seen_ids;
   std::vector<GeneratedRecord> records;
 
   // One attempt at a record for a cell; true when it was accepted.
@@ -489,17 +587,9 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
       return false;
     }
     GeneratedRecord rec;
+    rec.triplet =
+        build_triplet(inj, items, explanation, plan_v, obs_v, config.plan_style, variant_id);
     Triplet& t = rec.triplet;
-    for (int k = 0; k <= i; ++k) {
-      t.plan_until_failure.push_back(
-          plan_text(inj.episode.steps[static_cast<size_t>(k)].action, config.plan_style));
-    }
-    t.action = plan_text(step.action);
-    for (const auto& item : items) t.observation.push_back(item.sentence);
-    t.explanation = explanation;
-    t.label = to_string(label);
-    t.l_plan_exp = to_string(plan_v.label);
-    t.l_obs_exp = to_string(obs_v.label);
     std::string plan_key = plan_premise(t) + "\t" + t.explanation;
     std::string obs_key = observation_premise(t) + "\t" + t.explanation;
     if (seen_pairs.count(plan_key) || seen_pairs.count(obs_key)) {
@@ -512,35 +602,6 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
            cell_key(cell.family, cell.contradicting);
     } while (seen_ids.count(id));
     t.task_id = id;
-    Json props;
-    Json plan_props = Json::array();
-    for (int k = 0; k <= i; ++k) {
-      Proposition p;
-      p.pred = Pred::kStep;
-      p.step = k;
-      p.actions = {inj.episode.steps[static_cast<size_t>(k)].resolved};
-      plan_props.push_back(p.to_string());
-    }
-    Json obs_props = Json::array();
-    for (const auto& item : items) {
-      for (const auto& f : item.facts) obs_props.push_back(f.to_string());
-    }
-    Proposition att;
-    att.pred = Pred::kAttempt;
-    att.actions = {step.resolved};
-    obs_props.push_back(att.to_string());
-    props["plan"] = plan_props;
-    props["observation"] = obs_props;
-    props["explanation"] = Json::array({inj.claim.to_string()});
-    if (!step.carried.empty()) props["carried"] = step.carried;
-    t.extra["failure_type"] = family_name(cell.family);
-    t.extra["variant"] = cell.contradicting ? "c" : "e";
-    t.extra["propositions"] = props;
-    t.extra["label_reasons"] = {{"plan", plan_v.why}, {"observation", obs_v.why}};
-    t.extra["cause"] = inj.cause;
-    t.extra["failure_step"] = inj.episode.failure_step;
-    t.extra["explained_step"] = i;
-    t.extra["scene_variant"] = variant_id;
     seen_pairs.insert(plan_key);
     seen_pairs.insert(obs_key);
     seen_ids.insert(id);
@@ -658,6 +719,30 @@ GenerationReport run_datagen(const DatagenOptions& options) {
                                    options.exclude_task_types.begin(),
                                    options.exclude_task_types.end());
   std::vector<TaskSpec> library = read_generator_library(config);
+  if (config.scale) {
+    if (options.episodes) throw UserError("--episodes is not available with a \"scale\" config");
+    if (!options.seed_episodes.empty()) {
+      throw UserError("--seed-episodes is not available with a \"scale\" config");
+    }
+    ScaleRun run;
+    run.shard = options.shard;
+    run.shards = options.shards;
+    run.workers = options.workers;
+    run.out = options.out;
+    std::optional<Progress> progress;
+    GenerationReport report =
+        generate_at_scale(config, library, run, [&](long long done, long long planned) {
+          if (!progress) progress.emplace("datagen", planned);
+          progress->update(done);
+        });
+    if (progress) progress->finish();
+    return report;
+  }
+  if (options.shards != 1 || options.workers != 1) {
+    throw UserError(options.config +
+                    ": --shard and --workers need a config with a \"scale\" object (e.g. "
+                    "configs/datagen/paper-cf-scale.json)");
+  }
   std::optional<SeedPool> seeds;
   if (!options.seed_episodes.empty()) {
     seeds = build_seed_pool(read_triplets_json(options.seed_episodes));

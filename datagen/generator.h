@@ -15,11 +15,20 @@
 
 #include "datagen/episode.h"
 #include "datagen/failures.h"
+#include "datagen/scale_variants.h"
 #include "datagen/seed_episodes.h"
 #include "datagen/task_library.h"
 #include "datagen/triplet.h"
 
 namespace cohex::datagen {
+
+/// The "scale" object of a generator config (issue 26, datagen/scale.h): generation from a deck
+/// of distinct candidates, streamed, shardable.
+struct ScaleOptions {
+  VariantExpansion expansion;  // plan and scene variants per task
+  int scene_layouts = 2;       // distractor layouts per variant (blockers and observations vary)
+  int observation_draws = 4;   // observations drawn for one deck entry before it is given up
+};
 
 /// The generator's settings (configs/datagen/*.json).
 struct GeneratorConfig {
@@ -56,6 +65,8 @@ struct GeneratorConfig {
                                                       // the plan after the failure, so that
                                                       // `cohex explain` can search later steps;
                                                       // triplets are unchanged either way
+  bool scale = false;                                 // the config has "scale": generate_at_scale
+  ScaleOptions scale_options;                         // its settings
 };
 
 /// Reads a config object; `base_dir` resolves a relative tasks_dir. Unknown keys are errors.
@@ -75,6 +86,33 @@ std::vector<TaskSpec> read_generator_library(const GeneratorConfig& config);
 /// also excluded, an excluded name is not in the library, or nothing is left.
 std::vector<const TaskSpec*> selected_tasks(const GeneratorConfig& config,
                                             const std::vector<TaskSpec>& library);
+
+/// The weight of every (task, family, variant) cell of `tasks`, task-major, kAllFamilies then
+/// {_e, _c} within a task. UserError when a task weight names a task not in `library`.
+std::vector<double> cell_weights(const GeneratorConfig& config,
+                                 const std::vector<TaskSpec>& library,
+                                 const std::vector<const TaskSpec*>& tasks);
+
+/// Quotas of cells laid out as cell_weights gives them: the task totals and family-variant
+/// totals are both the largest-remainder shares of `count`.
+std::vector<int> apportion_cells(const std::vector<double>& weights, size_t n_tasks, int count);
+
+/// Adds up to `max_extra` distractor objects on the task's surfaces, some beside a neighbour.
+Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rng* rng);
+
+/// Opens or switches on, each with probability `share`, the fixed appliances `plan` never names.
+void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng);
+
+/// The triplet of an injection with its observation, explanation and pair verdicts: every
+/// field but task_id, with the generator's extra fields (failure_type, variant, propositions,
+/// label_reasons, cause, failure_step, explained_step, scene_variant).
+Triplet build_triplet(const Injection& injection,
+                      const std::vector<ObservationItem>& observation,
+                      const std::string& explanation,
+                      const Verdict& plan_verdict,
+                      const Verdict& observation_verdict,
+                      PlanStyle plan_style,
+                      const std::string& variant_id);
 
 /// One generated record with what produced it.
 struct GeneratedRecord {
@@ -131,6 +169,9 @@ struct DatagenOptions {
   std::string seed_episodes;     // RoboFail JSON to sample plans and observations from
   std::vector<std::string> exclude_task_types;  // added to the config's exclude_task_types
   bool episodes = false;                        // write full episodes (issue 9) instead of triplets
+  int shard = 0;                                // with "scale": this run's shard (0-based) ...
+  int shards = 1;                               // ... of this many
+  int workers = 1;                              // with "scale": threads making partitions
 };
 
 /// Reads the config and the task library, generates, and writes `out` atomically: the
