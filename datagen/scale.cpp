@@ -277,28 +277,34 @@ std::vector<int> Deck::cell_quotas(int count) const {
              std::min<long long>(static_cast<long long>(cells[c].entries.size()), share);
   }
   for (size_t column = 0; column < 10; ++column) {
-    for (int round = 0; round < 64; ++round) {
-      long long excess = 0;
+    long long excess = 0;
+    for (size_t c = column; c < q.size(); c += 10) {
+      if (q[c] > cap[c]) {
+        excess += q[c] - cap[c];
+        q[c] = static_cast<int>(cap[c]);
+      }
+    }
+    while (excess > 0) {
       double slack_weight = 0;
       for (size_t c = column; c < q.size(); c += 10) {
-        if (q[c] > cap[c]) {
-          excess += q[c] - cap[c];
-          q[c] = static_cast<int>(cap[c]);
-        }
-        if (q[c] < cap[c]) slack_weight += weights[c];
+        if (q[c] < cap[c] && weights[c] > 0) slack_weight += weights[c];
       }
-      if (excess == 0) break;
       if (slack_weight <= 0) return {};
-      // The excess to the cells with room, by weight (at least one unit to the first).
+      // The excess to the cells with room, by weight; a unit each when the shares round to 0.
       long long given = 0;
-      for (size_t c = column; c < q.size() && given < excess; c += 10) {
-        if (q[c] >= cap[c]) continue;
-        long long add =
-            std::max<long long>(1, static_cast<long long>(excess * weights[c] / slack_weight));
-        add = std::min(add, excess - given);
+      for (size_t c = column; c < q.size(); c += 10) {
+        if (q[c] >= cap[c] || weights[c] <= 0) continue;
+        long long add = std::min<long long>(
+            cap[c] - q[c], static_cast<long long>(excess * weights[c] / slack_weight));
         q[c] += static_cast<int>(add);
         given += add;
       }
+      for (size_t c = column; given == 0 && c < q.size(); c += 10) {
+        if (q[c] >= cap[c] || weights[c] <= 0) continue;
+        q[c]++;
+        given = 1;
+      }
+      excess -= given;
     }
   }
   for (size_t c = 0; c < q.size(); ++c) {
@@ -338,9 +344,8 @@ bool Deck::fits(const std::vector<std::vector<int>>& q) const {
   return true;
 }
 
-// The largest count up to config.count whose quotas fit.
-int max_count(const Deck& deck) {
-  const int want = deck.config.count;
+// The largest count up to `want` whose quotas fit.
+int max_count(const Deck& deck, int want) {
   if (deck.fits(deck.quotas(want))) return want;
   int lo = 0, hi = want;  // fits(lo), !fits(hi)
   while (hi - lo > 1) {
@@ -391,8 +396,9 @@ PartitionOutput make_partition(const Deck& deck,
   Rng slot_rng(mix_all({config.seed, 0x5107, pi}));
   slot_rng.shuffle(&slots);
   std::unordered_set<uint64_t> seen;  // both pairs' keys
-  for (size_t s = 0; s < slots.size(); ++s) {
-    Cursor& cur = cursors[slots[s]];
+  // One record of the cursor's cell, the partition's record `s`: the cell's next entries are
+  // tried until one gives the cell's label and new pairs; false when they run out.
+  auto make_one = [&](Cursor& cur, size_t s) -> bool {
     const CellDeck& cell = deck.cells[cur.cell];
     const TaskSpec& task = *deck.tasks[cell.task].task;
     const Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
@@ -462,7 +468,26 @@ PartitionOutput make_partition(const Deck& deck,
         break;
       }
     }
-    if (!done) cur.missing++;
+    return done;
+  };
+  for (size_t s = 0; s < slots.size(); ++s) {
+    if (!make_one(cursors[slots[s]], s)) cursors[slots[s]].missing++;
+  }
+  // What a cell could not supply, the partition's other tasks of the same variant do (after
+  // its shuffled records), so that the partition holds its quota.
+  size_t extra = slots.size();
+  for (Cursor& cur : cursors) {
+    const bool c = deck.cells[cur.cell].contradicting;
+    while (cur.missing > 0) {
+      bool made = false;
+      for (Cursor& other : cursors) {
+        if (&other == &cur || deck.cells[other.cell].contradicting != c) continue;
+        if ((made = make_one(other, extra))) break;
+      }
+      if (!made) break;
+      ++extra;
+      cur.missing--;
+    }
   }
   for (const Cursor& cur : cursors) {
     if (cur.missing == 0) continue;
@@ -506,7 +531,9 @@ SpaceEstimate estimate_space(const GeneratorConfig& config, const std::vector<Ta
     row.quota = q[c];
     est.rows.push_back(row);
   }
-  est.max_count = max_count(deck);
+  long long total = 0;
+  for (const SpaceRow& r : est.rows) total += r.capacity;
+  est.max_count = max_count(deck, static_cast<int>(std::min<long long>(total, INT32_MAX)));
   return est;
 }
 
@@ -521,11 +548,11 @@ GenerationReport generate_at_scale(const GeneratorConfig& config,
   }
   if (run.workers < 1) throw UserError("--workers must be >= 1");
   auto early = std::make_unique<Deck>(config, library, run.workers, false);
-  if (max_count(*early) < config.count && early->stopped_early()) {
+  if (max_count(*early, config.count) < config.count && early->stopped_early()) {
     // The decks stopped early only where they had enough: the complete one says what fits.
     early = std::make_unique<Deck>(config, library, run.workers, true);
   }
-  const int fit = max_count(*early);
+  const int fit = max_count(*early, config.count);
   if (fit < config.count) throw UserError(beyond_space_message(*early, fit));
   const Deck& deck = *early;
   const auto quotas = deck.quotas(config.count);
@@ -664,7 +691,7 @@ std::string format_space_json(const SpaceEstimate& est, const std::string& sourc
 std::string format_space_text(const SpaceEstimate& est, const std::string& source) {
   std::string s = fmt::format(
       "{}: distinct space{} (plan pairs: deck entries x phrasings; _e and _c of a family share "
-      "theirs) from {} task variants; its count fits up to {}\n",
+      "theirs) from {} task variants; counts up to {} fit\n",
       source, est.scale ? "" : " of the library's variants (no \"scale\")", est.variants,
       est.max_count);
   size_t w = 4;

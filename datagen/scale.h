@@ -41,11 +41,11 @@ struct SpaceEstimate {
   std::vector<SpaceRow> rows;  // task-major, families in table order
   long long variants = 0;      // expanded task variants (before layouts)
   bool scale = true;           // the config has "scale" (else: its library's variants only)
-  int max_count = 0;           // the largest count whose quotas fit every cell (at most count)
+  int max_count = 0;           // the largest count whose quotas fit every cell
 };
 
-/// Builds the deck of `config` (which must have "scale") and reports its space and the
-/// largest count that fits, up to config.count.
+/// Builds the complete deck of `config` (which must have "scale") and reports its space and
+/// the largest count that fits.
 SpaceEstimate estimate_space(const GeneratorConfig& config, const std::vector<TaskSpec>& library);
 
 /// How one scale run is split.
