@@ -112,6 +112,25 @@ std::vector<Example> examples() {
          EXPECT_FALSE(fs::is_empty(cwd / "charts"));
          EXPECT_FALSE(fs::is_empty(cwd / "numbers"));
        }},
+      {"build/cohex data stats configs/datagen/paper-cf-scale.json",
+       {},
+       "",
+       true,
+       [](const CommandResult& r, const fs::path&) {
+         EXPECT_TRUE(contains(r.output, "wrong_order_c")) << r.output;
+       }},
+      {"build/cohex datagen --config configs/datagen/paper-cf-scale.json --out "
+       "paper-cf-100k.jsonl",
+       {{"--out", "--count 2000 --out"}},
+       "2000 triplets instead of 100 000 (15 s on 2 cores)",
+       true,
+       nullptr},
+      {"build/cohex datagen --config configs/datagen/all-tasks-scale.json --shard 0/2 --workers 2 "
+       "--out all-1m.part0.jsonl",
+       {{"--shard", "--count 2000 --shard"}},
+       "2000 triplets instead of a million",
+       true,
+       nullptr},
       {"build/cohex split --rf coexp:RoboFail_generated_w_SRL.json --cf "
        "coexp:CounterFactual_generated.json --seed 7 --unseen-task-types \"water plant,cook "
        "egg,switch devices\" --out split7",
