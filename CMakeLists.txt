@@ -8,6 +8,16 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# Fuzzing (issue 18): scripts/fuzz.sh configures its own build folder with clang and COHEX_FUZZ,
+# which instruments every library for libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer
+# and builds fuzz/'s targets as libFuzzer binaries (fuzz/CMakeLists.txt).
+option(COHEX_FUZZ "Build the libFuzzer targets with sanitizers (clang only)" OFF)
+if(COHEX_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Torch REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -112,6 +122,10 @@ cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # unity batches).
 set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIONS
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
+if(COHEX_FUZZ)
+  set_property(SOURCE model/sentencepiece.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+               COHEX_SPM_NO_DEEPBIND)
+endif()
 add_dependencies(cohex_model cohex_spm)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model cohex_datagen)
@@ -147,6 +161,7 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
 cohex_tests(tests cohex_pipeline)
+add_subdirectory(fuzz)
 
 # Install (issue 19): `cmake --install build --prefix DIR` puts the binary in DIR/bin, the
 # SentencePiece shim it dlopens in DIR/lib/cohex (model/sentencepiece.cpp looks there) and the

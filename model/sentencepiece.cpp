@@ -14,6 +14,15 @@
 namespace cohex::model {
 namespace {
 
+#ifdef COHEX_SPM_NO_DEEPBIND
+// AddressSanitizer refuses RTLD_DEEPBIND (its interceptors must see every call). The fuzz build
+// (CMakeLists.txt, COHEX_FUZZ) links its tokenizer targets without LibTorch, so there is no
+// second protobuf to keep SentencePiece's apart from.
+constexpr int kDeepBind = 0;
+#else
+constexpr int kDeepBind = RTLD_DEEPBIND;
+#endif
+
 struct ShimApi {
   void* (*load)(const char*, char*, int) = nullptr;
   void (*free)(void*) = nullptr;
@@ -47,7 +56,7 @@ const ShimApi& shim() {
     std::string errors;
     for (const auto& c : candidates) {
       if (c.empty()) continue;
-      h = ::dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL | RTLD_DEEPBIND);
+      h = ::dlopen(c.c_str(), RTLD_NOW | RTLD_LOCAL | kDeepBind);
       if (h) break;
       errors += std::string(" ") + ::dlerror();
     }

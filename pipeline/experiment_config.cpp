@@ -163,6 +163,10 @@ ExperimentConfig load_experiment_config(const std::string& path) {
     const Json& s = systems[i];
     if (s.is_string()) {
       std::string file = resolve_data_path(s.get<std::string>(), dir);
+      if (!fs::is_regular_file(file)) {
+        // Named with the entry that names it: the file is the experiment's mistake.
+        throw UserError(path + ": systems[" + std::to_string(i) + "]: " + file + ": no such file");
+      }
       c.systems.push_back(
           parse_system_config(read_json_file(file), file, fs::path(file).parent_path().string()));
     } else if (s.is_object()) {
