@@ -122,10 +122,6 @@ cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # unity batches).
 set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIONS
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
-if(COHEX_FUZZ)
-  set_property(SOURCE model/sentencepiece.cpp APPEND PROPERTY COMPILE_DEFINITIONS
-               COHEX_SPM_NO_DEEPBIND)
-endif()
 add_dependencies(cohex_model cohex_spm)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model cohex_datagen)

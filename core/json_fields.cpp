@@ -39,6 +39,10 @@ Json parse_json(const std::string& text, const std::string& source) {
   } catch (const nlohmann::json::parse_error& e) {
     throw UserError(source + ": malformed JSON at byte " + std::to_string(e.byte) + ": " +
                     e.what());
+  } catch (const nlohmann::json::out_of_range& e) {
+    // A number no double holds (1e309): nlohmann's out_of_range, not a parse_error (found by
+    // every JSON fuzz target, issue 18).
+    throw UserError(source + ": a number in the JSON is out of range: " + e.what());
   }
 }
 
@@ -76,6 +80,8 @@ void apply_override(Json* doc, const std::string& assignment) {
     parsed = Json::parse(value);
   } catch (const nlohmann::json::parse_error&) {
     parsed = value;
+  } catch (const nlohmann::json::out_of_range&) {
+    throw UserError("--set " + assignment + ": the number is out of range");
   }
   Json* node = doc;
   size_t start = 0;

@@ -39,5 +39,19 @@ TEST(ForEachJsonLine, RefusesAMalformedLineOrOneThatIsNotAnObject) {
             "p.jsonl: line 2: expected a JSON object");
 }
 
+// nlohmann reports a number no double holds as out_of_range, not as a parse error; both are the
+// file's fault (issue 18: every JSON fuzz target found it within seconds).
+TEST(ParseJson, ANumberOutOfRangeIsAUserError) {
+  EXPECT_NE(message_of([] {
+              parse_json("{\"epochs\": 1e309}", "t.json");
+            }).find("t.json: a number in the JSON is out of range"),
+            std::string::npos);
+  Json doc = Json::object();
+  EXPECT_NE(message_of([&] {
+              apply_override(&doc, "train.epochs=1e309");
+            }).find("--set train.epochs=1e309: the number is out of range"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cohex

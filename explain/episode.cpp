@@ -63,6 +63,21 @@ int int_field(const Json& obj, const std::string& key, const std::string& where)
   return v.get<int>();
 }
 
+// A boolean field that may be absent (`fallback`); Json::value would throw nlohmann's type_error,
+// not a UserError, for a string there (issue 18, fuzz/regressions/episode/).
+bool optional_bool(const Json& obj,
+                   const std::string& key,
+                   bool fallback,
+                   const std::string& where) {
+  auto it = obj.find(key);
+  if (it == obj.end() || it->is_null()) return fallback;
+  if (!it->is_boolean()) {
+    throw UserError(where + ": field \"" + key + "\" must be true or false (got " +
+                    it->type_name() + ")");
+  }
+  return it->get<bool>();
+}
+
 const Json& array_field(const Json& obj, const std::string& key, const std::string& where) {
   const Json& v = member(obj, key, where);
   if (!v.is_array()) {
@@ -160,8 +175,8 @@ Episode parse_episode(const Json& doc, const std::string& where) {
       s.action = string_field(plan[k], "action", w);
       s.text = optional_string(plan[k], "text", w);
       s.time = optional_string(plan[k], "time", w);
-      if (plan[k].contains("executed")) s.executed = plan[k].value("executed", false);
-      if (plan[k].contains("ok")) s.ok = plan[k].value("ok", true);
+      s.executed = optional_bool(plan[k], "executed", false, w);
+      s.ok = optional_bool(plan[k], "ok", true, w);
       s.reason = optional_string(plan[k], "reason", w);
     } else {
       throw UserError(w + ": must be an object or an action string");

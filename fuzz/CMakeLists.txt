@@ -23,12 +23,12 @@ set(fuzz_libs_episode cohex_explain)
 set(fuzz_libs_train_config cohex_train)
 set(fuzz_libs_pretrain_config cohex_train)
 set(fuzz_libs_experiment_config cohex_pipeline)
-# The tokenizers link without LibTorch (--as-needed drops it): under AddressSanitizer
-# SentencePiece is loaded without RTLD_DEEPBIND (model/sentencepiece.cpp), so it must not meet
-# LibTorch's protobuf.
+# The tokenizer targets are built from the tokenizer sources themselves (none includes LibTorch)
+# instead of cohex_model: AddressSanitizer refuses the RTLD_DEEPBIND with which cohex loads
+# SentencePiece apart from LibTorch's protobuf (model/sentencepiece.cpp), so under it
+# SentencePiece is loaded plainly, into a process that must then hold no LibTorch.
 foreach(name tokenizer_wordpiece tokenizer_bpe tokenizer_sentencepiece)
-  set(fuzz_libs_${name} cohex_model)
-  set(fuzz_link_${name} -Wl,--as-needed)
+  set(fuzz_libs_${name} cohex_fuzz_tokenizers)
 endforeach()
 
 set(fuzz_targets)
@@ -39,13 +39,23 @@ foreach(src ${fuzz_srcs})
 endforeach()
 
 if(COHEX_FUZZ)
+  set(tokenizer_srcs)
+  foreach(src tokenizer tokenizer_common tokenizer_bert tokenizer_roberta tokenizer_deberta_v2
+              sentencepiece unicode)
+    list(APPEND tokenizer_srcs ${CMAKE_SOURCE_DIR}/model/${src}.cpp)
+  endforeach()
+  add_library(cohex_fuzz_tokenizers STATIC ${tokenizer_srcs})
+  target_link_libraries(cohex_fuzz_tokenizers PUBLIC cohex_core ${CMAKE_DL_LIBS})
+  target_compile_definitions(cohex_fuzz_tokenizers PRIVATE COHEX_SPM_NO_DEEPBIND
+                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
+  add_dependencies(cohex_fuzz_tokenizers cohex_spm)
   foreach(name ${fuzz_targets})
     add_executable(fuzz_${name} ${name}_fuzz.cpp)
     if(NOT DEFINED fuzz_libs_${name})
       message(FATAL_ERROR "fuzz/${name}_fuzz.cpp: list its libraries as fuzz_libs_${name}")
     endif()
     target_link_libraries(fuzz_${name} PRIVATE cohex_fuzz_util ${fuzz_libs_${name}})
-    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer ${fuzz_link_${name}})
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     set_target_properties(fuzz_${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                                                   ${CMAKE_BINARY_DIR}/fuzz)
   endforeach()

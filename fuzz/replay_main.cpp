@@ -1,9 +1,9 @@
 // fuzz_replay: the fuzz targets as a plain executable (no clang, no libFuzzer), for ctest.
 //
-//   fuzz_replay TARGET DIR...     runs TARGET on every file under the DIRs (a missing DIR is
-//                                 skipped), as libFuzzer runs a crash input; fails if any input
-//                                 breaks the target's invariant or throws anything but a clean
-//                                 UserError, or if there is no input at all
+//   fuzz_replay TARGET DIR...     runs TARGET on every file under the DIRs (or on a file given;
+//                                 a missing DIR is skipped), as libFuzzer runs a crash input; fails
+//                                 if any input breaks the target's invariant or throws anything but
+//                                 a clean UserError, or if there is no input at all
 //   fuzz_replay --list            the targets
 //   fuzz_replay --write-seeds DIR writes the binary seed inputs (seed_writer.cpp)
 //
@@ -43,9 +43,11 @@ const Target kTargets[] = {
 };
 #undef COHEX_FUZZ_TARGET
 
+// A file, or the files under a folder (sorted), as libFuzzer takes either.
 std::vector<fs::path> inputs_under(const fs::path& dir) {
   std::vector<fs::path> files;
   std::error_code ec;
+  if (fs::is_regular_file(dir, ec)) return {dir};
   if (!fs::is_directory(dir, ec)) return files;
   for (const auto& entry : fs::recursive_directory_iterator(dir)) {
     if (entry.is_regular_file()) files.push_back(entry.path());

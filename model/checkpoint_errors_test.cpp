@@ -10,12 +10,42 @@
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "model/auto.h"
+#include "model/pytorch_bin.h"
 #include "tests/testing.h"
 
 namespace cohex::model {
 namespace {
 
 namespace fs = std::filesystem;
+
+// A zip of stored entries, as torch.save writes one (local headers, central directory, end
+// record; CRC-32 filled in so that Python's zipfile and torch.load would open it).
+std::string stored_zip(const std::vector<std::pair<std::string, std::string>>& entries) {
+  auto le = [](uint64_t v, int n) {
+    std::string b;
+    for (int i = 0; i < n; ++i) b += static_cast<char>((v >> (8 * i)) & 0xff);
+    return b;
+  };
+  auto crc32 = [](const std::string& data) {
+    uint32_t c = 0xFFFFFFFFu;
+    for (unsigned char ch : data) {
+      c ^= ch;
+      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
+    }
+    return c ^ 0xFFFFFFFFu;
+  };
+  std::string out, central;
+  for (const auto& [name, data] : entries) {
+    const std::string common = le(20, 2) + le(0, 2) + le(0, 2) + le(0, 4) + le(crc32(data), 4) +
+                               le(data.size(), 4) + le(data.size(), 4) + le(name.size(), 2) +
+                               le(0, 2);
+    central += le(0x02014b50, 4) + le(20, 2) + common + le(0, 2) + le(0, 2) + le(0, 2) + le(0, 4) +
+               le(out.size(), 4) + name;
+    out += le(0x04034b50, 4) + common + name + data;
+  }
+  return out + central + le(0x06054b50, 4) + le(0, 2) + le(0, 2) + le(entries.size(), 2) +
+         le(entries.size(), 2) + le(central.size(), 4) + le(out.size(), 4) + le(0, 2);
+}
 
 // A copy of the bert-tiny folder whose files a test may break, plus an input file.
 class CheckpointErrors : public ::testing::Test {
@@ -151,6 +181,41 @@ TEST_F(CheckpointErrors, UnsupportedConfigFieldIsNamed) {
   config["position_embedding_type"] = "relative_key";
   write_file_atomic(dir_ / "config.json", config.dump(2));
   expect_user_error({"config.json", "position_embedding_type"});
+}
+
+// What pickle.loads would run (GLOBAL os system, MARK, the command, TUPLE, REDUCE): the classic
+// malicious checkpoint. cohex's weights-only reader refuses it at the GLOBAL, `cohex predict`
+// exits with status 2, and the command never runs.
+TEST_F(CheckpointErrors, PickleThatRunsCodeIsRefusedAndRunsNothing) {
+  fs::remove(dir_ / "model.safetensors");
+  const fs::path marker = dir_.parent_path() / "executed";
+  const std::string command = "touch " + marker.string();
+  std::string length;
+  for (int i = 0; i < 4; ++i) length += static_cast<char>((command.size() >> (8 * i)) & 0xff);
+  const std::string pickle =
+      std::string("\x80\x02", 2) + "cos\nsystem\n(X" + length + command + "tR.";
+  write_file_atomic(dir_ / "pytorch_model.bin", stored_zip({{"pytorch_model/data.pkl", pickle},
+                                                            {"pytorch_model/version", "3\n"}}));
+  expect_user_error({(dir_ / "pytorch_model.bin").string(), "global os.system is not allowed"});
+  EXPECT_FALSE(fs::exists(marker)) << "the pickle's command ran";
+}
+
+// A pickle may nest containers deeper than a recursive release has stack for (a list in a list,
+// half a million times: 1 MB), or put a list inside itself through the memo, which reference
+// counting never frees (AddressSanitizer's leak check sees it: fuzz/regressions/pytorch_bin/).
+// Both are refused as not a state dict, and taken apart without recursion.
+TEST(PytorchBinDepth, DeeplyNestedAndSelfHoldingContainersAreRefused) {
+  const size_t depth = 500000;
+  const std::string nested =
+      std::string("\x80\x02", 2) + std::string(depth, ']') + std::string(depth - 1, 'a') + ".";
+  const std::string cycle =
+      std::string("\x80\x02", 2) + "]q" + std::string(1, '\0') + "h" + std::string(1, '\0') + "a.";
+  for (const std::string& pickle : {nested, cycle}) {
+    const std::string e = testing::user_error_of([&] {
+      parse_pytorch_bin(stored_zip({{"archive/data.pkl", pickle}}), "deep.bin");
+    });
+    EXPECT_NE(e.find("deep.bin: expected a state dict"), std::string::npos) << e;
+  }
 }
 
 }  // namespace

@@ -141,6 +141,29 @@ class Unpickler {
  public:
   Unpickler(const std::string& file, const ZipIndex& zip, std::string prefix, std::string source)
       : file_(file), zip_(zip), prefix_(std::move(prefix)), source_(std::move(source)) {}
+  Unpickler(const Unpickler&) = delete;
+  Unpickler& operator=(const Unpickler&) = delete;
+
+  // Values may hold each other in a cycle (a list appended to itself through the memo), which
+  // shared_ptr never frees, and may nest deeper than shared_ptr's recursive release has stack
+  // for: everything the machine made is taken apart here, iteratively (issue 18).
+  ~Unpickler() {
+    std::vector<ValuePtr> work(stack_.begin(), stack_.end());
+    for (auto& [key, value] : memo_) work.push_back(std::move(value));
+    work.push_back(std::move(result_));
+    while (!work.empty()) {
+      ValuePtr v = std::move(work.back());
+      work.pop_back();
+      if (!v) continue;
+      for (auto& item : v->items) work.push_back(std::move(item));
+      for (auto& [key, value] : v->dict) {
+        work.push_back(std::move(key));
+        work.push_back(std::move(value));
+      }
+      v->items.clear();
+      v->dict.clear();
+    }
+  }
 
   ValuePtr run(uint64_t begin, uint64_t end) {
     pos_ = begin;
@@ -299,7 +322,8 @@ class Unpickler {
           break;
         }
         case '.':
-          return pop();  // as Python's STOP: the top of the stack is the result
+          result_ = pop();  // as Python's STOP: the top of the stack is the result
+          return result_;
         default:
           fail(fmt::format("opcode 0x{:02x} is not one a state dict needs", op));
       }
@@ -449,6 +473,12 @@ class Unpickler {
       if (offset < 0 || (count > 0 && last >= numel)) {
         fail(fmt::format("a tensor view reaches element {} of a storage of {}", last, numel));
       }
+      // A view with more elements than its storage repeats it (a stride of 0): a few bytes of
+      // file would become terabytes in memory. A state dict never holds one (issue 18).
+      for (int64_t s : size) {
+        if (s > 0 && count > numel / s) fail("a tensor view has more elements than its storage");
+        count *= s;
+      }
       auto t = make(Value::kTensor);
       t->tensor = a[0]->tensor.as_strided(size, stride, offset).clone(at::MemoryFormat::Contiguous);
       return t;
@@ -463,6 +493,7 @@ class Unpickler {
   uint64_t pos_ = 0, end_ = 0, op_at_ = 0;
   std::vector<ValuePtr> stack_;
   std::map<uint64_t, ValuePtr> memo_;
+  ValuePtr result_;  // what STOP returned, kept for the destructor
 };
 
 }  // namespace

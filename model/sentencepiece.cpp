@@ -15,9 +15,9 @@ namespace cohex::model {
 namespace {
 
 #ifdef COHEX_SPM_NO_DEEPBIND
-// AddressSanitizer refuses RTLD_DEEPBIND (its interceptors must see every call). The fuzz build
-// (CMakeLists.txt, COHEX_FUZZ) links its tokenizer targets without LibTorch, so there is no
-// second protobuf to keep SentencePiece's apart from.
+// AddressSanitizer refuses RTLD_DEEPBIND (its interceptors must see every call). The fuzz build's
+// tokenizer targets (fuzz/CMakeLists.txt) hold no LibTorch, so there is no second protobuf to
+// keep SentencePiece's apart from.
 constexpr int kDeepBind = 0;
 #else
 constexpr int kDeepBind = RTLD_DEEPBIND;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 
@@ -104,8 +105,14 @@ TensorMap read_safetensors(const fs::path& path) {
     if (!info["shape"].is_array()) throw UserError(tw + ": shape must be an array");
     for (const auto& d : info["shape"]) {
       if (!d.is_number_unsigned()) throw UserError(tw + ": shape entries must be non-negative");
-      e.shape.push_back(d.get<int64_t>());
-      numel *= d.get<uint64_t>();
+      // A dimension or an element count beyond 64 bits would wrap (to a small size that the
+      // data_offsets check below then accepts; issue 18, fuzz/regressions/safetensors/).
+      const uint64_t dim = d.get<uint64_t>();
+      if (dim > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) ||
+          __builtin_mul_overflow(numel, dim, &numel)) {
+        throw UserError(tw + ": shape " + info["shape"].dump() + " has too many elements");
+      }
+      e.shape.push_back(static_cast<int64_t>(dim));
     }
     const auto& off = info["data_offsets"];
     if (!off.is_array() || off.size() != 2 || !off[0].is_number_unsigned() ||
@@ -118,7 +125,7 @@ TensorMap read_safetensors(const fs::path& path) {
       throw UserError(fmt::format("{}: data_offsets [{}, {}] out of range (data is {} bytes)", tw,
                                   e.begin, e.end, data_len));
     }
-    if (e.end - e.begin != numel * dtype->size) {
+    if (numel > data_len / dtype->size || e.end - e.begin != numel * dtype->size) {
       throw UserError(
           fmt::format("{}: {} bytes for shape {} of {} (expected {} = {} elements x {} bytes)", tw,
                       e.end - e.begin, shape_string(e.shape), dtype->name, numel * dtype->size,
