@@ -1,7 +1,10 @@
 #pragma once
 // Typed reading of JSON objects into option structs, rejecting unknown keys.
 
+#include <cmath>
+#include <cstdint>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
@@ -72,8 +75,12 @@ class JsonFields {
     if constexpr (std::is_same_v<T, bool>) {
       ok = v.is_boolean();
     } else if constexpr (std::is_integral_v<T>) {
-      ok = v.is_number_integer() ||
-           (v.is_number_float() && v.get<double>() == static_cast<T>(v.get<double>()));
+      if (v.is_number() && !holds_integer<T>(v)) {
+        throw UserError(where_ + ": key \"" + key + "\" must be an integer from " +
+                        std::to_string(std::numeric_limits<T>::min()) + " to " +
+                        std::to_string(std::numeric_limits<T>::max()) + " (got " + v.dump() + ")");
+      }
+      ok = v.is_number();
     } else if constexpr (std::is_floating_point_v<T>) {
       ok = v.is_number();
     } else if constexpr (std::is_same_v<T, std::string>) {
@@ -83,6 +90,30 @@ class JsonFields {
       throw UserError(where_ + ": key \"" + key + "\" has the wrong type (got " + v.type_name() +
                       ")");
     }
+  }
+
+  // Whether the number `v` is an integer that T holds: an integer in T's range, or a float with
+  // no fraction inside it (1e3 for 1000). A float is compared before it is cast, since casting
+  // one outside T's range is undefined behaviour (issue 18: found by fuzz/model_config_fuzz.cpp),
+  // and an integer outside T's range would wrap.
+  template <typename T>
+  static bool holds_integer(const Json& v) {
+    using Limits = std::numeric_limits<T>;
+    if (v.is_number_unsigned()) {
+      return v.get<uint64_t>() <= static_cast<uint64_t>(Limits::max());
+    }
+    if (v.is_number_integer()) {
+      const int64_t i = v.get<int64_t>();
+      if constexpr (Limits::is_signed) {
+        return i >= static_cast<int64_t>(Limits::min()) && i <= static_cast<int64_t>(Limits::max());
+      } else {
+        return i >= 0 && static_cast<uint64_t>(i) <= static_cast<uint64_t>(Limits::max());
+      }
+    }
+    // [min, 2^digits): both ends are exact in a double; NaN fails both comparisons.
+    const double d = v.get<double>();
+    return d >= static_cast<double>(Limits::min()) && d < std::ldexp(1.0, Limits::digits) &&
+           d == std::trunc(d);
   }
 
   const Json& object_;

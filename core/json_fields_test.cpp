@@ -53,5 +53,30 @@ TEST(ParseJson, ANumberOutOfRangeIsAUserError) {
             std::string::npos);
 }
 
+// An integer key takes an integer in its type's range or a float without a fraction inside it;
+// 1e30 for an int was a cast outside the range (undefined behaviour, UBSan via
+// fuzz/model_config_fuzz.cpp) and 2^32 + 1 wrapped to 1.
+TEST(JsonFields, AnIntegerKeyRefusesNumbersItsTypeCannotHold) {
+  auto read = [](const Json& value) {
+    const Json doc = {{"n", value}};  // JsonFields keeps a reference
+    JsonFields f(doc, "c.json");
+    int n = 0;
+    f.get("n", &n);
+    return n;
+  };
+  EXPECT_EQ(read(1e3), 1000);
+  EXPECT_EQ(read(-7), -7);
+  for (const Json& bad : {Json(1e30), Json(4294967297LL), Json(2.5), Json(-1e300)}) {
+    EXPECT_NE(message_of([&] { read(bad); }).find("c.json: key \"n\" must be an integer from"),
+              std::string::npos)
+        << bad.dump();
+  }
+  const Json doc = {{"u", -1}};
+  JsonFields f(doc, "c.json");
+  unsigned u = 0;
+  EXPECT_NE(message_of([&] { f.get("u", &u); }).find("must be an integer from 0"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace cohex
