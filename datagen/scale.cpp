@@ -665,9 +665,13 @@ SpaceEstimate config_space(const std::string& config_path) {
 }
 
 bool is_generator_config_file(const std::string& path) {
+  // One JSON object, not a record: a JSON Lines pairs file also starts with '{' (issue 22's
+  // one pairs format), but holds several documents or a record's fields.
   const std::string text = read_file(path);
   size_t i = text.find_first_not_of(" \t\r\n");
-  return i != std::string::npos && text[i] == '{';
+  if (i == std::string::npos || text[i] != '{') return false;
+  const Json doc = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  return doc.is_object() && !doc.contains("premise") && !doc.contains("hypothesis");
 }
 
 std::string format_space_json(const SpaceEstimate& est, const std::string& source) {

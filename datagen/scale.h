@@ -69,7 +69,8 @@ GenerationReport generate_at_scale(const GeneratorConfig& config,
 /// variants only (no expansion, one layout), which bounds what the plain generator can find.
 SpaceEstimate config_space(const std::string& config_path);
 
-/// Whether `path` holds a generator config (a JSON object) rather than a dataset.
+/// Whether `path` holds a generator config (one JSON object that is not a pair record) rather
+/// than a dataset (a JSON array, JSON Lines, a TSV).
 bool is_generator_config_file(const std::string& path);
 
 /// The space table as aligned text (for `cohex data stats CONFIG`).
