@@ -210,10 +210,15 @@ TEST(DistributedEnv, AnIncompleteEnvironmentNamesTheVariable) {
 }
 
 TEST(Launch, PrefixesStopsTheRestAndPropagatesTheStatus) {
+  const fs::path dir = testing::make_temp_dir("launch-stop");
   const auto started = std::chrono::steady_clock::now();
+  // Rank 1 fails once rank 0 has said hello (else, on a loaded machine, rank 0 could be stopped
+  // before it speaks); rank 0 would sleep for a minute.
+  const std::string marker = (dir / "rank0-spoke").string();
   auto r = run_cohex(
       "launch --nproc 2 --no-cohex -- sh -c 'echo hello from $RANK of $WORLD_SIZE at "
-      "$MASTER_ADDR; if [ \"$RANK\" = 1 ]; then exit 3; fi; exec sleep 60'");
+      "$MASTER_ADDR; if [ \"$RANK\" = 1 ]; then while [ ! -e " +
+      marker + " ]; do sleep 0.1; done; exit 3; fi; touch " + marker + "; exec sleep 60'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
   EXPECT_NE(r.output.find("[rank 0] hello from 0 of 2 at 127.0.0.1"), std::string::npos)
       << r.output;
@@ -222,19 +227,24 @@ TEST(Launch, PrefixesStopsTheRestAndPropagatesTheStatus) {
             std::string::npos)
       << r.output;
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(), 30);
+  fs::remove_all(dir);
 }
 
 TEST(Launch, ForwardsSignalsToEveryRank) {
   const fs::path dir = testing::make_temp_dir("launch-signal");
-  const std::string script =
-      "trap 'echo got TERM > " + (dir / "rank").string() + "$RANK; exit 7' TERM; sleep 60 & wait";
+  const std::string script = "trap 'echo got TERM > " + (dir / "rank").string() +
+                             "$RANK; exit 7' TERM; touch " + (dir / "ready").string() +
+                             "$RANK; sleep 60 & wait";
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::execl(COHEX_BINARY, COHEX_BINARY, "launch", "--nproc", "2", "--no-cohex", "--", "sh", "-c",
             script.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  std::this_thread::sleep_for(std::chrono::seconds(2));
+  // Both ranks have set their trap (a loaded machine may take seconds to start them).
+  for (int i = 0; i < 300 && !(fs::exists(dir / "ready0") && fs::exists(dir / "ready1")); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
   ::kill(pid, SIGTERM);
   int st = 0;
   ::waitpid(pid, &st, 0);
