@@ -67,6 +67,25 @@ void flush_lines(Rank& r, int index, bool all) {
   }
 }
 
+// Appends what the rank's pipe holds now to its pending text; at end of file closes the pipe.
+// Then prints the complete lines (all of them once the pipe is closed).
+void drain(Rank& r, int index) {
+  char buf[4096];
+  for (;;) {
+    const ssize_t got = ::read(r.out, buf, sizeof(buf));
+    if (got > 0) {
+      r.pending.append(buf, static_cast<size_t>(got));
+      continue;
+    }
+    if (got == 0) {
+      ::close(r.out);
+      r.out = -1;
+    }
+    break;
+  }
+  flush_lines(r, index, r.out < 0);
+}
+
 }  // namespace
 
 int launch_ranks(const LaunchOptions& o) {
@@ -151,22 +170,7 @@ int launch_ranks(const LaunchOptions& o) {
     }
     if (!fds.empty()) ::poll(fds.data(), fds.size(), 100);
     for (size_t i = 0; i < ranks.size(); ++i) {
-      Rank& r = ranks[i];
-      if (r.out < 0) continue;
-      char buf[4096];
-      for (;;) {
-        const ssize_t got = ::read(r.out, buf, sizeof(buf));
-        if (got > 0) {
-          r.pending.append(buf, static_cast<size_t>(got));
-          continue;
-        }
-        if (got == 0) {
-          ::close(r.out);
-          r.out = -1;
-        }
-        break;
-      }
-      flush_lines(r, static_cast<int>(i), r.out < 0);
+      if (ranks[i].out >= 0) drain(ranks[i], static_cast<int>(i));
     }
     bool any_running = false;
     for (size_t i = 0; i < ranks.size(); ++i) {
@@ -198,13 +202,12 @@ int launch_ranks(const LaunchOptions& o) {
       for (size_t i = 0; i < ranks.size(); ++i) {
         Rank& r = ranks[i];
         if (r.out < 0) continue;
-        char buf[4096];
-        for (ssize_t got; (got = ::read(r.out, buf, sizeof(buf))) > 0;) {
-          r.pending.append(buf, static_cast<size_t>(got));
+        drain(r, static_cast<int>(i));
+        if (r.out >= 0) {
+          ::close(r.out);
+          r.out = -1;
+          flush_lines(r, static_cast<int>(i), true);
         }
-        ::close(r.out);
-        r.out = -1;
-        flush_lines(r, static_cast<int>(i), true);
       }
       break;
     }

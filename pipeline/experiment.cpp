@@ -391,6 +391,9 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   // --init (issue 24): the same systems from another starting checkpoint, said in every table.
   ExperimentConfig config = given_config;
   const std::vector<std::string> init_replaced = apply_init_override(&config, options.init);
+  auto replaced_by_init = [&](const SystemConfig& s) {
+    return std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end();
+  };
   const std::string models_dir =
       options.models_dir.empty() ? config.models_dir : options.models_dir;
   const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
@@ -429,29 +432,27 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   cfg["data"]["unseen_task_types_from"] = unseen.source;
   cfg["systems"] = OrderedJson::array();
   for (const auto& s : config.systems) {
-    cfg["systems"].push_back(
-        {{"name", s.name},
-         {"hub_id", s.hub_id},
-         {"model", system_model_dir(s, models_dir)},
-         {"init_override",
-          std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end()},
-         {"architecture", s.architecture},
-         {"mode", s.mode},
-         {"fallback", s.fallback},
-         {"recipe", s.recipe},
-         {"set", s.set},
-         {"max_length", s.max_length},
-         {"train_data",
-          {{"exclude", s.train_data.exclude},
-           {"families", s.train_data.families},
-           {"fraction", s.train_data.fraction},
-           {"add", s.train_data.add},
-           {"add_generated", s.train_data.add_generated},
-           {"generate",
-            {{"config", s.train_data.generate.config},
-             {"seed", s.train_data.generate.seed},
-             {"count", s.train_data.generate.count}}}}},
-         {"source", s.source}});
+    cfg["systems"].push_back({{"name", s.name},
+                              {"hub_id", s.hub_id},
+                              {"model", system_model_dir(s, models_dir)},
+                              {"init_override", replaced_by_init(s)},
+                              {"architecture", s.architecture},
+                              {"mode", s.mode},
+                              {"fallback", s.fallback},
+                              {"recipe", s.recipe},
+                              {"set", s.set},
+                              {"max_length", s.max_length},
+                              {"train_data",
+                               {{"exclude", s.train_data.exclude},
+                                {"families", s.train_data.families},
+                                {"fraction", s.train_data.fraction},
+                                {"add", s.train_data.add},
+                                {"add_generated", s.train_data.add_generated},
+                                {"generate",
+                                 {{"config", s.train_data.generate.config},
+                                  {"seed", s.train_data.generate.seed},
+                                  {"count", s.train_data.generate.count}}}}},
+                              {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());
   refuse_other_checkpoints(out_dir, summary.config);
@@ -463,7 +464,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
     r.name = s.name;
     r.mode = s.mode;
     r.hub_id = s.hub_id;
-    if (std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end()) {
+    if (replaced_by_init(s)) {
       r.init = s.model;
       const auto& own = given_config.systems[&s - config.systems.data()];
       r.notes.push_back(fmt::format("{}: started from {} (--init) instead of {}", s.name, s.model,

@@ -75,6 +75,9 @@ std::vector<int64_t> Objective::arrange(std::vector<int64_t> order, int64_t /*ba
 TrainingLoop::TrainingLoop(LoopSettings settings) : settings_(std::move(settings)) {
   const TrainOptions& t = settings_.train;
   if (t.threads > 0) model::set_threads(t.threads);
+  // The seed fixes a fresh model's (or head's) initialisation; dropout's stream continues from
+  // here (or from the checkpoint's saved generator state). Nothing below draws from it.
+  torch::manual_seed(static_cast<uint64_t>(t.seed));
   ProcessGroup* group = settings_.group.get();
   if (group) {
     // Every rank must train the same thing: compare each rank's config with rank 0's.
@@ -97,7 +100,6 @@ TrainingLoop::TrainingLoop(LoopSettings settings) : settings_(std::move(settings
       const std::string chosen = group->from_rank0("checkpoint", "");
       if (chosen.rfind("error:", 0) == 0) throw UserError(chosen.substr(6));
       if (!chosen.empty()) checkpoint_ = fs::path(chosen);
-      torch::manual_seed(static_cast<uint64_t>(t.seed));
       return;
     }
   }
@@ -108,9 +110,6 @@ TrainingLoop::TrainingLoop(LoopSettings settings) : settings_(std::move(settings
     throw;
   }
   if (group) group->from_rank0("checkpoint", checkpoint_ ? checkpoint_->string() : "");
-  // The seed fixes a fresh model's (or head's) initialisation; dropout's stream continues from
-  // here (or from the checkpoint's saved generator state).
-  torch::manual_seed(static_cast<uint64_t>(t.seed));
 }
 
 void TrainingLoop::check_output_dir_and_resume() {
