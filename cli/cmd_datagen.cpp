@@ -71,6 +71,9 @@ void add_datagen_command(CLI::App& app) {
   sub->add_option("--shard", flags->shard,
                   "with a \"scale\" config: write shard K of N (0-based, e.g. 0/4); the shards' "
                   "files concatenated in order are the single run's bytes");
+  sub->add_flag("--allow-fewer", flags->options.allow_fewer,
+                "a plain config that cannot make --count distinct records writes what it makes "
+                "(with a warning) instead of exiting with status 2");
   sub->add_option("--workers", flags->options.workers,
                   "with a \"scale\" config: threads making records (the output is the same "
                   "for any number)")

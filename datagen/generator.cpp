@@ -21,6 +21,15 @@ namespace {
 
 const char* const kTokenAlphabet = "abcdefghijklmnopqrstuvwxyz0123456789";
 
+// When a cell of the plain generator gives up (issue 26): after this many attempts in a row
+// that made no record (before, only after max_attempts x its quota, which grows with the
+// count). It draws with replacement, so near the end of a cell's distinct space nearly every
+// draw repeats a pair it has. The bound lies above what the committed configs' data needs, so
+// their output is unchanged: the longest such run among them is 240 907 attempts
+// (paper-cf-authors-80.json at 6200, a request beyond its space) and 90 135 (the offline
+// recipe's 20 000 of seen-plus-new-authors-80.json).
+constexpr long long kGiveUpAfter = 250000;
+
 std::string cell_key(Family f, bool contradicting) {
   return std::string(family_name(f)) + (contradicting ? "_c" : "_e");
 }
@@ -477,6 +486,60 @@ Triplet build_triplet(const Injection& inj,
   return t;
 }
 
+namespace {
+
+// What fits (issue 26): the largest count whose (family, variant) quotas are within what
+// `made` holds of each group that fell short of its quota at `count`; a group that filled is
+// no bound. `cells` carry their shares of `base_count` (apportion); sets report->space_estimate
+// and names the short groups in report->space_note.
+void estimate_fit(const std::vector<Cell>& cells,
+                  int base_count,
+                  int count,
+                  const std::vector<GeneratedRecord>& made,
+                  GenerationReport* report) {
+  // The groups are the columns of `cells` (task-major, families then variants within a task).
+  const size_t n_groups = kAllFamilies.size() * 2;
+  std::vector<double> share(n_groups, 0);
+  for (size_t i = 0; i < cells.size(); ++i) share[i % n_groups] += cells[i].exact / base_count;
+  std::vector<int> made_in(n_groups, 0);
+  for (const auto& r : made) {
+    for (size_t g = 0; g < n_groups; ++g) {
+      if (cells[g].family == r.injection.family &&
+          cells[g].contradicting == r.injection.contradicting) {
+        ++made_in[g];
+      }
+    }
+  }
+  auto quotas = [&](int n) {
+    std::vector<double> exact(n_groups);
+    for (size_t g = 0; g < n_groups; ++g) exact[g] = share[g] * n;
+    return round_shares(exact, n);
+  };
+  const std::vector<int> asked = quotas(count);
+  std::string note;
+  for (size_t g = 0; g < n_groups; ++g) {
+    if (made_in[g] >= asked[g]) continue;
+    note += (note.empty() ? "" : ", ") + cell_key(cells[g].family, cells[g].contradicting) + " " +
+            std::to_string(made_in[g]) + " of " + std::to_string(asked[g]);
+  }
+  auto fits = [&](int n) {
+    const std::vector<int> q = quotas(n);
+    for (size_t g = 0; g < n_groups; ++g) {
+      if (made_in[g] < asked[g] && q[g] > made_in[g]) return false;
+    }
+    return true;
+  };
+  int lo = 0, hi = count;  // fits(lo), !fits(hi)
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    (fits(mid) ? lo : hi) = mid;
+  }
+  report->space_estimate = lo;
+  report->space_note = note;
+}
+
+}  // namespace
+
 std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
                                       const std::vector<TaskSpec>& library,
                                       const SeedPool* seeds,
@@ -624,14 +687,27 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
       for (const auto& cell : cells) {
         if (cell.family == f && cell.contradicting == c) group.push_back(&cell);
       }
+      // Cells that gave up on a run of fruitless attempts: a second pass would only repeat it.
+      std::set<const Cell*> exhausted;
       for (int pass = 0; pass < 2; ++pass) {
         for (const Cell* cell : group) {
           int want = (pass == 0 ? cell->quota : 0) + carry;
           if (pass == 0 && cell->quota == 0 && carry == 0) continue;
+          if (exhausted.count(cell)) continue;
           int got = 0, tries = 0;
+          long long fruitless = 0;
           while (got < want && tries < config.max_attempts * std::max(1, want)) {
             ++tries;
-            if (attempt(*cell)) ++got;
+            if (attempt(*cell)) {
+              ++got;
+              fruitless = 0;
+              continue;
+            }
+            ++fruitless;
+            if (fruitless >= kGiveUpAfter) {
+              exhausted.insert(cell);
+              break;
+            }
           }
           carry = want - got;
           if (pass == 1 && carry == 0) break;
@@ -646,6 +722,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
   }
   rng.shuffle(&records);
   rep.generated = static_cast<int>(records.size());
+  if (rep.generated < config.count) estimate_fit(cells, config.count, config.count, records, &rep);
   return records;
 }
 
@@ -702,83 +779,6 @@ Json episode_json(const GeneratedRecord& r, bool continue_after_failure) {
           {"L_obs_exp", t.l_obs_exp},
           {"observation", t.observation},
           {"propositions", t.extra.value("propositions", Json::object())}};
-}
-
-}  // namespace cohex::datagen
-
-namespace cohex::datagen {
-
-GenerationReport run_datagen(const DatagenOptions& options) {
-  GeneratorConfig config = read_generator_config(options.config);
-  if (options.seed) config.seed = *options.seed;
-  if (options.count) {
-    if (*options.count < 1) throw UserError("--count must be >= 1");
-    config.count = *options.count;
-  }
-  config.exclude_task_types.insert(config.exclude_task_types.end(),
-                                   options.exclude_task_types.begin(),
-                                   options.exclude_task_types.end());
-  std::vector<TaskSpec> library = read_generator_library(config);
-  if (config.scale) {
-    if (options.episodes) throw UserError("--episodes is not available with a \"scale\" config");
-    if (!options.seed_episodes.empty()) {
-      throw UserError("--seed-episodes is not available with a \"scale\" config");
-    }
-    ScaleRun run;
-    run.shard = options.shard;
-    run.shards = options.shards;
-    run.workers = options.workers;
-    run.out = options.out;
-    std::optional<Progress> progress;
-    GenerationReport report =
-        generate_at_scale(config, library, run, [&](long long done, long long planned) {
-          if (!progress) progress.emplace("datagen", planned);
-          progress->update(done);
-        });
-    if (progress) progress->finish();
-    return report;
-  }
-  if (options.shards != 1 || options.workers != 1) {
-    throw UserError(options.config +
-                    ": --shard and --workers need a config with a \"scale\" object (e.g. "
-                    "configs/datagen/paper-cf-scale.json)");
-  }
-  std::optional<SeedPool> seeds;
-  if (!options.seed_episodes.empty()) {
-    seeds = build_seed_pool(read_triplets_json(options.seed_episodes));
-    if (seeds->plans.empty() && seeds->sentences.empty()) {
-      throw UserError(options.seed_episodes +
-                      ": no plan step or observation sentence could be "
-                      "parsed");
-    }
-  }
-  GenerationReport report;
-  Progress progress("datagen", config.count);
-  auto records = generate(config, library, seeds ? &*seeds : nullptr, &report,
-                          [&](int done) { progress.update(done); });
-  progress.finish();
-  if (options.episodes) {
-    Json all = Json::array();
-    for (const auto& r : records) all.push_back(episode_json(r, config.continue_after_failure));
-    write_file_atomic(options.out, all.dump(1) + "\n");
-  } else {
-    write_triplets_json(options.out, triplets_of(records));
-  }
-  return report;
-}
-
-std::string format_report(const GenerationReport& r, const std::string& out) {
-  std::string s = "datagen: wrote " + std::to_string(r.generated) + " of " +
-                  std::to_string(r.requested) + " records to " + out + "\n";
-  // The rejection counts are detail (status), silenced by --quiet; the result line and the
-  // warnings are not (issue 22).
-  if (!Progress::quiet()) {
-    for (const auto& [why, n] : r.rejected) {
-      s += "datagen: rejected " + std::to_string(n) + " candidate(s): " + why + "\n";
-    }
-  }
-  for (const auto& w : r.warnings) s += "datagen: warning: " + w + "\n";
-  return s;
 }
 
 }  // namespace cohex::datagen

@@ -65,6 +65,9 @@ struct GeneratorConfig {
                                                       // the plan after the failure, so that
                                                       // `cohex explain` can search later steps;
                                                       // triplets are unchanged either way
+  bool allow_fewer = false;                           // not a JSON key (--allow-fewer): a count
+                                                      // beyond what the config can make writes
+                                                      // what it makes, with a warning
   bool scale = false;                                 // the config has "scale": generate_at_scale
   ScaleOptions scale_options;                         // its settings
 };
@@ -130,11 +133,15 @@ struct GenerationReport {
   int generated = 0;
   std::map<std::string, int> rejected;  // reason → count ("label E instead of C", ...)
   std::vector<std::string> warnings;    // cells that could not be filled
+  int space_estimate = -1;  // when fewer than asked were made: the largest count whose family
+                            // quotas fit what was made; -1 = all were made
+  std::string space_note;   // then the families that fell short: "dropped_c 52 of 620, ..."
 };
 
 /// Generates `config.count` records from `library` (restricted to config.tasks). `seeds` may
 /// be null. Throws UserError when a configured task is not in the library or a weight names
-/// an unknown family.
+/// an unknown family. A request beyond what the config can make returns fewer records, with
+/// warnings and report->space_estimate.
 /// `on_record`, when set, is called with the number of records accepted so far.
 std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
                                       const std::vector<TaskSpec>& library,
@@ -172,11 +179,15 @@ struct DatagenOptions {
   int shard = 0;                                // with "scale": this run's shard (0-based) ...
   int shards = 1;                               // ... of this many
   int workers = 1;                              // with "scale": threads making partitions
+  bool allow_fewer = false;  // a plain config that cannot make `count` distinct records writes
+                             // what it makes (with a warning) instead of exit 2
 };
 
 /// Reads the config and the task library, generates, and writes `out` atomically: the
 /// authors' triplet schema (plus failure_type, variant, propositions, ...) or, with
 /// `episodes`, a JSON array of episode_json(). Returns the report (the caller prints it).
+/// UserError, writing nothing, when the config cannot make `count` distinct records (the
+/// message says about how many it can), unless `allow_fewer`.
 GenerationReport run_datagen(const DatagenOptions& options);
 
 /// The report as lines for stderr: totals, the rejections by reason (not under --quiet), the

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <map>
 #include <regex>
 #include <set>
@@ -406,6 +407,29 @@ TEST(Generator, SwapUnrelatedReversesActionsOnDifferentObjects) {
   EXPECT_GT(unrelated(), 0);
 }
 
+// Issue 26: a request beyond what a plain config can make comes back short with the largest
+// count whose family quotas fit what was made, and that count can be made.
+TEST(Generator, ARequestBeyondTheSpaceSaysWhatFits) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.tasks = {"boil water"};
+  c.extra_objects = 0;
+  c.max_attempts = 5;  // a cell gives up soon: the test stays fast
+  c.count = 1500;
+  GenerationReport rep;
+  auto out = generate(c, library(), nullptr, &rep);
+  ASSERT_LT(rep.generated, c.count);
+  EXPECT_EQ(static_cast<int>(out.size()), rep.generated);
+  EXPECT_GT(rep.space_estimate, 0);
+  EXPECT_LE(rep.space_estimate, rep.generated);
+  EXPECT_NE(rep.space_note.find(" of "), std::string::npos) << rep.space_note;
+  c.count = rep.space_estimate;
+  c.max_attempts = 400;
+  GenerationReport fits;
+  generate(c, library(), nullptr, &fits);
+  EXPECT_EQ(fits.generated, c.count) << fits.space_note;
+  EXPECT_EQ(fits.space_estimate, -1);
+}
+
 TEST(Generator, Cli) {
   auto dir = testing::make_temp_dir("datagen");
   std::string out = (dir / "cf.json").string();
@@ -454,6 +478,28 @@ TEST(Generator, Cli) {
       EXPECT_NE(t.task_id.rfind(unseen, 0), 0u) << t.task_id;
     }
   }
+  // A count beyond what the config makes: exit 2 naming what fits, no file; --allow-fewer
+  // writes what it made, with a warning (issue 26).
+  Json small = Json::parse(read_file(config_path("paper-cf.json")));
+  small["tasks_dir"] = (testing::source_dir() / "configs" / "tasks").string();
+  small["tasks"] = {"boil water"};
+  small["max_attempts"] = 5;
+  const std::string small_path = (dir / "small.json").string();
+  write_file_atomic(small_path, small.dump(1));
+  const std::string beyond = (dir / "beyond.json").string();
+  r = testing::run_cohex("-q datagen --config " + testing::shell_quote(small_path) +
+                         " --count 1500 --out " + testing::shell_quote(beyond));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("cannot make 1500 distinct triplets"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fit: ask for at most that"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(beyond));
+  r = testing::run_cohex("-q datagen --config " + testing::shell_quote(small_path) +
+                         " --count 1500 --allow-fewer --out " + testing::shell_quote(beyond));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning"), std::string::npos) << r.output;
+  const size_t written = read_triplets_json(beyond).size();
+  EXPECT_GT(written, 0u);
+  EXPECT_LT(written, 1500u);
 }
 
 }  // namespace

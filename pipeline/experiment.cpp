@@ -84,6 +84,7 @@ static std::string prepare_generated(const GeneratedDataConfig& g, const fs::pat
   d.out = path.string();
   if (g.seed >= 0) d.seed = static_cast<uint64_t>(g.seed);
   if (g.count > 0) d.count = g.count;
+  d.allow_fewer = g.allow_fewer;
   fs::create_directories(path.parent_path());
   datagen::GenerationReport report = datagen::run_datagen(d);
   std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
@@ -426,7 +427,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                  {"split_seed", config.data.split_seed}};
   cfg["generate"] = {{"config", config.generate.config},
                      {"seed", config.generate.seed},
-                     {"count", config.generate.count}};
+                     {"count", config.generate.count},
+                     {"allow_fewer", config.generate.allow_fewer}};
   cfg["vocabulary"] = {{"size", config.vocabulary.size}};
   cfg["data"]["unseen_task_types"] = unseen.types;
   cfg["data"]["unseen_task_types_from"] = unseen.source;
@@ -451,7 +453,8 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                                 {"generate",
                                  {{"config", s.train_data.generate.config},
                                   {"seed", s.train_data.generate.seed},
-                                  {"count", s.train_data.generate.count}}}}},
+                                  {"count", s.train_data.generate.count},
+                                  {"allow_fewer", s.train_data.generate.allow_fewer}}}}},
                               {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());

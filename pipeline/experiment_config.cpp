@@ -25,6 +25,7 @@ void parse_generated_config(const Json& doc,
   f.get("config", &g->config);
   f.get("seed", &g->seed);
   f.get("count", &g->count);
+  f.get("allow_fewer", &g->allow_fewer);
   f.finish();
   if (!g->config.empty()) g->config = resolve_data_path(g->config, dir);
   if (g->count < 0) throw UserError(source + ": count must be >= 0");

@@ -15,9 +15,11 @@ namespace cohex::pipeline {
 /// with train_data.add_generated), a system's train_data.generate into
 /// <output>/data/generated-<system>.json (that system's own).
 struct GeneratedDataConfig {
-  std::string config;   // generator config (configs/datagen/*.json); "" = none
-  long long seed = -1;  // generator seed; -1 = the config's
-  int count = 0;        // triplets; 0 = the config's
+  std::string config;        // generator config (configs/datagen/*.json); "" = none
+  long long seed = -1;       // generator seed; -1 = the config's
+  int count = 0;             // triplets; 0 = the config's
+  bool allow_fewer = false;  // a count beyond what the config can make: train on what it makes
+                             // (datagen --allow-fewer) instead of stopping with an error
 };
 
 /// Which pairs of the training split a system trains on (dataset ablations, Sec. V).

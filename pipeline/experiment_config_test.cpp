@@ -39,7 +39,8 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
       {"name": "B", "architecture": "arch.json", "mode": "fine-tune", "recipe": "r.json",
        "train_data": {"exclude": "counterfactual", "add_generated": true, "fraction": 0.5}},
       {"name": "C", "model": "m", "mode": "fine-tune", "recipe": "r.json",
-       "train_data": {"generate": {"config": "own.json", "count": 6200, "seed": 9}}}
+       "train_data": {"generate": {"config": "own.json", "count": 6200, "seed": 9,
+                                   "allow_fewer": true}}}
     ]})");
   const fs::path dir = path.parent_path();
   ExperimentConfig c = load_experiment_config(path.string());
@@ -54,6 +55,8 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
   EXPECT_EQ(c.systems[2].train_data.generate.config, (dir / "own.json").string());
   EXPECT_EQ(c.systems[2].train_data.generate.count, 6200);
   EXPECT_EQ(c.systems[2].train_data.generate.seed, 9);
+  EXPECT_TRUE(c.systems[2].train_data.generate.allow_fewer);
+  EXPECT_FALSE(c.generate.allow_fewer);
   EXPECT_FALSE(c.systems[2].train_data.is_identity());
   EXPECT_EQ(c.systems[0].max_length, 128);
   EXPECT_EQ(c.systems[0].model, "m");  // relative to models_dir, not to the file
