@@ -1,5 +1,6 @@
 #include "core/run_info.h"
 
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 
@@ -30,6 +31,14 @@ void write_run_info(const std::string& dir,
   info["seed"] = seed;
   info["config"] = resolved_config;
   info["started_at"] = buf;
+  // The environment that changes the numbers: OpenBLAS picks its kernels by CPU unless told
+  // (a run with another core type trains to other weights), and the thread counts.
+  OrderedJson env = OrderedJson::object();
+  for (const char* name : {"OPENBLAS_CORETYPE", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"}) {
+    const char* value = std::getenv(name);
+    env[name] = value ? OrderedJson(value) : OrderedJson();
+  }
+  info["environment"] = env;
   write_file_atomic(std::filesystem::path(dir) / "run_info.json", info.dump(2) + "\n");
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <random>
 
 #include "core/run_info.h"
@@ -210,6 +211,13 @@ OrderedJson results_json(const ExperimentSummary& summary) {
     if (!s.notes.empty()) js["notes"] = s.notes;
     js["runs"] = OrderedJson::array();
     for (const auto& r : s.runs) js["runs"].push_back(r.dir);
+    OrderedJson train_s = OrderedJson::array();
+    bool any_time = false;
+    for (const auto& r : s.runs) {
+      any_time |= r.train_s >= 0;
+      train_s.push_back(r.train_s >= 0 ? OrderedJson(r.train_s) : OrderedJson());
+    }
+    if (any_time) js["train_seconds"] = train_s;
     systems.push_back(js);
   }
   out["systems"] = systems;
@@ -286,6 +294,27 @@ std::string results_markdown(const ExperimentSummary& summary) {
                                            : fmt::format("[{:.3f}, {:.3f}]", ci.first, ci.second));
   }
   md += "\n";
+
+  // Wall time of each system's training runs (issue 24), where the runs recorded it.
+  std::string times;
+  for (const auto& s : summary.systems) {
+    std::vector<double> v;
+    for (const auto& r : s.runs) {
+      if (r.train_s >= 0) v.push_back(r.train_s);
+    }
+    if (v.empty()) continue;
+    const MeanStd ms = mean_std(v);
+    times += fmt::format("| {} | {} of {} | {:.0f} ± {:.0f} | {:.0f} |\n", s.name, v.size(),
+                         s.runs.size(), ms.mean, ms.std, std::accumulate(v.begin(), v.end(), 0.0));
+  }
+  if (!times.empty()) {
+    md += "## Wall time of the training runs\n\n";
+    md +=
+        "Seconds, measured by the run that trained each seed (a resumed training counts its "
+        "last part only).\n\n";
+    md += "| System | runs timed | seconds per run | seconds in all |\n|---|---|---|---|\n";
+    md += times + "\n";
+  }
 
   bool any_skipped = false;
   for (const auto& s : summary.systems) any_skipped |= s.skipped;

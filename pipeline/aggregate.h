@@ -19,6 +19,8 @@ struct RunResult {
   eval::EvalResult eval;               // metrics on the test split
   std::vector<Coherence> predictions;  // per test pair, in file order (for the bootstrap)
   std::string dir;                     // the run's folder
+  double train_s = -1;                 // wall seconds of its training (<dir>/timing.json, by the
+                                       // run that trained it); -1 = not known
 };
 
 /// One system of the experiment: its runs, or why it was skipped.

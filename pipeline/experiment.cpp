@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <map>
 
@@ -679,12 +680,20 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
           ro.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
           ro.force = true;  // runs/ belongs to the experiment, whose folder was claimed
           ro.command = options.command;
+          const auto start = std::chrono::steady_clock::now();
           try {
             train::run_training(tc, ro);
           } catch (const Interrupted& e) {
             throw Interrupted(e.signal(),
                               stop_message(e.signal(), " (" + std::string(e.what()) + ")"));
           }
+          // Issue 24 reports each run's wall time; kept beside the run so that a continued
+          // experiment reports the time of the run that trained it. A resumed training
+          // counts this process's part only, and says so.
+          const double seconds =
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+          write_file_atomic(run_dir / "timing.json",
+                            Json{{"train_s", seconds}, {"resumed", ro.resume}}.dump(2) + "\n");
         }
         eval_model = best.string();
       }
@@ -698,6 +707,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
       run.predictions = eval::read_predictions_jsonl(
           (run_dir / "eval" / "predictions.jsonl").string(), summary.test);
       run.dir = run_dir.string();
+      if (fs::is_regular_file(run_dir / "timing.json")) {
+        const Json timing = read_json_file((run_dir / "timing.json").string());
+        run.train_s = timing.value("train_s", -1.0);
+      }
       result.runs.push_back(std::move(run));
     }
   }

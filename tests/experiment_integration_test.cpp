@@ -81,9 +81,18 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
       if (s.at("mode") == "fine-tune") {
         EXPECT_TRUE(fs::exists(dir / "train" / "best" / "model.safetensors")) << dir;
         EXPECT_TRUE(fs::exists(dir / "train" / "train_log.jsonl")) << dir;
+        // Issue 24: each training's wall time, kept beside the run and in results.json.
+        EXPECT_GT(read_json_file((dir / "timing.json").string()).at("train_s").get<double>(), 0)
+            << dir;
       }
     }
+    if (s.at("mode") == "fine-tune") {
+      ASSERT_TRUE(s.contains("train_seconds")) << name;
+      EXPECT_EQ(s.at("train_seconds").size(), want_runs) << name;
+    }
   }
+  EXPECT_NE(md.find("## Wall time of the training runs"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Ours | 2 of 2 | "), std::string::npos) << md;
   EXPECT_EQ(skipped, std::set<std::string>{"Not downloaded"});
   EXPECT_TRUE(fs::exists(out / "run_info.json"));
 
@@ -115,6 +124,9 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   EXPECT_FALSE(fs::exists(out / "runs" / "bert" / "seed-1" / "train"));
   const std::string md2 = read_file(out / "results.md");
   EXPECT_NE(md2.find("BERT: seed(s) 1 not finished yet"), std::string::npos) << md2;
+  // The reused runs report the time of the run that trained them.
+  EXPECT_NE(md2.find("| Ours | 2 of 2 | "), std::string::npos) << md2;
+  EXPECT_NE(md2.find("| BERT | 1 of 1 | "), std::string::npos) << md2;
   const Json results2 = parse_json(read_file(out / "results.json"), "results.json");
   for (const Json& s : results2["systems"]) {
     if (s.at("name") == "BERT") EXPECT_EQ(s.at("runs").size(), 1u);
