@@ -13,7 +13,9 @@
 # recipe's own fine-tuning (the same init, config, overrides and seeds), so its finished runs
 # are linked in from the recipe, or from the first ablation that trained them, instead of being
 # trained seven times; the experiment reuses a finished run and evaluates it again.
-# Environment: COHEX (default build/cohex), RECIPE (default experiments/offline/runs/recipe).
+# Environment: COHEX (default build/cohex), RECIPE (default experiments/offline/runs/recipe),
+# ROWS_ONLY=1 (train the ablation's own rows, not Ours, and write no final results: for a
+# second core; run again without it for the results).
 # OPENBLAS_CORETYPE=Haswell, as the committed runs had it: OpenBLAS otherwise picks kernels
 # by CPU, and the weights (so the numbers) differ in the last bits from machine to machine.
 set -euo pipefail
@@ -57,6 +59,20 @@ for name in "${names[@]}"; do
     done
   done
   start=$(date +%s)
-  "$cohex" experiment "$config" --init "$init"
+  if [[ ${ROWS_ONLY:-0} == 1 ]]; then
+    # The ablation's own rows only (e.g. on a second core while the first trains Ours): a
+    # copy of the config without ours.json, beside it so that its paths resolve the same.
+    # A later full run reuses these runs and writes the results.
+    rows=$(mktemp -p configs/ablations/offline ".rows-$name-XXXX.json")
+    trap 'rm -f "$rows"' EXIT
+    python3 -c 'import json, sys
+d = json.load(open(sys.argv[1]))
+d["systems"] = [s for s in d["systems"] if s != "ours.json"]
+json.dump(d, open(sys.argv[2], "w"), indent=1)' "$config" "$rows"
+    "$cohex" experiment "$rows" --init "$init" --out "$out"
+    rm -f "$rows"
+  else
+    "$cohex" experiment "$config" --init "$init"
+  fi
   echo "run_offline_ablations: $name took $(($(date +%s) - start)) s" >&2
 done
