@@ -163,6 +163,98 @@ std::pair<double, double> bootstrap_macro_f1(const std::vector<Coherence>& gold,
   return {pct(0.025), pct(0.975)};
 }
 
+std::pair<double, double> bootstrap_macro_f1_difference(
+    const std::vector<Coherence>& gold,
+    const std::vector<std::vector<Coherence>>& a,
+    const std::vector<std::vector<Coherence>>& b,
+    const std::vector<bool>& keep,
+    int samples,
+    unsigned long long seed) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<size_t> kept;
+  for (size_t i = 0; i < gold.size(); ++i) {
+    if (keep.empty() || keep[i]) kept.push_back(i);
+  }
+  if (samples <= 0 || kept.empty() || a.empty() || b.empty()) return {nan, nan};
+  std::mt19937_64 engine(seed);
+  const size_t n = kept.size();
+  std::vector<double> diffs;
+  diffs.reserve(samples);
+  std::vector<size_t> idx(n);
+  std::vector<Coherence> g(n), p(n);
+  auto mean_f1 = [&](const std::vector<std::vector<Coherence>>& runs) {
+    double total = 0.0;
+    for (const auto& run : runs) {
+      for (size_t i = 0; i < n; ++i) p[i] = run[idx[i]];
+      total += eval::compute_metrics(g, p).macro_f1;
+    }
+    return total / runs.size();
+  };
+  for (int s = 0; s < samples; ++s) {
+    for (size_t i = 0; i < n; ++i) idx[i] = kept[engine() % n];
+    for (size_t i = 0; i < n; ++i) g[i] = gold[idx[i]];
+    diffs.push_back(mean_f1(b) - mean_f1(a));
+  }
+  std::sort(diffs.begin(), diffs.end());
+  auto pct = [&](double q) {
+    double pos = q * (diffs.size() - 1);
+    size_t lo = static_cast<size_t>(std::floor(pos));
+    size_t hi = std::min(lo + 1, diffs.size() - 1);
+    return diffs[lo] + (pos - lo) * (diffs[hi] - diffs[lo]);
+  };
+  return {pct(0.025), pct(0.975)};
+}
+
+namespace {
+
+// The effect of each system against the first one that ran (an ablation's reference row, issue
+// 24): the difference of the seed-mean macro-F1 on Table I (all pairs) and Table IV (the unseen
+// task types), with paired bootstrap CIs.
+struct Effect {
+  std::string subset;  // "all" or "unseen"
+  double delta = 0.0;  // mean macro-F1 of the system minus the reference's
+  std::pair<double, double> ci;
+};
+
+const SystemResult* reference_system(const ExperimentSummary& summary) {
+  for (const auto& s : summary.systems) {
+    if (!s.skipped && !s.runs.empty()) return &s;
+  }
+  return nullptr;
+}
+
+std::vector<Effect> effects_against(const ExperimentSummary& summary,
+                                    const SystemResult& ref,
+                                    const SystemResult& s) {
+  const auto gold = gold_of(summary.test);
+  std::vector<bool> unseen(summary.test.size());
+  for (size_t i = 0; i < summary.test.size(); ++i) {
+    const auto& types = summary.unseen.types;
+    unseen[i] = std::find(types.begin(), types.end(), summary.test[i].task_type) != types.end();
+  }
+  auto preds = [](const SystemResult& x) {
+    std::vector<std::vector<Coherence>> out;
+    for (const auto& r : x.runs) out.push_back(r.predictions);
+    return out;
+  };
+  std::vector<Effect> out;
+  for (const char* subset : {"all", "unseen"}) {
+    const auto a = collect(ref, subset, std::nullopt);
+    const auto b = collect(s, subset, std::nullopt);
+    if (a.empty() || b.empty()) continue;
+    Effect e;
+    e.subset = subset;
+    e.delta = mean_std(b).mean - mean_std(a).mean;
+    e.ci = bootstrap_macro_f1_difference(
+        gold, preds(ref), preds(s), std::string(subset) == "all" ? std::vector<bool>{} : unseen,
+        summary.bootstrap_samples);
+    out.push_back(e);
+  }
+  return out;
+}
+
+}  // namespace
+
 OrderedJson results_json(const ExperimentSummary& summary) {
   OrderedJson out;
   out["name"] = summary.name;
@@ -218,6 +310,16 @@ OrderedJson results_json(const ExperimentSummary& summary) {
       train_s.push_back(r.train_s >= 0 ? OrderedJson(r.train_s) : OrderedJson());
     }
     if (any_time) js["train_seconds"] = train_s;
+    const SystemResult* ref = reference_system(summary);
+    if (ref && ref != &s && !s.skipped && !s.runs.empty()) {
+      OrderedJson effect;
+      effect["against"] = ref->name;
+      for (const Effect& e : effects_against(summary, *ref, s)) {
+        effect[e.subset] = {{"delta_macro_f1", e.delta}};
+        if (!std::isnan(e.ci.first)) effect[e.subset]["ci95"] = {e.ci.first, e.ci.second};
+      }
+      js["effect"] = effect;
+    }
     systems.push_back(js);
   }
   out["systems"] = systems;
@@ -294,6 +396,35 @@ std::string results_markdown(const ExperimentSummary& summary) {
                                            : fmt::format("[{:.3f}, {:.3f}]", ci.first, ci.second));
   }
   md += "\n";
+
+  // Each system against the first (issue 24: an ablation row against its reference).
+  if (const SystemResult* ref = reference_system(summary)) {
+    std::string rows;
+    for (const auto& s : summary.systems) {
+      if (&s == ref || s.skipped || s.runs.empty()) continue;
+      std::string cells;
+      for (const char* subset : {"all", "unseen"}) {
+        std::string c = "–";
+        for (const Effect& e : effects_against(summary, *ref, s)) {
+          if (e.subset != subset) continue;
+          c = fmt::format("{:+.3f}", e.delta);
+          if (!std::isnan(e.ci.first))
+            c += fmt::format(" [{:+.3f}, {:+.3f}]", e.ci.first, e.ci.second);
+        }
+        cells += " " + c + " |";
+      }
+      rows += "| " + s.name + " |" + cells + "\n";
+    }
+    if (!rows.empty()) {
+      md += fmt::format("## Effect against {}\n\n", ref->name);
+      md += fmt::format(
+          "Macro-F1 of each row minus {}'s (means over seeds), with a paired 95% percentile "
+          "bootstrap over the test pairs ({} resamples; both rows scored on the same resamples, "
+          "each as the mean over its seeds).\n\n",
+          ref->name, summary.bootstrap_samples);
+      md += "| System | Δ Table I | Δ Table IV |\n|---|---|---|\n" + rows + "\n";
+    }
+  }
 
   // Wall time of each system's training runs (issue 24), where the runs recorded it.
   std::string times;

@@ -52,6 +52,18 @@ std::pair<double, double> bootstrap_macro_f1(const std::vector<Coherence>& gold,
                                              int samples,
                                              unsigned long long seed = 0);
 
+/// Paired 95% percentile-bootstrap interval of macro-F1(b) − macro-F1(a) over the examples
+/// where `keep` is true (all when empty): both systems scored on the same resamples (as
+/// bootstrap_macro_f1 draws them), each as the mean over its runs. {nan, nan} when samples is
+/// 0 or either has no run.
+std::pair<double, double> bootstrap_macro_f1_difference(
+    const std::vector<Coherence>& gold,
+    const std::vector<std::vector<Coherence>>& a,
+    const std::vector<std::vector<Coherence>>& b,
+    const std::vector<bool>& keep,
+    int samples,
+    unsigned long long seed = 0);
+
 /// Everything results.md and results.json report.
 struct ExperimentSummary {
   std::string name;

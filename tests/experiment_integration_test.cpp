@@ -92,6 +92,17 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
     }
   }
   EXPECT_NE(md.find("## Wall time of the training runs"), std::string::npos) << md;
+  // Issue 24: every row against the first that ran, with paired bootstrap CIs.
+  EXPECT_NE(md.find("## Effect against "), std::string::npos) << md;
+  EXPECT_NE(md.find("| System | Δ Table I | Δ Table IV |"), std::string::npos) << md;
+  int effects = 0;
+  for (const Json& s : systems) {
+    if (!s.contains("effect")) continue;
+    ++effects;
+    EXPECT_TRUE(s.at("effect").at("all").contains("ci95")) << s.dump();
+    EXPECT_TRUE(s.at("effect").at("unseen").contains("delta_macro_f1")) << s.dump();
+  }
+  EXPECT_EQ(effects, 5);  // seven systems: one skipped, one the reference
   EXPECT_NE(md.find("| Ours | 2 of 2 | "), std::string::npos) << md;
   EXPECT_EQ(skipped, std::set<std::string>{"Not downloaded"});
   EXPECT_TRUE(fs::exists(out / "run_info.json"));
