@@ -128,6 +128,23 @@ MeanStd mean_std(const std::vector<double>& values) {
   return r;
 }
 
+namespace {
+
+// The 2.5th and 97.5th percentiles, by linear interpolation between order statistics
+// (numpy's default).
+std::pair<double, double> central_95(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  auto pct = [&](double q) {
+    double pos = q * (values.size() - 1);
+    size_t lo = static_cast<size_t>(std::floor(pos));
+    size_t hi = std::min(lo + 1, values.size() - 1);
+    return values[lo] + (pos - lo) * (values[hi] - values[lo]);
+  };
+  return {pct(0.025), pct(0.975)};
+}
+
+}  // namespace
+
 std::pair<double, double> bootstrap_macro_f1(const std::vector<Coherence>& gold,
                                              const std::vector<std::vector<Coherence>>& runs,
                                              int samples,
@@ -152,15 +169,7 @@ std::pair<double, double> bootstrap_macro_f1(const std::vector<Coherence>& gold,
     }
     scores.push_back(total / runs.size());
   }
-  std::sort(scores.begin(), scores.end());
-  // Percentiles by linear interpolation between order statistics (numpy's default).
-  auto pct = [&](double q) {
-    double pos = q * (scores.size() - 1);
-    size_t lo = static_cast<size_t>(std::floor(pos));
-    size_t hi = std::min(lo + 1, scores.size() - 1);
-    return scores[lo] + (pos - lo) * (scores[hi] - scores[lo]);
-  };
-  return {pct(0.025), pct(0.975)};
+  return central_95(std::move(scores));
 }
 
 std::pair<double, double> bootstrap_macro_f1_difference(
@@ -195,14 +204,7 @@ std::pair<double, double> bootstrap_macro_f1_difference(
     for (size_t i = 0; i < n; ++i) g[i] = gold[idx[i]];
     diffs.push_back(mean_f1(b) - mean_f1(a));
   }
-  std::sort(diffs.begin(), diffs.end());
-  auto pct = [&](double q) {
-    double pos = q * (diffs.size() - 1);
-    size_t lo = static_cast<size_t>(std::floor(pos));
-    size_t hi = std::min(lo + 1, diffs.size() - 1);
-    return diffs[lo] + (pos - lo) * (diffs[hi] - diffs[lo]);
-  };
-  return {pct(0.025), pct(0.975)};
+  return central_95(std::move(diffs));
 }
 
 namespace {
