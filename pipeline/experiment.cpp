@@ -76,19 +76,22 @@ SplitPaths prepare_split(const ExperimentConfig& config,
 
 }  // namespace
 
-// A generated dataset at `path` (<out>/data/generated*.json), made once (issue 6 ablation).
-static std::string prepare_generated(const GeneratedDataConfig& g, const fs::path& path) {
-  if (g.config.empty()) return "";
-  if (fs::exists(path)) return path.string();
+void generate_data(const GeneratedDataConfig& g, const std::string& out) {
   datagen::DatagenOptions d;
   d.config = g.config;
-  d.out = path.string();
+  d.out = out;
   if (g.seed >= 0) d.seed = static_cast<uint64_t>(g.seed);
   if (g.count > 0) d.count = g.count;
   d.allow_fewer = g.allow_fewer;
-  fs::create_directories(path.parent_path());
+  fs::create_directories(fs::path(out).parent_path());
   datagen::GenerationReport report = datagen::run_datagen(d);
   std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
+}
+
+// A generated dataset at `path` (<out>/data/generated*.json), made once (issue 6 ablation).
+static std::string prepare_generated(const GeneratedDataConfig& g, const fs::path& path) {
+  if (g.config.empty()) return "";
+  if (!fs::exists(path)) generate_data(g, path.string());
   return path.string();
 }
 
@@ -426,10 +429,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                  {"rf", config.data.rf},
                  {"cf", config.data.cf},
                  {"split_seed", config.data.split_seed}};
-  cfg["generate"] = {{"config", config.generate.config},
-                     {"seed", config.generate.seed},
-                     {"count", config.generate.count},
-                     {"allow_fewer", config.generate.allow_fewer}};
+  cfg["generate"] = generated_config_json(config.generate);
   cfg["vocabulary"] = {{"size", config.vocabulary.size}};
   cfg["data"]["unseen_task_types"] = unseen.types;
   cfg["data"]["unseen_task_types_from"] = unseen.source;
@@ -451,11 +451,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                                 {"fraction", s.train_data.fraction},
                                 {"add", s.train_data.add},
                                 {"add_generated", s.train_data.add_generated},
-                                {"generate",
-                                 {{"config", s.train_data.generate.config},
-                                  {"seed", s.train_data.generate.seed},
-                                  {"count", s.train_data.generate.count},
-                                  {"allow_fewer", s.train_data.generate.allow_fewer}}}}},
+                                {"generate", generated_config_json(s.train_data.generate)}}},
                               {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());

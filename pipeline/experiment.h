@@ -56,6 +56,10 @@ void check_generator_keeps_unseen_out(const std::string& generator_config,
                                       const std::vector<std::string>& unseen_task_types,
                                       const std::string& where);
 
+/// Runs the generator for `g` (its config, seed, count and allow_fewer) into `out`, as
+/// `cohex datagen` would, and prints its report to stderr.
+void generate_data(const GeneratedDataConfig& g, const std::string& out);
+
 /// The folder a system's checkpoint is expected in: `model` if absolute or an existing
 /// relative path, else models_dir/model. For an architecture system: its architecture file.
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir);

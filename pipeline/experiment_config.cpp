@@ -17,6 +17,11 @@ std::string resolve_data_path(const std::string& path, const std::string& dir) {
   return (fs::path(dir) / p).lexically_normal().string();
 }
 
+Json generated_config_json(const GeneratedDataConfig& g) {
+  return {
+      {"config", g.config}, {"seed", g.seed}, {"count", g.count}, {"allow_fewer", g.allow_fewer}};
+}
+
 void parse_generated_config(const Json& doc,
                             const std::string& source,
                             const std::string& dir,

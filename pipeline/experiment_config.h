@@ -122,6 +122,9 @@ void parse_generated_config(const Json& doc,
                             const std::string& dir,
                             GeneratedDataConfig* g);
 
+/// A `generate` object as the resolved configs (run_info.json, results) record it.
+Json generated_config_json(const GeneratedDataConfig& g);
+
 /// Resolves `coexp:REL` against the authors' data folder and a relative path against `dir`.
 std::string resolve_data_path(const std::string& path, const std::string& dir);
 

@@ -32,10 +32,7 @@ Json recipe_json(const RecipeConfig& c) {
   j["name"] = c.name;
   j["description"] = c.description;
   j["split_dir"] = c.split_dir;
-  j["generate"] = {{"config", c.generate.config},
-                   {"seed", c.generate.seed},
-                   {"count", c.generate.count},
-                   {"allow_fewer", c.generate.allow_fewer}};
+  j["generate"] = generated_config_json(c.generate);
   j["vocab_size"] = c.vocab_size;
   j["architecture"] = c.architecture;
   j["pretrain"] = c.pretrain;
@@ -266,17 +263,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   if (init.empty()) {
     // The generated pairs live where the fine-tuning experiment finds them, so that its
     // `novel` subset excludes them too.
-    stage("data", generated, [&] {
-      datagen::DatagenOptions d;
-      d.config = config.generate.config;
-      d.out = generated;
-      if (config.generate.seed >= 0) d.seed = static_cast<uint64_t>(config.generate.seed);
-      if (config.generate.count > 0) d.count = config.generate.count;
-      d.allow_fewer = config.generate.allow_fewer;
-      fs::create_directories(fs::path(generated).parent_path());
-      datagen::GenerationReport report = datagen::run_datagen(d);
-      std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
-    });
+    stage("data", generated, [&] { generate_data(config.generate, generated); });
     stage("vocab", out / "vocab" / "config.json", [&] {
       train::VocabOptions v;
       v.inputs = {train, generated};
