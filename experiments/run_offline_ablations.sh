@@ -29,17 +29,14 @@ if [[ ! -f $init/config.json ]]; then
     "run: $cohex recipe configs/offline/recipe.json" >&2
   exit 2
 fi
+# The seven, cheapest first.
+all=(no-counterfactual data-size per-family no-robofail label-smoothing generated-vs-authors-cf
+  bf16)
 names=("$@")
-if ((${#names[@]} == 0)); then
-  names=(no-counterfactual data-size per-family no-robofail label-smoothing
-    generated-vs-authors-cf bf16)
-fi
+((${#names[@]})) || names=("${all[@]}")
 # Where finished "Ours (offline)" runs may already be.
 sources=("$recipe/finetune/runs/offline-recipe")
-for n in no-counterfactual data-size per-family no-robofail label-smoothing \
-  generated-vs-authors-cf bf16; do
-  sources+=("experiments/ablation-$n-offline/runs/ours-offline")
-done
+for n in "${all[@]}"; do sources+=("experiments/ablation-$n-offline/runs/ours-offline"); done
 for name in "${names[@]}"; do
   config=configs/ablations/offline/$name.json
   [[ -f $config ]] || { echo "run_offline_ablations: no $config" >&2; exit 2; }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <numeric>
 #include <random>
@@ -145,31 +146,70 @@ std::pair<double, double> central_95(std::vector<double> values) {
 
 }  // namespace
 
+namespace {
+
+// One bootstrap resample of the examples `kept` (indices into gold), drawn as `engine() % n`,
+// and the mean over runs of each run's macro-F1 on it: what both intervals below score.
+class Resample {
+ public:
+  Resample(const std::vector<Coherence>& gold, std::vector<size_t> kept)
+      : gold_(gold),
+        kept_(std::move(kept)),
+        idx_(kept_.size()),
+        g_(kept_.size()),
+        p_(kept_.size()) {}
+
+  void draw(std::mt19937_64* engine) {
+    const size_t n = kept_.size();
+    for (size_t i = 0; i < n; ++i) idx_[i] = kept_[(*engine)() % n];
+    for (size_t i = 0; i < n; ++i) g_[i] = gold_[idx_[i]];
+  }
+
+  double mean_macro_f1(const std::vector<std::vector<Coherence>>& runs) {
+    double total = 0.0;
+    for (const auto& run : runs) {
+      for (size_t i = 0; i < idx_.size(); ++i) p_[i] = run[idx_[i]];
+      total += eval::compute_metrics(g_, p_).macro_f1;
+    }
+    return total / runs.size();
+  }
+
+ private:
+  const std::vector<Coherence>& gold_;
+  std::vector<size_t> kept_;
+  std::vector<size_t> idx_;
+  std::vector<Coherence> g_, p_;
+};
+
+// The central 95% of `score` over `samples` resamples of the examples `kept`.
+std::pair<double, double> bootstrap_interval(const std::vector<Coherence>& gold,
+                                             std::vector<size_t> kept,
+                                             int samples,
+                                             unsigned long long seed,
+                                             const std::function<double(Resample&)>& score) {
+  std::mt19937_64 engine(seed);
+  Resample resample(gold, std::move(kept));
+  std::vector<double> scores;
+  scores.reserve(samples);
+  for (int s = 0; s < samples; ++s) {
+    resample.draw(&engine);
+    scores.push_back(score(resample));
+  }
+  return central_95(std::move(scores));
+}
+
+}  // namespace
+
 std::pair<double, double> bootstrap_macro_f1(const std::vector<Coherence>& gold,
                                              const std::vector<std::vector<Coherence>>& runs,
                                              int samples,
                                              unsigned long long seed) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   if (samples <= 0 || gold.empty() || runs.empty()) return {nan, nan};
-  std::mt19937_64 engine(seed);
-  const size_t n = gold.size();
-  std::vector<double> scores;
-  scores.reserve(samples);
-  std::vector<size_t> idx(n);
-  std::vector<Coherence> g(n), p(n);
-  for (int s = 0; s < samples; ++s) {
-    for (size_t i = 0; i < n; ++i) idx[i] = engine() % n;
-    double total = 0.0;
-    for (const auto& run : runs) {
-      for (size_t i = 0; i < n; ++i) {
-        g[i] = gold[idx[i]];
-        p[i] = run[idx[i]];
-      }
-      total += eval::compute_metrics(g, p).macro_f1;
-    }
-    scores.push_back(total / runs.size());
-  }
-  return central_95(std::move(scores));
+  std::vector<size_t> all(gold.size());
+  std::iota(all.begin(), all.end(), 0);
+  return bootstrap_interval(gold, std::move(all), samples, seed,
+                            [&](Resample& r) { return r.mean_macro_f1(runs); });
 }
 
 std::pair<double, double> bootstrap_macro_f1_difference(
@@ -185,26 +225,8 @@ std::pair<double, double> bootstrap_macro_f1_difference(
     if (keep.empty() || keep[i]) kept.push_back(i);
   }
   if (samples <= 0 || kept.empty() || a.empty() || b.empty()) return {nan, nan};
-  std::mt19937_64 engine(seed);
-  const size_t n = kept.size();
-  std::vector<double> diffs;
-  diffs.reserve(samples);
-  std::vector<size_t> idx(n);
-  std::vector<Coherence> g(n), p(n);
-  auto mean_f1 = [&](const std::vector<std::vector<Coherence>>& runs) {
-    double total = 0.0;
-    for (const auto& run : runs) {
-      for (size_t i = 0; i < n; ++i) p[i] = run[idx[i]];
-      total += eval::compute_metrics(g, p).macro_f1;
-    }
-    return total / runs.size();
-  };
-  for (int s = 0; s < samples; ++s) {
-    for (size_t i = 0; i < n; ++i) idx[i] = kept[engine() % n];
-    for (size_t i = 0; i < n; ++i) g[i] = gold[idx[i]];
-    diffs.push_back(mean_f1(b) - mean_f1(a));
-  }
-  return central_95(std::move(diffs));
+  return bootstrap_interval(gold, std::move(kept), samples, seed,
+                            [&](Resample& r) { return r.mean_macro_f1(b) - r.mean_macro_f1(a); });
 }
 
 namespace {
@@ -266,6 +288,7 @@ OrderedJson results_json(const ExperimentSummary& summary) {
   out["test"] = summary.test_source;
   const auto gold = gold_of(summary.test);
   OrderedJson systems = OrderedJson::array();
+  const SystemResult* ref = reference_system(summary);
   for (const auto& s : summary.systems) {
     OrderedJson js;
     js["name"] = s.name;
@@ -312,7 +335,6 @@ OrderedJson results_json(const ExperimentSummary& summary) {
       train_s.push_back(r.train_s >= 0 ? OrderedJson(r.train_s) : OrderedJson());
     }
     if (any_time) js["train_seconds"] = train_s;
-    const SystemResult* ref = reference_system(summary);
     if (ref && ref != &s && !s.skipped && !s.runs.empty()) {
       OrderedJson effect;
       effect["against"] = ref->name;
@@ -405,9 +427,10 @@ std::string results_markdown(const ExperimentSummary& summary) {
     for (const auto& s : summary.systems) {
       if (&s == ref || s.skipped || s.runs.empty()) continue;
       std::string cells;
+      const std::vector<Effect> effects = effects_against(summary, *ref, s);
       for (const char* subset : {"all", "unseen"}) {
         std::string c = "–";
-        for (const Effect& e : effects_against(summary, *ref, s)) {
+        for (const Effect& e : effects) {
           if (e.subset != subset) continue;
           c = fmt::format("{:+.3f}", e.delta);
           if (!std::isnan(e.ci.first))
