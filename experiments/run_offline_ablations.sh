@@ -55,6 +55,14 @@ for name in "${names[@]}"; do
       fi
     done
   done
+  # The linking above may have made the folder; cohex takes a folder without its marker only
+  # with --force, which is safe here only while it holds nothing but those linked runs.
+  force=()
+  if [[ ! -f $out/.cohex-output ]] &&
+    [[ -z $(find "$out" -mindepth 1 -not -path "$out/runs" -not -path "$out/runs/ours-offline" \
+      -not -path "$out/runs/ours-offline/*" -print -quit) ]]; then
+    force=(--force)
+  fi
   start=$(date +%s)
   if [[ ${ROWS_ONLY:-0} == 1 ]]; then
     # The ablation's own rows only (e.g. on a second core while the first trains Ours): a
@@ -66,10 +74,10 @@ for name in "${names[@]}"; do
 d = json.load(open(sys.argv[1]))
 d["systems"] = [s for s in d["systems"] if s != "ours.json"]
 json.dump(d, open(sys.argv[2], "w"), indent=1)' "$config" "$rows"
-    "$cohex" experiment "$rows" --init "$init" --out "$out"
+    "$cohex" experiment "$rows" --init "$init" --out "$out" "${force[@]}"
     rm -f "$rows"
   else
-    "$cohex" experiment "$config" --init "$init"
+    "$cohex" experiment "$config" --init "$init" "${force[@]}"
   fi
   echo "run_offline_ablations: $name took $(($(date +%s) - start)) s" >&2
 done
