@@ -45,6 +45,12 @@ def main():
             missing.append(name)
             continue
         res = json.load(open(path))
+        config = os.path.join(root, "..", "configs", "ablations", "offline", f"{name}.json")
+        wanted = len(json.load(open(config))["seeds"])
+        if any(not s.get("skipped") and len(s["subsets"]["all"]["macro_f1"]["values"]) < wanted
+               for s in res["systems"]):
+            missing.append(name + " (partial)")  # fewer seeds than the committed config
+            continue
         for s in res["systems"]:
             if s.get("skipped"):
                 continue
