@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/fault_injection.h"
 
 namespace cohex {
 namespace fs = std::filesystem;
@@ -76,11 +77,34 @@ void remove_dead_temporaries(const fs::path& path) {
   for (const auto& p : dead) fs::remove_all(p, ec);
 }
 
-void fsync_path(const fs::path& path, int flags) {
+// fsync(2) of `path`; returns 0 or the errno. A file that cannot be opened for it, or a file
+// system that cannot sync this kind of file (EINVAL, EROFS), counts as synced: there is nothing
+// more cohex could do. EIO or ENOSPC mean that written data may be lost, and are reported.
+int fsync_path(const fs::path& path, int flags) {
+  if (int e = injected_fault("fsync", path.string())) return e;
   int fd = ::open(path.c_str(), flags);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
+  if (fd < 0) return 0;
+  int e = ::fsync(fd) == 0 ? 0 : errno;
+  ::close(fd);
+  return e == EINVAL || e == EROFS ? 0 : e;
+}
+
+// rename(2) through the fault seam; returns 0 or the errno.
+int rename_path(const fs::path& from, const fs::path& to) {
+  if (int e = injected_fault("rename", to.string())) return e;
+  return ::rename(from.c_str(), to.c_str()) == 0 ? 0 : errno;
+}
+
+std::string reason(int e) { return std::string(" (") + std::strerror(e) + ")"; }
+
+// After the rename the new output is in place and complete; a failed sync of its folder means
+// only that the rename may not survive a power loss. It is still an error (SQLite treats a
+// failed fsync the same way): the caller must not report the output as safely written.
+void sync_parent(const fs::path& path) {
+  if (!path.has_parent_path()) return;
+  if (int e = fsync_path(path.parent_path(), O_RDONLY | O_DIRECTORY)) {
+    throw UserError(path.string() + ": written, but its folder could not be synced to disk" +
+                    reason(e) + "; it may not survive a power loss");
   }
 }
 
@@ -91,24 +115,32 @@ void write_file_atomic(const fs::path& path, const std::string& content) {
   if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
   fs::path tmp = temp_sibling(path);
   {
+    if (int e = injected_fault("open", tmp.string())) {
+      throw UserError(path.string() + ": cannot write file" + reason(e));
+    }
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) {
-      throw UserError(path.string() + ": cannot write file (" + std::strerror(errno) + ")");
+    if (!out) throw UserError(path.string() + ": cannot write file" + reason(errno));
+    int e = injected_fault("write", tmp.string());
+    if (e == 0) {
+      out.write(content.data(), static_cast<std::streamsize>(content.size()));
+      out.flush();
+      if (!out) e = errno != 0 ? errno : EIO;
     }
-    out.write(content.data(), static_cast<std::streamsize>(content.size()));
-    out.flush();
-    if (!out) {
+    if (e != 0) {
+      out.close();
       fs::remove(tmp, ec);
-      throw UserError(path.string() + ": write failed (disk full?)");
+      throw UserError(path.string() + ": write failed" + reason(e));
     }
   }
-  fsync_path(tmp, O_RDONLY);
-  fs::rename(tmp, path, ec);
-  if (ec) {
+  if (int e = fsync_path(tmp, O_RDONLY)) {
     fs::remove(tmp, ec);
-    throw UserError(path.string() + ": cannot rename temporary file into place");
+    throw UserError(path.string() + ": cannot sync the written file to disk" + reason(e));
   }
-  if (path.has_parent_path()) fsync_path(path.parent_path(), O_RDONLY | O_DIRECTORY);
+  if (int e = rename_path(tmp, path)) {
+    fs::remove(tmp, ec);
+    throw UserError(path.string() + ": cannot rename temporary file into place" + reason(e));
+  }
+  sync_parent(path);
 }
 
 void write_dir_atomic(const fs::path& given, const std::function<void(const fs::path& tmp)>& fill) {
@@ -118,7 +150,9 @@ void write_dir_atomic(const fs::path& given, const std::function<void(const fs::
   remove_dead_temporaries(dir);
   fs::path tmp = temp_sibling(dir);
   fs::remove_all(tmp, ec);
-  fs::create_directories(tmp);
+  int e = injected_fault("mkdir", tmp.string());
+  if (e == 0 && !fs::create_directories(tmp, ec)) e = ec ? ec.value() : EEXIST;
+  if (e != 0) throw UserError(dir.string() + ": cannot create a folder beside it" + reason(e));
   try {
     fill(tmp);
   } catch (...) {
@@ -126,14 +160,27 @@ void write_dir_atomic(const fs::path& given, const std::function<void(const fs::
     throw;
   }
   // rename(2) cannot replace a non-empty folder: move the old one aside first, then drop it.
+  // Whatever fails, `dir` ends as it was (the old folder) or as the new one, never missing.
   fs::path old;
   if (fs::exists(dir)) {
     old = temp_sibling(dir);
-    fs::rename(dir, old);
+    if ((e = rename_path(dir, old))) {
+      fs::remove_all(tmp, ec);
+      throw UserError(dir.string() + ": cannot move the previous folder aside" + reason(e));
+    }
   }
-  fs::rename(tmp, dir);
+  if ((e = rename_path(tmp, dir))) {
+    const int back = old.empty() ? 0 : rename_path(old, dir);
+    fs::remove_all(tmp, ec);
+    std::string message = dir.string() + ": cannot rename the new folder into place" + reason(e);
+    if (back != 0) {
+      message += "; the previous folder could not be put back" + reason(back) + " and is at " +
+                 old.string();
+    }
+    throw UserError(message);
+  }
   if (!old.empty()) fs::remove_all(old, ec);
-  if (dir.has_parent_path()) fsync_path(dir.parent_path(), O_RDONLY | O_DIRECTORY);
+  sync_parent(dir);
 }
 
 std::vector<std::string> split_lines(const std::string& text) {

@@ -8,6 +8,7 @@
 #include <filesystem>
 
 #include "core/error.h"
+#include "core/fault_injection.h"
 #include "core/file_util.h"
 
 namespace cohex::datagen {
@@ -28,8 +29,11 @@ TripletStreamWriter::TripletStreamWriter(const std::string& path,
   fs::path p(path);
   if (p.has_parent_path()) fs::create_directories(p.parent_path(), ec);
   tmp_ = temp_sibling(p).string();
-  file_ = std::fopen(tmp_.c_str(), "wb");
-  if (!file_) throw UserError(path + ": cannot write file (" + std::strerror(errno) + ")");
+  const int fault = injected_fault("open", tmp_);
+  file_ = fault ? nullptr : std::fopen(tmp_.c_str(), "wb");
+  if (!file_) {
+    throw UserError(path + ": cannot write file (" + std::strerror(fault ? fault : errno) + ")");
+  }
 }
 
 TripletStreamWriter::~TripletStreamWriter() {
@@ -38,9 +42,9 @@ TripletStreamWriter::~TripletStreamWriter() {
 }
 
 void TripletStreamWriter::put(const std::string& text) {
-  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) {
-    throw UserError(path_ + ": write failed (disk full?)");
-  }
+  int e = injected_fault("write", tmp_);
+  if (e == 0 && std::fwrite(text.data(), 1, text.size(), file_) != text.size()) e = errno;
+  if (e != 0) throw UserError(path_ + ": write failed (" + std::strerror(e) + ")");
 }
 
 void TripletStreamWriter::add(const std::string& record) {
@@ -61,14 +65,17 @@ void TripletStreamWriter::commit() {
     // An array with no record at all is "[]", as json.dump writes it.
     put(count_ == 0 && part_.first ? "[]" : "\n]");
   }
-  if (std::fflush(file_) != 0 || ::fsync(::fileno(file_)) != 0) {
-    throw UserError(path_ + ": write failed (disk full?)");
-  }
+  int e = std::fflush(file_) == 0 ? 0 : errno;
+  if (e == 0) e = injected_fault("fsync", tmp_);
+  if (e == 0 && ::fsync(::fileno(file_)) != 0 && errno != EINVAL) e = errno;
+  if (e != 0) throw UserError(path_ + ": write failed (" + std::strerror(e) + ")");
   std::fclose(file_);
   file_ = nullptr;
-  std::error_code ec;
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) throw UserError(path_ + ": cannot rename temporary file into place");
+  e = injected_fault("rename", path_);
+  if (e == 0 && std::rename(tmp_.c_str(), path_.c_str()) != 0) e = errno;
+  if (e != 0) {
+    throw UserError(path_ + ": cannot rename temporary file into place (" + std::strerror(e) + ")");
+  }
   committed_ = true;
 }
 

@@ -656,15 +656,18 @@ size_t write_html_report(const HtmlReportOptions& options) {
 }
 
 void write_report_beside(const fs::path& dir, const std::string& command) {
-  HtmlReportOptions o;
-  o.dirs = {dir.string()};
-  o.out = (dir / "report.html").string();
+  // A page that cannot be made from the folder costs the run only this warning; a page that
+  // cannot be written (disk full, I/O error) fails the command like any other of its outputs
+  // (issue 18: an output the command says it wrote must be on disk, whole).
+  std::string page;
   try {
-    write_html_report(o);
+    page = html_report(load_report_folder(dir.string()), HtmlReportOptions().page_size);
   } catch (const UserError& e) {
     std::fprintf(stderr, "cohex %s: warning: report.html not written: %s\n", command.c_str(),
                  e.what());
+    return;
   }
+  write_file_atomic(dir / "report.html", page);
 }
 
 }  // namespace cohex::pipeline

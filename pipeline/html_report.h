@@ -130,7 +130,8 @@ size_t write_html_report(const HtmlReportOptions& options);
 
 /// report.html inside `dir`, an experiment or quickstart folder just written, for `cohex
 /// experiment` and `cohex quickstart`. Their results are complete without it, so a page that
-/// cannot be built is a warning on stderr naming `command`, not a failed run.
+/// cannot be built is a warning on stderr naming `command`, not a failed run; a page that
+/// cannot be written (a full or failing disk) throws UserError like any other output.
 void write_report_beside(const std::filesystem::path& dir, const std::string& command);
 
 /// A file- and anchor-safe form of a name: lower-case letters and digits, runs of anything else

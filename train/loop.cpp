@@ -11,6 +11,7 @@
 #include <cstring>
 
 #include "core/error.h"
+#include "core/fault_injection.h"
 #include "core/file_util.h"
 #include "core/interrupt.h"
 #include "core/output_dir.h"
@@ -40,12 +41,19 @@ class TrainLog {
   void append(const OrderedJson& line) {
     std::string text = line.dump() + "\n";
     content_ += text;
-    int fd = ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
-    if (fd < 0) throw UserError(path_.string() + ": cannot write (" + std::strerror(errno) + ")");
-    ssize_t written = ::write(fd, text.data(), text.size());
+    int fault = injected_fault("open", path_.string());
+    int fd = fault ? -1 : ::open(path_.c_str(), O_WRONLY | O_APPEND | O_CREAT, 0644);
+    if (fd < 0) {
+      throw UserError(path_.string() + ": cannot write (" + std::strerror(fault ? fault : errno) +
+                      ")");
+    }
+    fault = injected_fault("write", path_.string());
+    ssize_t written = fault ? -1 : ::write(fd, text.data(), text.size());
+    const int e = fault ? fault : errno;
     ::close(fd);
     if (written != static_cast<ssize_t>(text.size())) {
-      throw UserError(path_.string() + ": write failed (disk full?)");
+      throw UserError(path_.string() + ": write failed (" +
+                      (written < 0 ? std::strerror(e) : "short write: disk full?") + ")");
     }
   }
 
