@@ -6,8 +6,10 @@
 #include <chrono>
 #include <cstdlib>
 #include <string>
+#include <thread>
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <torch/csrc/distributed/c10d/TCPStore.hpp>
+#include <vector>
 
 #include "core/error.h"
 
@@ -49,13 +51,49 @@ std::string first_line(const std::exception& e) {
   return message;
 }
 
-// A collective that failed because a peer went away: say so, and which rank this is.
-[[noreturn]] void lost_peer(int rank, const std::string& what, const std::exception& e) {
+// How long the survivors of a failed collective wait for each other's roll call.
+constexpr auto kRollCall = std::chrono::seconds(5);
+
+// Which ranks are gone, after a collective failed: every survivor checks in under a key of the
+// store and waits up to kRollCall for the others; a rank that never checks in is named (killed,
+// crashed, stopped or unreachable). The store lives in rank 0's process, so when it cannot be
+// reached rank 0 is the one lost. One failure ends the process, so the keys need no round.
+std::string lost_ranks(const DistEnv& env, c10d::Store& store) {
+  try {
+    store.setTimeout(kRollCall);
+    store.set(fmt::format("cohex/alive/{}", env.rank), std::vector<uint8_t>{1});
+    std::vector<int> missing;
+    const auto deadline = std::chrono::steady_clock::now() + kRollCall;
+    for (int r = 0; r < env.world_size; ++r) {
+      if (r == env.rank) continue;
+      const std::string key = fmt::format("cohex/alive/{}", r);
+      bool seen = store.check({key});
+      while (!seen && std::chrono::steady_clock::now() < deadline) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        seen = store.check({key});
+      }
+      if (!seen) missing.push_back(r);
+    }
+    if (missing.empty()) return "no rank is lost (every rank answered; a network fault?)";
+    return fmt::format("rank{} {} {} stopped or {} unreachable (no answer within {} s)",
+                       missing.size() > 1 ? "s" : "", fmt::join(missing, ", "),
+                       missing.size() > 1 ? "have" : "has", missing.size() > 1 ? "are" : "is",
+                       kRollCall.count());
+  } catch (const std::exception&) {
+    return "rank 0 has stopped or is unreachable (it holds the rendezvous store, which does "
+           "not answer)";
+  }
+}
+
+// A collective that failed because a peer went away: say so, which rank this is and which rank
+// was lost.
+[[noreturn]] void lost_peer(const DistEnv& env,
+                            c10d::Store& store,
+                            const std::string& what,
+                            const std::exception& e) {
   const std::string message = first_line(e);
-  throw UserError(fmt::format(
-      "distributed training, rank {}: {} failed, another rank has stopped or is unreachable "
-      "({})",
-      rank, what, message));
+  throw UserError(fmt::format("distributed training, rank {}: {} failed: {} ({})", env.rank, what,
+                              lost_ranks(env, store), message));
 }
 
 }  // namespace
@@ -137,7 +175,7 @@ void ProcessGroup::broadcast(std::vector<torch::Tensor> tensors) {
       impl_->group->broadcast(one)->wait();
     }
   } catch (const std::exception& e) {
-    lost_peer(env_.rank, "broadcast", e);
+    lost_peer(env_, *impl_->store, "broadcast", e);
   }
 }
 
@@ -173,7 +211,7 @@ void ProcessGroup::average(std::vector<torch::Tensor> grads, int64_t bucket_byte
       }
     }
   } catch (const std::exception& e) {
-    lost_peer(env_.rank, "the gradient all-reduce", e);
+    lost_peer(env_, *impl_->store, "the gradient all-reduce", e);
   }
 }
 
@@ -182,7 +220,7 @@ double ProcessGroup::sum(double value) {
   try {
     impl_->group->allreduce(t)->wait();
   } catch (const std::exception& e) {
-    lost_peer(env_.rank, "an all-reduce", e);
+    lost_peer(env_, *impl_->store, "an all-reduce", e);
   }
   return t[0].item<double>();
 }
@@ -197,7 +235,7 @@ std::string ProcessGroup::from_rank0(const std::string& key, const std::string& 
     const std::vector<uint8_t> v = impl_->store->get(k);
     return std::string(v.begin(), v.end());
   } catch (const std::exception& e) {
-    lost_peer(env_.rank, "the exchange of " + key, e);
+    lost_peer(env_, *impl_->store, "the exchange of " + key, e);
   }
 }
 
@@ -212,7 +250,7 @@ std::vector<std::string> ProcessGroup::gather(const std::string& key, const std:
       out.emplace_back(v.begin(), v.end());
     }
   } catch (const std::exception& e) {
-    lost_peer(env_.rank, "the exchange of " + key, e);
+    lost_peer(env_, *impl_->store, "the exchange of " + key, e);
   }
   return out;
 }
@@ -221,7 +259,7 @@ void ProcessGroup::barrier() {
   try {
     impl_->group->barrier()->wait();
   } catch (const std::exception& e) {
-    lost_peer(env_.rank, "a barrier", e);
+    lost_peer(env_, *impl_->store, "a barrier", e);
   }
 }
 

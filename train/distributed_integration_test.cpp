@@ -166,7 +166,9 @@ TEST_F(DistributedTest, ALostRankEndsTheOthersWithoutAHang) {
   EXPECT_NE(status, 0);
   EXPECT_NE(status, -1) << "rank 0 hung after rank 1 was killed";
   EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - killed).count(), 60);
-  EXPECT_NE(read_file(dir_ / "r0.log").find("another rank has stopped"), std::string::npos)
+  // The roll call names the rank that was lost.
+  EXPECT_NE(read_file(dir_ / "r0.log").find("failed: rank 1 has stopped or is unreachable"),
+            std::string::npos)
       << read_file(dir_ / "r0.log");
 
   // --resume continues from rank 0's last checkpoint and ends bit for bit where an
