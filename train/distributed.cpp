@@ -225,6 +225,15 @@ double ProcessGroup::sum(double value) {
   return t[0].item<double>();
 }
 
+void ProcessGroup::sum_in_place(torch::Tensor t) {
+  std::vector<at::Tensor> one = {t};
+  try {
+    impl_->group->allreduce(one)->wait();
+  } catch (const std::exception& e) {
+    lost_peer(env_, *impl_->store, "an all-reduce", e);
+  }
+}
+
 std::string ProcessGroup::from_rank0(const std::string& key, const std::string& text) {
   const std::string k = fmt::format("cohex/{}/{}", round_++, key);
   try {

@@ -55,6 +55,9 @@ class ProcessGroup {
   /// The sum over ranks of `value`.
   double sum(double value);
 
+  /// Replaces `t` (a contiguous float64 or int64 tensor) by its element-wise sum over ranks.
+  void sum_in_place(torch::Tensor t);
+
   /// Rank 0's `text` on every rank (through the store, any length).
   std::string from_rank0(const std::string& key, const std::string& text);
 

@@ -62,12 +62,13 @@ class DistributedTest : public ::testing::Test {
     return path;
   }
 
-  static std::vector<Json> steps(const fs::path& out) {
+  // The log's step rows (`evals` false) or its validation rows (true).
+  static std::vector<Json> steps(const fs::path& out, bool evals = false) {
     std::vector<Json> lines;
     std::istringstream in(read_file(out / "train_log.jsonl"));
     for (std::string line; std::getline(in, line);) {
       Json j = Json::parse(line);
-      if (!j.contains("eval")) lines.push_back(j);
+      if (j.contains("eval") == evals) lines.push_back(j);
     }
     return lines;
   }
@@ -119,6 +120,19 @@ TEST_F(DistributedTest, TwoRanksTrainLikeOneProcessWithTheGlobalBatch) {
     for (const char* key : {"loss", "lr", "grad_norm", "epoch"}) {
       EXPECT_NEAR(a[i].at(key).get<double>(), b[i].at(key).get<double>(), 1e-5)
           << key << " at step " << i + 1;
+    }
+  }
+  // Validation is sharded over the two ranks (each scores every other batch of 4) and
+  // gathered; it must give what one process scoring all of it in batches of 8 gives.
+  const auto va = steps(dir_ / "one", /*evals=*/true);
+  const auto vb = steps(dir_ / "two", /*evals=*/true);
+  ASSERT_EQ(va.size(), 10u);
+  ASSERT_EQ(vb.size(), va.size());
+  for (size_t i = 0; i < va.size(); ++i) {
+    EXPECT_EQ(va[i].at("n"), vb[i].at("n"));
+    for (const char* key : {"macro_f1", "accuracy", "loss"}) {
+      EXPECT_NEAR(va[i].at(key).get<double>(), vb[i].at(key).get<double>(), 1e-5)
+          << key << " of validation " << i + 1;
     }
   }
   const auto wa = model::read_safetensors(dir_ / "one/final/model.safetensors");

@@ -11,13 +11,17 @@
 
 namespace cohex::train {
 
+class ProcessGroup;
+
 /// How evaluate_split batches and scores.
 struct ScoreOptions {
-  int batch_size = 8;            // pairs per forward pass
-  long long pad_id = 0;          // the tokenizer's padding id
-  bool with_token_types = true;  // whether batches carry token_type_ids
-  double label_smoothing = 0.0;  // ε of the reported loss (as Hugging Face's evaluation loss)
-  bool bf16 = false;             // forwards under bf16 autocast (model/autocast.h)
+  int batch_size = 8;             // pairs per forward pass
+  long long pad_id = 0;           // the tokenizer's padding id
+  bool with_token_types = true;   // whether batches carry token_type_ids
+  double label_smoothing = 0.0;   // ε of the reported loss (as Hugging Face's evaluation loss)
+  bool bf16 = false;              // forwards under bf16 autocast (model/autocast.h)
+  ProcessGroup* group = nullptr;  // data-parallel: each rank scores every world-th batch, then
+                                  // all ranks gather the predictions (every rank must call)
 };
 
 /// Predictions and scores of a model on a split.
@@ -29,7 +33,9 @@ struct SplitScore {
 
 /// Runs `model` over `split` in eval mode without autograd (batches of rows sorted by length,
 /// each padded to its longest; results in row order), then puts the model back in train mode
-/// if it was. `coherence_of_output[i]` is the label of output i.
+/// if it was. `coherence_of_output[i]` is the label of output i. With `options.group`, rank r
+/// runs batches r, r + world, ... and every rank returns the whole split's score, the same as
+/// one process would compute from the same batch results (the loss summed in batch order).
 SplitScore evaluate_split(model::SequenceClassifierImpl& model,
                           const EncodedSplit& split,
                           const std::vector<Coherence>& coherence_of_output,

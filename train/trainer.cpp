@@ -90,8 +90,14 @@ class ClassificationObjective : public Objective {
     return out;
   }
 
+  /// Data-parallel runs score the validation split sharded over `group`'s ranks (issue 17);
+  /// the test scoring stays whole, on rank 0 alone.
+  void shard_validation(ProcessGroup* group) { validation_group_ = group; }
+
   Validation validate() override {
-    SplitScore score = evaluate_split(*init_.model, val_, coherence_of_output_, score_options_);
+    ScoreOptions sharded = score_options_;
+    sharded.group = validation_group_;
+    SplitScore score = evaluate_split(*init_.model, val_, coherence_of_output_, sharded);
     Validation v;
     v.macro_f1 = score.metrics.macro_f1;
     v.loss = score.loss;
@@ -139,6 +145,7 @@ class ClassificationObjective : public Objective {
   std::optional<EncodedSplit> test_;
   datagen::UnseenTaskTypes unseen_;  // the test scoring's Table IV task types
   ScoreOptions score_options_;
+  ProcessGroup* validation_group_ = nullptr;
 };
 
 }  // namespace
@@ -158,6 +165,7 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
   settings.group = process_group_from_environment(t.dist_timeout_s);
   TrainingLoop loop(settings);
   ClassificationObjective objective(config, loop.checkpoint());
+  objective.shard_validation(settings.group.get());
   loop.run(objective);
   const TrainingScheduler& scheduler = loop.scheduler();
 
