@@ -234,6 +234,24 @@ void ProcessGroup::sum_in_place(torch::Tensor t) {
   }
 }
 
+std::function<void()> ProcessGroup::sum_in_place_async(torch::Tensor t) {
+  std::vector<at::Tensor> one = {t};
+  c10::intrusive_ptr<c10d::Work> work;
+  try {
+    work = impl_->group->allreduce(one);
+  } catch (const std::exception& e) {
+    lost_peer(env_, *impl_->store, "the gradient all-reduce", e);
+  }
+  // The tensor list lives in the lambda until the wait: Gloo works on it meanwhile.
+  return [this, work, one] {
+    try {
+      work->wait();
+    } catch (const std::exception& e) {
+      lost_peer(env_, *impl_->store, "the gradient all-reduce", e);
+    }
+  };
+}
+
 std::string ProcessGroup::from_rank0(const std::string& key, const std::string& text) {
   const std::string k = fmt::format("cohex/{}/{}", round_++, key);
   try {

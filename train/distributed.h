@@ -10,6 +10,7 @@
 
 #include <torch/types.h>
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -57,6 +58,11 @@ class ProcessGroup {
 
   /// Replaces `t` (a contiguous float64 or int64 tensor) by its element-wise sum over ranks.
   void sum_in_place(torch::Tensor t);
+
+  /// Starts replacing `t` by its element-wise sum over ranks and returns at once; the returned
+  /// function waits for it to finish (a lost peer: the UserError of the other collectives). For
+  /// all-reduces that overlap with backward (train/grad_reducer.h).
+  std::function<void()> sum_in_place_async(torch::Tensor t);
 
   /// Rank 0's `text` on every rank (through the store, any length).
   std::string from_rank0(const std::string& key, const std::string& text);

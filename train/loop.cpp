@@ -20,6 +20,7 @@
 #include "model/runtime.h"
 #include "train/checkpoint.h"
 #include "train/data.h"
+#include "train/grad_reducer.h"
 #include "train/optimizer.h"
 
 namespace cohex::train {
@@ -160,6 +161,14 @@ void TrainingLoop::run(Objective& objective) {
   TrainingScheduler& scheduler = *scheduler_;
   AdamW optimizer(named_parameters_for_decay(objective.module()),
                   AdamWOptions{t.adam_beta1, t.adam_beta2, t.adam_epsilon, t.weight_decay});
+  // DDP's all-reduce, before clipping, overlapped with backward: every rank steps with the
+  // global batch's gradient (each rank's batch a mean over equally many rows).
+  std::unique_ptr<OverlappedGradientAverage> reducer;
+  if (group) {
+    std::vector<torch::Tensor> params;
+    for (const auto& p : optimizer.params()) params.push_back(p.tensor);
+    reducer = std::make_unique<OverlappedGradientAverage>(*group, std::move(params));
+  }
   const LrSchedule schedule{t.scheduler, t.learning_rate, t.warmup_steps, scheduler.total_steps()};
 
   std::string log_content;
@@ -272,17 +281,10 @@ void TrainingLoop::run(Objective& objective) {
       step.loss.backward();
       double allreduce_s = 0.0;
       if (group) {
-        // DDP's all-reduce, before clipping: every rank steps with the global batch's gradient
-        // (each rank's batch a mean over equally many rows). A parameter the batch did not
-        // reach contributes zeros, so that every rank reduces the same buckets.
-        std::vector<torch::Tensor> grads;
-        for (const auto& p : optimizer.params()) {
-          torch::Tensor param = p.tensor;
-          if (!param.grad().defined()) param.mutable_grad() = torch::zeros_like(param);
-          grads.push_back(param.grad());
-        }
+        // The buckets backward has not started yet, then the wait for all of them: the
+        // all-reduce time backward did not hide.
         const auto reduce_start = std::chrono::steady_clock::now();
-        group->average(grads);
+        reducer->finish();
         allreduce_s =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - reduce_start).count();
         loss_value = group->sum(loss_value) / world;
