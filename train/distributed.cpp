@@ -179,42 +179,6 @@ void ProcessGroup::broadcast(std::vector<torch::Tensor> tensors) {
   }
 }
 
-void ProcessGroup::average(std::vector<torch::Tensor> grads, int64_t bucket_bytes) {
-  torch::NoGradGuard no_grad;
-  const double scale = 1.0 / env_.world_size;
-  size_t i = 0;
-  try {
-    while (i < grads.size()) {
-      // One bucket: consecutive gradients of one dtype up to bucket_bytes (at least one).
-      std::vector<torch::Tensor> bucket;
-      int64_t bytes = 0;
-      while (i < grads.size() &&
-             (bucket.empty() || (bytes + grads[i].nbytes() <= static_cast<size_t>(bucket_bytes) &&
-                                 grads[i].scalar_type() == bucket.front().scalar_type()))) {
-        bytes += static_cast<int64_t>(grads[i].nbytes());
-        bucket.push_back(grads[i++]);
-      }
-      std::vector<at::Tensor> flat = {torch::cat(
-          [&] {
-            std::vector<torch::Tensor> views;
-            for (auto& g : bucket) views.push_back(g.reshape({-1}));
-            return views;
-          }(),
-          /*dim=*/0)};
-      impl_->group->allreduce(flat)->wait();
-      flat[0].mul_(scale);
-      int64_t offset = 0;
-      for (auto& g : bucket) {
-        const int64_t n = g.numel();
-        g.copy_(flat[0].narrow(/*dim=*/0, offset, n).view_as(g));
-        offset += n;
-      }
-    }
-  } catch (const std::exception& e) {
-    lost_peer(env_, *impl_->store, "the gradient all-reduce", e);
-  }
-}
-
 double ProcessGroup::sum(double value) {
   std::vector<at::Tensor> t = {torch::tensor({value}, torch::kFloat64)};
   try {

@@ -49,10 +49,6 @@ class ProcessGroup {
   /// Copies rank 0's values of `tensors` into every rank's, in place.
   void broadcast(std::vector<torch::Tensor> tensors);
 
-  /// Averages `grads` over ranks in place: flattened into buckets of at most `bucket_bytes`
-  /// (PyTorch DDP's 25 MiB by default), each all-reduced as a sum and divided by the world size.
-  void average(std::vector<torch::Tensor> grads, int64_t bucket_bytes = 25 << 20);
-
   /// The sum over ranks of `value`.
   double sum(double value);
 

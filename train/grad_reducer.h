@@ -38,6 +38,12 @@ class OverlappedGradientAverage {
   /// writes the averages back into the gradients. Then ready for the next step.
   void finish();
 
+  /// Buckets started so far in this step (all of them once backward reached every parameter).
+  size_t started() const { return next_; }
+
+  /// How many buckets the parameters were put in.
+  size_t buckets() const { return buckets_.size(); }
+
  private:
   struct Bucket {
     std::vector<size_t> params;  // indices into params_
