@@ -94,7 +94,8 @@ struct LoopSettings {
   // by repetition), gradients averaged over ranks before clipping, so that clipping, AdamW and
   // the schedule see what one process with world_size × train.batch_size rows would see; rank 0
   // alone writes the output folder, the others read its checkpoints (a shared folder, for
-  // --resume on several hosts). Every rank validates on the whole validation set.
+  // --resume on several hosts). The objectives shard validation over the ranks themselves
+  // (train/evaluate.h's ScoreOptions::group, PretrainObjective::distribute).
   std::shared_ptr<ProcessGroup> group;
 };
 

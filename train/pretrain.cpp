@@ -55,13 +55,25 @@ class MaskedLmObjective : public PretrainObjective {
     torch::NoGradGuard no_grad;
     const bool was_training = model_->is_training();
     model_->eval();
+    // Per batch: the summed loss, the right predictions, the masked tokens.
+    const auto& batches = data_->validation();
+    torch::Tensor scores = torch::zeros({static_cast<int64_t>(batches.size()), 3}, torch::kFloat64);
+    for (size_t i = 0; i < batches.size(); ++i) {
+      if (!scores_validation_batch(i)) continue;
+      MlmScore s = masked_loss(batches[i], /*sum=*/true);
+      const auto row = static_cast<int64_t>(i);
+      scores[row][0] = s.loss.item<double>();
+      scores[row][1] = static_cast<double>(s.correct);
+      scores[row][2] = static_cast<double>(s.count);
+    }
+    gather_validation(scores);
     double loss_sum = 0.0;
     int64_t correct = 0, count = 0;
-    for (const MaskedBatch& b : data_->validation()) {
-      MlmScore s = masked_loss(b, /*sum=*/true);
-      loss_sum += s.loss.item<double>();
-      correct += s.correct;
-      count += s.count;
+    auto a = scores.accessor<double, 2>();
+    for (int64_t i = 0; i < a.size(0); ++i) {
+      loss_sum += a[i][0];
+      correct += static_cast<int64_t>(a[i][1]);
+      count += static_cast<int64_t>(a[i][2]);
     }
     if (was_training) model_->train();
     Validation v;
@@ -121,6 +133,7 @@ PretrainResult run_pretraining(const PretrainConfig& config, const RunOptions& r
   } else {
     objective = std::make_unique<MaskedLmObjective>(config, loop.checkpoint());
   }
+  objective->distribute(settings.group.get());
   loop.run(*objective);
   const TrainingScheduler& scheduler = loop.scheduler();
 

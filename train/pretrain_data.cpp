@@ -10,6 +10,7 @@
 #include "core/progress.h"
 #include "model/autocast.h"
 #include "train/data.h"
+#include "train/distributed.h"
 
 namespace cohex::train {
 namespace fs = std::filesystem;
@@ -18,6 +19,8 @@ namespace {
 
 // Validation masks are drawn from their own stream, apart from every training step's.
 constexpr uint64_t kValidationStream = 0x76616c6964617465ULL;  // "validate"
+// Ranks past 0 of a data-parallel run: "rank" then the rank in the low 24 bits.
+constexpr uint64_t kRankStream = 0x72616e6b00000000ULL;
 
 }  // namespace
 
@@ -73,8 +76,12 @@ PretrainData::PretrainData(const PretrainConfig& config,
 }
 
 MaskedBatch PretrainData::training_batch(const std::vector<int64_t>& rows, int64_t step) const {
-  at::Generator gen = masking_generator(seed_, static_cast<uint64_t>(step));
+  at::Generator gen = masking_generator(seed_ ^ rank_stream_, static_cast<uint64_t>(step));
   return masked(train_, rows, gen);
+}
+
+void PretrainData::set_rank(int rank) {
+  rank_stream_ = rank == 0 ? 0 : kRankStream | static_cast<uint64_t>(rank);
 }
 
 MaskedBatch PretrainData::masked(const TokenizedCorpus& corpus,
@@ -125,6 +132,20 @@ void PretrainObjective::load_data(const PretrainConfig& config,
 std::vector<int64_t> PretrainObjective::arrange(std::vector<int64_t> order,
                                                 int64_t batch_size) const {
   return group_by_length_ ? group_by_length(std::move(order), data().lengths(), batch_size) : order;
+}
+
+void PretrainObjective::distribute(ProcessGroup* group) {
+  group_ = group;
+  data_->set_rank(group ? group->rank() : 0);
+}
+
+bool PretrainObjective::scores_validation_batch(size_t i) const {
+  return !group_ ||
+         static_cast<int>(i % static_cast<size_t>(group_->world_size())) == group_->rank();
+}
+
+void PretrainObjective::gather_validation(torch::Tensor& scores) const {
+  if (group_ && group_->world_size() > 1) group_->sum_in_place(scores);
 }
 
 int64_t parameter_count(torch::nn::Module& module) {

@@ -40,8 +40,18 @@ class PretrainData {
   const std::vector<int64_t>& lengths() const { return lengths_; }
   const std::vector<MaskedBatch>& validation() const { return validation_; }
 
-  /// The training rows `rows` masked for optimiser step `step` (masking_generator(seed, step)).
+  /// The training rows `rows` masked for optimiser step `step` (masking_generator(seed ^
+  /// rank_stream(), step)).
   MaskedBatch training_batch(const std::vector<int64_t>& rows, int64_t step) const;
+
+  /// Data-parallel runs (issue 17): every rank masks its shard of a step from a stream of its
+  /// own, or two ranks' rows would share one random draw (one mask pattern per row slot); rank
+  /// 0 keeps one process's stream, so a one-process run is unchanged. The validation masks stay
+  /// common to all ranks (every rank scores the same task).
+  void set_rank(int rank);
+
+  /// What this rank XORs into the seed of its training streams: 0 on rank 0.
+  uint64_t rank_stream() const { return rank_stream_; }
 
   /// The number of ids a model must embed (the tokenizer's size, [MASK] included).
   int64_t vocab_size() const { return random_ids_; }
@@ -53,6 +63,7 @@ class PretrainData {
 
   MaskingOptions masking_;
   uint64_t seed_ = 0;
+  uint64_t rank_stream_ = 0;
   bool token_types_ = false;
   std::unique_ptr<model::DebertaV2Tokenizer> tokenizer_;
   int64_t mask_id_ = 0;
@@ -88,6 +99,11 @@ class PretrainObjective : public Objective {
   int64_t examples() const override { return data_->train().size(); }
   std::vector<int64_t> arrange(std::vector<int64_t> order, int64_t batch_size) const override;
 
+  /// Data-parallel runs (issue 17; `group` outlives the objective): the rank's own training
+  /// streams (PretrainData::set_rank) and validation sharded over the ranks, batch i on rank
+  /// i % world_size, as `cohex train`'s. nullptr: one process.
+  void distribute(ProcessGroup* group);
+
  protected:
   explicit PretrainObjective(bool group_by_length) : group_by_length_(group_by_length) {}
 
@@ -99,10 +115,20 @@ class PretrainObjective : public Objective {
                  const model::DebertaV2Config& model_config,
                  const std::string& fresh);
 
+  /// Whether this rank scores validation batch `i` (every batch in one process).
+  bool scores_validation_batch(size_t i) const;
+
+  /// Gives every rank all the validation batches' scores: `scores` [batches, fields] float64
+  /// holds this rank's batches' rows, zeros elsewhere, and becomes their sum over the ranks.
+  /// Each row is non-zero on one rank only, so the sums are exact and the totals, added in
+  /// batch order afterwards, are one process's to the bit.
+  void gather_validation(torch::Tensor& scores) const;
+
   std::unique_ptr<PretrainData> data_;
 
  private:
   bool group_by_length_;
+  ProcessGroup* group_ = nullptr;
 };
 
 /// The MLM head's cross entropy on hidden rows [chosen, hidden] against `targets` [chosen]

@@ -223,5 +223,50 @@ TEST_F(PretrainTest, HeldOutTaskTypesAndBadSettingsExitTwoWritingNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "smooth"));
 }
 
+// Data parallelism (issue 17) reaches pre-training through the one loop: two ranks (batch 4
+// each) against one process (batch 4), at a learning rate of 1e-30 (it must be > 0), whose
+// updates vanish in float32 rounding, so that the weights stay the fresh ones. The training corpus
+// is one line repeated, so both ranks hold the same rows at every step: had they drawn their masks
+// and replacements from one stream, each rank's loss would be the one process's and so would their
+// mean. The validation (varied texts, its own file) is sharded over the ranks and must equal the
+// one process's to the bit.
+TEST_F(PretrainTest, TwoRanksMaskApartAndScoreValidationLikeOneProcess) {
+  std::string same;
+  for (int i = 0; i < 32; ++i) same += pairs_[0].hypothesis + "\n";
+  write_file_atomic(dir_ / "same.txt", same);
+  auto config = [&](const std::string& name) {
+    const fs::path path =
+        write_config(name, 1, {{"learning_rate", 1e-30}, {"eval_every", "epoch"}}, "rtd");
+    Json doc = read_json_file(path.string());
+    doc["model"]["dropout"] = 0.0;
+    doc["corpus"] = {{"files", {(dir_ / "same.txt").string()}},
+                     {"val_files", {(dir_ / "texts.txt").string()}}};
+    write_file_atomic(path, doc.dump(2));
+    return shell_quote(path.string());
+  };
+  auto one = run_cohex("--quiet pretrain --config " + config("one"));
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  auto two = run_cohex("launch --nproc 2 -- --quiet pretrain --config " + config("two"));
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  std::vector<Json> a_steps, b_steps, a_val, b_val;
+  for (const Json& j : log_lines(dir_ / "one", true))
+    (j.contains("eval") ? a_val : a_steps).push_back(j);
+  for (const Json& j : log_lines(dir_ / "two", true))
+    (j.contains("eval") ? b_val : b_steps).push_back(j);
+  ASSERT_EQ(a_steps.size(), 8u);
+  ASSERT_EQ(b_steps.size(), 4u);
+  for (size_t i = 0; i < b_steps.size(); ++i) {
+    EXPECT_NE(a_steps[i].at("loss").get<double>(), b_steps[i].at("loss").get<double>())
+        << "step " << i + 1 << ": rank 1 masked like rank 0";
+  }
+  // texts.txt holds 2 lines per golden pair: several batches of 4, so both ranks score some.
+  ASSERT_EQ(a_val.size(), 1u);
+  ASSERT_EQ(b_val.size(), 1u);
+  for (const char* key : {"loss", "mlm_loss", "mlm_accuracy", "rtd_loss", "rtd_accuracy",
+                          "replaced_share", "masked_tokens"}) {
+    EXPECT_EQ(a_val[0].at(key), b_val[0].at(key)) << key;
+  }
+}
+
 }  // namespace
 }  // namespace cohex::train

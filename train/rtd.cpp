@@ -160,7 +160,8 @@ class RtdObjective : public PretrainObjective {
 
   StepLoss loss(const std::vector<int64_t>& rows, int64_t step) override {
     MaskedBatch b = data_->training_batch(rows, step);
-    at::Generator gen = masking_generator(seed_ ^ kSampleStream, static_cast<uint64_t>(step));
+    at::Generator gen = masking_generator(seed_ ^ kSampleStream ^ data_->rank_stream(),
+                                          static_cast<uint64_t>(step));
     RtdScore s = score(b, gen, /*sum=*/false);
     StepLoss out;
     out.loss = s.mlm + weight_ * s.rtd;
@@ -175,19 +176,36 @@ class RtdObjective : public PretrainObjective {
     torch::NoGradGuard no_grad;
     const bool was_training = model_->is_training();
     model_->eval();
-    double mlm = 0.0, rtd = 0.0;
-    int64_t masked = 0, mlm_correct = 0, tokens = 0, replaced = 0, rtd_correct = 0;
+    // Per batch: the MLM and RTD loss sums, masked tokens, right MLM predictions, tokens,
+    // replaced tokens, right RTD predictions.
     const auto& batches = data_->validation();
+    torch::Tensor scores = torch::zeros({static_cast<int64_t>(batches.size()), 7}, torch::kFloat64);
     for (size_t i = 0; i < batches.size(); ++i) {
+      if (!scores_validation_batch(i)) continue;
+      // The sampling stream is the batch's, not the rank's: every rank scores the same task.
       at::Generator gen = masking_generator(seed_ ^ kValSampleStream, i);
       RtdScore s = score(batches[i], gen, /*sum=*/true);
-      mlm += s.mlm.item<double>();
-      rtd += s.rtd.item<double>();
-      masked += s.masked;
-      mlm_correct += s.mlm_correct;
-      tokens += s.tokens;
-      replaced += s.replaced;
-      rtd_correct += s.rtd_correct;
+      const auto row = static_cast<int64_t>(i);
+      scores[row][0] = s.mlm.item<double>();
+      scores[row][1] = s.rtd.item<double>();
+      scores[row][2] = static_cast<double>(s.masked);
+      scores[row][3] = static_cast<double>(s.mlm_correct);
+      scores[row][4] = static_cast<double>(s.tokens);
+      scores[row][5] = static_cast<double>(s.replaced);
+      scores[row][6] = static_cast<double>(s.rtd_correct);
+    }
+    gather_validation(scores);
+    double mlm = 0.0, rtd = 0.0;
+    int64_t masked = 0, mlm_correct = 0, tokens = 0, replaced = 0, rtd_correct = 0;
+    auto a = scores.accessor<double, 2>();
+    for (int64_t i = 0; i < a.size(0); ++i) {
+      mlm += a[i][0];
+      rtd += a[i][1];
+      masked += static_cast<int64_t>(a[i][2]);
+      mlm_correct += static_cast<int64_t>(a[i][3]);
+      tokens += static_cast<int64_t>(a[i][4]);
+      replaced += static_cast<int64_t>(a[i][5]);
+      rtd_correct += static_cast<int64_t>(a[i][6]);
     }
     if (was_training) model_->train();
     auto ratio = [](double a, int64_t b) { return b > 0 ? a / static_cast<double>(b) : 0.0; };
