@@ -67,7 +67,9 @@ void TripletStreamWriter::commit() {
   }
   int e = std::fflush(file_) == 0 ? 0 : errno;
   if (e == 0) e = injected_fault("fsync", tmp_);
-  if (e == 0 && ::fsync(::fileno(file_)) != 0 && errno != EINVAL) e = errno;
+  // core/file_util.cpp's policy: a file system that cannot sync this file (EINVAL, EROFS)
+  // counts as synced; EIO or ENOSPC mean written data may be lost.
+  if (e == 0 && ::fsync(::fileno(file_)) != 0 && errno != EINVAL && errno != EROFS) e = errno;
   if (e != 0) throw UserError(path_ + ": write failed (" + std::strerror(e) + ")");
   std::fclose(file_);
   file_ = nullptr;
