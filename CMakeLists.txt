@@ -61,6 +61,19 @@ function(cohex_library name dir)
   endif()
 endfunction()
 
+# CTest runs each test through the fork server's client (tests/test_zygote.h), which
+# gtest_discover_tests takes from CROSSCOMPILING_EMULATOR: a test then starts in milliseconds
+# instead of paying LibTorch's start-up (about 0.6 s) again. -DCOHEX_TEST_ZYGOTE=OFF: each
+# test in a process of its own, as before.
+option(COHEX_TEST_ZYGOTE "run each test in a fork of an initialised test executable" ON)
+function(cohex_test_zygote exe)
+  if(COHEX_TEST_ZYGOTE)
+    set_target_properties(${exe} PROPERTIES CROSSCOMPILING_EMULATOR
+                                            ${CMAKE_BINARY_DIR}/cohex_test_run)
+    add_dependencies(${exe} cohex_test_run)
+  endif()
+endfunction()
+
 # cohex_tests(DIR LIBS...): the tests of one folder, DIR/*_test.cpp, linked into one
 # executable per label (DIR_unit_tests, DIR_golden_tests, DIR_integration_tests) rather than one
 # per file: linking a LibTorch-sized binary costs far more than compiling a test, so 47 links
@@ -90,8 +103,9 @@ function(cohex_tests dir)
     endif()
     set(exe ${dir}_${label}_tests)
     add_executable(${exe} ${srcs})
-    target_link_libraries(${exe} PRIVATE ${libs} cohex_testing GTest::gtest_main)
+    target_link_libraries(${exe} PRIVATE ${libs} cohex_testing cohex_test_main)
     cohex_unity_batches(${exe} ${srcs})
+    cohex_test_zygote(${exe})
     target_compile_definitions(${exe} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
                                COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                                COHEX_BUILD_DIR="${CMAKE_BINARY_DIR}")
@@ -148,6 +162,20 @@ target_link_libraries(cohex_testing PUBLIC cohex_core GTest::gtest)
 target_compile_definitions(cohex_testing PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                            COHEX_BINARY="$<TARGET_FILE:cohex>")
 
+# main() of the test executables (GoogleTest's, behind the fork server), and the server's
+# client, which needs nothing but libc.
+add_library(cohex_test_zygote STATIC tests/test_zygote.cpp)
+target_include_directories(cohex_test_zygote PUBLIC ${CMAKE_SOURCE_DIR})
+add_library(cohex_test_main STATIC tests/test_main.cpp)
+target_link_libraries(cohex_test_main PUBLIC cohex_test_zygote GTest::gtest)
+add_executable(cohex_test_run tests/test_zygote_client.cpp)
+target_include_directories(cohex_test_run PRIVATE ${CMAKE_SOURCE_DIR})
+set_target_properties(cohex_test_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# A test executable that reports where it ran (tests/test_zygote_integration_test.cpp).
+add_executable(cohex_zygote_probe tests/zygote_probe.cpp)
+target_link_libraries(cohex_zygote_probe PRIVATE cohex_test_main)
+set_target_properties(cohex_zygote_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
 cohex_tests(core cohex_core)
 cohex_tests(datagen cohex_datagen)
 cohex_tests(model cohex_model)
@@ -160,6 +188,7 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
 cohex_tests(tests cohex_pipeline)
+add_dependencies(tests_integration_tests cohex_zygote_probe cohex_test_run)
 add_subdirectory(fuzz)
 
 # Install (issue 19): `cmake --install build --prefix DIR` puts the binary in DIR/bin, the

@@ -68,12 +68,20 @@ else()
   endforeach()
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fuzz_targets.inc CONTENT "${table}")
   add_executable(fuzz_replay replay_main.cpp seed_writer.cpp ${fuzz_srcs})
-  target_link_libraries(fuzz_replay PRIVATE cohex_fuzz_util cohex_explain cohex_pipeline)
+  target_link_libraries(fuzz_replay PRIVATE cohex_fuzz_util cohex_explain cohex_pipeline
+                        cohex_test_zygote)
+  # Through the test fork server, as the GoogleTest executables (tests/test_zygote.h).
+  set(replay_runner)
+  if(COHEX_TEST_ZYGOTE)
+    set(replay_runner ${CMAKE_BINARY_DIR}/cohex_test_run)
+    add_dependencies(fuzz_replay cohex_test_run)
+  endif()
   target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
   target_compile_options(fuzz_replay PRIVATE -Wall -Wextra)
   foreach(name ${fuzz_targets})
     add_test(NAME fuzz_replay.${name}
-             COMMAND fuzz_replay ${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
+             COMMAND ${replay_runner} $<TARGET_FILE:fuzz_replay> ${name}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
                      ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
     set_tests_properties(fuzz_replay.${name} PROPERTIES LABELS unit)
   endforeach()

@@ -20,6 +20,7 @@
 
 #include "core/file_util.h"
 #include "fuzz/fuzz_util.h"
+#include "tests/test_zygote.h"
 
 #define COHEX_FUZZ_TARGET(name) extern "C" int cohex_fuzz_##name(const uint8_t*, size_t);
 #include "fuzz_targets.inc"
@@ -58,7 +59,9 @@ std::vector<fs::path> inputs_under(const fs::path& dir) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+namespace {
+
+int replay_main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "--list") == 0) {
     for (const Target& t : kTargets) std::printf("%s\n", t.name);
     return 0;
@@ -102,3 +105,8 @@ int main(int argc, char** argv) {
   if (inputs == 0) std::fprintf(stderr, "fuzz_replay %s: no inputs found\n", target->name);
   return failed == 0 && inputs > 0 ? 0 : 1;
 }
+
+}  // namespace
+
+// Through the fork server when CTest runs it (tests/test_zygote.h).
+int main(int argc, char** argv) { return cohex::testing::zygote_main(argc, argv, replay_main); }

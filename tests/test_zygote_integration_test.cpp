@@ -1,0 +1,116 @@
+// The test fork server (tests/test_zygote.h, issue 19): a test run through cohex_test_run gets
+// the client's working directory, environment and streams, in a fresh copy of the initialised
+// executable each time; its exit status or signal is the client's; a server serves one
+// environment; and a test whose client is killed (ctest's timeout) is killed with it.
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <map>
+#include <sstream>
+#include <thread>
+
+#include "core/file_util.h"
+#include "tests/command.h"
+#include "tests/testing.h"
+
+namespace cohex::testing {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kClient = std::string(COHEX_BUILD_DIR) + "/cohex_test_run";
+const std::string kProbe = std::string(COHEX_BUILD_DIR) + "/cohex_zygote_probe";
+
+// The probe's `key=value` lines.
+std::map<std::string, std::string> report(const std::string& output) {
+  std::map<std::string, std::string> r;
+  std::istringstream in(output);
+  for (std::string line; std::getline(in, line);) {
+    const auto eq = line.find('=');
+    if (eq != std::string::npos) r[line.substr(0, eq)] = line.substr(eq + 1);
+  }
+  return r;
+}
+
+CommandResult probe(const std::string& test, const std::string& env, const fs::path& cwd) {
+  return run_command("cd " + shell_quote(cwd.string()) + " && env " + env + " " +
+                     shell_quote(kClient) + " " + shell_quote(kProbe) + " --gtest_filter=Probe." +
+                     test);
+}
+
+TEST(TestZygote, RunsEachTestInAForkedCopyWithTheClientsDirectoryAndEnvironment) {
+  const fs::path dir = make_temp_dir("zygote");
+  // A value of this process's own, so that no earlier run's server has this environment.
+  const std::string tag = std::to_string(::getpid());
+  auto a = probe("Reports", "PROBE_VALUE=one-" + tag, dir);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  auto b = probe("Reports", "PROBE_VALUE=one-" + tag, fs::temp_directory_path());
+  ASSERT_EQ(b.exit_code, 0) << b.output;
+  auto c = probe("Reports", "PROBE_VALUE=two-" + tag, dir);
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  const auto ra = report(a.output), rb = report(b.output), rc = report(c.output);
+  EXPECT_EQ(ra.at("cwd"), fs::canonical(dir).string());
+  EXPECT_EQ(rb.at("cwd"), fs::canonical(fs::temp_directory_path()).string());
+  EXPECT_EQ(ra.at("value"), "one-" + tag);
+  EXPECT_EQ(rc.at("value"), "two-" + tag);
+  // Forked: initialised in another process (the server), the same one for a and b ...
+  EXPECT_NE(ra.at("initialised_in"), ra.at("pid"));
+  EXPECT_EQ(ra.at("initialised_in"), rb.at("initialised_in"));
+  // ... each test a fresh copy of it (its statics as initialised) ...
+  EXPECT_EQ(ra.at("runs"), "1");
+  EXPECT_EQ(rb.at("runs"), "1");
+  // ... and another environment is another server.
+  EXPECT_NE(rc.at("initialised_in"), ra.at("initialised_in"));
+
+  // Off: the probe runs in the client's own process tree, initialised where it runs.
+  auto d = probe("Reports", "COHEX_TEST_ZYGOTE=off PROBE_VALUE=one-" + tag, dir);
+  ASSERT_EQ(d.exit_code, 0) << d.output;
+  EXPECT_EQ(report(d.output).at("initialised_in"), report(d.output).at("pid"));
+}
+
+TEST(TestZygote, TheClientEndsAsTheTestEnded) {
+  const fs::path dir = make_temp_dir("zygote");
+  auto failed = probe("Fails", "", dir);
+  EXPECT_EQ(failed.exit_code, 1) << failed.output;
+  EXPECT_NE(failed.output.find("failed on purpose"), std::string::npos) << failed.output;
+  // A signal: the client raises it on itself, so that CTest reports it as for the test.
+  const std::string cmd = "cd " + shell_quote(dir.string()) + " && " + shell_quote(kClient) + " " +
+                          shell_quote(kProbe) + " --gtest_filter=Probe.Aborts 2>/dev/null";
+  const int status = std::system(cmd.c_str());
+  // /bin/sh reports a child killed by signal n as 128 + n.
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 128 + SIGABRT);
+}
+
+TEST(TestZygote, AKilledClientTakesItsTestWithIt) {
+  const fs::path dir = make_temp_dir("zygote");
+  const fs::path pid_file = dir / "pid";
+  const pid_t client = ::fork();
+  if (client == 0) {
+    ::setenv("PROBE_PID_FILE", pid_file.c_str(), 1);
+    ::execl(kClient.c_str(), kClient.c_str(), kProbe.c_str(), "--gtest_filter=Probe.Sleeps",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  pid_t test = 0;
+  for (int i = 0; i < 600 && test == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (fs::exists(pid_file)) test = std::atoi(read_file(pid_file).c_str());
+  }
+  ASSERT_GT(test, 0) << "the test never started";
+  ASSERT_EQ(::kill(test, 0), 0);
+  ::kill(client, SIGKILL);
+  ::waitpid(client, nullptr, 0);
+  bool gone = false;
+  for (int i = 0; i < 100 && !gone; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    gone = ::kill(test, 0) != 0;
+  }
+  EXPECT_TRUE(gone) << "test process " << test << " outlived its client";
+}
+
+}  // namespace
+}  // namespace cohex::testing
