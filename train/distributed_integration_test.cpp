@@ -49,11 +49,12 @@ class DistributedTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // Dropout off: each rank draws its masks from the same seed over other rows, so masks could
-  // not match one process's.
-  fs::path write_config(const std::string& name, int batch, double lr = 1e-3, int epochs = 10) {
+  // Dropout off by default: each rank draws its masks from the same seed over other rows, so
+  // masks could not match one process's.
+  fs::path write_config(
+      const std::string& name, int batch, double lr = 1e-3, int epochs = 10, double dropout = 0.0) {
     Json doc = test::tiny_config(dir_ / "train.tsv", dir_ / "train.tsv", dir_ / name);
-    doc["model"]["dropout"] = 0.0;
+    doc["model"]["dropout"] = dropout;
     doc["train"] = {
         {"epochs", epochs}, {"batch_size", batch}, {"learning_rate", lr},   {"seed", 3},
         {"shuffle", true},  {"threads", 1},        {"eval_every", "epoch"}, {"dist_timeout_s", 60}};
@@ -161,7 +162,9 @@ TEST_F(DistributedTest, ARankWithAnotherConfigEndsEveryRank) {
 
 TEST_F(DistributedTest, ALostRankEndsTheOthersWithoutAHang) {
   const int port = 29900 + static_cast<int>(::getpid() % 500);
-  const fs::path config = write_config("lost", 4, 1e-3, /*epochs=*/40);
+  // Dropout on: the ranks' batches are padded to other lengths, so their generators advance
+  // apart, and a resumed rank 1 must get its own generator state back, not rank 0's.
+  const fs::path config = write_config("lost", 4, 1e-3, /*epochs=*/40, /*dropout=*/0.1);
   const pid_t r0 = start_rank(0, port, config, dir_ / "r0.log");
   const pid_t r1 = start_rank(1, port, config, dir_ / "r1.log");
   // Wait until training is under way (ten steps logged), then kill rank 1.
@@ -191,7 +194,9 @@ TEST_F(DistributedTest, ALostRankEndsTheOthersWithoutAHang) {
                            shell_quote(config.string()) + " --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   auto whole = run_cohex("launch --nproc 2 -- --quiet train --config " +
-                         shell_quote(write_config("whole", 4, 1e-3, /*epochs=*/40).string()));
+                         shell_quote(write_config("whole", 4, 1e-3, /*epochs=*/40,
+                                                  /*dropout=*/0.1)
+                                         .string()));
   ASSERT_EQ(whole.exit_code, 0) << whole.output;
   const auto wa = model::read_safetensors(dir_ / "lost/final/model.safetensors");
   const auto wb = model::read_safetensors(dir_ / "whole/final/model.safetensors");

@@ -196,7 +196,21 @@ void TrainingLoop::run(Objective& objective) {
     }
     scheduler.restore(st.at("scheduler"), source);
     optimizer.load_state(saved.optimizer, (*checkpoint_ / "optimizer.safetensors").string());
-    set_cpu_rng_state(st.value("rng_state", std::string()), source);
+    const int rank = group ? group->rank() : 0;
+    const Json ranks = st.value("rank_rng_states", Json::array());
+    if (ranks.is_array() && ranks.size() == static_cast<size_t>(world)) {
+      if (!ranks[rank].is_string()) {
+        throw UserError(
+            fmt::format("{}: key \"rank_rng_states\"[{}] is not a string", source, rank));
+      }
+      set_cpu_rng_state(ranks[rank].get<std::string>(), source);
+    } else if (world > 1 && st.contains("rank_rng_states")) {
+      throw UserError(fmt::format("{}: key \"rank_rng_states\" does not hold {} generator states",
+                                  source, world));
+    } else {
+      // One process (or a checkpoint from before rank_rng_states): rank 0's state.
+      set_cpu_rng_state(st.value("rng_state", std::string()), source);
+    }
     log_content = saved.log;
   }
   if (group) {
@@ -220,13 +234,19 @@ void TrainingLoop::run(Objective& objective) {
   int64_t checkpointed_step = -1;
   auto save_checkpoint = [&] {
     checkpointed_step = scheduler.step();
+    // Every rank's generator state: each rank's dropout draws as many values as its own
+    // batches hold (padded to their own lengths), so the ranks' generators drift apart, and a
+    // resumed rank must continue from its own (issue 17).
+    std::vector<std::string> rng_states = {cpu_rng_state()};
+    if (group) rng_states = group->gather("rng_state", rng_states.front());
     if (!writes) return;
     Json state;
     state["format"] = kStateFormat;
     state["cohex_version"] = version();
     state["git_commit"] = git_commit();
     state["scheduler"] = scheduler.state();
-    state["rng_state"] = cpu_rng_state();
+    state["rng_state"] = rng_states.front();
+    if (world > 1) state["rank_rng_states"] = rng_states;
     state["config"] = settings_.resume_key;
     state["world_size"] = world;
     write_checkpoint(
