@@ -385,6 +385,24 @@ TEST(Consistency, GlobalFlagsWorkAfterTheSubcommand) {
   EXPECT_EQ(r.output, "datagen: wrote 5 of 5 records to " + (dir / "quiet.json").string() + "\n");
 }
 
+// A model command without OMP_WAIT_POLICY re-executes itself with PASSIVE (libgomp reads it
+// once, before main; cli/main.cpp); one the user set is kept. (The test executables set PASSIVE
+// for the commands they run, so this is the test that runs one without it.)
+TEST(Consistency, ModelCommandsSetPassiveOpenMpWait) {
+  const std::string bench = shell_quote(COHEX_BINARY) +
+                            " -q bench --arch tiny --batch 1 --seq 8 --steps 1 --mode infer --json";
+  auto policy = [](const testing::CommandResult& r) {
+    const auto at = r.output.find('{');
+    return at == std::string::npos ? Json() : Json::parse(r.output.substr(at))["omp_wait_policy"];
+  };
+  auto unset = testing::run_command("env -u OMP_WAIT_POLICY " + bench);
+  ASSERT_EQ(unset.exit_code, 0) << unset.output;
+  EXPECT_EQ(policy(unset), "PASSIVE") << unset.output;
+  auto chosen = testing::run_command("env OMP_WAIT_POLICY=ACTIVE " + bench);
+  ASSERT_EQ(chosen.exit_code, 0) << chosen.output;
+  EXPECT_EQ(policy(chosen), "ACTIVE") << chosen.output;
+}
+
 // An empty subset is reported as such, not as a score of 0.000 (issue 22): two plan pairs of a
 // seen task type leave `observation`, `unseen` and `triplet` empty.
 TEST(Consistency, EvalSaysWhenASubsetIsEmpty) {
