@@ -61,8 +61,11 @@ RobertaTokenizer::RobertaTokenizer(const fs::path& dir) : PretrainedTokenizer(di
   Json vocab = parse_json(read_and_keep("vocab.json"), vocab_path.string());
   if (!vocab.is_object()) throw UserError(vocab_path.string() + ": expected a JSON object");
   for (auto it = vocab.begin(); it != vocab.end(); ++it) {
-    if (!it.value().is_number_integer()) {
-      throw UserError(vocab_path.string() + ": token \"" + it.key() + "\": expected an integer id");
+    // A negative id (or one past int64, which reads back negative) would index the embedding
+    // out of range; Hugging Face's reader would take it (found by fuzz/tokenizer_bpe_fuzz.cpp).
+    if (!it.value().is_number_integer() || it.value().get<long long>() < 0) {
+      throw UserError(vocab_path.string() + ": token \"" + it.key() +
+                      "\": expected a non-negative integer id, got " + it.value().dump());
     }
     encoder_[it.key()] = it.value().get<long long>();
   }
