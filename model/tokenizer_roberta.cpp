@@ -1,6 +1,8 @@
 #include "model/tokenizer_roberta.h"
 
 #include <climits>
+#include <cstdint>
+#include <limits>
 
 #include "core/error.h"
 #include "model/unicode.h"
@@ -62,10 +64,13 @@ RobertaTokenizer::RobertaTokenizer(const fs::path& dir) : PretrainedTokenizer(di
   if (!vocab.is_object()) throw UserError(vocab_path.string() + ": expected a JSON object");
   for (auto it = vocab.begin(); it != vocab.end(); ++it) {
     // A negative id (or one past int64, which reads back negative) would index the embedding
-    // out of range; Hugging Face's reader would take it (found by fuzz/tokenizer_bpe_fuzz.cpp).
-    if (!it.value().is_number_integer() || it.value().get<long long>() < 0) {
+    // out of range, and encode_pair keeps ids as int (an embedding table has fewer rows), so an
+    // id past INT32_MAX came out negative; Hugging Face's reader would take both (found by
+    // fuzz/tokenizer_bpe_fuzz.cpp).
+    if (!it.value().is_number_integer() || it.value().get<long long>() < 0 ||
+        it.value().get<long long>() > std::numeric_limits<int32_t>::max()) {
       throw UserError(vocab_path.string() + ": token \"" + it.key() +
-                      "\": expected a non-negative integer id, got " + it.value().dump());
+                      "\": expected an integer id from 0 to 2147483647, got " + it.value().dump());
     }
     encoder_[it.key()] = it.value().get<long long>();
   }
