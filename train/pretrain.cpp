@@ -56,25 +56,13 @@ class MaskedLmObjective : public PretrainObjective {
     const bool was_training = model_->is_training();
     model_->eval();
     // Per batch: the summed loss, the right predictions, the masked tokens.
-    const auto& batches = data_->validation();
-    torch::Tensor scores = torch::zeros({static_cast<int64_t>(batches.size()), 3}, torch::kFloat64);
-    for (size_t i = 0; i < batches.size(); ++i) {
-      if (!scores_validation_batch(i)) continue;
-      MlmScore s = masked_loss(batches[i], /*sum=*/true);
-      const auto row = static_cast<int64_t>(i);
-      scores[row][0] = s.loss.item<double>();
-      scores[row][1] = static_cast<double>(s.correct);
-      scores[row][2] = static_cast<double>(s.count);
-    }
-    gather_validation(scores);
-    double loss_sum = 0.0;
-    int64_t correct = 0, count = 0;
-    auto a = scores.accessor<double, 2>();
-    for (int64_t i = 0; i < a.size(0); ++i) {
-      loss_sum += a[i][0];
-      correct += static_cast<int64_t>(a[i][1]);
-      count += static_cast<int64_t>(a[i][2]);
-    }
+    const std::vector<double> t = validation_totals(3, [&](size_t i) {
+      MlmScore s = masked_loss(data_->validation()[i], /*sum=*/true);
+      return std::vector<double>{s.loss.item<double>(), static_cast<double>(s.correct),
+                                 static_cast<double>(s.count)};
+    });
+    const double loss_sum = t[0];
+    const auto correct = static_cast<int64_t>(t[1]), count = static_cast<int64_t>(t[2]);
     if (was_training) model_->train();
     Validation v;
     v.loss = count > 0 ? loss_sum / static_cast<double>(count) : 0.0;

@@ -139,13 +139,26 @@ void PretrainObjective::distribute(ProcessGroup* group) {
   data_->set_rank(group ? group->rank() : 0);
 }
 
-bool PretrainObjective::scores_validation_batch(size_t i) const {
-  return !group_ ||
-         static_cast<int>(i % static_cast<size_t>(group_->world_size())) == group_->rank();
-}
-
-void PretrainObjective::gather_validation(torch::Tensor& scores) const {
-  if (group_ && group_->world_size() > 1) group_->sum_in_place(scores);
+std::vector<double> PretrainObjective::validation_totals(
+    size_t fields, const std::function<std::vector<double>(size_t i)>& score) const {
+  const size_t batches = data_->validation().size();
+  const size_t world = group_ ? static_cast<size_t>(group_->world_size()) : 1;
+  const size_t rank = group_ ? static_cast<size_t>(group_->rank()) : 0;
+  std::vector<double> per_batch(batches * fields, 0.0);  // [batch, field]
+  for (size_t i = rank; i < batches; i += world) {
+    const std::vector<double> row = score(i);
+    std::copy(row.begin(), row.end(), per_batch.begin() + static_cast<long>(i * fields));
+  }
+  if (world > 1) {
+    torch::Tensor t = torch::from_blob(per_batch.data(), {static_cast<int64_t>(per_batch.size())},
+                                       torch::kFloat64);
+    group_->sum_in_place(t);  // in place, in per_batch's memory
+  }
+  std::vector<double> totals(fields, 0.0);
+  for (size_t i = 0; i < batches; ++i) {
+    for (size_t f = 0; f < fields; ++f) totals[f] += per_batch[i * fields + f];
+  }
+  return totals;
 }
 
 int64_t parameter_count(torch::nn::Module& module) {

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -115,14 +116,12 @@ class PretrainObjective : public Objective {
                  const model::DebertaV2Config& model_config,
                  const std::string& fresh);
 
-  /// Whether this rank scores validation batch `i` (every batch in one process).
-  bool scores_validation_batch(size_t i) const;
-
-  /// Gives every rank all the validation batches' scores: `scores` [batches, fields] float64
-  /// holds this rank's batches' rows, zeros elsewhere, and becomes their sum over the ranks.
-  /// Each row is non-zero on one rank only, so the sums are exact and the totals, added in
-  /// batch order afterwards, are one process's to the bit.
-  void gather_validation(torch::Tensor& scores) const;
+  /// The validation's totals: `score(i)` gives batch i's `fields` numbers (sums and counts),
+  /// called for this rank's batches only (batch i on rank i % world_size; all in one process);
+  /// an all-reduce gives every rank every batch's numbers (each non-zero on one rank only, so
+  /// exact), which are then added in batch order, as one process adds them, to the bit.
+  std::vector<double> validation_totals(
+      size_t fields, const std::function<std::vector<double>(size_t i)>& score) const;
 
   std::unique_ptr<PretrainData> data_;
 

@@ -178,35 +178,22 @@ class RtdObjective : public PretrainObjective {
     model_->eval();
     // Per batch: the MLM and RTD loss sums, masked tokens, right MLM predictions, tokens,
     // replaced tokens, right RTD predictions.
-    const auto& batches = data_->validation();
-    torch::Tensor scores = torch::zeros({static_cast<int64_t>(batches.size()), 7}, torch::kFloat64);
-    for (size_t i = 0; i < batches.size(); ++i) {
-      if (!scores_validation_batch(i)) continue;
+    const std::vector<double> t = validation_totals(7, [&](size_t i) {
       // The sampling stream is the batch's, not the rank's: every rank scores the same task.
       at::Generator gen = masking_generator(seed_ ^ kValSampleStream, i);
-      RtdScore s = score(batches[i], gen, /*sum=*/true);
-      const auto row = static_cast<int64_t>(i);
-      scores[row][0] = s.mlm.item<double>();
-      scores[row][1] = s.rtd.item<double>();
-      scores[row][2] = static_cast<double>(s.masked);
-      scores[row][3] = static_cast<double>(s.mlm_correct);
-      scores[row][4] = static_cast<double>(s.tokens);
-      scores[row][5] = static_cast<double>(s.replaced);
-      scores[row][6] = static_cast<double>(s.rtd_correct);
-    }
-    gather_validation(scores);
-    double mlm = 0.0, rtd = 0.0;
-    int64_t masked = 0, mlm_correct = 0, tokens = 0, replaced = 0, rtd_correct = 0;
-    auto a = scores.accessor<double, 2>();
-    for (int64_t i = 0; i < a.size(0); ++i) {
-      mlm += a[i][0];
-      rtd += a[i][1];
-      masked += static_cast<int64_t>(a[i][2]);
-      mlm_correct += static_cast<int64_t>(a[i][3]);
-      tokens += static_cast<int64_t>(a[i][4]);
-      replaced += static_cast<int64_t>(a[i][5]);
-      rtd_correct += static_cast<int64_t>(a[i][6]);
-    }
+      RtdScore s = score(data_->validation()[i], gen, /*sum=*/true);
+      return std::vector<double>{s.mlm.item<double>(),
+                                 s.rtd.item<double>(),
+                                 static_cast<double>(s.masked),
+                                 static_cast<double>(s.mlm_correct),
+                                 static_cast<double>(s.tokens),
+                                 static_cast<double>(s.replaced),
+                                 static_cast<double>(s.rtd_correct)};
+    });
+    const double mlm = t[0], rtd = t[1];
+    const auto masked = static_cast<int64_t>(t[2]), mlm_correct = static_cast<int64_t>(t[3]),
+               tokens = static_cast<int64_t>(t[4]), replaced = static_cast<int64_t>(t[5]),
+               rtd_correct = static_cast<int64_t>(t[6]);
     if (was_training) model_->train();
     auto ratio = [](double a, int64_t b) { return b > 0 ? a / static_cast<double>(b) : 0.0; };
     Validation v;
