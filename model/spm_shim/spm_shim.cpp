@@ -10,6 +10,7 @@
 #include <sentencepiece_trainer.h>
 
 #include <cstring>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -31,15 +32,24 @@ void set_error(char* err, int errlen, const std::string& msg) {
 
 extern "C" {
 
+// No exception may leave these C functions (it would end the process with std::terminate):
+// libsentencepiece mostly reports errors by status, but not all. A model file with a piece of
+// length zero makes its trie builder (darts_clone) throw from inside Load (found by the
+// tokenizer_sentencepiece fuzz target, issue 18), so every entry point that reads outside data
+// turns an exception into its error return.
 void* cohex_spm_load(const char* path, char* err, int errlen) {
   auto* p = new sentencepiece::SentencePieceProcessor();
-  auto status = p->Load(path);
-  if (!status.ok()) {
+  try {
+    auto status = p->Load(path);
+    if (status.ok()) return p;
     set_error(err, errlen, status.ToString());
-    delete p;
-    return nullptr;
+  } catch (const std::exception& e) {
+    set_error(err, errlen, e.what());
+  } catch (...) {
+    set_error(err, errlen, "unknown error while loading the model");
   }
-  return p;
+  delete p;
+  return nullptr;
 }
 
 void cohex_spm_free(void* handle) {
@@ -55,7 +65,11 @@ int cohex_spm_piece_size(void* handle) {
 int cohex_spm_encode(void* handle, const char* text, size_t len, int* out, int cap) {
   auto* p = static_cast<sentencepiece::SentencePieceProcessor*>(handle);
   std::vector<int> ids;
-  if (!p->Encode(std::string(text, len), &ids).ok()) return -1;
+  try {
+    if (!p->Encode(std::string(text, len), &ids).ok()) return -1;
+  } catch (...) {
+    return -1;
+  }
   for (int i = 0; i < static_cast<int>(ids.size()) && i < cap; ++i) out[i] = ids[i];
   return static_cast<int>(ids.size());
 }
@@ -83,10 +97,18 @@ int cohex_spm_train(const char* args, char* err, int errlen) {
   // back in the status.
   const int level = sentencepiece::logging::GetMinLogLevel();
   sentencepiece::logging::SetMinLogLevel(3);
-  auto status = sentencepiece::SentencePieceTrainer::Train(args);
+  std::string failure;
+  try {
+    auto status = sentencepiece::SentencePieceTrainer::Train(args);
+    if (!status.ok()) failure = status.ToString();
+  } catch (const std::exception& e) {
+    failure = e.what();
+  } catch (...) {
+    failure = "unknown error while training";
+  }
   sentencepiece::logging::SetMinLogLevel(level);
-  if (!status.ok()) {
-    set_error(err, errlen, status.ToString());
+  if (!failure.empty()) {
+    set_error(err, errlen, failure);
     return 1;
   }
   return 0;
