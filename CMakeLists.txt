@@ -38,6 +38,11 @@ add_custom_target(cohex_git_commit
 
 enable_testing()
 include(GoogleTest)
+# The test sources' own code is compiled without optimisation (issue 19): what they test is
+# the libraries, built as the build type says; a test's own code is assertions and small
+# fixtures, and -O3 more than doubled its compile time (a batch of six datagen tests: 26.9 s at -O3,
+# 11.8 s at -O0) for no measurable change in how long the tests run.
+set(COHEX_TEST_CXX_FLAGS -O0 CACHE STRING "extra compile flags of the test executables' sources")
 include(cmake/torch_sources.cmake)
 
 # cohex_library(NAME DIR DEPS...): one library per top-level folder, built from every
@@ -50,6 +55,7 @@ function(cohex_library name dir)
   if(srcs)
     add_library(${name} STATIC ${srcs})
     cohex_unity_batches(${name} ${srcs})
+    cohex_torch_pch(${name} cohex_torch_pch)
     target_include_directories(${name} PUBLIC ${CMAKE_SOURCE_DIR})
     target_link_libraries(${name} PUBLIC ${ARGN})
     target_compile_options(${name} PRIVATE -Wall -Wextra)
@@ -105,6 +111,8 @@ function(cohex_tests dir)
     add_executable(${exe} ${srcs})
     target_link_libraries(${exe} PRIVATE ${libs} cohex_testing cohex_test_main)
     cohex_unity_batches(${exe} ${srcs})
+    target_compile_options(${exe} PRIVATE ${COHEX_TEST_CXX_FLAGS})
+    cohex_torch_pch(${exe} cohex_torch_pch_tests)
     cohex_test_zygote(${exe})
     target_compile_definitions(${exe} PRIVATE COHEX_BINARY="$<TARGET_FILE:cohex>"
                                COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -131,11 +139,11 @@ target_compile_definitions(cohex_core PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURCE_D
 add_library(cohex_spm SHARED model/spm_shim/spm_shim.cpp)
 target_link_libraries(cohex_spm PRIVATE PkgConfig::SENTENCEPIECE sentencepiece_train)
 set_target_properties(cohex_spm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 # On the one source that needs it (a source with its own definitions is compiled outside the
-# unity batches).
+# unity batches); set before cohex_library, which batches by it.
 set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIONS
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
+cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 add_dependencies(cohex_model cohex_spm)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model cohex_datagen)
@@ -154,6 +162,7 @@ target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train coh
                       cohex_model CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 cohex_unity_batches(cohex ${cli_srcs})
+cohex_torch_pch(cohex cohex_torch_pch)
 
 # Test helpers (finding ../shared, running the CLI).
 add_library(cohex_testing STATIC tests/testing.cpp)

@@ -51,12 +51,18 @@ set(COHEX_PLAIN_BATCH 6 CACHE STRING "other sources per unity batch")
 function(cohex_unity_batches target)
   set(torch_n 0)
   set(plain_n 0)
+  set(plain_units)
   foreach(src ${ARGN})
     get_source_file_property(skip ${src} SKIP_UNITY_BUILD_INCLUSION)
-    if(skip)
+    get_source_file_property(defs ${src} COMPILE_DEFINITIONS)
+    _cohex_file_needs_torch(${src} needs)
+    if(skip OR defs)
+      # Compiled on its own (CMake keeps a source with its own definitions out of unity files).
+      if(NOT needs)
+        list(APPEND plain_units ${src})
+      endif()
       continue()
     endif()
-    _cohex_file_needs_torch(${src} needs)
     if(needs)
       math(EXPR batch "${torch_n} / ${COHEX_TORCH_BATCH}")
       math(EXPR torch_n "${torch_n} + 1")
@@ -65,7 +71,81 @@ function(cohex_unity_batches target)
       math(EXPR batch "${plain_n} / ${COHEX_PLAIN_BATCH}")
       math(EXPR plain_n "${plain_n} + 1")
       set_source_files_properties(${src} PROPERTIES UNITY_GROUP "plain_${batch}")
+      # The unity file CMake will generate for this group (its name is CMake's own scheme).
+      list(APPEND plain_units
+           ${CMAKE_CURRENT_BINARY_DIR}/CMakeFiles/${target}.dir/Unity/unity_plain_${batch}_cxx.cxx)
     endif()
   endforeach()
-  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP)
+  list(REMOVE_DUPLICATES plain_units)
+  set_target_properties(${target} PROPERTIES UNITY_BUILD ON UNITY_BUILD_MODE GROUP
+                                             COHEX_PLAIN_UNITS "${plain_units}"
+                                             COHEX_HAS_TORCH_SOURCES ${torch_n})
+endfunction()
+
+# The precompiled torch header (issue 19), with clang only. Clang's PCH of <torch/torch.h>, built
+# with -fpch-instantiate-templates (CMake adds it), halves a LibTorch translation unit: a batch of
+# four model sources took 19.1 s without it and 10.1 s with it; building the PCH takes ~11 s, once
+# per optimisation level. GCC's .gch of the same header is 620 MB and costs as much to load as
+# parsing the header (what the build used before the unity batches), so with GCC there is none.
+# Sources without LibTorch never take it: clang still spends ~4 s loading it into a batch that
+# does not need it (datagen's: 10.9 s without, 15.0 s with). The fuzz build (COHEX_FUZZ) keeps
+# none, so that its instrumented objects are built as they always were.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang" AND NOT COHEX_FUZZ)
+  set(_cohex_pch_default ON)
+else()
+  set(_cohex_pch_default OFF)
+endif()
+option(COHEX_TORCH_PCH "precompile <torch/torch.h> (clang only)" ${_cohex_pch_default})
+if(COHEX_TORCH_PCH AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "COHEX_TORCH_PCH needs clang (GCC's torch PCH is slower than none)")
+endif()
+
+# One PCH per set of flags that changes predefined macros (clang refuses a PCH built with
+# __OPTIMIZE__ in a translation unit without it): cohex_torch_pch for the libraries and the
+# binary (the build type's flags), cohex_torch_pch_tests for the test sources
+# (COHEX_TEST_CXX_FLAGS). Each owner is an object library with LibTorch's include folders and
+# definitions and nothing else, so that every target that reuses it only adds definitions,
+# which clang accepts.
+function(_cohex_torch_pch_owner name)
+  add_library(${name} OBJECT ${CMAKE_SOURCE_DIR}/cmake/pch_anchor.cpp)
+  target_link_libraries(${name} PRIVATE ${TORCH_LIBRARIES})
+  target_compile_options(${name} PRIVATE ${ARGN})
+  target_precompile_headers(${name} PRIVATE <torch/torch.h>)
+endfunction()
+if(COHEX_TORCH_PCH)
+  _cohex_torch_pch_owner(cohex_torch_pch)
+  _cohex_torch_pch_owner(cohex_torch_pch_tests ${COHEX_TEST_CXX_FLAGS})
+endif()
+
+# cohex_torch_pch(TARGET OWNER): TARGET's LibTorch sources use OWNER's precompiled header; its
+# other sources (as cohex_unity_batches grouped them, or listed after OWNER) do not. Nothing
+# without COHEX_TORCH_PCH.
+function(cohex_torch_pch target owner)
+  if(NOT COHEX_TORCH_PCH)
+    return()
+  endif()
+  get_target_property(plain ${target} COHEX_PLAIN_UNITS)
+  if(NOT plain)
+    set(plain)
+  endif()
+  set(any_torch OFF)
+  get_target_property(torch_n ${target} COHEX_HAS_TORCH_SOURCES)
+  if(torch_n)
+    set(any_torch ON)
+  endif()
+  foreach(src ${ARGN})
+    _cohex_file_needs_torch(${src} needs)
+    if(needs)
+      set(any_torch ON)
+    else()
+      list(APPEND plain ${src})
+    endif()
+  endforeach()
+  if(NOT any_torch)
+    return()
+  endif()
+  target_precompile_headers(${target} REUSE_FROM ${owner})
+  if(plain)
+    set_source_files_properties(${plain} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
+  endif()
 endfunction()

@@ -38,7 +38,7 @@ std::vector<PredictionRow> predict_rows(const std::filesystem::path& model_dir,
     for (size_t k = 0; k < p.probs.size(); ++k) {
       probs[static_cast<int>(coherence_of_output[k])] += p.probs[k];
     }
-    rows.push_back({*p.coherence, probs});
+    rows.push_back({*p.coherence, probs, std::nullopt});
   }
   return rows;
 }

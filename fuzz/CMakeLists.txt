@@ -77,7 +77,9 @@ else()
     add_dependencies(fuzz_replay cohex_test_run)
   endif()
   target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-  target_compile_options(fuzz_replay PRIVATE -Wall -Wextra)
+  target_compile_options(fuzz_replay PRIVATE -Wall -Wextra ${COHEX_TEST_CXX_FLAGS})
+  cohex_torch_pch(fuzz_replay cohex_torch_pch_tests ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp
+                  ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp ${fuzz_srcs})
   foreach(name ${fuzz_targets})
     add_test(NAME fuzz_replay.${name}
              COMMAND ${replay_runner} $<TARGET_FILE:fuzz_replay> ${name}

@@ -24,7 +24,16 @@ struct StripMulti {
   uint32_t kept[3];  // 0-terminated when shorter
 };
 
+// The generated tables initialise each entry's array member flat ({cp, a, b, c}), which C++
+// allows; clang's -Wmissing-braces would flag every entry.
+#if defined(__clang__)
+#pragma clang diagnostic push
+#pragma clang diagnostic ignored "-Wmissing-braces"
+#endif
 #include "model/unicode_data.inc"
+#if defined(__clang__)
+#pragma clang diagnostic pop
+#endif
 
 constexpr uint32_t kClassBits = 5;
 

@@ -9,12 +9,14 @@ cd "$(dirname "$0")/.."
 
 # chromium: the explain integration test screenshots explanation.html headlessly.
 # libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training, issue 17).
+# clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and
+# its precompiled header pays off; README, Building); also scripts/fuzz.sh's.
 # python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
 # LibTorch 1.13), checked against the golden fixture by a golden test.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
           libgloo-dev
-          ninja-build)
+          ninja-build clang-14)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -36,11 +38,16 @@ fi
 
 build=${COHEX_BUILD_DIR:-build}
 jobs=$(nproc)
-# Ninja for a new build folder (its log, .ninja_log, gives per-target times); a folder
-# configured earlier keeps its generator, since CMake cannot switch one in place.
+# A new build folder gets Ninja (its log, .ninja_log, gives per-target times) and clang with
+# the precompiled torch header (README, Building: a clean build in about half GCC's time);
+# CXX=g++ scripts/bootstrap.sh keeps GCC. A folder configured earlier keeps its generator and
+# compiler, since CMake cannot switch either in place.
 generator=(-G Ninja)
+compiler=()
 if [[ -f $build/CMakeCache.txt ]]; then
   generator=()
+elif [[ -z ${CXX:-} ]] && command -v clang++-14 >/dev/null; then
+  compiler=(-DCMAKE_CXX_COMPILER=clang++-14)
 fi
-cmake -S . -B "$build" "${generator[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B "$build" "${generator[@]}" "${compiler[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$build" -j "$jobs"

@@ -82,7 +82,7 @@ std::vector<Example> examples() {
                << name << " is not byte-identical to the authors' file";
          }
        }},
-      {"scripts/bootstrap.sh && ctest --test-dir build --output-on-failure",
+      {"scripts/bootstrap.sh && ctest --test-dir build -j \"$(nproc)\" --output-on-failure",
        {},
        "not run: it is the command that runs this test",
        false,

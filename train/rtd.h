@@ -71,6 +71,10 @@ class RtdModelImpl : public torch::nn::Module {
   /// E_Δ, [vocab_size, embedding_size] (the parameter itself).
   torch::Tensor delta() const;
 
+  // Module's archive overloads stay callable beside the folder ones below.
+  using torch::nn::Module::load;
+  using torch::nn::Module::save;
+
   /// Writes the RTD folder (see the top of this file) atomically.
   void save(const model::Tokenizer& tokenizer, const std::filesystem::path& dir);
 
