@@ -40,8 +40,8 @@ enable_testing()
 include(GoogleTest)
 # The test sources' own code is compiled without optimisation (issue 19): what they test is
 # the libraries, built as the build type says; a test's own code is assertions and small
-# fixtures, and -O3 more than doubled its compile time (a batch of six datagen tests: 26.9 s at -O3,
-# 11.8 s at -O0) for no measurable change in how long the tests run.
+# fixtures, and -O3 more than doubled its compile time (a batch of six datagen tests: 26.9 s
+# at -O3, 11.8 s at -O0). The time a test takes is spent in the libraries (README, Building).
 set(COHEX_TEST_CXX_FLAGS -O0 CACHE STRING "extra compile flags of the test executables' sources")
 include(cmake/torch_sources.cmake)
 
