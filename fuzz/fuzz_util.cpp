@@ -20,7 +20,8 @@ std::string bytes_of(const uint8_t* data, size_t size) {
 
 namespace {
 
-// Removed when the process ends normally (libFuzzer's -runs, fuzz_replay).
+// Removed when the process ends normally (libFuzzer's -runs); fuzz_replay removes it itself
+// (remove_scratch), since through the test server it ends with _exit.
 struct Scratch {
   fs::path dir = fs::temp_directory_path() / ("cohex-fuzz-" + std::to_string(::getpid()));
   Scratch() { fs::create_directories(dir); }
@@ -41,6 +42,11 @@ void write(const fs::path& path, std::string_view bytes) {
 const fs::path& scratch() {
   static const Scratch scratch;
   return scratch.dir;
+}
+
+void remove_scratch() {
+  std::error_code ec;
+  fs::remove_all(scratch(), ec);
 }
 
 fs::path write_input(const std::string& name, const uint8_t* data, size_t size) {

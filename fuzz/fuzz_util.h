@@ -29,6 +29,10 @@ std::string bytes_of(const uint8_t* data, size_t size);
 /// This process's scratch folder (under TMPDIR, removed at exit), where inputs become files.
 const std::filesystem::path& scratch();
 
+/// Removes the scratch folder now (fuzz_replay, whose run in a fork of the test server ends with
+/// _exit, so that no destructor would).
+void remove_scratch();
+
 /// Writes the input to scratch() / name (replacing the previous input's) and returns the path.
 std::filesystem::path write_input(const std::string& name, const uint8_t* data, size_t size);
 

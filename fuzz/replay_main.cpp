@@ -99,6 +99,7 @@ int replay_main(int argc, char** argv) {
       }
     }
   }
+  cohex::fuzz::remove_scratch();
   const cohex::fuzz::Tally& t = cohex::fuzz::tally();
   std::printf("fuzz_replay %s: %d inputs, %d failed (reads: %ld returned, %ld refused)\n",
               target->name, inputs, failed, t.read, t.refused);

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
+#include <system_error>
+#include <vector>
 
 #include "core/paths.h"
 #include "tests/command.h"
@@ -46,9 +48,48 @@ fs::path coexp_dir() {
   return *dir;
 }
 
+namespace {
+
+// The folders make_temp_dir made in this process. Before, nothing removed them: every ctest run
+// left ~500 folders in /tmp (2062 of them, 3.6 GB, on one machine after a few days).
+std::vector<fs::path>& made_dirs() {
+  static std::vector<fs::path> dirs;
+  return dirs;
+}
+
+// Removes them when the process's tests are done: a GoogleTest environment's TearDown runs at the
+// end of RUN_ALL_TESTS, so also in a fork of the test server (tests/test_zygote.h), which ends with
+// _exit and runs no atexit handler. Kept when a test failed (to look at) or with
+// COHEX_KEEP_TEST_DIRS set.
+class TempDirCleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    if (std::getenv("COHEX_KEEP_TEST_DIRS") != nullptr) return;
+    if (::testing::UnitTest::GetInstance()->failed_test_count() > 0) return;
+    for (const fs::path& dir : made_dirs()) {
+      std::error_code ec;
+      if (fs::remove_all(dir, ec) != static_cast<std::uintmax_t>(-1) && !ec) continue;
+      // A test that took write permission away from a folder (checkpoint errors do): give it
+      // back everywhere below, then remove again.
+      for (auto it = fs::recursive_directory_iterator(dir, ec);
+           !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        fs::permissions(it->path(), fs::perms::owner_all, fs::perm_options::add, ec);
+      }
+      fs::remove_all(dir, ec);
+    }
+    made_dirs().clear();
+  }
+};
+
+[[maybe_unused]] const bool kCleanupRegistered =
+    (::testing::AddGlobalTestEnvironment(new TempDirCleanup), true);
+
+}  // namespace
+
 fs::path make_temp_dir(const std::string& prefix) {
   std::string templ = (fs::temp_directory_path() / ("cohex-" + prefix + "-XXXXXX")).string();
   if (!::mkdtemp(templ.data())) throw std::runtime_error("mkdtemp failed");
+  made_dirs().push_back(templ);
   return templ;
 }
 

@@ -18,7 +18,8 @@ std::filesystem::path coexp_dir();
 /// The source tree (for configs/).
 std::filesystem::path source_dir();
 
-/// A fresh empty folder under the system temp dir, removed at process exit.
+/// A fresh empty folder under the system temp dir, removed with everything in it when the
+/// process's tests end, unless one failed or COHEX_KEEP_TEST_DIRS is set.
 std::filesystem::path make_temp_dir(const std::string& prefix);
 
 /// Result of running the cohex binary.
