@@ -3,8 +3,10 @@
 grouped by task type (validation holds 11 RoboFail pairs, 10 of whose records are also in
 train.csv, so it measures memory, not reading). For each fold F writes
   train-minus-F.tsv  train.csv without F's RoboFail pairs (its counterfactual pairs stay), and
-  fold-F.tsv         F's RoboFail pairs.
-Usage: make_folds.py COEXP_PREPROCESSED_DIR OUT_DIR"""
+  fold-F.tsv         F's RoboFail pairs, and, with ROBOFAIL_COPIES K > 1,
+  train-minus-F-rfK.tsv  train-minus-F.tsv with each RoboFail pair K times in its place (round 7:
+                     does weighting the free-text pairs up in fine-tuning help on unseen tasks?).
+Usage: make_folds.py COEXP_PREPROCESSED_DIR OUT_DIR [ROBOFAIL_COPIES]"""
 import csv
 import os
 import sys
@@ -18,6 +20,7 @@ FOLDS = {
 
 def main():
     src, out = sys.argv[1], sys.argv[2]
+    copies = int(sys.argv[3]) if len(sys.argv) > 3 else 1
     os.makedirs(out, exist_ok=True)
     csv.field_size_limit(10**8)
     with open(os.path.join(src, "train.csv"), newline="") as f:
@@ -26,8 +29,12 @@ def main():
     for name, types in FOLDS.items():
         def held(r):
             return "autogen" not in r["task_id"] and r["task_type"] in types
-        for fname, keep in (("train-minus-%s.tsv" % name, lambda r: not held(r)),
-                            ("fold-%s.tsv" % name, held)):
+        files = [("train-minus-%s.tsv" % name, lambda r: not held(r), 1),
+                 ("fold-%s.tsv" % name, held, 1)]
+        if copies > 1:
+            files.append(("train-minus-%s-rf%d.tsv" % (name, copies), lambda r: not held(r),
+                          copies))
+        for fname, keep, k in files:
             tmp = os.path.join(out, fname + ".tmp")
             with open(tmp, "w", newline="") as f:
                 w = csv.DictWriter(f, fieldnames=fields, delimiter="\t", lineterminator="\n")
@@ -35,8 +42,9 @@ def main():
                 n = 0
                 for r in rows:
                     if keep(r):
-                        w.writerow(r)
-                        n += 1
+                        for _ in range(k if "autogen" not in r["task_id"] else 1):
+                            w.writerow(r)
+                            n += 1
             os.replace(tmp, os.path.join(out, fname))
             print(fname, n)
 

@@ -8,19 +8,32 @@
 # folds run side by side:
 #   sh experiments/offline/folds/run_folds.sh
 set -eu
+#
+# Round 7 (RF_COPIES=3): the same, with each remaining RoboFail pair three times in the
+# fine-tuning data. COHERENCE names the coherence checkpoint (round 2's, which the offline
+# recipe's coherence stage reproduces bit for bit: runs/recipe/coherence/best).
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 R=$E/runs/folds
 EPOCHS=${EPOCHS:-20}
-[ -f "$E/runs/r2-h128/coherence-scratch/best/config.json" ] || {
-  echo "run experiments/offline/run_selection_r2.sh first" >&2; exit 2; }
-python3 "$E/folds/make_folds.py" "${COHEX_COEXP_DIR:-../shared/coexp}/preprocessed" "$R/data"
+RF_COPIES=${RF_COPIES:-1}
+COHERENCE=${COHERENCE:-$E/runs/r2-h128/coherence-scratch/best}
+[ -f "$COHERENCE/config.json" ] || {
+  echo "run experiments/offline/run_selection_r2.sh first (or set COHERENCE)" >&2; exit 2; }
+python3 "$E/folds/make_folds.py" "${COHEX_COEXP_DIR:-../shared/coexp}/preprocessed" "$R/data" \
+  "$RF_COPIES"
+tag=ft$EPOCHS
+data_suffix=""
+if [ "$RF_COPIES" -gt 1 ]; then
+  tag=ft$EPOCHS-rf$RF_COPIES
+  data_suffix=-rf$RF_COPIES
+fi
 for fold in a b c; do
   (
-    out="$R/ft$EPOCHS-minus-$fold"
+    out="$R/$tag-minus-$fold"
     [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
-      --resume --set "model.init=$E/runs/r2-h128/coherence-scratch/best" \
-      --set "data.train=$R/data/train-minus-$fold.tsv" --set "train.epochs=$EPOCHS" \
+      --resume --set "model.init=$COHERENCE" \
+      --set "data.train=$R/data/train-minus-$fold$data_suffix.tsv" --set "train.epochs=$EPOCHS" \
       --set "train.seed=0" --set "output_dir=$out"
     [ -f "$out/fold-model/report.json" ] || "$COHEX" -q eval --data "$R/data/fold-$fold.tsv" \
       --model "$out/best" --max-length 256 --name "minus-$fold" --out "$out/fold-model" \

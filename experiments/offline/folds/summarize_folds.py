@@ -2,7 +2,8 @@
 """Round 6's selection table (run_folds.sh): per fold and pooled over the 138 held-out RoboFail
 pairs, macro-F1 and accuracy of the fold's model alone, with the rule checker's templates first
 (--rules-first) and with its free-text reader too (--rules-first --rules-free-text), and how
-many pairs the checker labelled. Usage: summarize_folds.py [RUNS_DIR]"""
+many pairs the checker labelled. Usage: summarize_folds.py [RUNS_DIR [TAG]] (TAG: the runs'
+prefix, ft20 for round 6, ft20-rf3 for round 7)"""
 import csv
 import json
 import os
@@ -23,6 +24,7 @@ def macro_f1(gold, pred):
 
 def main():
     runs = sys.argv[1] if len(sys.argv) > 1 else "experiments/offline/runs/folds"
+    tag = sys.argv[2] if len(sys.argv) > 2 else "ft20"
     csv.field_size_limit(10**8)
     pooled = {m: ([], [], 0) for m in ("model", "rules", "free-text")}
     print("| fold | pairs | model | templates first | free text first | read (templates / free text) |")
@@ -33,7 +35,7 @@ def main():
         cells, reads = [], []
         for mode, sub in (("model", "fold-model"), ("rules", "fold-rules"),
                           ("free-text", "fold-free-text")):
-            path = os.path.join(runs, "ft20-minus-%s" % fold, sub, "predictions.jsonl")
+            path = os.path.join(runs, "%s-minus-%s" % (tag, fold), sub, "predictions.jsonl")
             with open(path) as f:
                 rows = [json.loads(line) for line in f if line.strip()]
             pred = [r["label"] for r in rows]
