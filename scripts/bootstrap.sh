@@ -9,24 +9,37 @@ cd "$(dirname "$0")/.."
 
 # chromium: the explain integration test screenshots explanation.html headlessly.
 # libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training, issue 17).
-# clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and
-# its precompiled header pays off; README, Building); also scripts/fuzz.sh's.
 # python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
 # LibTorch 1.13), checked against the golden fixture by a golden test.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
           libgloo-dev
-          ninja-build clang-14)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if ((${#missing[@]})); then
-  echo "bootstrap: installing ${missing[*]}" >&2
-  sudo=""
-  [[ $(id -u) -eq 0 ]] || sudo="sudo"
+          ninja-build)
+# clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
+# precompiled header pays off; README, Building); also scripts/fuzz.sh's. Optional: where it
+# cannot be installed, the build uses GCC.
+optional=(clang-14)
+missing_of() {
+  local p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || echo "$p"
+  done
+}
+mapfile -t missing < <(missing_of "${packages[@]}")
+mapfile -t missing_optional < <(missing_of "${optional[@]}")
+sudo=""
+[[ $(id -u) -eq 0 ]] || sudo="sudo"
+if ((${#missing[@]} + ${#missing_optional[@]})); then
+  echo "bootstrap: installing ${missing[*]} ${missing_optional[*]}" >&2
   $sudo apt-get update -qq
+fi
+if ((${#missing[@]})); then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+if ((${#missing_optional[@]})); then
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends \
+    "${missing_optional[@]}" ||
+    echo "bootstrap: warning: could not install ${missing_optional[*]}; building with GCC" >&2
 fi
 
 # Debian's LibTorch calls whatever libblas.so.3 points to; the reference BLAS is ~20x slower.
