@@ -343,6 +343,8 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   eo.command = options.command;
   eo.force = true;
   eo.config_path = config.source;
+  // Like the stages above, a line before the longest part (it reuses finished seeds itself).
+  status("recipe: finetune+eval ({} seed(s))\n", ec.seeds.size());
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary = run_experiment(ec, eo);
   timings["finetune+eval"] =

@@ -96,6 +96,8 @@ TEST_F(RecipeTest, RunsEveryStageThenSkipsThemAndResumesARemovedOne) {
       read_file(out / "finetune/runs/offline-recipe-rules/seed-0/eval/predictions.jsonl");
   EXPECT_NE(hybrid_predictions.find("\"fallback_label\""), std::string::npos);
   EXPECT_NE(first.output.find("Table I"), std::string::npos) << first.output;
+  EXPECT_NE(first.output.find("recipe: finetune+eval (1 seed(s))"), std::string::npos)
+      << first.output;
   const std::string encoder = read_file(out / "pretrain/final/model.safetensors");
 
   auto second = run_recipe();
