@@ -197,8 +197,12 @@ find_package(ZLIB REQUIRED)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
 cohex_tests(tests cohex_pipeline)
-add_dependencies(tests_integration_tests cohex_zygote_probe cohex_test_run fuzz_replay)
+add_dependencies(tests_integration_tests cohex_zygote_probe cohex_test_run)
 add_subdirectory(fuzz)
+# TempDirs.FuzzReplayLeavesNoScratchFolder runs it; the fuzz build (COHEX_FUZZ) has none.
+if(TARGET fuzz_replay)
+  add_dependencies(tests_integration_tests fuzz_replay)
+endif()
 
 # Install (issue 19): `cmake --install build --prefix DIR` puts the binary in DIR/bin, the
 # SentencePiece shim it dlopens in DIR/lib/cohex (model/sentencepiece.cpp looks there) and the
