@@ -78,8 +78,11 @@ else()
   endif()
   target_include_directories(fuzz_replay PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
   target_compile_options(fuzz_replay PRIVATE -Wall -Wextra ${COHEX_TEST_CXX_FLAGS})
-  cohex_torch_pch(fuzz_replay cohex_torch_pch_tests ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp
-                  ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp ${fuzz_srcs})
+  # The targets, each with its own definition, compile on their own; the batches sort out which
+  # sources take the precompiled torch header.
+  cohex_unity_batches(fuzz_replay ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp
+                      ${CMAKE_CURRENT_SOURCE_DIR}/seed_writer.cpp ${fuzz_srcs})
+  cohex_torch_pch(fuzz_replay cohex_torch_pch_tests)
   foreach(name ${fuzz_targets})
     add_test(NAME fuzz_replay.${name}
              COMMAND ${replay_runner} $<TARGET_FILE:fuzz_replay> ${name}

@@ -68,7 +68,8 @@ class TempDirCleanup : public ::testing::Environment {
     if (::testing::UnitTest::GetInstance()->failed_test_count() > 0) return;
     for (const fs::path& dir : made_dirs()) {
       std::error_code ec;
-      if (fs::remove_all(dir, ec) != static_cast<std::uintmax_t>(-1) && !ec) continue;
+      fs::remove_all(dir, ec);
+      if (!ec) continue;
       // A test that took write permission away from a folder (checkpoint errors do): give it
       // back everywhere below, then remove again.
       for (auto it = fs::recursive_directory_iterator(dir, ec);

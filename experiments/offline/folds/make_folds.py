@@ -26,9 +26,12 @@ def main():
     with open(os.path.join(src, "train.csv"), newline="") as f:
         reader = csv.DictReader(f, delimiter="\t")
         fields, rows = reader.fieldnames, list(reader)
+    def robofail(r):
+        return "autogen" not in r["task_id"]
+
     for name, types in FOLDS.items():
         def held(r):
-            return "autogen" not in r["task_id"] and r["task_type"] in types
+            return robofail(r) and r["task_type"] in types
         files = [("train-minus-%s.tsv" % name, lambda r: not held(r), 1),
                  ("fold-%s.tsv" % name, held, 1)]
         if copies > 1:
@@ -42,7 +45,7 @@ def main():
                 n = 0
                 for r in rows:
                     if keep(r):
-                        for _ in range(k if "autogen" not in r["task_id"] else 1):
+                        for _ in range(k if robofail(r) else 1):
                             w.writerow(r)
                             n += 1
             os.replace(tmp, os.path.join(out, fname))

@@ -7,11 +7,11 @@
 # RoboFail pairs and scored on them with and without the checker. One seed, one thread each;
 # folds run side by side:
 #   sh experiments/offline/folds/run_folds.sh
-set -eu
 #
 # Round 7 (RF_COPIES=3): the same, with each remaining RoboFail pair three times in the
 # fine-tuning data. COHERENCE names the coherence checkpoint (round 2's, which the offline
 # recipe's coherence stage reproduces bit for bit: runs/recipe/coherence/best).
+set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 R=$E/runs/folds
