@@ -12,6 +12,7 @@
 #include "core/progress.h"
 #include "datagen/dataset.h"
 #include "datagen/generator.h"
+#include "datagen/plain_space.h"
 #include "datagen/scale.h"
 
 namespace cohex::datagen {
@@ -61,6 +62,20 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     }
   }
   config.allow_fewer = options.allow_fewer;
+  if (!seeds && !options.allow_fewer) {
+    // Issue 26: a count beyond every plan pair the config has is refused before any draw (the
+    // draws would end only after a long run of duplicates). Seed plans are not enumerated.
+    const PlainSpace space = plain_space(config, library);
+    const std::string shortfall = plain_shortfall(space, config.count);
+    if (!shortfall.empty()) {
+      throw UserError(fmt::format(
+          "{}: cannot make {} distinct triplets with its family balance ({}); at most {} fit: "
+          "ask for at most that (cohex data stats {} shows the space per task and family), or "
+          "use a config with \"scale\" for more (e.g. configs/datagen/paper-cf-scale.json: "
+          "10^5)",
+          options.config, config.count, shortfall, space.max_count, options.config));
+    }
+  }
   GenerationReport report;
   Progress progress("datagen", config.count);
   auto records = generate(config, library, seeds ? &*seeds : nullptr, &report,

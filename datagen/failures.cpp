@@ -68,7 +68,8 @@ std::set<std::string> plan_objects(const Episode& base) {
 }
 
 // Up to `n` objects of `types` for an edit: resting scene objects the plan does not use, or
-// types the scene lacks (created by the edit), shuffled by `rng`.
+// types the scene lacks (created by the edit), shuffled by `rng` (all of them, in type order,
+// when rng is null: enumerate_all_injections).
 std::vector<std::string> prop_objects(const Scene& scene,
                                       const Episode& base,
                                       const std::vector<std::string>& types,
@@ -90,6 +91,7 @@ std::vector<std::string> prop_objects(const Scene& scene,
     }
     out.push_back(id);
   }
+  if (!rng) return out;
   rng->shuffle(&out);
   if (out.size() > n) out.resize(n);
   return out;
@@ -139,6 +141,9 @@ std::vector<int> establishers(const Episode& base, int s) {
 
 }  // namespace
 
+// With `rng`, each random choice (which establisher a missing_c claim names, which later step
+// fails, which blockers and occupants, left or right) is drawn; without (enumerate_all_injections),
+// every alternative is taken, so that the result holds every injection some rng state gives.
 std::vector<Injection> enumerate_injections(const Scene& scene,
                                             const std::vector<Action>& plan,
                                             const std::vector<Proposition>& goal,
@@ -147,6 +152,17 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
                                             const InjectionOptions& opt,
                                             Rng* rng,
                                             int only_attempt) {
+  // The steps after s of which one fails later: one drawn, or all of them.
+  auto later_steps = [&](int s, int n) {
+    std::vector<int> out;
+    if (rng) {
+      out.push_back(s + 1 + static_cast<int>(rng->index(static_cast<size_t>(n - s - 1))));
+    } else {
+      for (int f = s + 1; f < n; ++f) out.push_back(f);
+    }
+    return out;
+  };
+  const size_t props = rng ? static_cast<size_t>(opt.max_props_per_step) : SIZE_MAX;
   std::vector<Injection> out;
   Episode base = run_episode(scene, plan, goal);
   if (!base.goal_reached()) return out;
@@ -234,17 +250,20 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
           ds.erase(std::remove_if(ds.begin(), ds.end(), [&](int d) { return !may_miss(plan[d]); }),
                    ds.end());
           if (ds.empty()) continue;
-          int d = ds[rng->index(ds.size())];
-          Proposition claim = claim_actions(Pred::kMissingBefore, {R(d), R(s)});
-          std::vector<Action> written = {plan[d], plan[s]};
-          // The step really failed, for another reason: its execution failed...
-          if (effect_fact(R(s))) {
-            keep_if_fails_at(make("failed", plan, suppress_at(s)), s, claim, written);
-          }
-          // ...or a later step failed (the explained step itself went well).
-          if (s + 1 < n) {
-            int f = s + 1 + static_cast<int>(rng->index(static_cast<size_t>(n - s - 1)));
-            keep_if_fails_at(make("failed later", plan, suppress_at(f)), s, claim, written);
+          if (rng) ds = {ds[rng->index(ds.size())]};
+          for (int d : ds) {
+            Proposition claim = claim_actions(Pred::kMissingBefore, {R(d), R(s)});
+            std::vector<Action> written = {plan[d], plan[s]};
+            // The step really failed, for another reason: its execution failed...
+            if (effect_fact(R(s))) {
+              keep_if_fails_at(make("failed", plan, suppress_at(s)), s, claim, written);
+            }
+            // ...or a later step failed (the explained step itself went well).
+            if (s + 1 < n) {
+              for (int f : later_steps(s, n)) {
+                keep_if_fails_at(make("failed later", plan, suppress_at(f)), s, claim, written);
+              }
+            }
           }
         }
       }
@@ -274,8 +293,7 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
         if (a.kind == ActionKind::kPickUp && !x->type->carrier) {
           const std::string t = a.object;
           if (!contradicting) {
-            for (const auto& b : prop_objects(before, base, opt.blocker_types, t,
-                                              static_cast<size_t>(opt.max_props_per_step), rng)) {
+            for (const auto& b : prop_objects(before, base, opt.blocker_types, t, props, rng)) {
               Fault f;
               f.step = s;
               f.edits = {{b, Relation::kOnTop, t}};
@@ -286,9 +304,11 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
               keep_if_fails_at(make("grasp failed", plan, suppress_at(s)), s,
                                claim1(Pred::kBlocking, {x->parent, t}), {});
             }
-            for (const auto& b : prop_objects(before, base, opt.blocker_types, t, 1, rng)) {
+            for (const auto& b :
+                 prop_objects(before, base, opt.blocker_types, t, rng ? 1 : SIZE_MAX, rng)) {
               Fault f = suppress_at(s);
-              f.edits = {{b, rng->chance(0.5) ? Relation::kLeftOf : Relation::kRightOf, t}};
+              // Left or right gives the same claim and text; without rng, left stands for both.
+              f.edits = {{b, !rng || rng->chance(0.5) ? Relation::kLeftOf : Relation::kRightOf, t}};
               keep_if_fails_at(make("grasp failed", plan, f), s, claim1(Pred::kBlocking, {b, t}),
                                {});
             }
@@ -297,7 +317,7 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
         if (is_put(a.kind)) {
           const Object* r = before.find(a.target);
           if (!r || r->type->capacity != 1) continue;
-          size_t want = contradicting ? 1 : static_cast<size_t>(opt.max_props_per_step);
+          size_t want = !rng ? SIZE_MAX : contradicting ? 1 : props;
           for (const auto& o :
                prop_objects(before, base, opt.occupant_types, a.object, want, rng)) {
             Fault f;
@@ -323,13 +343,23 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
         if (!contradicting) {
           keep_if_fails_at(make("failed", plan, suppress_at(s)), s, claim, {plan[s]});
         } else if (s + 1 < n) {
-          int f = s + 1 + static_cast<int>(rng->index(static_cast<size_t>(n - s - 1)));
-          keep_if_fails_at(make("failed later", plan, suppress_at(f)), s, claim, {plan[s]});
+          for (int f : later_steps(s, n)) {
+            keep_if_fails_at(make("failed later", plan, suppress_at(f)), s, claim, {plan[s]});
+          }
         }
       }
       break;
   }
   return out;
+}
+
+std::vector<Injection> enumerate_all_injections(const Scene& scene,
+                                                const std::vector<Action>& plan,
+                                                const std::vector<Proposition>& goal,
+                                                Family family,
+                                                bool contradicting,
+                                                const InjectionOptions& options) {
+  return enumerate_injections(scene, plan, goal, family, contradicting, options, nullptr);
 }
 
 }  // namespace cohex::datagen

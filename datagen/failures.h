@@ -72,7 +72,8 @@ struct InjectionOptions {
 
 /// Every injection of `family` (and variant) that the plan admits in `scene`, each simulated
 /// and kept only when its run fails where recorded. `plan` must run without failure from
-/// `scene` and reach `goal` (else the result is empty). Deterministic given `rng`'s state.
+/// `scene` and reach `goal` (else the result is empty). Deterministic given `rng`'s state; a
+/// null `rng` takes every random choice every way (enumerate_all_injections).
 /// With `only_attempt` >= 0 only the candidate whose Injection::attempt it is gets simulated
 /// (the random draws stay those of a full enumeration): the result is that injection or
 /// nothing, at the cost of two runs instead of one per candidate.
@@ -84,6 +85,16 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
                                             const InjectionOptions& options,
                                             Rng* rng,
                                             int only_attempt = -1);
+
+/// Every injection that enumerate_injections gives for some state of its rng: each random choice
+/// (a missing_c claim's establisher, the step that fails later, blockers, occupants) taken every
+/// way. What the plain generator can make is bounded by it (plain_space.h).
+std::vector<Injection> enumerate_all_injections(const Scene& scene,
+                                                const std::vector<Action>& plan,
+                                                const std::vector<Proposition>& goal,
+                                                Family family,
+                                                bool contradicting,
+                                                const InjectionOptions& options);
 
 /// The number of phrasings explain() knows for a family (lead-ins × cause clauses).
 int phrasing_count(Family family);

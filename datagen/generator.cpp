@@ -217,19 +217,25 @@ Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rn
 // The authors' scenes show appliances in states their plans never set ("fridge (open)",
 // "microwave (closed and turned on)"): each fixed openable or toggleable object that no step of
 // `plan` names is, with probability `share`, opened or switched on.
-void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
-  if (share <= 0) return;
+std::vector<std::string> background_appliances(const Scene& scene,
+                                               const std::vector<Action>& plan) {
   std::set<std::string> touched;
   for (const Action& a : plan) {
-    for (const auto& id : action_objects(resolve_action(*scene, a))) touched.insert(id);
+    for (const auto& id : action_objects(resolve_action(scene, a))) touched.insert(id);
   }
   std::vector<std::string> ids;
-  for (const Object& o : scene->objects()) {
+  for (const Object& o : scene.objects()) {
     if (o.type && o.type->fixed() && !touched.count(o.id) &&
         (o.type->has(kOpenable) || o.type->has(kToggleable))) {
       ids.push_back(o.id);
     }
   }
+  return ids;
+}
+
+void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
+  if (share <= 0) return;
+  const std::vector<std::string> ids = background_appliances(*scene, plan);
   for (const std::string& id : ids) {
     if (!rng->chance(share)) continue;
     Object* o = scene->find(id);

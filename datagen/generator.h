@@ -103,6 +103,10 @@ std::vector<int> apportion_cells(const std::vector<double>& weights, size_t n_ta
 /// Adds up to `max_extra` distractor objects on the task's surfaces, some beside a neighbour.
 Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rng* rng);
 
+/// The fixed openable or toggleable objects of `scene` that no step of `plan` names: those
+/// set_background_states may open or switch on.
+std::vector<std::string> background_appliances(const Scene& scene, const std::vector<Action>& plan);
+
 /// Opens or switches on, each with probability `share`, the fixed appliances `plan` never names.
 void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng);
 

@@ -18,6 +18,7 @@
 #include "core/labels.h"
 #include "datagen/dataset.h"
 #include "datagen/pairs.h"
+#include "datagen/plain_space.h"
 
 namespace cohex::datagen {
 
@@ -652,15 +653,31 @@ GenerationReport generate_at_scale(const GeneratorConfig& config,
 }
 
 SpaceEstimate config_space(const std::string& config_path) {
-  GeneratorConfig config = read_generator_config(config_path);
-  const bool scale = config.scale;
-  if (!scale) {
-    config.scale = true;
-    config.scale_options.expansion = {false, false, false, false, 1 << 20};
-    config.scale_options.scene_layouts = 1;
+  const GeneratorConfig config = read_generator_config(config_path);
+  const std::vector<TaskSpec> library = read_generator_library(config);
+  if (config.scale) return estimate_space(config, library);
+  // The plain generator: every plan pair its variants, failures and phrasings admit
+  // (plain_space.h), which is what its refusal counts.
+  const PlainSpace plain = plain_space(config, library);
+  SpaceEstimate est;
+  est.scale = false;
+  est.variants = plain.variants;
+  est.max_count = plain.max_count;
+  const std::vector<int> q = plain.tasks.empty()
+                                 ? std::vector<int>{}
+                                 : apportion_cells(plain.weights, plain.tasks.size(), config.count);
+  for (size_t c = 0; c < plain.cell_keys.size(); ++c) {
+    const Family f = kAllFamilies[(c % 10) / 2];
+    SpaceRow row;
+    row.task = plain.tasks[c / 10];
+    row.cell = family_variant(f, c % 2 == 1);
+    row.entries = plain.cell_injections[c];
+    row.phrasings =
+        phrasing_count(f) + (config.authors_phrasing_share > 0 ? authors_phrasing_count(f) : 0);
+    row.capacity = static_cast<long long>(plain.cell_keys[c].size());
+    row.quota = q.empty() ? 0 : q[c];
+    est.rows.push_back(row);
   }
-  SpaceEstimate est = estimate_space(config, read_generator_library(config));
-  est.scale = scale;
   return est;
 }
 
@@ -694,10 +711,12 @@ std::string format_space_json(const SpaceEstimate& est, const std::string& sourc
 
 std::string format_space_text(const SpaceEstimate& est, const std::string& source) {
   std::string s = fmt::format(
-      "{}: distinct space{} (plan pairs: deck entries x phrasings; _e and _c of a family share "
-      "theirs) from {} task variants; counts up to {} fit\n",
-      source, est.scale ? "" : " of the library's variants (no \"scale\")", est.variants,
-      est.max_count);
+      "{}: distinct space{} (plan pairs: {}; _e and _c of a family share theirs) from {} task "
+      "variants; counts up to {} fit\n",
+      source, est.scale ? "" : " of the plain generator (no \"scale\")",
+      est.scale ? "deck entries x phrasings"
+                : "the distinct plan pairs of every injection in every phrasing",
+      est.variants, est.max_count);
   size_t w = 4;
   for (const auto& r : est.rows) w = std::max(w, r.task.size());
   s += fmt::format("{:<{}}  {:<16} {:>8} {:>9} {:>10} {:>8}\n", "task", w, "family", "entries",

@@ -65,8 +65,9 @@ GenerationReport generate_at_scale(const GeneratorConfig& config,
                                    const ScaleRun& run,
                                    const std::function<void(long long, long long)>& on_progress);
 
-/// estimate_space of a config file; a config without "scale" is estimated with its library's
-/// variants only (no expansion, one layout), which bounds what the plain generator can find.
+/// estimate_space of a config file; a config without "scale" gets the plain generator's space
+/// (plain_space.h: every plan pair its variants, failures and phrasings admit; entries are the
+/// distinct injections, capacity the distinct plan pairs), which its refusal counts.
 SpaceEstimate config_space(const std::string& config_path);
 
 /// Whether `path` holds a generator config (one JSON object that is not a pair record) rather

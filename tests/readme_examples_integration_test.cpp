@@ -125,6 +125,14 @@ std::vector<Example> examples() {
        "2000 triplets instead of 100 000 (15 s on 2 cores)",
        true,
        nullptr},
+      {"build/cohex datagen --config configs/datagen/paper-cf.json --count 6200 --out /tmp/cf.json",
+       {{"--out /tmp/cf.json", "--out cf.json 2>&1; test $? -eq 2 && test ! -e cf.json"}},
+       "the README shows a refusal: exit 2 and no file are the expected outcome",
+       true,
+       [](const CommandResult& r, const fs::path&) {
+         EXPECT_TRUE(contains(r.output, "672 distinct plan pairs exist")) << r.output;
+         EXPECT_TRUE(contains(r.output, "at most 3364 fit")) << r.output;
+       }},
       {"build/cohex datagen --config configs/datagen/all-tasks-scale.json --shard 0/2 --workers 2 "
        "--out all-1m.part0.jsonl",
        {{"--shard", "--count 2000 --shard"}},
