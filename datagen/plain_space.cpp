@@ -95,11 +95,21 @@ PlainSpace plain_space(const GeneratorConfig& config, const std::vector<TaskSpec
               keys.insert(key);
               every = every * 0x100000001b3ULL + key;
             };
-            for (int p = 0; p < phrasing_count(f); ++p) add(explain(inj, task->name, p));
+            // generate() takes an authors' template with probability authors_phrasing_share
+            // and cohex's phrasing otherwise or where the drawn template does not fit the
+            // injection; at a share of 1 only the latter.
+            bool cohex_phrasings = config.authors_phrasing_share < 1;
             if (config.authors_phrasing_share > 0) {
               for (int k = 0; k < authors_phrasing_count(f); ++k) {
-                if (auto theirs = explain_authors(inj, task->name, k)) add(*theirs);
+                if (auto theirs = explain_authors(inj, task->name, k)) {
+                  add(*theirs);
+                } else {
+                  cohex_phrasings = true;
+                }
               }
+            }
+            if (cohex_phrasings) {
+              for (int p = 0; p < phrasing_count(f); ++p) add(explain(inj, task->name, p));
             }
             injections.insert(every);
           }

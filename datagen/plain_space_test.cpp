@@ -81,6 +81,21 @@ TEST(PlainSpace, ACountBeyondTheFamilyTotalsIsRefusedAndTheLargestFittingOneIsNo
   }
 }
 
+TEST(PlainSpace, AtAShareOfOneOnlyTheAuthorsTemplatesCountAndTheBoundIsMade) {
+  // Every explanation in the authors' templates: cohex's phrasings only where none fits, so the
+  // dropped family (two templates) bounds the count far below paper-cf's.
+  GeneratorConfig config = read_generator_config(
+      (configs_dir() / "ablations/generator-fidelity/paper-cf-authors-100.json").string());
+  const std::vector<TaskSpec> library = read_generator_library(config);
+  const PlainSpace space = plain_space(config, library);
+  EXPECT_LT(space.max_count, 620);
+  EXPECT_NE(plain_shortfall(space, 620).find("dropped"), std::string::npos);
+  config.count = space.max_count;
+  GenerationReport report;
+  EXPECT_EQ(generate(config, library, nullptr, &report).size(),
+            static_cast<size_t>(space.max_count));
+}
+
 TEST(PlainSpace, EnumeratingEveryRandomChoiceFindsAtLeastWhatOneDrawFinds) {
   GeneratorConfig config =
       read_generator_config((configs_dir() / "datagen/paper-cf.json").string());
