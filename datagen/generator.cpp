@@ -14,6 +14,7 @@
 #include "datagen/dataset.h"
 #include "datagen/pairs.h"
 #include "datagen/scale.h"
+#include "datagen/unobserved_claims.h"
 
 namespace cohex::datagen {
 
@@ -309,6 +310,7 @@ GeneratorConfig parse_generator_config(const Json& doc,
   f.get("seed_plan_share", &c.seed_plan_share);
   f.get("plan_style", &plan_style);
   f.get("authors_phrasing_share", &c.authors_phrasing_share);
+  f.get("missing_c_unobserved_share", &c.missing_c_unobserved_share);
   f.get("max_attempts", &c.max_attempts);
   f.get("continue_after_failure", &c.continue_after_failure);
   read_observation_options(f.object("observation"), source + ": observation", &c.observation);
@@ -332,6 +334,9 @@ GeneratorConfig parse_generator_config(const Json& doc,
   if (c.max_attempts < 1) throw UserError(source + ": \"max_attempts\" must be >= 1");
   if (c.authors_phrasing_share < 0 || c.authors_phrasing_share > 1) {
     throw UserError(source + ": \"authors_phrasing_share\" must be in [0, 1]");
+  }
+  if (c.missing_c_unobserved_share < 0 || c.missing_c_unobserved_share > 1) {
+    throw UserError(source + ": \"missing_c_unobserved_share\" must be in [0, 1]");
   }
   if (c.seed_plan_share < 0 || c.seed_plan_share > 1) {
     throw UserError(source + ": \"seed_plan_share\" must be in [0, 1]");
@@ -635,6 +640,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
       for (size_t k = 0; k < n; ++k)
         items.insert(items.begin() + static_cast<long>(rng.index(items.size() + 1)), pool[k]);
     }
+    hide_claim_evidence(inj, config.missing_c_unobserved_share, &rng, &items);
     int phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
     std::string explanation;
     std::string phrasing_name = std::to_string(phrasing);

@@ -58,6 +58,11 @@ struct GeneratorConfig {
   double authors_phrasing_share = 0.0;                // share of explanations in the authors'
                                                       // templates (explain_authors), the rest in
                                                       // cohex's phrasings; 0 = cohex's only
+  double missing_c_unobserved_share = 0.0;            // share of missing_c records whose
+                                                      // observation shows nothing of the claim
+                                                      // (unobserved_claims.h: N, as 21 of 32 of
+                                                      // the authors' train pairs); 0 = always
+                                                      // the evidence
   ObservationOptions observation;                     // observation rendering
   InjectionOptions injection;                         // failure injection
   int max_attempts = 400;                             // tries per record before a cell is given up

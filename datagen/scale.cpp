@@ -19,6 +19,7 @@
 #include "datagen/dataset.h"
 #include "datagen/pairs.h"
 #include "datagen/plain_space.h"
+#include "datagen/unobserved_claims.h"
 
 namespace cohex::datagen {
 
@@ -445,6 +446,7 @@ PartitionOutput make_partition(const Deck& deck,
       for (int draw = 0; draw < config.scale_options.observation_draws; ++draw) {
         std::vector<ObservationItem> items =
             observe(step.after, step.resolved, step.carried, config.observation, &rng);
+        hide_claim_evidence(inj, config.missing_c_unobserved_share, &rng, &items);
         auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
         Coherence label = compose({plan_v.label, obs_v.label});
         if (label != expected) {
