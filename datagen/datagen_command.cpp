@@ -62,10 +62,12 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     }
   }
   config.allow_fewer = options.allow_fewer;
+  std::optional<int> space_max;  // the plain space's largest count, when it was enumerated
   if (!seeds && !options.allow_fewer) {
     // Issue 26: a count beyond every plan pair the config has is refused before any draw (the
     // draws would end only after a long run of duplicates). Seed plans are not enumerated.
     const PlainSpace space = plain_space(config, library);
+    space_max = space.max_count;
     const std::string shortfall = plain_shortfall(space, config.count);
     if (!shortfall.empty()) {
       throw UserError(fmt::format(
@@ -82,13 +84,21 @@ GenerationReport run_datagen(const DatagenOptions& options) {
                           [&](int done) { progress.update(done); });
   progress.finish();
   if (report.generated < report.requested && !options.allow_fewer) {
-    // Issue 26: said, with the count that fits, instead of a file with fewer records.
+    // Issue 26: said, with the count that fits, instead of a file with fewer records. Within
+    // the enumerated space this is the draws giving up (max_attempts, or a long run of
+    // duplicates), not the space: both are named.
+    const std::string within =
+        space_max ? fmt::format(
+                        ", although its space holds {} (its draws gave up first: "
+                        "max_attempts tries per record, or 250 000 fruitless draws)",
+                        *space_max)
+                  : "";
     throw UserError(fmt::format(
         "{}: cannot make {} distinct triplets with its family balance (the plain generator ran "
-        "out of new (premise, hypothesis) pairs: {} made); at most {} fit: ask for at most that, "
-        "pass --allow-fewer to write what it made, or use a config with \"scale\" for more "
-        "(e.g. configs/datagen/paper-cf-scale.json: 10^5)",
-        options.config, report.requested, report.space_note, report.space_estimate));
+        "out of new (premise, hypothesis) pairs: {} made{}); at most {} fit what it made: ask "
+        "for at most that, pass --allow-fewer to write what it made, or use a config with "
+        "\"scale\" for more (e.g. configs/datagen/paper-cf-scale.json: 10^5)",
+        options.config, report.requested, report.space_note, within, report.space_estimate));
   }
   if (options.episodes) {
     Json all = Json::array();

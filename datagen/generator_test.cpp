@@ -493,6 +493,19 @@ TEST(Generator, Cli) {
   EXPECT_NE(r.output.find("cannot make 1500 distinct triplets"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("fit: ask for at most that"), std::string::npos) << r.output;
   EXPECT_FALSE(std::filesystem::exists(beyond));
+  // 1500 is beyond the config's space: refused before a draw (plain_space.h). Within the space,
+  // one try per record makes the draws give up first, which the message tells apart.
+  EXPECT_NE(r.output.find("distinct plan pairs exist"), std::string::npos) << r.output;
+  Json one_try = small;
+  one_try["max_attempts"] = 1;
+  const std::string one_try_path = (dir / "one-try.json").string();
+  write_file_atomic(one_try_path, one_try.dump(1));
+  r = testing::run_cohex("-q datagen --config " + testing::shell_quote(one_try_path) +
+                         " --count 900 --out " + testing::shell_quote(beyond));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("although its space holds"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fit what it made"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(beyond));
   r = testing::run_cohex("-q datagen --config " + testing::shell_quote(small_path) +
                          " --count 1500 --allow-fewer --out " + testing::shell_quote(beyond));
   ASSERT_EQ(r.exit_code, 0) << r.output;
