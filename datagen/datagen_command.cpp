@@ -16,6 +16,13 @@
 #include "datagen/scale.h"
 
 namespace cohex::datagen {
+namespace {
+
+// Where more than a plain config makes comes from (ends both refusals).
+constexpr const char* kScaleHint =
+    "use a config with \"scale\" for more (e.g. configs/datagen/paper-cf-scale.json: 10^5)";
+
+}  // namespace
 
 GenerationReport run_datagen(const DatagenOptions& options) {
   GeneratorConfig config = read_generator_config(options.config);
@@ -73,9 +80,8 @@ GenerationReport run_datagen(const DatagenOptions& options) {
       throw UserError(fmt::format(
           "{}: cannot make {} distinct triplets with its family balance ({}); at most {} fit: "
           "ask for at most that (cohex data stats {} shows the space per task and family), or "
-          "use a config with \"scale\" for more (e.g. configs/datagen/paper-cf-scale.json: "
-          "10^5)",
-          options.config, config.count, shortfall, space.max_count, options.config));
+          "{}",
+          options.config, config.count, shortfall, space.max_count, options.config, kScaleHint));
     }
   }
   GenerationReport report;
@@ -96,9 +102,9 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     throw UserError(fmt::format(
         "{}: cannot make {} distinct triplets with its family balance (the plain generator ran "
         "out of new (premise, hypothesis) pairs: {} made{}); at most {} fit what it made: ask "
-        "for at most that, pass --allow-fewer to write what it made, or use a config with "
-        "\"scale\" for more (e.g. configs/datagen/paper-cf-scale.json: 10^5)",
-        options.config, report.requested, report.space_note, within, report.space_estimate));
+        "for at most that, pass --allow-fewer to write what it made, or {}",
+        options.config, report.requested, report.space_note, within, report.space_estimate,
+        kScaleHint));
   }
   if (options.episodes) {
     Json all = Json::array();

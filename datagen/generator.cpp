@@ -445,6 +445,14 @@ std::pair<Verdict, Verdict> label_record(const Episode& ep,
           label_observation_pair(facts, claims, ctx)};
 }
 
+std::vector<std::string> plan_until_failure_text(const Injection& inj, PlanStyle plan_style) {
+  std::vector<std::string> out;
+  for (int k = 0; k <= inj.explained_step; ++k) {
+    out.push_back(plan_text(inj.episode.steps[static_cast<size_t>(k)].action, plan_style));
+  }
+  return out;
+}
+
 Triplet build_triplet(const Injection& inj,
                       const std::vector<ObservationItem>& items,
                       const std::string& explanation,
@@ -455,10 +463,7 @@ Triplet build_triplet(const Injection& inj,
   const int i = inj.explained_step;
   const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
   Triplet t;
-  for (int k = 0; k <= i; ++k) {
-    t.plan_until_failure.push_back(
-        plan_text(inj.episode.steps[static_cast<size_t>(k)].action, plan_style));
-  }
+  t.plan_until_failure = plan_until_failure_text(inj, plan_style);
   t.action = plan_text(step.action);
   for (const auto& item : items) t.observation.push_back(item.sentence);
   t.explanation = explanation;

@@ -115,6 +115,10 @@ std::vector<std::string> background_appliances(const Scene& scene, const std::ve
 /// Opens or switches on, each with probability `share`, the fixed appliances `plan` never names.
 void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng);
 
+/// The plan of an injection as a triplet's plan_until_failure has it: each step up to the
+/// explained one, as written, in `plan_style`.
+std::vector<std::string> plan_until_failure_text(const Injection& injection, PlanStyle plan_style);
+
 /// The triplet of an injection with its observation, explanation and pair verdicts: every
 /// field but task_id, with the generator's extra fields (failure_type, variant, propositions,
 /// label_reasons, cause, failure_step, explained_step, scene_variant).

@@ -67,6 +67,15 @@ std::string plan_premise(const Triplet& t) {
          ascii_lower(join(t.plan_until_failure, ", ")) + ".";
 }
 
+uint64_t pair_key_hash(const std::string& key) {
+  uint64_t h = 0xcbf29ce484222325ULL;
+  for (unsigned char c : key) h = (h ^ c) * 0x100000001b3ULL;
+  uint64_t z = h ^ (key.size() + 0x9e3779b97f4a7c15ULL + (h << 6) + (h >> 2));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
 std::vector<PairRecord> triplet_pairs(const Triplet& t) {
   const std::string task_type = task_type_of(t.task_id);
   return {{t.task_id, task_type, "observation", observation_premise(t), t.explanation, t.l_obs_exp},

@@ -3,6 +3,7 @@
 // (paper Sec. IV-A): each triplet gives an observation pair and a plan pair, both with the
 // textual explanation as hypothesis.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,11 @@ std::string observation_premise(const Triplet& triplet);
 
 /// The plan premise: "To <task type>, robot has this plan - <steps lower-cased, ", "-joined>."
 std::string plan_premise(const Triplet& triplet);
+
+/// The 64-bit hash under which the generators count a (premise, hypothesis) pair as seen (the
+/// text "premise<TAB>hypothesis"; also a scale deck entry's signature): FNV-1a, finished by a
+/// splitmix64 step with the length.
+uint64_t pair_key_hash(const std::string& key);
 
 /// The two pairs of a triplet, observation first (labelled L_obs_exp), then plan (L_plan_exp).
 std::vector<PairRecord> triplet_pairs(const Triplet& triplet);

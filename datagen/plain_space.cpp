@@ -16,10 +16,7 @@ namespace {
 // pair key is this, a tab and the explanation.
 std::string plain_plan_premise(const Injection& inj, PlanStyle style) {
   Triplet t;
-  for (int k = 0; k <= inj.explained_step; ++k) {
-    t.plan_until_failure.push_back(
-        plan_text(inj.episode.steps[static_cast<size_t>(k)].action, style));
-  }
+  t.plan_until_failure = plan_until_failure_text(inj, style);
   return plan_premise(t);
 }
 
@@ -60,16 +57,6 @@ std::string cell_name(size_t column) {
 
 }  // namespace
 
-uint64_t plan_pair_hash(const std::string& key) {
-  // FNV-1a, finished by splitmix64's mixer.
-  uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : key) h = (h ^ c) * 0x100000001b3ULL;
-  h ^= key.size();
-  h = (h ^ (h >> 30)) * 0xbf58476d1ce4e5b9ULL;
-  h = (h ^ (h >> 27)) * 0x94d049bb133111ebULL;
-  return h ^ (h >> 31);
-}
-
 PlainSpace plain_space(const GeneratorConfig& config, const std::vector<TaskSpec>& library) {
   PlainSpace space;
   const std::vector<const TaskSpec*> tasks = selected_tasks(config, library);
@@ -91,7 +78,7 @@ PlainSpace plain_space(const GeneratorConfig& config, const std::vector<TaskSpec
             const std::string premise = plain_plan_premise(inj, config.plan_style) + "\t";
             uint64_t every = 0;  // the injection's identity: all its plan pairs
             auto add = [&](const std::string& explanation) {
-              const uint64_t key = plan_pair_hash(premise + explanation);
+              const uint64_t key = pair_key_hash(premise + explanation);
               keys.insert(key);
               every = every * 0x100000001b3ULL + key;
             };

@@ -22,7 +22,7 @@ struct PlainSpace {
   std::vector<std::string> tasks;                // task names, in configuration order
   std::vector<std::vector<uint64_t>> cell_keys;  // per cell (task-major, kAllFamilies x
                                                  // {_e, _c}, as cell_weights): distinct
-                                                 // plan-pair hashes (plan_pair_hash)
+                                                 // plan-pair hashes (pair_key_hash)
   std::vector<long long> cell_injections;        // distinct injections per cell
   std::vector<double> weights;                   // cell_weights of the config
   std::vector<long long> column_capacity;        // per family variant: plan pairs of all tasks
@@ -40,8 +40,5 @@ PlainSpace plain_space(const GeneratorConfig& config, const std::vector<TaskSpec
 /// together at most their union); else what does not fit, e.g. "dropped_e and dropped_c ask for
 /// 1240 records, 672 distinct plan pairs exist".
 std::string plain_shortfall(const PlainSpace& space, int count);
-
-/// The hash under which a plan pair's key (plan premise, tab, explanation) is counted.
-uint64_t plan_pair_hash(const std::string& plan_key);
 
 }  // namespace cohex::datagen

@@ -42,7 +42,7 @@ void expect_records_within_space(const std::string& config_file, int count) {
   for (const GeneratedRecord& r : records) {
     Triplet t = r.triplet;
     t.task_id.clear();  // generate() keys a record before it has its id
-    const uint64_t key = plan_pair_hash(plan_premise(t) + "\t" + t.explanation);
+    const uint64_t key = pair_key_hash(plan_premise(t) + "\t" + t.explanation);
     const auto& keys = space.cell_keys[record_cell(space, r)];
     if (!std::binary_search(keys.begin(), keys.end(), key)) {
       if (++outside <= 3)

@@ -33,17 +33,16 @@ uint64_t mix(uint64_t h, uint64_t v) {
   return z ^ (z >> 31);
 }
 
+// The explanation phrasings a config draws for a family: cohex's, then the authors' templates
+// when it takes any.
+int phrasings_of(const GeneratorConfig& config, Family f) {
+  return phrasing_count(f) + (config.authors_phrasing_share > 0 ? authors_phrasing_count(f) : 0);
+}
+
 uint64_t mix_all(std::initializer_list<uint64_t> values) {
   uint64_t h = 0x243f6a8885a308d3ULL;
   for (uint64_t v : values) h = mix(h, v);
   return h;
-}
-
-// FNV-1a, finished by splitmix64: the key of a (premise, hypothesis) pair.
-uint64_t hash_text(const std::string& s) {
-  uint64_t h = 0xcbf29ce484222325ULL;
-  for (unsigned char c : s) h = (h ^ c) * 0x100000001b3ULL;
-  return mix(h, s.size());
 }
 
 std::string family_variant(Family f, bool contradicting) {
@@ -151,9 +150,7 @@ class Deck {
   bool fits(const std::vector<std::vector<int>>& q) const;
 
   void build_task(size_t t, const std::vector<long long>& need, std::vector<CellDeck>* out) const;
-  int phrasings(Family f) const {
-    return phrasing_count(f) + (config.authors_phrasing_share > 0 ? authors_phrasing_count(f) : 0);
-  }
+  int phrasings(Family f) const { return phrasings_of(config, f); }
   // Cell quotas: apportion_cells, then what a task cannot supply moved to the other tasks of
   // the same family and variant (by weight, as far as their decks go). Empty when impossible.
   std::vector<int> cell_quotas(int count) const;
@@ -241,9 +238,8 @@ void Deck::build_task(size_t t,
         // What the plan pair of every phrasing depends on: the plan until the explained step
         // and the explanations.
         std::string sig;
-        for (int s = 0; s <= inj.explained_step; ++s) {
-          sig += plan_text(inj.episode.steps[static_cast<size_t>(s)].action, config.plan_style);
-          sig += '\n';
+        for (const std::string& step : plan_until_failure_text(inj, config.plan_style)) {
+          sig += step + '\n';
         }
         for (int p = 0; p < phrasing_count(f); ++p) sig += explain(inj, task.name, p) + '\n';
         if (config.authors_phrasing_share > 0) {
@@ -251,7 +247,7 @@ void Deck::build_task(size_t t,
             sig += explain_authors(inj, task.name, p).value_or("-") + '\n';
           }
         }
-        uint64_t h = hash_text(sig);
+        uint64_t h = pair_key_hash(sig);
         family_seen[i / 2].insert(h);
         if (seen[i].insert(h).second) {
           cell.entries.push_back({layout, static_cast<uint32_t>(inj.attempt)});
@@ -430,11 +426,8 @@ PartitionOutput make_partition(const Deck& deck,
           task.task_type + "-" + base36(pi, 3) + base36(s, 5) + "-autogen_" + fv;
       Triplet probe;
       probe.task_id = task_id;
-      for (int k = 0; k <= i; ++k) {
-        probe.plan_until_failure.push_back(
-            plan_text(inj.episode.steps[static_cast<size_t>(k)].action, config.plan_style));
-      }
-      const uint64_t plan_key = hash_text(plan_premise(probe) + "\t" + explanation);
+      probe.plan_until_failure = plan_until_failure_text(inj, config.plan_style);
+      const uint64_t plan_key = pair_key_hash(plan_premise(probe) + "\t" + explanation);
       if (seen.count(plan_key)) {
         out.rejected["duplicate (premise, hypothesis) pair"]++;
         continue;
@@ -456,7 +449,7 @@ PartitionOutput make_partition(const Deck& deck,
         Triplet t =
             build_triplet(inj, items, explanation, plan_v, obs_v, config.plan_style, variant_id);
         t.task_id = task_id;
-        const uint64_t obs_key = hash_text(observation_premise(t) + "\t" + explanation);
+        const uint64_t obs_key = pair_key_hash(observation_premise(t) + "\t" + explanation);
         if (seen.count(obs_key)) {
           out.rejected["duplicate (premise, hypothesis) pair"]++;
           continue;
@@ -674,8 +667,7 @@ SpaceEstimate config_space(const std::string& config_path) {
     row.task = plain.tasks[c / 10];
     row.cell = family_variant(f, c % 2 == 1);
     row.entries = plain.cell_injections[c];
-    row.phrasings =
-        phrasing_count(f) + (config.authors_phrasing_share > 0 ? authors_phrasing_count(f) : 0);
+    row.phrasings = phrasings_of(config, f);
     row.capacity = static_cast<long long>(plain.cell_keys[c].size());
     row.quota = q.empty() ? 0 : q[c];
     est.rows.push_back(row);
