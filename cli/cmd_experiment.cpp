@@ -20,6 +20,7 @@ void add_experiment_command(CLI::App& app) {
     bool force = false;
     bool allow_seen_unseen = false;
     std::string init;
+    int jobs = 1;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -31,6 +32,12 @@ void add_experiment_command(CLI::App& app) {
                   "folder holding the downloaded Hugging Face checkpoints (default: the config's, "
                   "usually models/)");
   sub->add_option("--seeds", opts->seeds, "comma-separated training seeds, e.g. 0,1,2");
+  sub->add_option("--jobs", opts->jobs,
+                  "fine-tune trainings (seeds and systems) run at once, each a `cohex train` "
+                  "process with the cores shared out and its progress in <run>/train.log "
+                  "(default 1: one after another in this process; the weights are the same "
+                  "either way)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--out", opts->out,
                   "output folder (default experiments/<name>): created, or continued when it "
                   "holds a previous run of an experiment (finished runs are reused)");
@@ -57,8 +64,10 @@ void add_experiment_command(CLI::App& app) {
     ro.config_path = opts->config;
     ro.allow_seen_unseen = opts->allow_seen_unseen;
     ro.init = opts->init;
+    ro.jobs = opts->jobs;
     ro.command = "cohex experiment " + opts->config;
     if (!opts->init.empty()) ro.command += " --init " + opts->init;
+    if (opts->jobs > 1) ro.command += " --jobs " + std::to_string(opts->jobs);
     if (!opts->seeds.empty()) ro.seeds = parse_seeds(opts->seeds);
     auto config = pipeline::load_experiment_config(opts->config);
     pipeline::run_experiment(config, ro);

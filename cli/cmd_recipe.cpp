@@ -32,6 +32,11 @@ void add_recipe_command(CLI::App& app) {
                   "another split folder with train.csv, val.csv and test.csv (coexp:REL allowed)");
   sub->add_option("--seeds", flags->seeds, "comma-separated fine-tuning seeds (e.g. 0,1,2)");
   sub->add_option("--out", flags->run.output_dir, "output folder (default: the config's)");
+  sub->add_option("--jobs", flags->run.jobs,
+                  "fine-tuning seeds trained at once, each a `cohex train` process with the "
+                  "cores shared out (default 1: one after another in this process; the weights "
+                  "are the same either way)")
+      ->check(CLI::PositiveNumber);
   sub->add_flag("--dry-run", flags->dry_run,
                 "check every input and stage config and list the stages; write nothing");
   add_force_flag(sub, &flags->run.force);
@@ -45,6 +50,7 @@ void add_recipe_command(CLI::App& app) {
       flags->run.seeds = parse_seeds(flags->seeds);
     }
     if (!flags->run.output_dir.empty()) flags->run.command += " --out " + flags->run.output_dir;
+    if (flags->run.jobs > 1) flags->run.command += " --jobs " + std::to_string(flags->run.jobs);
     if (flags->dry_run) {
       fmt::print("{}", pipeline::plan_recipe(config, flags->run));
       return;

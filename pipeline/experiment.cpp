@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/interrupt.h"
+#include "core/job_pool.h"
 #include "core/output_dir.h"
 #include "core/progress.h"
 #include "core/run_info.h"
@@ -25,6 +26,7 @@
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
 #include "pipeline/html_report.h"
+#include "pipeline/train_jobs.h"
 #include "train/options.h"
 #include "train/trainer.h"
 
@@ -391,6 +393,55 @@ std::vector<std::string> apply_init_override(ExperimentConfig* config, const std
   return replaced;
 }
 
+// A system's run folder for `seed` (zero-shot systems have one run).
+static fs::path system_run_dir(const fs::path& out_dir, const SystemConfig& sys, long long seed) {
+  return out_dir / "runs" / slug(sys.name) /
+         (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
+}
+
+static bool training_finished(const fs::path& run_dir) {
+  return fs::exists(run_dir / "train" / "metrics.json") &&
+         fs::exists(run_dir / "train" / "best" / "config.json");
+}
+
+// What one fine-tune run's training is given beside the system's recipe file: its data (the
+// split's training file, or the system's filtered and generated pairs, written beside the run)
+// and the --set values, the same in this process and in a `cohex train` job (--jobs).
+static std::vector<std::string> fine_tune_overrides(const SystemConfig& sys,
+                                                    long long seed,
+                                                    const fs::path& run_dir,
+                                                    const std::string& model_dir,
+                                                    const SplitPaths& split,
+                                                    const std::string& generated,
+                                                    const std::string& system_generated,
+                                                    const datagen::UnseenTaskTypes& unseen,
+                                                    bool allow_seen_unseen) {
+  std::string train_path = split.train;
+  if (!sys.train_data.is_identity()) {
+    auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed, generated,
+                                    system_generated);
+    if (!allow_seen_unseen) {
+      datagen::check_unseen_stay_unseen(pairs, unseen.types, sys.source, kUnseenHint);
+    }
+    train_path = (run_dir / "train.tsv").string();
+    write_pairs_tsv(train_path, pairs);
+  } else if (!allow_seen_unseen) {
+    datagen::check_unseen_stay_unseen(read_pairs_tsv(split.train), unseen.types,
+                                      sys.source + " (training split " + split.train + ")",
+                                      kUnseenHint);
+  }
+  std::vector<std::string> overrides = sys.set;
+  overrides.push_back("model.init=" + model_dir);
+  if (!sys.architecture.empty()) overrides.push_back("model.tokenizer=");
+  overrides.push_back("data.train=" + train_path);
+  overrides.push_back("data.val=" + split.val);
+  overrides.push_back("data.test=");
+  overrides.push_back(fmt::format("train.seed={}", seed));
+  overrides.push_back("output_dir=" + (run_dir / "train").string());
+  if (sys.max_length > 0) overrides.push_back(fmt::format("model.max_length={}", sys.max_length));
+  return overrides;
+}
+
 ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                                  const ExperimentRunOptions& options) {
   // --init (issue 24): the same systems from another starting checkpoint, said in every table.
@@ -579,6 +630,44 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
         "reused, an interrupted training resumes from its checkpoint)",
         signal_name(sig), config.name, what, out_dir.string());
   };
+  // --jobs N (N > 1): every fine-tune training not yet finished runs first, N at once, each a
+  // `cohex train` process (pipeline/train_jobs.h); the loop below then finds them finished and
+  // evaluates them in turn, as it does a rerun's.
+  if (options.jobs > 1 && !options.report_only) {
+    std::vector<TrainJob> jobs;
+    for (size_t i = 0; i < config.systems.size(); ++i) {
+      const SystemConfig& sys = config.systems[i];
+      if (!runnable[i] || sys.mode != "fine-tune") continue;
+      std::string model_dir;
+      for (long long seed : seeds) {
+        const fs::path run_dir = system_run_dir(out_dir, sys, seed);
+        if (training_finished(run_dir)) continue;
+        if (model_dir.empty()) {
+          model_dir = sys.architecture.empty()
+                          ? system_model_dir(sys, models_dir)
+                          : prepare_scratch_model(config, sys.architecture, split.train, generated,
+                                                  out_dir);
+        }
+        fs::create_directories(run_dir);
+        TrainJob job;
+        job.name = fmt::format("{} seed {}", sys.name, seed);
+        job.recipe = sys.recipe;
+        job.overrides = fine_tune_overrides(sys, seed, run_dir, model_dir, split, generated,
+                                            system_generated[i], unseen, options.allow_seen_unseen);
+        // A bad recipe or --set value fails here, before any job starts.
+        train::load_train_config(sys.recipe, job.overrides);
+        job.run_dir = run_dir;
+        job.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
+        jobs.push_back(std::move(job));
+      }
+    }
+    train_side_by_side(
+        jobs, options.jobs, threads_per_job(options.jobs),
+        options.executable.empty() ? self_executable() : options.executable,
+        fmt::format("run the same `cohex experiment` command again to continue (finished runs in "
+                    "{} are reused, an interrupted training resumes from its checkpoint)",
+                    out_dir.string()));
+  }
   for (size_t i = 0; i < config.systems.size(); ++i) {
     if (!runnable[i]) continue;
     const SystemConfig& sys = config.systems[i];
@@ -599,14 +688,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
     }
     const std::vector<long long> sys_seeds =
         sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
-    auto run_dir_of = [&](long long seed) {
-      return out_dir / "runs" / slug(sys.name) /
-             (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
-    };
-    auto training_finished = [](const fs::path& run_dir) {
-      return fs::exists(run_dir / "train" / "metrics.json") &&
-             fs::exists(run_dir / "train" / "best" / "config.json");
-    };
+    auto run_dir_of = [&](long long seed) { return system_run_dir(out_dir, sys, seed); };
     if (options.report_only && sys.mode == "fine-tune") {
       // Only the seeds whose training finished are evaluated; the others are named.
       std::vector<long long> unfinished;
@@ -641,30 +723,9 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
       std::string eval_model = model_dir;
       int eval_max_length = sys.max_length > 0 ? sys.max_length : 512;
       if (sys.mode == "fine-tune") {
-        std::string train_path = split.train;
-        if (!sys.train_data.is_identity()) {
-          auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed,
-                                          generated, system_generated[i]);
-          if (!options.allow_seen_unseen) {
-            datagen::check_unseen_stay_unseen(pairs, unseen.types, sys.source, kUnseenHint);
-          }
-          train_path = (run_dir / "train.tsv").string();
-          write_pairs_tsv(train_path, pairs);
-        } else if (!options.allow_seen_unseen) {
-          datagen::check_unseen_stay_unseen(read_pairs_tsv(split.train), unseen.types,
-                                            sys.source + " (training split " + split.train + ")",
-                                            kUnseenHint);
-        }
-        std::vector<std::string> overrides = sys.set;
-        overrides.push_back("model.init=" + model_dir);
-        if (!sys.architecture.empty()) overrides.push_back("model.tokenizer=");
-        overrides.push_back("data.train=" + train_path);
-        overrides.push_back("data.val=" + split.val);
-        overrides.push_back("data.test=");
-        overrides.push_back(fmt::format("train.seed={}", seed));
-        overrides.push_back("output_dir=" + (run_dir / "train").string());
-        if (sys.max_length > 0)
-          overrides.push_back(fmt::format("model.max_length={}", sys.max_length));
+        const std::vector<std::string> overrides =
+            fine_tune_overrides(sys, seed, run_dir, model_dir, split, generated,
+                                system_generated[i], unseen, options.allow_seen_unseen);
         train::TrainConfig tc = train::load_train_config(sys.recipe, overrides);
         eval_max_length = tc.model.max_length;
         const fs::path best = run_dir / "train" / "best";
@@ -683,13 +744,10 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
             throw Interrupted(e.signal(),
                               stop_message(e.signal(), " (" + std::string(e.what()) + ")"));
           }
-          // Issue 24 reports each run's wall time; kept beside the run so that a continued
-          // experiment reports the time of the run that trained it. A resumed training
-          // counts this process's part only, and says so.
-          const double seconds =
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          write_file_atomic(run_dir / "timing.json",
-                            Json{{"train_s", seconds}, {"resumed", ro.resume}}.dump(2) + "\n");
+          write_run_timing(
+              run_dir,
+              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+              ro.resume);
         }
         eval_model = best.string();
       }

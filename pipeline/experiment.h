@@ -27,6 +27,9 @@ struct ExperimentRunOptions {
   std::string init;  // --init: a model folder every checkpoint system (zero-shot, fine-tune
                      // without "architecture") starts from instead of its own ("" keeps each
                      // system's); recorded per system in results.md and results.json
+  int jobs = 1;      // trainings at once, each a `cohex train` process (pipeline/train_jobs.h);
+                     // 1 trains in this process, one run after another
+  std::string executable;  // the cohex binary the jobs run ("" = this process's own)
 };
 
 /// The systems of `config` with --init applied: every zero-shot or fine-tune system that names a

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <functional>
@@ -216,8 +217,9 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
   } else {
     plan += fmt::format("  {:<14} {} (the stages before are not run)\n", "init", options.init);
   }
-  plan += fmt::format("  {:<14} {}{} over seeds {}{} -> {}\n", "finetune+eval", config.finetune,
+  plan += fmt::format("  {:<14} {}{} over seeds {}{}{} -> {}\n", "finetune+eval", config.finetune,
                       with_set(config.finetune_set), Json(seeds).dump(),
+                      options.jobs > 1 ? fmt::format(" ({} at once)", options.jobs) : "",
                       config.hybrid_row || config.hybrid_free_text
                           ? ", and the rows with the rule checker first"
                           : "",
@@ -343,8 +345,10 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   eo.command = options.command;
   eo.force = true;
   eo.config_path = config.source;
+  eo.jobs = options.jobs;
   // Like the stages above, a line before the longest part (it reuses finished seeds itself).
-  status("recipe: finetune+eval ({} seed(s))\n", ec.seeds.size());
+  status("recipe: finetune+eval ({} seed(s){})\n", ec.seeds.size(),
+         options.jobs > 1 ? fmt::format(", {} at once", options.jobs) : "");
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary = run_experiment(ec, eo);
   timings["finetune+eval"] =

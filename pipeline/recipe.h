@@ -64,6 +64,7 @@ struct RecipeRunOptions {
   std::string output_dir;        // another output folder ("" keeps the file's)
   std::string command;           // the command line, for run_info.json
   bool force = false;            // take an output folder that is not a previous recipe's
+  int jobs = 1;                  // fine-tuning seeds trained at once (ExperimentRunOptions::jobs)
 };
 
 /// `cohex recipe --dry-run`: resolves and checks everything the run reads (the recipe and its

@@ -117,6 +117,18 @@ TEST_F(RecipeTest, RunsEveryStageThenSkipsThemAndResumesARemovedOne) {
   ASSERT_EQ(third.exit_code, 0) << third.output;
   EXPECT_NE(third.output.find("resuming from"), std::string::npos) << third.output;
   EXPECT_EQ(read_file(out / "pretrain/final/model.safetensors"), encoder);
+
+  // --jobs: a second seed trains as a `cohex train` job; the finished first is reused.
+  auto more = run_cohex("recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
+                        shell_quote(out.string()) + " --seeds 0,1 --jobs 2");
+  ASSERT_EQ(more.exit_code, 0) << more.output;
+  EXPECT_NE(more.output.find("recipe: finetune+eval (2 seed(s), 2 at once)"), std::string::npos)
+      << more.output;
+  EXPECT_NE(more.output.find("experiment: 1 training(s), 1 at once"), std::string::npos)
+      << more.output;
+  EXPECT_NE(read_file(out / "finetune/runs/offline-recipe/seed-1/train.log").find("val macro-F1"),
+            std::string::npos);
+  EXPECT_NE(read_file(out / "finetune/results.md").find("cohex (2 seeds)"), std::string::npos);
 }
 
 TEST_F(RecipeTest, ConfigErrorsNameTheKey) {

@@ -268,5 +268,48 @@ TEST(ExperimentIntegration, PaperConfigWithoutCheckpointsListsEverySystemAsSkipp
   EXPECT_NE(md.find("## Skipped systems"), std::string::npos) << md;
 }
 
+// --jobs N trains an experiment's runs as `cohex train` processes side by side: the same
+// weights and predictions as one process training them in turn, each run's progress in its
+// train.log, and a rerun reuses what the jobs trained.
+TEST(ExperimentIntegration, JobsTrainWhatOneProcessTrains) {
+  const fs::path config = testing::source_dir() / "tests/testdata/experiment-tiny-jobs.json";
+  const fs::path tmp = testing::make_temp_dir("experiment-jobs");
+  const std::string base = "experiment " + shell_quote(config.string()) + " --models-dir " +
+                           shell_quote(testing::fixtures_dir().string());
+  // One thread per training either way: --threads 2 shared out over two jobs.
+  auto one = run_cohex("--threads 1 " + base + " --out " + shell_quote((tmp / "one").string()));
+  ASSERT_EQ(one.exit_code, 0) << one.output;
+  auto jobs =
+      run_cohex("--threads 2 " + base + " --jobs 2 --out " + shell_quote((tmp / "jobs").string()));
+  ASSERT_EQ(jobs.exit_code, 0) << jobs.output;
+  EXPECT_NE(jobs.output.find("4 training(s), 2 at once (1 thread(s) each)"), std::string::npos)
+      << jobs.output;
+  EXPECT_EQ(count_of(jobs.output, "experiment: trained "), 4) << jobs.output;
+  for (const char* system : {"deberta-v3-base", "bert"}) {
+    for (const char* seed : {"seed-0", "seed-1"}) {
+      const fs::path a = tmp / "one" / "runs" / system / seed;
+      const fs::path b = tmp / "jobs" / "runs" / system / seed;
+      EXPECT_EQ(read_file(a / "train" / "best" / "model.safetensors"),
+                read_file(b / "train" / "best" / "model.safetensors"))
+          << system << " " << seed;
+      EXPECT_EQ(read_file(a / "eval" / "predictions.jsonl"),
+                read_file(b / "eval" / "predictions.jsonl"))
+          << system << " " << seed;
+      EXPECT_FALSE(fs::exists(a / "train.log"));
+      EXPECT_NE(read_file(b / "train.log").find("val macro-F1"), std::string::npos) << b;
+      EXPECT_GT(read_json_file((b / "timing.json").string()).at("train_s").get<double>(), 0);
+    }
+  }
+  // The tables are the same (the wall-time section aside).
+  const auto tables = [](const std::string& md) { return md.substr(0, md.find("## Wall time")); };
+  EXPECT_EQ(tables(read_file(tmp / "one" / "results.md")),
+            tables(read_file(tmp / "jobs" / "results.md")));
+  auto again =
+      run_cohex("--threads 2 " + base + " --jobs 2 --out " + shell_quote((tmp / "jobs").string()));
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(count_of(again.output, "experiment: training "), 0) << again.output;
+  EXPECT_EQ(count_of(again.output, "reusing finished training"), 4) << again.output;
+}
+
 }  // namespace
 }  // namespace cohex
