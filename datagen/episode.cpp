@@ -253,11 +253,35 @@ bool shows_edge(const GraphEdge& e,
   return is_arg(e.source) || is_arg(e.target);
 }
 
+bool gripper_sentence_relevant(const Scene& after,
+                               const Action& resolved,
+                               const std::string& carried) {
+  switch (resolved.kind) {
+    case ActionKind::kPickUp:
+      return true;
+    case ActionKind::kPutOn:
+    case ActionKind::kPutIn: {
+      const Object* o = after.find(resolved.object);
+      return o == nullptr || o->parent != resolved.target;
+    }
+    case ActionKind::kNavigate:
+      return !carried.empty();
+    default:
+      return false;
+  }
+}
+
 std::vector<ObservationItem> observe(const Scene& after,
                                      const Action& resolved,
                                      const std::string& carried,
                                      const ObservationOptions& opt,
                                      Rng* rng) {
+  // A carried object that fell on the way may be out of view (opt.dropped_on_floor_share);
+  // drawn only when asked for, so that configs without the option observe what they always did.
+  const bool dropped =
+      resolved.kind == ActionKind::kNavigate && !carried.empty() && after.held() != carried;
+  const bool fallen_out_of_view =
+      dropped && opt.dropped_on_floor_share < 1 && !rng->chance(opt.dropped_on_floor_share);
   // The action's arguments, the gripper and what it carried into the step.
   std::vector<std::string> args;
   auto add_arg = [&](const std::string& id) {
@@ -266,7 +290,7 @@ std::vector<ObservationItem> observe(const Scene& after,
     }
   };
   for (const auto& id : action_objects(resolved)) add_arg(id);
-  add_arg(carried);
+  if (!fallen_out_of_view) add_arg(carried);
   add_arg(after.held());
   const std::vector<GraphEdge> edges = after.edges();
   // Neighbours: every vertex with an edge to an argument, capped per kind.
@@ -290,7 +314,7 @@ std::vector<ObservationItem> observe(const Scene& after,
            e.relation != Relation::kOnTop && rng->chance(opt.short_spatial_phrasing);
   };
   std::vector<ObservationItem> items;
-  {
+  if (opt.gripper_sentence == "always" || gripper_sentence_relevant(after, resolved, carried)) {
     ObservationItem g;
     Proposition p;
     if (after.held().empty()) {

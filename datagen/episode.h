@@ -96,7 +96,26 @@ struct ObservationOptions {
                                         // ("sink on the left of fridge"), as a quarter of the
                                         // authors' are; 0 = always with "is"
   bool shuffle = true;                  // mix the sentence order (the authors' order varies)
+  std::string gripper_sentence = "always";  // "always": the gripper's sentence in every
+                                            // observation; "relevant": only where the step's
+                                            // outcome rests on it (gripper_sentence_relevant)
+  double dropped_on_floor_share = 1.0;      // share of dropped-while-carrying steps whose fallen
+                                            // object is in view (on the floor); otherwise the
+                                            // observation does not show it (train.csv: 19 of 45)
 };
+
+/// Whether the step's outcome rests on what the gripper holds: a pick-up (was the object
+/// taken?), a put whose object did not arrive (is it still held?), a move that carries
+/// something (is it still there?). The authors' CounterFactual observations say the gripper's
+/// state there (train.csv: in every observation of a pick-up, 167, and of a dropped family's
+/// move, 87; in 57 of the 113 puts: none of the 35 that arrived, 57 of the 78 that did not, the
+/// other 21 being missing_c's unobserved claims, unobserved_claims.h) and nowhere else (none of
+/// the 60 toggles, opens, pours, slices and closes); the one difference: their wrong-order moves
+/// never say it, carrying or not (14), so "nothing is inside robot gripper" is evidence there
+/// and never filler.
+bool gripper_sentence_relevant(const Scene& after,
+                               const Action& resolved,
+                               const std::string& carried);
 
 /// The paper's filter (Sec. III-A) on a scene graph: the action's arguments and the vertices
 /// with an edge to one of them (the gripper edge excluded: the gripper is its own sentence).

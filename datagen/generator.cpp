@@ -43,7 +43,16 @@ void read_observation_options(const Json& j, const std::string& where, Observati
   f.get("inverse_phrasing", &o->inverse_phrasing);
   f.get("short_spatial_phrasing", &o->short_spatial_phrasing);
   f.get("shuffle", &o->shuffle);
+  f.get("gripper_sentence", &o->gripper_sentence);
+  f.get("dropped_on_floor_share", &o->dropped_on_floor_share);
   f.finish();
+  if (o->gripper_sentence != "always" && o->gripper_sentence != "relevant") {
+    throw UserError(where + ": \"gripper_sentence\" must be \"always\" or \"relevant\", got \"" +
+                    o->gripper_sentence + "\"");
+  }
+  if (o->dropped_on_floor_share < 0 || o->dropped_on_floor_share > 1) {
+    throw UserError(where + ": \"dropped_on_floor_share\" must be in [0, 1]");
+  }
   if (o->max_support_neighbours < 0 || o->max_spatial_neighbours < 0 || o->max_distractors < 0) {
     throw UserError(where + ": neighbour and distractor counts must be >= 0");
   }

@@ -251,6 +251,12 @@ TEST(Generator, ConfigErrors) {
             std::string::npos);
   EXPECT_NE(err(R"({"plan_style": "shouty"})").find("plan_style"), std::string::npos);
   EXPECT_NE(err(R"({"colour": 1})").find("unknown key \"colour\""), std::string::npos);
+  EXPECT_NE(err(R"({"observation": {"gripper_sentence": "sometimes"}})")
+                .find("\"gripper_sentence\" must be \"always\" or \"relevant\", got \"sometimes\""),
+            std::string::npos);
+  EXPECT_NE(err(R"({"observation": {"dropped_on_floor_share": 1.5}})")
+                .find("\"dropped_on_floor_share\" must be in [0, 1]"),
+            std::string::npos);
 }
 
 // Issue 15, items 4 and 5: extra task folders join the library; excluded task types are never

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "datagen/episode.h"
 #include "datagen/failures.h"
 #include "datagen/seed_episodes.h"
@@ -171,6 +173,57 @@ TEST(Simulator, ObservationFollowsThePapersFilter) {
   ASSERT_FALSE(items.empty());
   EXPECT_EQ(items[0].sentence, "pot is inside robot gripper");
   EXPECT_EQ(items[0].facts[0].to_string(), "holding(Pot)");
+}
+
+// Issue 15: "relevant" says the gripper's state only where the step's outcome rests on it, as
+// the authors' observations do; a fallen object may be out of view (dropped_on_floor_share).
+TEST(Simulator, ObservationSaysTheGripperWhereTheStepRestsOnIt) {
+  auto lib = task_library();
+  const TaskVariant& v = find_task(lib, "boil water")->variants[0];
+  ObservationOptions opt;
+  opt.shuffle = false;
+  opt.inverse_phrasing = 0;
+  opt.gripper_sentence = "relevant";
+  Rng rng(3);
+  auto sentences = [&](const Episode& ep, int step) {
+    const EpisodeStep& s = ep.steps.at(static_cast<size_t>(step));
+    std::vector<std::string> out;
+    for (const auto& i : observe(s.after, s.resolved, s.carried, opt, &rng))
+      out.push_back(i.sentence);
+    return out;
+  };
+  auto has = [](const std::vector<std::string>& list, const std::string& sentence) {
+    return std::find(list.begin(), list.end(), sentence) != list.end();
+  };
+  const Episode ok = run_episode(v.scene, v.plan, v.goal);
+  // Step 8 puts the pot on the burner and it arrives; step 4 toggles the faucet: nothing rests on
+  // the gripper. Step 1 picks the pot up, step 7 carries it: the gripper is said.
+  EXPECT_EQ(sentences(ok, 8), (std::vector<std::string>{"fourth stove burner (turned off)",
+                                                        "pot (filled with water and clean)",
+                                                        "pot is on top of fourth stove burner"}));
+  EXPECT_FALSE(has(sentences(ok, 4), "nothing is inside robot gripper"));
+  EXPECT_TRUE(has(sentences(ok, 1), "pot is inside robot gripper"));
+  EXPECT_TRUE(has(sentences(ok, 7), "pot is inside robot gripper"));
+  // A put that does not arrive: the pot is still held, and that is said.
+  Fault failed_put;
+  failed_put.step = 8;
+  failed_put.suppress = true;
+  EXPECT_TRUE(has(sentences(run_episode(v.scene, v.plan, v.goal, &failed_put), 8),
+                  "pot is inside robot gripper"));
+  // Dropped on the way: the empty gripper is said; the pot on the floor unless out of view.
+  Fault drop;
+  drop.step = 7;
+  drop.drop = true;
+  const Episode dropped = run_episode(v.scene, v.plan, v.goal, &drop);
+  ASSERT_EQ(dropped.failure_step, 7);
+  const auto seen = sentences(dropped, 7);
+  EXPECT_TRUE(has(seen, "nothing is inside robot gripper"));
+  EXPECT_TRUE(has(seen, "pot is on top of floor"));
+  opt.dropped_on_floor_share = 0;
+  for (const auto& s : sentences(dropped, 7)) {
+    EXPECT_EQ(s.find("pot"), std::string::npos) << s;  // out of view: not spoken of at all
+  }
+  EXPECT_TRUE(has(sentences(dropped, 7), "nothing is inside robot gripper"));
 }
 
 TEST(Simulator, SentencesAndPlanStepsParseBack) {
