@@ -34,8 +34,8 @@ void add_recipe_command(CLI::App& app) {
   sub->add_option("--out", flags->run.output_dir, "output folder (default: the config's)");
   sub->add_option("--jobs", flags->run.jobs,
                   "fine-tuning seeds trained at once, each a `cohex train` process with the "
-                  "cores shared out (default 1: one after another in this process; the weights "
-                  "are the same either way)")
+                  "cores shared out (default: the recipe's \"jobs\", else 1: one after another "
+                  "in this process; the weights are the same either way)")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--dry-run", flags->dry_run,
                 "check every input and stage config and list the stages; write nothing");

@@ -43,12 +43,17 @@ Json recipe_json(const RecipeConfig& c) {
   j["finetune_set"] = c.finetune_set;
   j["max_length"] = c.max_length;
   j["seeds"] = c.seeds;
+  j["jobs"] = c.jobs;
   j["unseen_task_types"] = c.unseen_task_types ? Json(*c.unseen_task_types) : Json(nullptr);
   j["bootstrap_samples"] = c.bootstrap_samples;
   j["hybrid_row"] = c.hybrid_row;
   j["hybrid_free_text"] = c.hybrid_free_text;
   j["output_dir"] = c.output_dir;
   return j;
+}
+
+int recipe_jobs(const RecipeConfig& c, const RecipeRunOptions& o) {
+  return o.jobs > 0 ? o.jobs : c.jobs;
 }
 
 }  // namespace
@@ -72,6 +77,7 @@ RecipeConfig load_recipe_config(const std::string& path) {
   f.get("finetune_set", &c.finetune_set);
   f.get("max_length", &c.max_length);
   f.get("seeds", &c.seeds);
+  f.get("jobs", &c.jobs);
   if (doc.is_object() && doc.contains("unseen_task_types")) {
     std::vector<std::string> types;
     f.get("unseen_task_types", &types);
@@ -93,6 +99,7 @@ RecipeConfig load_recipe_config(const std::string& path) {
                     "`cohex experiment` with an architecture system)");
   }
   if (c.seeds.empty()) throw UserError(path + ": key \"seeds\" must not be empty");
+  if (c.jobs < 1) throw UserError(path + ": key \"jobs\" must be at least 1");
   if (c.vocab_size < 8) throw UserError(path + ": key \"vocab_size\" must be at least 8");
   for (std::string* p : {&c.architecture, &c.pretrain, &c.coherence, &c.finetune}) {
     if (p->empty()) continue;
@@ -217,13 +224,14 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
   } else {
     plan += fmt::format("  {:<14} {} (the stages before are not run)\n", "init", options.init);
   }
-  plan += fmt::format("  {:<14} {}{} over seeds {}{}{} -> {}\n", "finetune+eval", config.finetune,
-                      with_set(config.finetune_set), Json(seeds).dump(),
-                      options.jobs > 1 ? fmt::format(" ({} at once)", options.jobs) : "",
-                      config.hybrid_row || config.hybrid_free_text
-                          ? ", and the rows with the rule checker first"
-                          : "",
-                      (r.out / "finetune").string());
+  plan += fmt::format(
+      "  {:<14} {}{} over seeds {}{}{} -> {}\n", "finetune+eval", config.finetune,
+      with_set(config.finetune_set), Json(seeds).dump(),
+      recipe_jobs(config, options) > 1 ? fmt::format(" ({} at once)", recipe_jobs(config, options))
+                                       : "",
+      config.hybrid_row || config.hybrid_free_text ? ", and the rows with the rule checker first"
+                                                   : "",
+      (r.out / "finetune").string());
   return plan;
 }
 
@@ -345,10 +353,10 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   eo.command = options.command;
   eo.force = true;
   eo.config_path = config.source;
-  eo.jobs = options.jobs;
+  eo.jobs = recipe_jobs(config, options);
   // Like the stages above, a line before the longest part (it reuses finished seeds itself).
   status("recipe: finetune+eval ({} seed(s){})\n", ec.seeds.size(),
-         options.jobs > 1 ? fmt::format(", {} at once", options.jobs) : "");
+         eo.jobs > 1 ? fmt::format(", {} at once", eo.jobs) : "");
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary = run_experiment(ec, eo);
   timings["finetune+eval"] =

@@ -40,6 +40,8 @@ struct RecipeConfig {
   std::vector<std::string> finetune_set;         // --set overrides of that config
   int max_length = 256;                          // training and evaluation truncation
   std::vector<long long> seeds = {0, 1, 2};      // fine-tuning seeds
+  int jobs = 1;  // fine-tuning seeds trained at once, each a `cohex train` process (same weights
+                 // as one after another: pipeline/train_jobs.h)
   // Table IV's task types, kept out of every stage's data; unset = the split folder's record
   // (datagen::resolve_unseen_task_types: run_info.json, or the paper's three for the authors').
   std::optional<std::vector<std::string>> unseen_task_types;
@@ -64,7 +66,7 @@ struct RecipeRunOptions {
   std::string output_dir;        // another output folder ("" keeps the file's)
   std::string command;           // the command line, for run_info.json
   bool force = false;            // take an output folder that is not a previous recipe's
-  int jobs = 1;                  // fine-tuning seeds trained at once (ExperimentRunOptions::jobs)
+  int jobs = 0;                  // fine-tuning seeds trained at once (0 keeps the file's)
 };
 
 /// `cohex recipe --dry-run`: resolves and checks everything the run reads (the recipe and its

@@ -118,9 +118,12 @@ TEST_F(RecipeTest, RunsEveryStageThenSkipsThemAndResumesARemovedOne) {
   EXPECT_NE(third.output.find("resuming from"), std::string::npos) << third.output;
   EXPECT_EQ(read_file(out / "pretrain/final/model.safetensors"), encoder);
 
-  // --jobs: a second seed trains as a `cohex train` job; the finished first is reused.
+  // "jobs": a second seed trains as a `cohex train` job; the finished first is reused.
+  Json recipe = read_json_file((dir_ / "recipe.json").string());
+  recipe["jobs"] = 2;
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
   auto more = run_cohex("recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
-                        shell_quote(out.string()) + " --seeds 0,1 --jobs 2");
+                        shell_quote(out.string()) + " --seeds 0,1");
   ASSERT_EQ(more.exit_code, 0) << more.output;
   EXPECT_NE(more.output.find("recipe: finetune+eval (2 seed(s), 2 at once)"), std::string::npos)
       << more.output;
@@ -144,6 +147,12 @@ TEST_F(RecipeTest, ConfigErrorsNameTheKey) {
   r = run_recipe();
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
+  recipe["pretrain"] = "pretrain.json";
+  recipe["jobs"] = 0;
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  r = run_recipe();
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("key \"jobs\" must be at least 1"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
