@@ -73,6 +73,16 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs,
   size_t next = 0;
   bool failed = false;
   int forwarded = 0;
+  // An error here (a log that cannot be opened, a callback that throws) must not leave jobs
+  // running unwatched: they are stopped (SIGTERM: a training stops at its next checkpoint) and
+  // waited for before the error goes on.
+  struct StopOnError {
+    std::deque<Running>* running;
+    ~StopOnError() {
+      for (const auto& r : *running) ::kill(-r.pid, SIGTERM);
+      for (const auto& r : *running) ::waitpid(r.pid, nullptr, 0);
+    }
+  } stop_on_error{&running};
   while (next < jobs.size() || !running.empty()) {
     const int sig = pending_interrupt();
     if (sig != 0 && forwarded == 0) {

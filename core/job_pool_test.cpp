@@ -75,6 +75,16 @@ TEST(JobPool, AFailedJobStartsNoFurtherJobButTheRunningOnesFinish) {
   EXPECT_THROW(run_jobs({shell_job("true", dir / "no-such-dir" / "e.log")}, 1), UserError);
 }
 
+TEST(JobPool, AnErrorStopsTheRunningJobsBeforeItGoesOn) {
+  const fs::path dir = testing::make_temp_dir("job-pool-error");
+  const std::vector<Job> jobs = {
+      shell_job("sleep 0.5; touch " + (dir / "late").string(), dir / "a.log"),
+      shell_job("true", dir / "no-such-dir" / "b.log")};
+  EXPECT_THROW(run_jobs(jobs, 2), UserError);
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  EXPECT_FALSE(fs::exists(dir / "late"));  // stopped, not left running unwatched
+}
+
 TEST(JobPool, AnInterruptIsPassedOnceToTheRunningJobsAndStartsNoOther) {
   const fs::path dir = testing::make_temp_dir("job-pool-int");
   // The job counts the signals it gets and exits 7 after the first, as a training stops at its
