@@ -623,12 +623,18 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   // SIGINT/SIGTERM: the training in progress stops after its step with a checkpoint; between
   // runs, the experiment stops before the next one. Either way a rerun continues.
   InterruptScope interrupts;
+  // "cohex experiment", or "cohex recipe" when a recipe runs its fine-tuning stage here.
+  std::string rerun = "cohex experiment";
+  if (const size_t second = options.command.find(' ', options.command.find(' ') + 1);
+      options.command.rfind("cohex ", 0) == 0) {
+    rerun = options.command.substr(0, second);
+  }
   const auto stop_message = [&](int sig, const std::string& what) {
     return fmt::format(
         "{}: experiment {} interrupted{}; finished runs in {} are kept; run the "
-        "same `cohex experiment` command again to continue (finished runs are "
+        "same `{}` command again to continue (finished runs are "
         "reused, an interrupted training resumes from its checkpoint)",
-        signal_name(sig), config.name, what, out_dir.string());
+        signal_name(sig), config.name, what, out_dir.string(), rerun);
   };
   // --jobs N (N > 1): every fine-tune training not yet finished runs first, N at once, each a
   // `cohex train` process (pipeline/train_jobs.h); the loop below then finds them finished and
@@ -664,9 +670,9 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
     train_side_by_side(
         jobs, options.jobs, threads_per_job(options.jobs),
         options.executable.empty() ? self_executable() : options.executable,
-        fmt::format("run the same `cohex experiment` command again to continue (finished runs in "
-                    "{} are reused, an interrupted training resumes from its checkpoint)",
-                    out_dir.string()));
+        fmt::format("run the same `{}` command again to continue (finished runs in {} are "
+                    "reused, an interrupted training resumes from its checkpoint)",
+                    rerun, out_dir.string()));
   }
   for (size_t i = 0; i < config.systems.size(); ++i) {
     if (!runnable[i]) continue;

@@ -11,6 +11,8 @@
 # Round 7 (RF_COPIES=3): the same, with each remaining RoboFail pair three times in the
 # fine-tuning data. COHERENCE names the coherence checkpoint (round 2's, which the offline
 # recipe's coherence stage reproduces bit for bit: runs/recipe/coherence/best).
+#
+# Round 8: COHERENCE=experiments/offline/runs/recipe-authors-00/coherence/best TAG=ft20-authors-00
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -28,6 +30,8 @@ if [ "$RF_COPIES" -gt 1 ]; then
   tag=ft$EPOCHS-rf$RF_COPIES
   data_suffix=-rf$RF_COPIES
 fi
+# TAG names the runs of another coherence checkpoint (round 8: TAG=ft20-authors-00).
+tag=${TAG:-$tag}
 for fold in a b c; do
   (
     out="$R/$tag-minus-$fold"
