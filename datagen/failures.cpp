@@ -8,6 +8,10 @@ namespace cohex::datagen {
 const std::vector<Family> kAllFamilies = {Family::kActionFailed, Family::kBlocking,
                                           Family::kDropped, Family::kMissing, Family::kWrongOrder};
 
+std::string family_variant_name(Family f, bool contradicting) {
+  return std::string(family_name(f)) + (contradicting ? "_c" : "_e");
+}
+
 const char* family_name(Family f) {
   switch (f) {
     case Family::kWrongOrder:

@@ -32,6 +32,8 @@ extern const std::vector<Family> kAllFamilies;
 
 /// "wrong_order", "dropped", "blocking", "action-failed", "missing".
 const char* family_name(Family family);
+/// A family variant's name, as configs and reports spell it: "dropped_e", "dropped_c".
+std::string family_variant_name(Family family, bool contradicting);
 /// Parses family_name(); nullopt otherwise.
 std::optional<Family> parse_family(const std::string& name);
 

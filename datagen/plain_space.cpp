@@ -52,7 +52,7 @@ std::vector<Injection> variant_injections(const TaskVariant& v,
 }
 
 std::string cell_name(size_t column) {
-  return std::string(family_name(kAllFamilies[column / 2])) + (column % 2 ? "_c" : "_e");
+  return family_variant_name(kAllFamilies[column / 2], column % 2 == 1);
 }
 
 }  // namespace

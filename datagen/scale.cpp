@@ -45,10 +45,6 @@ uint64_t mix_all(std::initializer_list<uint64_t> values) {
   return h;
 }
 
-std::string family_variant(Family f, bool contradicting) {
-  return std::string(family_name(f)) + (contradicting ? "_c" : "_e");
-}
-
 size_t family_index(Family f) {
   return static_cast<size_t>(std::find(kAllFamilies.begin(), kAllFamilies.end(), f) -
                              kAllFamilies.begin());
@@ -400,7 +396,7 @@ PartitionOutput make_partition(const Deck& deck,
     const CellDeck& cell = deck.cells[cur.cell];
     const TaskSpec& task = *deck.tasks[cell.task].task;
     const Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
-    const std::string fv = family_variant(cell.family, cell.contradicting);
+    const std::string fv = family_variant_name(cell.family, cell.contradicting);
     bool done = false;
     while (!done && cur.next < cur.order.size()) {
       const Entry& e = cell.entries[cur.order[cur.next++]];
@@ -489,7 +485,7 @@ PartitionOutput make_partition(const Deck& deck,
     if (cur.missing == 0) continue;
     const CellDeck& cell = deck.cells[cur.cell];
     out.warnings.push_back(deck.tasks[cell.task].task->name + " " +
-                           family_variant(cell.family, cell.contradicting) + ": " +
+                           family_variant_name(cell.family, cell.contradicting) + ": " +
                            std::to_string(cur.missing) + " record(s) could not be generated");
   }
   return out;
@@ -520,7 +516,7 @@ SpaceEstimate estimate_space(const GeneratorConfig& config, const std::vector<Ta
     const CellDeck& cell = deck.cells[c];
     SpaceRow row;
     row.task = deck.tasks[cell.task].task->name;
-    row.cell = family_variant(cell.family, cell.contradicting);
+    row.cell = family_variant_name(cell.family, cell.contradicting);
     row.entries = static_cast<long long>(cell.entries.size());
     row.phrasings = deck.phrasings(cell.family);
     row.capacity = row.entries * row.phrasings;
@@ -665,7 +661,7 @@ SpaceEstimate config_space(const std::string& config_path) {
     const Family f = kAllFamilies[(c % 10) / 2];
     SpaceRow row;
     row.task = plain.tasks[c / 10];
-    row.cell = family_variant(f, c % 2 == 1);
+    row.cell = family_variant_name(f, c % 2 == 1);
     row.entries = plain.cell_injections[c];
     row.phrasings = phrasings_of(config, f);
     row.capacity = static_cast<long long>(plain.cell_keys[c].size());
