@@ -636,6 +636,13 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
         "reused, an interrupted training resumes from its checkpoint)",
         signal_name(sig), config.name, what, out_dir.string(), rerun);
   };
+  // The model a system's fine-tuning starts from: its checkpoint, or a from-scratch model folder
+  // for its architecture (made once).
+  const auto fine_tune_start = [&](const SystemConfig& sys) {
+    return sys.architecture.empty()
+               ? system_model_dir(sys, models_dir)
+               : prepare_scratch_model(config, sys.architecture, split.train, generated, out_dir);
+  };
   // --jobs N (N > 1): every fine-tune training not yet finished runs first, N at once, each a
   // `cohex train` process (pipeline/train_jobs.h); the loop below then finds them finished and
   // evaluates them in turn, as it does a rerun's.
@@ -648,12 +655,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
       for (long long seed : seeds) {
         const fs::path run_dir = system_run_dir(out_dir, sys, seed);
         if (training_finished(run_dir)) continue;
-        if (model_dir.empty()) {
-          model_dir = sys.architecture.empty()
-                          ? system_model_dir(sys, models_dir)
-                          : prepare_scratch_model(config, sys.architecture, split.train, generated,
-                                                  out_dir);
-        }
+        if (model_dir.empty()) model_dir = fine_tune_start(sys);
         fs::create_directories(run_dir);
         TrainJob job;
         job.name = fmt::format("{} seed {}", sys.name, seed);
@@ -713,10 +715,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
         continue;
       }
     }
-    const std::string model_dir =
-        sys.architecture.empty()
-            ? system_model_dir(sys, models_dir)
-            : prepare_scratch_model(config, sys.architecture, split.train, generated, out_dir);
+    const std::string model_dir = fine_tune_start(sys);
     for (long long seed : sys_seeds) {
       if (const int sig = pending_interrupt()) {
         throw Interrupted(sig,
