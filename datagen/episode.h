@@ -102,6 +102,10 @@ struct ObservationOptions {
   double dropped_on_floor_share = 1.0;      // share of dropped-while-carrying steps whose fallen
                                             // object is in view (on the floor); otherwise the
                                             // observation does not show it (train.csv: 19 of 45)
+  std::string wrong_order_scene = "simulated";  // what a wrong-order step's observation shows:
+                                                // "simulated": the scene the failed step left;
+                                                // "intended": the step's effect as if it had
+                                                // succeeded (intended_scene), as the authors' do
 };
 
 /// Whether the step's outcome rests on what the gripper holds: a pick-up (was the object
@@ -116,6 +120,13 @@ struct ObservationOptions {
 bool gripper_sentence_relevant(const Scene& after,
                                const Action& resolved,
                                const std::string& carried);
+
+/// `step.after` with the step's direct effects applied whether or not its preconditions held:
+/// what the authors' wrong-order observations show at the failing step (CounterFactual file: all
+/// 142 state the attempted step's effect, "pot is on top of  fourth stove burner", "plate is
+/// inside robot gripper", beside context sentences; none shows it failed). The scene unchanged
+/// when the step succeeded or names an object or receptacle the scene does not have.
+Scene intended_scene(const EpisodeStep& step);
 
 /// The paper's filter (Sec. III-A) on a scene graph: the action's arguments and the vertices
 /// with an edge to one of them (the gripper edge excluded: the gripper is its own sentence).

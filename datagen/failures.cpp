@@ -318,7 +318,7 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
             }
           }
         }
-        if (is_put(a.kind)) {
+        if (opt.blocking_puts && is_put(a.kind)) {
           const Object* r = before.find(a.target);
           if (!r || r->type->capacity != 1) continue;
           size_t want = !rng ? SIZE_MAX : contradicting ? 1 : props;
@@ -355,6 +355,18 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
       break;
   }
   return out;
+}
+
+std::vector<ObservationItem> observe_explained_step(const Injection& injection,
+                                                    const ObservationOptions& options,
+                                                    Rng* rng) {
+  const EpisodeStep& step = injection.episode.steps[static_cast<size_t>(injection.explained_step)];
+  if (injection.family != Family::kWrongOrder || options.wrong_order_scene != "intended") {
+    return observe(step.after, step.resolved, step.carried, options, rng);
+  }
+  ObservationOptions o = options;
+  o.gripper_sentence = "relevant";
+  return observe(intended_scene(step), step.resolved, step.carried, o, rng);
 }
 
 std::vector<Injection> enumerate_all_injections(const Scene& scene,

@@ -67,6 +67,9 @@ struct InjectionOptions {
                                 // as the authors' do ("move to coffee machine" before "pour mug
                                 // into sink"); false: only actions on a common object
   int max_props_per_step = 2;   // blockers/occupants tried per step
+  bool blocking_puts = true;    // the blocking family also fills a one-object receptacle a put
+                                // needs; false: it blocks pick-ups only, as all 115 of the
+                                // authors' blocking records do
   // REFLECT action names the missing family may claim missing ("pick_up": the authors' 43 of
   // 44 missing records claim a pick-up missing before a put); empty = any action.
   std::vector<std::string> missing_actions;
@@ -97,6 +100,14 @@ std::vector<Injection> enumerate_all_injections(const Scene& scene,
                                                 Family family,
                                                 bool contradicting,
                                                 const InjectionOptions& options);
+
+/// observe() of the injection's explained step. With `options.wrong_order_scene` "intended" a
+/// wrong-order step is observed in intended_scene(), its gripper's sentence only where
+/// gripper_sentence_relevant (the authors' wrong-order observations say it at the 34 pick-ups of
+/// their 142 and nowhere else); every other observation is observe() of the step as it ran.
+std::vector<ObservationItem> observe_explained_step(const Injection& injection,
+                                                    const ObservationOptions& options,
+                                                    Rng* rng);
 
 /// The number of phrasings explain() knows for a family (lead-ins × cause clauses).
 int phrasing_count(Family family);

@@ -465,8 +465,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
     ObservationOptions obs_opt = config.observation;
     if (seed_sentences) obs_opt.max_distractors = 0;
-    std::vector<ObservationItem> items =
-        observe(step.after, step.resolved, step.carried, obs_opt, &rng);
+    std::vector<ObservationItem> items = observe_explained_step(inj, obs_opt, &rng);
     if (seed_sentences && config.observation.max_distractors > 0) {
       auto used = mentioned_objects(items, step.resolved);
       std::vector<ObservationItem> pool;

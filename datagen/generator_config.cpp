@@ -24,7 +24,13 @@ void read_observation_options(const Json& j, const std::string& where, Observati
   f.get("shuffle", &o->shuffle);
   f.get("gripper_sentence", &o->gripper_sentence);
   f.get("dropped_on_floor_share", &o->dropped_on_floor_share);
+  f.get("wrong_order_scene", &o->wrong_order_scene);
   f.finish();
+  if (o->wrong_order_scene != "simulated" && o->wrong_order_scene != "intended") {
+    throw UserError(where +
+                    ": \"wrong_order_scene\" must be \"simulated\" or \"intended\", got \"" +
+                    o->wrong_order_scene + "\"");
+  }
   if (o->gripper_sentence != "always" && o->gripper_sentence != "relevant") {
     throw UserError(where + ": \"gripper_sentence\" must be \"always\" or \"relevant\", got \"" +
                     o->gripper_sentence + "\"");
@@ -68,6 +74,7 @@ void read_injection_options(const Json& j, const std::string& where, InjectionOp
   f.get("max_props_per_step", &o->max_props_per_step);
   f.get("missing_actions", &o->missing_actions);
   f.get("swap_unrelated", &o->swap_unrelated);
+  f.get("blocking_puts", &o->blocking_puts);
   f.finish();
   for (const std::string& name : o->missing_actions) {
     bool known = false;

@@ -15,6 +15,7 @@
 #include "datagen/dataset.h"
 #include "datagen/family_compare.h"
 #include "datagen/pairs.h"
+#include "datagen/rule_checker.h"
 #include "datagen/split.h"
 #include "tests/testing.h"
 
@@ -254,6 +255,12 @@ TEST(Generator, ConfigErrors) {
   EXPECT_NE(err(R"({"observation": {"gripper_sentence": "sometimes"}})")
                 .find("\"gripper_sentence\" must be \"always\" or \"relevant\", got \"sometimes\""),
             std::string::npos);
+  EXPECT_NE(err(R"({"observation": {"wrong_order_scene": "dreamt"}})")
+                .find("\"wrong_order_scene\" must be \"simulated\" or \"intended\", got "
+                      "\"dreamt\""),
+            std::string::npos);
+  EXPECT_NE(err(R"({"injection": {"blocking_puts": "no"}})").find("blocking_puts"),
+            std::string::npos);
   EXPECT_NE(err(R"({"observation": {"dropped_on_floor_share": 1.5}})")
                 .find("\"dropped_on_floor_share\" must be in [0, 1]"),
             std::string::npos);
@@ -411,6 +418,48 @@ TEST(Generator, SwapUnrelatedReversesActionsOnDifferentObjects) {
   EXPECT_EQ(unrelated(), 0);
   c.injection.swap_unrelated = true;
   EXPECT_GT(unrelated(), 0);
+}
+
+// Issue 15: wrong-order observations as the authors' show them (the attempted step's effect, the
+// gripper said at pick-ups only), and blocking of pick-ups only; every pair still reads back to
+// the label the generator gave it.
+TEST(Generator, WrongOrderIntendedSceneAndPickUpOnlyBlocking) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.count = 60;
+  c.family_weights = {
+      {"wrong_order_e", 1}, {"wrong_order_c", 1}, {"blocking_e", 1}, {"blocking_c", 1}};
+  auto count = [&](bool intended, const std::string& family, const std::string& sentence_part,
+                   const std::string& action_prefix) {
+    GenerationReport rep;
+    int n = 0;
+    for (const GeneratedRecord& r : generate(c, library(), nullptr, &rep)) {
+      const Triplet& t = r.triplet;
+      if (t.task_id.find("autogen_" + family) == std::string::npos) continue;
+      if (t.action.rfind(action_prefix, 0) != 0) continue;
+      bool has = false;
+      for (const auto& o : t.observation) has = has || o.find(sentence_part) != std::string::npos;
+      n += has;
+      for (const PairRecord& p : triplet_pairs(t)) {
+        RuleCheck back = check_pair(p);
+        EXPECT_TRUE(back.label.has_value()) << p.premise << " | " << p.hypothesis;
+        if (!back.label) continue;
+        EXPECT_EQ(to_string(*back.label), p.label)
+            << p.premise << " | " << p.hypothesis << " (intended: " << intended << ")";
+      }
+    }
+    EXPECT_EQ(rep.generated, c.count);
+    return n;
+  };
+  // As it ran: a failed wrong-order step leaves the gripper empty, and that is said.
+  EXPECT_GT(count(false, "wrong_order", "nothing is inside robot gripper", ""), 0);
+  EXPECT_GT(count(false, "blocking", "", "put"), 0);
+  c.observation.wrong_order_scene = "intended";
+  c.injection.blocking_puts = false;
+  EXPECT_EQ(count(true, "wrong_order", "nothing is inside robot gripper", ""), 0);
+  EXPECT_EQ(count(true, "wrong_order", "robot gripper", "turn"), 0);
+  EXPECT_GT(count(true, "wrong_order", "is inside robot gripper", "pick up"), 0);
+  EXPECT_EQ(count(true, "blocking", "", "put"), 0);
+  EXPECT_GT(count(true, "blocking", "", "pick up"), 0);
 }
 
 // Issue 26: a request beyond what a plain config can make comes back short with the largest

@@ -417,7 +417,6 @@ PartitionOutput make_partition(const Deck& deck,
         continue;
       }
       const int i = inj.explained_step;
-      const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
       const std::string task_id =
           task.task_type + "-" + base36(pi, 3) + base36(s, 5) + "-autogen_" + fv;
       Triplet probe;
@@ -433,8 +432,7 @@ PartitionOutput make_partition(const Deck& deck,
           variant.id + "#" + std::to_string(e.layout % static_cast<uint32_t>(deck.layouts()));
       Rng rng(mix_all({config.seed, 0x0b5, pi, s, e.layout, e.injection}));
       for (int draw = 0; draw < config.scale_options.observation_draws; ++draw) {
-        std::vector<ObservationItem> items =
-            observe(step.after, step.resolved, step.carried, config.observation, &rng);
+        std::vector<ObservationItem> items = observe_explained_step(inj, config.observation, &rng);
         hide_claim_evidence(inj, config.missing_c_unobserved_share, &rng, &items);
         auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
         Coherence label = compose({plan_v.label, obs_v.label});

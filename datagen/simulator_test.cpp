@@ -226,6 +226,33 @@ TEST(Simulator, ObservationSaysTheGripperWhereTheStepRestsOnIt) {
   EXPECT_TRUE(has(sentences(dropped, 7), "nothing is inside robot gripper"));
 }
 
+// Issue 15: the authors' wrong-order observations show the attempted step's effect as if it had
+// succeeded; intended_scene() is that scene, and the scene as it ran when the step succeeded.
+TEST(Simulator, IntendedSceneAppliesTheFailedStepsEffect) {
+  auto lib = task_library();
+  const TaskVariant& v = find_task(lib, "boil water")->variants[0];
+  const Episode ok = run_episode(v.scene, v.plan, v.goal);
+  ASSERT_TRUE(ok.steps[1].ok);
+  EXPECT_EQ(intended_scene(ok.steps[1]).edges(), ok.steps[1].after.edges());
+  // The pick-up of the pot (step 1) fails: the pot stays where it was, the gripper empty...
+  Fault grasp;
+  grasp.step = 1;
+  grasp.suppress = true;
+  const Episode failed = run_episode(v.scene, v.plan, v.goal, &grasp);
+  ASSERT_EQ(failed.failure_step, 1);
+  const EpisodeStep& s = failed.steps[1];
+  EXPECT_TRUE(s.after.held().empty());
+  // ...and the intended scene has it in the gripper, as the successful run does.
+  const Scene intended = intended_scene(s);
+  EXPECT_EQ(intended.held(), "Pot");
+  EXPECT_EQ(intended.edges(), ok.steps[1].after.edges());
+  // A put whose receptacle the scene lacks changes nothing (no receptacle to show it in).
+  EpisodeStep odd = ok.steps[8];
+  odd.ok = false;
+  odd.resolved.target = "NoSuchThing";
+  EXPECT_EQ(intended_scene(odd).edges(), odd.after.edges());
+}
+
 TEST(Simulator, SentencesAndPlanStepsParseBack) {
   ObservationOptions opt;
   opt.inverse_phrasing = 0.5;
