@@ -14,9 +14,17 @@ std::atomic<int> g_depth{0};
 struct sigaction g_previous_int;
 struct sigaction g_previous_term;
 
+constexpr int kMaxGroups = 64;
+// Read by the handler, so plain sig_atomic_t slots (0 = free) rather than a container.
+volatile std::sig_atomic_t g_groups[kMaxGroups] = {};
+
 extern "C" void on_interrupt(int sig) {
   if (g_pending != 0) {
-    // Second signal: no more waiting for a safe point.
+    // Second signal: no more waiting for a safe point, here or in the jobs.
+    for (int i = 0; i < kMaxGroups; ++i) {
+      const pid_t group = static_cast<pid_t>(g_groups[i]);
+      if (group > 0) ::kill(-group, sig);
+    }
     ::signal(sig, SIG_DFL);
     ::raise(sig);
     return;
@@ -44,6 +52,23 @@ InterruptScope::~InterruptScope() {
 }
 
 int pending_interrupt() { return static_cast<int>(g_pending); }
+
+bool add_interrupt_group(int pgid) {
+  if (pgid <= 0) return false;
+  for (int i = 0; i < kMaxGroups; ++i) {
+    if (g_groups[i] == 0) {
+      g_groups[i] = pgid;
+      return true;
+    }
+  }
+  return false;
+}
+
+void remove_interrupt_group(int pgid) {
+  for (int i = 0; i < kMaxGroups; ++i) {
+    if (g_groups[i] == pgid) g_groups[i] = 0;
+  }
+}
 
 std::string signal_name(int signal) {
   if (signal == SIGINT) return "SIGINT";

@@ -80,7 +80,10 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs,
     std::deque<Running>* running;
     ~StopOnError() {
       for (const auto& r : *running) ::kill(-r.pid, SIGTERM);
-      for (const auto& r : *running) ::waitpid(r.pid, nullptr, 0);
+      for (const auto& r : *running) {
+        ::waitpid(r.pid, nullptr, 0);
+        remove_interrupt_group(r.pid);
+      }
     }
   } stop_on_error{&running};
   while (next < jobs.size() || !running.empty()) {
@@ -96,6 +99,8 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs,
       r.start = Clock::now();
       if (on_start) on_start(next);
       r.pid = start_job(jobs[next]);
+      // A second signal kills this process at once (core/interrupt.h); it kills the job too.
+      add_interrupt_group(r.pid);
       results[next].started = true;
       running.push_back(r);
       ++next;
@@ -114,6 +119,7 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs,
       res.seconds = std::chrono::duration<double>(Clock::now() - it->start).count();
       failed |= res.status != 0 && forwarded == 0;
       const size_t index = it->index;
+      remove_interrupt_group(it->pid);
       it = running.erase(it);
       reaped = true;
       if (on_done) on_done(index, res);

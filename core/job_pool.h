@@ -9,7 +9,8 @@
 // Each job's stdout and stderr go to its own log file (appended: a resumed training keeps the
 // earlier part). The jobs run in their own process group, so a terminal's Ctrl-C reaches only
 // this process, which passes the signal on exactly once: each job then stops at its next safe
-// point (a training writes a checkpoint), whereas a second signal would kill it at once.
+// point (a training writes a checkpoint); a second signal kills this process and every running
+// job at once.
 
 #include <functional>
 #include <string>

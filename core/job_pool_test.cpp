@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -108,6 +110,38 @@ TEST(JobPool, AnInterruptIsPassedOnceToTheRunningJobsAndStartsNoOther) {
   EXPECT_EQ(results[0].status, 7);
   EXPECT_NE(read_file(dir / "a.log").find("got 1"), std::string::npos) << read_file(dir / "a.log");
   EXPECT_FALSE(results[1].started);
+}
+
+// A second Ctrl-C kills the experiment at once; it must kill the jobs too, which run in process
+// groups of their own and would otherwise be left training with no one to wait for them.
+TEST(JobPool, ASecondInterruptKillsTheRunningJobsToo) {
+  const fs::path dir = testing::make_temp_dir("job-pool-int2");
+  // The job waits out the first signal, as a training does until its next checkpoint, and says
+  // when a second one reaches it. (It gives up after 5 s, so a failing test leaves nothing.)
+  const std::string script = "n=0; trap 'n=$((n+1)); if [ $n -ge 2 ]; then echo second > " +
+                             (dir / "second").string() +
+                             "; exit 9; fi' INT; echo ready; i=0; "
+                             "while [ $i -lt 100 ]; do sleep 0.05; i=$((i+1)); done";
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    InterruptScope scope;
+    run_jobs({shell_job(script, dir / "a.log")}, 1);
+    ::_exit(0);  // not reached when the second signal kills this process
+  }
+  for (int i = 0; i < 200 && read_if_there(dir / "a.log").find("ready") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ::kill(child, SIGINT);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ::kill(child, SIGINT);
+  int st = 0;
+  ASSERT_EQ(::waitpid(child, &st, 0), child);
+  EXPECT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGINT) << st;
+  for (int i = 0; i < 100 && !fs::exists(dir / "second"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_TRUE(fs::exists(dir / "second")) << read_if_there(dir / "a.log");
 }
 
 TEST(JobPool, TailOfFileKeepsTheLastLinesAsAProgressBarLeftThem) {
