@@ -13,6 +13,11 @@
 # recipe's coherence stage reproduces bit for bit: runs/recipe/coherence/best).
 #
 # Round 8: COHERENCE=experiments/offline/runs/recipe-authors-00/coherence/best TAG=ft20-authors-00
+#
+# SEEDS (default "0"): fine-tuning seeds, e.g. SEEDS="0 1 2" — one seed per fold is too noisy to
+# choose on (round 8: the spread between folds was as large as the effect). Seed 0's runs keep
+# the folder names of rounds 6-8 (<tag>-minus-<fold>); seed K's are <tag>-minus-<fold>-seedK.
+# The three folds of a seed train side by side, one seed after another.
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -32,13 +37,17 @@ if [ "$RF_COPIES" -gt 1 ]; then
 fi
 # TAG names the runs of another coherence checkpoint (round 8: TAG=ft20-authors-00).
 tag=${TAG:-$tag}
+SEEDS=${SEEDS:-0}
+for seed in $SEEDS; do
+pids=""
 for fold in a b c; do
   (
     out="$R/$tag-minus-$fold"
+    [ "$seed" = 0 ] || out="$out-seed$seed"
     [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
       --resume --set "model.init=$COHERENCE" \
       --set "data.train=$R/data/train-minus-$fold$data_suffix.tsv" --set "train.epochs=$EPOCHS" \
-      --set "train.seed=0" --set "output_dir=$out"
+      --set "train.seed=$seed" --set "output_dir=$out"
     [ -f "$out/fold-model/report.json" ] || "$COHEX" -q eval --data "$R/data/fold-$fold.tsv" \
       --model "$out/best" --max-length 256 --name "minus-$fold" --out "$out/fold-model" \
       > /dev/null
@@ -49,5 +58,9 @@ for fold in a b c; do
         --name "minus-$fold-$mode" --out "$out/fold-$mode" > /dev/null
     done
   ) &
+  pids="$pids $!"
 done
-wait
+failed=0
+for pid in $pids; do wait "$pid" || failed=1; done
+[ "$failed" = 0 ] || { echo "run_folds.sh: a fold run of seed $seed failed" >&2; exit 1; }
+done
