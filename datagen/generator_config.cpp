@@ -14,6 +14,21 @@ namespace cohex::datagen {
 
 namespace {
 
+// The config's closed-choice and share keys; one wording for every such error.
+void check_either(const std::string& where,
+                  const char* key,
+                  const std::string& value,
+                  const char* a,
+                  const char* b) {
+  if (value == a || value == b) return;
+  throw UserError(where + ": \"" + key + "\" must be \"" + a + "\" or \"" + b + "\", got \"" +
+                  value + "\"");
+}
+
+void check_share(const std::string& where, const char* key, double value) {
+  if (value < 0 || value > 1) throw UserError(where + ": \"" + key + "\" must be in [0, 1]");
+}
+
 void read_observation_options(const Json& j, const std::string& where, ObservationOptions* o) {
   JsonFields f(j, where);
   f.get("max_support_neighbours", &o->max_support_neighbours);
@@ -26,27 +41,14 @@ void read_observation_options(const Json& j, const std::string& where, Observati
   f.get("dropped_on_floor_share", &o->dropped_on_floor_share);
   f.get("wrong_order_scene", &o->wrong_order_scene);
   f.finish();
-  if (o->wrong_order_scene != "simulated" && o->wrong_order_scene != "intended") {
-    throw UserError(where +
-                    ": \"wrong_order_scene\" must be \"simulated\" or \"intended\", got \"" +
-                    o->wrong_order_scene + "\"");
-  }
-  if (o->gripper_sentence != "always" && o->gripper_sentence != "relevant") {
-    throw UserError(where + ": \"gripper_sentence\" must be \"always\" or \"relevant\", got \"" +
-                    o->gripper_sentence + "\"");
-  }
-  if (o->dropped_on_floor_share < 0 || o->dropped_on_floor_share > 1) {
-    throw UserError(where + ": \"dropped_on_floor_share\" must be in [0, 1]");
-  }
+  check_either(where, "wrong_order_scene", o->wrong_order_scene, "simulated", "intended");
+  check_either(where, "gripper_sentence", o->gripper_sentence, "always", "relevant");
+  check_share(where, "dropped_on_floor_share", o->dropped_on_floor_share);
   if (o->max_support_neighbours < 0 || o->max_spatial_neighbours < 0 || o->max_distractors < 0) {
     throw UserError(where + ": neighbour and distractor counts must be >= 0");
   }
-  if (o->inverse_phrasing < 0 || o->inverse_phrasing > 1) {
-    throw UserError(where + ": \"inverse_phrasing\" must be in [0, 1]");
-  }
-  if (o->short_spatial_phrasing < 0 || o->short_spatial_phrasing > 1) {
-    throw UserError(where + ": \"short_spatial_phrasing\" must be in [0, 1]");
-  }
+  check_share(where, "inverse_phrasing", o->inverse_phrasing);
+  check_share(where, "short_spatial_phrasing", o->short_spatial_phrasing);
 }
 
 void read_scale_options(const Json& j, const std::string& where, ScaleOptions* o) {
@@ -127,29 +129,15 @@ GeneratorConfig parse_generator_config(const Json& doc,
   c.scale = doc.is_object() && doc.contains("scale");
   if (c.scale) read_scale_options(f.object("scale"), source + ": scale", &c.scale_options);
   f.finish();
-  if (plan_style == "counterfactual") {
-    c.plan_style = PlanStyle::kCounterfactual;
-  } else if (plan_style == "robofail") {
-    c.plan_style = PlanStyle::kRoboFail;
-  } else {
-    throw UserError(source + ": \"plan_style\" must be \"counterfactual\" or \"robofail\", got \"" +
-                    plan_style + "\"");
-  }
+  check_either(source, "plan_style", plan_style, "counterfactual", "robofail");
+  c.plan_style = plan_style == "robofail" ? PlanStyle::kRoboFail : PlanStyle::kCounterfactual;
   if (c.count < 1) throw UserError(source + ": \"count\" must be >= 1");
   if (c.extra_objects < 0) throw UserError(source + ": \"extra_objects\" must be >= 0");
-  if (c.background_state_share < 0 || c.background_state_share > 1) {
-    throw UserError(source + ": \"background_state_share\" must be in [0, 1]");
-  }
+  check_share(source, "background_state_share", c.background_state_share);
   if (c.max_attempts < 1) throw UserError(source + ": \"max_attempts\" must be >= 1");
-  if (c.authors_phrasing_share < 0 || c.authors_phrasing_share > 1) {
-    throw UserError(source + ": \"authors_phrasing_share\" must be in [0, 1]");
-  }
-  if (c.missing_c_unobserved_share < 0 || c.missing_c_unobserved_share > 1) {
-    throw UserError(source + ": \"missing_c_unobserved_share\" must be in [0, 1]");
-  }
-  if (c.seed_plan_share < 0 || c.seed_plan_share > 1) {
-    throw UserError(source + ": \"seed_plan_share\" must be in [0, 1]");
-  }
+  check_share(source, "authors_phrasing_share", c.authors_phrasing_share);
+  check_share(source, "missing_c_unobserved_share", c.missing_c_unobserved_share);
+  check_share(source, "seed_plan_share", c.seed_plan_share);
   for (const auto& [k, w] : c.task_weights) {
     if (w < 0) throw UserError(source + ": task_weights: \"" + k + "\" must be >= 0");
   }
