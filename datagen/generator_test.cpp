@@ -429,38 +429,49 @@ TEST(Generator, WrongOrderIntendedSceneAndPickUpOnlyBlocking) {
   c.count = 60;
   c.family_weights = {
       {"wrong_order_e", 1}, {"wrong_order_c", 1}, {"blocking_e", 1}, {"blocking_c", 1}};
-  auto count = [&](bool intended, const std::string& family, const std::string& sentence_part,
-                   const std::string& action_prefix) {
+  // Generates once per setting; every pair must read back to the label the generator gave it.
+  auto make = [&](bool intended) {
     GenerationReport rep;
-    int n = 0;
+    std::vector<Triplet> out;
     for (const GeneratedRecord& r : generate(c, library(), nullptr, &rep)) {
-      const Triplet& t = r.triplet;
-      if (t.task_id.find("autogen_" + family) == std::string::npos) continue;
-      if (t.action.rfind(action_prefix, 0) != 0) continue;
-      bool has = false;
-      for (const auto& o : t.observation) has = has || o.find(sentence_part) != std::string::npos;
-      n += has;
-      for (const PairRecord& p : triplet_pairs(t)) {
+      for (const PairRecord& p : triplet_pairs(r.triplet)) {
         RuleCheck back = check_pair(p);
         EXPECT_TRUE(back.label.has_value()) << p.premise << " | " << p.hypothesis;
         if (!back.label) continue;
         EXPECT_EQ(to_string(*back.label), p.label)
             << p.premise << " | " << p.hypothesis << " (intended: " << intended << ")";
       }
+      out.push_back(r.triplet);
     }
     EXPECT_EQ(rep.generated, c.count);
+    return out;
+  };
+  // Records of `family` whose action starts with `action_prefix` and whose observation has a
+  // sentence containing `sentence_part`.
+  auto count = [](const std::vector<Triplet>& records, const std::string& family,
+                  const std::string& sentence_part, const std::string& action_prefix) {
+    int n = 0;
+    for (const Triplet& t : records) {
+      if (t.task_id.find("autogen_" + family) == std::string::npos) continue;
+      if (t.action.rfind(action_prefix, 0) != 0) continue;
+      bool has = false;
+      for (const auto& o : t.observation) has = has || o.find(sentence_part) != std::string::npos;
+      n += has;
+    }
     return n;
   };
   // As it ran: a failed wrong-order step leaves the gripper empty, and that is said.
-  EXPECT_GT(count(false, "wrong_order", "nothing is inside robot gripper", ""), 0);
-  EXPECT_GT(count(false, "blocking", "", "put"), 0);
+  const std::vector<Triplet> simulated = make(false);
+  EXPECT_GT(count(simulated, "wrong_order", "nothing is inside robot gripper", ""), 0);
+  EXPECT_GT(count(simulated, "blocking", "", "put"), 0);
   c.observation.wrong_order_scene = "intended";
   c.injection.blocking_puts = false;
-  EXPECT_EQ(count(true, "wrong_order", "nothing is inside robot gripper", ""), 0);
-  EXPECT_EQ(count(true, "wrong_order", "robot gripper", "turn"), 0);
-  EXPECT_GT(count(true, "wrong_order", "is inside robot gripper", "pick up"), 0);
-  EXPECT_EQ(count(true, "blocking", "", "put"), 0);
-  EXPECT_GT(count(true, "blocking", "", "pick up"), 0);
+  const std::vector<Triplet> intended = make(true);
+  EXPECT_EQ(count(intended, "wrong_order", "nothing is inside robot gripper", ""), 0);
+  EXPECT_EQ(count(intended, "wrong_order", "robot gripper", "turn"), 0);
+  EXPECT_GT(count(intended, "wrong_order", "is inside robot gripper", "pick up"), 0);
+  EXPECT_EQ(count(intended, "blocking", "", "put"), 0);
+  EXPECT_GT(count(intended, "blocking", "", "pick up"), 0);
 }
 
 // Issue 26: a request beyond what a plain config can make comes back short with the largest
