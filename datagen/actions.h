@@ -42,6 +42,11 @@ struct Action {
 /// REFLECT's name of the action kind ("navigate_to_obj", "pick_up", ...).
 const char* action_name(ActionKind kind);
 
+/// put_on or put_in (REFLECT writes both for the same placement).
+inline bool is_put(ActionKind kind) {
+  return kind == ActionKind::kPutOn || kind == ActionKind::kPutIn;
+}
+
 /// Parses REFLECT's form "(put_in, Pot, Sink)"; UserError prefixed with `where` when the name
 /// is unknown or the number of arguments is wrong.
 Action parse_action(const std::string& text, const std::string& where);

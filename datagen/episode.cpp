@@ -275,8 +275,7 @@ Scene intended_scene(const EpisodeStep& step) {
   Scene scene = step.after;
   const Action& a = step.resolved;
   if (step.ok || !scene.find(a.object)) return scene;
-  const bool put = a.kind == ActionKind::kPutOn || a.kind == ActionKind::kPutIn;
-  if (put && !scene.find(a.target)) return scene;
+  if (is_put(a.kind) && !scene.find(a.target)) return scene;
   // A pick-up with something else in hand shows the new object held; the other one stays
   // where the gripper had it, out of the graph (the authors' say only the step's effect).
   apply_effects(&scene, a);

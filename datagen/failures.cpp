@@ -60,8 +60,6 @@ bool shares_object(const Action& a, const Action& b) {
   return false;
 }
 
-bool is_put(ActionKind k) { return k == ActionKind::kPutOn || k == ActionKind::kPutIn; }
-
 // Objects the plan touches (they must not be borrowed as blockers or occupants).
 std::set<std::string> plan_objects(const Episode& base) {
   std::set<std::string> out;
@@ -118,7 +116,7 @@ std::vector<int> establishers(const Episode& base, int s) {
     add(last(
         [&](const Action& b) { return b.kind == ActionKind::kPickUp && b.object == a.object; }));
   }
-  if (a.kind == ActionKind::kPutIn || a.kind == ActionKind::kPutOn) {
+  if (is_put(a.kind)) {
     add(last([&](const Action& b) { return b.kind == ActionKind::kOpen && b.object == a.target; }));
   }
   if (a.kind == ActionKind::kToggleOn) {

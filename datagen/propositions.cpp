@@ -264,7 +264,6 @@ std::optional<Proposition> effect_fact(const Action& a) {
 }
 
 bool undoes(const Action& later, const Action& est) {
-  auto is_put = [](ActionKind k) { return k == ActionKind::kPutOn || k == ActionKind::kPutIn; };
   switch (est.kind) {
     case ActionKind::kPickUp:
       return is_put(later.kind) && later.object == est.object;
@@ -357,10 +356,8 @@ Verdict judge_observation(const std::vector<Proposition>& facts,
                         f.objects[1] == r);
         if (refutes) return verdict(Coherence::kC, f, "contradicts", claim);
       }
-      bool putting =
-          ctx.action &&
-          (ctx.action->kind == ActionKind::kPutIn || ctx.action->kind == ActionKind::kPutOn) &&
-          ctx.action->target == r && ctx.action->object != o;
+      bool putting = ctx.action && is_put(ctx.action->kind) && ctx.action->target == r &&
+                     ctx.action->object != o;
       if (putting && rt && rt->capacity == 1) {
         for (const auto& f : facts) {
           if (f.pred == holds && f.objects[0] == o && f.objects[1] == r) {

@@ -96,10 +96,9 @@ std::vector<Proposition> bind_free_text(std::vector<Proposition> claims,
   std::optional<Action> failing;
   if (!steps.empty()) failing = steps.back();
   auto same_put = [&](Action& a) {
-    if (a.kind != ActionKind::kPutIn && a.kind != ActionKind::kPutOn) return;
+    if (!is_put(a.kind)) return;
     for (const auto& s : steps) {
-      if ((s.kind == ActionKind::kPutIn || s.kind == ActionKind::kPutOn) && s.object == a.object &&
-          s.target == a.target) {
+      if (is_put(s.kind) && s.object == a.object && s.target == a.target) {
         a.kind = s.kind;
       }
     }

@@ -219,7 +219,7 @@ std::optional<Action> read_kind_object(const std::string& text) {
     if (name != action_name(k)) continue;
     auto o = read_object_name(text.substr(space + 1), false);
     if (!o) return std::nullopt;
-    bool two = k == ActionKind::kPutOn || k == ActionKind::kPutIn || k == ActionKind::kPour;
+    bool two = is_put(k) || k == ActionKind::kPour;
     return Action{k, *o, two ? kUnnamedArgument : ""};
   }
   return std::nullopt;
