@@ -5,6 +5,7 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/job_pool.h"
 #include "pipeline/experiment.h"
 
 namespace cohex::cli {
@@ -36,8 +37,8 @@ void add_experiment_command(CLI::App& app) {
                   "fine-tune trainings (seeds and systems) run at once, each a `cohex train` "
                   "process with the cores shared out and its progress in <run>/train.log "
                   "(default 1: one after another in this process; the weights are the same "
-                  "either way)")
-      ->check(CLI::PositiveNumber);
+                  "either way; at most 64)")
+      ->check(CLI::Range(1, kMaxParallelJobs));
   sub->add_option("--out", opts->out,
                   "output folder (default experiments/<name>): created, or continued when it "
                   "holds a previous run of an experiment (finished runs are reused)");

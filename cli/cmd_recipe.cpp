@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "core/job_pool.h"
 #include "pipeline/recipe.h"
 
 namespace cohex::cli {
@@ -35,8 +36,8 @@ void add_recipe_command(CLI::App& app) {
   sub->add_option("--jobs", flags->run.jobs,
                   "fine-tuning seeds trained at once, each a `cohex train` process with the "
                   "cores shared out (default: the recipe's \"jobs\", else 1: one after another "
-                  "in this process; the weights are the same either way)")
-      ->check(CLI::PositiveNumber);
+                  "in this process; the weights are the same either way; at most 64)")
+      ->check(CLI::Range(1, kMaxParallelJobs));
   sub->add_flag("--dry-run", flags->dry_run,
                 "check every input and stage config and list the stages; write nothing");
   add_force_flag(sub, &flags->run.force);

@@ -14,7 +14,7 @@ std::atomic<int> g_depth{0};
 struct sigaction g_previous_int;
 struct sigaction g_previous_term;
 
-constexpr int kMaxGroups = 64;
+constexpr int kMaxGroups = kMaxInterruptGroups;
 // Read by the handler, so plain sig_atomic_t slots (0 = free) rather than a container.
 volatile std::sig_atomic_t g_groups[kMaxGroups] = {};
 

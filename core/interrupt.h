@@ -36,10 +36,14 @@ class InterruptScope {
 /// The pending signal (SIGINT or SIGTERM), or 0 when none arrived.
 int pending_interrupt();
 
+/// How many process groups add_interrupt_group holds at once (fixed slots: the signal handler
+/// reads them, so no container that could allocate).
+constexpr int kMaxInterruptGroups = 64;
+
 /// Process groups that a second signal is also passed on to before it kills this process: the
 /// jobs of core/job_pool.h run in groups of their own, out of the terminal's reach, so without
-/// this a second Ctrl-C would kill the parent and leave them running. At most 64 at once;
-/// returns false (and registers nothing) beyond that.
+/// this a second Ctrl-C would kill the parent and leave them running. At most
+/// kMaxInterruptGroups at once; returns false (and registers nothing) beyond that.
 bool add_interrupt_group(int pgid);
 /// Forgets a group of add_interrupt_group (its job has exited).
 void remove_interrupt_group(int pgid);

@@ -1,6 +1,7 @@
 #include "core/job_pool.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -67,7 +68,10 @@ std::vector<JobResult> run_jobs(const std::vector<Job>& jobs,
                                 int parallel,
                                 const std::function<void(size_t)>& on_start,
                                 const std::function<void(size_t, const JobResult&)>& on_done) {
-  if (parallel < 1) throw UserError("run_jobs: at most 0 jobs at once; give 1 or more");
+  if (parallel < 1 || parallel > kMaxParallelJobs) {
+    throw UserError(
+        fmt::format("run_jobs: {} jobs at once; give 1 to {}", parallel, kMaxParallelJobs));
+  }
   std::vector<JobResult> results(jobs.size());
   std::deque<Running> running;
   size_t next = 0;

@@ -16,7 +16,14 @@
 #include <string>
 #include <vector>
 
+#include "core/interrupt.h"
+
 namespace cohex {
+
+/// The most jobs run_jobs runs at once: each is a process group that a second Ctrl-C must reach
+/// (core/interrupt.h), and the handler has that many slots. `--jobs` and a recipe's "jobs" are
+/// checked against it.
+constexpr int kMaxParallelJobs = kMaxInterruptGroups;
 
 /// One command of run_jobs.
 struct Job {
@@ -31,10 +38,10 @@ struct JobResult {
   double seconds = 0.0;  // wall time from start to exit
 };
 
-/// Runs `jobs` in order, at most `parallel` at once (≥ 1), to the end. When a job fails (exit
-/// status ≠ 0), no further job starts and the running ones finish. When SIGINT or SIGTERM is
-/// pending (core/interrupt.h: the caller holds an InterruptScope), no further job starts and
-/// the signal is passed once to every running job, which are then waited for. `on_start` and
+/// Runs `jobs` in order, at most `parallel` at once (1 to kMaxParallelJobs), to the end. When a job
+/// fails (exit status ≠ 0), no further job starts and the running ones finish. When SIGINT or
+/// SIGTERM is pending (core/interrupt.h: the caller holds an InterruptScope), no further job starts
+/// and the signal is passed once to every running job, which are then waited for. `on_start` and
 /// `on_done` (either may be empty) are called in this process with the job's index. Returns
 /// every job's result, in the order given. UserError when a log cannot be opened or a process
 /// cannot be started.

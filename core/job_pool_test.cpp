@@ -74,6 +74,7 @@ TEST(JobPool, AFailedJobStartsNoFurtherJobButTheRunningOnesFinish) {
   EXPECT_EQ(missing[0].status, 127);
   EXPECT_NE(read_file(dir / "d.log").find("cannot run"), std::string::npos);
   EXPECT_THROW(run_jobs(jobs, 0), UserError);
+  EXPECT_THROW(run_jobs(jobs, kMaxParallelJobs + 1), UserError);  // beyond a second Ctrl-C
   EXPECT_THROW(run_jobs({shell_job("true", dir / "no-such-dir" / "e.log")}, 1), UserError);
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
+#include "core/job_pool.h"
 #include "core/output_dir.h"
 #include "core/paths.h"
 #include "core/progress.h"
@@ -99,7 +100,10 @@ RecipeConfig load_recipe_config(const std::string& path) {
                     "`cohex experiment` with an architecture system)");
   }
   if (c.seeds.empty()) throw UserError(path + ": key \"seeds\" must not be empty");
-  if (c.jobs < 1) throw UserError(path + ": key \"jobs\" must be at least 1");
+  if (c.jobs < 1 || c.jobs > kMaxParallelJobs) {
+    throw UserError(
+        fmt::format("{}: key \"jobs\" must be at least 1 and at most {}", path, kMaxParallelJobs));
+  }
   if (c.vocab_size < 8) throw UserError(path + ": key \"vocab_size\" must be at least 8");
   for (std::string* p : {&c.architecture, &c.pretrain, &c.coherence, &c.finetune}) {
     if (p->empty()) continue;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "core/file_util.h"
+#include "core/job_pool.h"
 #include "core/json_fields.h"
 #include "core/pair_record.h"
 #include "tests/testing.h"
@@ -153,6 +154,12 @@ TEST_F(RecipeTest, ConfigErrorsNameTheKey) {
   r = run_recipe();
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("key \"jobs\" must be at least 1"), std::string::npos) << r.output;
+  // More than a second Ctrl-C can reach (core/interrupt.h).
+  recipe["jobs"] = kMaxParallelJobs + 1;
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  r = run_recipe();
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("at most 64"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
 }
 
