@@ -1,48 +1,65 @@
 #!/bin/sh
-# Issue 16, ablation row at the recipe's final size (round 10 of results.md): the recipe without
-# its coherence stage, i.e. the hidden-128 4-layer encoder from random weights with the recipe's
-# vocabulary, fine-tuned as the recipe fine-tunes (configs/offline/finetune.json, 30 epochs, one
-# thread per seed, the three seeds side by side), then scored on the test split once, alone and
-# with the rule checker first (templates; templates and free text), as score_test.sh scores the
-# recipe's rows. Round 1 measured this ablation at hidden 64 only; nothing is chosen on it.
-#   cohex recipe configs/offline/recipe.json      # its vocab stage at least (runs/recipe/vocab)
-#   sh experiments/offline/run_ablation_r10.sh
+# Issue 16, ablation rows at the recipe's final size (round 10 of results.md). The recipe is the
+# hidden-128 4-layer encoder, its coherence stage, then the paper's fine-tuning for 30 epochs;
+# these rows change the start of the fine-tuning:
+#   scratch  the encoder from random weights with the recipe's vocabulary (no coherence stage)
+#   mlm      MLM pre-training only (configs/offline/pretrain-mlm-h128.json: round 1's MLM
+#            settings with the recipe's vocabulary and generated corpus), no coherence stage
+# Each is fine-tuned as the recipe fine-tunes (configs/offline/finetune.json, 30 epochs, one thread
+# per seed, the three seeds side by side), then scored on validation and on the test split once,
+# alone and with the rule checker first (templates; templates and free text), as score_test.sh
+# scores the recipe's rows. Round 1 measured these ablations at hidden 64 only; nothing is chosen
+# on them.
+#   cohex recipe configs/offline/recipe.json      # its data and vocab stages at least
+#   ROWS="scratch mlm" sh experiments/offline/run_ablation_r10.sh
 # `novel` is relative to train.csv and the recipe's generated pairs, the same subset as every
-# other row of results.md.
+# other row of results.md. The table: /usr/bin/python3 experiments/offline/summarize.py
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 R=$E/runs/recipe
 SEEDS=${SEEDS:-"0 1 2"}
+ROWS=${ROWS:-"scratch"}
 [ -f "$R/vocab/config.json" ] && [ -f "$R/finetune/data/generated.json" ] || {
   echo "run cohex recipe configs/offline/recipe.json first (its data and vocab stages)" >&2
   exit 2
 }
-pids=""
-for seed in $SEEDS; do
-  out="$E/runs/r10-scratch-h128-ft30-s$seed"
-  [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
-    --resume --set "model.init=$R/vocab/config.json" --set "train.epochs=30" \
-    --set "train.seed=$seed" --set "output_dir=$out" &
-  pids="$pids $!"
-done
-for pid in $pids; do wait "$pid"; done
-# Validation (for summarize.py's column) and test, each: the model, then its predictions with the
-# rule checker first.
-for seed in $SEEDS; do
-  run="$E/runs/r10-scratch-h128-ft30-s$seed"
-  train="--train coexp:preprocessed/train.csv --train $R/finetune/data/generated.json"
-  for split in val test; do
-    [ -f "$run/$split/report.json" ] || "$COHEX" -q eval --data "coexp:preprocessed/$split.csv" \
-      --model "$run/best" --max-length 256 --name scratch-h128-ft30 --out "$run/$split" \
-      $train > /dev/null
-    [ -f "$run/$split-hybrid/report.json" ] || "$COHEX" -q eval \
-      --data "coexp:preprocessed/$split.csv" --predictions "$run/$split/predictions.jsonl" \
-      --rules-first --name scratch-h128-ft30-rules --out "$run/$split-hybrid" $train > /dev/null
-    [ -f "$run/$split-hybrid-free-text/report.json" ] || "$COHEX" -q eval \
-      --data "coexp:preprocessed/$split.csv" --predictions "$run/$split/predictions.jsonl" \
-      --rules-first --rules-free-text --name scratch-h128-ft30-rules-free-text \
-      --out "$run/$split-hybrid-free-text" $train > /dev/null
+for row in $ROWS; do
+  case $row in
+    scratch) init="$R/vocab/config.json" ;;
+    mlm)
+      init="$E/runs/r10-pretrain-mlm-h128/final"
+      [ -f "$init/config.json" ] || "$COHEX" pretrain \
+        --config configs/offline/pretrain-mlm-h128.json --resume
+      ;;
+    *) echo "unknown row $row (scratch, mlm)" >&2; exit 2 ;;
+  esac
+  name="$row-h128-ft30"
+  pids=""
+  for seed in $SEEDS; do
+    out="$E/runs/r10-$name-s$seed"
+    [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
+      --resume --set "model.init=$init" --set "train.epochs=30" \
+      --set "train.seed=$seed" --set "output_dir=$out" &
+    pids="$pids $!"
+  done
+  for pid in $pids; do wait "$pid"; done
+  # Validation (for summarize.py's column) and test, each: the model, then its predictions with
+  # the rule checker first.
+  for seed in $SEEDS; do
+    run="$E/runs/r10-$name-s$seed"
+    train="--train coexp:preprocessed/train.csv --train $R/finetune/data/generated.json"
+    for split in val test; do
+      [ -f "$run/$split/report.json" ] || "$COHEX" -q eval \
+        --data "coexp:preprocessed/$split.csv" --model "$run/best" --max-length 256 \
+        --name "$name" --out "$run/$split" $train > /dev/null
+      [ -f "$run/$split-hybrid/report.json" ] || "$COHEX" -q eval \
+        --data "coexp:preprocessed/$split.csv" --predictions "$run/$split/predictions.jsonl" \
+        --rules-first --name "$name-rules" --out "$run/$split-hybrid" $train > /dev/null
+      [ -f "$run/$split-hybrid-free-text/report.json" ] || "$COHEX" -q eval \
+        --data "coexp:preprocessed/$split.csv" --predictions "$run/$split/predictions.jsonl" \
+        --rules-first --rules-free-text --name "$name-rules-free-text" \
+        --out "$run/$split-hybrid-free-text" $train > /dev/null
+    done
   done
 done
-# The table: /usr/bin/python3 experiments/offline/summarize.py (rows scratch-h128-ft30*)

@@ -20,13 +20,15 @@ rows.append((HYBRID, "r2-h128/ft30-coh-scratch-s*"))
 # val-hybrid-free-text/ and test-hybrid-free-text/.
 FREE = "coh-scratch-h128-ft30-rules-free-text"
 rows.append((FREE, "r2-h128/ft30-coh-scratch-s*"))
-# Round 10's ablation row (run_ablation_r10.sh): the recipe without its coherence stage, alone and
-# with the rule checker first.
-R10 = "r10-scratch-h128-ft30-s*"
-rows += [("scratch-h128-ft30", R10), ("scratch-h128-ft30-rules", R10),
-         ("scratch-h128-ft30-rules-free-text", R10)]
-REPORTS = {HYBRID: "hybrid", FREE: "hybrid-free-text", "scratch-h128-ft30-rules": "hybrid",
-           "scratch-h128-ft30-rules-free-text": "hybrid-free-text"}
+REPORTS = {HYBRID: "hybrid", FREE: "hybrid-free-text"}
+# Round 10's ablation rows (run_ablation_r10.sh): the recipe's fine-tuning from random weights and
+# from MLM pre-training only (no coherence stage), alone and with the rule checker first.
+for start in ("scratch", "mlm"):
+    name = f"{start}-h128-ft30"
+    runs_glob = f"r10-{name}-s*"
+    rows += [(name, runs_glob), (name + "-rules", runs_glob), (name + "-rules-free-text", runs_glob)]
+    REPORTS[name + "-rules"] = "hybrid"
+    REPORTS[name + "-rules-free-text"] = "hybrid-free-text"
 subsets = [("all", "Table I"), ("unseen", "Table IV"), ("novel", "novel"),
            ("source:counterfactual", "CF pairs"), ("source:robofail", "RoboFail pairs")]
 
