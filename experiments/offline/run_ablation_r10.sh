@@ -20,6 +20,7 @@ E=experiments/offline
 R=$E/runs/recipe
 SEEDS=${SEEDS:-"0 1 2"}
 ROWS=${ROWS:-"scratch"}
+. "$E/finetune_seeds.sh"
 [ -f "$R/vocab/config.json" ] && [ -f "$R/finetune/data/generated.json" ] || {
   echo "run cohex recipe configs/offline/recipe.json first (its data and vocab stages)" >&2
   exit 2
@@ -35,15 +36,7 @@ for row in $ROWS; do
     *) echo "unknown row $row (scratch, mlm)" >&2; exit 2 ;;
   esac
   name="$row-h128-ft30"
-  pids=""
-  for seed in $SEEDS; do
-    out="$E/runs/r10-$name-s$seed"
-    [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
-      --resume --set "model.init=$init" --set "train.epochs=30" \
-      --set "train.seed=$seed" --set "output_dir=$out" &
-    pids="$pids $!"
-  done
-  for pid in $pids; do wait "$pid"; done
+  finetune_seeds "$init" "$E/runs/r10-$name-s"
   # Validation (for summarize.py's column) and test, each: the model, then its predictions with
   # the rule checker first.
   for seed in $SEEDS; do

@@ -15,6 +15,7 @@ R=$E/runs/recipe
 MLM=$E/runs/r10-pretrain-mlm-h128/final
 OUT=$E/runs/r11-coh-mlm-h128
 SEEDS=${SEEDS:-"0 1 2"}
+. "$E/finetune_seeds.sh"
 [ -f "$MLM/config.json" ] && [ -f "$R/finetune/data/generated.json" ] || {
   echo "run cohex recipe configs/offline/recipe.json and ROWS=mlm run_ablation_r10.sh first" >&2
   exit 2
@@ -23,15 +24,7 @@ SEEDS=${SEEDS:-"0 1 2"}
 [ -f "$OUT/coherence/metrics.json" ] || "$COHEX" train --config configs/offline/coherence.json \
   --resume --set "model.init=$MLM" --set "data.train=$R/finetune/data/generated.json" \
   --set "train.threads=1" --set "output_dir=$OUT/coherence"
-pids=""
-for seed in $SEEDS; do
-  out="$OUT/ft30-s$seed"
-  [ -f "$out/metrics.json" ] || "$COHEX" -q train --config configs/offline/finetune.json \
-    --resume --set "model.init=$OUT/coherence/best" --set "train.epochs=30" \
-    --set "train.seed=$seed" --set "output_dir=$out" &
-  pids="$pids $!"
-done
-for pid in $pids; do wait "$pid"; done
+finetune_seeds "$OUT/coherence/best" "$OUT/ft30-s"
 # The rule's numbers: each seed's best validation macro-F1 (metrics.json), mean ± sd.
 python3 - "$OUT" $SEEDS <<'EOF'
 import json, statistics, sys
