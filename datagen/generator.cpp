@@ -433,45 +433,33 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
   std::unordered_set<std::string> seen_pairs, seen_ids;
   std::vector<GeneratedRecord> records;
 
-  // One attempt at a record for a cell; true when it was accepted.
-  auto attempt = [&](const Cell& cell) -> bool {
-    const TaskSpec& task = *cell.task;
-    const TaskVariant& variant = task.variants[rng.index(task.variants.size())];
-    Scene scene = randomize_scene(variant.scene, task, config.extra_objects, &rng);
-    std::vector<Action> plan = variant.plan;
-    std::vector<Proposition> goal = variant.goal;
-    std::string variant_id = variant.id;
+  // What one attempt drew before its failure injection: the record's world.
+  struct Draw {
+    Scene scene;
+    std::vector<Action> plan;
+    std::vector<Proposition> goal;
+    std::string variant_id;
     const std::vector<ObservationItem>* seed_sentences = nullptr;
-    if (seeds) {
-      auto sit = seeds->sentences.find(task.task_type);
-      if (sit != seeds->sentences.end() && !sit->second.empty()) seed_sentences = &sit->second;
-      auto pit = seeds->plans.find(task.task_type);
-      if (pit != seeds->plans.end() && !pit->second.empty() && rng.chance(config.seed_plan_share)) {
-        size_t k = rng.index(pit->second.size());
-        plan = pit->second[k];
-        goal.clear();  // a seed plan stops at its failure: it need not reach the goal
-        variant_id = "seed:" + std::to_string(k) + "@" + variant.id;
-      }
-    }
-    set_background_states(&scene, plan, config.background_state_share, &rng);
-    auto candidates = enumerate_injections(scene, plan, goal, cell.family, cell.contradicting,
-                                           config.injection, &rng);
-    if (candidates.empty()) {
-      rep.rejected["no injection fits the sampled scene"]++;
-      return false;
-    }
-    Injection inj = candidates[rng.index(candidates.size())];
-    const int i = inj.explained_step;
-    const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
+  };
+  // The explanation wording an accepted record used, so that its contrast partner says the
+  // same: cohex's phrasing index, and the authors' template index (-1 = none).
+  struct Wording {
+    int phrasing = 0;
+    int authors = -1;
+  };
+
+  // The observation of the explained step, with seed context and hidden claim evidence.
+  auto render_observation = [&](const Draw& d, const Injection& inj, Rng* r) {
+    const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(inj.explained_step)];
     ObservationOptions obs_opt = config.observation;
-    if (seed_sentences) obs_opt.max_distractors = 0;
-    std::vector<ObservationItem> items = observe_explained_step(inj, obs_opt, &rng);
-    if (seed_sentences && config.observation.max_distractors > 0) {
+    if (d.seed_sentences) obs_opt.max_distractors = 0;
+    std::vector<ObservationItem> items = observe_explained_step(inj, obs_opt, r);
+    if (d.seed_sentences && config.observation.max_distractors > 0) {
       auto used = mentioned_objects(items, step.resolved);
       std::vector<ObservationItem> pool;
       // Seed context must not speak of the observed objects, and what it says about objects
       // of this scene must hold in it.
-      for (const auto& s : *seed_sentences) {
+      for (const auto& s : *d.seed_sentences) {
         bool keep = true;
         for (const auto& f : s.facts) {
           bool in_scene = false;
@@ -484,41 +472,42 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
         }
         if (keep) pool.push_back(s);
       }
-      rng.shuffle(&pool);
+      r->shuffle(&pool);
       size_t n = std::min(pool.size(),
-                          rng.index(static_cast<size_t>(config.observation.max_distractors) + 1));
+                          r->index(static_cast<size_t>(config.observation.max_distractors) + 1));
       for (size_t k = 0; k < n; ++k)
-        items.insert(items.begin() + static_cast<long>(rng.index(items.size() + 1)), pool[k]);
+        items.insert(items.begin() + static_cast<long>(r->index(items.size() + 1)), pool[k]);
     }
-    hide_claim_evidence(inj, config.missing_c_unobserved_share, &rng, &items);
-    int phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
-    std::string explanation;
-    std::string phrasing_name = std::to_string(phrasing);
-    // Drawn only when asked for, so that configs without the key generate what they always did.
-    if (config.authors_phrasing_share > 0 && rng.chance(config.authors_phrasing_share)) {
-      int k = static_cast<int>(rng.index(static_cast<size_t>(authors_phrasing_count(cell.family))));
-      if (auto theirs = explain_authors(inj, task.name, k)) {
-        explanation = *theirs;
-        phrasing_name = "authors-" + std::to_string(k);
-      }
-    }
-    if (explanation.empty()) explanation = explain(inj, task.name, phrasing);
+    hide_claim_evidence(inj, config.missing_c_unobserved_share, r, &items);
+    return items;
+  };
+
+  // Labels, checks and keeps a rendered record; true when it was accepted. `repeatable_plan_pair`
+  // (a contrast partner's) is a plan pair the record may share with its partner; `plan_key`,
+  // when set, receives the record's plan pair as the duplicate check keys it.
+  auto accept = [&](const Cell& cell, const Draw& d, Injection inj,
+                    std::vector<ObservationItem> items, const std::string& explanation,
+                    const std::string& phrasing_name, const std::string& reject_prefix,
+                    const std::string* repeatable_plan_pair, std::string* plan_key_out) -> bool {
+    const TaskSpec& task = *cell.task;
+    const int i = inj.explained_step;
     auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
     Coherence label = compose({plan_v.label, obs_v.label});
     Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
     if (label != expected) {
-      rep.rejected[std::string("rule label ") + to_string(label) + " for " +
+      rep.rejected[reject_prefix + "rule label " + to_string(label) + " for " +
                    family_variant_name(cell.family, cell.contradicting)]++;
       return false;
     }
     GeneratedRecord rec;
     rec.triplet =
-        build_triplet(inj, items, explanation, plan_v, obs_v, config.plan_style, variant_id);
+        build_triplet(inj, items, explanation, plan_v, obs_v, config.plan_style, d.variant_id);
     Triplet& t = rec.triplet;
     std::string plan_key = plan_premise(t) + "\t" + t.explanation;
     std::string obs_key = observation_premise(t) + "\t" + t.explanation;
-    if (seen_pairs.count(plan_key) || seen_pairs.count(obs_key)) {
-      rep.rejected["duplicate (premise, hypothesis) pair"]++;
+    bool plan_repeat = repeatable_plan_pair && plan_key == *repeatable_plan_pair;
+    if ((seen_pairs.count(plan_key) && !plan_repeat) || seen_pairs.count(obs_key)) {
+      rep.rejected[reject_prefix + "duplicate (premise, hypothesis) pair"]++;
       return false;
     }
     std::string id;
@@ -530,8 +519,9 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     seen_pairs.insert(plan_key);
     seen_pairs.insert(obs_key);
     seen_ids.insert(id);
+    if (plan_key_out) *plan_key_out = plan_key;
     rec.task = &task;
-    rec.scene_variant = variant_id;
+    rec.scene_variant = d.variant_id;
     rec.injection = std::move(inj);
     rec.observation = std::move(items);
     rec.explanation_phrasing = std::string(family_name(cell.family)) + "/" + phrasing_name;
@@ -540,8 +530,119 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     return true;
   };
 
+  // The _c partner of an accepted _e record (contrast_share): the same world, explained step
+  // and claim (wrong order: the same swapped plan, the claim reversed; missing: the claim, the
+  // plan whole), the run failing for
+  // another reason, the observation drawn from `obs_rng` (the state the _e record's draw
+  // started from, so that its distractors and wording match where the scenes allow), and the
+  // same explanation wording. The two pairs differ where the label does; that is the point.
+  auto partner = [&](const Cell& c_cell, const Draw& d, const Injection& e_inj, Wording w,
+                     Rng obs_rng, const std::string& e_plan_key) -> bool {
+    auto matches = [&](std::vector<Injection> candidates) {
+      std::vector<Injection> out;
+      for (auto& c : candidates) {
+        // A missing step's _e run lacks the step, so its explained step has another index.
+        bool same_step =
+            c.explained_step == e_inj.explained_step || c_cell.family == Family::kMissing;
+        bool same = same_step && (c_cell.family == Family::kWrongOrder ? c.plan == e_inj.plan
+                                                                       : c.claim == e_inj.claim);
+        if (same) out.push_back(std::move(c));
+      }
+      return out;
+    };
+    std::vector<Injection> matching =
+        matches(enumerate_injections(d.scene, d.plan, d.goal, c_cell.family,
+                                     /*contradicting=*/true, config.injection, &rng));
+    // The random draw may have taken other blockers or a later step than the claim needs; every
+    // way of the choices then (left stands for left or right of a blocking record's blocker).
+    if (matching.empty()) {
+      matching = matches(enumerate_all_injections(d.scene, d.plan, d.goal, c_cell.family,
+                                                  /*contradicting=*/true, config.injection));
+    }
+    if (matching.empty()) {
+      rep.rejected["contrast partner: no _c injection shares the step and claim"]++;
+      return false;
+    }
+    Injection inj = std::move(matching[rng.index(matching.size())]);
+    std::vector<ObservationItem> items = render_observation(d, inj, &obs_rng);
+    std::string explanation, phrasing_name = std::to_string(w.phrasing);
+    if (w.authors >= 0) {
+      if (auto theirs = explain_authors(inj, c_cell.task->name, w.authors)) {
+        explanation = *theirs;
+        phrasing_name = "authors-" + std::to_string(w.authors);
+      }
+    }
+    if (explanation.empty()) explanation = explain(inj, c_cell.task->name, w.phrasing);
+    const std::string e_id = records.back().triplet.task_id;
+    if (!accept(c_cell, d, std::move(inj), std::move(items), explanation, phrasing_name,
+                "contrast partner: ", &e_plan_key, nullptr)) {
+      return false;
+    }
+    records.back().triplet.extra["contrast_of"] = e_id;  // the _e record it was made beside
+    return true;
+  };
+
+  // One attempt at a record for a cell; true when it was accepted. With contrast_share, an
+  // accepted _e record may bring its _c partner into `partner_cell` (counted in *partnered).
+  auto attempt = [&](const Cell& cell, const Cell* partner_cell, int* partnered) -> bool {
+    const TaskSpec& task = *cell.task;
+    const TaskVariant& variant = task.variants[rng.index(task.variants.size())];
+    Draw d;
+    d.scene = randomize_scene(variant.scene, task, config.extra_objects, &rng);
+    d.plan = variant.plan;
+    d.goal = variant.goal;
+    d.variant_id = variant.id;
+    if (seeds) {
+      auto sit = seeds->sentences.find(task.task_type);
+      if (sit != seeds->sentences.end() && !sit->second.empty()) d.seed_sentences = &sit->second;
+      auto pit = seeds->plans.find(task.task_type);
+      if (pit != seeds->plans.end() && !pit->second.empty() && rng.chance(config.seed_plan_share)) {
+        size_t k = rng.index(pit->second.size());
+        d.plan = pit->second[k];
+        d.goal.clear();  // a seed plan stops at its failure: it need not reach the goal
+        d.variant_id = "seed:" + std::to_string(k) + "@" + variant.id;
+      }
+    }
+    set_background_states(&d.scene, d.plan, config.background_state_share, &rng);
+    auto candidates = enumerate_injections(d.scene, d.plan, d.goal, cell.family, cell.contradicting,
+                                           config.injection, &rng);
+    if (candidates.empty()) {
+      rep.rejected["no injection fits the sampled scene"]++;
+      return false;
+    }
+    Injection inj = candidates[rng.index(candidates.size())];
+    const Rng obs_start = rng;
+    std::vector<ObservationItem> items = render_observation(d, inj, &rng);
+    Wording w;
+    w.phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
+    std::string explanation;
+    std::string phrasing_name = std::to_string(w.phrasing);
+    // Drawn only when asked for, so that configs without the key generate what they always did.
+    if (config.authors_phrasing_share > 0 && rng.chance(config.authors_phrasing_share)) {
+      int k = static_cast<int>(rng.index(static_cast<size_t>(authors_phrasing_count(cell.family))));
+      if (auto theirs = explain_authors(inj, task.name, k)) {
+        explanation = *theirs;
+        phrasing_name = "authors-" + std::to_string(k);
+        w.authors = k;
+      }
+    }
+    if (explanation.empty()) explanation = explain(inj, task.name, w.phrasing);
+    const Injection e_inj = partner_cell ? inj : Injection{};
+    std::string e_plan_key;
+    if (!accept(cell, d, std::move(inj), std::move(items), explanation, phrasing_name, "", nullptr,
+                &e_plan_key)) {
+      return false;
+    }
+    // Drawn only when asked for, as above.
+    if (partner_cell && rng.chance(config.contrast_share)) {
+      if (partner(*partner_cell, d, e_inj, w, obs_start, e_plan_key)) ++*partnered;
+    }
+    return true;
+  };
+
   // Fill the cells; what a task cannot supply (e.g. duplicates exhausted) moves to the next
   // task of the same family and variant.
+  std::map<const Cell*, int> partnered;  // contrast partners made into each _c cell
   for (Family f : kAllFamilies) {
     for (bool c : {false, true}) {
       int carry = 0;
@@ -553,14 +654,18 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
       std::set<const Cell*> exhausted;
       for (int pass = 0; pass < 2; ++pass) {
         for (const Cell* cell : group) {
-          int want = (pass == 0 ? cell->quota : 0) + carry;
+          // A _c cell's contrast partners (made beside its _e cell's records) count to its quota.
+          int want = (pass == 0 ? cell->quota - partnered[cell] : 0) + carry;
           if (pass == 0 && cell->quota == 0 && carry == 0) continue;
           if (exhausted.count(cell)) continue;
           int got = 0, tries = 0;
           long long fruitless = 0;
           while (got < want && tries < config.max_attempts * std::max(1, want)) {
             ++tries;
-            if (attempt(*cell)) {
+            // cells holds each task's family as its _e cell, then its _c cell.
+            const Cell* c_cell = c ? nullptr : cell + 1;
+            bool room = config.contrast_share > 0 && c_cell && partnered[c_cell] < c_cell->quota;
+            if (attempt(*cell, room ? c_cell : nullptr, &partnered[c_cell])) {
               ++got;
               fruitless = 0;
               continue;

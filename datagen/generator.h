@@ -63,6 +63,12 @@ struct GeneratorConfig {
                                                       // (unobserved_claims.h: N, as 21 of 32 of
                                                       // the authors' train pairs); 0 = always
                                                       // the evidence
+  double contrast_share = 0.0;                        // share of _e records that bring a _c
+                                                      // partner from the same world, step and
+                                                      // claim, the run failing for another
+                                                      // reason (contrast pairs: the label turns
+                                                      // on the evidence alone); plain generator
+                                                      // only; 0 = none
   ObservationOptions observation;                     // observation rendering
   InjectionOptions injection;                         // failure injection
   int max_attempts = 400;                             // tries per record before a cell is given up

@@ -122,6 +122,7 @@ GeneratorConfig parse_generator_config(const Json& doc,
   f.get("plan_style", &plan_style);
   f.get("authors_phrasing_share", &c.authors_phrasing_share);
   f.get("missing_c_unobserved_share", &c.missing_c_unobserved_share);
+  f.get("contrast_share", &c.contrast_share);
   f.get("max_attempts", &c.max_attempts);
   f.get("continue_after_failure", &c.continue_after_failure);
   read_observation_options(f.object("observation"), source + ": observation", &c.observation);
@@ -137,6 +138,11 @@ GeneratorConfig parse_generator_config(const Json& doc,
   if (c.max_attempts < 1) throw UserError(source + ": \"max_attempts\" must be >= 1");
   check_share(source, "authors_phrasing_share", c.authors_phrasing_share);
   check_share(source, "missing_c_unobserved_share", c.missing_c_unobserved_share);
+  check_share(source, "contrast_share", c.contrast_share);
+  if (c.scale && c.contrast_share > 0) {
+    throw UserError(source + ": \"contrast_share\" is a setting of the plain generator; the " +
+                    "\"scale\" generator draws its records from a deck and makes no partners");
+  }
   check_share(source, "seed_plan_share", c.seed_plan_share);
   for (const auto& [k, w] : c.task_weights) {
     if (w < 0) throw UserError(source + ": task_weights: \"" + k + "\" must be >= 0");

@@ -497,5 +497,89 @@ TEST(Generator, ARequestBeyondTheSpaceSaysWhatFits) {
   EXPECT_EQ(fits.space_estimate, -1);
 }
 
+// Contrast pairs (contrast_share): a _c record made beside an _e record from the same world,
+// step and claim, so that their labels turn on the evidence alone; the quotas, the read-back
+// labels and the uniqueness of every other pair hold as without.
+TEST(Generator, ContrastPartnersShareTheWorldStepAndClaim) {
+  GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
+  c.count = 120;
+  c.authors_phrasing_share = 0.9;
+  GenerationReport plain_rep;
+  const auto plain = triplets_of(generate(c, library(), nullptr, &plain_rep));
+  c.contrast_share = 1.0;
+  GenerationReport rep;
+  const auto records = generate(c, library(), nullptr, &rep);
+  const auto ts = triplets_of(records);
+  ASSERT_EQ(rep.generated, c.count);
+  EXPECT_EQ(family_labels(ts), family_labels(plain));  // same quotas, same labels per cell
+  std::map<std::string, const Triplet*> by_id;
+  for (const Triplet& t : ts) by_id[t.task_id] = &t;
+  std::map<std::string, int> partners;  // family → _c records with a partner
+  int c_records = 0;
+  // (premise, hypothesis) → the records holding it.
+  std::map<std::pair<std::string, std::string>, std::vector<const Triplet*>> holders;
+  for (const Triplet& t : ts) {
+    for (const PairRecord& p : triplet_pairs(t)) {
+      RuleCheck back = check_pair(p);
+      ASSERT_TRUE(back.label.has_value()) << p.premise << " | " << p.hypothesis;
+      EXPECT_EQ(to_string(*back.label), p.label) << p.premise << " | " << p.hypothesis;
+      holders[{p.premise, p.hypothesis}].push_back(&t);
+    }
+  }
+  // Only a partner's plan pair may repeat: its own _e record's, with the same label.
+  int repeats = 0;
+  for (const auto& [pair, held] : holders) {
+    if (held.size() == 1) continue;
+    ++repeats;
+    ASSERT_EQ(held.size(), 2u) << pair.first << " | " << pair.second;
+    const Triplet* partner = held[0]->extra.contains("contrast_of") ? held[0] : held[1];
+    const Triplet* e = partner == held[0] ? held[1] : held[0];
+    ASSERT_TRUE(partner->extra.contains("contrast_of")) << pair.first << " | " << pair.second;
+    EXPECT_EQ(partner->extra.at("contrast_of"), e->task_id);
+    EXPECT_EQ(partner->l_plan_exp, e->l_plan_exp);
+    EXPECT_EQ(pair.first.rfind("To ", 0), 0u) << "not a plan pair: " << pair.first;
+  }
+  EXPECT_GT(repeats, 0);
+  for (const Triplet& t : ts) {
+    const std::string family = t.extra.at("failure_type").get<std::string>();
+    if (t.extra.at("variant") == "c") ++c_records;
+    if (!t.extra.contains("contrast_of")) continue;
+    EXPECT_EQ(t.extra.at("variant"), "c") << t.task_id;
+    ASSERT_EQ(by_id.count(t.extra.at("contrast_of").get<std::string>()), 1u) << t.task_id;
+    const Triplet& e = *by_id.at(t.extra.at("contrast_of").get<std::string>());
+    EXPECT_EQ(e.extra.at("variant"), "e");
+    EXPECT_EQ(e.extra.at("failure_type"), t.extra.at("failure_type"));
+    EXPECT_EQ(e.task_id.substr(0, e.task_id.find('-')), t.task_id.substr(0, t.task_id.find('-')));
+    EXPECT_EQ(e.label, "E");
+    EXPECT_EQ(t.label, "C");
+    if (family == "wrong_order") {
+      // The same swapped plan; the claim (and so the explanation) reversed.
+      EXPECT_EQ(e.plan_until_failure, t.plan_until_failure);
+      EXPECT_NE(e.explanation, t.explanation);
+    } else {
+      // The same claim in the same words; the run fails for another reason.
+      EXPECT_EQ(e.explanation, t.explanation) << t.task_id;
+      EXPECT_EQ(e.extra.at("propositions").at("explanation"),
+                t.extra.at("propositions").at("explanation"));
+      EXPECT_NE(e.extra.at("cause"), t.extra.at("cause"));
+      if (family != "missing") EXPECT_EQ(e.plan_until_failure, t.plan_until_failure);
+      EXPECT_NE(e.observation, t.observation);
+    }
+    partners[family]++;
+  }
+  // Every family gets partners, and most _c records are one.
+  EXPECT_EQ(partners.size(), 5u);
+  int all = 0;
+  for (const auto& [family, n] : partners) all += n;
+  EXPECT_GE(all * 10, c_records * 8) << all << " of " << c_records;
+  // contrast_share 0 makes none, and the plain generator's output is as before.
+  for (const Triplet& t : plain) EXPECT_FALSE(t.extra.contains("contrast_of"));
+  // A "scale" config refuses the setting.
+  EXPECT_THROW(parse_generator_config(Json{{"contrast_share", 0.5}, {"scale", Json::object()}},
+                                      "cfg.json", "."),
+               UserError);
+  EXPECT_THROW(parse_generator_config(Json{{"contrast_share", 1.5}}, "cfg.json", "."), UserError);
+}
+
 }  // namespace
 }  // namespace cohex::datagen
