@@ -665,7 +665,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
             // cells holds each task's family as its _e cell, then its _c cell.
             const Cell* c_cell = c ? nullptr : cell + 1;
             bool room = config.contrast_share > 0 && c_cell && partnered[c_cell] < c_cell->quota;
-            if (attempt(*cell, room ? c_cell : nullptr, &partnered[c_cell])) {
+            if (attempt(*cell, room ? c_cell : nullptr, room ? &partnered[c_cell] : nullptr)) {
               ++got;
               fruitless = 0;
               continue;
