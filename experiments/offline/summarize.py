@@ -23,9 +23,11 @@ rows.append((FREE, "r2-h128/ft30-coh-scratch-s*"))
 REPORTS = {HYBRID: "hybrid", FREE: "hybrid-free-text"}
 # Round 10's ablation rows (run_ablation_r10.sh): the recipe's fine-tuning from random weights and
 # from MLM pre-training only (no coherence stage), alone and with the rule checker first.
-for start in ("scratch", "mlm"):
+# Round 13's: RTD pre-training only, and MLM pre-training then the coherence stage (round 11's
+# fine-tuned runs).
+for start in ("scratch", "mlm", "rtd", "coh-mlm"):
     name = f"{start}-h128-ft30"
-    runs_glob = f"r10-{name}-s*"
+    runs_glob = "r11-coh-mlm-h128/ft30-s*" if start == "coh-mlm" else f"r10-{name}-s*"
     rows += [(name, runs_glob), (name + "-rules", runs_glob), (name + "-rules-free-text", runs_glob)]
     REPORTS[name + "-rules"] = "hybrid"
     REPORTS[name + "-rules-free-text"] = "hybrid-free-text"
