@@ -40,6 +40,9 @@ void add_recipe_command(CLI::App& app) {
       ->check(CLI::Range(1, kMaxParallelJobs));
   sub->add_flag("--dry-run", flags->dry_run,
                 "check every input and stage config and list the stages; write nothing");
+  sub->add_option("--until", flags->run.until,
+                  "stop after this stage (data, vocab, pretrain, coherence): no fine-tuning, and "
+                  "the test split is not scored; run again without it to go on");
   add_force_flag(sub, &flags->run.force);
   sub->callback([flags] {
     pipeline::RecipeConfig config = pipeline::load_recipe_config(flags->config);
@@ -52,12 +55,13 @@ void add_recipe_command(CLI::App& app) {
     }
     if (!flags->run.output_dir.empty()) flags->run.command += " --out " + flags->run.output_dir;
     if (flags->run.jobs > 1) flags->run.command += " --jobs " + std::to_string(flags->run.jobs);
+    if (!flags->run.until.empty()) flags->run.command += " --until " + flags->run.until;
     if (flags->dry_run) {
       fmt::print("{}", pipeline::plan_recipe(config, flags->run));
       return;
     }
     pipeline::ExperimentSummary summary = pipeline::run_recipe(config, flags->run);
-    fmt::print("{}", pipeline::results_markdown(summary));
+    if (flags->run.until.empty()) fmt::print("{}", pipeline::results_markdown(summary));
   });
 }
 

@@ -147,6 +147,23 @@ ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions
                     ": not a model folder (no config.json; expected e.g. a pretrain run's "
                     "final/ or a train run's best/)");
   }
+  if (!options.until.empty()) {
+    const std::vector<std::string> stages = {"data", "vocab", "pretrain", "coherence"};
+    if (std::find(stages.begin(), stages.end(), options.until) == stages.end()) {
+      throw UserError("--until " + options.until +
+                      ": not a stage before the fine-tuning (expected data, vocab, pretrain or "
+                      "coherence)");
+    }
+    if (!options.init.empty()) {
+      throw UserError("--until " + options.until +
+                      " with --init: --init skips the stages before the fine-tuning");
+    }
+    if ((options.until == "pretrain" && config.pretrain.empty()) ||
+        (options.until == "coherence" && config.coherence.empty())) {
+      throw UserError("--until " + options.until + ": " + config.source + " has no \"" +
+                      options.until + "\" stage");
+    }
+  }
   r.rule.command = "recipe";
   r.rule.force = options.force;
   r.rule.inputs = {config.source, r.split_dir, options.init};
@@ -210,9 +227,12 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
   auto with_set = [](const std::vector<std::string>& set) {
     return set.empty() ? std::string() : fmt::format(" (set {})", fmt::join(set, ", "));
   };
+  bool stopped = false;  // past --until's stage
   auto line = [&](const std::string& name, const fs::path& done, const std::string& what) {
+    if (stopped) return;
     plan += fmt::format("  {:<14} {} -> {}{}\n", name, what, done.parent_path().string(),
                         fs::exists(done) ? " (done; skipped)" : "");
+    stopped = name == options.until;
   };
   if (options.init.empty()) {
     line("data", r.out / "finetune" / "data" / "generated.json",
@@ -227,6 +247,10 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
     }
   } else {
     plan += fmt::format("  {:<14} {} (the stages before are not run)\n", "init", options.init);
+  }
+  if (stopped) {
+    return plan + fmt::format("  (stops after {}: no fine-tuning; the test split is not scored)\n",
+                              options.until);
   }
   plan += fmt::format(
       "  {:<14} {}{} over seeds {}{}{} -> {}\n", "finetune+eval", config.finetune,
@@ -273,11 +297,19 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   resumable.command = options.command;
   const std::string max_length = fmt::format("model.max_length={}", config.max_length);
 
+  // After --until's stage: the run ends there, before anything reads the test split.
+  auto stop_after = [&](const std::string& name, const std::string& output) {
+    if (name != options.until) return false;
+    status("recipe: stopped after {} ({}); the same command without --until goes on from there\n",
+           name, output);
+    return true;
+  };
   std::string init = options.init;
   if (init.empty()) {
     // The generated pairs live where the fine-tuning experiment finds them, so that its
     // `novel` subset excludes them too.
     stage("data", generated, [&] { generate_data(config.generate, generated); });
+    if (stop_after("data", generated)) return {};
     stage("vocab", out / "vocab" / "config.json", [&] {
       train::VocabOptions v;
       v.inputs = {train, generated};
@@ -289,6 +321,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
       train::build_vocabulary(v);
     });
     init = (out / "vocab" / "config.json").string();
+    if (stop_after("vocab", init)) return {};
     if (!config.pretrain.empty()) {
       const fs::path dir = out / "pretrain";
       stage("pretrain", dir / "metrics.json", [&] {
@@ -302,6 +335,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
         train::run_pretraining(pc, ro);
       });
       init = (dir / "final").string();
+      if (stop_after("pretrain", init)) return {};
     }
     if (!config.coherence.empty()) {
       const fs::path dir = out / "coherence";
@@ -320,6 +354,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
         train::run_training(tc, ro);
       });
       init = (dir / "best").string();
+      if (stop_after("coherence", init)) return {};
     }
   }
 

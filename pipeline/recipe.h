@@ -67,6 +67,10 @@ struct RecipeRunOptions {
   std::string command;           // the command line, for run_info.json
   bool force = false;            // take an output folder that is not a previous recipe's
   int jobs = 0;                  // fine-tuning seeds trained at once (0 keeps the file's)
+  std::string until;             // stop after this stage ("data", "vocab", "pretrain",
+                                 // "coherence"): no fine-tuning, the test split is not scored
+                                 // (a selection round that needs only a stage's output); "" =
+                                 // every stage
 };
 
 /// `cohex recipe --dry-run`: resolves and checks everything the run reads (the recipe and its
@@ -75,7 +79,8 @@ struct RecipeRunOptions {
 /// done. Writes nothing; the same UserErrors as the run.
 std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& options);
 
-/// Runs the recipe (see the top of this file) and returns the fine-tuning experiment's summary.
+/// Runs the recipe (see the top of this file) and returns the fine-tuning experiment's summary;
+/// with options.until, the stages up to that one only, and an empty summary.
 ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions& options);
 
 }  // namespace cohex::pipeline

@@ -161,6 +161,53 @@ TEST_F(RecipeTest, ConfigErrorsNameTheKey) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("at most 64"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+
+  // --until: a stage name the recipe has, not with --init.
+  recipe["jobs"] = 1;
+  recipe.erase("coherence");
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  const std::string base = "recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
+                           shell_quote((dir_ / "out").string());
+  r = run_cohex(base + " --until finetune");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("expected data, vocab, pretrain or coherence"), std::string::npos)
+      << r.output;
+  r = run_cohex(base + " --until coherence");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("has no \"coherence\" stage"), std::string::npos) << r.output;
+  r = run_cohex(base + " --until vocab --init " + shell_quote(dir_.string()));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// --until: the stages up to the named one run, nothing after; the test split is never read
+// (no fine-tuning, no evaluation), and --dry-run says so.
+TEST_F(RecipeTest, UntilStopsBeforeTheFineTuning) {
+  const std::string base = "recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
+                           shell_quote((dir_ / "out").string()) + " --until vocab";
+  auto plan = run_cohex(base + " --dry-run");
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  EXPECT_NE(plan.output.find("stops after vocab"), std::string::npos) << plan.output;
+  EXPECT_EQ(plan.output.find("finetune+eval"), std::string::npos) << plan.output;
+  EXPECT_EQ(plan.output.find("pretrain.json"), std::string::npos) << plan.output;
+  auto r = run_cohex(base);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("recipe: stopped after vocab"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("Table I"), std::string::npos) << r.output;
+  const fs::path out = dir_ / "out";
+  EXPECT_TRUE(fs::exists(out / "finetune/data/generated.json"));
+  EXPECT_TRUE(fs::exists(out / "vocab/config.json"));
+  EXPECT_FALSE(fs::exists(out / "pretrain"));
+  EXPECT_FALSE(fs::exists(out / "coherence"));
+  EXPECT_FALSE(fs::exists(out / "finetune/runs"));
+  EXPECT_FALSE(fs::exists(out / "finetune/results.md"));
+  // Run again to a later stage: it goes on from there, the finished stages skipped.
+  auto on = run_cohex("recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
+                      shell_quote(out.string()) + " --until pretrain");
+  ASSERT_EQ(on.exit_code, 0) << on.output;
+  EXPECT_NE(on.output.find("recipe: vocab done"), std::string::npos) << on.output;
+  EXPECT_TRUE(fs::exists(out / "pretrain/final/config.json"));
+  EXPECT_FALSE(fs::exists(out / "finetune/runs"));
 }
 
 }  // namespace
