@@ -448,6 +448,19 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     int authors = -1;
   };
 
+  // The explanation of `inj` in wording `*w`: the authors' template w->authors where it can
+  // phrase the claim, else cohex's phrasing w->phrasing (w->authors becomes -1 then, so that a
+  // contrast partner falls back the same way). Returns {explanation, phrasing name}.
+  auto word = [&](const Injection& inj, const std::string& task_name, Wording* w) {
+    if (w->authors >= 0) {
+      if (auto theirs = explain_authors(inj, task_name, w->authors)) {
+        return std::make_pair(*theirs, "authors-" + std::to_string(w->authors));
+      }
+      w->authors = -1;
+    }
+    return std::make_pair(explain(inj, task_name, w->phrasing), std::to_string(w->phrasing));
+  };
+
   // The observation of the explained step, with seed context and hidden claim evidence.
   auto render_observation = [&](const Draw& d, const Injection& inj, Rng* r) {
     const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(inj.explained_step)];
@@ -532,12 +545,15 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
 
   // The _c partner of an accepted _e record (contrast_share): the same world, explained step
   // and claim (wrong order: the same swapped plan, the claim reversed; missing: the claim, the
-  // plan whole), the run failing for
-  // another reason, the observation drawn from `obs_rng` (the state the _e record's draw
-  // started from, so that its distractors and wording match where the scenes allow), and the
-  // same explanation wording. The two pairs differ where the label does; that is the point.
-  auto partner = [&](const Cell& c_cell, const Draw& d, const Injection& e_inj, Wording w,
-                     Rng obs_rng, const std::string& e_plan_key) -> bool {
+  // plan whole), the run failing for another reason, the observation drawn from `obs_rng` (the
+  // state the _e record's draw started from, so that its distractors and wording match where the
+  // scenes allow), and the same explanation wording. The two pairs differ where the label does;
+  // that is the point.
+  // `records.back()` is the _e record.
+  auto partner = [&](const Cell& c_cell, const Draw& d, Wording w, Rng obs_rng,
+                     const std::string& e_plan_key) -> bool {
+    const Injection& e_inj = records.back().injection;
+    const std::string e_id = records.back().triplet.task_id;
     auto matches = [&](std::vector<Injection> candidates) {
       std::vector<Injection> out;
       for (auto& c : candidates) {
@@ -565,15 +581,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     }
     Injection inj = std::move(matching[rng.index(matching.size())]);
     std::vector<ObservationItem> items = render_observation(d, inj, &obs_rng);
-    std::string explanation, phrasing_name = std::to_string(w.phrasing);
-    if (w.authors >= 0) {
-      if (auto theirs = explain_authors(inj, c_cell.task->name, w.authors)) {
-        explanation = *theirs;
-        phrasing_name = "authors-" + std::to_string(w.authors);
-      }
-    }
-    if (explanation.empty()) explanation = explain(inj, c_cell.task->name, w.phrasing);
-    const std::string e_id = records.back().triplet.task_id;
+    auto [explanation, phrasing_name] = word(inj, c_cell.task->name, &w);
     if (!accept(c_cell, d, std::move(inj), std::move(items), explanation, phrasing_name,
                 "contrast partner: ", &e_plan_key, nullptr)) {
       return false;
@@ -611,23 +619,18 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
       return false;
     }
     Injection inj = candidates[rng.index(candidates.size())];
-    const Rng obs_start = rng;
+    // The partner's observation is drawn from the state this one's starts from.
+    std::optional<Rng> obs_start;
+    if (partner_cell) obs_start = rng;
     std::vector<ObservationItem> items = render_observation(d, inj, &rng);
     Wording w;
     w.phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
-    std::string explanation;
-    std::string phrasing_name = std::to_string(w.phrasing);
     // Drawn only when asked for, so that configs without the key generate what they always did.
     if (config.authors_phrasing_share > 0 && rng.chance(config.authors_phrasing_share)) {
-      int k = static_cast<int>(rng.index(static_cast<size_t>(authors_phrasing_count(cell.family))));
-      if (auto theirs = explain_authors(inj, task.name, k)) {
-        explanation = *theirs;
-        phrasing_name = "authors-" + std::to_string(k);
-        w.authors = k;
-      }
+      w.authors =
+          static_cast<int>(rng.index(static_cast<size_t>(authors_phrasing_count(cell.family))));
     }
-    if (explanation.empty()) explanation = explain(inj, task.name, w.phrasing);
-    const Injection e_inj = partner_cell ? inj : Injection{};
+    auto [explanation, phrasing_name] = word(inj, task.name, &w);
     std::string e_plan_key;
     if (!accept(cell, d, std::move(inj), std::move(items), explanation, phrasing_name, "", nullptr,
                 &e_plan_key)) {
@@ -635,7 +638,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
     }
     // Drawn only when asked for, as above.
     if (partner_cell && rng.chance(config.contrast_share)) {
-      if (partner(*partner_cell, d, e_inj, w, obs_start, e_plan_key)) ++*partnered;
+      if (partner(*partner_cell, d, w, *obs_start, e_plan_key)) ++*partnered;
     }
     return true;
   };
