@@ -6,18 +6,22 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <unordered_set>
 
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/job_pool.h"
+#include "core/nli_corpus.h"
 #include "core/output_dir.h"
 #include "core/paths.h"
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "datagen/generator.h"
+#include "datagen/pairs.h"
 #include "datagen/unseen_tasks.h"
 #include "pipeline/experiment.h"
 #include "train/corpus.h"
+#include "train/data.h"
 #include "train/options.h"
 #include "train/pretrain.h"
 #include "train/trainer.h"
@@ -42,6 +46,8 @@ Json recipe_json(const RecipeConfig& c) {
   j["finetune"] = c.finetune;
   j["coherence_set"] = c.coherence_set;
   j["finetune_set"] = c.finetune_set;
+  j["nli_corpora"] = c.nli_corpora;
+  j["nli_max_pairs"] = c.nli_max_pairs;
   j["max_length"] = c.max_length;
   j["seeds"] = c.seeds;
   j["jobs"] = c.jobs;
@@ -76,6 +82,8 @@ RecipeConfig load_recipe_config(const std::string& path) {
   f.require("finetune", &c.finetune);
   f.get("coherence_set", &c.coherence_set);
   f.get("finetune_set", &c.finetune_set);
+  f.get("nli_corpora", &c.nli_corpora);
+  f.get("nli_max_pairs", &c.nli_max_pairs);
   f.get("max_length", &c.max_length);
   f.get("seeds", &c.seeds);
   f.get("jobs", &c.jobs);
@@ -109,6 +117,15 @@ RecipeConfig load_recipe_config(const std::string& path) {
     if (p->empty()) continue;
     *p = resolve_data_path(*p, dir);
     if (!fs::is_regular_file(*p)) throw UserError(path + ": file not found: " + *p);
+  }
+  if (c.nli_max_pairs < 0) throw UserError(path + ": key \"nli_max_pairs\" must be at least 0");
+  for (std::string& p : c.nli_corpora) {
+    p = resolve_data_path(p, dir);
+    if (!fs::is_regular_file(p)) {
+      throw UserError(path + ": nli_corpora: file not found: " + p +
+                      " (an NLI corpus in JSON Lines, e.g. MNLI's multinli_1.0_train.jsonl: "
+                      "README, \"Offline pre-training\")");
+    }
   }
   if (!c.output_dir.empty()) c.output_dir = resolve_data_path(c.output_dir, "");
   return c;
@@ -175,6 +192,67 @@ ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions
   return r;
 }
 
+// One pair as a JSON Lines record of the pairs format (core/pair_record.h parse_pairs_jsonl).
+std::string pair_line(const PairRecord& p) {
+  OrderedJson j = {{"task_id", p.task_id}, {"task_type", p.task_type}};
+  if (!p.premise_type.empty()) j["premise_type"] = p.premise_type;
+  j["premise"] = p.premise;
+  j["hypothesis"] = p.hypothesis;
+  j["label"] = p.label;
+  return j.dump() + "\n";
+}
+
+// Stage "nli": the corpora's pairs (dir/pairs.jsonl) and their texts as a pre-training corpus
+// (dir/text.jsonl, read_corpus's {"text", "text_pair"}). A pair that is one of the split's
+// validation or test pairs, or whose task type is held out, is refused: nothing derived from the
+// test split trains (issue 16, item 2), validation chooses, and Table IV's task types stay unseen.
+void convert_nli_corpora(const RecipeConfig& config, const ResolvedRecipe& r, const fs::path& dir) {
+  std::unordered_set<std::string> held;
+  for (const std::string& split : {r.val, r.test}) {
+    for (const PairRecord& p : read_pairs_tsv(split)) held.insert(p.premise + '\t' + p.hypothesis);
+  }
+  std::vector<PairRecord> kept;
+  int64_t skipped = 0;
+  for (const std::string& file : config.nli_corpora) {
+    NliCorpus corpus = read_nli_corpus(file);
+    skipped += corpus.skipped;
+    for (PairRecord& p : corpus.pairs) {
+      if (held.count(p.premise + '\t' + p.hypothesis)) {
+        throw UserError(file + ": pair " + p.task_id +
+                        " is a pair of the split's validation or test file; the corpora must not "
+                        "hold them (" +
+                        r.val + ", " + r.test + ")");
+      }
+      if (std::find(r.unseen.begin(), r.unseen.end(), p.task_type) != r.unseen.end()) {
+        throw UserError(file + ": pair " + p.task_id + " has the held-out task type \"" +
+                        p.task_type + "\" (Table IV's task types never reach training)");
+      }
+      kept.push_back(std::move(p));
+    }
+  }
+  const size_t read = kept.size();
+  if (config.nli_max_pairs > 0 && read > static_cast<size_t>(config.nli_max_pairs)) {
+    // A seeded sample (the first nli_max_pairs of a fixed-seed shuffle), in file order.
+    std::vector<int64_t> order = train::epoch_order(static_cast<int64_t>(read), true, 0, 0);
+    order.resize(static_cast<size_t>(config.nli_max_pairs));
+    std::sort(order.begin(), order.end());
+    std::vector<PairRecord> sample;
+    for (int64_t i : order) sample.push_back(std::move(kept[static_cast<size_t>(i)]));
+    kept = std::move(sample);
+  }
+  std::string pairs, texts;
+  for (const PairRecord& p : kept) {
+    pairs += pair_line(p);
+    texts += OrderedJson{{"text", p.premise}, {"text_pair", p.hypothesis}}.dump() + "\n";
+  }
+  write_file_atomic(dir / "text.jsonl", texts);
+  write_file_atomic(dir / "pairs.jsonl", pairs);  // last: the stage's "done" file
+  status(
+      "recipe: nli: {} pairs from {} file(s) ({} kept); {} line(s) without a gold label "
+      "skipped\n",
+      read, config.nli_corpora.size(), kept.size(), skipped);
+}
+
 }  // namespace
 
 std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
@@ -235,6 +313,10 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
     stopped = name == options.until;
   };
   if (options.init.empty()) {
+    if (!config.nli_corpora.empty()) {
+      line("nli", r.out / "nli" / "pairs.jsonl",
+           fmt::format("{}", fmt::join(config.nli_corpora, ", ")));
+    }
     line("data", r.out / "finetune" / "data" / "generated.json",
          fmt::format("{} ({} triplets)", config.generate.config, config.generate.count));
     line("vocab", r.out / "vocab" / "config.json",
@@ -308,11 +390,18 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   if (init.empty()) {
     // The generated pairs live where the fine-tuning experiment finds them, so that its
     // `novel` subset excludes them too.
+    // The corpora's texts join every stage's corpus; the generated pairs stay the first.
+    std::vector<std::string> corpus_files = {train, generated};
+    const fs::path nli = out / "nli";
+    if (!config.nli_corpora.empty()) {
+      stage("nli", nli / "pairs.jsonl", [&] { convert_nli_corpora(config, r, nli); });
+      corpus_files.push_back((nli / "text.jsonl").string());
+    }
     stage("data", generated, [&] { generate_data(config.generate, generated); });
     if (stop_after("data", generated)) return {};
     stage("vocab", out / "vocab" / "config.json", [&] {
       train::VocabOptions v;
-      v.inputs = {train, generated};
+      v.inputs = corpus_files;
       v.excluded_task_types = unseen;
       v.out = out / "vocab";
       v.vocab_size = config.vocab_size;
@@ -327,9 +416,9 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
       stage("pretrain", dir / "metrics.json", [&] {
         train::PretrainConfig pc = train::load_pretrain_config(
             config.pretrain,
-            {"model.init=" + init, "model.tokenizer=",
-             "corpus.files=" + quoted_list({train, generated}), "corpus.val_files=[]",
-             "corpus.exclude_task_types=" + quoted_list(unseen), "output_dir=" + dir.string()});
+            {"model.init=" + init, "model.tokenizer=", "corpus.files=" + quoted_list(corpus_files),
+             "corpus.val_files=[]", "corpus.exclude_task_types=" + quoted_list(unseen),
+             "output_dir=" + dir.string()});
         train::RunOptions ro = resumable;
         ro.resume = fs::exists(dir / "train_log.jsonl");
         train::run_pretraining(pc, ro);
@@ -342,10 +431,18 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
       stage("coherence", dir / "metrics.json", [&] {
         // The recipe's own settings first, then the stage's placements, which they may not move.
         std::vector<std::string> overrides = config.coherence_set;
-        for (std::string o :
-             {"model.init=" + init, std::string("model.tokenizer="), "data.train=" + generated,
-              "data.val=" + val, std::string("data.test="), max_length,
-              "output_dir=" + dir.string()}) {
+        std::string data = generated;
+        if (!config.nli_corpora.empty()) {
+          // One training file: the generated pairs, then the corpora's (the trainer shuffles).
+          std::string lines;
+          for (const PairRecord& p : datagen::read_pairs_file(generated)) lines += pair_line(p);
+          lines += read_file(nli / "pairs.jsonl");
+          data = (out / "coherence-data" / "train.jsonl").string();
+          write_file_atomic(data, lines);
+        }
+        for (std::string o : {"model.init=" + init, std::string("model.tokenizer="),
+                              "data.train=" + data, "data.val=" + val, std::string("data.test="),
+                              max_length, "output_dir=" + dir.string()}) {
           overrides.push_back(std::move(o));
         }
         train::TrainConfig tc = train::load_train_config(config.coherence, overrides);

@@ -6,10 +6,14 @@
 // skipped when its output is complete; the training stages continue from their newest checkpoint
 // when stopped, so an interrupted recipe run again picks up where it stopped.
 //
-//   output_dir/data/generated.json   the generator's pairs (stage "data")
+//   output_dir/nli/                   with "nli_corpora": their pairs (pairs.jsonl) and texts
+//                                     (text.jsonl) (stage "nli")
+//   output_dir/finetune/data/generated.json   the generator's pairs (stage "data")
 //   output_dir/vocab/                 `cohex vocab` + the architecture's config.json
 //   output_dir/pretrain/              `cohex pretrain` (final/ is the encoder)
-//   output_dir/coherence/             `cohex train` on the generated pairs (best/)
+//   output_dir/coherence/             `cohex train` on the generated pairs (best/); with
+//                                     "nli_corpora" on those and the corpora's
+//                                     (coherence-data/train.jsonl beside it)
 //   output_dir/finetune/              `cohex experiment` (results.md, results.json, runs/)
 //   output_dir/timings.json           wall seconds of every stage (a skipped stage keeps the
 //                                     time measured when it ran)
@@ -38,8 +42,14 @@ struct RecipeConfig {
   std::vector<std::string> coherence_set;        // --set overrides of the coherence config
                                                  // (e.g. "train.threads=1")
   std::vector<std::string> finetune_set;         // --set overrides of that config
-  int max_length = 256;                          // training and evaluation truncation
-  std::vector<long long> seeds = {0, 1, 2};      // fine-tuning seeds
+  // NLI corpora in JSON Lines (MNLI, SNLI, ANLI; core/nli_corpus.h), relative to the file: their
+  // texts join the vocabulary's and pre-training's corpus, their pairs the coherence stage's.
+  // None is on our machines; a lab that has one names it here. [] = none.
+  std::vector<std::string> nli_corpora;
+  long long nli_max_pairs = 0;  // keep this many of their pairs (a seeded sample, file order
+                                // kept), for the 2-hour budget; 0 = all
+  int max_length = 256;         // training and evaluation truncation
+  std::vector<long long> seeds = {0, 1, 2};  // fine-tuning seeds
   int jobs = 1;  // fine-tuning seeds trained at once, each a `cohex train` process (same weights
                  // as one after another: pipeline/train_jobs.h)
   // Table IV's task types, kept out of every stage's data; unset = the split folder's record

@@ -8,6 +8,7 @@
 #include "core/job_pool.h"
 #include "core/json_fields.h"
 #include "core/pair_record.h"
+#include "datagen/pairs.h"
 #include "tests/testing.h"
 #include "train/test_fixtures.h"
 
@@ -161,6 +162,21 @@ TEST_F(RecipeTest, ConfigErrorsNameTheKey) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("at most 64"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+  recipe["jobs"] = 1;
+  recipe["nli_corpora"] = {"no-such-corpus.jsonl"};
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  r = run_recipe();
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("nli_corpora: file not found: "), std::string::npos) << r.output;
+  recipe.erase("nli_corpora");
+  recipe["nli_max_pairs"] = -1;
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  r = run_recipe();
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("key \"nli_max_pairs\" must be at least 0"), std::string::npos)
+      << r.output;
+  recipe.erase("nli_max_pairs");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
 
   // --until: a stage name the recipe has, not with --init.
   recipe["jobs"] = 1;
@@ -208,6 +224,98 @@ TEST_F(RecipeTest, UntilStopsBeforeTheFineTuning) {
   EXPECT_NE(on.output.find("recipe: vocab done"), std::string::npos) << on.output;
   EXPECT_TRUE(fs::exists(out / "pretrain/final/config.json"));
   EXPECT_FALSE(fs::exists(out / "finetune/runs"));
+}
+
+// An NLI corpus in MNLI's layout (made-up sentences; one line without a gold label): its texts
+// join the vocabulary's and pre-training's corpus, its pairs the coherence stage's after the
+// generated ones; a corpus that holds a test pair, or a held-out task type, is refused.
+TEST_F(RecipeTest, NliCorporaJoinTheCorpusAndTheCoherencePairs) {
+  std::string mnli;
+  const char* rows[][3] = {{"neutral", "A cat sits on the mat.", "The cat is old."},
+                           {"entailment", "A man opens the fridge.", "Someone opens a fridge."},
+                           {"-", "Two dogs run.", "Animals move."},
+                           {"contradiction", "The mug is empty.", "The mug is full of water."},
+                           {"entailment", "She toasted the bread.", "The bread was toasted."}};
+  int id = 0;
+  for (const auto& row : rows) {
+    mnli += OrderedJson{{"annotator_labels", {row[0]}}, {"genre", "fiction"},
+                        {"gold_label", row[0]},         {"pairID", std::to_string(++id) + "n"},
+                        {"sentence1", row[1]},          {"sentence1_parse", "(ROOT)"},
+                        {"sentence2", row[2]}}
+                .dump() +
+            "\n";
+  }
+  write_file_atomic(dir_ / "mnli.jsonl", mnli);
+  Json recipe = read_json_file((dir_ / "recipe.json").string());
+  recipe["nli_corpora"] = {"mnli.jsonl"};
+  write_file_atomic(dir_ / "recipe-nli.json", recipe.dump(2));
+  const fs::path out = dir_ / "out";
+  const std::string base =
+      "recipe " + shell_quote((dir_ / "recipe-nli.json").string()) + " --until coherence --out ";
+  auto plan = run_cohex(base + shell_quote(out.string()) + " --dry-run");
+  ASSERT_EQ(plan.exit_code, 0) << plan.output;
+  EXPECT_NE(plan.output.find("mnli.jsonl -> " + (out / "nli").string()), std::string::npos)
+      << plan.output;
+  auto r = run_cohex(base + shell_quote(out.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("recipe: nli: 4 pairs from 1 file(s) (4 kept); 1 line(s) without a "
+                          "gold label skipped"),
+            std::string::npos)
+      << r.output;
+  const auto nli = datagen::read_pairs_file((out / "nli/pairs.jsonl").string());
+  ASSERT_EQ(nli.size(), 4u);
+  EXPECT_EQ(nli[0].label, "N");
+  EXPECT_EQ(nli[2].label, "C");
+  EXPECT_EQ(nli[2].task_id, "nli:4n");
+  const auto generated = datagen::read_pairs_file((out / "finetune/data/generated.json").string());
+  const auto coherence = datagen::read_pairs_file((out / "coherence-data/train.jsonl").string());
+  ASSERT_EQ(coherence.size(), generated.size() + 4);
+  EXPECT_EQ(coherence.front().premise, generated.front().premise);
+  EXPECT_EQ(coherence.back().hypothesis, "The bread was toasted.");
+  EXPECT_NE(read_file(out / "coherence/run_info.json").find("coherence-data/train.jsonl"),
+            std::string::npos);
+  EXPECT_NE(read_file(out / "pretrain/run_info.json").find("nli/text.jsonl"), std::string::npos);
+  const std::string text = read_file(out / "nli/text.jsonl");
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "{\"text\":\"A cat sits on the mat.\",\"text_pair\":\"The cat is old.\"}");
+
+  // nli_max_pairs keeps a seeded sample of the pairs, in file order.
+  recipe["nli_max_pairs"] = 2;
+  write_file_atomic(dir_ / "recipe-nli.json", recipe.dump(2));
+  const fs::path sampled = dir_ / "out-sampled";
+  auto two = run_cohex("recipe " + shell_quote((dir_ / "recipe-nli.json").string()) +
+                       " --until data --out " + shell_quote(sampled.string()));
+  ASSERT_EQ(two.exit_code, 0) << two.output;
+  EXPECT_NE(two.output.find("4 pairs from 1 file(s) (2 kept)"), std::string::npos) << two.output;
+  const auto sample = datagen::read_pairs_file((sampled / "nli/pairs.jsonl").string());
+  ASSERT_EQ(sample.size(), 2u);
+  EXPECT_LT(sample[0].task_id, sample[1].task_id);
+  recipe.erase("nli_max_pairs");
+
+  // A test pair in a corpus, and a held-out task type: refused before anything trains.
+  const PairRecord test = read_pairs_tsv((dir_ / "split/test.csv").string()).front();
+  write_file_atomic(
+      dir_ / "leak.jsonl",
+      OrderedJson{{"premise", test.premise}, {"hypothesis", test.hypothesis}, {"label", test.label}}
+              .dump() +
+          "\n");
+  write_file_atomic(dir_ / "unseen.jsonl",
+                    "{\"premise\": \"p\", \"hypothesis\": \"h\", \"label\": \"E\", \"task_type\": "
+                    "\"make salad\"}\n");
+  recipe["unseen_task_types"] = {"make salad"};
+  for (const char* corpus : {"leak.jsonl", "unseen.jsonl"}) {
+    recipe["nli_corpora"] = {corpus};
+    write_file_atomic(dir_ / "recipe-nli.json", recipe.dump(2));
+    const fs::path other = dir_ / ("out-" + std::string(corpus));
+    auto refused = run_cohex(base + shell_quote(other.string()));
+    EXPECT_EQ(refused.exit_code, 2) << refused.output;
+    const std::string expected = std::string(corpus) == "leak.jsonl"
+                                     ? "is a pair of the split's validation or test file"
+                                     : "has the held-out task type \"make salad\"";
+    EXPECT_NE(refused.output.find(expected), std::string::npos) << refused.output;
+    EXPECT_FALSE(fs::exists(other / "nli/pairs.jsonl"));
+    EXPECT_FALSE(fs::exists(other / "vocab"));
+  }
 }
 
 }  // namespace

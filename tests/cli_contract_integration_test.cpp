@@ -588,6 +588,39 @@ TEST(ErrorsPointTheRightWay, RecipeDryRunChecksWhatTheRunWillRead) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
+// configs/offline/recipe-nli.json names a corpus no machine of ours has: without it the error
+// names the key and the file; with a file in MNLI's layout in its place the recipe resolves and
+// plans the nli stage (it is never run here: README, "An NLI corpus, where you have one").
+TEST(ErrorsPointTheRightWay, TheNliRecipeNeedsOnlyItsCorpus) {
+  const fs::path dir = testing::make_temp_dir("cli-contract-recipe-nli");
+  const fs::path offline = testing::source_dir() / "configs/offline";
+  Json doc = read_json_file((offline / "recipe-nli.json").string());
+  ASSERT_EQ(doc["nli_corpora"].size(), 1u);
+  EXPECT_EQ(doc["nli_corpora"][0], "../../data/nli/multinli_1.0_train.jsonl");
+  doc["generate"]["config"] =
+      (offline / "../ablations/generator-fidelity/seen-plus-new-authors-80.json").string();
+  for (const char* key : {"architecture", "coherence", "finetune"}) {
+    doc[key] = (offline / doc[key].get<std::string>()).string();
+  }
+  doc["output_dir"] = (dir / "out").string();
+  doc["nli_corpora"] = {(dir / "multinli_1.0_train.jsonl").string()};
+  write_file_atomic(dir / "nli.json", doc.dump());
+  auto r = run_cohex("recipe " + q(dir / "nli.json") + " --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("nli_corpora: file not found: " + (dir / "multinli").string()),
+            std::string::npos)
+      << r.output;
+  write_file_atomic(dir / "multinli_1.0_train.jsonl",
+                    "{\"gold_label\": \"neutral\", \"pairID\": \"1n\", \"sentence1\": \"A "
+                    "cat sits.\", \"sentence2\": \"The cat is old.\"}\n");
+  r = run_cohex("recipe " + q(dir / "nli.json") + " --dry-run");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("multinli_1.0_train.jsonl -> " + (dir / "out/nli").string()),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
 // Issue 22's small inconsistencies that a command line shows: `quickstart --minutes 0` is
 // refused by the flag's check (it printed a 300-digit range), and a model folder without
 // config.json is named as an incomplete download, not as a checkpoint that is not there.
