@@ -6,9 +6,15 @@ train.csv, so it measures memory, not reading). For each fold F writes
   fold-F.tsv         F's RoboFail pairs, and, with ROBOFAIL_COPIES K > 1,
   train-minus-F-rfK.tsv  train-minus-F.tsv with each RoboFail pair K times in its place (round 7:
                      does weighting the free-text pairs up in fine-tuning help on unseen tasks?).
-Usage: make_folds.py COEXP_PREPROCESSED_DIR OUT_DIR [ROBOFAIL_COPIES]"""
+With GROUPING "explanation" (session 21's measurement, no selection) the folds are x, y and z
+instead: train.csv's distinct RoboFail explanations, each task type's shuffled with a fixed seed
+and dealt round-robin, so every fold holds every task type and no explanation is in two folds;
+the fold model has seen the task types' other free text, not the fold's.
+Usage: make_folds.py COEXP_PREPROCESSED_DIR OUT_DIR [ROBOFAIL_COPIES [GROUPING]]
+(GROUPING: "task" (default, folds a, b, c) or "explanation" (folds x, y, z))"""
 import csv
 import os
+import random
 import sys
 
 FOLDS = {
@@ -21,6 +27,9 @@ FOLDS = {
 def main():
     src, out = sys.argv[1], sys.argv[2]
     copies = int(sys.argv[3]) if len(sys.argv) > 3 else 1
+    grouping = sys.argv[4] if len(sys.argv) > 4 else "task"
+    if grouping not in ("task", "explanation"):
+        sys.exit("make_folds.py: GROUPING must be task or explanation, got %r" % grouping)
     os.makedirs(out, exist_ok=True)
     csv.field_size_limit(10**8)
     with open(os.path.join(src, "train.csv"), newline="") as f:
@@ -29,9 +38,27 @@ def main():
     def robofail(r):
         return "autogen" not in r["task_id"]
 
-    for name, types in FOLDS.items():
+    folds = {name: (lambda types: lambda r: r["task_type"] in types)(types)
+             for name, types in FOLDS.items()}
+    if grouping == "explanation":
+        by_type = {}
+        for r in rows:
+            if robofail(r):
+                by_type.setdefault(r["task_type"], set()).add(r["hypothesis"])
+        fold_of = {}
+        rng = random.Random(21)
+        for task_type in sorted(by_type):
+            texts = sorted(by_type[task_type])
+            rng.shuffle(texts)
+            for i, text in enumerate(texts):
+                # An explanation used by two task types keeps its first fold.
+                fold_of.setdefault(text, "xyz"[i % 3])
+        folds = {name: (lambda n: lambda r: fold_of[r["hypothesis"]] == n)(name)
+                 for name in "xyz"}
+
+    for name, in_fold in folds.items():
         def held(r):
-            return robofail(r) and r["task_type"] in types
+            return robofail(r) and in_fold(r)
         files = [("train-minus-%s.tsv" % name, lambda r: not held(r), 1),
                  ("fold-%s.tsv" % name, held, 1)]
         if copies > 1:

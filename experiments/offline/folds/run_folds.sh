@@ -18,6 +18,12 @@
 # choose on (round 8: the spread between folds was as large as the effect). Seed 0's runs keep
 # the folder names of rounds 6-8 (<tag>-minus-<fold>); seed K's are <tag>-minus-<fold>-seedK.
 # The three folds of a seed train side by side, one seed after another.
+#
+# Session 21 (a measurement, nothing chosen): GROUPING=explanation holds out a third of train.csv's
+# distinct RoboFail explanations per fold (folds x, y, z; every task type in each) instead of
+# task types, e.g.
+#   GROUPING=explanation COHERENCE=experiments/offline/runs/recipe/coherence/best \
+#     SEEDS="0 1 2" sh experiments/offline/folds/run_folds.sh
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -27,8 +33,11 @@ RF_COPIES=${RF_COPIES:-1}
 COHERENCE=${COHERENCE:-$E/runs/r2-h128/coherence-scratch/best}
 [ -f "$COHERENCE/config.json" ] || {
   echo "run experiments/offline/run_selection_r2.sh first (or set COHERENCE)" >&2; exit 2; }
+GROUPING=${GROUPING:-task}
+FOLDS="a b c"
+[ "$GROUPING" = explanation ] && FOLDS="x y z"
 python3 "$E/folds/make_folds.py" "${COHEX_COEXP_DIR:-../shared/coexp}/preprocessed" "$R/data" \
-  "$RF_COPIES"
+  "$RF_COPIES" "$GROUPING"
 tag=ft$EPOCHS
 data_suffix=""
 if [ "$RF_COPIES" -gt 1 ]; then
@@ -40,7 +49,7 @@ tag=${TAG:-$tag}
 SEEDS=${SEEDS:-0}
 for seed in $SEEDS; do
 pids=""
-for fold in a b c; do
+for fold in $FOLDS; do
   (
     out="$R/$tag-minus-$fold"
     [ "$seed" = 0 ] || out="$out-seed$seed"

@@ -5,7 +5,8 @@ pairs, macro-F1 and accuracy of the fold's model alone, with the rule checker's 
 many pairs the checker labelled. Usage: summarize_folds.py [RUNS_DIR [TAG [SEEDS]]] (TAG: the
 runs' prefix, ft20 for round 6, ft20-rf3 for round 7; SEEDS: comma-separated fine-tuning seeds
 of run_folds.sh's SEEDS, default 0). With several seeds every cell is the mean ± sd over seeds
-of the macro-F1 (pooled: of each seed's pooled macro-F1)."""
+of the macro-F1 (pooled: of each seed's pooled macro-F1). FOLDS (4th argument, default abc): the
+fold names, xyz for run_folds.sh's GROUPING=explanation."""
 import csv
 import json
 import os
@@ -31,11 +32,11 @@ def run_dir(runs, tag, fold, seed):
     return base if seed == 0 else base + "-seed%d" % seed
 
 
-def score_seed(runs, tag, seed, golds):
+def score_seed(runs, tag, seed, golds, folds):
     """{fold or 'pooled': {mode: (macro_f1, accuracy, read)}} for one seed."""
     out = {}
     pooled = {m: ([], [], 0) for m, _ in MODES}
-    for fold in "abc":
+    for fold in folds:
         gold = golds[fold]
         out[fold] = {}
         for mode, sub in MODES:
@@ -61,15 +62,16 @@ def main():
     runs = sys.argv[1] if len(sys.argv) > 1 else "experiments/offline/runs/folds"
     tag = sys.argv[2] if len(sys.argv) > 2 else "ft20"
     seeds = [int(s) for s in (sys.argv[3] if len(sys.argv) > 3 else "0").split(",")]
+    folds = sys.argv[4] if len(sys.argv) > 4 else "abc"
     csv.field_size_limit(10**8)
     golds = {}
-    for fold in "abc":
+    for fold in folds:
         with open(os.path.join(runs, "data", "fold-%s.tsv" % fold), newline="") as f:
             golds[fold] = [r["label"] for r in csv.DictReader(f, delimiter="\t")]
-    scores = [score_seed(runs, tag, s, golds) for s in seeds]
+    scores = [score_seed(runs, tag, s, golds, folds) for s in seeds]
     print("| fold | pairs | model | templates first | free text first | read (templates / free text) |")
     print("|---|---|---|---|---|---|")
-    for row in ("a", "b", "c", "pooled"):
+    for row in list(folds) + ["pooled"]:
         n = sum(len(g) for g in golds.values()) if row == "pooled" else len(golds[row])
         cells, reads = [], []
         for mode, _ in MODES:
