@@ -15,7 +15,9 @@ import os
 import re
 import sys
 
-LABELS = ("C", "E", "N")
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from summarize_folds import LABELS, macro_f1  # noqa: E402  (one macro-F1 for both tables)
+
 C_REG = 100.0
 
 
@@ -84,16 +86,6 @@ def fit(rows, ys, epochs):
 
 def predict(w, b, x):
     return max(LABELS, key=lambda c: b[c] + sum(w[c].get(g, 0.0) * v for g, v in x.items()))
-
-
-def macro_f1(gold, pred):
-    f1s = []
-    for c in LABELS:
-        tp = sum(g == c and p == c for g, p in zip(gold, pred))
-        fp = sum(g != c and p == c for g, p in zip(gold, pred))
-        fn = sum(g == c and p != c for g, p in zip(gold, pred))
-        f1s.append(2 * tp / (2 * tp + fp + fn) if tp else 0.0)
-    return sum(f1s) / len(f1s)
 
 
 def main():
