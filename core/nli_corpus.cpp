@@ -1,22 +1,16 @@
 #include "core/nli_corpus.h"
 
-#include <algorithm>
-#include <cctype>
 #include <filesystem>
+#include <optional>
 
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
+#include "core/labels.h"
 
 namespace cohex {
 
 namespace {
-
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(),
-                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return s;
-}
 
 // The first of `names` the record has, or nullptr.
 const Json* first_field(const Json& record,
@@ -70,23 +64,19 @@ NliCorpus parse_nli_jsonl(const std::string& text, const std::string& source) {
       throw UserError(where + ": field \"" + label_name + "\" must be a string, got " +
                       label->type_name());
     }
-    const std::string value = lower(label->get<std::string>());
+    const std::string value = label->get<std::string>();
     if (value == "-" || value.empty()) {  // SNLI/MNLI: no consensus among the annotators
       ++out.skipped;
       return;
     }
-    PairRecord p;
-    if (value == "entailment" || value == "e") {
-      p.label = "E";
-    } else if (value == "neutral" || value == "n") {
-      p.label = "N";
-    } else if (value == "contradiction" || value == "c") {
-      p.label = "C";
-    } else {
+    const std::optional<Coherence> coherence = coherence_from_label_name(value);
+    if (!coherence) {
       throw UserError(where + ": field \"" + label_name + "\" must be entailment, neutral or " +
                       "contradiction (or e/n/c, E/N/C, or \"-\" for no gold label), got \"" +
-                      label->get<std::string>() + "\"");
+                      value + "\"");
     }
+    PairRecord p;
+    p.label = to_string(*coherence);
     p.premise = text_field(record, {"sentence1", "premise"}, where, "premise");
     p.hypothesis = text_field(record, {"sentence2", "hypothesis"}, where, "hypothesis");
     std::string id_name;

@@ -247,6 +247,19 @@ std::vector<PairRecord> parse_pairs_jsonl(const std::string& text, const std::st
   return out;
 }
 
+std::string format_pairs_jsonl(const std::vector<PairRecord>& pairs) {
+  std::string out;
+  for (const PairRecord& p : pairs) {
+    OrderedJson j = {{"task_id", p.task_id}, {"task_type", p.task_type}};
+    if (!p.premise_type.empty()) j["premise_type"] = p.premise_type;
+    j["premise"] = p.premise;
+    j["hypothesis"] = p.hypothesis;
+    j["label"] = p.label;
+    out += j.dump() + "\n";
+  }
+  return out;
+}
+
 std::vector<PairRecord> parse_labelled_pairs(const std::string& given, const std::string& source) {
   const std::string text = without_bom(given);
   const size_t first = text.find_first_not_of(" \t\r\n");

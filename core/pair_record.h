@@ -44,6 +44,10 @@ std::vector<PairRecord> read_pairs_tsv(const std::string& path);
 /// prediction's "probs", ...) are ignored. Errors name `source`, the line and the field.
 std::vector<PairRecord> parse_pairs_jsonl(const std::string& text, const std::string& source);
 
+/// Serialises pairs as the JSON Lines parse_pairs_jsonl reads: one object per pair with
+/// task_id, task_type, premise_type (left out when empty), premise, hypothesis and label.
+std::string format_pairs_jsonl(const std::vector<PairRecord>& pairs);
+
 /// Labelled pairs in either format, chosen by content: JSON Lines when the first non-blank
 /// character is '{', else a split TSV.
 std::vector<PairRecord> parse_labelled_pairs(const std::string& text, const std::string& source);

@@ -15,6 +15,22 @@ TEST(PairRecord, QuotesLikePandas) {
   EXPECT_EQ(quote_tsv_field("two\nlines"), "\"two\nlines\"");
 }
 
+TEST(PairRecord, JsonLinesRoundTrip) {
+  std::vector<PairRecord> pairs = {
+      {"boilWater-1", "boil water", "plan", "To boil water, robot has this plan - a.", "h", "E"},
+      {"nli:3c", "nli", "", "tab\tand \"quote\"\nnewline", "", "C"}};
+  const std::string text = format_pairs_jsonl(pairs);
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "{\"task_id\":\"boilWater-1\",\"task_type\":\"boil water\",\"premise_type\":\"plan\","
+            "\"premise\":\"To boil water, robot has this plan - a.\",\"hypothesis\":\"h\","
+            "\"label\":\"E\"}");
+  auto back = parse_pairs_jsonl(text, "mem.jsonl");
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].premise, pairs[1].premise);
+  EXPECT_EQ(back[1].premise_type, "");
+  EXPECT_EQ(format_pairs_jsonl(back), text);
+}
+
 TEST(PairRecord, RoundTrip) {
   std::vector<PairRecord> pairs = {
       {"boilWater-1", "boil water", "plan", "To boil water, robot has this plan - a.", "h", "E"},

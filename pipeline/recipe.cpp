@@ -6,7 +6,6 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
-#include <unordered_set>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -19,6 +18,7 @@
 #include "datagen/generator.h"
 #include "datagen/pairs.h"
 #include "datagen/unseen_tasks.h"
+#include "eval/report.h"
 #include "pipeline/experiment.h"
 #include "train/corpus.h"
 #include "train/data.h"
@@ -192,40 +192,27 @@ ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions
   return r;
 }
 
-// One pair as a JSON Lines record of the pairs format (core/pair_record.h parse_pairs_jsonl).
-std::string pair_line(const PairRecord& p) {
-  OrderedJson j = {{"task_id", p.task_id}, {"task_type", p.task_type}};
-  if (!p.premise_type.empty()) j["premise_type"] = p.premise_type;
-  j["premise"] = p.premise;
-  j["hypothesis"] = p.hypothesis;
-  j["label"] = p.label;
-  return j.dump() + "\n";
-}
-
 // Stage "nli": the corpora's pairs (dir/pairs.jsonl) and their texts as a pre-training corpus
 // (dir/text.jsonl, read_corpus's {"text", "text_pair"}). A pair that is one of the split's
 // validation or test pairs, or whose task type is held out, is refused: nothing derived from the
 // test split trains (issue 16, item 2), validation chooses, and Table IV's task types stay unseen.
 void convert_nli_corpora(const RecipeConfig& config, const ResolvedRecipe& r, const fs::path& dir) {
-  std::unordered_set<std::string> held;
-  for (const std::string& split : {r.val, r.test}) {
-    for (const PairRecord& p : read_pairs_tsv(split)) held.insert(p.premise + '\t' + p.hypothesis);
-  }
+  eval::PairKeys held = eval::pair_keys(read_pairs_tsv(r.val));
+  held.merge(eval::pair_keys(read_pairs_tsv(r.test)));
   std::vector<PairRecord> kept;
   int64_t skipped = 0;
   for (const std::string& file : config.nli_corpora) {
     NliCorpus corpus = read_nli_corpus(file);
     skipped += corpus.skipped;
+    datagen::check_unseen_stay_unseen(corpus.pairs, r.unseen, file,
+                                      "leave them out of the corpus, or change the recipe's "
+                                      "\"unseen_task_types\"");
     for (PairRecord& p : corpus.pairs) {
-      if (held.count(p.premise + '\t' + p.hypothesis)) {
+      if (held.count({p.premise, p.hypothesis})) {
         throw UserError(file + ": pair " + p.task_id +
                         " is a pair of the split's validation or test file; the corpora must not "
                         "hold them (" +
                         r.val + ", " + r.test + ")");
-      }
-      if (std::find(r.unseen.begin(), r.unseen.end(), p.task_type) != r.unseen.end()) {
-        throw UserError(file + ": pair " + p.task_id + " has the held-out task type \"" +
-                        p.task_type + "\" (Table IV's task types never reach training)");
       }
       kept.push_back(std::move(p));
     }
@@ -240,13 +227,12 @@ void convert_nli_corpora(const RecipeConfig& config, const ResolvedRecipe& r, co
     for (int64_t i : order) sample.push_back(std::move(kept[static_cast<size_t>(i)]));
     kept = std::move(sample);
   }
-  std::string pairs, texts;
+  std::string texts;
   for (const PairRecord& p : kept) {
-    pairs += pair_line(p);
     texts += OrderedJson{{"text", p.premise}, {"text_pair", p.hypothesis}}.dump() + "\n";
   }
   write_file_atomic(dir / "text.jsonl", texts);
-  write_file_atomic(dir / "pairs.jsonl", pairs);  // last: the stage's "done" file
+  write_file_atomic(dir / "pairs.jsonl", format_pairs_jsonl(kept));  // last: the "done" file
   status(
       "recipe: nli: {} pairs from {} file(s) ({} kept); {} line(s) without a gold label "
       "skipped\n",
@@ -434,11 +420,9 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
         std::string data = generated;
         if (!config.nli_corpora.empty()) {
           // One training file: the generated pairs, then the corpora's (the trainer shuffles).
-          std::string lines;
-          for (const PairRecord& p : datagen::read_pairs_file(generated)) lines += pair_line(p);
-          lines += read_file(nli / "pairs.jsonl");
           data = (out / "coherence-data" / "train.jsonl").string();
-          write_file_atomic(data, lines);
+          write_file_atomic(data, format_pairs_jsonl(datagen::read_pairs_file(generated)) +
+                                      read_file(nli / "pairs.jsonl"));
         }
         for (std::string o : {"model.init=" + init, std::string("model.tokenizer="),
                               "data.train=" + data, "data.val=" + val, std::string("data.test="),

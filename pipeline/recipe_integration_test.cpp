@@ -311,7 +311,7 @@ TEST_F(RecipeTest, NliCorporaJoinTheCorpusAndTheCoherencePairs) {
     EXPECT_EQ(refused.exit_code, 2) << refused.output;
     const std::string expected = std::string(corpus) == "leak.jsonl"
                                      ? "is a pair of the split's validation or test file"
-                                     : "has the held-out task type \"make salad\"";
+                                     : "holds out: 1 of \"make salad\"";
     EXPECT_NE(refused.output.find(expected), std::string::npos) << refused.output;
     EXPECT_FALSE(fs::exists(other / "nli/pairs.jsonl"));
     EXPECT_FALSE(fs::exists(other / "vocab"));
