@@ -38,9 +38,11 @@ def main():
     def robofail(r):
         return "autogen" not in r["task_id"]
 
-    folds = {name: (lambda types: lambda r: r["task_type"] in types)(types)
-             for name, types in FOLDS.items()}
+    # The fold of each RoboFail row, by its task type or by its explanation.
+    key = "task_type"
+    fold_of = {t: name for name, types in FOLDS.items() for t in types}
     if grouping == "explanation":
+        key = "hypothesis"
         by_type = {}
         for r in rows:
             if robofail(r):
@@ -53,12 +55,10 @@ def main():
             for i, text in enumerate(texts):
                 # An explanation used by two task types keeps its first fold.
                 fold_of.setdefault(text, "xyz"[i % 3])
-        folds = {name: (lambda n: lambda r: fold_of[r["hypothesis"]] == n)(name)
-                 for name in "xyz"}
 
-    for name, in_fold in folds.items():
+    for name in sorted(set(fold_of.values())):
         def held(r):
-            return robofail(r) and in_fold(r)
+            return robofail(r) and fold_of.get(r[key]) == name
         files = [("train-minus-%s.tsv" % name, lambda r: not held(r), 1),
                  ("fold-%s.tsv" % name, held, 1)]
         if copies > 1:
