@@ -41,6 +41,13 @@ void add_explain_command(CLI::App& app) {
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--rules-first", opts->rules_first,
+                "the rule checker labels every (premise, text) pair whose text it reads (the "
+                "paper's rules over the authors' and cohex's templates), the model the rest, as "
+                "cohex eval --rules-first; each classification records which labelled it");
+  sub->add_flag("--free-text", opts->rules_free_text,
+                "with --rules-first: the rule checker also reads explanations no template "
+                "matches, by its free-text cues (as cohex eval --rules-free-text)");
   sub->add_flag(
       "!--every-step", opts->refine.key_frames_only,
       "search every executed step, not only the key frames (steps whose scene graph changed)");
@@ -71,6 +78,13 @@ void add_explain_command(CLI::App& app) {
       std::fprintf(stderr,
                    "explain: %d episodes: %s; %d classifications; wrote %s/summary.{json,html}\n",
                    s.episodes, counts.c_str(), s.classifications, opts->out.c_str());
+      if (opts->rules_first) {
+        std::fprintf(stderr,
+                     "explain: rules first: %d pairs labelled by the rule checker, %d by "
+                     "the model\n",
+                     s.rule_labels, s.model_labels);
+      }
+      std::fputs(s.score.c_str(), stdout);
       return;
     }
     if (s.found) {

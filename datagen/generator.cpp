@@ -703,6 +703,33 @@ std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records) {
   return out;
 }
 
+namespace {
+
+// The generator's verdict on the paper's template ("… unable to perform [ACTION] at [TIME]",
+// the claim failed(A) of the failed step A) against the plan until the failure and the whole
+// observed sub-graph at the failure step: what `cohex explain` presents when it replaces a text.
+// N when the run did not fail. The template is true of the run, but the graphic need not show it
+// (a navigation that fails leaves no trace in the scene graph): then it is ⊭, not ⊨.
+Coherence template_verdict(const Episode& ep) {
+  const int i = ep.failure_step;
+  if (i < 0 || i >= static_cast<int>(ep.steps.size())) return Coherence::kN;
+  const EpisodeStep& s = ep.steps[static_cast<size_t>(i)];
+  ObservationOptions whole;  // every neighbour, in edge order, read forwards: the graphic's
+  whole.max_support_neighbours = 1 << 20;
+  whole.max_spatial_neighbours = 1 << 20;
+  whole.inverse_phrasing = 0;
+  whole.shuffle = false;
+  Rng rng(0);
+  const auto items = observe(s.after, s.resolved, s.carried, whole, &rng);
+  Proposition failed;
+  failed.pred = Pred::kFailed;
+  failed.actions = {s.resolved};
+  const auto [plan_v, obs_v] = label_record(ep, i, items, {failed});
+  return compose({plan_v.label, obs_v.label});
+}
+
+}  // namespace
+
 Json episode_json(const GeneratedRecord& r, bool continue_after_failure) {
   // A copy: the record's episode (up to the failure) is what its labels were computed on.
   Episode ep = r.injection.episode;
@@ -747,6 +774,13 @@ Json episode_json(const GeneratedRecord& r, bool continue_after_failure) {
           {"label", t.label},
           {"L_plan_exp", t.l_plan_exp},
           {"L_obs_exp", t.l_obs_exp},
+          // The ground truth `cohex explain --all` scores its answers against: the generator's
+          // verdicts on the text (the whole graphic and each part) and on the template.
+          {"expected",
+           {{"text", t.label},
+            {"plan", t.l_plan_exp},
+            {"scene", t.l_obs_exp},
+            {"template", to_string(template_verdict(r.injection.episode))}}},
           {"observation", t.observation},
           {"propositions", t.extra.value("propositions", Json::object())}};
 }

@@ -4,6 +4,16 @@
 
 namespace cohex::explain {
 
+const char* to_string(LabelSource source) {
+  return source == LabelSource::kRules ? "rules" : "model";
+}
+
+PremiseKind premise_kind_of(const std::string& name) {
+  if (name.rfind("E^pi_", 0) == 0) return PremiseKind::kPlan;
+  if (name.rfind("E^O_", 0) == 0) return PremiseKind::kObservation;
+  return PremiseKind::kOther;
+}
+
 std::vector<Comparison> all_ordered_comparisons(int l) {
   std::vector<Comparison> out;
   for (int h = 0; h < l; ++h) {
@@ -32,7 +42,8 @@ Composition compose_comparisons(PairClassifier& classifier,
   for (size_t k = 0; k < comparisons.size(); ++k) {
     const Explanation& p = explanations[static_cast<size_t>(comparisons[k].premise)];
     const Explanation& h = explanations[static_cast<size_t>(comparisons[k].hypothesis)];
-    Classified c{p.name, h.name, p.text, h.text, classifier.classify(p.text, h.text)};
+    Classified c{p.name, h.name, p.text, h.text,
+                 classifier.classify_premise(p.text, h.text, premise_kind_of(p.name))};
     labels.push_back(c.result.label);
     out.classified.push_back(std::move(c));
     // Sec. III-B: one contradiction makes the whole explanation incoherent, so the remaining

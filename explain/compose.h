@@ -15,12 +15,27 @@
 
 namespace cohex::explain {
 
+/// Who labelled a pair: the trained model, or the rule checker (explain --rules-first).
+enum class LabelSource { kModel, kRules };
+
+/// "model" or "rules".
+const char* to_string(LabelSource source);
+
 /// What a classifier says about one (premise, hypothesis) pair.
 struct PairLabel {
   Coherence label = Coherence::kN;  // ⊥ / ⊨ / ⊭
-  std::array<double, 3> probs{};    // P(C), P(E), P(N) (Coherence order)
+  std::array<double, 3> probs{};    // P(C), P(E), P(N) (Coherence order); one-hot for a rule label
   std::string model_label;          // the model's own label name ("entailment", ...)
+  LabelSource source = LabelSource::kModel;  // who labelled the pair
+  std::string rule_reason;  // the rule checker's reason (source kRules); empty otherwise
 };
+
+/// What a premise renders: the plan E^π, an observation E^O, or something else (a textual
+/// explanation as premise in the general form).
+enum class PremiseKind { kOther, kPlan, kObservation };
+
+/// The kind of a premise from its explanation's name: "E^pi_…" plan, "E^O_…" observation.
+PremiseKind premise_kind_of(const std::string& name);
 
 /// The classifier as the composition sees it: an interface, so that tests can script it and
 /// a trained model (ModelClassifier) can stand behind it.
@@ -29,6 +44,14 @@ class PairClassifier {
   virtual ~PairClassifier() = default;
   /// Classifies one (premise, hypothesis) pair.
   virtual PairLabel classify(const std::string& premise, const std::string& hypothesis) = 0;
+  /// Classifies a pair whose premise is of `kind`. A classifier that reads the premise's kind
+  /// (the rule checker, RulesFirstClassifier) overrides it; by default it is classify().
+  virtual PairLabel classify_premise(const std::string& premise,
+                                     const std::string& hypothesis,
+                                     PremiseKind kind) {
+    (void)kind;
+    return classify(premise, hypothesis);
+  }
 };
 
 /// One unimodal explanation as text.

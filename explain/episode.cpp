@@ -147,6 +147,41 @@ std::string resolve_argument(const SceneGraph& g, const std::string& arg) {
   return "";
 }
 
+// One coherence letter of the ground truth: "E", "N" or "C".
+Coherence expected_label(const Json& doc, const char* key, const std::string& where) {
+  const std::string text = string_field(doc, key, where);
+  const auto label = parse_coherence(text);
+  if (!label) {
+    throw UserError(where + ": field \"" + key + "\" is \"" + text +
+                    "\"; expected \"E\", \"N\" or \"C\"");
+  }
+  return *label;
+}
+
+// The ground truth: the "expected" object datagen writes, or, in episodes written before it,
+// the generator's labels beside the triplet ("label", "L_plan_exp", "L_obs_exp"; the template's
+// verdict is then unknown and taken as ⊭). Neither: no ground truth (a user's own episode).
+std::optional<ExpectedVerdicts> parse_expected(const Json& doc, const std::string& where) {
+  ExpectedVerdicts out;
+  if (doc.contains("expected") && !doc["expected"].is_null()) {
+    const Json& e = doc["expected"];
+    const std::string w = where + ": expected";
+    if (!e.is_object()) throw UserError(w + ": must be a JSON object");
+    out.text = expected_label(e, "text", w);
+    out.plan = expected_label(e, "plan", w);
+    out.scene = expected_label(e, "scene", w);
+    out.template_text = expected_label(e, "template", w);
+    return out;
+  }
+  if (!doc.contains("label") || !doc.contains("L_plan_exp") || !doc.contains("L_obs_exp")) {
+    return std::nullopt;
+  }
+  out.text = expected_label(doc, "label", where);
+  out.plan = expected_label(doc, "L_plan_exp", where);
+  out.scene = expected_label(doc, "L_obs_exp", where);
+  return out;
+}
+
 }  // namespace
 
 Episode parse_episode(const Json& doc, const std::string& where) {
@@ -159,6 +194,7 @@ Episode parse_episode(const Json& doc, const std::string& where) {
   ep.explanation = string_field(doc, "explanation", where);
   ep.failure_type = optional_string(doc, "failure_type", where);
   ep.variant = optional_string(doc, "variant", where);
+  ep.expected = parse_expected(doc, where);
   ep.failure_step = int_field(doc, "failure_step", where);
   if (doc.contains("explained_step") && !doc["explained_step"].is_null()) {
     ep.explained_step = int_field(doc, "explained_step", where);

@@ -5,9 +5,11 @@
 // explanation needs and names the file, the episode and the field on error (UserError).
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/labels.h"
 #include "datagen/world.h"
 
 namespace cohex::explain {
@@ -45,6 +47,17 @@ struct PlanStep {
   std::vector<std::string> arguments;  // its objects resolved to graph node ids (executed steps)
 };
 
+/// The ground truth of an episode's explanations, where the episode carries it (generated
+/// episodes: the generator's labels, "expected"). The text's verdict composes its plan and scene
+/// parts by the paper's rule; the template's is the generator's verdict on its claim, failed(A)
+/// of the failed step, against the graphic at the failure step.
+struct ExpectedVerdicts {
+  Coherence text = Coherence::kN;           // the given explanation E^t, the whole graphic
+  Coherence plan = Coherence::kN;           // E^t against the plan part E^π
+  Coherence scene = Coherence::kN;          // E^t against the scene part E^O
+  Coherence template_text = Coherence::kN;  // the paper's template against the whole graphic
+};
+
 /// One episode.
 struct Episode {
   std::string source;             // "FILE: episode K", for messages
@@ -60,6 +73,7 @@ struct Episode {
   std::string explanation;        // E^t
   std::string failure_type;       // generator family (informative only)
   std::string variant;            // "e" / "c" (informative only)
+  std::optional<ExpectedVerdicts> expected;  // ground truth, when the episode carries it
 };
 
 /// Parses one episode object; `where` prefixes errors ("FILE: episode K").

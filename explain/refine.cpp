@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdlib>
 #include <map>
+#include <tuple>
 #include <utility>
 
 #include "core/error.h"
@@ -44,17 +45,22 @@ class MemoClassifier : public PairClassifier {
  public:
   explicit MemoClassifier(PairClassifier& inner) : inner_(inner) {}
   PairLabel classify(const std::string& premise, const std::string& hypothesis) override {
-    auto key = std::make_pair(premise, hypothesis);
+    return classify_premise(premise, hypothesis, PremiseKind::kOther);
+  }
+  PairLabel classify_premise(const std::string& premise,
+                             const std::string& hypothesis,
+                             PremiseKind kind) override {
+    auto key = std::make_tuple(premise, hypothesis, kind);
     auto it = memo_.find(key);
     if (it != memo_.end()) return it->second;
     ++calls;
-    return memo_[key] = inner_.classify(premise, hypothesis);
+    return memo_[key] = inner_.classify_premise(premise, hypothesis, kind);
   }
   int calls = 0;
 
  private:
   PairClassifier& inner_;
-  std::map<std::pair<std::string, std::string>, PairLabel> memo_;
+  std::map<std::tuple<std::string, std::string, PremiseKind>, PairLabel> memo_;
 };
 
 // The largest margin among the labels that carry `verdict` (-1 when none does).
@@ -239,7 +245,24 @@ std::string search_failure(const ExplanationResult& r) {
                                  : " has a graphic that supports it, together or one part alone");
 }
 
-const char* verdict_phrase(const StepCheck& c) {
+// Which graphic part contradicts the text of `c`: "the plan", "the observation of step j" or
+// both (the composition stops at the first ⊥, so mostly one).
+std::string contradicting_parts(const StepCheck& c) {
+  std::vector<std::string> parts;
+  for (const auto& k : c.composition.classified) {
+    if (k.result.label != Coherence::kC) continue;
+    const PremiseKind kind = premise_kind_of(k.premise_name);
+    parts.push_back(kind == PremiseKind::kPlan ? "the plan"
+                    : kind == PremiseKind::kObservation
+                        ? "the observation of step " + std::to_string(c.step)
+                        : k.premise_name);
+  }
+  std::string out;
+  for (size_t k = 0; k < parts.size(); ++k) out += (k ? " and " : "") + parts[k];
+  return out;
+}
+
+std::string verdict_phrase(const StepCheck& c) {
   if (!c.certain) return "judged with too small a margin";
   switch (c.composition.verdict) {
     case Coherence::kE:
@@ -247,7 +270,7 @@ const char* verdict_phrase(const StepCheck& c) {
     case Coherence::kN:
       return "not supported (⊭)";
     case Coherence::kC:
-      return "contradicted (⊥)";
+      return "contradicted (⊥) by " + contradicting_parts(c);
   }
   return "";
 }
@@ -271,7 +294,7 @@ ExplanationResult explain_episode(const Episode& ep,
   const StepCheck& base = run.check(i, ep.explanation, "base");
   res.base_verdict = base.composition.verdict;
   res.base_certain = base.certain;
-  std::string why = "the text is " + std::string(verdict_phrase(base)) + at_i;
+  std::string why = "the text is " + verdict_phrase(base) + at_i;
   auto done = [&] {
     res.model_calls = run.model_calls();
     return res;
@@ -297,7 +320,7 @@ ExplanationResult explain_episode(const Episode& ep,
     run.present(c, "plan+observation", "template", "by_template");
     return done();
   }
-  why += "; the template is " + std::string(verdict_phrase(c)) + " there";
+  why += "; the template is " + verdict_phrase(c) + " there";
   const bool firm_c = c.composition.verdict == Coherence::kC && c.certain;
   const size_t searched_before = res.searched.size();
   if (!firm_c && run.search(t, template_check, "template-search", "template + key-frame search",
@@ -315,16 +338,22 @@ ExplanationResult explain_episode(const Episode& ep,
 
 namespace {
 
+// A model's label carries its probabilities; a rule label carries the rule's reason instead.
 OrderedJson classified_json(const Classified& c) {
-  return {
-      {"premise_name", c.premise_name},
-      {"hypothesis_name", c.hypothesis_name},
-      {"premise", c.premise},
-      {"hypothesis", c.hypothesis},
-      {"label", to_string(c.result.label)},
-      {"symbol", coherence_symbol(c.result.label)},
-      {"model_label", c.result.model_label},
-      {"probs", {{"C", c.result.probs[0]}, {"E", c.result.probs[1]}, {"N", c.result.probs[2]}}}};
+  OrderedJson out = {{"premise_name", c.premise_name},
+                     {"hypothesis_name", c.hypothesis_name},
+                     {"premise", c.premise},
+                     {"hypothesis", c.hypothesis},
+                     {"label", to_string(c.result.label)},
+                     {"symbol", coherence_symbol(c.result.label)},
+                     {"source", to_string(c.result.source)}};
+  if (c.result.source == LabelSource::kRules) {
+    out["rule_reason"] = c.result.rule_reason;
+    return out;
+  }
+  out["model_label"] = c.result.model_label;
+  out["probs"] = {{"C", c.result.probs[0]}, {"E", c.result.probs[1]}, {"N", c.result.probs[2]}};
+  return out;
 }
 
 }  // namespace

@@ -501,13 +501,19 @@ std::string explanation_html(const Episode& ep,
   h += "<p>Key-frame search: " + (searched.empty() ? std::string("none") : "steps " + searched) +
        " · classifications: " + std::to_string(r.classifications) + "</p>\n";
   h += "<h3>Classifications</h3>\n<div class=\"scroll\">\n<table>\n<tr><th>phase</th><th>step"
-       "</th><th>premise</th><th>label</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th></tr>\n";
+       "</th><th>premise</th><th>label</th><th>by</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th></tr>"
+       "\n";
   char buf[32];
   for (const auto& c : r.checks) {
     for (const auto& k : c.composition.classified) {
       h += "<tr><td>" + e(c.phase) + "</td><td>" + std::to_string(c.step) + "</td><td title=\"" +
            e(k.premise) + "\">" + html_name(k.premise_name) + "</td><td>" +
-           coherence_symbol(k.result.label) + "</td>";
+           coherence_symbol(k.result.label) + "</td><td>" + to_string(k.result.source) + "</td>";
+      if (k.result.source == LabelSource::kRules) {
+        // A rule label has no probabilities: the rule that decided stands in their place.
+        h += "<td colspan=\"3\">" + e(k.result.rule_reason) + "</td></tr>\n";
+        continue;
+      }
       for (double p : k.result.probs) {
         std::snprintf(buf, sizeof buf, "%.3f", p);
         h += "<td class=\"n\">" + std::string(buf) + "</td>";

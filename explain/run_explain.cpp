@@ -10,6 +10,8 @@
 #include "eval/svg.h"
 #include "explain/model_classifier.h"
 #include "explain/render.h"
+#include "explain/rules_classifier.h"
+#include "explain/score.h"
 
 namespace cohex::explain {
 
@@ -36,7 +38,9 @@ Written explain_one(const Episode& ep,
                     {"single_part", options.refine.fallback_single},
                     {"search_after_failure", options.refine.search_after_failure},
                     {"attempts", options.refine.max_attempts},
-                    {"min_margin", options.refine.min_margin}};
+                    {"min_margin", options.refine.min_margin},
+                    {"rules_first", options.rules_first},
+                    {"free_text", options.rules_free_text}};
   w.json = doc.dump(1) + "\n";
   const FigureInfo info{options.model, options.episode, index};
   w.svg = explanation_svg(ep, w.result, info);
@@ -55,7 +59,9 @@ void write_three(const std::filesystem::path& dir, const Written& w) {
 const char* const kOutcomes[] = {"as_given", "after_search", "by_template", "uncertain",
                                  "fallback"};
 
-std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
+std::string summary_html(const ExplainOptions& o,
+                         const OrderedJson& summary,
+                         const std::string& score_part) {
   auto e = [](const std::string& s) { return eval::xml_escape(s); };
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>cohex "
@@ -69,9 +75,9 @@ std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
          std::to_string(summary["outcomes"][k].get<int>()) + "</td></tr>\n";
   }
   h += "<tr><th>coherent</th><th>" + std::to_string(summary["coherent"].get<int>()) + " of " +
-       std::to_string(summary["episodes"].get<int>()) + "</th></tr>\n</table>\n";
+       std::to_string(summary["episodes"].get<int>()) + "</th></tr>\n</table>\n" + score_part;
   h += "<h3>Episodes</h3>\n<table>\n<tr><th>index</th><th>task</th><th>family</th><th>base</th>"
-       "<th>outcome</th><th>how</th><th>step</th></tr>\n";
+       "<th>outcome</th><th>how</th><th>step</th><th>truth</th><th>judged</th></tr>\n";
   for (const auto& r : summary["rows"]) {
     std::string dir = r["folder"].get<std::string>();
     h += "<tr><td><a href=\"" + e(dir) + "/explanation.html\">" +
@@ -79,9 +85,18 @@ std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
          "</td><td>" + e(r["family"].get<std::string>()) + "</td><td>" +
          e(r["base"].get<std::string>()) + "</td><td>" + e(r["outcome"].get<std::string>()) +
          "</td><td>" + e(r["how"].get<std::string>()) + "</td><td class=\"n\">" +
-         std::to_string(r["step"].get<int>()) + "</td></tr>\n";
+         std::to_string(r["step"].get<int>()) + "</td><td>" + e(r["expected"].get<std::string>()) +
+         "</td><td>" + e(r["judged"].get<std::string>()) + "</td></tr>\n";
   }
   return h + "</table>\n</body>\n</html>\n";
+}
+
+// An episode's final answer against its ground truth, for the summary's rows.
+std::string judged(const EpisodeScore& s) {
+  if (!s.scored) return "-";
+  if (s.critical_error) return "critical error";
+  if (s.false_replacement) return "false replacement";
+  return s.presented_coherent ? "right" : "not presented as coherent";
 }
 
 }  // namespace
@@ -89,6 +104,9 @@ std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
 ExplainSummary run_explain(const ExplainOptions& options) {
   if (options.max_length < 0) throw UserError("--max-length must be 0 (none) or positive");
   if (options.all && options.index != 0) throw UserError("--all and --index exclude each other");
+  if (options.rules_free_text && !options.rules_first) {
+    throw UserError("--free-text reads free text for --rules-first; give both");
+  }
   OutputDirRule rule;
   rule.command = "explain";
   rule.force = options.force;
@@ -104,7 +122,12 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   model::PredictOptions predict;
   predict.batch_size = 1;
   predict.max_length = options.max_length;
-  ModelClassifier classifier(options.model, predict);
+  ModelClassifier model(options.model, predict);
+  RulesFirstOptions rules_options;
+  rules_options.free_text = options.rules_free_text;
+  RulesFirstClassifier rules_first(model, rules_options);
+  PairClassifier& classifier = options.rules_first ? static_cast<PairClassifier&>(rules_first)
+                                                   : static_cast<PairClassifier&>(model);
   // Each classification is one predict() call of one pair, whose progress line would be noise.
   Progress::set_quiet(true);
   std::vector<Written> written;
@@ -114,7 +137,12 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   }
   ExplainSummary s;
   s.episodes = n;
+  if (options.rules_first) {
+    s.rule_labels = rules_first.rule_labels();
+    s.model_labels = rules_first.model_labels();
+  }
   OrderedJson summary;
+  std::string score_page;
   if (options.all) {
     OrderedJson rows = OrderedJson::array();
     for (const char* k : kOutcomes) s.outcomes[k] = 0;
@@ -132,7 +160,9 @@ ExplainSummary run_explain(const ExplainOptions& options) {
                       {"base", to_string(r.base_verdict) + std::string(r.base_certain ? "" : "?")},
                       {"outcome", r.refined->outcome},
                       {"how", r.refined->how},
-                      {"step", r.refined->step}});
+                      {"step", r.refined->step},
+                      {"expected", ep.expected ? to_string(ep.expected->text) : "-"},
+                      {"judged", judged(score_episode(ep, r))}});
     }
     summary["episode_file"] = options.episode;
     summary["model"] = options.model;
@@ -141,6 +171,14 @@ ExplainSummary run_explain(const ExplainOptions& options) {
     summary["outcomes"] = OrderedJson::object();
     for (const char* k : kOutcomes) summary["outcomes"][k] = s.outcomes[k];
     summary["classifications"] = s.classifications;
+    summary["rules_first"] = options.rules_first;
+    summary["free_text"] = options.rules_free_text;
+    std::vector<const ExplanationResult*> results;
+    for (const Written& w : written) results.push_back(&w.result);
+    const ExplainScore score = score_explanations(episodes, results);
+    summary["score"] = score_json(score);
+    s.score = format_score(score);
+    score_page = score_html(score);
     summary["rows"] = rows;
     s.found = coherent == n;
   }
@@ -153,7 +191,7 @@ ExplainSummary run_explain(const ExplainOptions& options) {
       write_three(tmp / ("episode-" + std::to_string(k)), written[static_cast<size_t>(k)]);
     }
     write_file_atomic(tmp / "summary.json", summary.dump(1) + "\n");
-    write_file_atomic(tmp / "summary.html", summary_html(options, summary));
+    write_file_atomic(tmp / "summary.html", summary_html(options, summary, score_page));
   });
   if (options.all) return s;
   const ExplanationResult& result = written.front().result;

@@ -14,14 +14,18 @@ namespace cohex::explain {
 
 /// What `cohex explain` was asked to do.
 struct ExplainOptions {
-  std::string episode;   // episode JSON (one object or an array, as `datagen --episodes`)
-  int index = 0;         // which episode of the file (0-based)
-  bool all = false;      // every episode: --out/episode-K/ each, and summary.{json,html}
-  std::string model;     // Hugging Face model folder with NLI label names
-  std::string out;       // output folder (replaced atomically; core/output_dir.h rule)
-  bool force = false;    // --force: replace a folder that is not a previous explain output
-  int max_length = 512;  // truncation length of each pair, special tokens included
-  RefineOptions refine;  // search settings
+  std::string episode;           // episode JSON (one object or an array, as `datagen --episodes`)
+  int index = 0;                 // which episode of the file (0-based)
+  bool all = false;              // every episode: --out/episode-K/ each, and summary.{json,html}
+  std::string model;             // Hugging Face model folder with NLI label names
+  std::string out;               // output folder (replaced atomically; core/output_dir.h rule)
+  bool force = false;            // --force: replace a folder that is not a previous explain output
+  int max_length = 512;          // truncation length of each pair, special tokens included
+  RefineOptions refine;          // search settings
+  bool rules_first = false;      // --rules-first: the rule checker labels every pair it reads, the
+                                 // model the rest (as `cohex eval --rules-first`)
+  bool rules_free_text = false;  // --free-text: with rules_first, the rule checker also reads
+                                 // free text by its cues
 };
 
 /// What a run produced (for the command's summary line).
@@ -35,6 +39,9 @@ struct ExplainSummary {
   int classifications = 0;
   int episodes = 1;                     // episodes explained (--all: the file's)
   std::map<std::string, int> outcomes;  // Refined::outcome -> episodes (--all)
+  std::string score;                    // --all: the score against the ground truth, for stdout
+  int rule_labels = 0;                  // --rules-first: pairs the rule checker labelled
+  int model_labels = 0;                 // pairs the model labelled
 };
 
 /// Runs the whole command. UserError (exit 2) on a bad episode file, index or model folder.
