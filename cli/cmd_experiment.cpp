@@ -1,9 +1,12 @@
 // `cohex experiment CONFIG`: run every system of an experiment (see pipeline/experiment.h).
 
+#include <fmt/format.h>
+
 #include <memory>
 #include <sstream>
 
 #include "cli/commands.h"
+#include "cli/run_flags.h"
 #include "core/error.h"
 #include "core/job_pool.h"
 #include "pipeline/experiment.h"
@@ -22,6 +25,8 @@ void add_experiment_command(CLI::App& app) {
     bool allow_seen_unseen = false;
     std::string init;
     int jobs = 1;
+    bool retrain = false;
+    std::vector<std::string> set;
   };
   auto opts = std::make_shared<Options>();
   auto* sub = app.add_subcommand(
@@ -52,6 +57,14 @@ void add_experiment_command(CLI::App& app) {
                   "\"architecture\") from this model folder instead of its own, e.g. an "
                   "offline-trained model when the hub's is not downloadable; results.md and "
                   "results.json say which rows it replaced");
+  sub->add_option("--set", opts->set,
+                  "KEY=VALUE applied to every fine-tuned system's training config after its own "
+                  "\"set\", e.g. --set train.epochs=1 to shrink a paper config (repeatable; part "
+                  "of each run's fingerprint and of results.json's config)");
+  sub->add_flag("--retrain", opts->retrain,
+                "train again, in place, every run in --out whose fingerprint (settings, data and "
+                "init by content) differs from this configuration's; matching runs are still "
+                "reused (without it such a run is refused)");
   sub->add_flag("--allow-seen-unseen", opts->allow_seen_unseen,
                 "run even when the training data holds one of Table IV's task types "
                 "(diagnostics; refused otherwise)");
@@ -66,12 +79,27 @@ void add_experiment_command(CLI::App& app) {
     ro.allow_seen_unseen = opts->allow_seen_unseen;
     ro.init = opts->init;
     ro.jobs = opts->jobs;
-    ro.command = "cohex experiment " + opts->config;
-    if (!opts->init.empty()) ro.command += " --init " + opts->init;
+    ro.retrain = opts->retrain;
+    ro.set = opts->set;
+    // The command line as given (flags in a fixed order): run_info.json records it, and an
+    // interrupted or refused run advises it to continue.
+    const auto arg = [](const std::string& flag, const std::string& value) {
+      return value.empty() ? std::string() : " " + flag + " " + shell_word(value);
+    };
+    ro.command = "cohex experiment " + shell_word(opts->config) +
+                 arg("--models-dir", opts->models_dir) + arg("--seeds", opts->seeds) +
+                 arg("--out", opts->out) + arg("--init", opts->init);
+    for (const std::string& o : opts->set) ro.command += arg("--set", o);
     if (opts->jobs > 1) ro.command += " --jobs " + std::to_string(opts->jobs);
+    if (opts->force) ro.command += " --force";
+    if (opts->allow_seen_unseen) ro.command += " --allow-seen-unseen";
+    if (opts->report_only) ro.command += " --report-only";
+    if (opts->retrain) ro.command += " --retrain";
     if (!opts->seeds.empty()) ro.seeds = parse_seeds(opts->seeds);
     auto config = pipeline::load_experiment_config(opts->config);
-    pipeline::run_experiment(config, ro);
+    const pipeline::ExperimentSummary summary = pipeline::run_experiment(config, ro);
+    // Tables I-IV on stdout, as `cohex quickstart` and `cohex recipe` print theirs.
+    if (!opts->dry_run) fmt::print("{}", pipeline::results_markdown(summary));
   });
 }
 

@@ -23,7 +23,8 @@ void add_recipe_command(CLI::App& app) {
       "recipe",
       "The offline recipe (no downloaded weights): generated data -> vocabulary -> pre-training "
       "-> coherence stage -> the paper's fine-tuning over seeds -> Tables I-IV; every stage is "
-      "skipped when its output exists and resumed when it was stopped");
+      "skipped when its output exists with a matching fingerprint (refused when it differs; "
+      "--retrain makes it again) and resumed when it was stopped");
   sub->add_option("config", flags->config, "recipe JSON (e.g. configs/offline/recipe.json)")
       ->required();
   sub->add_option("--init", flags->run.init,
@@ -43,6 +44,10 @@ void add_recipe_command(CLI::App& app) {
   sub->add_option("--until", flags->run.until,
                   "stop after this stage (data, vocab, pretrain, coherence): no fine-tuning, and "
                   "the test split is not scored; run again without it to go on");
+  sub->add_flag("--retrain", flags->run.retrain,
+                "make again, in place, every stage and fine-tuning run in --out whose "
+                "fingerprint (settings and inputs by content) differs from this recipe's; "
+                "matching ones are still reused (without it such a stage is refused)");
   add_force_flag(sub, &flags->run.force);
   sub->callback([flags] {
     pipeline::RecipeConfig config = pipeline::load_recipe_config(flags->config);
@@ -56,6 +61,8 @@ void add_recipe_command(CLI::App& app) {
     if (!flags->run.output_dir.empty()) flags->run.command += " --out " + flags->run.output_dir;
     if (flags->run.jobs > 1) flags->run.command += " --jobs " + std::to_string(flags->run.jobs);
     if (!flags->run.until.empty()) flags->run.command += " --until " + flags->run.until;
+    if (flags->run.force) flags->run.command += " --force";
+    if (flags->run.retrain) flags->run.command += " --retrain";
     if (flags->dry_run) {
       fmt::print("{}", pipeline::plan_recipe(config, flags->run));
       return;

@@ -36,6 +36,16 @@ train::RunOptions run_options(const std::string& command, const RunFlags& flags)
   return run;
 }
 
+std::string shell_word(const std::string& word) {
+  const bool plain = !word.empty() && word.find_first_not_of(
+                                          "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                          "0123456789_-./:=,+@%") == std::string::npos;
+  if (plain) return word;
+  std::string quoted = "'";
+  for (char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return quoted + "'";
+}
+
 std::vector<long long> parse_seeds(const std::string& text) {
   std::vector<long long> seeds;
   std::stringstream ss(text);

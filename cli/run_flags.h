@@ -25,4 +25,8 @@ void add_run_flags(CLI::App* sub, RunFlags* flags, const std::string& config_hel
 /// --config ...` as run_info.json records it.
 train::RunOptions run_options(const std::string& command, const RunFlags& flags);
 
+/// `word` as one shell word: unchanged when it holds only letters, digits and `_-./:=,+@%`,
+/// else in single quotes (so that a recorded command line can be pasted back to continue a run).
+std::string shell_word(const std::string& word);
+
 }  // namespace cohex::cli

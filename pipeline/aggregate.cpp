@@ -12,6 +12,7 @@
 #include "core/run_info.h"
 #include "eval/metrics.h"
 #include "eval/paper_numbers.h"
+#include "pipeline/run_fingerprint.h"
 
 namespace cohex::pipeline {
 namespace {
@@ -335,6 +336,15 @@ OrderedJson results_json(const ExperimentSummary& summary) {
       train_s.push_back(r.train_s >= 0 ? OrderedJson(r.train_s) : OrderedJson());
     }
     if (any_time) js["train_seconds"] = train_s;
+    // Each run's fingerprint (its training's settings and inputs), where it trained.
+    if (std::any_of(s.runs.begin(), s.runs.end(),
+                    [](const RunResult& r) { return !r.fingerprint.is_null(); })) {
+      js["fingerprints"] = OrderedJson::array();
+      for (const auto& r : s.runs) {
+        js["fingerprints"].push_back(
+            r.fingerprint.is_null() ? OrderedJson() : OrderedJson::parse(r.fingerprint.dump()));
+      }
+    }
     if (ref && ref != &s && !s.skipped && !s.runs.empty()) {
       OrderedJson effect;
       effect["against"] = ref->name;
@@ -470,6 +480,26 @@ std::string results_markdown(const ExperimentSummary& summary) {
         "last part only).\n\n";
     md += "| System | runs timed | seconds per run | seconds in all |\n|---|---|---|---|\n";
     md += times + "\n";
+  }
+
+  // Which training each fine-tuned row reports: its runs' fingerprints (the full ones are in
+  // results.json and each run's fingerprint.json).
+  std::string fingerprints;
+  for (const auto& s : summary.systems) {
+    std::vector<std::string> ids;
+    for (const auto& r : s.runs) {
+      if (!r.fingerprint.is_null()) {
+        ids.push_back(fmt::format("seed {} `{}`", r.seed, fingerprint_id(r.fingerprint)));
+      }
+    }
+    if (!ids.empty()) fingerprints += fmt::format("| {} | {} |\n", s.name, fmt::join(ids, ", "));
+  }
+  if (!fingerprints.empty()) {
+    md += "## Run fingerprints\n\n";
+    md +=
+        "What each training was made from (settings, data and init by content, cohex version); "
+        "a rerun reuses a run only when its fingerprint matches.\n\n";
+    md += "| System | runs |\n|---|---|\n" + fingerprints + "\n";
   }
 
   bool any_skipped = false;

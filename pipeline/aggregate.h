@@ -21,6 +21,8 @@ struct RunResult {
   std::string dir;                     // the run's folder
   double train_s = -1;                 // wall seconds of its training (<dir>/timing.json, by the
                                        // run that trained it); -1 = not known
+  Json fingerprint;                    // what determined its training (pipeline/run_fingerprint.h:
+                                       // <dir>/fingerprint.json); null for runs that train nothing
 };
 
 /// One system of the experiment: its runs, or why it was skipped.

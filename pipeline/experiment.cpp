@@ -14,6 +14,7 @@
 #include "core/output_dir.h"
 #include "core/progress.h"
 #include "core/run_info.h"
+#include "core/sha256.h"
 #include "datagen/dataset.h"
 #include "datagen/generator.h"
 #include "datagen/numpy_random.h"
@@ -26,6 +27,7 @@
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
 #include "pipeline/html_report.h"
+#include "pipeline/run_fingerprint.h"
 #include "pipeline/train_jobs.h"
 #include "train/options.h"
 #include "train/trainer.h"
@@ -42,9 +44,24 @@ struct SplitPaths {
   std::string train, val, test;
 };
 
+// How a rerun treats what an earlier run of the experiment left: the command that continues it
+// (for the advice) and whether --retrain was given.
+struct ReuseContext {
+  std::string rerun;
+  bool retrain = false;
+};
+
+ReusableRun reusable(const fs::path& fingerprint_file,
+                     bool has_state,
+                     const std::string& what,
+                     const ReuseContext& ctx) {
+  return {fingerprint_file, has_state, what, ctx.rerun, "--retrain"};
+}
+
 SplitPaths prepare_split(const ExperimentConfig& config,
                          const std::vector<std::string>& unseen_task_types,
-                         const fs::path& out_dir) {
+                         const fs::path& out_dir,
+                         const ReuseContext& ctx) {
   SplitPaths paths;
   if (!config.data.split_dir.empty()) {
     fs::path dir = resolve_data_path(config.data.split_dir, "");
@@ -52,13 +69,24 @@ SplitPaths prepare_split(const ExperimentConfig& config,
   } else {
     fs::path dir = out_dir / "data";
     paths = {(dir / "train.csv").string(), (dir / "val.csv").string(), (dir / "test.csv").string()};
-    if (!fs::exists(paths.test)) {
-      datagen::SplitFilesOptions s;
-      s.robofail_path = resolve_data_path(config.data.rf, "");
-      s.counterfactual_path = resolve_data_path(config.data.cf, "");
-      s.out_dir = dir.string();
-      s.split.seed = static_cast<uint32_t>(config.data.split_seed);
-      s.pairs.unseen_task_types = unseen_task_types;
+    datagen::SplitFilesOptions s;
+    s.robofail_path = resolve_data_path(config.data.rf, "");
+    s.counterfactual_path = resolve_data_path(config.data.cf, "");
+    s.out_dir = dir.string();
+    s.split.seed = static_cast<uint32_t>(config.data.split_seed);
+    s.pairs.unseen_task_types = unseen_task_types;
+    // The split is made once and reused while its inputs and settings stay the same.
+    const Json fingerprint = fingerprint_of(Json{{"data",
+                                                  {{"rf", s.robofail_path},
+                                                   {"cf", s.counterfactual_path},
+                                                   {"split_seed", config.data.split_seed},
+                                                   {"unseen_task_types", unseen_task_types}}}},
+                                            {"data.rf", "data.cf"}, {});
+    const fs::path fingerprint_file = out_dir / "split.fingerprint.json";
+    const Reuse reuse = check_reuse(
+        reusable(fingerprint_file, fs::exists(paths.test), "the split in " + dir.string(), ctx),
+        fingerprint, ctx.retrain);
+    if (reuse != Reuse::kReuse) {
       // The experiment owns its folder (claimed in run_experiment); data/ is its own part. Its
       // run_info.json records the held-out task types, so the split is scored alike anywhere.
       s.force = true;
@@ -67,6 +95,7 @@ SplitPaths prepare_split(const ExperimentConfig& config,
                          "--unseen-task-types \"{}\"",
                          config.name, s.robofail_path, s.counterfactual_path,
                          config.data.split_seed, fmt::join(unseen_task_types, ",")));
+      write_fingerprint(fingerprint_file, fingerprint);
       status("experiment: split written to {}\n", dir.string());
     }
   }
@@ -90,23 +119,56 @@ void generate_data(const GeneratedDataConfig& g, const std::string& out) {
   std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
 }
 
-// A generated dataset at `path` (<out>/data/generated*.json), made once (issue 6 ablation).
-static std::string prepare_generated(const GeneratedDataConfig& g, const fs::path& path) {
+Json generated_data_fingerprint(const GeneratedDataConfig& g) {
+  return fingerprint_of(Json{{"generate", generated_config_json(g)}}, {"generate.config"}, {});
+}
+
+fs::path generated_fingerprint_file(const fs::path& dataset) {
+  return fs::path(dataset).replace_extension(".fingerprint.json");
+}
+
+// A generated dataset at `path` (<out>/data/generated*.json), made once and reused while its
+// generator settings stay the same. With `report_only` nothing is generated ("" when absent).
+static std::string prepare_generated(const GeneratedDataConfig& g,
+                                     const fs::path& path,
+                                     const ReuseContext& ctx,
+                                     bool report_only) {
   if (g.config.empty()) return "";
-  if (!fs::exists(path)) generate_data(g, path.string());
+  if (report_only && !fs::exists(path)) return "";
+  const Json fingerprint = generated_data_fingerprint(g);
+  const fs::path file = generated_fingerprint_file(path);
+  const Reuse reuse =
+      check_reuse(reusable(file, fs::exists(path), "the generated dataset " + path.string(), ctx),
+                  fingerprint, ctx.retrain && !report_only);
+  if (reuse != Reuse::kReuse) {
+    generate_data(g, path.string());
+    write_fingerprint(file, fingerprint);
+  }
   return path.string();
 }
 
 // A from-scratch model folder for `architecture`: the architecture config with the vocabulary's
 // size as config.json, beside a DeBERTa-v3-style vocabulary trained on the training split and
-// the generated data (never the test split). Made once per architecture and reused.
+// the generated data (never the test split). Made once per architecture and reused while those
+// stay the same (its fingerprint.json).
 static std::string prepare_scratch_model(const ExperimentConfig& config,
                                          const std::string& architecture,
                                          const std::string& train_split,
                                          const std::string& generated,
-                                         const fs::path& out_dir) {
+                                         const fs::path& out_dir,
+                                         const ReuseContext& ctx) {
   const fs::path dir = out_dir / "scratch" / fs::path(architecture).stem();
-  if (fs::exists(dir / "config.json")) return (dir / "config.json").string();
+  const Json fingerprint =
+      fingerprint_of(Json{{"architecture", architecture},
+                          {"vocabulary", {{"size", config.vocabulary.size}}},
+                          {"data", {{"train", train_split}, {"generated", generated}}}},
+                     {"architecture", "data.train", "data.generated"}, {});
+  const Reuse reuse =
+      check_reuse(reusable(dir / "fingerprint.json", fs::exists(dir / "config.json"),
+                           "the from-scratch vocabulary in " + dir.string(), ctx),
+                  fingerprint, ctx.retrain);
+  if (reuse == Reuse::kReuse) return (dir / "config.json").string();
+  fs::remove_all(dir);
   std::vector<std::string> texts;
   auto add_texts = [&texts](const std::vector<PairRecord>& pairs) {
     for (const PairRecord& p : pairs) {
@@ -125,6 +187,7 @@ static std::string prepare_scratch_model(const ExperimentConfig& config,
   if (!arch.is_object()) throw UserError(architecture + ": expected a JSON object");
   arch["vocab_size"] = vocab.size;
   write_file_atomic(dir / "config.json", arch.dump(2) + "\n");
+  write_fingerprint(dir / "fingerprint.json", fingerprint);
   return (dir / "config.json").string();
 }
 
@@ -354,28 +417,6 @@ std::string system_model_dir(const SystemConfig& system, const std::string& mode
   return (fs::path(models_dir) / p).string();
 }
 
-// Finished runs in the output folder are reused (continuation), so a folder whose runs started
-// from other checkpoints (an earlier run with or without --init) would mix them in one row.
-static void refuse_other_checkpoints(const fs::path& out_dir, const Json& config) {
-  const fs::path info = out_dir / "run_info.json";
-  if (!fs::is_regular_file(info)) return;
-  const Json before = parse_json(read_file(info), info.string());
-  const Json* systems = before.contains("config") ? &before["config"]["systems"] : nullptr;
-  if (!systems || !systems->is_array()) return;
-  for (const Json& now : config["systems"]) {
-    for (const Json& was : *systems) {
-      if (was.value("name", "") != now.value("name", "") ||
-          was.value("model", "") == now.value("model", "")) {
-        continue;
-      }
-      throw UserError(fmt::format(
-          "{}: its runs of {} started from {}, this run would start from {}; give another --out "
-          "(finished runs are reused)",
-          out_dir.string(), now.value("name", ""), was.value("model", ""), now.value("model", "")));
-    }
-  }
-}
-
 std::vector<std::string> apply_init_override(ExperimentConfig* config, const std::string& init) {
   if (init.empty()) return {};
   if (!fs::is_regular_file(fs::path(init) / "config.json")) {
@@ -404,18 +445,34 @@ static bool training_finished(const fs::path& run_dir) {
          fs::exists(run_dir / "train" / "best" / "config.json");
 }
 
-// What one fine-tune run's training is given beside the system's recipe file: its data (the
-// split's training file, or the system's filtered and generated pairs, written beside the run)
-// and the --set values, the same in this process and in a `cohex train` job (--jobs).
-static std::vector<std::string> fine_tune_overrides(const SystemConfig& sys,
-                                                    long long seed,
-                                                    const fs::path& run_dir,
-                                                    const std::string& model_dir,
-                                                    const SplitPaths& split,
-                                                    const std::string& generated,
-                                                    const std::string& system_generated,
-                                                    const datagen::UnseenTaskTypes& unseen,
-                                                    bool allow_seen_unseen) {
+// One fine-tune run of the experiment, planned before any run trains: what its training is
+// given beside the system's recipe file (its data: the split's training file, or the system's
+// filtered and generated pairs, written beside the run as train.tsv; and the --set values, the
+// same in this process and in a `cohex train` job), its fingerprint, and whether what its folder
+// holds is reused.
+struct FineTuneRun {
+  size_t system = 0;
+  long long seed = 0;
+  size_t index = 0, count = 0;  // "seed k (index of count)"
+  fs::path dir;
+  std::vector<std::string> overrides;
+  std::string train_tsv;  // the content of dir/train.tsv to write ("" = the split's file)
+  Json fingerprint;
+  Reuse reuse = Reuse::kFresh;
+};
+
+static FineTuneRun plan_fine_tune_run(const SystemConfig& sys,
+                                      long long seed,
+                                      const fs::path& run_dir,
+                                      const std::string& model_dir,
+                                      const SplitPaths& split,
+                                      const std::string& generated,
+                                      const std::string& system_generated,
+                                      const datagen::UnseenTaskTypes& unseen,
+                                      bool allow_seen_unseen) {
+  FineTuneRun run;
+  run.seed = seed;
+  run.dir = run_dir;
   std::string train_path = split.train;
   if (!sys.train_data.is_identity()) {
     auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed, generated,
@@ -424,22 +481,83 @@ static std::vector<std::string> fine_tune_overrides(const SystemConfig& sys,
       datagen::check_unseen_stay_unseen(pairs, unseen.types, sys.source, kUnseenHint);
     }
     train_path = (run_dir / "train.tsv").string();
-    write_pairs_tsv(train_path, pairs);
+    run.train_tsv = format_pairs_tsv(pairs);
   } else if (!allow_seen_unseen) {
     datagen::check_unseen_stay_unseen(read_pairs_tsv(split.train), unseen.types,
                                       sys.source + " (training split " + split.train + ")",
                                       kUnseenHint);
   }
-  std::vector<std::string> overrides = sys.set;
-  overrides.push_back("model.init=" + model_dir);
-  if (!sys.architecture.empty()) overrides.push_back("model.tokenizer=");
-  overrides.push_back("data.train=" + train_path);
-  overrides.push_back("data.val=" + split.val);
-  overrides.push_back("data.test=");
-  overrides.push_back(fmt::format("train.seed={}", seed));
-  overrides.push_back("output_dir=" + (run_dir / "train").string());
-  if (sys.max_length > 0) overrides.push_back(fmt::format("model.max_length={}", sys.max_length));
-  return overrides;
+  run.overrides = sys.set;
+  run.overrides.push_back("model.init=" + model_dir);
+  if (!sys.architecture.empty()) run.overrides.push_back("model.tokenizer=");
+  run.overrides.push_back("data.train=" + train_path);
+  run.overrides.push_back("data.val=" + split.val);
+  run.overrides.push_back("data.test=");
+  run.overrides.push_back(fmt::format("train.seed={}", seed));
+  run.overrides.push_back("output_dir=" + (run_dir / "train").string());
+  if (sys.max_length > 0) {
+    run.overrides.push_back(fmt::format("model.max_length={}", sys.max_length));
+  }
+  // The config as the training will read it; train.tsv by the content it is about to have.
+  std::map<std::string, std::string> known;
+  if (!run.train_tsv.empty()) known[train_path] = "sha256:" + sha256_hex(run.train_tsv);
+  run.fingerprint = planned_training_fingerprint(sys.recipe, run.overrides, known);
+  return run;
+}
+
+// Whether a run folder holds a training, finished or interrupted.
+static bool has_training(const fs::path& run_dir) {
+  return training_finished(run_dir) || fs::exists(run_dir / "train" / "train_log.jsonl");
+}
+
+// Puts a planned run's folder in order before it trains: a run made again loses its old
+// training; the training data and the fingerprint are written first, so that an interrupted
+// training is recognised (or refused) by the next run.
+static void prepare_run_folder(const FineTuneRun& run) {
+  if (run.reuse == Reuse::kReuse) return;
+  if (run.reuse == Reuse::kRebuild) {
+    fs::remove_all(run.dir / "train");
+    for (const char* f : {"timing.json", "train.log"}) fs::remove(run.dir / f);
+  }
+  fs::create_directories(run.dir);
+  if (!run.train_tsv.empty()) write_file_atomic(run.dir / "train.tsv", run.train_tsv);
+  write_fingerprint(run.dir / "fingerprint.json", run.fingerprint);
+}
+
+// Trains one planned fine-tune run, resumes its interrupted training or reuses its finished one,
+// announcing which on stderr ("experiment: Ours seed 1 (2 of 3): training").
+template <typename StopMessage>
+static void train_or_reuse(const SystemConfig& sys,
+                           const FineTuneRun& run,
+                           const train::TrainConfig& tc,
+                           const std::string& command,
+                           const StopMessage& stop_message) {
+  const std::string which =
+      fmt::format("{} seed {} ({} of {})", sys.name, run.seed, run.index, run.count);
+  if (training_finished(run.dir)) {
+    status("experiment: {}: reusing finished training in {}\n", which,
+           (run.dir / "train").string());
+    return;
+  }
+  train::RunOptions ro;
+  ro.resume = fs::exists(run.dir / "train" / "train_log.jsonl");
+  ro.force = true;  // runs/ belongs to the experiment, whose folder was claimed
+  ro.command = command;
+  status("experiment: {}: {}\n", which,
+         ro.resume ? "resuming its interrupted training" : "training");
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    train::run_training(tc, ro);
+  } catch (const Interrupted& e) {
+    // The training stopped at a complete checkpoint; the experiment, not `cohex train
+    // --resume`, continues it.
+    throw Interrupted(e.signal(),
+                      stop_message(e.signal(), " during the training of " + which +
+                                                   " (stopped at a complete checkpoint)"));
+  }
+  write_run_timing(run.dir,
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+                   ro.resume);
 }
 
 ExperimentSummary run_experiment(const ExperimentConfig& given_config,
@@ -447,6 +565,11 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   // --init (issue 24): the same systems from another starting checkpoint, said in every table.
   ExperimentConfig config = given_config;
   const std::vector<std::string> init_replaced = apply_init_override(&config, options.init);
+  // --set: after each fine-tuned system's own "set", so that the fingerprints and results.json
+  // hold the values the runs trained with.
+  for (SystemConfig& s : config.systems) {
+    if (s.mode == "fine-tune") s.set.insert(s.set.end(), options.set.begin(), options.set.end());
+  }
   auto replaced_by_init = [&](const SystemConfig& s) {
     return std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end();
   };
@@ -484,6 +607,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   cfg["vocabulary"] = {{"size", config.vocabulary.size}};
   cfg["data"]["unseen_task_types"] = unseen.types;
   cfg["data"]["unseen_task_types_from"] = unseen.source;
+  cfg["set"] = options.set;
   cfg["systems"] = OrderedJson::array();
   for (const auto& s : config.systems) {
     cfg["systems"].push_back({{"name", s.name},
@@ -506,7 +630,6 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
                               {"source", s.source}});
   }
   summary.config = Json::parse(cfg.dump());
-  refuse_other_checkpoints(out_dir, summary.config);
 
   // Which systems can run: their checkpoint folder must hold a config.json.
   std::vector<bool> runnable;
@@ -583,24 +706,30 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
 
   bool any = false;
   for (bool r : runnable) any |= r;
+  // "cohex experiment ...", or "cohex recipe ..." when a recipe runs its fine-tuning stage here:
+  // the command line that continues (or redoes) this run, for every piece of advice below.
+  ReuseContext ctx;
+  ctx.rerun = options.command.rfind("cohex ", 0) == 0 ? options.command : "cohex experiment";
+  ctx.retrain = options.retrain;
+  if (options.retrain && options.report_only) {
+    throw UserError("--retrain with --report-only: --report-only trains nothing");
+  }
   SplitPaths split;
   std::string generated;
   std::vector<std::string> system_generated(config.systems.size());
   std::vector<std::string> novel_reference;
   if (any) {
     claim_output_dir(out_dir, out_rule);
-    split = prepare_split(config, unseen.types, out_dir);
+    split = prepare_split(config, unseen.types, out_dir, ctx);
     // --report-only generates nothing: a dataset that is not there yet leaves its runs unfinished.
-    auto generated_at = [&](const GeneratedDataConfig& g, const fs::path& path) {
-      if (options.report_only) return g.config.empty() || !fs::exists(path) ? "" : path.string();
-      return prepare_generated(g, path);
-    };
-    generated = generated_at(config.generate, out_dir / "data" / "generated.json");
+    generated = prepare_generated(config.generate, out_dir / "data" / "generated.json", ctx,
+                                  options.report_only);
     for (size_t i = 0; i < config.systems.size(); ++i) {
       const SystemConfig& sys = config.systems[i];
       if (!runnable[i] || sys.train_data.generate.config.empty()) continue;
-      system_generated[i] = generated_at(
-          sys.train_data.generate, out_dir / "data" / ("generated-" + slug(sys.name) + ".json"));
+      system_generated[i] = prepare_generated(
+          sys.train_data.generate, out_dir / "data" / ("generated-" + slug(sys.name) + ".json"),
+          ctx, options.report_only);
     }
     summary.test_source = split.test;
     summary.test = read_pairs_tsv(split.test);
@@ -623,58 +752,72 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   // SIGINT/SIGTERM: the training in progress stops after its step with a checkpoint; between
   // runs, the experiment stops before the next one. Either way a rerun continues.
   InterruptScope interrupts;
-  // "cohex experiment", or "cohex recipe" when a recipe runs its fine-tuning stage here.
-  std::string rerun = "cohex experiment";
-  if (const size_t second = options.command.find(' ', options.command.find(' ') + 1);
-      options.command.rfind("cohex ", 0) == 0) {
-    rerun = options.command.substr(0, second);
-  }
+  const std::string continue_hint = fmt::format(
+      "run the same command again to continue: `{}` (finished runs in {} are reused, an "
+      "interrupted training resumes from its checkpoint)",
+      ctx.rerun, out_dir.string());
   const auto stop_message = [&](int sig, const std::string& what) {
-    return fmt::format(
-        "{}: experiment {} interrupted{}; finished runs in {} are kept; run the "
-        "same `{}` command again to continue (finished runs are "
-        "reused, an interrupted training resumes from its checkpoint)",
-        signal_name(sig), config.name, what, out_dir.string(), rerun);
+    return fmt::format("{}: experiment {} interrupted{}; {}", signal_name(sig), config.name, what,
+                       continue_hint);
   };
   // The model a system's fine-tuning starts from: its checkpoint, or a from-scratch model folder
   // for its architecture (made once).
   const auto fine_tune_start = [&](const SystemConfig& sys) {
-    return sys.architecture.empty()
-               ? system_model_dir(sys, models_dir)
-               : prepare_scratch_model(config, sys.architecture, split.train, generated, out_dir);
+    return sys.architecture.empty() ? system_model_dir(sys, models_dir)
+                                    : prepare_scratch_model(config, sys.architecture, split.train,
+                                                            generated, out_dir, ctx);
+  };
+  // Every fine-tune run, planned and checked against what its folder holds before any trains.
+  std::vector<FineTuneRun> planned;
+  for (size_t i = 0; i < config.systems.size(); ++i) {
+    const SystemConfig& sys = config.systems[i];
+    if (!runnable[i] || sys.mode != "fine-tune") continue;
+    std::string model_dir;
+    for (size_t k = 0; k < seeds.size(); ++k) {
+      const fs::path run_dir = system_run_dir(out_dir, sys, seeds[k]);
+      // --report-only: an unfinished seed is named in the notes; nothing is written for it.
+      if (options.report_only && !training_finished(run_dir)) continue;
+      if (model_dir.empty()) model_dir = fine_tune_start(sys);
+      FineTuneRun run = plan_fine_tune_run(sys, seeds[k], run_dir, model_dir, split, generated,
+                                           system_generated[i], unseen, options.allow_seen_unseen);
+      run.system = i;
+      run.index = k + 1;
+      run.count = seeds.size();
+      run.reuse = check_reuse(
+          reusable(run_dir / "fingerprint.json", has_training(run_dir),
+                   fmt::format("{} seed {} ({})", sys.name, seeds[k], run_dir.string()), ctx),
+          run.fingerprint, ctx.retrain);
+      planned.push_back(std::move(run));
+    }
+  }
+  for (const FineTuneRun& run : planned) prepare_run_folder(run);
+  const auto planned_run = [&](size_t system, long long seed) -> const FineTuneRun* {
+    for (const FineTuneRun& run : planned) {
+      if (run.system == system && run.seed == seed) return &run;
+    }
+    return nullptr;
   };
   // --jobs N (N > 1): every fine-tune training not yet finished runs first, N at once, each a
   // `cohex train` process (pipeline/train_jobs.h); the loop below then finds them finished and
   // evaluates them in turn, as it does a rerun's.
   if (options.jobs > 1 && !options.report_only) {
     std::vector<TrainJob> jobs;
-    for (size_t i = 0; i < config.systems.size(); ++i) {
-      const SystemConfig& sys = config.systems[i];
-      if (!runnable[i] || sys.mode != "fine-tune") continue;
-      std::string model_dir;
-      for (long long seed : seeds) {
-        const fs::path run_dir = system_run_dir(out_dir, sys, seed);
-        if (training_finished(run_dir)) continue;
-        if (model_dir.empty()) model_dir = fine_tune_start(sys);
-        fs::create_directories(run_dir);
-        TrainJob job;
-        job.name = fmt::format("{} seed {}", sys.name, seed);
-        job.recipe = sys.recipe;
-        job.overrides = fine_tune_overrides(sys, seed, run_dir, model_dir, split, generated,
-                                            system_generated[i], unseen, options.allow_seen_unseen);
-        // A bad recipe or --set value fails here, before any job starts.
-        train::load_train_config(sys.recipe, job.overrides);
-        job.run_dir = run_dir;
-        job.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
-        jobs.push_back(std::move(job));
-      }
+    for (const FineTuneRun& run : planned) {
+      if (training_finished(run.dir)) continue;
+      const SystemConfig& sys = config.systems[run.system];
+      TrainJob job;
+      job.name = fmt::format("{} seed {}", sys.name, run.seed);
+      job.recipe = sys.recipe;
+      job.overrides = run.overrides;
+      // A bad recipe or --set value fails here, before any job starts.
+      train::load_train_config(sys.recipe, job.overrides);
+      job.run_dir = run.dir;
+      job.resume = fs::exists(run.dir / "train" / "train_log.jsonl");
+      jobs.push_back(std::move(job));
     }
-    train_side_by_side(
-        jobs, options.jobs, threads_per_job(options.jobs),
-        options.executable.empty() ? self_executable() : options.executable,
-        fmt::format("run the same `{}` command again to continue (finished runs in {} are "
-                    "reused, an interrupted training resumes from its checkpoint)",
-                    rerun, out_dir.string()));
+    train_side_by_side(jobs, options.jobs, threads_per_job(options.jobs),
+                       options.executable.empty() ? self_executable() : options.executable,
+                       continue_hint);
   }
   for (size_t i = 0; i < config.systems.size(); ++i) {
     if (!runnable[i]) continue;
@@ -696,12 +839,11 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
     }
     const std::vector<long long> sys_seeds =
         sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
-    auto run_dir_of = [&](long long seed) { return system_run_dir(out_dir, sys, seed); };
     if (options.report_only && sys.mode == "fine-tune") {
       // Only the seeds whose training finished are evaluated; the others are named.
       std::vector<long long> unfinished;
       for (long long seed : sys_seeds) {
-        if (!training_finished(run_dir_of(seed))) unfinished.push_back(seed);
+        if (!planned_run(i, seed)) unfinished.push_back(seed);
       }
       if (!unfinished.empty()) {
         result.notes.push_back(fmt::format(
@@ -715,62 +857,41 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
         continue;
       }
     }
-    const std::string model_dir = fine_tune_start(sys);
+    const std::string model_dir = sys.mode == "zero-shot" ? fine_tune_start(sys) : "";
     for (long long seed : sys_seeds) {
       if (const int sig = pending_interrupt()) {
         throw Interrupted(sig,
                           stop_message(sig, " before " + sys.name + fmt::format(" seed {}", seed)));
       }
-      const fs::path run_dir = run_dir_of(seed);
-      // --report-only: an unfinished seed is named in the notes above; nothing is written for it.
-      if (options.report_only && sys.mode == "fine-tune" && !training_finished(run_dir)) continue;
+      const fs::path run_dir = system_run_dir(out_dir, sys, seed);
+      const FineTuneRun* run = sys.mode == "fine-tune" ? planned_run(i, seed) : nullptr;
+      if (sys.mode == "fine-tune" && !run) continue;  // --report-only: not finished
       fs::create_directories(run_dir);
       std::string eval_model = model_dir;
       int eval_max_length = sys.max_length > 0 ? sys.max_length : 512;
-      if (sys.mode == "fine-tune") {
-        const std::vector<std::string> overrides =
-            fine_tune_overrides(sys, seed, run_dir, model_dir, split, generated,
-                                system_generated[i], unseen, options.allow_seen_unseen);
-        train::TrainConfig tc = train::load_train_config(sys.recipe, overrides);
+      if (!run) status("experiment: {} ({}): evaluating {}\n", sys.name, sys.mode, model_dir);
+      if (run) {
+        const train::TrainConfig tc = train::load_train_config(sys.recipe, run->overrides);
         eval_max_length = tc.model.max_length;
-        const fs::path best = run_dir / "train" / "best";
-        if (training_finished(run_dir)) {
-          status("experiment: {} seed {}: reusing finished training in {}\n", sys.name, seed,
-                 (run_dir / "train").string());
-        } else {
-          train::RunOptions ro;
-          ro.resume = fs::exists(run_dir / "train" / "train_log.jsonl");
-          ro.force = true;  // runs/ belongs to the experiment, whose folder was claimed
-          ro.command = options.command;
-          const auto start = std::chrono::steady_clock::now();
-          try {
-            train::run_training(tc, ro);
-          } catch (const Interrupted& e) {
-            throw Interrupted(e.signal(),
-                              stop_message(e.signal(), " (" + std::string(e.what()) + ")"));
-          }
-          write_run_timing(
-              run_dir,
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-              ro.resume);
-        }
-        eval_model = best.string();
+        train_or_reuse(sys, *run, tc, options.command, stop_message);
+        eval_model = (run_dir / "train" / "best").string();
       }
       eval::EvalCommandOptions eo =
           test_eval_options(sys.name, split.test, run_dir, unseen.types, novel_reference);
       eo.model_dir = eval_model;
       eo.max_length = eval_max_length;
-      RunResult run;
-      run.seed = seed;
-      run.eval = eval::run_eval(eo, options.command);
-      run.predictions = eval::read_predictions_jsonl(
+      RunResult r;
+      r.seed = seed;
+      r.eval = eval::run_eval(eo, options.command);
+      r.predictions = eval::read_predictions_jsonl(
           (run_dir / "eval" / "predictions.jsonl").string(), summary.test);
-      run.dir = run_dir.string();
+      r.dir = run_dir.string();
+      if (run) r.fingerprint = run->fingerprint;
       if (fs::is_regular_file(run_dir / "timing.json")) {
         const Json timing = read_json_file((run_dir / "timing.json").string());
-        run.train_s = timing.value("train_s", -1.0);
+        r.train_s = timing.value("train_s", -1.0);
       }
-      result.runs.push_back(std::move(run));
+      result.runs.push_back(std::move(r));
     }
   }
 

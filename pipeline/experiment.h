@@ -2,6 +2,7 @@
 // `cohex experiment CONFIG`: split (if needed) → train → eval for every system of an
 // experiment whose checkpoint is present, over seeds, then results.md / results.json.
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,11 @@ struct ExperimentRunOptions {
   int jobs = 1;      // trainings at once, each a `cohex train` process (pipeline/train_jobs.h);
                      // 1 trains in this process, one run after another
   std::string executable;  // the cohex binary the jobs run ("" = this process's own)
+  bool retrain = false;    // make again, in place, every reusable run (fine-tune training,
+                           // generated data, split, from-scratch vocabulary) whose fingerprint
+                           // differs from this configuration's; matching runs are still reused
+  std::vector<std::string> set;  // --set KEY=VALUE applied to every fine-tuned system's training
+                                 // config after the system's own "set"
 };
 
 /// The systems of `config` with --init applied: every zero-shot or fine-tune system that names a
@@ -63,6 +69,15 @@ void check_generator_keeps_unseen_out(const std::string& generator_config,
 /// `cohex datagen` would, and prints its report to stderr.
 void generate_data(const GeneratedDataConfig& g, const std::string& out);
 
+/// The fingerprint of a generated dataset (pipeline/run_fingerprint.h): the `generate` settings
+/// with the generator config by content. Stored beside the dataset (generated_fingerprint_file),
+/// so that the experiment, and the recipe that makes its dataset, reuse it only while it matches.
+Json generated_data_fingerprint(const GeneratedDataConfig& g);
+
+/// Where a generated dataset's fingerprint is kept: data/generated.json →
+/// data/generated.fingerprint.json.
+std::filesystem::path generated_fingerprint_file(const std::filesystem::path& dataset);
+
 /// The folder a system's checkpoint is expected in: `model` if absolute or an existing
 /// relative path, else models_dir/model. For an architecture system: its architecture file.
 std::string system_model_dir(const SystemConfig& system, const std::string& models_dir);
@@ -70,6 +85,13 @@ std::string system_model_dir(const SystemConfig& system, const std::string& mode
 /// Runs the experiment and writes <output>/results.md, results.json and run_info.json (each
 /// atomically). Systems whose checkpoint folder lacks config.json are skipped, with the hub id
 /// and the folder to download it to; nothing runs silently. Returns the summary.
+///
+/// A rerun into the same folder reuses what it made before only where the fingerprint
+/// (pipeline/run_fingerprint.h) matches: each fine-tune run's (runs/<system>/seed-<k>/
+/// fingerprint.json: its resolved training config, the content of its data and init, the cohex
+/// version), the generated datasets' and the split's (beside them in data/) and the from-scratch
+/// vocabulary's. Anything that differs, a finished or an interrupted run, is a UserError naming
+/// each differing key before anything is trained, unless options.retrain.
 ExperimentSummary run_experiment(const ExperimentConfig& config,
                                  const ExperimentRunOptions& options);
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -15,11 +16,13 @@
 #include "core/paths.h"
 #include "core/progress.h"
 #include "core/run_info.h"
+#include "core/sha256.h"
 #include "datagen/generator.h"
 #include "datagen/pairs.h"
 #include "datagen/unseen_tasks.h"
 #include "eval/report.h"
 #include "pipeline/experiment.h"
+#include "pipeline/run_fingerprint.h"
 #include "train/corpus.h"
 #include "train/data.h"
 #include "train/options.h"
@@ -345,19 +348,39 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   OrderedJson timings = OrderedJson::object();
   const Json previous =
       fs::exists(out / "timings.json") ? read_json_file((out / "timings.json").string()) : Json();
-  // A stage runs unless its output is complete; its wall time goes to timings.json.
-  auto stage = [&](const std::string& name, const fs::path& done,
-                   const std::function<void()>& run) {
-    if (fs::exists(done)) {
+  // A stage runs unless its output is complete and its fingerprint matches (a stage made with
+  // other settings or inputs is refused, or with --retrain removed and made again); its
+  // fingerprint is written before it runs (an interrupted stage is recognised) and its wall time
+  // goes to timings.json.
+  auto stage = [&](const std::string& name, const fs::path& done, const fs::path& output,
+                   const fs::path& fingerprint_file, bool interrupted,
+                   const std::function<Json()>& fingerprint, const std::function<void()>& run) {
+    const Json fp = fingerprint();
+    const Reuse reuse = check_reuse(
+        {fingerprint_file, fs::exists(done) || interrupted,
+         "recipe stage " + name + " (" + output.string() + ")", options.command, "--retrain"},
+        fp, options.retrain);
+    if (reuse == Reuse::kReuse && fs::exists(done)) {
       status("recipe: {} done ({}); skipped\n", name, done.string());
       timings[name] = previous.is_object() ? previous.value(name, 0.0) : 0.0;
       return;
     }
+    if (reuse == Reuse::kRebuild) fs::remove_all(output);
     status("recipe: {}\n", name);
+    fs::create_directories(fingerprint_file.parent_path());
+    write_fingerprint(fingerprint_file, fp);
     const auto start = std::chrono::steady_clock::now();
     run();
+    write_fingerprint(fingerprint_file, fp);  // a stage that writes its folder whole replaced it
     timings[name] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     write_file_atomic(out / "timings.json", timings.dump(2) + "\n");
+  };
+  // A stage whose output is a folder keeps its fingerprint inside it.
+  auto folder_stage = [&](const std::string& name, const fs::path& dir, const fs::path& done,
+                          const std::function<Json()>& fingerprint,
+                          const std::function<void()>& run) {
+    stage(name, done, dir, dir / "fingerprint.json", fs::exists(dir / "train_log.jsonl"),
+          fingerprint, run);
   };
   const std::string generated = (out / "finetune" / "data" / "generated.json").string();
   train::RunOptions resumable;
@@ -380,12 +403,31 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
     std::vector<std::string> corpus_files = {train, generated};
     const fs::path nli = out / "nli";
     if (!config.nli_corpora.empty()) {
-      stage("nli", nli / "pairs.jsonl", [&] { convert_nli_corpora(config, r, nli); });
+      folder_stage(
+          "nli", nli, nli / "pairs.jsonl",
+          [&] {
+            return fingerprint_of(Json{{"nli_corpora", config.nli_corpora},
+                                       {"nli_max_pairs", config.nli_max_pairs},
+                                       {"split", {{"val", val}, {"test", r.test}}},
+                                       {"unseen_task_types", unseen}},
+                                  {"nli_corpora", "split.val", "split.test"}, {});
+          },
+          [&] { convert_nli_corpora(config, r, nli); });
       corpus_files.push_back((nli / "text.jsonl").string());
     }
-    stage("data", generated, [&] { generate_data(config.generate, generated); });
+    stage(
+        "data", generated, generated, generated_fingerprint_file(generated), false,
+        [&] { return generated_data_fingerprint(config.generate); },
+        [&] { generate_data(config.generate, generated); });
     if (stop_after("data", generated)) return {};
-    stage("vocab", out / "vocab" / "config.json", [&] {
+    const auto vocab_fingerprint = [&] {
+      return fingerprint_of(
+          Json{{"corpus", {{"files", corpus_files}, {"exclude_task_types", unseen}}},
+               {"vocab_size", config.vocab_size},
+               {"architecture", config.architecture}},
+          {"corpus.files", "architecture"}, {});
+    };
+    folder_stage("vocab", out / "vocab", out / "vocab" / "config.json", vocab_fingerprint, [&] {
       train::VocabOptions v;
       v.inputs = corpus_files;
       v.excluded_task_types = unseen;
@@ -399,41 +441,56 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
     if (stop_after("vocab", init)) return {};
     if (!config.pretrain.empty()) {
       const fs::path dir = out / "pretrain";
-      stage("pretrain", dir / "metrics.json", [&] {
-        train::PretrainConfig pc = train::load_pretrain_config(
+      const auto pretrain_config = [&] {
+        return train::load_pretrain_config(
             config.pretrain,
             {"model.init=" + init, "model.tokenizer=", "corpus.files=" + quoted_list(corpus_files),
              "corpus.val_files=[]", "corpus.exclude_task_types=" + quoted_list(unseen),
              "output_dir=" + dir.string()});
-        train::RunOptions ro = resumable;
-        ro.resume = fs::exists(dir / "train_log.jsonl");
-        train::run_pretraining(pc, ro);
-      });
+      };
+      folder_stage(
+          "pretrain", dir, dir / "metrics.json",
+          [&] { return pretraining_fingerprint(train::to_json(pretrain_config())); },
+          [&] {
+            train::RunOptions ro = resumable;
+            ro.resume = fs::exists(dir / "train_log.jsonl");
+            train::run_pretraining(pretrain_config(), ro);
+          });
       init = (dir / "final").string();
       if (stop_after("pretrain", init)) return {};
     }
     if (!config.coherence.empty()) {
       const fs::path dir = out / "coherence";
-      stage("coherence", dir / "metrics.json", [&] {
-        // The recipe's own settings first, then the stage's placements, which they may not move.
-        std::vector<std::string> overrides = config.coherence_set;
-        std::string data = generated;
-        if (!config.nli_corpora.empty()) {
-          // One training file: the generated pairs, then the corpora's (the trainer shuffles).
-          data = (out / "coherence-data" / "train.jsonl").string();
-          write_file_atomic(data, format_pairs_jsonl(datagen::read_pairs_file(generated)) +
-                                      read_file(nli / "pairs.jsonl"));
-        }
-        for (std::string o : {"model.init=" + init, std::string("model.tokenizer="),
-                              "data.train=" + data, "data.val=" + val, std::string("data.test="),
-                              max_length, "output_dir=" + dir.string()}) {
-          overrides.push_back(std::move(o));
-        }
-        train::TrainConfig tc = train::load_train_config(config.coherence, overrides);
-        train::RunOptions ro = resumable;
-        ro.resume = fs::exists(dir / "train_log.jsonl");
-        train::run_training(tc, ro);
-      });
+      // The recipe's own settings first, then the stage's placements, which they may not move.
+      std::vector<std::string> overrides = config.coherence_set;
+      std::string data = generated;
+      if (!config.nli_corpora.empty()) {
+        // One training file: the generated pairs, then the corpora's (the trainer shuffles).
+        data = (out / "coherence-data" / "train.jsonl").string();
+      }
+      for (std::string o : {"model.init=" + init, std::string("model.tokenizer="),
+                            "data.train=" + data, "data.val=" + val, std::string("data.test="),
+                            max_length, "output_dir=" + dir.string()}) {
+        overrides.push_back(std::move(o));
+      }
+      const auto coherence_data = [&] {
+        return format_pairs_jsonl(datagen::read_pairs_file(generated)) +
+               read_file(nli / "pairs.jsonl");
+      };
+      folder_stage(
+          "coherence", dir, dir / "metrics.json",
+          [&] {
+            std::map<std::string, std::string> known;
+            if (!config.nli_corpora.empty()) known[data] = "sha256:" + sha256_hex(coherence_data());
+            return planned_training_fingerprint(config.coherence, overrides, known);
+          },
+          [&] {
+            if (!config.nli_corpora.empty()) write_file_atomic(data, coherence_data());
+            train::TrainConfig tc = train::load_train_config(config.coherence, overrides);
+            train::RunOptions ro = resumable;
+            ro.resume = fs::exists(dir / "train_log.jsonl");
+            train::run_training(tc, ro);
+          });
       init = (dir / "best").string();
       if (stop_after("coherence", init)) return {};
     }
@@ -474,6 +531,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
   eo.force = true;
   eo.config_path = config.source;
   eo.jobs = recipe_jobs(config, options);
+  eo.retrain = options.retrain;
   // Like the stages above, a line before the longest part (it reuses finished seeds itself).
   status("recipe: finetune+eval ({} seed(s){})\n", ec.seeds.size(),
          eo.jobs > 1 ? fmt::format(", {} at once", eo.jobs) : "");

@@ -3,8 +3,10 @@
 // vocabulary → pre-training → coherence stage → the paper's fine-tuning over seeds → Tables I–IV
 // (with the novel / source / family subsets and the paper's rows beside, via `cohex
 // experiment`'s results writer). Each stage writes its own folder under output_dir and is
-// skipped when its output is complete; the training stages continue from their newest checkpoint
-// when stopped, so an interrupted recipe run again picks up where it stopped.
+// skipped when its output is complete and its fingerprint (<stage>/fingerprint.json: its settings
+// and its inputs by content, pipeline/run_fingerprint.h) matches; a stage whose fingerprint
+// differs is refused unless --retrain makes it again. The training stages continue from their
+// newest checkpoint when stopped, so an interrupted recipe run again picks up where it stopped.
 //
 //   output_dir/nli/                   with "nli_corpora": their pairs (pairs.jsonl) and texts
 //                                     (text.jsonl) (stage "nli")
@@ -81,6 +83,8 @@ struct RecipeRunOptions {
                                  // "coherence"): no fine-tuning, the test split is not scored
                                  // (a selection round that needs only a stage's output); "" =
                                  // every stage
+  bool retrain = false;          // make again, in place, every stage and fine-tuning run whose
+                                 // fingerprint differs (matching ones are still reused)
 };
 
 /// `cohex recipe --dry-run`: resolves and checks everything the run reads (the recipe and its

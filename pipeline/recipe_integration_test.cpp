@@ -318,5 +318,50 @@ TEST_F(RecipeTest, NliCorporaJoinTheCorpusAndTheCoherencePairs) {
   }
 }
 
+// A recipe stage is skipped only while its fingerprint (its settings, its inputs by content)
+// matches: a changed setting, or a changed input from the stage before, is refused naming it,
+// and --retrain makes the stage again instead of skipping it.
+class TrustAtTheSeams : public RecipeTest {};
+
+TEST_F(TrustAtTheSeams, StaleRecipeStagesAreRefusedOrRebuilt) {
+  const fs::path out = dir_ / "out";
+  const auto until_vocab = [&](const std::string& flags) {
+    return run_cohex("recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
+                     shell_quote(out.string()) + " --until vocab" + flags);
+  };
+  ASSERT_EQ(until_vocab("").exit_code, 0);
+  auto same = until_vocab("");
+  ASSERT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_NE(same.output.find("recipe: vocab done"), std::string::npos) << same.output;
+  const std::string vocab = read_file(out / "vocab/config.json");
+
+  Json recipe = read_json_file((dir_ / "recipe.json").string());
+  recipe["vocab_size"] = 200;
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  auto refused = until_vocab("");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("vocab_size: 300 → 200"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("--retrain"), std::string::npos) << refused.output;
+  EXPECT_EQ(read_file(out / "vocab/config.json"), vocab);
+  auto rebuilt = until_vocab(" --retrain");
+  ASSERT_EQ(rebuilt.exit_code, 0) << rebuilt.output;
+  EXPECT_EQ(rebuilt.output.find("recipe: vocab done"), std::string::npos) << rebuilt.output;
+  EXPECT_EQ(read_json_file((out / "vocab/fingerprint.json").string()).at("vocab_size"), 200);
+
+  // The generated data changes: its stage is refused, then made again, and the vocabulary
+  // trained on it with it.
+  recipe["generate"]["count"] = 25;
+  write_file_atomic(dir_ / "recipe.json", recipe.dump(2));
+  refused = until_vocab("");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("generate.count: 20 → 25"), std::string::npos) << refused.output;
+  const std::string vocab_fingerprint = read_file(out / "vocab/fingerprint.json");
+  rebuilt = until_vocab(" --retrain");
+  ASSERT_EQ(rebuilt.exit_code, 0) << rebuilt.output;
+  EXPECT_EQ(rebuilt.output.find("recipe: data done"), std::string::npos) << rebuilt.output;
+  EXPECT_EQ(rebuilt.output.find("recipe: vocab done"), std::string::npos) << rebuilt.output;
+  EXPECT_NE(read_file(out / "vocab/fingerprint.json"), vocab_fingerprint);
+}
+
 }  // namespace
 }  // namespace cohex::pipeline

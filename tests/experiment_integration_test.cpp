@@ -11,6 +11,8 @@
 
 #include "core/file_util.h"
 #include "core/json_fields.h"
+#include "core/pair_record.h"
+#include "pipeline/run_fingerprint.h"
 #include "tests/testing.h"
 
 namespace cohex {
@@ -309,6 +311,165 @@ TEST(ExperimentIntegration, JobsTrainWhatOneProcessTrains) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_EQ(count_of(again.output, "experiment: training "), 0) << again.output;
   EXPECT_EQ(count_of(again.output, "reusing finished training"), 4) << again.output;
+}
+
+// A rerun into the same --out reuses a run only when its fingerprint (the resolved training
+// config, its data and init by content, the cohex version) matches the configuration it reports
+// the run under; anything else is refused, naming what changed, or made again with --retrain.
+// And what an experiment prints: its tables on stdout, each run announced on stderr, --set
+// reaching every fine-tuned run.
+// One fine-tuned system with the tiny DeBERTa-v3 fixture on a small split of its own (the first
+// pairs of the authors' training and validation files, their whole test file): a few seconds of
+// training. It trains on the split's pairs and a dataset generated for it with a seed.
+class StaleRuns {
+ public:
+  StaleRuns() : dir_(testing::make_temp_dir("stale-runs")) {
+    const fs::path authors = testing::coexp_dir() / "preprocessed";
+    fs::create_directories(split());
+    for (const auto& [name, n] : {std::pair{"train.csv", 80}, {"val.csv", 20}}) {
+      std::vector<PairRecord> pairs = read_pairs_tsv((authors / name).string());
+      pairs.resize(n);
+      write_pairs_tsv((split() / name).string(), pairs);
+    }
+    // The test file as it is, so that Table IV's task types are the authors' (by its hash).
+    fs::copy_file(authors / "test.csv", split() / "test.csv");
+    system_ = {{"name", "Ours"},
+               {"model", (testing::fixtures_dir() / "deberta-v3-tiny").string()},
+               {"mode", "fine-tune"},
+               {"recipe", (testing::source_dir() / "configs/train/paper.json").string()},
+               {"max_length", 48},
+               {"set", {"train.epochs=1", "train.learning_rate=1e-3"}},
+               {"train_data",
+                {{"generate",
+                  {{"config", (testing::source_dir() / "configs/datagen/paper-cf.json").string()},
+                   {"count", 5},
+                   {"seed", 1}}}}}};
+  }
+  fs::path split() const { return dir_ / "split"; }
+  fs::path out() const { return dir_ / "out"; }
+  fs::path run_dir() const { return out() / "runs" / "ours" / "seed-0"; }
+  Json& system() { return system_; }
+
+  testing::CommandResult run(const std::string& flags = "") {
+    const Json config = {{"name", "stale"},
+                         {"data", {{"split_dir", split().string()}}},
+                         {"seeds", {0}},
+                         {"bootstrap_samples", 0},
+                         {"systems", {system_}}};
+    write_file_atomic(dir_ / "exp.json", config.dump(2));
+    return run_cohex("--threads 2 experiment " + shell_quote((dir_ / "exp.json").string()) +
+                     " --out " + shell_quote(out().string()) + flags);
+  }
+  Json fingerprint() const { return read_json_file((run_dir() / "fingerprint.json").string()); }
+
+ private:
+  fs::path dir_;
+  Json system_;
+};
+
+TEST(TrustAtTheSeams, StaleRunsAreNeverReportedUnderANewConfiguration) {
+  StaleRuns e;
+  auto first = e.run();
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(e.fingerprint().at("train.learning_rate"), 0.001);
+  const std::string results = read_file(e.out() / "results.md");
+  // results.md names the run's fingerprint; results.json holds it whole.
+  EXPECT_NE(results.find(pipeline::fingerprint_id(e.fingerprint())), std::string::npos) << results;
+  const Json json = read_json_file((e.out() / "results.json").string());
+  EXPECT_EQ(json.at("systems").at(0).at("fingerprints").at(0), e.fingerprint());
+
+  // Unchanged: reused.
+  auto same = e.run();
+  ASSERT_EQ(same.exit_code, 0) << same.output;
+  EXPECT_EQ(count_of(same.output, "reusing finished training"), 1) << same.output;
+
+  // One setting changed at a time: refused (naming old → new and --retrain), results untouched;
+  // with --retrain trained again, never reused.
+  const auto refused_then_retrained = [&](const std::string& key, const std::string& change) {
+    SCOPED_TRACE(key);
+    const Json before = e.fingerprint();
+    const std::string reported = read_file(e.out() / "results.md");
+    auto refused = e.run();
+    EXPECT_EQ(refused.exit_code, 2) << refused.output;
+    EXPECT_NE(refused.output.find(key + ": "), std::string::npos) << refused.output;
+    EXPECT_NE(refused.output.find(change), std::string::npos) << refused.output;
+    EXPECT_NE(refused.output.find("--retrain"), std::string::npos) << refused.output;
+    EXPECT_EQ(refused.output.find("reusing finished training"), std::string::npos);
+    EXPECT_EQ(read_file(e.out() / "results.md"), reported);
+    auto retrained = e.run(" --retrain");
+    ASSERT_EQ(retrained.exit_code, 0) << retrained.output;
+    EXPECT_EQ(retrained.output.find("reusing finished training"), std::string::npos)
+        << retrained.output;
+    EXPECT_NE(retrained.output.find("experiment: Ours seed 0 (1 of 1): training"),
+              std::string::npos)
+        << retrained.output;
+    EXPECT_NE(e.fingerprint(), before);
+    EXPECT_NE(read_file(e.out() / "results.md"), reported);  // the row reports the new run
+  };
+
+  e.system()["set"] = {"train.epochs=1", "train.learning_rate=2e-3"};
+  refused_then_retrained("train.learning_rate", "0.001 → 0.002");
+  EXPECT_EQ(e.fingerprint().at("train.learning_rate"), 0.002);
+  const Json trained = read_json_file((e.run_dir() / "train" / "run_info.json").string());
+  EXPECT_EQ(trained.at("config").at("train").at("learning_rate"), 0.002);
+
+  // The data file's content, at the same path: one training pair fewer.
+  const fs::path train = e.split() / "train.csv";
+  std::vector<PairRecord> pairs = read_pairs_tsv(train.string());
+  pairs.pop_back();
+  write_pairs_tsv(train.string(), pairs);
+  refused_then_retrained("data.train", "sha256:");
+
+  // The init: another model folder.
+  e.system()["model"] = (testing::fixtures_dir() / "bert-tiny").string();
+  refused_then_retrained("model.init", "sha256:");
+
+  // The seed of the system's generated dataset.
+  e.system()["train_data"]["generate"]["seed"] = 2;
+  refused_then_retrained("generate.seed", "1 → 2");
+
+  // An interrupted training whose configuration changed would resume the wrong run: refused.
+  fs::remove(e.run_dir() / "train" / "metrics.json");
+  e.system()["set"] = {"train.epochs=1", "train.learning_rate=3e-3"};
+  auto interrupted = e.run();
+  EXPECT_EQ(interrupted.exit_code, 2) << interrupted.output;
+  EXPECT_NE(interrupted.output.find("train.learning_rate: 0.002 → 0.003"), std::string::npos)
+      << interrupted.output;
+  // A run from before fingerprints: refused, never taken for this configuration's.
+  e.system()["set"] = {"train.epochs=1", "train.learning_rate=2e-3"};
+  fs::remove(e.run_dir() / "fingerprint.json");
+  auto unknown = e.run();
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("no fingerprint recorded"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("--retrain"), std::string::npos) << unknown.output;
+}
+
+TEST(TrustAtTheSeams, ExperimentPrintsItsTablesAndAnnouncesEachRun) {
+  StaleRuns e;
+  e.system()["train_data"] = Json::object();
+  auto r = e.run(" --set train.weight_decay=0.05");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* table : {"## Table I ", "## Table II ", "## Table III ", "## Table IV "}) {
+    EXPECT_NE(r.output.find(table), std::string::npos) << table << "\n" << r.output;
+  }
+  EXPECT_NE(r.output.find("experiment: Ours seed 0 (1 of 1): training"), std::string::npos)
+      << r.output;
+  // --set reaches the run, after the system's own "set".
+  EXPECT_EQ(e.fingerprint().at("train.weight_decay"), 0.05);
+  const Json info = read_json_file((e.run_dir() / "train" / "run_info.json").string());
+  EXPECT_EQ(info.at("config").at("train").at("weight_decay"), 0.05);
+  const Json results = read_json_file((e.out() / "results.json").string());
+  EXPECT_EQ(results.at("config").at("set"), Json::array({"train.weight_decay=0.05"}));
+  // A rerun without it is another configuration.
+  auto without = e.run();
+  EXPECT_EQ(without.exit_code, 2) << without.output;
+  EXPECT_NE(without.output.find("train.weight_decay: 0.05 → 0.02"), std::string::npos)
+      << without.output;
+  auto again = e.run(" --set train.weight_decay=0.05");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("experiment: Ours seed 0 (1 of 1): reusing finished training"),
+            std::string::npos)
+      << again.output;
 }
 
 }  // namespace

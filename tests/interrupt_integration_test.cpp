@@ -84,8 +84,13 @@ TEST(Interrupts, ExperimentStopsBetweenStepsAndContinues) {
   ASSERT_FALSE(fs::exists(out / "results.json")) << "the run finished before the signal";
   EXPECT_EQ(s.exit_code, 130) << s.output;
   EXPECT_NE(s.output.find("experiment int-test interrupted"), std::string::npos) << s.output;
-  EXPECT_NE(s.output.find("run the same `cohex experiment` command again"), std::string::npos)
+  // The advice is the command line that continues it; `experiment` has no --resume.
+  EXPECT_NE(s.output.find("run the same command again to continue: `cohex experiment " +
+                          (dir / "exp.json").string() + " --models-dir " +
+                          testing::fixtures_dir().string() + " --out " + out.string() + "`"),
+            std::string::npos)
       << s.output;
+  EXPECT_EQ(s.output.find("--resume"), std::string::npos) << s.output;
   // Run again: the interrupted training resumes and the experiment finishes.
   const auto again =
       testing::run_cohex("experiment " + testing::shell_quote((dir / "exp.json").string()) +
