@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/file_util.h"
 #include "eval/run_eval.h"
 
 namespace cohex::cli {
@@ -89,7 +90,7 @@ void add_eval_command(CLI::App& app) {
       fmt::print("{:<22} n = {:>4}  accuracy {:.3f}  macro-F1 {:.3f}\n", s.name, s.metrics.n,
                  s.metrics.accuracy, s.metrics.macro_f1);
     }
-    fmt::print("wrote {}/report.md\n", opts->out_dir);
+    fmt::print("wrote {}\n", display_path(opts->out_dir, "report.md"));
   });
 }
 

@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/file_util.h"
 #include "explain/run_explain.h"
 
 namespace cohex::cli {
@@ -68,9 +69,9 @@ void add_explain_command(CLI::App& app) {
       for (const auto& [outcome, n] : s.outcomes) {
         counts += (counts.empty() ? "" : ", ") + outcome + " " + std::to_string(n);
       }
-      std::fprintf(stderr,
-                   "explain: %d episodes: %s; %d classifications; wrote %s/summary.{json,html}\n",
-                   s.episodes, counts.c_str(), s.classifications, opts->out.c_str());
+      std::fprintf(stderr, "explain: %d episodes: %s; %d classifications; wrote %s\n", s.episodes,
+                   counts.c_str(), s.classifications,
+                   display_path(opts->out, "summary.{json,html}").c_str());
       return;
     }
     if (s.found) {
@@ -81,8 +82,8 @@ void add_explain_command(CLI::App& app) {
                    "fallback (classifier: %s): %s\nexplain: %s\n",
                    s.reason.c_str(), s.verdict.c_str(), s.outcome.c_str(), s.preview.c_str());
     }
-    std::fprintf(stderr, "explain: %d classifications; wrote %s/explanation.{json,svg,html}\n",
-                 s.classifications, opts->out.c_str());
+    std::fprintf(stderr, "explain: %d classifications; wrote %s\n", s.classifications,
+                 display_path(opts->out, "explanation.{json,svg,html}").c_str());
   });
 }
 

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "core/file_util.h"
 #include "train/export.h"
 
 namespace cohex::cli {
@@ -49,7 +50,7 @@ void add_export_command(CLI::App& app) {
     options.max_shard_bytes = model::parse_shard_size(opts->max_shard_size);
     options.force = opts->force;
     train::ExportResult r = train::export_model(opts->checkpoint, opts->out, options);
-    fmt::print("exported {} to {}\n", r.source.string(), r.out.string());
+    fmt::print("exported {} to {}\n", display_path(r.source), display_path(r.out));
   });
 }
 

@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "cli/commands.h"
+#include "core/file_util.h"
 #include "core/paths.h"
 #include "datagen/split.h"
 
@@ -73,8 +74,8 @@ void add_split_command(CLI::App& app) {
         options.split.test_size, options.split.val_size, flags->unseen_tasks);
     datagen::PairSplit split = datagen::write_split_files(options, command);
     fmt::print("wrote {} ({} pairs), val.csv ({}), test.csv ({})\n",
-               (std::filesystem::path(options.out_dir) / "train.csv").lexically_normal().string(),
-               split.train.size(), split.val.size(), split.test.size());
+               display_path(options.out_dir, "train.csv"), split.train.size(), split.val.size(),
+               split.test.size());
   });
 }
 

@@ -39,6 +39,11 @@ fs::path without_trailing_separator(const fs::path& path) {
   return p;
 }
 
+std::string display_path(const fs::path& dir, const std::string& name) {
+  const fs::path joined = name.empty() ? dir : dir / name;
+  return without_trailing_separator(joined.lexically_normal()).string();
+}
+
 fs::path temp_sibling(const fs::path& given) {
   static std::atomic<unsigned> counter{0};
   const fs::path path = without_trailing_separator(given);

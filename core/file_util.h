@@ -32,6 +32,11 @@ void write_dir_atomic(const std::filesystem::path& dir,
 /// filename() would otherwise be empty).
 std::filesystem::path without_trailing_separator(const std::filesystem::path& path);
 
+/// `dir` joined with `name` as a message prints it: one separator between them whatever `dir`
+/// ends with ("out/" and "out" both give "out/report.md"), repeated separators and "." segments
+/// removed (lexically, without touching the filesystem). An empty `name` gives `dir` itself.
+std::string display_path(const std::filesystem::path& dir, const std::string& name = "");
+
 /// A temporary sibling name for `path` (same folder, so that rename(2) is atomic).
 std::filesystem::path temp_sibling(const std::filesystem::path& path);
 

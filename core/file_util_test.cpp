@@ -94,5 +94,14 @@ TEST(FileUtil, TemporariesOfDeadProcessesAreRemovedAndLiveOnesKept) {
   EXPECT_EQ(read_file(dir / "out" / "f"), "ok");
 }
 
+TEST(FileUtil, DisplayPathJoinsWithOneSeparator) {
+  EXPECT_EQ(display_path("out/", "report.md"), "out/report.md");
+  EXPECT_EQ(display_path("out", "report.md"), "out/report.md");
+  EXPECT_EQ(display_path("out//", "report.md"), "out/report.md");
+  EXPECT_EQ(display_path("./out/./", "report.md"), "out/report.md");
+  EXPECT_EQ(display_path("/tmp/out/"), "/tmp/out");
+  EXPECT_EQ(display_path("/"), "/");
+}
+
 }  // namespace
 }  // namespace cohex
