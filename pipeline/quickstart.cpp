@@ -60,9 +60,8 @@ struct TrackInputs {
   fs::path final_dir;  // where it will be once the run completes
   std::string train, val, test;
   std::vector<std::string> set;        // recipe overrides
-  std::optional<int> epochs;           // epoch override
+  int epochs = 1;                      // epochs of the training (QuickstartSizes)
   std::optional<int> max_train_pairs;  // sample the training pairs down to this many
-  double epoch_scale = 1.0;            // multiplies the recipe's epochs when `epochs` is unset
 };
 
 // Vocabulary → architecture → training → evaluation → baseline, for one split.
@@ -125,11 +124,7 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   overrides.push_back(fmt::format("train.seed={}", config.train_seed));
   overrides.push_back("output_dir=" + (in.dir / "train").string());
   train::TrainConfig tc = train::load_train_config(config.recipe, overrides);
-  if (in.epochs) {
-    tc.train.epochs = *in.epochs;
-  } else if (in.epoch_scale != 1.0) {
-    tc.train.epochs = std::max(1, static_cast<int>(std::lround(tc.train.epochs * in.epoch_scale)));
-  }
+  tc.train.epochs = in.epochs;
   track.epochs = tc.train.epochs;
   track.learning_rate = tc.train.learning_rate;
   status(
@@ -300,9 +295,37 @@ QuickstartSizes quickstart_sizes(const QuickstartConfig& config, const Quickstar
   s.scale = options.minutes > 0 ? options.minutes / config.reference_minutes : 1.0;
   s.count = options.count ? *options.count
                           : std::max(100, static_cast<int>(std::lround(config.count * s.scale)));
-  s.epochs = options.epochs;
-  s.paper_epochs = options.epochs;
+  s.minutes = options.minutes > 0 ? options.minutes : config.reference_minutes;
+  // The recipe's epochs with the config's overrides (no file it names is opened).
+  auto recipe_epochs = [&](const std::vector<std::string>& set) {
+    Json doc = read_json_file(config.recipe);
+    for (const std::string& o : set) apply_override(&doc, o);
+    return train::parse_train_config(doc, config.recipe).train.epochs;
+  };
+  s.epochs = options.epochs ? *options.epochs : recipe_epochs(config.set);
+  s.paper_epochs =
+      options.epochs
+          ? *options.epochs
+          : std::max(1, static_cast<int>(std::lround(recipe_epochs(config.paper_set) * s.scale)));
   return s;
+}
+
+std::string quickstart_plan_line(const QuickstartOptions& options,
+                                 const QuickstartSizes& sizes,
+                                 bool paper_split,
+                                 const std::string& out) {
+  auto epochs = [](int n) { return fmt::format("{} epoch{}", n, n == 1 ? "" : "s"); };
+  std::string line =
+      fmt::format("quickstart: {} generated triplets ({})", sizes.count, epochs(sizes.epochs));
+  if (paper_split) line += fmt::format(", the paper's split ({})", epochs(sizes.paper_epochs));
+  std::vector<std::string> chosen;
+  if (!options.count) chosen.push_back("the triplet count");
+  if (paper_split && !options.epochs) chosen.push_back("the paper split's epochs");
+  if (!chosen.empty()) {
+    line += fmt::format("; {} from the budget of {:g} min (scale {:.2f})",
+                        fmt::join(chosen, " and "), sizes.minutes, sizes.scale);
+  }
+  return line + "; output " + out + "\n";
 }
 
 QuickstartResult run_quickstart(const QuickstartOptions& options) {
@@ -334,16 +357,14 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
   } else {
     result.paper_split_note = "skipped (--no-paper-split)";
   }
-  status("quickstart: {} triplets, budget {:g} min (scale {:.2f}), output {}\n", sizes.count,
-         options.minutes > 0 ? options.minutes : config.reference_minutes, sizes.scale,
-         out.string());
+  status("{}", quickstart_plan_line(options, sizes, coexp.has_value(), out.string()));
 
   OrderedJson resolved;
   resolved["config"] = config_json(config);
   resolved["config_file"] = config_path;
-  resolved["minutes"] = options.minutes > 0 ? options.minutes : config.reference_minutes;
+  resolved["minutes"] = sizes.minutes;
   resolved["count"] = sizes.count;
-  resolved["epochs"] = sizes.epochs ? Json(*sizes.epochs) : Json(nullptr);
+  resolved["epochs"] = options.epochs ? Json(*options.epochs) : Json(nullptr);
   resolved["max_train_pairs"] =
       options.max_train_pairs ? Json(*options.max_train_pairs) : Json(nullptr);
   resolved["paper_split"] = coexp ? Json(coexp->string()) : Json(nullptr);
@@ -386,7 +407,6 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
         p.test = (pre / "test.csv").string();
         p.set = config.paper_set;
         p.epochs = sizes.paper_epochs;
-        p.epoch_scale = sizes.scale;
         p.max_train_pairs = options.max_train_pairs;
         result.tracks.push_back(run_track(config, p, options.command));
       }

@@ -65,17 +65,29 @@ struct QuickstartOptions {
 
 /// The work a budget implies: the generated triplet count scales linearly with
 /// minutes / reference_minutes (at least 100), and so do the epochs on the paper's split (at
-/// least 1), whose data is fixed; the generated data's epochs stay as configured.
+/// least 1), whose data is fixed; the generated data's epochs stay as configured. --count and
+/// --epochs replace what the budget would choose.
 struct QuickstartSizes {
-  double scale = 1.0;               // minutes / reference_minutes
-  int count = 0;                    // triplets to generate
-  std::optional<int> epochs;        // epochs of the generated-data training (nullopt: recipe's)
-  std::optional<int> paper_epochs;  // epochs on the paper split (nullopt: recipe's × scale)
+  double scale = 1.0;    // minutes / reference_minutes
+  double minutes = 0.0;  // the budget (options.minutes, or the config's reference_minutes)
+  int count = 0;         // triplets to generate
+  int epochs = 0;        // epochs of the generated-data training (--epochs, else the recipe's
+                         // with the config's `set`)
+  int paper_epochs = 0;  // epochs on the paper split (--epochs, else the recipe's with
+                         // `paper_set`, × scale)
 };
 
-/// The sizes for `options` under `config` (see QuickstartSizes). UserError for a negative or
-/// absurd budget.
+/// The sizes for `options` under `config` (see QuickstartSizes); reads config.recipe for its
+/// epochs. UserError for a negative or absurd budget.
 QuickstartSizes quickstart_sizes(const QuickstartConfig& config, const QuickstartOptions& options);
+
+/// The first line `cohex quickstart` prints: what it will run (the triplet count, the epochs of
+/// each training, the paper split only when `paper_split`) and where, naming the budget only
+/// where it chose something that --count or --epochs did not fix.
+std::string quickstart_plan_line(const QuickstartOptions& options,
+                                 const QuickstartSizes& sizes,
+                                 bool paper_split,
+                                 const std::string& out);
 
 /// One data set the quickstart trained and evaluated on.
 struct QuickstartTrack {

@@ -232,5 +232,51 @@ TEST(QuickstartIntegration, ConfigErrorsNameTheKey) {
   EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
 }
 
+// The first line says what the run will do. With --count and --epochs nothing comes from the
+// budget, so the line names no budget; without --count the budget chooses the triplet count,
+// and the line says so (a datagen config that fails right after the line keeps that run short).
+TEST(TrustAtTheSeams, QuickstartsFirstLineSaysWhatItWillRun) {
+  const fs::path tmp = testing::make_temp_dir("quickstart-first-line");
+  auto first_line = [](const std::string& output) {
+    std::istringstream in(output);
+    for (std::string line; std::getline(in, line);) {
+      if (line.rfind("quickstart: ", 0) == 0) return line;
+    }
+    return std::string();
+  };
+  auto r = run_cohex("quickstart --out " + shell_quote((tmp / "qs").string()) +
+                     " --count 100 --epochs 1 --no-paper-split --max-train-pairs 60");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string line = first_line(r.output);
+  EXPECT_NE(line.find("100 generated triplets (1 epoch)"), std::string::npos) << line;
+  EXPECT_EQ(line.find("budget"), std::string::npos) << line;
+  EXPECT_EQ(line.find("scale"), std::string::npos) << line;
+  EXPECT_EQ(line.find("paper"), std::string::npos) << line;
+  // What it said is what it ran.
+  EXPECT_EQ(
+      datagen::read_triplets_json((tmp / "qs" / "generated" / "dataset.json").string()).size(),
+      100u);
+  Json summary = read_json_file((tmp / "qs" / "quickstart.json").string());
+  ASSERT_EQ(summary.at("tracks").size(), 1u);
+  EXPECT_EQ(summary.at("tracks").at(0).at("epochs"), 1);
+
+  const fs::path configs = testing::source_dir() / "configs";
+  Json doc = read_json_file((configs / "quickstart.json").string());
+  doc["datagen"] = (tmp / "bad-datagen.json").string();
+  doc["architecture"] = (configs / "models" / "deberta-v3-quickstart.json").string();
+  doc["recipe"] = (configs / "train" / "paper.json").string();
+  write_file_atomic(tmp / "bad-datagen.json", "{ not JSON");
+  write_file_atomic(tmp / "qs.json", doc.dump());
+  r = run_cohex("quickstart --config " + shell_quote((tmp / "qs.json").string()) + " --out " +
+                shell_quote((tmp / "budget").string()) +
+                " --minutes 2 --epochs 1 --no-paper-split");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  const std::string budget_line = first_line(r.output);
+  EXPECT_NE(budget_line.find("400 generated triplets (1 epoch)"), std::string::npos) << budget_line;
+  EXPECT_NE(budget_line.find("the triplet count from the budget of 2 min (scale 0.20)"),
+            std::string::npos)
+      << budget_line;
+}
+
 }  // namespace
 }  // namespace cohex
