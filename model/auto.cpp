@@ -19,20 +19,37 @@ std::string architecture_of(const std::string& model_type) {
   throw UserError("model_type \"" + model_type + "\" cannot be saved");
 }
 
-}  // namespace
-
-SequenceClassifier create_classifier(const Json& config, const std::string& source) {
+// The model_type of a config.json object; UserError naming `source` when missing.
+std::string model_type_of(const Json& config, const std::string& source) {
   if (!config.is_object()) throw UserError(source + ": expected a JSON object");
   auto it = config.find("model_type");
   if (it == config.end() || !it->is_string()) {
     throw UserError(source + ": missing or non-string \"model_type\"");
   }
-  const std::string type = it->get<std::string>();
+  return it->get<std::string>();
+}
+
+UserError unsupported_model_type(const std::string& type, const std::string& source) {
+  return UserError(source + ": model_type \"" + type +
+                   "\" is not supported (expected deberta-v2, bert or roberta)");
+}
+
+}  // namespace
+
+SequenceClassifier create_classifier(const Json& config, const std::string& source) {
+  const std::string type = model_type_of(config, source);
   if (type == "deberta-v2") return make_deberta_v2(config, source);
   if (type == "bert") return make_bert(config, source);
   if (type == "roberta") return make_roberta(config, source);
-  throw UserError(source + ": model_type \"" + type +
-                  "\" is not supported (expected deberta-v2, bert or roberta)");
+  throw unsupported_model_type(type, source);
+}
+
+int64_t max_input_length_of(const Json& config, const std::string& source) {
+  const std::string type = model_type_of(config, source);
+  if (type == "deberta-v2") return max_input_length(parse_deberta_v2_config(config, source));
+  if (type == "bert") return max_input_length(parse_bert_config(config, source));
+  if (type == "roberta") return max_input_length(parse_bert_config(config, source, true));
+  throw unsupported_model_type(type, source);
 }
 
 LoadedModel load_pretrained(const fs::path& dir, const LoadOptions& options) {

@@ -16,6 +16,11 @@ namespace cohex::model {
 /// unsupported config field is a UserError naming `source` and the field.
 SequenceClassifier create_classifier(const Json& config, const std::string& source);
 
+/// The longest input the classifier of `config` embeds (SequenceClassifierImpl's
+/// max_input_length; 0 when unlimited), read from the config without building the model.
+/// Errors as create_classifier.
+int64_t max_input_length_of(const Json& config, const std::string& source);
+
 /// Options for load_pretrained.
 struct LoadOptions {
   std::optional<double> dropout;  // overrides hidden/attention dropout; nullopt keeps config's

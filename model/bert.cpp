@@ -316,6 +316,10 @@ torch::Tensor BertForSequenceClassificationImpl::classify(const torch::Tensor& h
   return classifier_(dropout_(pooled));
 }
 
+int64_t max_input_length(const BertConfig& c) {
+  return c.roberta ? c.max_position_embeddings - c.pad_token_id - 1 : c.max_position_embeddings;
+}
+
 SequenceClassifier make_bert(const Json& config, const std::string& source) {
   return std::make_shared<BertForSequenceClassificationImpl>(parse_bert_config(config, source));
 }

@@ -40,6 +40,11 @@ struct BertConfig {
 /// unknown hidden_act, hidden_size not a multiple of num_attention_heads.
 BertConfig parse_bert_config(const Json& config, const std::string& source, bool roberta = false);
 
+/// The longest input, in tokens with the special ones, that `config`'s absolute position rows
+/// embed: max_position_embeddings, less padding_idx + 1 for RoBERTa (whose position ids start
+/// after padding_idx, so those rows are never inputs).
+int64_t max_input_length(const BertConfig& config);
+
 /// BertEmbeddings: word + absolute position + token type embeddings, LayerNorm, dropout.
 class BertEmbeddingsImpl : public torch::nn::Module {
  public:
@@ -89,7 +94,7 @@ class BertForSequenceClassificationImpl : public SequenceClassifierImpl {
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.common; }
   bool uses_token_type_ids() const override { return true; }
-  int64_t max_input_length() const override { return config_.max_position_embeddings; }
+  int64_t max_input_length() const override { return model::max_input_length(config_); }
 
  private:
   torch::Tensor run(const Batch& batch, bool first_token_only);

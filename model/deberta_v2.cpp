@@ -763,6 +763,10 @@ void log_ignored_config_keys(const DebertaV2Config& config, const std::string& s
              source, keys);
 }
 
+int64_t max_input_length(const DebertaV2Config& c) {
+  return c.position_biased_input ? c.max_position_embeddings : 0;
+}
+
 SequenceClassifier make_deberta_v2(const Json& config, const std::string& source) {
   DebertaV2Config parsed = parse_deberta_v2_config(config, source);
   log_ignored_config_keys(parsed, source);

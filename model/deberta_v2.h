@@ -74,6 +74,10 @@ struct DebertaV2Config {
 /// ignores it, and listed in ignored_keys.
 DebertaV2Config parse_deberta_v2_config(const Json& config, const std::string& source);
 
+/// The longest input `config` can embed: max_position_embeddings when position_biased_input
+/// (DeBERTa-v2's absolute positions), else 0 (unlimited: v3 has relative positions only).
+int64_t max_input_length(const DebertaV2Config& config);
+
 /// Options of this implementation that do not change the model's function.
 struct DebertaV2Options {
   bool trim_relative_span = true;  // project only the relative-embedding rows the batch's
@@ -310,10 +314,7 @@ class DebertaV2ClassifierImpl : public SequenceClassifierImpl {
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.base; }
   bool uses_token_type_ids() const override { return config_.type_vocab_size > 0; }
-  // Absolute positions only when position_biased_input (DeBERTa-v2); v3 has none.
-  int64_t max_input_length() const override {
-    return config_.position_biased_input ? config_.max_position_embeddings : 0;
-  }
+  int64_t max_input_length() const override { return model::max_input_length(config_); }
   const DebertaV2Config& deberta_config() const { return config_; }
 
  private:

@@ -30,10 +30,7 @@ class RobertaForSequenceClassificationImpl : public SequenceClassifierImpl {
   torch::Tensor classify(const torch::Tensor& hidden) override;
   const ClassifierConfig& config() const override { return config_.common; }
   bool uses_token_type_ids() const override { return false; }
-  // Position ids start after padding_idx (RobertaEmbeddings), so two rows are never inputs.
-  int64_t max_input_length() const override {
-    return config_.max_position_embeddings - config_.pad_token_id - 1;
-  }
+  int64_t max_input_length() const override { return model::max_input_length(config_); }
 
  private:
   torch::Tensor run(const Batch& batch, bool first_token_only);

@@ -8,6 +8,7 @@
 
 #include "core/file_util.h"
 #include "core/paths.h"
+#include "model/auto.h"
 
 namespace cohex::train {
 namespace fs = std::filesystem;
@@ -63,6 +64,7 @@ void parse_model_options(const Json& j, const std::string& where, ModelOptions* 
     check_open_unit(f, "dropout", dropout, /*allow_zero=*/true);
     m->dropout = dropout;
   }
+  m->max_length_given = j.contains("max_length");
   f.get("max_length", &m->max_length);
   f.finish();
   check_at_least(f, "max_length", m->max_length, 0);
@@ -216,6 +218,21 @@ void resolve_paths(TrainConfig* c, const std::string& source) {
     c->data.test = resolve_input_file(c->data.test, source + ": data: key \"test\"");
   }
   resolve_model_paths(&c->model, source);
+  resolve_max_length(&c->model);
+}
+
+void resolve_max_length(ModelOptions* m) {
+  if (m->max_length_given) return;
+  // An architecture .json is its own config; a folder holds config.json (initialize_model names
+  // a missing one).
+  const fs::path init(m->init);
+  const fs::path config = fs::is_regular_file(init) ? init : init / "config.json";
+  if (!fs::is_regular_file(config)) return;
+  const int64_t limit =
+      model::max_input_length_of(read_json_file(config.string()), config.string());
+  if (limit > 0 && (m->max_length == 0 || limit < m->max_length)) {
+    m->max_length = static_cast<int>(limit);
+  }
 }
 
 TrainConfig load_train_config(const std::string& path,

@@ -19,6 +19,8 @@ struct ModelOptions {
   std::string tokenizer;          // tokenizer folder for an architecture .json ("" = its folder)
   std::optional<double> dropout;  // overrides hidden and attention dropout; nullopt keeps config's
   int max_length = 512;           // truncation length of a pair, special tokens included; 0 = none
+  bool max_length_given = false;  // whether the config set max_length; when not, resolve_paths
+                                  // lowers the default to the model's absolute positions
 };
 
 /// `data` section: split TSVs as written by `cohex split`.
@@ -86,8 +88,16 @@ TrainConfig parse_train_config(const Json& doc, const std::string& source);
 /// Resolves data and model paths: a `coexp:REL` path is REL inside the authors' data folder
 /// (find_coexp_dir(), e.g. `coexp:preprocessed/train.csv`); other relative paths are relative to
 /// the working directory; all are then made absolute. Throws UserError naming the key and the
-/// file when a data file or the init model does not exist.
+/// file when a data file or the init model does not exist. Then resolves model.max_length
+/// (resolve_max_length).
 void resolve_paths(TrainConfig* config, const std::string& source);
+
+/// A model.max_length the config did not set follows the model: the default 512 is lowered to
+/// the longest input the init's absolute position embeddings allow (e.g. 128 for a BERT with
+/// max_position_embeddings 128), as Hugging Face's tokenizers truncate to model_max_length.
+/// A value the config set is kept, so that one above the limit is refused by the trainer.
+/// Models without absolute positions (DeBERTa-v3) keep 512. `m->init` must be resolved.
+void resolve_max_length(ModelOptions* m);
 
 /// A data file of a config: `coexp:REL` resolved (see resolve_paths), required to exist
 /// (UserError "`where`: file not found: PATH"), made absolute.

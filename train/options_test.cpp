@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <optional>
 
 #include "core/file_util.h"
 #include "core/pair_record.h"
@@ -127,6 +128,47 @@ TEST(TrainConfig, ResolvePathsNamesMissingFiles) {
     EXPECT_NE(msg.find("missing-val.tsv"), std::string::npos) << msg;
   }
   fs::remove_all(dir);
+}
+
+// A model.max_length left unset follows the init's absolute positions (bert-tiny's config with
+// 128 of them, as a folder and as an architecture file; RoBERTa's two padding rows; DeBERTa-v2
+// with position_biased_input); relative positions (DeBERTa-v3) keep 512, and a value the
+// config sets is kept as given (the trainer refuses one above the limit).
+TEST(TrustAtTheSeams, MaxLengthFollowsTheModelsPositions) {
+  const fs::path dir = testing::make_temp_dir("train-max-length");
+  write_pairs_tsv((dir / "train.tsv").string(), {});
+  write_pairs_tsv((dir / "val.tsv").string(), {});
+  auto model_with = [&](const std::string& name, const std::string& fixture, const Json& changes) {
+    Json config = read_json_file((testing::fixtures_dir() / fixture / "config.json").string());
+    config.update(changes);
+    write_file_atomic(dir / name / "config.json", config.dump(2));
+    return dir / name;
+  };
+  auto resolved = [&](const fs::path& init, std::optional<int> max_length = std::nullopt) {
+    Json doc = minimal_doc();
+    doc["model"]["init"] = init.string();
+    if (max_length) doc["model"]["max_length"] = *max_length;
+    doc["data"] = {{"train", (dir / "train.tsv").string()}, {"val", (dir / "val.tsv").string()}};
+    TrainConfig c = parse_train_config(doc, "c.json");
+    resolve_paths(&c, "c.json");
+    return c.model.max_length;
+  };
+  const fs::path bert = model_with("bert-128", "bert-tiny", {{"max_position_embeddings", 128}});
+  EXPECT_EQ(resolved(bert), 128);
+  EXPECT_EQ(resolved(bert / "config.json"), 128);  // an architecture file
+  EXPECT_EQ(resolved(model_with("roberta-130", "roberta-tiny",
+                                {{"max_position_embeddings", 130}, {"pad_token_id", 1}})),
+            128);
+  EXPECT_EQ(
+      resolved(model_with("deberta-v2-128", "deberta-v3-tiny",
+                          {{"max_position_embeddings", 128}, {"position_biased_input", true}})),
+      128);
+  EXPECT_EQ(resolved(testing::fixtures_dir() / "deberta-v3-tiny"), 512);  // relative only
+  EXPECT_EQ(resolved(testing::fixtures_dir() / "bert-tiny"), 256);
+  // Set in the config: kept, below or above the limit.
+  EXPECT_EQ(resolved(bert, 64), 64);
+  EXPECT_EQ(resolved(bert, 512), 512);
+  EXPECT_EQ(resolved(bert, 0), 0);
 }
 
 // Through the CLI: exit status 2 and one line naming the key or the file.
