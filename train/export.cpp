@@ -6,11 +6,13 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/file_util.h"
 #include "core/output_dir.h"
 #include "model/auto.h"
 #include "model/batching.h"
 #include "model/deberta_v2.h"
 #include "model/weights.h"
+#include "train/model_card.h"
 #include "train/model_init.h"
 
 namespace cohex::train {
@@ -93,6 +95,8 @@ Json export_config(const model::SequenceClassifierImpl& m) {
     fill_deberta_v2(d->deberta_config(), &config);
   }
   config["torch_dtype"] = "float32";
+  // The format written is Transformers 4.27's whatever version saved the source folder.
+  config["transformers_version"] = kTransformersFormatVersion;
   return config;
 }
 
@@ -133,6 +137,8 @@ ExportResult export_model(const fs::path& checkpoint,
     // save_pretrained's folder (config.json, tokenizer files) with the weights as asked.
     model::write_config_and_tokenizer(*exported, *loaded.tokenizer, tmp);
     model::write_weights(tmp, hf_state_dict(*exported), options.format, options.max_shard_bytes);
+    write_file_atomic(tmp / "README.md",
+                      model_card(config, result.source, training_run_of(result.source)));
     // Each kind of weight file written, read back into a fresh model.
     std::vector<fs::path> files;
     for (const char* name : {"model.safetensors", "model.safetensors.index.json",

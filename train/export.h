@@ -17,7 +17,8 @@ struct ExportResult {
 };
 
 /// The config.json an export carries: `config` with `architectures`, label2id consistent with
-/// id2label (hf_ready_config), `torch_dtype` "float32", and, for DeBERTa-v2, every field the
+/// id2label (hf_ready_config), `torch_dtype` "float32", `transformers_version` the format's
+/// (kTransformersFormatVersion, train/model_card.h), and, for DeBERTa-v2, every field the
 /// architecture reads that `config` leaves to a default written out with the value cohex used
 /// (so that the folder does not depend on Transformers' defaults).
 Json export_config(const model::SequenceClassifierImpl& model);
@@ -38,12 +39,13 @@ model::NamedTensors hf_state_dict(const model::SequenceClassifierImpl& model);
 /// Reads the model folder `checkpoint` (a checkpoint-<step>/, best/, final/, any Hugging Face
 /// folder cohex can load; or a training output_dir, whose best/ is taken) and writes `out`
 /// atomically: config.json (export_config), the weights as `options` asks (hf_state_dict;
-/// model.safetensors and/or pytorch_model.bin, sharded above options.max_shard_bytes) and the
-/// tokenizer files. Every weight file written is read back and checked to give bit-identical
-/// logits on a probe pair; a mismatch throws std::runtime_error (a bug, never expected).
-/// Optimiser state is not copied.
-/// `out` follows the output-folder rule (core/output_dir.h): created, or replaced when it is a
-/// previous export, or anything but the working directory and the inputs with `force`.
+/// model.safetensors and/or pytorch_model.bin, sharded above options.max_shard_bytes), the
+/// tokenizer files and README.md, the model card (train/model_card.h) with what the training
+/// run beside `checkpoint` recorded. Every weight file written is read back and checked to give
+/// bit-identical logits on a probe pair; a mismatch throws std::runtime_error (a bug, never
+/// expected). Optimiser state is not copied. `out` follows the output-folder rule
+/// (core/output_dir.h): created, or replaced when it is a previous export, or anything but the
+/// working directory and the inputs with `force`.
 ExportResult export_model(const std::filesystem::path& checkpoint,
                           const std::filesystem::path& out,
                           const ExportOptions& options = {});

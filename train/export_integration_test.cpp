@@ -1,8 +1,10 @@
 // `cohex export`: the exported folder is a Hugging Face folder (architectures, model_type,
 // id2label/label2id, safetensors, tokenizer files) and reloads with identical logits.
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "core/run_info.h"
 #include "model/batching.h"
 #include "train/export.h"
 #include "train/model_init.h"
@@ -120,6 +122,56 @@ TEST_F(ExportTest, BadInputsExitWithStatus2) {
                            " --out " + shell_quote((dir_ / "precious").string()));
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_TRUE(fs::exists(dir_ / "precious" / "notes.txt"));
+}
+
+// An export carries a model card (README.md) naming the base model, the data, the recipe and
+// the scores of the run it came from, the cohex version and commit and the paper's BibTeX,
+// and config.json says which Transformers format it is (the fixtures', 4.27).
+TEST(TrustAtTheSeams, ExportWritesAModelCard) {
+  const fs::path dir = testing::make_temp_dir("train-export-card");
+  const Json golden = test::golden_deberta();
+  write_pairs_tsv((dir / "train.tsv").string(), test::golden_training_pairs(golden));
+  Json doc = test::tiny_config(dir / "train.tsv", dir / "train.tsv", dir / "run");
+  doc["data"]["test"] = (dir / "train.tsv").string();
+  doc["train"] = {{"epochs", 1}, {"batch_size", 8}, {"learning_rate", 7e-4}, {"threads", 1}};
+  TrainConfig config = parse_train_config(doc, "export-card");
+  resolve_paths(&config, "export-card");
+  run_training(config, RunOptions{});
+
+  auto r = run_cohex("export --checkpoint " + shell_quote((dir / "run").string()) + " --out " +
+                     shell_quote((dir / "export").string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string card = read_file(dir / "export" / "README.md");
+  const Json metrics = read_json_file((dir / "run" / "metrics.json").string());
+  const std::string best_val =
+      fmt::format("{:.4f}", metrics.at("best").at("val").at("macro_f1").get<double>());
+  const std::string best_test =
+      fmt::format("{:.4f}", metrics.at("best").at("test").at("macro_f1").get<double>());
+  for (const std::string& part :
+       {std::string("library_name: transformers"), std::string("## Base model"),
+        (testing::fixtures_dir() / "deberta-v3-tiny").string(), std::string("## Training data"),
+        (dir / "train.tsv").string(), std::string("## Training recipe"),
+        std::string("train/learning_rate: 0.0007"), std::string("train/epochs: 1"),
+        std::string("## Results"), best_val, best_test,
+        fmt::format("cohex {} (commit {})", version(), git_commit()), std::string("@inproceedings"),
+        std::string("Multimodal Coherent Explanation Generation of Robot Failures"),
+        std::string("Pramanick, Pradip and Rossi, Silvia"), std::string("(IROS)"),
+        std::string("2024")}) {
+    EXPECT_NE(card.find(part), std::string::npos) << part << "\n" << card;
+  }
+  const Json fixture =
+      read_json_file((testing::fixtures_dir() / "deberta-v3-tiny" / "config.json").string());
+  const Json exported = read_json_file((dir / "export" / "config.json").string());
+  EXPECT_EQ(exported.at("transformers_version"), fixture.at("transformers_version"));
+  EXPECT_EQ(exported.at("transformers_version").get<std::string>().rfind("4.27.", 0), 0u);
+
+  // A folder with no training run beside it still gets a card: what is known, and the citation.
+  const fs::path bare = dir / "fixture-export";
+  export_model(testing::fixtures_dir() / "deberta-v3-tiny", bare);
+  const std::string bare_card = read_file(bare / "README.md");
+  EXPECT_NE(bare_card.find("No cohex training run"), std::string::npos) << bare_card;
+  EXPECT_NE(bare_card.find("@inproceedings"), std::string::npos) << bare_card;
+  EXPECT_EQ(bare_card.find("## Results"), std::string::npos) << bare_card;
 }
 
 }  // namespace
