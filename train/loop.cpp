@@ -67,6 +67,16 @@ class TrainLog {
 
 double round_to(double value, double unit) { return std::round(value / unit) * unit; }
 
+// The part of a resume key that fixes the steps already taken: all but train.epochs (a resume
+// may extend or shorten the run) and train.eval_every (when to validate and checkpoint next).
+Json past_of(Json key) {
+  if (key.contains("train") && key["train"].is_object()) {
+    key["train"].erase("epochs");
+    key["train"].erase("eval_every");
+  }
+  return key;
+}
+
 }  // namespace
 
 Json resume_key_of(Json config) {
@@ -170,6 +180,11 @@ void TrainingLoop::run(Objective& objective) {
     reducer = std::make_unique<OverlappedGradientAverage>(*group, std::move(params));
   }
   const LrSchedule schedule{t.scheduler, t.learning_rate, t.warmup_steps, scheduler.total_steps()};
+  // The rate of the first step after a resume is the one the checkpoint's own schedule set, as
+  // Hugging Face's restored optimizer param groups carry it (see loop.h); the same rate unless
+  // train.epochs changed.
+  LrSchedule resumed_schedule = schedule;
+  int64_t resumed_step = -1;
 
   std::string log_content;
   if (checkpoint_) {
@@ -179,7 +194,7 @@ void TrainingLoop::run(Objective& objective) {
     if (st.value("format", std::string()) != kStateFormat) {
       throw UserError(source + ": not a cohex trainer state (" + kStateFormat + ")");
     }
-    Json patch = Json::diff(st.value("config", Json()), settings_.resume_key);
+    Json patch = Json::diff(past_of(st.value("config", Json())), past_of(settings_.resume_key));
     if (!patch.empty()) {
       const Json& op = patch.front();
       throw UserError(fmt::format(
@@ -195,6 +210,15 @@ void TrainingLoop::run(Objective& objective) {
           source, saved_world, world));
     }
     scheduler.restore(st.at("scheduler"), source);
+    resumed_schedule.total_steps = scheduler.saved_total_steps();
+    resumed_step = scheduler.step();
+    if (scheduler.saved_total_steps() != scheduler.total_steps()) {
+      status(
+          "cohex {}: the checkpoint's run had {} steps; continuing from step {} to {} "
+          "(train.epochs {}), the learning-rate schedule recomputed for {} steps\n",
+          name, scheduler.saved_total_steps(), scheduler.step(), scheduler.total_steps(), t.epochs,
+          scheduler.total_steps());
+    }
     optimizer.load_state(saved.optimizer, (*checkpoint_ / "optimizer.safetensors").string());
     const int rank = group ? group->rank() : 0;
     const Json ranks = st.value("rank_rng_states", Json::array());
@@ -294,7 +318,8 @@ void TrainingLoop::run(Objective& objective) {
                                 order.begin() + std::min<int64_t>(n_local, first + t.batch_size));
 
       // The optimiser step (Hugging Face Trainer's training_step + optimizer/scheduler step).
-      const double lr = schedule.rate(scheduler.step());
+      const double lr = scheduler.step() == resumed_step ? resumed_schedule.rate(resumed_step)
+                                                         : schedule.rate(scheduler.step());
       optimizer.zero_grad();
       StepLoss step = objective.loss(rows, scheduler.step());
       double loss_value = step.loss.item<double>();

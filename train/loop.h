@@ -117,8 +117,19 @@ Json resume_key_of(Json config);
 /// A fresh run refuses an output_dir that already holds a run unless `run.resume`; with resume,
 /// training continues from the newest complete checkpoint (or starts afresh when there is none)
 /// and gives the same weights bit for bit as an uninterrupted run on the same machine and thread
-/// count. A NaN or infinite loss or gradient norm throws TrainingDiverged naming the step;
-/// SIGINT/SIGTERM stop after the step in progress with a checkpoint of it (Interrupted).
+/// count. The resumed config must equal the checkpoint's (resume_key_of) except for
+/// train.epochs and train.eval_every, which change only what is still to come. Another
+/// train.epochs extends a finished or interrupted run (or shortens one not yet past the new
+/// end) as Hugging Face Trainer 4.27 does for a changed num_train_epochs: the step count goes on
+/// from the checkpoint's; the schedule is built afresh for the new total (epochs × batches per
+/// epoch) and continues from the checkpoint's step, so step s (0-based) runs at
+/// learning_rate × λ(s; new total), except the first step after the resume, which runs at the
+/// rate the checkpoint's own schedule gave it (Trainer restores that rate with the optimizer's
+/// param groups; for a finished linear schedule it is 0); the log up to the checkpoint is kept
+/// as it was. The first steps therefore differ from a run started with the larger train.epochs,
+/// whose decay spanned the larger total from step 0. A NaN or infinite loss or gradient norm throws
+/// TrainingDiverged naming the step; SIGINT/SIGTERM stop after the step in progress with a
+/// checkpoint of it (Interrupted).
 class TrainingLoop {
  public:
   /// Checks the output folder (core/output_dir.h) and finds the checkpoint to continue from,

@@ -25,6 +25,18 @@ namespace fs = std::filesystem;
 using testing::run_cohex;
 using testing::shell_quote;
 
+// train_log.jsonl without the timing field.
+std::vector<Json> log_without_timing(const fs::path& out) {
+  std::vector<Json> lines;
+  std::istringstream in(read_file(out / "train_log.jsonl"));
+  for (std::string line; std::getline(in, line);) {
+    Json j = Json::parse(line);
+    j.erase("examples_per_s");
+    lines.push_back(j);
+  }
+  return lines;
+}
+
 class ResumeTest : public ::testing::Test {
  protected:
   static constexpr int kEpochs = 4;  // 6 steps each: long enough to be killed mid-run
@@ -53,18 +65,6 @@ class ResumeTest : public ::testing::Test {
 
   static std::string train_command(const fs::path& config, const std::string& extra = "") {
     return "--quiet train --config " + shell_quote(config.string()) + extra;
-  }
-
-  // train_log.jsonl without the timing field.
-  static std::vector<Json> log_without_timing(const fs::path& out) {
-    std::vector<Json> lines;
-    std::istringstream in(read_file(out / "train_log.jsonl"));
-    for (std::string line; std::getline(in, line);) {
-      Json j = Json::parse(line);
-      j.erase("examples_per_s");
-      lines.push_back(j);
-    }
-    return lines;
   }
 
   // Starts `cohex --quiet train --config config` in a child process (stderr to `log` when
@@ -239,6 +239,65 @@ TEST_F(ResumeTest, DivergingLossStopsNamingTheStepAndKeepsCheckpoints) {
   EXPECT_NE(r.output.find("at step"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "nan" / "final"));
   EXPECT_TRUE(fs::exists(dir_ / "nan" / "checkpoint-1" / "trainer_state.json")) << r.output;
+}
+
+// `train --resume` with a larger train.epochs extends a finished run as Hugging Face Trainer
+// 4.27 extends one for a larger num_train_epochs: the log of the first run is kept byte for
+// byte, the steps go on from its last one, and the schedule is rebuilt for the new total (18
+// steps) from the checkpoint's step. The first step after the resume runs at the rate the old
+// schedule gave it (0 at the end of a linear decay: Trainer restores it with the optimizer's
+// param groups), every later one at learning_rate × (18 − s) / 18.
+TEST(TrustAtTheSeams, ResumeWithMoreEpochsExtendsTheRun) {
+  const fs::path dir = testing::make_temp_dir("train-extend");
+  const auto pairs = test::golden_training_pairs(test::golden_deberta());
+  write_pairs_tsv((dir / "train.tsv").string(), pairs);  // 24 rows: 6 batches of 4 per epoch
+  write_pairs_tsv((dir / "val.tsv").string(),
+                  std::vector<PairRecord>(pairs.begin(), pairs.begin() + 12));
+  Json doc = test::tiny_config(dir / "train.tsv", dir / "val.tsv", dir / "run");
+  doc["model"]["dropout"] = 0.1;
+  doc["train"] = {{"epochs", 2},     {"batch_size", 4}, {"learning_rate", 1e-3},
+                  {"shuffle", true}, {"threads", 1},    {"keep_checkpoints", 0}};
+  const fs::path config = dir / "run.json";
+  write_file_atomic(config, doc.dump(2));
+  const std::string train = "--quiet train --config " + shell_quote(config.string());
+  auto first = run_cohex(train);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const std::string first_log = read_file(dir / "run" / "train_log.jsonl");
+  const size_t first_lines = log_without_timing(dir / "run").size();
+  ASSERT_EQ(first_lines, 2u * 6 + 2);  // 12 steps and 2 validations
+
+  auto extended = run_cohex(train + " --set train.epochs=3 --resume");
+  ASSERT_EQ(extended.exit_code, 0) << extended.output;
+  const std::string log = read_file(dir / "run" / "train_log.jsonl");
+  EXPECT_EQ(log.substr(0, first_log.size()), first_log) << "the first run's log changed";
+  const std::vector<Json> lines = log_without_timing(dir / "run");
+  ASSERT_EQ(lines.size(), 3u * 6 + 3);
+  long long step = 12;
+  for (size_t i = first_lines; i < lines.size(); ++i) {
+    const Json& line = lines[i];
+    if (line.contains("eval")) {
+      EXPECT_EQ(line.at("step").get<long long>(), step);
+      continue;
+    }
+    EXPECT_EQ(line.at("step").get<long long>(), ++step);
+    const long long s = step - 1;  // 0-based, as the schedule counts
+    const double expected = s == 12 ? 0.0 : 1e-3 * (static_cast<double>(18 - s) / 18.0);
+    EXPECT_DOUBLE_EQ(line.at("lr").get<double>(), expected) << line.dump();
+    EXPECT_DOUBLE_EQ(line.at("epoch").get<double>(), static_cast<double>(step) / 6.0);
+  }
+  EXPECT_EQ(step, 18);
+  EXPECT_EQ(lines.back().value("eval", ""), "val") << "a validation ends the extended run";
+  Json metrics = read_json_file((dir / "run" / "metrics.json").string());
+  EXPECT_EQ(metrics.at("steps").get<long long>(), 18);
+  EXPECT_TRUE(fs::exists(dir / "run" / "checkpoint-18" / "trainer_state.json"));
+
+  // Fewer epochs than the checkpoint has taken, or another setting, are refused.
+  auto shorter = run_cohex(train + " --set train.epochs=1 --resume");
+  EXPECT_EQ(shorter.exit_code, 2) << shorter.output;
+  EXPECT_NE(shorter.output.find("train.epochs at least 3"), std::string::npos) << shorter.output;
+  auto changed = run_cohex(train + " --set train.epochs=4 --set train.weight_decay=0.5 --resume");
+  EXPECT_EQ(changed.exit_code, 2) << changed.output;
+  EXPECT_NE(changed.output.find("weight_decay"), std::string::npos) << changed.output;
 }
 
 }  // namespace

@@ -13,7 +13,8 @@ TrainingScheduler::TrainingScheduler(const TrainOptions& options, int64_t exampl
       examples_(examples),
       batches_per_epoch_(
           std::max<int64_t>(1, train::batches_per_epoch(examples, options.batch_size))),
-      total_steps_(batches_per_epoch_ * options.epochs) {}
+      total_steps_(batches_per_epoch_ * options.epochs),
+      saved_total_steps_(total_steps_) {}
 
 double TrainingScheduler::epoch_progress() const {
   return static_cast<double>(step_) / static_cast<double>(batches_per_epoch_);
@@ -90,16 +91,24 @@ void TrainingScheduler::restore(const Json& state, const std::string& source) {
   f.require("best_metrics", &best_metrics_);
   f.require("last_metrics", &last_metrics_);
   f.finish();
-  if (examples != examples_ || batch_size != options_.batch_size || epochs != options_.epochs) {
+  if (examples != examples_ || batch_size != options_.batch_size) {
     throw UserError(fmt::format(
-        "{}: the checkpoint was made for {} training rows, batch size {}, {} epochs; this run "
-        "has {}, {}, {}",
-        source, examples, batch_size, epochs, examples_, options_.batch_size, options_.epochs));
+        "{}: the checkpoint was made for {} training rows, batch size {}; this run has {}, {}",
+        source, examples, batch_size, examples_, options_.batch_size));
   }
-  if (step < 0 || step > total_steps_ || epoch * batches_per_epoch_ + batch != step) {
+  if (step < 0 || step > total || total != epochs * batches_per_epoch_ ||
+      epoch * batches_per_epoch_ + batch != step) {
     throw UserError(source + ": inconsistent data position (step, epoch, batch_in_epoch)");
   }
+  if (step > total_steps_) {
+    throw UserError(
+        fmt::format("{}: the checkpoint is at step {} (of a {}-epoch run), past the {} steps of "
+                    "train.epochs {}; resume with train.epochs at least {}",
+                    source, step, epochs, total_steps_, options_.epochs,
+                    (step + batches_per_epoch_ - 1) / batches_per_epoch_));
+  }
   step_ = step;
+  saved_total_steps_ = total;
 }
 
 }  // namespace cohex::train

@@ -70,14 +70,21 @@ class TrainingScheduler {
   Json state() const;
 
   /// Restores state() output. UserError naming `source` when it is malformed or was made for a
-  /// different number of examples, batch size or epochs.
+  /// different number of examples or batch size. Another number of epochs is accepted (a run
+  /// extended or shortened on --resume: total_steps() is this run's) as long as the saved step
+  /// is not past this run's last step.
   void restore(const Json& state, const std::string& source);
+
+  /// The optimiser steps of the run a restored state was saved by (its epochs × batches per
+  /// epoch; total_steps() before any restore).
+  int64_t saved_total_steps() const { return saved_total_steps_; }
 
  private:
   TrainOptions options_;
   int64_t examples_;
   int64_t batches_per_epoch_;
   int64_t total_steps_;
+  int64_t saved_total_steps_;
   int64_t step_ = 0;
   int64_t best_step_ = -1;
   double best_epoch_ = 0.0;

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "tests/testing.h"
 #include "train/data.h"
 
 namespace cohex::train {
@@ -155,6 +156,21 @@ TEST(TrainingScheduler, StateRoundTrip) {
   // A checkpoint for other data is refused.
   TrainingScheduler c(options_with(2, 2), 6);
   EXPECT_THROW(c.restore(a.state(), "state"), UserError);
+}
+
+TEST(TrainingScheduler, RestoresIntoARunWithOtherEpochs) {
+  TrainingScheduler a(options_with(2, 2), 5);  // 3 batches per epoch, 6 steps
+  for (int i = 0; i < 6; ++i) a.advance();
+  TrainingScheduler longer(options_with(4, 2), 5);
+  longer.restore(a.state(), "state");
+  EXPECT_EQ(longer.step(), 6);
+  EXPECT_EQ(longer.total_steps(), 12);
+  EXPECT_EQ(longer.saved_total_steps(), 6);
+  EXPECT_TRUE(longer.keep_going());
+  // A run that ends before the saved step cannot take it back.
+  TrainingScheduler shorter(options_with(1, 2), 5);
+  const std::string error = testing::user_error_of([&] { shorter.restore(a.state(), "state"); });
+  EXPECT_NE(error.find("train.epochs at least 2"), std::string::npos) << error;
 }
 
 }  // namespace
