@@ -1,6 +1,9 @@
 #include "core/json_fields.h"
 
+#include <vector>
+
 #include "core/file_util.h"
+#include "core/suggest.h"
 
 namespace cohex {
 
@@ -17,7 +20,8 @@ const Json& JsonFields::object(const std::string& key) {
   auto it = object_.find(key);
   if (it == object_.end() || it->is_null()) return kEmpty;
   if (!it->is_object()) {
-    throw UserError(where_ + ": key \"" + key + "\" must be an object, got " + it->type_name());
+    throw KeyError(where_, key, "key \"" + key + "\"",
+                   std::string(" must be an object, got ") + it->type_name());
   }
   return *it;
 }
@@ -25,9 +29,11 @@ const Json& JsonFields::object(const std::string& key) {
 void JsonFields::finish() const {
   for (auto it = object_.begin(); it != object_.end(); ++it) {
     if (known_.count(it.key())) continue;
-    std::string valid;
-    for (const auto& k : known_) valid += (valid.empty() ? "" : ", ") + k;
-    throw UserError(where_ + ": unknown key \"" + it.key() + "\" (valid keys: " + valid + ")");
+    const std::vector<std::string> valid(known_.begin(), known_.end());
+    std::string list;
+    for (const auto& k : valid) list += (list.empty() ? "" : ", ") + k;
+    throw KeyError(where_, it.key(), "unknown key \"" + it.key() + "\"",
+                   did_you_mean(it.key(), valid, '"') + " (valid keys: " + list + ")");
   }
 }
 
@@ -67,6 +73,43 @@ void for_each_json_line(
 }
 
 Json read_json_file(const std::string& path) { return parse_json(read_file(path), path); }
+
+namespace {
+
+// The dotted key of a `--set key.sub=value` assignment, split at the dots ("" when malformed).
+std::vector<std::string> override_path(const std::string& assignment) {
+  std::vector<std::string> parts;
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos) return parts;
+  const std::string key = assignment.substr(0, eq);
+  size_t start = 0;
+  while (true) {
+    const size_t dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
+    if (dot == std::string::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+}  // namespace
+
+void throw_if_from_override(const KeyError& e,
+                            const std::vector<std::string>& overrides,
+                            const std::string& source) {
+  for (const std::string& o : overrides) {
+    const std::vector<std::string> path = override_path(o);
+    // The override names e's key at depth d when e's place is SOURCE: path[0]: ... path[d-1].
+    std::string where = source;
+    std::string section;
+    for (const std::string& part : path) {
+      if (e.where() == where && e.key() == part) {
+        throw UserError("--set " + o + ": " + e.problem(section.empty() ? "" : " in " + section));
+      }
+      where += ": " + part;
+      section += (section.empty() ? "" : ".") + part;
+    }
+  }
+}
 
 void apply_override(Json* doc, const std::string& assignment) {
   auto eq = assignment.find('=');

@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -17,6 +18,30 @@ namespace cohex {
 
 using Json = nlohmann::json;
 using OrderedJson = nlohmann::ordered_json;
+
+/// A UserError about one key of a JSON object (unknown, of the wrong type, out of range), as
+/// JsonFields throws it: what() is "WHERE: PROBLEM", e.g. `paper.json: train: unknown key
+/// "epoch"; did you mean "epochs"?`. where() and key() let a caller that put the key into the
+/// document (a --set override, apply_overrides) name itself instead of the file.
+class KeyError : public UserError {
+ public:
+  /// `head` starts the problem ("unknown key \"epoch\"", "key \"epochs\""), `tail` ends it
+  /// ("; did you mean ...", " has the wrong type (got string)").
+  KeyError(std::string where, std::string key, std::string head, std::string tail)
+      : UserError(where + ": " + head + tail),
+        where_(std::move(where)),
+        key_(std::move(key)),
+        head_(std::move(head)),
+        tail_(std::move(tail)) {}
+  const std::string& where() const { return where_; }
+  const std::string& key() const { return key_; }
+  /// The problem with `context` between its head and its tail: `unknown key "epoch" in train;
+  /// did you mean "epochs"?` for context " in train".
+  std::string problem(const std::string& context) const { return head_ + context + tail_; }
+
+ private:
+  std::string where_, key_, head_, tail_;
+};
 
 /// Reads the fields of one JSON object into typed variables.
 ///
@@ -45,14 +70,16 @@ class JsonFields {
   void require(const std::string& key, T* out) {
     known_.insert(key);
     auto it = object_.find(key);
-    if (it == object_.end()) throw UserError(where_ + ": missing required key \"" + key + "\"");
+    if (it == object_.end())
+      throw KeyError(where_, key, "missing required key \"" + key + "\"", "");
     *out = convert<T>(*it, key);
   }
 
   /// The sub-object at `key` (an empty object if absent); a non-object is an error.
   const Json& object(const std::string& key);
 
-  /// Throws a UserError if the object holds a key that no get/require/object call named.
+  /// Throws a KeyError if the object holds a key that no get/require/object call named, with
+  /// the valid key nearest to it (core/suggest.h), when one is near, and all of them.
   void finish() const;
 
   const std::string& where() const { return where_; }
@@ -64,8 +91,7 @@ class JsonFields {
       check_type<T>(v, key);
       return v.get<T>();
     } catch (const nlohmann::json::exception&) {
-      throw UserError(where_ + ": key \"" + key + "\" has the wrong type (got " + v.type_name() +
-                      ")");
+      throw wrong_type(v, key);
     }
   }
 
@@ -76,9 +102,10 @@ class JsonFields {
       ok = v.is_boolean();
     } else if constexpr (std::is_integral_v<T>) {
       if (v.is_number() && !holds_integer<T>(v)) {
-        throw UserError(where_ + ": key \"" + key + "\" must be an integer from " +
-                        std::to_string(std::numeric_limits<T>::min()) + " to " +
-                        std::to_string(std::numeric_limits<T>::max()) + " (got " + v.dump() + ")");
+        throw KeyError(where_, key, "key \"" + key + "\"",
+                       " must be an integer from " + std::to_string(std::numeric_limits<T>::min()) +
+                           " to " + std::to_string(std::numeric_limits<T>::max()) + " (got " +
+                           v.dump() + ")");
       }
       ok = v.is_number();
     } else if constexpr (std::is_floating_point_v<T>) {
@@ -86,10 +113,12 @@ class JsonFields {
     } else if constexpr (std::is_same_v<T, std::string>) {
       ok = v.is_string();
     }
-    if (!ok) {
-      throw UserError(where_ + ": key \"" + key + "\" has the wrong type (got " + v.type_name() +
-                      ")");
-    }
+    if (!ok) throw wrong_type(v, key);
+  }
+
+  KeyError wrong_type(const Json& v, const std::string& key) const {
+    return KeyError(where_, key, "key \"" + key + "\"",
+                    std::string(" has the wrong type (got ") + v.type_name() + ")");
   }
 
   // Whether the number `v` is an integer that T holds: an integer in T's range, or a float with
@@ -138,5 +167,30 @@ void for_each_json_line(
 /// Applies a `--set key.sub=value` override to a JSON document. The value is parsed as JSON when
 /// it parses (numbers, booleans, arrays), else taken as a string.
 void apply_override(Json* doc, const std::string& assignment);
+
+/// For parse_with_overrides: throws the error `e` as the override's when one of `overrides`
+/// names e's key at e's place in a document read from `source`; returns otherwise.
+void throw_if_from_override(const KeyError& e,
+                            const std::vector<std::string>& overrides,
+                            const std::string& source);
+
+/// Applies the `--set` overrides to `*doc` in order (apply_override) and returns `parse()`. A
+/// KeyError about a key an override put there (`parse` reading the document as JsonFields with
+/// paths "SOURCE: section: ...") names the override instead of the file: `--set train.epoch=1:
+/// unknown key "epoch" in train; did you mean "epochs"?`. Every other error passes unchanged,
+/// so a key of the file itself is still blamed on the file.
+template <typename Parse>
+auto parse_with_overrides(Json* doc,
+                          const std::vector<std::string>& overrides,
+                          const std::string& source,
+                          Parse&& parse) -> decltype(parse()) {
+  for (const std::string& o : overrides) apply_override(doc, o);
+  try {
+    return parse();
+  } catch (const KeyError& e) {
+    throw_if_from_override(e, overrides, source);
+    throw;
+  }
+}
 
 }  // namespace cohex

@@ -28,16 +28,16 @@ std::string join(const std::vector<std::string>& items) {
 template <typename T>
 void check_at_least(const JsonFields& f, const char* key, T value, T low) {
   if (value < low) {
-    throw UserError(
-        fmt::format("{}: key \"{}\" must be >= {} (got {})", f.where(), key, low, value));
+    throw KeyError(f.where(), key, fmt::format("key \"{}\"", key),
+                   fmt::format(" must be >= {} (got {})", low, value));
   }
 }
 
 void check_open_unit(const JsonFields& f, const char* key, double value, bool allow_zero) {
   bool ok = std::isfinite(value) && value < 1.0 && (allow_zero ? value >= 0.0 : value > 0.0);
   if (!ok) {
-    throw UserError(fmt::format("{}: key \"{}\" must be in {}0, 1) (got {})", f.where(), key,
-                                allow_zero ? "[" : "(", value));
+    throw KeyError(f.where(), key, fmt::format("key \"{}\"", key),
+                   fmt::format(" must be in {}0, 1) (got {})", allow_zero ? "[" : "(", value));
   }
 }
 
@@ -46,8 +46,8 @@ void check_one_of(const JsonFields& f,
                   const std::string& value,
                   const std::vector<std::string>& valid) {
   if (std::find(valid.begin(), valid.end(), value) == valid.end()) {
-    throw UserError(fmt::format("{}: key \"{}\" must be one of {} (got \"{}\")", f.where(), key,
-                                join(valid), value));
+    throw KeyError(f.where(), key, fmt::format("key \"{}\"", key),
+                   fmt::format(" must be one of {} (got \"{}\")", join(valid), value));
   }
 }
 
@@ -222,8 +222,8 @@ TrainConfig load_train_config(const std::string& path,
                               const std::vector<std::string>& overrides,
                               Json* resolved) {
   Json doc = read_json_file(path);
-  for (const auto& o : overrides) apply_override(&doc, o);
-  TrainConfig c = parse_train_config(doc, path);
+  TrainConfig c =
+      parse_with_overrides(&doc, overrides, path, [&] { return parse_train_config(doc, path); });
   resolve_paths(&c, path);
   if (resolved) *resolved = doc;
   return c;

@@ -167,7 +167,11 @@ TEST_F(TrainCliErrors, UnknownKey) {
 TEST_F(TrainCliErrors, WrongType) {
   auto r = train_with(doc_, " --set train.batch_size=eight");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("\"batch_size\" has the wrong type"), std::string::npos) << r.output;
+  // The value came from --set, so the message names it rather than the config file.
+  EXPECT_NE(r.output.find("--set train.batch_size=eight: key \"batch_size\" in train has the "
+                          "wrong type (got string)"),
+            std::string::npos)
+      << r.output;
 }
 
 TEST_F(TrainCliErrors, MissingDataFile) {

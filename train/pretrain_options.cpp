@@ -132,8 +132,8 @@ PretrainConfig parse_pretrain_config(const Json& doc, const std::string& source)
 PretrainConfig load_pretrain_config(const std::string& path,
                                     const std::vector<std::string>& overrides) {
   Json doc = read_json_file(path);
-  for (const auto& o : overrides) apply_override(&doc, o);
-  PretrainConfig c = parse_pretrain_config(doc, path);
+  PretrainConfig c =
+      parse_with_overrides(&doc, overrides, path, [&] { return parse_pretrain_config(doc, path); });
   c.corpus.files = resolve_files(c.corpus.files, path + ": corpus: key \"files\"");
   c.corpus.val_files = resolve_files(c.corpus.val_files, path + ": corpus: key \"val_files\"");
   resolve_model_paths(&c.model, path);
