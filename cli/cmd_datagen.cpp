@@ -55,7 +55,7 @@ void add_datagen_command(CLI::App& app) {
   auto* seed = sub->add_option("--seed", flags->seed, "random seed (overrides the config's)");
   auto* count =
       sub->add_option("--count", flags->count, "number of records (overrides the config's)")
-          ->check(CLI::PositiveNumber);
+          ->check(positive_number());
   sub->add_option("--seed-episodes", flags->options.seed_episodes,
                   "RoboFail JSON (e.g. RoboFail_generated.json) to sample plans and observation "
                   "sentences from")
@@ -77,7 +77,7 @@ void add_datagen_command(CLI::App& app) {
   sub->add_option("--workers", flags->options.workers,
                   "with a \"scale\" config: threads making records (the output is the same "
                   "for any number)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->callback([flags, seed, count] {
     if (!flags->shard.empty()) {
       std::tie(flags->options.shard, flags->options.shards) = parse_shard(flags->shard);

@@ -35,12 +35,12 @@ void add_eval_command(CLI::App& app) {
   add_force_flag(sub, &opts->force);
   sub->add_option("--batch-size", opts->batch_size, "pairs per forward pass (with --model)")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option("--max-length", opts->max_length,
                   "truncation length in tokens, special tokens included (with --model); 0 = no "
                   "truncation, as predict, tokenize and explain")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_option("--name", opts->system_name,
                   "system name of our row in report.md (a paper system name, e.g. Ours or BERT, "
                   "adds a difference row); default: the model folder's or file's name");

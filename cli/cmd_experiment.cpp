@@ -38,7 +38,7 @@ void add_experiment_command(CLI::App& app) {
                   "process with the cores shared out and its progress in <run>/train.log "
                   "(default 1: one after another in this process; the weights are the same "
                   "either way; at most 64)")
-      ->check(CLI::Range(1, kMaxParallelJobs));
+      ->check(number_in_range(1, kMaxParallelJobs));
   sub->add_option("--out", opts->out,
                   "output folder (default experiments/<name>): created, or continued when it "
                   "holds a previous run of an experiment (finished runs are reused)");

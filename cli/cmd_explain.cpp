@@ -23,7 +23,7 @@ void add_explain_command(CLI::App& app) {
       ->check(CLI::ExistingFile);
   sub->add_option("--index", opts->index, "which episode of the file (0-based)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_flag("--all", opts->all,
                 "explain every episode of the file: --out/episode-K/ for each, and summary.json "
                 "and summary.html counting the outcomes (as given, after search, by template, "
@@ -40,7 +40,7 @@ void add_explain_command(CLI::App& app) {
                   "truncate each pair (longest_first) to this many tokens, special tokens "
                   "included; 0 = no truncation")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_flag(
       "!--every-step", opts->refine.key_frames_only,
       "search every executed step, not only the key frames (steps whose scene graph changed)");
@@ -54,13 +54,13 @@ void add_explain_command(CLI::App& app) {
                   "l: try at most this many steps in each key-frame search, nearest to the "
                   "failure first; 0 = every candidate")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_option("--min-margin", opts->refine.min_margin,
                   "a label whose two most probable classes differ by less than P is uncertain: "
                   "an uncertain ⊨ is not presented as coherent, an uncertain ⊥ does not replace "
                   "the text before the search; 0 trusts every label")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(number_in_range(0.0, 1.0));
   sub->callback([opts] {
     explain::ExplainSummary s = explain::run_explain(*opts);
     if (opts->all) {

@@ -19,13 +19,14 @@ void add_launch_command(CLI::App& app) {
       "LOCAL_RANK, LOCAL_WORLD_SIZE, MASTER_ADDR=127.0.0.1 and a free MASTER_PORT; its output "
       "lines are prefixed \"[rank r]\"; SIGINT/SIGTERM are forwarded to every rank; when one rank "
       "fails the others are stopped, and the launcher exits with the failing rank's status");
-  sub->add_option("--nproc", opts->nproc, "ranks to start (default 2)")->check(CLI::Range(1, 1024));
+  sub->add_option("--nproc", opts->nproc, "ranks to start (default 2)")
+      ->check(number_in_range(1, 1024));
   sub->add_option("--threads-per-proc", opts->threads_per_proc,
                   "LibTorch threads of each rank (passed as --threads; default: each rank's "
                   "config or all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_option("--port", opts->port, "MASTER_PORT (default: a free port)")
-      ->check(CLI::Range(0, 65535));
+      ->check(number_in_range(0, 65535));
   sub->add_flag("--no-cohex", opts->raw_command,
                 "run the command after -- as a program (with its arguments), not as a cohex "
                 "subcommand (torchrun's --no-python)");

@@ -46,12 +46,12 @@ void add_predict_command(CLI::App& app) {
   add_deprecated_alias(sub, out, "--output", &flags->output);
   sub->add_option("--batch-size", flags->options.batch_size, "pairs per forward pass")
       ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   sub->add_option("--max-length", flags->options.max_length,
                   "truncate each pair (longest_first) to this many tokens, special tokens "
                   "included; 0 = no truncation")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex predict: --data is required");
     auto rows = model::read_pair_rows(flags->input);

@@ -32,17 +32,17 @@ void add_quickstart_command(CLI::App& app) {
   sub->add_option("--minutes", flags->options.minutes,
                   "time budget on 2 cores (default 10, the config's reference): scales the "
                   "generated data's size and the epochs on the paper's split linearly")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   auto* count = sub->add_option("--count", flags->count,
                                 "triplets to generate (overrides the budget's choice)")
-                    ->check(CLI::PositiveNumber);
+                    ->check(positive_number());
   auto* epochs = sub->add_option("--epochs", flags->epochs,
                                  "epochs of every training (overrides the config and budget)")
-                     ->check(CLI::PositiveNumber);
+                     ->check(positive_number());
   auto* max_train = sub->add_option("--max-train-pairs", flags->max_train_pairs,
                                     "train on a stratified sample of at most N pairs per data "
                                     "set (for CI-sized runs)")
-                        ->check(CLI::PositiveNumber);
+                        ->check(positive_number());
   sub->add_flag("--no-paper-split", flags->no_paper_split,
                 "do not train on the authors' split even when it is found");
   sub->callback([flags, count, epochs, max_train] {

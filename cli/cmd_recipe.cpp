@@ -37,7 +37,7 @@ void add_recipe_command(CLI::App& app) {
                   "fine-tuning seeds trained at once, each a `cohex train` process with the "
                   "cores shared out (default: the recipe's \"jobs\", else 1: one after another "
                   "in this process; the weights are the same either way; at most 64)")
-      ->check(CLI::Range(1, kMaxParallelJobs));
+      ->check(number_in_range(1, kMaxParallelJobs));
   sub->add_flag("--dry-run", flags->dry_run,
                 "check every input and stage config and list the stages; write nothing");
   sub->add_option("--until", flags->run.until,

@@ -27,7 +27,7 @@ void add_report_command(CLI::App& app) {
                   "prediction) into this folder");
   sub->add_option("--page-size", opts->page_size,
                   "error-browser rows the page shows at once with scripts on (default 20000)")
-      ->check(CLI::PositiveNumber);
+      ->check(positive_number());
   add_force_flag(sub, &opts->force, "--svg-dir / --csv");
   sub->callback([opts] {
     opts->command = "cohex report";

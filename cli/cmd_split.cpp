@@ -43,15 +43,15 @@ void add_split_command(CLI::App& app) {
   add_force_flag(sub, &flags->files.force);
   sub->add_option("--seed", flags->seed, "random_state of both stratified splits (numpy seed)")
       ->capture_default_str()
-      ->check(CLI::Range(0LL, 4294967295LL));
+      ->check(number_in_range(0LL, 4294967295LL));
   sub->add_option("--test-size", flags->files.split.test_size,
                   "fraction of the pairs that goes to test")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(number_in_range(0.0, 1.0));
   sub->add_option("--val-size", flags->files.split.val_size,
                   "fraction of the remaining train pairs that goes to val")
       ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(number_in_range(0.0, 1.0));
   auto* types = sub->add_option("--unseen-task-types", flags->unseen_tasks,
                                 "comma-separated RoboFail task types kept out of train/val and "
                                 "appended to test (\"\" for none); recorded in run_info.json, "

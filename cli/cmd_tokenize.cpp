@@ -39,7 +39,7 @@ void add_tokenize_command(CLI::App& app) {
                   "truncate each pair (longest_first) to this many tokens, special tokens "
                   "included; 0 = no truncation")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex tokenize: --data is required");
     auto tokenizer = model::load_tokenizer(flags->model_dir);

@@ -29,7 +29,7 @@ void add_vocab_command(CLI::App& app) {
   sub->add_option("--vocab-size", opts->vocab_size,
                   "SentencePiece pieces wanted (a soft limit: a small corpus may give fewer)")
       ->capture_default_str()
-      ->check(CLI::Range(8, 1000000));
+      ->check(number_in_range(8, 1000000));
   sub->add_option("--architecture", opts->architecture,
                   "architecture config (e.g. configs/models/deberta-v3-quickstart.json) written "
                   "to --out/config.json with vocab_size set to the tokenizer's size");

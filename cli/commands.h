@@ -53,6 +53,14 @@ CLI::Option* add_deprecated_alias(CLI::App* sub,
   return old;
 }
 
+/// Checks of numeric options, in place of CLI::PositiveNumber, CLI::NonNegativeNumber and
+/// CLI::Range, whose messages print the limits of double: "must be > 0, got '0'". (That the
+/// value is a number at all is checked for every numeric option: check_numbers, cli/help.h.)
+/// Defined in cli/flag_errors.cpp.
+CLI::Validator positive_number();
+CLI::Validator non_negative_number();
+CLI::Validator number_in_range(double low, double high);
+
 /// A --seeds value: comma-separated integers. UserError otherwise.
 std::vector<long long> parse_seeds(const std::string& text);
 

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "cli/help.h"
 #include "core/error.h"
 #include "core/interrupt.h"
 #include "core/progress.h"
@@ -60,22 +61,84 @@ CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder) {
 
 }  // namespace cohex::cli
 
+namespace {
+
+// Every subcommand, in the order `cohex --help` lists them: its group there and its one line.
+struct CommandEntry {
+  const char* name;
+  void (*add)(CLI::App& app);
+  const char* group;
+  const char* summary;
+};
+
+const CommandEntry kCommands[] = {
+    {"split", cohex::cli::add_split_command, "Data",
+     "Build the paper's train/val/test pair files from the authors' two datasets"},
+    {"data", cohex::cli::add_data_command, "Data",
+     "Inspect datasets and split files (stats, compare)"},
+    {"datagen", cohex::cli::add_datagen_command, "Data",
+     "Generate counterfactual failure explanations with the household simulator"},
+    {"rules", cohex::cli::add_rules_command, "Data",
+     "Label pairs by the paper's proposition rules, without a model"},
+    {"tokenize", cohex::cli::add_tokenize_command, "Data",
+     "Print the token ids a model folder's tokenizer gives each pair"},
+    {"vocab", cohex::cli::add_vocab_command, "Training",
+     "Train a SentencePiece vocabulary on corpus files"},
+    {"pretrain", cohex::cli::add_pretrain_command, "Training",
+     "Pre-train a DeBERTa-v2/v3 encoder with masked language modelling"},
+    {"train", cohex::cli::add_train_command, "Training",
+     "Fine-tune a classifier with the paper's recipe"},
+    {"export", cohex::cli::add_export_command, "Training",
+     "Write a trained model as a Hugging Face folder"},
+    {"predict", cohex::cli::add_predict_command, "Evaluation",
+     "Classify premise/hypothesis pairs with a model folder"},
+    {"eval", cohex::cli::add_eval_command, "Evaluation",
+     "Score a model or a predictions file on a split (the paper's Tables I-IV)"},
+    {"experiment", cohex::cli::add_experiment_command, "Evaluation",
+     "Run split, train and eval for every system of an experiment config"},
+    {"recipe", cohex::cli::add_recipe_command, "Evaluation",
+     "Run the offline recipe: data, vocabulary, pre-training, fine-tuning, tables"},
+    {"quickstart", cohex::cli::add_quickstart_command, "Evaluation",
+     "Run the whole pipeline on generated data in minutes; no download needed"},
+    {"report", cohex::cli::add_report_command, "Evaluation",
+     "Write one self-contained HTML page over experiment or quickstart folders"},
+    {"explain", cohex::cli::add_explain_command, "Explanation",
+     "Explain a robot failure coherently from one episode (paper Sec. III)"},
+    {"bench", cohex::cli::add_bench_command, "Tools",
+     "Time training steps and inference of an architecture or over split files"},
+    {"launch", cohex::cli::add_launch_command, "Tools",
+     "Start N ranks of a data-parallel cohex command on this host, as torchrun does"},
+};
+
+// The one lines of subcommands' own subcommands (`cohex data --help`).
+const std::pair<const char*, const char*> kNestedSummaries[] = {
+    {"data stats", "Count records per label, task type and premise type"},
+    {"data compare", "Generator fidelity: which of the reference's sentence forms a dataset has"},
+};
+
+}  // namespace
+
 int main(int argc, char** argv) {
   ensure_passive_openmp_wait(argc, argv);
   cohex::model::configure_allocator();
   CLI::App app{
       "cohex: coherence assessment of multimodal explanations of robot failures\n"
-      "(Pramanick & Rossi, IROS 2024). Run `cohex <command> --help` for details."};
+      "(Pramanick & Rossi, IROS 2024)."};
+  // Before the subcommands, which take the formatter of the app they are added to.
+  auto formatter = std::make_shared<cohex::cli::HelpFormatter>();
+  app.formatter(formatter);
   app.require_subcommand(1);
   // Global flags are accepted after the subcommand too (`cohex predict ... --threads 1 -q`): a
   // subcommand passes the options it does not know to the main app.
   app.fallthrough();
+  app.set_help_flag("-h,--help", "print this help and exit");
   app.set_version_flag("--version",
-                       std::string("cohex ") + cohex::version() + " (" + cohex::git_commit() + ")");
+                       std::string("cohex ") + cohex::version() + " (" + cohex::git_commit() + ")",
+                       "print the version and exit");
   int threads = 0;
   bool quiet = false;
   app.add_option("--threads", threads, "LibTorch intra-op threads (0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(cohex::cli::non_negative_number());
   app.add_flag("-q,--quiet", quiet,
                "no progress bars or status lines on stderr: only errors, warnings and the result");
   app.parse_complete_callback([&] {
@@ -83,25 +146,15 @@ int main(int argc, char** argv) {
     cohex::model::set_threads(threads);
   });
 
-  // Subcommands, in the order `cohex --help` lists them.
-  cohex::cli::add_split_command(app);
-  cohex::cli::add_data_command(app);
-  cohex::cli::add_datagen_command(app);
-  cohex::cli::add_rules_command(app);
-  cohex::cli::add_explain_command(app);
-  cohex::cli::add_tokenize_command(app);
-  cohex::cli::add_predict_command(app);
-  cohex::cli::add_eval_command(app);
-  cohex::cli::add_vocab_command(app);
-  cohex::cli::add_pretrain_command(app);
-  cohex::cli::add_train_command(app);
-  cohex::cli::add_export_command(app);
-  cohex::cli::add_experiment_command(app);
-  cohex::cli::add_recipe_command(app);
-  cohex::cli::add_quickstart_command(app);
-  cohex::cli::add_report_command(app);
-  cohex::cli::add_bench_command(app);
-  cohex::cli::add_launch_command(app);
+  for (const CommandEntry& c : kCommands) {
+    c.add(app);
+    app.get_subcommand(c.name)->group(c.group);
+    formatter->set_summary(c.name, c.summary);
+  }
+  for (const auto& [path, summary] : kNestedSummaries) formatter->set_summary(path, summary);
+  cohex::cli::check_numbers(&app);
+  // After the subcommands, which would inherit it.
+  app.footer("Run `cohex COMMAND --help` for the options and details of a command.");
 
   try {
     app.parse(argc, argv);
@@ -112,7 +165,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    std::fprintf(stderr, "cohex: error: %s\n", cohex::cli::parse_error_message(app, e).c_str());
     return cohex::kExitUserError;
   } catch (const cohex::Interrupted& e) {
     // A safe stop (core/interrupt.h): the message says what is on disk and how to go on.

@@ -18,7 +18,8 @@ void add_run_flags(CLI::App* sub, RunFlags* flags, const std::string& config_hel
   sub->add_option("--config", flags->config, config_help)->required();
   sub->add_option("--set", flags->overrides,
                   "override one config value, e.g. --set train.epochs=1 (repeatable; the value "
-                  "is parsed as JSON when it parses, else taken as a string)");
+                  "is parsed as JSON when it parses, else taken as a string)")
+      ->option_text("KEY=VALUE");
   sub->add_flag("--resume", flags->resume,
                 "continue the run in output_dir from its newest complete checkpoint (same "
                 "weights, bit for bit, as an uninterrupted run)");
