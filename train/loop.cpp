@@ -67,6 +67,21 @@ class TrainLog {
 
 double round_to(double value, double unit) { return std::round(value / unit) * unit; }
 
+// How to go on after an interrupt, as a command to run. Run as `cohex train` or `cohex pretrain`,
+// the loop's own command with --resume continues from the checkpoint; run inside another command
+// (recipe, experiment, quickstart), that command has no --resume and continues (or restarts)
+// when it is run again.
+std::string continue_advice(const LoopSettings& settings) {
+  const std::string own = "cohex " + settings.command;
+  const std::string& line = settings.run.command;
+  if (line.empty()) return "continue with `" + own + "` and --resume";
+  if (line == own || line.rfind(own + " ", 0) == 0) {
+    const bool resumes = (" " + line + " ").find(" --resume ") != std::string::npos;
+    return "continue with `" + (resumes ? line : line + " --resume") + "`";
+  }
+  return "run `" + line + "` again to go on";
+}
+
 }  // namespace
 
 Json resume_key_of(Json config) {
@@ -347,9 +362,10 @@ void TrainingLoop::run(Objective& objective) {
         progress.finish("interrupted");
         throw Interrupted(
             sig, fmt::format("{}: training interrupted after step {} of {}; {} holds a complete "
-                             "checkpoint of it; continue with the same command and --resume",
+                             "checkpoint of it; {}",
                              signal_name(sig), scheduler.step(), scheduler.total_steps(),
-                             (out / checkpoint_name(scheduler.step())).string()));
+                             (out / checkpoint_name(scheduler.step())).string(),
+                             continue_advice(settings_)));
       }
     }
   } catch (const TrainingDiverged& e) {

@@ -159,7 +159,11 @@ TEST_F(ResumeTest, InterruptedRunStopsAtASafePointAndResumes) {
     EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
     const std::string message = read_file(log);
     EXPECT_NE(message.find("interrupted after step"), std::string::npos) << message;
-    EXPECT_NE(message.find("--resume"), std::string::npos) << message;
+    // The exact command that continues it: this one, with --resume.
+    EXPECT_NE(message.find("continue with `cohex train --config " + config.string()),
+              std::string::npos)
+        << message;
+    EXPECT_NE(message.find(" --resume`"), std::string::npos) << message;
     // The step it stopped after has a complete checkpoint (named in the message).
     int stopped_at = 0;
     for (const auto& e : fs::directory_iterator(out)) {
