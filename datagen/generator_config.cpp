@@ -1,13 +1,16 @@
 // Reading generator configs (configs/datagen/*.json): the keys, their checks and defaults
 // (datagen/generator.h GeneratorConfig); the generation itself is generator.cpp.
 
+#include <algorithm>
 #include <filesystem>
 #include <set>
+#include <vector>
 
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "core/paths.h"
+#include "core/suggest.h"
 #include "datagen/generator.h"
 
 namespace cohex::datagen {
@@ -147,14 +150,15 @@ GeneratorConfig parse_generator_config(const Json& doc,
   for (const auto& [k, w] : c.task_weights) {
     if (w < 0) throw UserError(source + ": task_weights: \"" + k + "\" must be >= 0");
   }
+  std::vector<std::string> variants;
+  for (Family fam : kAllFamilies) {
+    for (bool c_variant : {false, true}) variants.push_back(family_variant_name(fam, c_variant));
+  }
   for (const auto& [k, w] : c.family_weights) {
-    bool known = false;
-    for (Family fam : kAllFamilies) {
-      known = known || k == family_variant_name(fam, false) || k == family_variant_name(fam, true);
-    }
-    if (!known) {
-      throw UserError(source + ": family_weights: unknown key \"" + k +
-                      "\" (expected <family>_e or <family>_c with family one of action-failed, "
+    if (std::find(variants.begin(), variants.end(), k) == variants.end()) {
+      throw UserError(source + ": family_weights: unknown key \"" + k + "\"" +
+                      did_you_mean(k, variants, '"') +
+                      " (expected <family>_e or <family>_c with family one of action-failed, "
                       "blocking, dropped, missing, wrong_order)");
     }
     if (w < 0) throw UserError(source + ": family_weights: \"" + k + "\" must be >= 0");

@@ -251,6 +251,11 @@ TEST(Generator, ConfigErrors) {
   EXPECT_NE(err(R"({"count": 0})").find("\"count\" must be >= 1"), std::string::npos);
   EXPECT_NE(err(R"({"family_weights": {"exploded_e": 1}})").find("unknown key \"exploded_e\""),
             std::string::npos);
+  EXPECT_NE(err(R"({"family_weights": {"dropped_ee": 1}})")
+                .find("unknown key \"dropped_ee\"; did you mean \"dropped_e\"?"),
+            std::string::npos);
+  EXPECT_NE(err(R"({"cout": 5})").find("unknown key \"cout\"; did you mean \"count\"?"),
+            std::string::npos);
   EXPECT_NE(err(R"({"plan_style": "shouty"})").find("plan_style"), std::string::npos);
   EXPECT_NE(err(R"({"colour": 1})").find("unknown key \"colour\""), std::string::npos);
   EXPECT_NE(err(R"({"observation": {"gripper_sentence": "sometimes"}})")
