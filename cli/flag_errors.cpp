@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,29 @@ CLI::Validator number_check(std::function<std::string(double, const std::string&
       /*validator_desc=*/"");
   v.non_modifying();
   return v;
+}
+
+// CLI11's own range message ("--minutes: Value 0 not in range 0.000000 to 1797...0.000000", as a
+// CLI::PositiveNumber, NonNegativeNumber or Range check says it) in the words of
+// number_in_range; "" when `what` is not one.
+std::string plain_range_message(const std::string& what) {
+  static const std::regex kRange("(\\S+): Value (.*) not in range (\\S+) to (\\S+)");
+  std::smatch m;
+  double low = 0;
+  double high = 0;
+  double value = 0;
+  if (!std::regex_match(what, m, kRange) || !parse_number(m[3].str(), &low) ||
+      !parse_number(m[4].str(), &high)) {
+    return "";
+  }
+  const std::string got = ", got '" + m[2].str() + "'";
+  if (high < 1e300) return m[1].str() + ": must be from " + show(low) + " to " + show(high) + got;
+  // PositiveNumber's lower bound (the smallest double) prints as 0.000000, as NonNegativeNumber's
+  // 0 does; only the positive check refuses a 0.
+  if (low == 0 && parse_number(m[2].str(), &value) && value == 0) {
+    return m[1].str() + ": must be > 0" + got;
+  }
+  return m[1].str() + ": must be >= " + show(low) + got;
 }
 
 void add_option_names(const CLI::App* app, std::vector<std::string>* names) {
@@ -160,6 +184,10 @@ std::string parse_error_message(const CLI::App& app, const CLI::ParseError& e) {
         return name + " is required" + help;
       }
     }
+  }
+  if (dynamic_cast<const CLI::ValidationError*>(&e) != nullptr) {
+    const std::string range = plain_range_message(what);
+    if (!range.empty()) return range + help;
   }
   if (dynamic_cast<const CLI::ArgumentMismatch*>(&e) != nullptr) {
     // "--minutes: 1 required FLOAT missing": the option needs a value.
