@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <unordered_set>
 
 #include "datagen/pairs.h"
@@ -146,22 +147,29 @@ std::string plain_shortfall(const PlainSpace& space, int count) {
   const std::vector<int> q = apportion_cells(space.weights, n_tasks, count);
   std::vector<long long> column(10, 0);
   for (size_t i = 0; i < q.size(); ++i) column[i % 10] += q[i];
+  // Of everything that does not fit, the most oversubscribed (asked / capacity): the family
+  // that limits the count, since every quota grows with it alike.
+  std::string worst;
+  double worst_ratio = 0;
+  auto check = [&](long long asked, long long capacity, const std::string& text) {
+    if (asked <= capacity) return;
+    const double ratio = capacity == 0 ? INFINITY : static_cast<double>(asked) / capacity;
+    if (worst.empty() || ratio > worst_ratio) worst = text, worst_ratio = ratio;
+  };
   for (size_t family = 0; family < 5; ++family) {
     for (size_t j : {2 * family, 2 * family + 1}) {
-      if (column[j] > space.column_capacity[j]) {
-        return fmt::format("{} asks for {} records, {} distinct plan pairs exist", cell_name(j),
-                           column[j], space.column_capacity[j]);
-      }
+      check(column[j], space.column_capacity[j],
+            fmt::format("{} asks for {} records, {} distinct plan pairs exist", cell_name(j),
+                        column[j], space.column_capacity[j]));
     }
     const long long both = column[2 * family] + column[2 * family + 1];
-    if (both > space.family_capacity[family]) {
-      return fmt::format(
-          "{} and {} ask for {} records, {} distinct plan pairs exist (a plan pair serves one "
-          "record of either)",
-          cell_name(2 * family), cell_name(2 * family + 1), both, space.family_capacity[family]);
-    }
+    check(both, space.family_capacity[family],
+          fmt::format("{} and {} ask for {} records, {} distinct plan pairs exist (a plan pair "
+                      "serves one record of either)",
+                      cell_name(2 * family), cell_name(2 * family + 1), both,
+                      space.family_capacity[family]));
   }
-  return "";
+  return worst;
 }
 
 }  // namespace cohex::datagen

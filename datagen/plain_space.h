@@ -37,8 +37,9 @@ PlainSpace plain_space(const GeneratorConfig& config, const std::vector<TaskSpec
 
 /// Empty when `count` records fit `space` (for each family variant, the records its cells ask
 /// for are at most the distinct plan pairs of its cells; for each family, those of _e and _c
-/// together at most their union); else what does not fit, e.g. "dropped_e and dropped_c ask for
-/// 1240 records, 672 distinct plan pairs exist".
+/// together at most their union); else, of what does not fit, the most oversubscribed (the
+/// largest ratio of records asked to plan pairs: the family that limits the count), e.g.
+/// "dropped_e and dropped_c ask for 1240 records, 672 distinct plan pairs exist".
 std::string plain_shortfall(const PlainSpace& space, int count);
 
 }  // namespace cohex::datagen
