@@ -39,7 +39,8 @@ void add_data_command(CLI::App& app) {
       "labels of each record and the generator's failure families)");
   stats
       ->add_option("FILE", flags->path,
-                   "a JSON dataset, a split TSV (train.csv, ...) or a generator config "
+                   "by content: triplets (a JSON array or datagen JSON Lines), a split TSV "
+                   "(train.csv, ...), pairs JSON Lines or a generator config "
                    "(configs/datagen/*.json: the distinct space per task and family)")
       ->required();
   stats->add_flag("--json", flags->json, "print the counts as JSON instead of aligned text");
@@ -74,8 +75,8 @@ void add_data_command(CLI::App& app) {
   compare->add_flag("--json", cmp->json, "print the coverage as JSON");
   compare->callback([cmp] {
     datagen::FidelityReport r = datagen::compare_datasets(
-        datagen::read_triplets_json(cmp->reference), datagen::read_triplets_json(cmp->generated),
-        cmp->reference, cmp->generated);
+        datagen::read_triplets_any(cmp->reference, "--reference"),
+        datagen::read_triplets_any(cmp->generated, "GENERATED"), cmp->reference, cmp->generated);
     fmt::print("{}",
                cmp->json ? datagen::format_fidelity_json(r) : datagen::format_fidelity_text(r));
   });

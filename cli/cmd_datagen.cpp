@@ -49,8 +49,8 @@ void add_datagen_command(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--out", flags->options.out,
-                  "output file (written atomically): JSON, or JSON Lines when it ends in .jsonl "
-                  "(\"scale\" configs)")
+                  "output file (written atomically): the authors' JSON array, or JSON Lines when "
+                  "it ends in .jsonl; every command that reads triplets takes either")
       ->required();
   auto* seed = sub->add_option("--seed", flags->seed, "random seed (overrides the config's)");
   auto* count =

@@ -17,8 +17,10 @@ void add_eval_command(CLI::App& app) {
       "Evaluate a model (--model) or a predictions file (--predictions) on a split TSV and "
       "write report.json, report.md (the paper's Tables I-IV with its published numbers), "
       "confusion.svg, f1.svg and run_info.json to --out");
-  sub->add_option("--data", opts->data_path,
-                  "split TSV to evaluate on (e.g. coexp:preprocessed/test.csv, the authors' file)")
+  sub->add_option(
+         "--data", opts->data_path,
+         "pairs to evaluate on, by content: a split TSV (e.g. coexp:preprocessed/test.csv, "
+         "the authors' file), pairs JSON Lines or a datagen triplets file")
       ->required();
   auto* model = sub->add_option("--model", opts->model_dir,
                                 "Hugging Face model folder to run (its own head, labels mapped "

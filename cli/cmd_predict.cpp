@@ -5,7 +5,9 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
+#include "datagen/pairs.h"
 #include "model/auto.h"
 #include "model/pair_io.h"
 #include "model/predict.h"
@@ -37,8 +39,9 @@ void add_predict_command(CLI::App& app) {
                   "pytorch_model.bin, tokenizer files)")
       ->required();
   auto* data = sub->add_option("--data", flags->input,
-                               "pairs: JSONL with \"premise\" and \"hypothesis\" per line, a "
-                               "premise/hypothesis TSV, or a split TSV written by `cohex split`");
+                               "pairs, by content: JSONL with \"premise\" and \"hypothesis\" per "
+                               "line, a premise/hypothesis TSV, a split TSV written by `cohex "
+                               "split`, or a datagen triplets file (its pairs)");
   auto* out =
       sub->add_option("--out", flags->output, "JSONL file to write (atomically); default stdout");
   // The spellings before issue 22's one-name-per-thing rule (eval, rules: --data, --out).
@@ -54,7 +57,10 @@ void add_predict_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex predict: --data is required");
-    auto rows = model::read_pair_rows(flags->input);
+    // A datagen triplets file gives its pairs (datagen's reader); other kinds model's reader.
+    const auto rows = is_triplets_kind(detect_file_kind(flags->input))
+                          ? model::pair_rows_of(datagen::read_pairs_file(flags->input, "--data"))
+                          : model::read_pair_rows(flags->input, "--data");
     std::vector<std::pair<std::string, std::string>> pairs;
     for (const auto& r : rows) pairs.emplace_back(r.premise, r.hypothesis);
     auto loaded = model::load_pretrained(flags->model_dir);

@@ -17,9 +17,10 @@ void add_rules_command(CLI::App& app) {
       "judged C if one contradicts, E if one entails, N otherwise; text that matches no known "
       "template is reported unread (label N, \"rule_read\": false), never guessed");
   sub->add_option("--data", options->data,
-                  "pairs to label: a split TSV (e.g. preprocessed/test.csv) or a triplet JSON "
-                  "dataset (name ending .json, e.g. CounterFactual_generated.json or `cohex "
-                  "datagen` output), two pairs per triplet")
+                  "pairs to label, by content: a split TSV (e.g. preprocessed/test.csv), pairs "
+                  "JSON Lines, or a triplets file (a JSON array such as "
+                  "CounterFactual_generated.json, or `cohex datagen` JSON Lines), two pairs per "
+                  "triplet")
       ->required()
       ->check(CLI::ExistingFile);
   sub->add_option("--out", options->out,

@@ -34,7 +34,8 @@ void add_split_command(CLI::App& app) {
                   "file); only records with a comment are used")
       ->required();
   sub->add_option("--cf", flags->files.counterfactual_path,
-                  "CounterFactual dataset JSON (e.g. coexp:CounterFactual_generated.json)")
+                  "CounterFactual dataset: a JSON array (e.g. coexp:CounterFactual_generated.json) "
+                  "or `cohex datagen` JSON Lines")
       ->required();
   sub->add_option("--out", flags->files.out_dir,
                   "folder that receives the split files: created, or replaced when it holds a "

@@ -14,6 +14,7 @@
 #include "datagen/generator.h"
 #include "datagen/plain_space.h"
 #include "datagen/scale.h"
+#include "datagen/triplet_stream.h"
 
 namespace cohex::datagen {
 namespace {
@@ -61,7 +62,7 @@ GenerationReport run_datagen(const DatagenOptions& options) {
   }
   std::optional<SeedPool> seeds;
   if (!options.seed_episodes.empty()) {
-    seeds = build_seed_pool(read_triplets_json(options.seed_episodes));
+    seeds = build_seed_pool(read_triplets_any(options.seed_episodes, "--seed-episodes"));
     if (seeds->plans.empty() && seeds->sentences.empty()) {
       throw UserError(options.seed_episodes +
                       ": no plan step or observation sentence could be "
@@ -110,6 +111,8 @@ GenerationReport run_datagen(const DatagenOptions& options) {
     Json all = Json::array();
     for (const auto& r : records) all.push_back(episode_json(r, config.continue_after_failure));
     write_file_atomic(options.out, all.dump(1) + "\n");
+  } else if (triplet_format_for(options.out) == TripletFormat::kJsonLines) {
+    write_triplets_jsonl(options.out, triplets_of(records));  // as a "scale" config writes it
   } else {
     write_triplets_json(options.out, triplets_of(records));
   }

@@ -1,9 +1,12 @@
 #include "datagen/dataset.h"
 
+#include <functional>
 #include <unordered_map>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
+#include "core/json_fields.h"
 #include "core/labels.h"
 
 namespace cohex::datagen {
@@ -19,6 +22,11 @@ std::string record_where(const std::string& source, size_t index, const std::str
   std::string where = source + ": record " + std::to_string(index);
   if (task_id) where += " (task_id " + *task_id + ")";
   return where;
+}
+
+// `base` ("SOURCE: line N") naming the task_id once it is known.
+std::string with_task_id(const std::string& base, const std::string* task_id) {
+  return task_id ? base + " (task_id " + *task_id + ")" : base;
 }
 
 [[noreturn]] void field_error(const std::string& where,
@@ -77,14 +85,14 @@ bool is_standard_key(const std::string& key) {
   return false;
 }
 
-Triplet parse_record(const Json& record, const std::string& source, size_t index) {
+// Parses one record; `base` names it ("SOURCE: record 3" or "SOURCE: line 4").
+Triplet parse_record(const Json& record, const std::string& base) {
   if (!record.is_object()) {
-    throw UserError(record_where(source, index, nullptr) + ": expected a JSON object, got " +
-                    record.type_name());
+    throw UserError(base + ": expected a JSON object, got " + record.type_name());
   }
   Triplet t;
-  t.task_id = get_string(record, "task_id", record_where(source, index, nullptr));
-  const std::string where = record_where(source, index, &t.task_id);
+  t.task_id = get_string(record, "task_id", base);
+  const std::string where = with_task_id(base, &t.task_id);
   t.plan_until_failure = get_string_list(record, "plan_until_failure", where);
   t.action = get_string(record, "action", where);
   t.observation = get_string_list(record, "observation", where);
@@ -136,7 +144,7 @@ std::vector<Triplet> parse_triplets_json(const std::string& text, const std::str
   out.reserve(doc.size());
   std::unordered_map<std::string, size_t> first_index;
   for (size_t i = 0; i < doc.size(); ++i) {
-    Triplet t = parse_record(doc[i], source, i);
+    Triplet t = parse_record(doc[i], source + ": record " + std::to_string(i));
     auto [it, inserted] = first_index.emplace(t.task_id, i);
     if (!inserted) {
       field_error(record_where(source, i, &t.task_id), "task_id",
@@ -149,6 +157,42 @@ std::vector<Triplet> parse_triplets_json(const std::string& text, const std::str
 
 std::vector<Triplet> read_triplets_json(const std::string& path) {
   return parse_triplets_json(read_file(path), path);
+}
+
+std::vector<Triplet> parse_triplets_jsonl(const std::string& text, const std::string& source) {
+  std::vector<Triplet> out;
+  std::unordered_map<std::string, std::string> first_line;
+  for_each_json_line(text, source, [&](const Json& record, const std::string& where) {
+    Triplet t = parse_record(record, where);
+    auto [it, inserted] = first_line.emplace(t.task_id, where.substr(source.size() + 2));
+    if (!inserted)
+      field_error(with_task_id(where, &t.task_id), "task_id", "duplicates " + it->second);
+    out.push_back(std::move(t));
+  });
+  return out;
+}
+
+std::vector<Triplet> parse_triplets_any(const std::string& text,
+                                        const std::string& source,
+                                        const std::string& role) {
+  const FileKind kind = sniff_file_kind(text);
+  const char first = first_content_char(text);
+  // Triplets, or JSON that only the triplet parsers can say more about (a malformed record, a
+  // record without plan_until_failure), whose messages name the record and the field.
+  if (kind == FileKind::kTripletsArray || (first == '[' && kind == FileKind::kJsonMalformed) ||
+      kind == FileKind::kJsonOther) {
+    return parse_triplets_json(text, source);
+  }
+  if (kind == FileKind::kTripletsLines || kind == FileKind::kJsonLinesOther ||
+      (first == '{' && kind == FileKind::kJsonMalformed)) {
+    return parse_triplets_jsonl(text, source);
+  }
+  throw UserError(wrong_kind_message(source, kind, role, kExpectedTriplets));
+}
+
+std::vector<Triplet> read_triplets_any(const std::string& path, const std::string& role) {
+  check_exists(path, role);
+  return parse_triplets_any(read_file(path), path, role);
 }
 
 namespace {
@@ -202,7 +246,12 @@ std::string format_triplet_line(const Triplet& triplet) {
   return dump_ascii(ordered_record(triplet), -1);
 }
 
-void write_triplets_json(const std::string& path, const std::vector<Triplet>& triplets) {
+namespace {
+
+// Validates every triplet and writes `format(triplets)` atomically to `path`.
+void write_checked(const std::string& path,
+                   const std::vector<Triplet>& triplets,
+                   const std::function<std::string(const std::vector<Triplet>&)>& format) {
   std::unordered_map<std::string, size_t> first_index;
   for (size_t i = 0; i < triplets.size(); ++i) {
     const std::string where = record_where(path, i, &triplets[i].task_id);
@@ -212,11 +261,25 @@ void write_triplets_json(const std::string& path, const std::vector<Triplet>& tr
   }
   std::string text;
   try {
-    text = format_triplets_json(triplets);
+    text = format(triplets);
   } catch (const UserError& e) {
     throw UserError(path + ": " + e.what());
   }
   write_file_atomic(path, text);
+}
+
+}  // namespace
+
+void write_triplets_json(const std::string& path, const std::vector<Triplet>& triplets) {
+  write_checked(path, triplets, format_triplets_json);
+}
+
+void write_triplets_jsonl(const std::string& path, const std::vector<Triplet>& triplets) {
+  write_checked(path, triplets, [](const std::vector<Triplet>& all) {
+    std::string text;
+    for (const Triplet& t : all) text += format_triplet_line(t) + "\n";
+    return text;
+  });
 }
 
 }  // namespace cohex::datagen

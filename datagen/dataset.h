@@ -28,6 +28,23 @@ std::vector<Triplet> parse_triplets_json(const std::string& text, const std::str
 /// UserError naming the path.
 std::vector<Triplet> read_triplets_json(const std::string& path);
 
+/// Parses triplets as JSON Lines (`cohex datagen` with a .jsonl output): one record per non-blank
+/// line with the fields of parse_triplets_json, task_ids unique. Errors name `source`, the line
+/// and the task_id when known, e.g. `s.jsonl: line 3 (task_id boilWater-2): field "label" ...`.
+std::vector<Triplet> parse_triplets_jsonl(const std::string& text, const std::string& source);
+
+/// Triplets in either layout, chosen by content (core/file_kind.h), not by name: a JSON array
+/// (parse_triplets_json) or JSON Lines (parse_triplets_jsonl). A file of another kind (a CSV, a
+/// split TSV, predictions, ...) is a UserError naming the kind found and what `role` (the flag,
+/// e.g. "--cf"; may be empty) expects.
+std::vector<Triplet> parse_triplets_any(const std::string& text,
+                                        const std::string& source,
+                                        const std::string& role = "");
+
+/// Reads a triplets file in either layout (parse_triplets_any); a missing path is a UserError
+/// "<role> <path>: no such file".
+std::vector<Triplet> read_triplets_any(const std::string& path, const std::string& role = "");
+
 /// Checks one triplet as parse_triplets_json would (labels, non-empty lists, task type prefix,
 /// `extra` an object whose keys do not shadow the standard ones); `where` prefixes the error.
 void validate_triplet(const Triplet& triplet, const std::string& where);
@@ -48,5 +65,8 @@ std::string format_triplet_line(const Triplet& triplet);
 /// Validates every triplet (including unique task_ids) and writes the file atomically (a
 /// temporary sibling renamed into place), so a failure never leaves half a file.
 void write_triplets_json(const std::string& path, const std::vector<Triplet>& triplets);
+
+/// As write_triplets_json, as JSON Lines: one format_triplet_line per record, each ending '\n'.
+void write_triplets_jsonl(const std::string& path, const std::vector<Triplet>& triplets);
 
 }  // namespace cohex::datagen

@@ -147,6 +147,33 @@ TEST(RoundTrip, AuthorsFilesAreReproducedByteForByte) {
   EXPECT_EQ(read_triplets_json((coexp / "CounterFactual_generated.json").string()).size(), 620u);
 }
 
+// JSON Lines (`cohex datagen --out x.jsonl`) hold the same records as the array, one a line;
+// read_triplets_any takes either by content and names the line of a bad record.
+TEST(ReadTriplets, JsonLinesHoldTheSameRecordsAsTheArray) {
+  const std::string array_path = write_dataset([](Json&) {});
+  const std::vector<Triplet> from_array = read_triplets_json(array_path);
+  std::string lines;
+  for (const Triplet& t : from_array) lines += format_triplet_line(t) + "\n";
+  const fs::path dir = testing::make_temp_dir("dataset-lines");
+  const std::string path = (dir / "named-like-an-array.json").string();
+  write_file_atomic(path, lines);
+  EXPECT_EQ(format_triplets_json(read_triplets_any(path)), format_triplets_json(from_array));
+  EXPECT_EQ(format_triplets_json(read_triplets_any(array_path)), format_triplets_json(from_array));
+  Json bad = record("boilWater-2");
+  bad["label"] = "Q";
+  write_file_atomic(path, lines + bad.dump() + "\n" + record("cookEgg-2").dump() + "\n");
+  EXPECT_EQ(testing::user_error_of([&] { read_triplets_any(path); }),
+            path +
+                ": line 4 (task_id boilWater-2): field \"label\" must be one of E, N, C, got "
+                "\"Q\"");
+  write_file_atomic(path, lines + record("cookEgg-2").dump() + "\n");
+  EXPECT_EQ(testing::user_error_of([&] { read_triplets_any(path); }),
+            path + ": line 4 (task_id cookEgg-2): field \"task_id\" duplicates line 3");
+  EXPECT_EQ(
+      testing::user_error_of([&] { read_triplets_any((dir / "none.json").string(), "--cf"); }),
+      "--cf " + (dir / "none.json").string() + ": no such file");
+}
+
 // --- Bad input: one case per row of issue 2's "Bad input" list. ---
 
 TEST(BadInput, MissingFile) {
@@ -274,8 +301,7 @@ TEST(BadInputCli, SplitWritesNothingOnBadInput) {
       "split --rf " + testing::shell_quote((dir / "none.json").string()) + " --cf " +
       testing::shell_quote(bad) + " --out " + testing::shell_quote(out.string()));
   EXPECT_EQ(missing.exit_code, kExitUserError) << missing.output;
-  EXPECT_NE(missing.output.find("none.json: cannot open file"), std::string::npos)
-      << missing.output;
+  EXPECT_NE(missing.output.find("none.json: no such file"), std::string::npos) << missing.output;
 
   fs::path empty_plan = dir / "empty.json";
   Json e = Json::array({record("boilWater-1")});

@@ -65,8 +65,8 @@ std::vector<CountTable> family_comparison_tables(const std::vector<Triplet>& min
 void add_family_comparison(DatasetStats* stats,
                            const std::string& path,
                            const std::string& other_path) {
-  auto mine = read_triplets_json(path);
-  auto other = read_triplets_json(other_path);
+  auto mine = read_triplets_any(path);
+  auto other = read_triplets_any(other_path, "--compare");
   for (auto& t : family_comparison_tables(mine, other,
                                           std::filesystem::path(other_path).filename().string())) {
     stats->tables.push_back(std::move(t));

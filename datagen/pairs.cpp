@@ -1,8 +1,9 @@
 #include "datagen/pairs.h"
 
 #include <algorithm>
-#include <filesystem>
 
+#include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
 #include "datagen/dataset.h"
 
@@ -82,17 +83,43 @@ std::vector<PairRecord> triplet_pairs(const Triplet& t) {
           {t.task_id, task_type, "plan", plan_premise(t), t.explanation, t.l_plan_exp}};
 }
 
-std::vector<PairRecord> read_pairs_file(const std::string& path) {
-  const std::string text = read_file(path);
-  const size_t first = text.find_first_not_of(" \t\r\n");
-  const bool dataset = std::filesystem::path(path).extension() == ".json" ||
-                       (first != std::string::npos && text[first] == '[');
-  if (!dataset) return parse_labelled_pairs(text, path);
-  std::vector<PairRecord> pairs;
-  for (const Triplet& t : parse_triplets_json(text, path)) {
-    for (auto& p : triplet_pairs(t)) pairs.push_back(std::move(p));
+std::vector<PairRecord> parse_pairs_any(const std::string& text,
+                                        const std::string& source,
+                                        const std::string& role) {
+  const FileKind kind = sniff_file_kind(text);
+  switch (kind) {
+    case FileKind::kPairsJsonl:
+    case FileKind::kJsonLinesOther:
+      return parse_pairs_jsonl(text, source);
+    case FileKind::kSplitTsv:
+    case FileKind::kTwoColumnTsv:  // parse_pairs_tsv says why it holds no labels
+    case FileKind::kTextOther:
+    case FileKind::kEmpty:
+      return parse_pairs_tsv(text, source);
+    case FileKind::kJsonMalformed:
+      // The parser of its layout names the line or byte.
+      if (first_content_char(text) == '{') return parse_pairs_jsonl(text, source);
+      [[fallthrough]];
+    case FileKind::kTripletsArray:
+    case FileKind::kTripletsLines:
+    case FileKind::kJsonOther: {
+      std::vector<PairRecord> pairs;
+      for (const Triplet& t : parse_triplets_any(text, source, role)) {
+        for (auto& p : triplet_pairs(t)) pairs.push_back(std::move(p));
+      }
+      return pairs;
+    }
+    case FileKind::kCsv:
+      throw UserError(wrong_kind_message(source, kind, role, kExpectedPairs) +
+                      " (cohex's split files separate columns by tabs)");
+    default:
+      throw UserError(wrong_kind_message(source, kind, role, kExpectedPairs));
   }
-  return pairs;
+}
+
+std::vector<PairRecord> read_pairs_file(const std::string& path, const std::string& role) {
+  check_exists(path, role);
+  return parse_pairs_any(read_file(path), path, role);
 }
 
 PairSets build_pairs(const std::vector<Triplet>& robofail,

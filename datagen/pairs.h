@@ -36,10 +36,19 @@ uint64_t pair_key_hash(const std::string& key);
 /// The two pairs of a triplet, observation first (labelled L_obs_exp), then plan (L_plan_exp).
 std::vector<PairRecord> triplet_pairs(const Triplet& triplet);
 
-/// The pairs of a file, by content: a JSON dataset (a `.json` file, or one whose first character
-/// is '[': triplets, e.g. a generator output) gives triplet_pairs() of every record in file
-/// order; JSON Lines of labelled pairs and split TSVs as core's parse_labelled_pairs reads them.
-std::vector<PairRecord> read_pairs_file(const std::string& path);
+/// The pairs of a text, by content (core/file_kind.h), never by name: a datagen triplets file
+/// (a JSON array or JSON Lines, e.g. the authors' datasets or a generator output) gives
+/// triplet_pairs() of every record in file order; labelled pairs JSON Lines and split TSVs are
+/// read as core's parse_pairs_jsonl and parse_pairs_tsv read them. Any other kind (predictions,
+/// episodes, an eval report, ...) is a UserError naming the kind found and what `role` (the
+/// flag or key, e.g. "--data"; may be empty) expects.
+std::vector<PairRecord> parse_pairs_any(const std::string& text,
+                                        const std::string& source,
+                                        const std::string& role = "");
+
+/// The pairs of a file (parse_pairs_any): the one reader of every command that takes pairs
+/// (data stats, rules, eval, train, predict). A missing path is "<role> <path>: no such file".
+std::vector<PairRecord> read_pairs_file(const std::string& path, const std::string& role = "");
 
 /// How triplets become the pair pool (the split's input) and the test-only list.
 struct PairOptions {

@@ -295,7 +295,7 @@ Json rule_report_json(const std::string& data,
 RuleCheckRun run_rules(const RulesOptions& options) {
   if (options.data.empty()) throw UserError("rules: --data is required");
   if (options.out.empty()) throw UserError("rules: --out is required");
-  std::vector<PairRecord> pairs = read_pairs_file(options.data);
+  std::vector<PairRecord> pairs = read_pairs_file(options.data, "--data");
   RuleCheckRun run = check_pairs(pairs, options.check);
   write_file_atomic(options.out, format_rule_predictions(pairs, run.results));
   if (!options.report.empty()) {

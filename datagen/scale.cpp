@@ -14,6 +14,7 @@
 #include <unordered_set>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/labels.h"
 #include "datagen/dataset.h"
@@ -670,13 +671,9 @@ SpaceEstimate config_space(const std::string& config_path) {
 }
 
 bool is_generator_config_file(const std::string& path) {
-  // One JSON object, not a record: a JSON Lines pairs file also starts with '{' (issue 22's
-  // one pairs format), but holds several documents or a record's fields.
-  const std::string text = read_file(path);
-  size_t i = text.find_first_not_of(" \t\r\n");
-  if (i == std::string::npos || text[i] != '{') return false;
-  const Json doc = Json::parse(text, nullptr, /*allow_exceptions=*/false);
-  return doc.is_object() && !doc.contains("premise") && !doc.contains("hypothesis");
+  // One JSON object, not a record: JSON Lines (pairs, triplets, predictions) also start with
+  // '{', but their first line is a record (core/file_kind.h tells them apart).
+  return detect_file_kind(path) == FileKind::kGeneratorConfig;
 }
 
 std::string format_space_json(const SpaceEstimate& est, const std::string& source) {

@@ -70,8 +70,8 @@ GenerationReport generate_at_scale(const GeneratorConfig& config,
 /// distinct injections, capacity the distinct plan pairs), which its refusal counts.
 SpaceEstimate config_space(const std::string& config_path);
 
-/// Whether `path` holds a generator config (one JSON object that is not a pair record) rather
-/// than a dataset (a JSON array, JSON Lines, a TSV).
+/// Whether `path` holds a generator config (one JSON object that is no record, eval report or
+/// episode: FileKind::kGeneratorConfig) rather than a dataset (a JSON array, JSON Lines, a TSV).
 bool is_generator_config_file(const std::string& path);
 
 /// The space table as aligned text (for `cohex data stats CONFIG`).

@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/output_dir.h"
 #include "core/run_info.h"
 #include "datagen/dataset.h"
@@ -198,9 +199,11 @@ PairSplit write_split_files(const SplitFilesOptions& options, const std::string&
   rule.command = "split";
   rule.force = options.force;
   rule.inputs = {options.robofail_path, options.counterfactual_path};
+  check_exists(options.robofail_path, "--rf");
+  check_exists(options.counterfactual_path, "--cf");
   check_output_dir(options.out_dir, rule);
-  std::vector<Triplet> robofail = read_triplets_json(options.robofail_path);
-  std::vector<Triplet> counterfactual = read_triplets_json(options.counterfactual_path);
+  std::vector<Triplet> robofail = read_triplets_any(options.robofail_path, "--rf");
+  std::vector<Triplet> counterfactual = read_triplets_any(options.counterfactual_path, "--cf");
   check_split_inputs(robofail, options);
   PairSplit split =
       paper_split(build_pairs(robofail, counterfactual, options.pairs), options.split);

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <map>
 
+#include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "core/labels.h"
@@ -122,13 +124,13 @@ DatasetStats pair_stats(const std::vector<PairRecord>& pairs, const std::string&
 }
 
 DatasetStats file_stats(const std::string& path) {
+  check_exists(path, "");
   const std::string text = read_file(path);
-  auto first = text.find_first_not_of(" \t\r\n");
-  // A JSON dataset ('[' or a .json name), else labelled pairs: JSON Lines ('{') or a split TSV.
-  bool json = (first != std::string::npos && text[first] == '[') ||
-              (path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0);
-  if (json) return triplet_stats(parse_triplets_json(text, path), path);
-  return pair_stats(parse_labelled_pairs(text, path), path);
+  // Triplets (either layout) by content, else the pairs of whatever parse_pairs_any reads.
+  if (is_triplets_kind(sniff_file_kind(text))) {
+    return triplet_stats(parse_triplets_any(text, path), path);
+  }
+  return pair_stats(parse_pairs_any(text, path, "data stats"), path);
 }
 
 std::string format_stats_text(const DatasetStats& stats) {

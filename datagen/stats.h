@@ -47,8 +47,9 @@ DatasetStats triplet_stats(const std::vector<Triplet>& triplets, const std::stri
 /// family × label when any pair's task_id has one.
 DatasetStats pair_stats(const std::vector<PairRecord>& pairs, const std::string& source);
 
-/// Reads `path` as a JSON dataset when its first non-blank character is '[' or '{' (or its
-/// name ends in .json), else as a split TSV, and computes its stats. UserError on bad input.
+/// Reads `path` by content (core/file_kind.h): triplets in either layout (a JSON array or
+/// `cohex datagen` JSON Lines) give triplet_stats, anything pairs::parse_pairs_any reads gives
+/// pair_stats. UserError on bad input or a file of another kind.
 DatasetStats file_stats(const std::string& path);
 
 /// Aligned plain-text tables, one blank line apart, headed by "<source>: <n> <kind>".

@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
 
@@ -82,8 +83,18 @@ std::vector<Coherence> parse_predictions_jsonl(const std::string& text,
 }
 
 std::vector<Coherence> read_predictions_jsonl(const std::string& path,
-                                              const std::vector<PairRecord>& data) {
-  return parse_predictions_jsonl(read_file(path), path, data);
+                                              const std::vector<PairRecord>& data,
+                                              const std::string& role) {
+  check_exists(path, role);
+  const std::string text = read_file(path);
+  const FileKind kind = sniff_file_kind(text);
+  // Predictions, or text that only the predictions parser can say more about (an empty file,
+  // a malformed line, a record with other keys), whose messages name the line.
+  const bool lines = kind == FileKind::kPredictions || kind == FileKind::kJsonLinesOther ||
+                     kind == FileKind::kEmpty ||
+                     (kind == FileKind::kJsonMalformed && first_content_char(text) == '{');
+  if (!lines) throw UserError(wrong_kind_message(path, kind, role, kExpectedPredictions));
+  return parse_predictions_jsonl(text, path, data);
 }
 
 std::string format_predictions_jsonl(const std::vector<PairRecord>& data,

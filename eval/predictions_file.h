@@ -43,9 +43,13 @@ std::vector<Coherence> parse_predictions_jsonl(const std::string& text,
                                                const std::string& source,
                                                const std::vector<PairRecord>& data);
 
-/// Reads a predictions file (see parse_predictions_jsonl).
+/// Reads a predictions file (see parse_predictions_jsonl). A file of another kind (triplets,
+/// pairs, a TSV, ...: core/file_kind.h) is refused naming the kind found and what `role` (the
+/// flag, e.g. "--predictions"; may be empty) expects; a missing path is "<role> <path>: no such
+/// file".
 std::vector<Coherence> read_predictions_jsonl(const std::string& path,
-                                              const std::vector<PairRecord>& data);
+                                              const std::vector<PairRecord>& data,
+                                              const std::string& role = "");
 
 /// Formats predictions as JSON Lines: {"task_id", "premise_type", "label", "probs"?,
 /// "rule_read"?, "rule_reason"?, "fallback_label"?} per row,

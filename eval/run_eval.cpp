@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/paths.h"
 #include "core/run_info.h"
@@ -134,14 +135,19 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   if (o.rules_free_text && !o.rules_first) {
     throw UserError("cohex eval: --rules-free-text reads free text for --rules-first; give both");
   }
-  // Fail on an unusable --out before spending minutes on a model run.
+  // A path that is not there is said first; then an unusable --out, before spending minutes on
+  // a model run.
+  check_exists(o.data_path, "--data");
+  if (!o.model_dir.empty()) check_exists(o.model_dir, "--model", "folder");
+  if (!o.predictions_path.empty()) check_exists(o.predictions_path, "--predictions");
+  for (const std::string& t : o.train_paths) check_exists(t, "--train");
   WriteOptions w;
   w.out_rule.command = "eval";
   w.out_rule.force = o.force;
   w.out_rule.inputs = {o.data_path, o.model_dir, o.predictions_path};
   check_output_dir(o.out_dir, w.out_rule);
 
-  std::vector<PairRecord> data = datagen::read_pairs_file(o.data_path);
+  std::vector<PairRecord> data = datagen::read_pairs_file(o.data_path, "--data");
   std::vector<Coherence> labels;
   // The subsets first (Table IV's task types, the training data of `novel`), so that a wrong
   // setting fails before a model run.
@@ -161,7 +167,7 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   if (!train_paths.empty()) {
     PairKeys keys;
     for (const std::string& path : train_paths) {
-      const std::vector<PairRecord> train = datagen::read_pairs_file(path);
+      const std::vector<PairRecord> train = datagen::read_pairs_file(path, "--train");
       // A held-out task type in the training data makes Table IV a seen-task score (issue 25).
       if (!o.allow_seen_unseen) {
         datagen::check_unseen_stay_unseen(
@@ -185,7 +191,7 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
     rows = predict_rows(o.model_dir, data, run);
   } else {
     w.info.predictions_source = o.predictions_path;
-    for (Coherence c : read_predictions_jsonl(o.predictions_path, data)) {
+    for (Coherence c : read_predictions_jsonl(o.predictions_path, data, "--predictions")) {
       PredictionRow row;
       row.label = c;
       rows.push_back(row);

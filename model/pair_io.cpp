@@ -3,20 +3,44 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "core/pair_record.h"
 
 namespace cohex::model {
 
-std::vector<TextPair> read_pair_rows(const std::filesystem::path& path) {
-  const std::string text = read_file(path);
+std::vector<TextPair> pair_rows_of(const std::vector<PairRecord>& records) {
+  std::vector<TextPair> rows;
+  rows.reserve(records.size());
+  for (const PairRecord& r : records) {
+    rows.push_back({r.premise, r.hypothesis, r.task_id, r.premise_type});
+  }
+  return rows;
+}
+
+std::vector<TextPair> read_pair_rows(const std::filesystem::path& path, const std::string& role) {
   const std::string source = path.string();
+  check_exists(source, role);
+  const std::string text = read_file(path);
+  const FileKind kind = sniff_file_kind(text);
+  switch (kind) {
+    case FileKind::kTripletsArray:
+    case FileKind::kTripletsLines:
+    case FileKind::kEpisodes:
+    case FileKind::kPredictions:
+    case FileKind::kEvalReport:
+    case FileKind::kGeneratorConfig:
+    case FileKind::kJsonOther:
+    case FileKind::kCsv:
+      // Triplets are read by the caller through datagen's pairs reader (is_triplets_kind).
+      throw UserError(wrong_kind_message(source, kind, role, kExpectedTextPairs));
+    default:
+      break;
+  }
   std::vector<TextPair> pairs;
   // A UTF-8 byte-order mark is skipped here and by both readers (issue 22: BOM accepted).
-  const size_t start = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
-  const size_t first = text.find_first_not_of(" \t\r\n", start);
-  if (first != std::string::npos && text[first] == '{') {
+  if (first_content_char(text) == '{') {
     for_each_json_line(text, source, [&](const Json& record, const std::string& where) {
       TextPair pair;
       std::string* fields[2] = {&pair.premise, &pair.hypothesis};

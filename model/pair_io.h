@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/pair_record.h"
 #include "model/predict.h"
 #include "model/tokenizer.h"
 
@@ -20,8 +21,15 @@ struct TextPair {
 };
 
 /// The pairs of a file, as read_text_pairs reads them, with task_id and premise_type kept (from
-/// the TSV's columns, or from JSONL fields of those names when present).
-std::vector<TextPair> read_pair_rows(const std::filesystem::path& path);
+/// the TSV's columns, or from JSONL fields of those names when present). A file of another kind
+/// (core/file_kind.h: predictions, episodes, a triplets file, whose pairs datagen's
+/// read_pairs_file gives, ...) is refused naming the kind found and what `role` (the flag, e.g.
+/// "--data"; may be empty) expects; a missing path is "<role> <path>: no such file".
+std::vector<TextPair> read_pair_rows(const std::filesystem::path& path,
+                                     const std::string& role = "");
+
+/// Labelled pairs as rows (premise, hypothesis, task_id, premise_type).
+std::vector<TextPair> pair_rows_of(const std::vector<PairRecord>& records);
 
 /// (premise, hypothesis) pairs from a file: JSONL (one object per non-blank line with string
 /// fields "premise" and "hypothesis"; other fields are ignored) when the first non-blank

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "core/error.h"
+#include "core/file_kind.h"
 #include "core/output_dir.h"
 #include "model/auto.h"
 #include "model/batching.h"
@@ -99,6 +100,7 @@ Json export_config(const model::SequenceClassifierImpl& m) {
 ExportResult export_model(const fs::path& checkpoint,
                           const fs::path& out,
                           const ExportOptions& options) {
+  check_exists(checkpoint.string(), "--checkpoint", "folder");
   ExportResult result;
   result.source = checkpoint;
   if (!fs::exists(checkpoint / "config.json") && fs::exists(checkpoint / "best" / "config.json")) {
