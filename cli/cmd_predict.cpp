@@ -25,6 +25,12 @@ struct PredictFlags {
 
 }  // namespace
 
+std::vector<model::TextPair> read_pair_input(const std::string& path) {
+  return is_triplets_kind(detect_file_kind(path))
+             ? model::pair_rows_of(datagen::read_pairs_file(path, "--data"))
+             : model::read_pair_rows(path, "--data");
+}
+
 void add_predict_command(CLI::App& app) {
   auto flags = std::make_shared<PredictFlags>();
   auto* sub = app.add_subcommand(
@@ -57,10 +63,7 @@ void add_predict_command(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex predict: --data is required");
-    // A datagen triplets file gives its pairs (datagen's reader); other kinds model's reader.
-    const auto rows = is_triplets_kind(detect_file_kind(flags->input))
-                          ? model::pair_rows_of(datagen::read_pairs_file(flags->input, "--data"))
-                          : model::read_pair_rows(flags->input, "--data");
+    const std::vector<model::TextPair> rows = read_pair_input(flags->input);
     std::vector<std::pair<std::string, std::string>> pairs;
     for (const auto& r : rows) pairs.emplace_back(r.premise, r.hypothesis);
     auto loaded = model::load_pretrained(flags->model_dir);

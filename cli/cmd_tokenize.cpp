@@ -31,8 +31,9 @@ void add_tokenize_command(CLI::App& app) {
                   "Hugging Face model folder (config.json and the tokenizer files)")
       ->required();
   auto* data = sub->add_option("--data", flags->input,
-                               "pairs: JSONL with \"premise\" and \"hypothesis\" per line, a "
-                               "premise/hypothesis TSV, or a split TSV written by `cohex split`");
+                               "pairs, by content: JSONL with \"premise\" and \"hypothesis\" per "
+                               "line, a premise/hypothesis TSV, a split TSV written by `cohex "
+                               "split`, or a datagen triplets file (its pairs)");
   // The spelling before issue 22's one-name-per-thing rule (eval, rules, predict: --data).
   add_deprecated_alias(sub, data, "--input", &flags->input);
   sub->add_option("--max-length", flags->max_length,
@@ -43,7 +44,10 @@ void add_tokenize_command(CLI::App& app) {
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex tokenize: --data is required");
     auto tokenizer = model::load_tokenizer(flags->model_dir);
-    auto pairs = model::read_text_pairs(flags->input);
+    std::vector<std::pair<std::string, std::string>> pairs;
+    for (model::TextPair& r : read_pair_input(flags->input)) {
+      pairs.emplace_back(std::move(r.premise), std::move(r.hypothesis));
+    }
     std::string out = model::tokenize_pairs_jsonl(*tokenizer, pairs, flags->max_length);
     std::fwrite(out.data(), 1, out.size(), stdout);
     std::fflush(stdout);

@@ -7,6 +7,10 @@
 #include <string>
 #include <vector>
 
+namespace cohex::model {
+struct TextPair;  // model/pair_io.h
+}  // namespace cohex::model
+
 namespace cohex::cli {
 
 // Each add_* registers a subcommand on `app` with its --help text and a callback.
@@ -55,5 +59,10 @@ CLI::Option* add_deprecated_alias(CLI::App* sub,
 
 /// A --seeds value: comma-separated integers. UserError otherwise.
 std::vector<long long> parse_seeds(const std::string& text);
+
+/// The pairs of `--data` for predict and tokenize, by content: a datagen triplets file through
+/// datagen's pairs reader, any other kind through model::read_pair_rows (which refuses what
+/// holds no pairs by its kind). Defined in cli/cmd_predict.cpp.
+std::vector<model::TextPair> read_pair_input(const std::string& path);
 
 }  // namespace cohex::cli

@@ -226,6 +226,10 @@ TEST(TrustAtTheSeams, EveryFileOneCommandWritesIsReadByTheNext) {
        [&](const fs::path& f) {
          return "predict --model " + q(tiny_model()) + " --data " + q(f) + " --out " + q(fresh());
        }},
+      {"tokenize --data", "--data", kExpectedTextPairs, pairs,
+       [&](const fs::path& f) {
+         return "tokenize --model " + q(tiny_model()) + " --data " + q(f);
+       }},
       {"train data.train/val", "", kExpectedPairs, pairs,
        [&](const fs::path& f) { return train_args(config, f, fresh()); }},
   };
