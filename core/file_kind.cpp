@@ -24,6 +24,9 @@ const char* const kExpectedTextPairs =
     "premise/hypothesis pairs: a premise/hypothesis TSV, a split TSV, pairs JSON Lines or a "
     "datagen triplets file";
 
+const char* const kExpectedEpisodes =
+    "a datagen episodes file (cohex datagen --episodes: one episode object or an array)";
+
 const char* file_kind_name(FileKind kind) {
   switch (kind) {
     case FileKind::kMissing:

@@ -69,5 +69,6 @@ extern const char* const kExpectedPairs;
 extern const char* const kExpectedTriplets;
 extern const char* const kExpectedPredictions;
 extern const char* const kExpectedTextPairs;
+extern const char* const kExpectedEpisodes;
 
 }  // namespace cohex

@@ -3,6 +3,8 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/file_kind.h"
+#include "core/file_util.h"
 #include "core/json_fields.h"
 #include "datagen/actions.h"
 
@@ -249,7 +251,20 @@ Episode parse_episode(const Json& doc, const std::string& where) {
 namespace {
 
 Json read_doc(const std::filesystem::path& path) {
-  Json doc = read_json_file(path.string());
+  const std::string source = path.string();
+  check_exists(source, "--episode");
+  const std::string text = read_file(path);
+  switch (const FileKind kind = sniff_file_kind(text)) {
+    case FileKind::kEpisodes:
+    case FileKind::kGeneratorConfig:  // one object: parse_episode names what it lacks
+    case FileKind::kJsonLinesOther:
+    case FileKind::kJsonMalformed:
+    case FileKind::kJsonOther:
+      break;
+    default:
+      throw UserError(wrong_kind_message(source, kind, "--episode", kExpectedEpisodes));
+  }
+  Json doc = parse_json(text, source);
   if (!doc.is_array() && !doc.is_object()) {
     throw UserError(path.string() + ": expected an episode object or an array of episodes");
   }

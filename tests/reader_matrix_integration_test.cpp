@@ -230,6 +230,14 @@ TEST(TrustAtTheSeams, EveryFileOneCommandWritesIsReadByTheNext) {
        [&](const fs::path& f) {
          return "tokenize --model " + q(tiny_model()) + " --data " + q(f);
        }},
+      {"explain --episode",
+       "--episode",
+       kExpectedEpisodes,
+       {FileKind::kEpisodes},
+       [&](const fs::path& f) {
+         return "explain --episode " + q(f) + " --model " + q(tiny_model()) + " --out " +
+                q(fresh());
+       }},
       {"train data.train/val", "", kExpectedPairs, pairs,
        [&](const fs::path& f) { return train_args(config, f, fresh()); }},
   };
