@@ -63,6 +63,7 @@ void add_explain_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   sub->callback([opts] {
     explain::ExplainSummary s = explain::run_explain(*opts);
+    if (!s.warning.empty()) std::fprintf(stderr, "explain: warning: %s\n", s.warning.c_str());
     if (opts->all) {
       std::string counts;
       for (const auto& [outcome, n] : s.outcomes) {

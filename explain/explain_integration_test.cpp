@@ -17,7 +17,9 @@
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "explain/png_check.h"
+#include "model/weights.h"
 #include "tests/testing.h"
+#include "tests/text_overlap.h"
 #include "tests/xml_check.h"
 
 namespace cohex {
@@ -58,18 +60,24 @@ testing::CommandResult explain(int index,
                    shell_quote(out.string()) + " " + extra);
 }
 
-// The random tiny model says "entailment" (its output 0) for almost every pair, which only
-// exercises the ⊨ path. Copies of it whose output 0 is named "neutral" or "contradiction"
-// drive the ⊭ search and the ⊥ template through the whole command as well.
-fs::path relabelled_model(const std::string& first_label) {
-  fs::path dir = testing::make_temp_dir("explain-model-" + first_label) / "model";
-  // File by file: the fixtures may be read-only, and the copies must be removable.
+// A copy of the fixture, file by file: the fixtures may be read-only, and the copies must be
+// removable.
+fs::path fixture_copy(const std::string& name) {
+  fs::path dir = testing::make_temp_dir("explain-model-" + name) / "model";
   fs::create_directories(dir);
   for (const auto& entry : fs::directory_iterator(model_dir())) {
     fs::path to = dir / entry.path().filename();
     fs::copy_file(entry.path(), to);
     fs::permissions(to, fs::perms::owner_write, fs::perm_options::add);
   }
+  return dir;
+}
+
+// The random tiny model says "entailment" (its output 0) for almost every pair, which only
+// exercises the ⊨ path. Copies of it whose output 0 is named "neutral" or "contradiction"
+// drive the ⊭ search and the ⊥ template through the whole command as well.
+fs::path relabelled_model(const std::string& first_label) {
+  fs::path dir = fixture_copy(first_label);
   Json config = read_json_file((dir / "config.json").string());
   std::vector<std::string> names = {"entailment", "neutral", "contradiction"};
   std::swap(names[0], *std::find(names.begin(), names.end(), first_label));
@@ -80,6 +88,19 @@ fs::path relabelled_model(const std::string& first_label) {
     config["label2id"][names[k]] = k;
   }
   write_file_atomic(dir / "config.json", config.dump(2));
+  return dir;
+}
+
+// A copy of the fixture that ignores its input, as a model trained too briefly does: its
+// classifier's weight is zero and its bias the log of P(E) 0.350, P(N) 0.326, P(C) 0.325 (the
+// fixture's outputs are entailment, neutral, contradiction), so every pair gets those.
+fs::path constant_model() {
+  fs::path dir = fixture_copy("constant");
+  model::TensorMap weights = model::read_safetensors(dir / "model.safetensors");
+  weights.at("classifier.weight").zero_();
+  weights.at("classifier.bias") = torch::log(torch::tensor({0.350, 0.326, 0.325}));
+  fs::remove(dir / "pytorch_model.bin");  // one weights file, the one changed
+  model::write_safetensors(dir / "model.safetensors", weights);
   return dir;
 }
 
@@ -414,6 +435,124 @@ TEST(ExplainIntegration, HtmlFitsEveryWidthInHeadlessChromium) {
   EXPECT_GT(info.distinct_colours, 20u);
   if (const char* keep = std::getenv("COHEX_KEEP_SCREENSHOT"))
     fs::copy_file(png, keep, fs::copy_options::overwrite_existing);
+}
+
+// Explains episodes `first`.. of the generated file with --all (a file of `count` of them).
+testing::CommandResult explain_all(const fs::path& dir,
+                                   const fs::path& model,
+                                   size_t count,
+                                   size_t first = 0) {
+  Json episodes = read_json_file(episodes_file().string());
+  Json some = Json::array();
+  for (size_t k = first; k < first + count; ++k) some.push_back(episodes[k]);
+  fs::path file = dir / "some.json";
+  write_file_atomic(file, some.dump());
+  return run_cohex("explain --all --episode " + shell_quote(file.string()) + " --model " +
+                   shell_quote(model.string()) + " --out " + shell_quote((dir / "out").string()));
+}
+
+// A model that answers 0.325 / 0.350 / 0.326 whatever it reads: explain and explain --all say
+// on stderr, in explanation.json and on the pages that it has not learnt the task, and what
+// to do; the fixture's random model, whose answers vary, gets no such warning.
+TEST(TrustAtTheSeams, ExplainWarnsWhenTheModelIsDegenerate) {
+  const fs::path dir = testing::make_temp_dir("explain-degenerate");
+  const fs::path model = constant_model();
+  auto r = explain(0, dir / "one", model, "");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string said = "explain: warning: the model is degenerate: it answered ⊨ (E) with";
+  EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("P(⊥) 0.325, P(⊨) 0.350, P(⊭) 0.326"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("it has not learnt the task"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("train longer or check its data"), std::string::npos) << r.output;
+  // The one-line verdict is no firmer than the pages'.
+  EXPECT_NE(r.output.find("(classifier: E, uncertain: margin 0.024 < 0.1)"), std::string::npos)
+      << r.output;
+  Json doc = read_json_file((dir / "one" / "explanation.json").string());
+  ASSERT_TRUE(doc.at("model_warning").is_string());
+  EXPECT_FALSE(doc["base"]["certain"].get<bool>());
+  const std::string html = read_file(dir / "one" / "explanation.html");
+  EXPECT_NE(html.find("<p class=\"warning\"><b>Warning</b>: the model is degenerate"),
+            std::string::npos);
+  EXPECT_NE(html.find("uncertain (margin 0.02 &lt; 0.1), leaning ⊨ at the failure step"),
+            std::string::npos);
+  EXPECT_NE(read_file(dir / "one" / "explanation.svg").find("Warning: the model is degenerate"),
+            std::string::npos);
+
+  r = explain_all(dir, model, 3);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(said), std::string::npos) << r.output;
+  Json summary = read_json_file((dir / "out" / "summary.json").string());
+  ASSERT_TRUE(summary.at("model_warning").is_string());
+  EXPECT_NE(read_file(dir / "out" / "summary.html").find("<b>Warning</b>: the model is degenerate"),
+            std::string::npos);
+  for (int k = 0; k < 3; ++k) {
+    const fs::path page = dir / "out" / ("episode-" + std::to_string(k)) / "explanation.html";
+    EXPECT_NE(read_file(page).find("the model is degenerate"), std::string::npos) << k;
+  }
+
+  // The random fixture's answers vary (by about 0.1 around their means over these episodes).
+  const fs::path random = dir / "random";
+  fs::create_directories(random);
+  r = explain_all(random, model_dir(), 3);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  EXPECT_TRUE(
+      read_json_file((random / "out" / "summary.json").string()).at("model_warning").is_null());
+  EXPECT_TRUE(read_json_file((random / "out" / "episode-0" / "explanation.json").string())
+                  .at("model_warning")
+                  .is_null());
+}
+
+// Every piece of text of explanation.html and of --all's summary.html, laid out by headless
+// Chromium at 800 and 1280 px, clear of every other (tests/text_overlap.h); first a page made to
+// overlap, so that the check is seen to catch it.
+TEST(TrustAtTheSeams, ExplanationPagesHaveNoOverlappingText) {
+  if (!testing::chromium_available()) {
+    GTEST_SKIP() << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium); "
+                    "the text-overlap check needs it";
+  }
+  const fs::path dir = testing::make_temp_dir("explain-overlap");
+  const fs::path control = dir / "overlapping.html";
+  write_file_atomic(
+      control,
+      "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"></head><body>\n"
+      "<div style=\"position:relative;height:80px\">"
+      "<span style=\"position:absolute;left:10px;top:10px\">first overlapping text</span>"
+      "<span style=\"position:absolute;left:30px;top:14px\">second overlapping text</span>"
+      "<span style=\"position:absolute;left:10px;top:50px\">text standing alone</span></div>\n"
+      "<svg width=\"300\" height=\"60\"><text x=\"10\" y=\"20\" font-size=\"14\">svg one</text>"
+      "<text x=\"20\" y=\"24\" font-size=\"14\">svg two</text>"
+      "<text x=\"200\" y=\"50\" font-size=\"14\">svg apart</text></svg>\n</body></html>\n");
+  const testing::TextOverlapReport caught = testing::text_overlap_report(control, 800);
+  EXPECT_EQ(caught.width, 800);
+  EXPECT_EQ(caught.texts, 6);
+  ASSERT_EQ(caught.overlaps.size(), 2u) << testing::describe(caught.overlaps);
+  EXPECT_EQ(caught.overlaps[0].a.text, "first overlapping text");
+  EXPECT_EQ(caught.overlaps[0].b.text, "second overlapping text");
+  EXPECT_EQ(caught.overlaps[1].a.text, "svg one");
+  EXPECT_EQ(caught.overlaps[1].b.text, "svg two");
+
+  // The fallback path with the longest step texts, and a degenerate model's pages (the
+  // warning, the uncertain verdicts), one episode and --all's summary.
+  const fs::path long_texts = dir / "long";
+  auto r = explain(longest_step_episode(), long_texts, relabelled_model("neutral"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = explain_all(dir, constant_model(), 3);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const fs::path& page :
+       {long_texts / "explanation.html", dir / "out" / "episode-0" / "explanation.html",
+        dir / "out" / "summary.html"}) {
+    for (int width : {800, 1280}) {
+      SCOPED_TRACE(page.string() + " at " + std::to_string(width) + " px");
+      const testing::TextOverlapReport report = testing::text_overlap_report(page, width);
+      std::cout << "[ overlap ] " << page.parent_path().filename().string() << "/"
+                << page.filename().string() << " " << width << " px: " << report.texts << " texts, "
+                << report.overlaps.size() << " overlapping pairs\n";
+      EXPECT_EQ(report.width, width);
+      EXPECT_GT(report.texts, 20);  // the page was measured
+      EXPECT_TRUE(report.overlaps.empty()) << testing::describe(report.overlaps);
+    }
+  }
 }
 
 }  // namespace

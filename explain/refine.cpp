@@ -206,7 +206,8 @@ class Runner {
                           Composition comp) {
     res_.classifications += static_cast<int>(comp.classified.size());
     StepCheck c{step, res_.failure_step, phase, text, std::move(comp)};
-    c.certain = verdict_margin(c.composition.classified, c.composition.verdict) >= opt_.min_margin;
+    c.margin = verdict_margin(c.composition.classified, c.composition.verdict);
+    c.certain = c.margin >= opt_.min_margin;
     res_.checks.push_back(std::move(c));
     return res_.checks.back();
   }
@@ -265,12 +266,14 @@ ExplanationResult explain_episode(const Episode& ep,
   res.failure_step = ep.failure_step;
   res.key_frames = key_frames(ep);
   res.base_text = ep.explanation;
+  res.min_margin = options.min_margin;
   Runner run(ep, classifier, options, &res);
   const int i = ep.failure_step;
   const std::string at_i = " at the failure step " + std::to_string(i);
   const StepCheck& base = run.check(i, ep.explanation, "base");
   res.base_verdict = base.composition.verdict;
   res.base_certain = base.certain;
+  res.base_margin = base.margin;
   std::string why = "the text is " + std::string(verdict_phrase(base)) + at_i;
   auto done = [&] {
     res.model_calls = run.model_calls();
@@ -346,6 +349,7 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
                       {"verdict", to_string(c.composition.verdict)},
                       {"symbol", coherence_symbol(c.composition.verdict)},
                       {"certain", c.certain},
+                      {"margin", c.margin},
                       {"planned", c.composition.planned},
                       {"stopped_early", c.composition.stopped_early},
                       {"classifications", cls}});
@@ -370,6 +374,8 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
                  {"verdict", to_string(r.base_verdict)},
                  {"symbol", coherence_symbol(r.base_verdict)},
                  {"certain", r.base_certain},
+                 {"margin", r.base_margin},
+                 {"min_margin", r.min_margin},
                  {"action", action}};
   doc["template"] = r.template_text ? OrderedJson(*r.template_text) : OrderedJson(nullptr);
   doc["key_frames"] = r.key_frames;

@@ -48,6 +48,7 @@ struct StepCheck {
   std::string text;    // the hypothesis E^t checked
   Composition composition;
   bool certain = true;  // a label carrying the verdict has a margin >= min_margin
+  double margin = 0;    // the largest margin among the labels carrying the verdict
 };
 
 /// The explanation finally presented (always one: the template is the last resort).
@@ -75,6 +76,8 @@ struct ExplanationResult {
   std::string base_text;        // E^t
   Coherence base_verdict = Coherence::kN;
   bool base_certain = true;                  // the base verdict had the margin
+  double base_margin = 0;                    // the margin of the base verdict
+  double min_margin = 0.1;                   // RefineOptions::min_margin of the run
   std::optional<std::string> template_text;  // the template, when it was tried
   std::vector<StepCheck> checks;             // every check, in order (base first)
   std::vector<int> searched;                 // steps searched by the key-frame search, in order

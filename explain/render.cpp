@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 
 #include "eval/svg.h"
 
@@ -13,7 +14,8 @@ using eval::xml_escape;
 
 const char* const kFont = "DejaVu Sans, Verdana, Arial, sans-serif";
 constexpr double kTimelineWidth = 400;  // left panel of the SVG
-constexpr double kStepTextX = 96;       // where a step's text starts in the timeline
+constexpr double kStepTextX = 100;      // where a step's text starts in the timeline
+constexpr double kStepMarkerX = 46;     // the centre of a step's marker (the number is left of it)
 constexpr double kLineHeight = 15;      // one line of a step's text
 constexpr double kMargin = 20;
 constexpr double kMinWidth = 1000;  // of the standalone SVG
@@ -171,6 +173,55 @@ std::string verdict_words(Coherence c) {
   return "";
 }
 
+// `v` with as many decimals (two at least) as it takes to print it below `threshold` when it
+// is below it, so that a margin of 0.0996 under 0.1 does not read "0.10 < 0.1".
+std::string decimals(double v, double threshold) {
+  char buf[32];
+  for (int d = 2; d < 9; ++d) {
+    std::snprintf(buf, sizeof buf, "%.*f", d, v);
+    if (!(v < threshold) || std::strtod(buf, nullptr) < threshold) break;
+  }
+  return buf;
+}
+
+std::string threshold_text(double threshold) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", threshold);
+  return buf;
+}
+
+// A verdict stated no more firmly than the classifier gave it: "⊨ supported" when the label
+// carrying it had the margin, else "uncertain (margin 0.03 < 0.1), leaning ⊨" (no word of
+// support or contradiction, only the symbol the classifier leaned to).
+std::string stated_verdict(Coherence c, bool certain, double margin, double threshold) {
+  if (certain) return verdict_words(c);
+  return "uncertain (margin " + decimals(margin, threshold) + " < " + threshold_text(threshold) +
+         "), leaning " + coherence_symbol(c);
+}
+
+std::string base_verdict(const ExplanationResult& r) {
+  return stated_verdict(r.base_verdict, r.base_certain, r.base_margin, r.min_margin);
+}
+
+// What became of the given text.
+std::string resolution_words(const ExplanationResult& r) {
+  if (!r.refined) return "nothing presented";
+  const Refined& f = *r.refined;
+  if (f.how == "kept") return "kept as given";
+  if (f.how == "key-frame search" || f.how == "single part") {
+    return "kept as given: the key-frame search found a graphic for it at step " +
+           std::to_string(f.step);
+  }
+  if (f.how == "template fallback") return "replaced by the template, presented as the fallback";
+  return "replaced by the template";
+}
+
+// The verdict on what is presented, as stated_verdict says it.
+std::string refined_verdict(const ExplanationResult& r) {
+  const Refined& f = *r.refined;
+  return stated_verdict(f.verdict, f.coherent || f.margin >= r.min_margin, f.margin, r.min_margin);
+}
+
 int shown_step(const ExplanationResult& r) { return r.refined ? r.refined->step : r.failure_step; }
 
 std::string how_words(const std::string& how) {
@@ -274,6 +325,13 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
     body += text_el(kMargin, y - 4, line, 12, "fill=\"#546e7a\"");
     y += 16;
   }
+  if (!info.warning.empty()) {
+    for (const auto& line :
+         wrap_text("Warning: " + info.warning, chars_for(width - 2 * kMargin, 13, true))) {
+      body += text_el(kMargin, y, line, 13, "font-weight=\"bold\" fill=\"#b71c1c\"");
+      y += 18;
+    }
+  }
   const double top = y + 24;
   // Plan timeline: every step's text in full, wrapped; the tag under the text.
   body += markup_el(kMargin, top - 14, plan_heading(r, n, true), 14,
@@ -292,13 +350,17 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
     }
     const double cy = row + 10;
     if (prev_cy >= 0) {
-      body += "<line x1=\"38\" y1=\"" + num(prev_cy + 6) + "\" x2=\"38\" y2=\"" + num(cy - 6) +
+      body += "<line x1=\"" + num(kStepMarkerX) + "\" y1=\"" + num(prev_cy + 6) + "\" x2=\"" +
+              num(kStepMarkerX) + "\" y2=\"" + num(cy - 6) +
               "\" stroke=\"#b0bec5\" stroke-width=\"2\"/>\n";
     }
     prev_cy = cy;
-    body += marker_el(v, 38, cy);
+    body += marker_el(v, kStepMarkerX, cy);
     const std::string colour = v.in_plan ? "#212121" : "#9e9e9e";
-    body += text_el(52, cy + 4, v.time, 11,
+    // The step's number, as "failure step N" and the plan heading count.
+    body += text_el(kStepMarkerX - 10, cy + 4, std::to_string(k), 11,
+                    "text-anchor=\"end\" font-weight=\"bold\" fill=\"" + colour + "\"");
+    body += text_el(kStepMarkerX + 12, cy + 4, v.time, 11,
                     "fill=\"" + colour + "\" font-family=\"DejaVu Sans Mono, monospace\"");
     double ly = cy + 4;
     for (const auto& line : lines) {
@@ -321,7 +383,10 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
           "\" r=\"5\" fill=\"#2e7d32\"/>\n";
   body += text_el(kMargin + 20, legend_y + 16, "no change · red = failed · hollow = not executed",
                   10, "fill=\"#546e7a\"");
-  const double timeline_bottom = legend_y + 24;
+  body +=
+      text_el(kMargin + 20, legend_y + 32,
+              "number: the step, as in “failure step N”; then its time", 10, "fill=\"#546e7a\"");
+  const double timeline_bottom = legend_y + 40;
   // Scene sub-graph, its heading wrapped to the room right of the timeline.
   double hy = top - 14;
   std::vector<std::string> heading = wrap_text("Scene sub-graph EO" + scene_rest(ep, shown),
@@ -360,17 +425,17 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
            13, "fill=\"#2e7d32\" font-weight=\"bold\"");
     } else {
       para("Fallback: the template filled from the execution record; the classifier says " +
-               verdict_words(f.verdict) + (f.outcome == "uncertain" ? " (uncertain)" : ""),
+               refined_verdict(r),
            13, "fill=\"#e65100\" font-weight=\"bold\"");
       para("No coherent explanation found: " + r.reason, 12, "fill=\"#c62828\"");
     }
-    if (f.text != r.base_text || f.step != r.failure_step) {
-      para("Original text (" + verdict_words(r.base_verdict) + " at the failure step " +
-               std::to_string(r.failure_step) + "): " + r.base_text,
+    if (f.text != r.base_text || f.step != r.failure_step || !r.base_certain) {
+      para("Given text (" + base_verdict(r) + " at the failure step " +
+               std::to_string(r.failure_step) + "; " + resolution_words(r) + "): " + r.base_text,
            12, "fill=\"#757575\"");
     }
   } else {
-    para("Textual explanation (" + verdict_words(r.base_verdict) + ")", 13,
+    para("Textual explanation (" + base_verdict(r) + ")", 13,
          "font-weight=\"bold\" fill=\"#263238\"");
     para(r.base_text, 16, "fill=\"#424242\"");
     para("No coherent explanation found: " + r.reason, 13, "fill=\"#c62828\" font-weight=\"bold\"");
@@ -417,6 +482,8 @@ const char* const kCss =
     "ol.steps li{display:flex;gap:8px;align-items:baseline;padding:3px 6px;border-radius:4px;"
     "font-size:13px}\n"
     "ol.steps li svg{flex:none;align-self:center}\n"
+    "ol.steps .k{flex:none;width:18px;text-align:right;font-size:11px;font-weight:bold;"
+    "font-variant-numeric:tabular-nums}\n"
     "ol.steps .t{flex:none;font-family:DejaVu Sans Mono,monospace;font-size:11px;width:40px}\n"
     "ol.steps .x{flex:1 1 auto;min-width:0}\n.out{color:#9e9e9e}\n"
     "li.failure{background:#fdecea;font-weight:bold}\nli.shown{background:#e3f2fd}\n"
@@ -427,6 +494,8 @@ const char* const kCss =
     ".ok{background:#e8f5e9;border:1px solid #a5d6a7}\n"
     ".none{background:#fdecea;border:1px solid #ef9a9a}\n"
     ".fallback{background:#fff3e0;border:1px solid #ffcc80}\n"
+    ".warning{background:#ffebee;border:1px solid #e57373;color:#b71c1c;padding:8px;"
+    "border-radius:6px;margin:0 0 14px;font-size:14px}\n"
     ".scroll{overflow-x:auto;max-width:100%}\n"
     "table{border-collapse:collapse;font-size:12px}\n"
     "td,th{border:1px solid #e0e0e0;padding:3px 5px;text-align:left;vertical-align:top;"
@@ -436,6 +505,40 @@ const char* const kCss =
 std::string marker_svg(const StepView& v) {
   return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"14\" height=\"14\">" +
          marker_el(v, 7, 7) + "</svg>";
+}
+
+// The table of every classification with its probabilities and margin; a label below the
+// margin is marked "?" and the mark explained under the table.
+std::string classifications_html(const ExplanationResult& r) {
+  std::string h =
+      "<h3>Classifications</h3>\n<div class=\"scroll\">\n<table>\n<tr><th>phase</th><th>step"
+      "</th><th>premise</th><th>label</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th>"
+      "<th>margin</th></tr>\n";
+  char buf[32];
+  bool uncertain = false;
+  for (const auto& c : r.checks) {
+    for (const auto& k : c.composition.classified) {
+      const double margin = label_margin(k.result);
+      const bool below = margin < r.min_margin;
+      uncertain = uncertain || below;
+      h += "<tr><td>" + xml_escape(c.phase) + "</td><td>" + std::to_string(c.step) +
+           "</td><td title=\"" + xml_escape(k.premise) + "\">" + html_name(k.premise_name) +
+           "</td><td>" + coherence_symbol(k.result.label) + (below ? "?" : "") + "</td>";
+      for (double p : k.result.probs) {
+        std::snprintf(buf, sizeof buf, "%.3f", p);
+        h += "<td class=\"n\">" + std::string(buf) + "</td>";
+      }
+      std::snprintf(buf, sizeof buf, "%.3f", margin);
+      h += "<td class=\"n\">" + std::string(buf) + "</td></tr>\n";
+    }
+  }
+  h += "</table>\n</div>\n";
+  if (uncertain) {
+    h += "<p class=\"legend\">? after a label: uncertain, the margin between its top two "
+         "probabilities was below " +
+         threshold_text(r.min_margin) + " (--min-margin)</p>\n";
+  }
+  return h;
 }
 
 }  // namespace
@@ -452,20 +555,26 @@ std::string explanation_html(const Episode& ep,
        "</title>\n<style>\nbody{font-family:" + std::string(kFont) + "}\n" + kCss +
        "</style>\n</head>\n<body>\n";
   h += "<header>\n<h1>" + e(title_of(ep, r)) + "</h1>\n<p class=\"meta\">" + e(meta_of(ep, info)) +
-       "</p>\n</header>\n<div class=\"panels\">\n";
+       "</p>\n";
+  if (!info.warning.empty()) {
+    h += "<p class=\"warning\"><b>Warning</b>: " + e(info.warning) + "</p>\n";
+  }
+  h += "</header>\n<div class=\"panels\">\n";
   // The plan.
   h += "<section class=\"panel plan\">\n<h2>" + plan_heading(r, n, false) +
        "</h2>\n<ol class=\"steps\">\n";
   for (int k = 0; k < n; ++k) {
     const StepView v = step_view(ep, r, k);
     std::string cls = v.failure ? "failure" : v.shown ? "shown" : "";
-    h += "<li" + (cls.empty() ? "" : " class=\"" + cls + "\"") + ">" + marker_svg(v) +
+    h += "<li" + (cls.empty() ? "" : " class=\"" + cls + "\"") + ">" + "<span class=\"k" +
+         (v.in_plan ? "" : " out") + "\">" + std::to_string(k) + "</span>" + marker_svg(v) +
          "<span class=\"t" + (v.in_plan ? "" : " out") + "\">" + e(v.time) +
          "</span><span class=\"x" + (v.in_plan ? "" : " out") + "\">" +
          e(ep.plan[static_cast<size_t>(k)].text) + "</span>" +
          (v.tag.empty() ? "" : "<span class=\"tag\">" + e(v.tag) + "</span>") + "</li>\n";
   }
-  h += "</ol>\n<p class=\"legend\">square: key frame (the scene graph changed) · circle: no "
+  h += "</ol>\n<p class=\"legend\">number: the step, as in “failure step N” · square: key frame "
+       "(the scene graph changed) · circle: no "
        "change · red: failed · hollow: not executed · grey: not in the plan shown</p>\n"
        "</section>\n";
   // The scene sub-graph, at its drawn size.
@@ -479,8 +588,9 @@ std::string explanation_html(const Episode& ep,
        kMarkers + graph + "</svg>\n</section>\n";
   // The text and the classifications.
   h += "<section class=\"panel text\">\n<h2>Textual explanation</h2>\n";
-  h += "<p><b>Given</b> (" + e(verdict_words(r.base_verdict)) + " at the failure step " +
-       std::to_string(r.failure_step) + "):<br/>" + e(r.base_text) + "</p>\n";
+  h += "<p><b>Given</b> (" + e(base_verdict(r)) + " at the failure step " +
+       std::to_string(r.failure_step) + "; " + e(resolution_words(r)) + "):<br/>" + e(r.base_text) +
+       "</p>\n";
   if (r.template_text) h += "<p><b>Template</b>: " + e(*r.template_text) + "</p>\n";
   if (r.refined && r.refined->coherent) {
     h += "<div class=\"final ok\"><b>Presented</b> (⊨, " + e(r.refined->graphic) + " at step " +
@@ -489,8 +599,7 @@ std::string explanation_html(const Episode& ep,
   } else if (r.refined) {
     h += "<div class=\"final fallback\"><b>Presented as the fallback</b> (the template, filled "
          "from the execution record; the classifier says " +
-         std::string(coherence_symbol(r.refined->verdict)) +
-         (r.refined->outcome == "uncertain" ? ", uncertain" : "") + "):<br/>" + e(r.refined->text) +
+         e(refined_verdict(r)) + "):<br/>" + e(r.refined->text) +
          "</div>\n<p>No coherent explanation found: " + e(r.reason) + "</p>\n";
   } else {
     h += "<div class=\"final none\"><b>No coherent explanation found</b>: " + e(r.reason) +
@@ -500,22 +609,8 @@ std::string explanation_html(const Episode& ep,
   for (int s : r.searched) searched += (searched.empty() ? "" : ", ") + std::to_string(s);
   h += "<p>Key-frame search: " + (searched.empty() ? std::string("none") : "steps " + searched) +
        " · classifications: " + std::to_string(r.classifications) + "</p>\n";
-  h += "<h3>Classifications</h3>\n<div class=\"scroll\">\n<table>\n<tr><th>phase</th><th>step"
-       "</th><th>premise</th><th>label</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th></tr>\n";
-  char buf[32];
-  for (const auto& c : r.checks) {
-    for (const auto& k : c.composition.classified) {
-      h += "<tr><td>" + e(c.phase) + "</td><td>" + std::to_string(c.step) + "</td><td title=\"" +
-           e(k.premise) + "\">" + html_name(k.premise_name) + "</td><td>" +
-           coherence_symbol(k.result.label) + "</td>";
-      for (double p : k.result.probs) {
-        std::snprintf(buf, sizeof buf, "%.3f", p);
-        h += "<td class=\"n\">" + std::string(buf) + "</td>";
-      }
-      h += "</tr>\n";
-    }
-  }
-  h += "</table>\n</div>\n</section>\n</div>\n</body>\n</html>\n";
+  h += classifications_html(r);
+  h += "</section>\n</div>\n</body>\n</html>\n";
   return h;
 }
 

@@ -6,6 +6,10 @@
 // explanation.svg is one fixed-width picture; explanation.html lays the same parts out as
 // panels that wrap at any width from 800 px instead of shrinking, with the table of
 // classifications in a box of its own that scrolls, self-contained (inline SVG and CSS).
+// Both state a verdict no more firmly than explanation.json holds it: one below the margin is
+// "uncertain (margin m < T), leaning ⊨", never "supported", together with what became of the
+// text (kept as given, replaced by the template); plan rows are numbered as the text counts
+// steps ("failure step N" is row N).
 
 #include <string>
 
@@ -20,6 +24,7 @@ struct FigureInfo {
   std::string model;         // the classifier's model folder
   std::string episode_file;  // the episode JSON file
   int index = -1;            // the episode's index in that file (-1: not named)
+  std::string warning;       // shown under the header, e.g. a degenerate model ("" for none)
 };
 
 /// The standalone SVG figure of a result.

@@ -1,6 +1,8 @@
 #include "explain/run_explain.h"
 
+#include <cstdio>
 #include <filesystem>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -8,6 +10,7 @@
 #include "core/output_dir.h"
 #include "core/progress.h"
 #include "eval/svg.h"
+#include "explain/degenerate.h"
 #include "explain/model_classifier.h"
 #include "explain/render.h"
 
@@ -21,12 +24,15 @@ struct Written {
   std::string json, svg, html;
 };
 
-Written explain_one(const Episode& ep,
-                    PairClassifier& classifier,
-                    const ExplainOptions& options,
-                    int index) {
+// The files of one explained episode; `warning` (a degenerate model) goes on its pages and
+// into explanation.json.
+Written render_one(const Episode& ep,
+                   ExplanationResult result,
+                   const ExplainOptions& options,
+                   int index,
+                   const std::string& warning) {
   Written w;
-  w.result = explain_episode(ep, classifier, options.refine);
+  w.result = std::move(result);
   OrderedJson doc = result_json(ep, w.result);
   doc["model"] = options.model;
   doc["episode_file"] = options.episode;
@@ -37,8 +43,9 @@ Written explain_one(const Episode& ep,
                     {"search_after_failure", options.refine.search_after_failure},
                     {"attempts", options.refine.max_attempts},
                     {"min_margin", options.refine.min_margin}};
+  doc["model_warning"] = warning.empty() ? OrderedJson(nullptr) : OrderedJson(warning);
   w.json = doc.dump(1) + "\n";
-  const FigureInfo info{options.model, options.episode, index};
+  const FigureInfo info{options.model, options.episode, index, warning};
   w.svg = explanation_svg(ep, w.result, info);
   w.html = explanation_html(ep, w.result, info);
   return w;
@@ -55,6 +62,47 @@ void write_three(const std::filesystem::path& dir, const Written& w) {
 const char* const kOutcomes[] = {"as_given", "after_search", "by_template", "uncertain",
                                  "fallback"};
 
+// summary.json of --all; fills the counts of `s` (outcomes, classifications, found).
+OrderedJson summary_json(const ExplainOptions& options,
+                         const std::vector<Episode>& episodes,
+                         const std::vector<Written>& written,
+                         ExplainSummary* s) {
+  const int n = static_cast<int>(written.size());
+  OrderedJson rows = OrderedJson::array();
+  for (const char* k : kOutcomes) s->outcomes[k] = 0;
+  int coherent = 0;
+  for (int k = 0; k < n; ++k) {
+    const ExplanationResult& r = written[static_cast<size_t>(k)].result;
+    const Episode& ep = episodes[static_cast<size_t>(k)];
+    ++s->outcomes[r.refined->outcome];
+    coherent += r.refined->coherent ? 1 : 0;
+    s->classifications += r.classifications;
+    rows.push_back({{"index", k},
+                    {"folder", "episode-" + std::to_string(k)},
+                    {"task", ep.task},
+                    {"family", ep.failure_type + (ep.variant.empty() ? "" : "_" + ep.variant)},
+                    {"base", to_string(r.base_verdict) + std::string(r.base_certain ? "" : "?")},
+                    {"outcome", r.refined->outcome},
+                    {"how", r.refined->how},
+                    {"step", r.refined->step}});
+  }
+  OrderedJson summary;
+  summary["episode_file"] = options.episode;
+  summary["model"] = options.model;
+  summary["model_warning"] = s->warning.empty() ? OrderedJson(nullptr) : OrderedJson(s->warning);
+  summary["min_margin"] = options.refine.min_margin;
+  summary["episodes"] = n;
+  summary["coherent"] = coherent;
+  summary["outcomes"] = OrderedJson::object();
+  for (const char* k : kOutcomes) summary["outcomes"][k] = s->outcomes[k];
+  summary["classifications"] = s->classifications;
+  summary["rows"] = rows;
+  s->found = coherent == n;
+  return summary;
+}
+
+}  // namespace
+
 std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
   auto e = [](const std::string& s) { return eval::xml_escape(s); };
   std::string h =
@@ -63,6 +111,11 @@ std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
       "collapse:collapse;font-size:13px}td,th{border:1px solid #ddd;padding:3px 6px;text-align:"
       "left}th{background:#eceff1}td.n{text-align:right}</style>\n</head>\n<body>\n";
   h += "<h2>cohex explain: " + e(o.episode) + "</h2>\n<p>model " + e(o.model) + "</p>\n";
+  if (summary.contains("model_warning") && summary["model_warning"].is_string()) {
+    h += "<p style=\"color:#b71c1c;background:#ffebee;border:1px solid #e57373;padding:8px\">"
+         "<b>Warning</b>: " +
+         e(summary["model_warning"].get<std::string>()) + "</p>\n";
+  }
   h += "<table>\n<tr><th>outcome</th><th>episodes</th></tr>\n";
   for (const char* k : kOutcomes) {
     h += "<tr><td>" + std::string(k) + "</td><td class=\"n\">" +
@@ -81,10 +134,16 @@ std::string summary_html(const ExplainOptions& o, const OrderedJson& summary) {
          "</td><td>" + e(r["how"].get<std::string>()) + "</td><td class=\"n\">" +
          std::to_string(r["step"].get<int>()) + "</td></tr>\n";
   }
-  return h + "</table>\n</body>\n</html>\n";
+  char margin[32];
+  std::snprintf(margin, sizeof margin, "%g", o.refine.min_margin);
+  h += "</table>\n<p>base: the classifier's verdict on the given text at the failure step, E "
+       "entailed (⊨), N neutral (⊭), C contradicted (⊥). E? = entailed but uncertain: the "
+       "margin between the top two probabilities was below " +
+       std::string(margin) +
+       " (--min-margin), so the verdict was not taken as it stands (N? and C? likewise). step: "
+       "the plan step whose graphic is presented, numbered as in each explanation's plan.</p>\n";
+  return h + "</body>\n</html>\n";
 }
-
-}  // namespace
 
 ExplainSummary run_explain(const ExplainOptions& options) {
   if (options.max_length < 0) throw UserError("--max-length must be 0 (none) or positive");
@@ -107,43 +166,25 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   ModelClassifier classifier(options.model, predict);
   // Each classification is one predict() call of one pair, whose progress line would be noise.
   Progress::set_quiet(true);
+  std::vector<ExplanationResult> results;
+  std::vector<const ExplanationResult*> all_results;
+  for (int k = 0; k < n; ++k) {
+    results.push_back(
+        explain_episode(episodes[static_cast<size_t>(k)], classifier, options.refine));
+  }
+  for (const auto& r : results) all_results.push_back(&r);
+  // Judged on every pair the run classified: --all's episodes together give more evidence.
+  ExplainSummary s;
+  s.warning = degeneracy_warning(model_degeneracy(all_results));
   std::vector<Written> written;
   for (int k = 0; k < n; ++k) {
-    written.push_back(explain_one(episodes[static_cast<size_t>(k)], classifier, options,
-                                  options.all ? k : options.index));
+    written.push_back(render_one(episodes[static_cast<size_t>(k)],
+                                 std::move(results[static_cast<size_t>(k)]), options,
+                                 options.all ? k : options.index, s.warning));
   }
-  ExplainSummary s;
   s.episodes = n;
   OrderedJson summary;
-  if (options.all) {
-    OrderedJson rows = OrderedJson::array();
-    for (const char* k : kOutcomes) s.outcomes[k] = 0;
-    int coherent = 0;
-    for (int k = 0; k < n; ++k) {
-      const ExplanationResult& r = written[static_cast<size_t>(k)].result;
-      const Episode& ep = episodes[static_cast<size_t>(k)];
-      ++s.outcomes[r.refined->outcome];
-      coherent += r.refined->coherent ? 1 : 0;
-      s.classifications += r.classifications;
-      rows.push_back({{"index", k},
-                      {"folder", "episode-" + std::to_string(k)},
-                      {"task", ep.task},
-                      {"family", ep.failure_type + (ep.variant.empty() ? "" : "_" + ep.variant)},
-                      {"base", to_string(r.base_verdict) + std::string(r.base_certain ? "" : "?")},
-                      {"outcome", r.refined->outcome},
-                      {"how", r.refined->how},
-                      {"step", r.refined->step}});
-    }
-    summary["episode_file"] = options.episode;
-    summary["model"] = options.model;
-    summary["episodes"] = n;
-    summary["coherent"] = coherent;
-    summary["outcomes"] = OrderedJson::object();
-    for (const char* k : kOutcomes) summary["outcomes"][k] = s.outcomes[k];
-    summary["classifications"] = s.classifications;
-    summary["rows"] = rows;
-    s.found = coherent == n;
-  }
+  if (options.all) summary = summary_json(options, episodes, written, &s);
   write_output_dir(options.out, rule, [&](const std::filesystem::path& tmp) {
     if (!options.all) {
       write_three(tmp, written.front());
@@ -160,6 +201,12 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   s.found = result.refined && result.refined->coherent;
   s.outcome = result.refined ? result.refined->outcome : "";
   s.verdict = to_string(result.refined ? result.refined->verdict : result.base_verdict);
+  if (result.refined && !result.refined->coherent && result.refined->margin < result.min_margin) {
+    char margin[64];
+    std::snprintf(margin, sizeof margin, ", uncertain: margin %.3f < %g", result.refined->margin,
+                  result.min_margin);
+    s.verdict += margin;
+  }
   s.text = result.refined ? result.refined->text : result.base_text;
   // The text can run to thousands of words (a refined explanation lists the whole sub-graph);
   // the summary line shows its start, the files hold all of it.

@@ -8,6 +8,7 @@
 #include <map>
 #include <string>
 
+#include "core/json_fields.h"
 #include "explain/refine.h"
 
 namespace cohex::explain {
@@ -28,14 +29,22 @@ struct ExplainOptions {
 struct ExplainSummary {
   bool found = false;   // a coherent (⊨ with margin) explanation was found
   std::string outcome;  // Refined::outcome ("as_given", ..., "fallback")
-  std::string verdict;  // the classifier's verdict on what is presented
+  std::string verdict;  // the classifier's verdict on what is presented ("E", or "E, uncertain:
+                        // margin 0.024 < 0.1" when its margin was too small)
   std::string text;     // the presented text
   std::string preview;  // its first words (at most ~200 bytes), for the summary line
   std::string reason;   // why no coherent one was found (the template was presented)
+  std::string warning;  // degeneracy_warning of the run's classifications ("" for none)
   int classifications = 0;
   int episodes = 1;                     // episodes explained (--all: the file's)
   std::map<std::string, int> outcomes;  // Refined::outcome -> episodes (--all)
 };
+
+/// summary.html of --all from its summary.json object (episode_file is taken from `options`,
+/// and --min-margin, which the notation "E?" refers to): the outcome counts, one row per
+/// episode linking to its page, the model warning when there is one, and the notation of the
+/// table explained beneath it.
+std::string summary_html(const ExplainOptions& options, const OrderedJson& summary);
 
 /// Runs the whole command. UserError (exit 2) on a bad episode file, index or model folder.
 ExplainSummary run_explain(const ExplainOptions& options);

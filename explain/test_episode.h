@@ -2,9 +2,11 @@
 // A small hand-built episode for the explain tests: boil water, failing at step 3 (pick up pot)
 // because an egg lies on the pot. Steps 0 and 2 are navigation (no scene change).
 
+#include <array>
 #include <string>
 
 #include "core/json_fields.h"
+#include "explain/compose.h"
 #include "explain/episode.h"
 
 namespace cohex::explain::testdata {
@@ -88,5 +90,23 @@ inline Json episode() {
 
 /// episode() read by the episode reader, as the tests use it.
 inline Episode sample_episode() { return parse_episode(episode(), "test.json: episode 0"); }
+
+/// A classifier that gives every pair the same probabilities P(C), P(E), P(N), labelled by the
+/// largest: what a model that has not learnt the task does.
+class ConstantClassifier : public PairClassifier {
+ public:
+  explicit ConstantClassifier(std::array<double, 3> probs) : probs_(probs) {}
+  PairLabel classify(const std::string&, const std::string&) override {
+    PairLabel out;
+    out.probs = probs_;
+    size_t top = 0;
+    for (size_t k = 1; k < 3; ++k) top = probs_[k] > probs_[top] ? k : top;
+    out.label = static_cast<Coherence>(top);
+    return out;
+  }
+
+ private:
+  std::array<double, 3> probs_;
+};
 
 }  // namespace cohex::explain::testdata
