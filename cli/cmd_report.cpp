@@ -1,5 +1,5 @@
-// `cohex report DIR... --out report.html`: one self-contained HTML page over experiment or
-// quickstart output folders (see pipeline/html_report.h).
+// `cohex report DIR... --out report.html`: one self-contained HTML page over experiment,
+// quickstart or training output folders (see pipeline/html_report.h).
 
 #include <memory>
 
@@ -12,12 +12,14 @@ void add_report_command(CLI::App& app) {
   auto opts = std::make_shared<pipeline::HtmlReportOptions>();
   auto* sub = app.add_subcommand(
       "report",
-      "Write one self-contained HTML page (inline SVG and CSS, works offline) from experiment or "
-      "quickstart output folders: Tables I-IV beside the paper's rows, learning curves, F1 charts, "
-      "confusion matrices, an error browser over every test pair and each run's configuration");
+      "Write one self-contained HTML page (inline SVG and CSS, works offline) from experiment, "
+      "quickstart or training output folders: Tables I-IV (beside the paper's rows on the paper's "
+      "test split), learning curves, F1 charts, confusion matrices, an error browser over every "
+      "test pair and each run's configuration; for a `cohex train` or `cohex pretrain` folder, "
+      "its logged scalars smoothed as TensorBoard does");
   sub->add_option("dirs", opts->dirs,
-                  "experiment output folders (holding results.json) or quickstart folders "
-                  "(holding quickstart.json), in page order")
+                  "experiment output folders (holding results.json), quickstart folders (holding "
+                  "quickstart.json) or training folders (holding train_log.jsonl), in page order")
       ->required();
   sub->add_option("--out", opts->out, "the HTML file to write, e.g. report.html")->required();
   sub->add_option("--svg-dir", opts->svg_dir,

@@ -1,5 +1,9 @@
 #include "eval/paper_numbers.h"
 
+#include <filesystem>
+
+#include "core/sha256.h"
+
 namespace cohex::eval {
 
 const std::vector<PaperTable>& paper_tables() {
@@ -48,6 +52,14 @@ const PaperRow* paper_row(const PaperTable& table, const std::string& system) {
     if (r.system == system) return &r;
   }
   return nullptr;
+}
+
+bool is_paper_test_split(const std::string& test_path) {
+  // ../shared/coexp/SHA256SUMS: preprocessed/test.csv.
+  constexpr const char* kAuthorsTestSha256 =
+      "08faaea83d94e3caeee55879205afc04f4d743fc5b968ad5ff5abaf6ccb150a0";
+  return std::filesystem::is_regular_file(test_path) &&
+         sha256_file_hex(test_path) == kAuthorsTestSha256;
 }
 
 }  // namespace cohex::eval

@@ -36,6 +36,12 @@ const PaperTable* paper_table_for(const std::string& subset);
 /// The row of `system` in `table` (exact name match), or nullptr.
 const PaperRow* paper_row(const PaperTable& table, const std::string& system);
 
+/// Whether the paper's rows compare with numbers on `test_path`: the file is, byte for byte, the
+/// authors' preprocessed test.csv (by SHA-256, wherever it was copied). A `cohex split` of the
+/// authors' two datasets with the paper's seed and sizes writes that same file, so such a split
+/// counts too; generated data, another seed or any filtered copy is another test set.
+bool is_paper_test_split(const std::string& test_path);
+
 /// The name of the paper's own system ("Ours", DeBERTa-v3-base-NLI fine-tuned).
 constexpr const char* kPaperOursSystem = "Ours";
 

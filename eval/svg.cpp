@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <string_view>
 
 namespace cohex::eval {
 
@@ -26,7 +28,31 @@ std::string blend(std::array<int, 3> from, std::array<int, 3> to, double t) {
   return fmt::format("#{:02x}{:02x}{:02x}", c[0], c[1], c[2]);
 }
 
+// DejaVu Sans advance widths in em, rounded up, by ASCII character class.
+double ascii_advance(char c) {
+  if (c == ' ') return 0.33;
+  if (std::string_view("il|!.,:;'`j").find(c) != std::string_view::npos) return 0.34;
+  if (std::string_view("()[]{}-/\\tfr\"").find(c) != std::string_view::npos) return 0.48;
+  if (c == 'm' || c == 'w' || c == 'M' || c == 'W' || c == '%' || c == '@') return 1.02;
+  if (c >= 'A' && c <= 'Z') return 0.8;
+  if (std::string_view("=+<>~#&").find(c) != std::string_view::npos) return 0.86;
+  return 0.66;  // other lower-case letters (0.52-0.64), digits (0.64), _ ? * ^
+}
+
 }  // namespace
+
+double text_width(const std::string& text, double font_size, bool bold) {
+  double em = 0.0;
+  for (size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c < 0x80) {
+      em += ascii_advance(static_cast<char>(c));
+    } else if ((c & 0xC0) != 0x80) {
+      em += 1.0;  // the first byte of a code point beyond ASCII: ⊥, ⊨, ±, —, ·
+    }
+  }
+  return em * font_size * (bold ? 1.15 : 1.0);
+}
 
 std::string svg_open(int width, int height) {
   return fmt::format(
@@ -73,10 +99,16 @@ std::string confusion_svg(const Metrics& m, const std::string& title) {
   constexpr int kCell = 96;
   constexpr int kLeft = 150;
   constexpr int kTop = 100;
-  constexpr int kWidth = kLeft + kNumCoherence * kCell + 40;
   constexpr int kHeight = kTop + kNumCoherence * kCell + 70;
-  std::string svg = svg_open(kWidth, kHeight);
-  svg += text(kWidth / 2.0, 28, title, 16, "text-anchor=\"middle\" font-weight=\"bold\"");
+  const std::string summary =
+      fmt::format("n = {} · accuracy {:.3f} · macro-F1 {:.3f}", m.n, m.accuracy, m.macro_f1);
+  constexpr const char* kShadeNote = "shade = share of the gold row (recall on the diagonal)";
+  // As wide as the matrix needs, or its title and the lines under it, whichever is wider.
+  const int width = static_cast<int>(std::ceil(
+      std::max({kLeft + kNumCoherence * kCell + 40.0, text_width(title, 16, true) + 24,
+                kLeft + std::max(text_width(summary, 13), text_width(kShadeNote, 11)) + 12})));
+  std::string svg = svg_open(width, kHeight);
+  svg += text(width / 2.0, 28, title, 16, "text-anchor=\"middle\" font-weight=\"bold\"");
   // Axis titles: predicted along the top, gold down the left side.
   svg += text(kLeft + kNumCoherence * kCell / 2.0, 60, "Predicted", 14,
               "text-anchor=\"middle\" font-weight=\"bold\"");
@@ -111,11 +143,8 @@ std::string confusion_svg(const Metrics& m, const std::string& title) {
                   "text-anchor=\"middle\" fill=\"" + ink + "\"");
     }
   }
-  svg += text(
-      kLeft, kTop + kNumCoherence * kCell + 28,
-      fmt::format("n = {} · accuracy {:.3f} · macro-F1 {:.3f}", m.n, m.accuracy, m.macro_f1), 13);
-  svg += text(kLeft, kTop + kNumCoherence * kCell + 48,
-              "shade = share of the gold row (recall on the diagonal)", 11, "fill=\"#555555\"");
+  svg += text(kLeft, kTop + kNumCoherence * kCell + 28, summary, 13);
+  svg += text(kLeft, kTop + kNumCoherence * kCell + 48, kShadeNote, 11, "fill=\"#555555\"");
   svg += "</svg>\n";
   return svg;
 }

@@ -17,6 +17,12 @@ std::string xml_escape(const std::string& text);
 /// viewBox and cohex's chart font, and a white background (the charts' one opening).
 std::string svg_open(int width, int height);
 
+/// A safe upper bound of the width in px of `text` (UTF-8) set in the charts' font (DejaVu Sans,
+/// the widest of its fallbacks) at `font_size` px, bold when `bold`: per-character advance widths
+/// rounded up, every non-ASCII character a full em. Charts lay out legends and labels with it so
+/// that no text runs into another or past the chart's edge.
+double text_width(const std::string& text, double font_size, bool bold = false);
+
 /// A heat-mapped 3×3 confusion matrix, rows gold and columns predicted (C, E, N, shown as
 /// ⊥ / ⊨ / ⊭). Each cell shows its count and its share of the gold row; the shade is that share,
 /// so a perfect classifier is a dark diagonal whatever the class sizes.

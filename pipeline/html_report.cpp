@@ -61,6 +61,12 @@ std::vector<const ReportSystem*> ran_systems(const ReportExperiment& e) {
   return out;
 }
 
+// The systems evaluated on a test split: a training run's folder has none.
+std::vector<const ReportSystem*> evaluated_systems(const ReportExperiment& e) {
+  if (e.kind == ReportKind::kTraining) return {};
+  return ran_systems(e);
+}
+
 std::vector<std::string> report_subsets(const ReportExperiment& e) {
   for (const ReportSystem* s : ran_systems(e)) return s->runs.front().eval.subset_names();
   return eval::kSubsetNames;
@@ -109,7 +115,7 @@ using StatsTable = std::map<std::pair<const ReportSystem*, std::string>, CellSta
 
 StatsTable stats_table(const ReportExperiment& e) {
   StatsTable t;
-  for (const ReportSystem* s : ran_systems(e)) {
+  for (const ReportSystem* s : evaluated_systems(e)) {
     for (const std::string& n : report_subsets(e)) t[{s, n}] = cell_stats(e, *s, n);
   }
   return t;
@@ -162,14 +168,57 @@ bool paper_unseen(const std::vector<std::string>& types) {
          std::set<std::string>{"make salad", "warm water", "store egg"};
 }
 
-// Tables I–IV and the triplet level, then the novel / source tables and the families table.
+// The pairs (or triplets) of `subset` in the test set: the most any system's run reported (a
+// run that did not evaluate the subset reports none).
+long long subset_size(const StatsTable& stats,
+                      const std::vector<const ReportSystem*>& systems,
+                      const std::string& subset) {
+  long long n = 0;
+  for (const ReportSystem* s : systems) n = std::max(n, stats.at({s, subset}).n);
+  return n;
+}
+
+// What the page says instead of the table of a subset with nothing in it.
+std::string empty_subset_sentence(const std::string& subset) {
+  if (subset == "all") return "no test pairs in this test set";
+  if (subset == "plan" || subset == "observation") {
+    return "no " + subset + " pairs in this test set";
+  }
+  if (subset == "unseen") return "no pairs of held-out task types in this test set";
+  if (subset == "triplet") return "no triplets (a plan and an observation pair) in this test set";
+  if (subset == eval::kNovelSubset) {
+    return "no novel pairs in this test set (every test pair is in the training data)";
+  }
+  if (subset == eval::kRoboFailSubset) return "no RoboFail pairs in this test set";
+  if (subset == eval::kCounterfactualSubset) return "no counterfactual pairs in this test set";
+  return "no pairs of subset " + subset + " in this test set";
+}
+
+// The one line that says why the paper's rows are absent, or "" beside the paper's own split.
+std::string paper_rows_note(const ReportExperiment& e) {
+  if (e.paper_split) return "";
+  return fmt::format(
+      "<p class=\"note\">paper rows not shown: this test set is not the paper's split ({}, n = "
+      "{})</p>\n",
+      xml_escape(e.test_set.empty() ? e.test_source : e.test_set), e.test.size());
+}
+
+// Tables I–IV and the triplet level, then the novel / source tables and the families table. A
+// subset without pairs is one sentence instead of its table.
 std::string tables_html(const ReportExperiment& e, const StatsTable& stats, const std::string& id) {
-  std::string h;
   const std::vector<const ReportSystem*> systems = ran_systems(e);
+  std::string h = systems.empty() ? "" : paper_rows_note(e);
+  auto empty = [&](const std::string& name) {
+    if (systems.empty() || subset_size(stats, systems, name) > 0) return false;
+    h += "<p class=\"note empty\">" + xml_escape(empty_subset_sentence(name)) + "</p>\n";
+    return true;
+  };
   for (const std::string& name : eval::kSubsetNames) {
+    if (empty(name)) continue;
     const eval::PaperTable* paper = eval::paper_table_for(name);
     const bool unseen = name == "unseen";
-    const bool paper_rows = paper != nullptr && (!unseen || paper_unseen(e.unseen_task_types));
+    const bool paper_rows =
+        e.paper_split && paper != nullptr && (!unseen || paper_unseen(e.unseen_task_types));
     std::string caption =
         paper == nullptr
             ? "Triplet level (plan and observation pairs composed; not in the paper)"
@@ -190,11 +239,12 @@ std::string tables_html(const ReportExperiment& e, const StatsTable& stats, cons
     }
     h += "</tbody></table>\n";
     if (unseen) {
+      const bool other_types = e.paper_split && !paper_rows;
       h += fmt::format("<p class=\"note\">Held-out task types from {}.{}</p>\n",
                        xml_escape(e.unseen_from),
-                       paper_rows ? ""
-                                  : " The paper's rows are not shown: its Table IV holds out make "
-                                    "salad, warm water and store egg.");
+                       other_types ? " The paper's rows are not shown: its Table IV holds out "
+                                     "make salad, warm water and store egg."
+                                   : "");
     }
   }
   std::vector<std::string> families;
@@ -207,6 +257,7 @@ std::string tables_html(const ReportExperiment& e, const StatsTable& stats, cons
       families.push_back(name);
       continue;
     }
+    if (empty(name)) continue;
     const std::string caption =
         name == eval::kNovelSubset
             ? "novel — test pairs that no system trained on (not in the training data)"
@@ -293,7 +344,36 @@ std::string charts_html(const std::vector<ReportChart>& charts, const std::strin
   return h.empty() ? "<p class=\"note\">Nothing to show.</p>\n" : h;
 }
 
+// A single training run: one chart per scalar of its log, grouped as TensorBoard's scalars page
+// groups tags, a smoothing slider (shown once the script runs), the run's row and configuration.
+std::string training_html(const ReportExperiment& e, size_t index) {
+  const std::string id = fmt::format("exp{}", index + 1);
+  const std::vector<ReportChart> charts = report_charts(e, index);
+  std::string h =
+      fmt::format("<section class=\"experiment training\" id=\"{}\">\n<h2>{}</h2>\n<p>{}</p>\n", id,
+                  xml_escape(e.name), xml_escape(e.description));
+  h += fmt::format("<p class=\"meta\">Folder <code>{}</code> · cohex {} (git {})</p>\n",
+                   xml_escape(e.dir), xml_escape(e.cohex_version), xml_escape(e.git_commit));
+  h += fmt::format(
+      "<p class=\"note\">Each chart is one scalar of the log per optimiser step, drawn as "
+      "TensorBoard's scalars page draws it: the bold line is the exponential moving average "
+      "(smoothing {:.2f}, debiased), the faint line behind it the raw values.</p>\n"
+      "<p class=\"smoothing\" hidden=\"hidden\"><label>Smoothing <input type=\"range\" "
+      "class=\"smoothing\" min=\"0\" max=\"0.99\" step=\"0.01\" value=\"{:.2f}\"/></label> "
+      "<output class=\"smoothing\">{:.2f}</output></p>\n",
+      kDefaultSmoothing, kDefaultSmoothing, kDefaultSmoothing);
+  for (const auto& [section, heading] :
+       {std::pair<const char*, const char*>{"training", "Training"},
+        {"validation", "Validation"},
+        {"throughput", "Throughput"}}) {
+    h += fmt::format("<h3 id=\"{}-{}\">{}</h3>\n<div class=\"scalars\">\n{}</div>\n", id, section,
+                     heading, charts_html(charts, section));
+  }
+  return h + "<h3>Run</h3>\n" + runs_html(e, id) + "</section>\n";
+}
+
 std::string experiment_html(const ReportExperiment& e, size_t index) {
+  if (e.kind == ReportKind::kTraining) return training_html(e, index);
   const std::string id = fmt::format("exp{}", index + 1);
   const StatsTable stats = stats_table(e);
   const std::vector<ReportChart> charts = report_charts(e, index);
@@ -385,7 +465,7 @@ std::string browser_data(const std::vector<ReportExperiment>& experiments) {
     }
     j += "],\n\"runs\":[";
     bool first_run = true;
-    for (const ReportSystem* s : ran_systems(e)) {
+    for (const ReportSystem* s : evaluated_systems(e)) {
       for (const ReportRun& r : s->runs) {
         std::string pred, probs, conf;
         for (size_t k = 0; k < e.test.size(); ++k) {
@@ -424,7 +504,7 @@ std::string browser_html(const std::vector<ReportExperiment>& experiments, long 
     for (const std::string& n : report_subsets(experiments[i])) {
       if (n != "triplet") subsets.insert(n);
     }
-    for (const ReportSystem* s : ran_systems(experiments[i])) {
+    for (const ReportSystem* s : evaluated_systems(experiments[i])) {
       systems.insert(s->name);
       total += s->runs.size() * experiments[i].test.size();
     }
@@ -476,7 +556,8 @@ std::string browser_html(const std::vector<ReportExperiment>& experiments, long 
   // text (pipeline/html_report_bench.sh).
   for (size_t i = 0; i < experiments.size(); ++i) {
     const ReportExperiment& e = experiments[i];
-    const std::vector<const ReportSystem*> ran = ran_systems(e);
+    if (e.kind == ReportKind::kTraining) continue;
+    const std::vector<const ReportSystem*> ran = evaluated_systems(e);
     h += fmt::format(
         "<table id=\"pairs-all-{}\" class=\"pairs\">\n<caption>{}: every test pair, the "
         "prediction and confidence of each run</caption>\n<thead><tr><th>#</th><th>Task type</th>"
@@ -536,11 +617,17 @@ std::string num(double v) { return std::isnan(v) ? "" : fmt::format("{:.6g}", v)
 }  // namespace
 
 std::string html_report(const std::vector<ReportExperiment>& experiments, long long page_size) {
+  // The error browser is over test pairs, the smoothing slider over training runs' scalars.
+  bool evaluated = false, training = false;
+  for (const ReportExperiment& e : experiments) {
+    (e.kind == ReportKind::kTraining ? training : evaluated) = true;
+  }
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n"
       "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n<title>cohex "
       "report</title>\n<style>\n" +
-      std::string(kReportCss) + "</style>\n</head>\n<body>\n<h1>cohex experiment report</h1>\n";
+      std::string(kReportCss) + "</style>\n</head>\n<body>\n<h1>cohex " +
+      (evaluated ? "experiment" : "training") + " report</h1>\n";
   h += fmt::format("<p class=\"meta\">Written by cohex {} (git {}) from {} folder(s). {}.</p>\n",
                    version(), git_commit(), experiments.size(), xml_escape(eval::kPaperCitation));
   h += "<nav><ul>\n";
@@ -548,11 +635,15 @@ std::string html_report(const std::vector<ReportExperiment>& experiments, long l
     h +=
         fmt::format("<li><a href=\"#exp{}\">{}</a></li>\n", i + 1, xml_escape(experiments[i].name));
   }
-  h += "<li><a href=\"#errors\">Error browser</a></li>\n</ul></nav>\n";
+  if (evaluated) h += "<li><a href=\"#errors\">Error browser</a></li>\n";
+  h += "</ul></nav>\n";
   for (size_t i = 0; i < experiments.size(); ++i) h += experiment_html(experiments[i], i);
-  h += browser_html(experiments, page_size);
-  h += "<script>\n" + std::string(kReportScript) + "</script>\n</body>\n</html>\n";
-  return h;
+  if (evaluated) {
+    h += browser_html(experiments, page_size);
+    h += "<script>\n" + std::string(kReportScript) + "</script>\n";
+  }
+  if (training) h += "<script>\n" + std::string(kSmoothingScript) + "</script>\n";
+  return h + "</body>\n</html>\n";
 }
 
 std::vector<ReportCsv> report_csvs(const std::vector<ReportExperiment>& experiments) {
@@ -568,7 +659,19 @@ std::vector<ReportCsv> report_csvs(const std::vector<ReportExperiment>& experime
                                 "p_C", "p_E", "p_N", "premise", "hypothesis"});
   for (const ReportExperiment& e : experiments) {
     const StatsTable stats = stats_table(e);
-    for (const ReportSystem* s : ran_systems(e)) {
+    if (e.kind == ReportKind::kTraining) {
+      for (const ReportSystem& s : e.systems) {
+        for (const ReportRun& r : s.runs) {
+          for (const ScalarSeries& series : r.scalars) {
+            for (const CurvePoint& p : series.points) {
+              curves += csv_line(
+                  {e.name, s.name, std::to_string(r.seed), series.name, num(p.step), num(p.value)});
+            }
+          }
+        }
+      }
+    }
+    for (const ReportSystem* s : evaluated_systems(e)) {
       for (const std::string& n : report_subsets(e)) {
         for (const ReportRun& r : s->runs) {
           if (!r.eval.has_subset(n)) continue;

@@ -39,6 +39,7 @@ struct Series {
   std::string name;
   std::string colour;
   std::vector<CurvePoint> points;
+  std::string attrs = "stroke-width=\"1.5\"";  // the line's further attributes
 };
 
 // One line chart panel at (x0, y0) of size w × h: axes, four ticks per axis, one polyline per
@@ -83,11 +84,12 @@ std::string line_panel(double x0,
         "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#eeeeee\"/>\n",
         left, py(yv), right);
     svg += text(left - 4, py(yv) + 4, tick(yv), 10, "text-anchor=\"end\" fill=\"#444444\"");
-    svg += text(px(xv), bottom + 14, tick(xmax - xmin >= 4 ? std::round(xv) : xv), 10,
+    // Low enough that the first step's label clears the lowest y tick label beside it.
+    svg += text(px(xv), bottom + 16, tick(xmax - xmin >= 4 ? std::round(xv) : xv), 10,
                 "text-anchor=\"middle\" fill=\"#444444\"");
   }
   svg +=
-      text((left + right) / 2, bottom + 28, "step", 10, "text-anchor=\"middle\" fill=\"#444444\"");
+      text((left + right) / 2, bottom + 30, "step", 10, "text-anchor=\"middle\" fill=\"#444444\"");
   for (const Series& s : series) {
     if (s.points.size() == 1) {
       svg += fmt::format("<circle cx=\"{:.1f}\" cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>\n",
@@ -99,29 +101,46 @@ std::string line_panel(double x0,
       pts += fmt::format("{:.1f},{:.1f} ", px(p.step), py(p.value));
     if (!pts.empty()) pts.pop_back();
     svg += fmt::format(
-        "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" stroke-width=\"1.5\"><title>{}</title>"
-        "</polyline>\n",
-        pts, s.colour, eval::xml_escape(s.name));
+        "<polyline points=\"{}\" fill=\"none\" stroke=\"{}\" {}><title>{}</title></polyline>\n",
+        pts, s.colour, s.attrs, eval::xml_escape(s.name));
   }
   return svg;
 }
 
-std::string legend(double x, double y, const std::vector<std::string>& names) {
+constexpr double kLegendRow = 18;  // px from one legend row's baseline to the next
+
+// A legend of colour swatches and names, the first row's baseline at y: each entry as wide as
+// its name (eval::text_width), as many a row as fit in `width`, the rest wrapped onto further
+// rows, so that no name runs into the next entry whatever its length.
+struct Legend {
   std::string svg;
+  int rows = 0;
+};
+
+Legend legend(double x, double y, double width, const std::vector<std::string>& names) {
+  constexpr double kSwatch = 12, kGap = 4, kSpacing = 18, kFont = 11;
+  Legend out;
+  double lx = x;
   for (size_t i = 0; i < names.size(); ++i) {
-    const double lx = x + static_cast<double>(i % 6) * 150;
-    const double ly = y + static_cast<double>(i / 6) * 18;
-    svg += fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"12\" height=\"12\" fill=\"{}\"/>\n",
-                       lx, ly - 10, colour(i));
-    svg += text(lx + 16, ly, names[i], 11, "");
+    const double w = kSwatch + kGap + eval::text_width(names[i], kFont);
+    if (out.rows == 0 || (lx > x && lx + w > x + width)) {
+      lx = x;
+      ++out.rows;
+    }
+    const double ly = y + (out.rows - 1) * kLegendRow;
+    out.svg +=
+        fmt::format("<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{}\" height=\"{}\" fill=\"{}\"/>\n",
+                    lx, ly - 10, kSwatch, kSwatch, colour(i));
+    out.svg += text(lx + kSwatch + kGap, ly, names[i], kFont, "");
+    lx += w + kSpacing;
   }
-  return svg;
+  return out;
 }
 
 // Three panels side by side: training loss, validation macro-F1 and learning rate per step, one
 // line per seed.
 std::string curves_svg(const ReportSystem& s, const std::string& experiment) {
-  constexpr int kPanelW = 330, kPanelH = 240, kWidth = 3 * kPanelW, kHeight = kPanelH + 74;
+  constexpr int kPanelW = 330, kPanelH = 240;
   std::vector<Series> loss, f1, lr;
   std::vector<std::string> names;
   for (size_t i = 0; i < s.runs.size(); ++i) {
@@ -132,14 +151,16 @@ std::string curves_svg(const ReportSystem& s, const std::string& experiment) {
     f1.push_back({name, colour(i), r.val_f1});
     lr.push_back({name, colour(i), r.lr});
   }
-  std::string svg = eval::svg_open(kWidth, kHeight);
-  svg += text(10, 20, fmt::format("{} — {}: learning curves", experiment, s.name), 15,
-              "font-weight=\"bold\"");
+  const std::string title = fmt::format("{} — {}: learning curves", experiment, s.name);
+  const int width =
+      static_cast<int>(std::ceil(std::max(3.0 * kPanelW, eval::text_width(title, 15, true) + 20)));
+  const Legend key = legend(62, kPanelH + 56, width - 74, names);
+  std::string svg = eval::svg_open(width, static_cast<int>(kPanelH + 56 + kLegendRow * key.rows));
+  svg += text(10, 20, title, 15, "font-weight=\"bold\"");
   svg += line_panel(0, 28, kPanelW, kPanelH, "training loss", loss);
   svg += line_panel(kPanelW, 28, kPanelW, kPanelH, "validation macro-F1", f1);
   svg += line_panel(2 * kPanelW, 28, kPanelW, kPanelH, "learning rate", lr);
-  svg += legend(62, kPanelH + 56, names);
-  return svg + "</svg>\n";
+  return svg + key.svg + "</svg>\n";
 }
 
 // Grouped bars: one group per `groups` label, one bar per system (mean over seeds) with its
@@ -148,12 +169,23 @@ std::string bars_svg(const std::string& title,
                      const std::vector<std::string>& groups,
                      const std::vector<std::string>& systems,
                      const std::vector<std::vector<MeanStd>>& values) {  // [system][group]
+  constexpr int kGroupFont = 11, kValueFont = 9;
   const double bar = std::clamp(220.0 / std::max<size_t>(1, systems.size()), 8.0, 36.0);
-  const double group_w = bar * static_cast<double>(systems.size()) + 24;
+  // A group is as wide as its bars or its label, whichever is wider, so labels never meet.
+  double label_w = 0;
+  for (const std::string& g : groups) label_w = std::max(label_w, eval::text_width(g, kGroupFont));
+  const double bars_w = bar * static_cast<double>(systems.size());
+  const double group_w = std::max(bars_w + 24, label_w + 12);
+  // The first group's label must not reach back under the y axis's tick labels.
+  const double pad = std::max(12.0, label_w / 2 - bars_w / 2 + 4);
   const double left = 56, top = 50, plot_h = 240;
-  const int width = static_cast<int>(std::max(640.0, left + group_w * groups.size() + 20));
-  const int height = static_cast<int>(top + plot_h + 70 + 18 * ((systems.size() + 5) / 6));
+  const int width = static_cast<int>(std::ceil(std::max(
+      {640.0, left + pad + group_w * groups.size() + 8, eval::text_width(title, 15, true) + 20})));
   const double bottom = top + plot_h;
+  const Legend key = legend(left, bottom + 44, width - left - 10, systems);
+  const int height = static_cast<int>(bottom + 52 + kLegendRow * key.rows);
+  // A bar carries its value only where the number fits over it.
+  const bool values_fit = bar - 2 >= eval::text_width("0.00", kValueFont) + 1;
   auto y_of = [&](double v) { return bottom - std::clamp(v, 0.0, 1.0) * plot_h; };
   std::string svg = eval::svg_open(width, height);
   svg += text(10, 24, title, 15, "font-weight=\"bold\"");
@@ -165,7 +197,7 @@ std::string bars_svg(const std::string& title,
     svg += text(left - 6, y_of(v) + 4, fmt::format("{:.2f}", v), 10, "text-anchor=\"end\"");
   }
   for (size_t g = 0; g < groups.size(); ++g) {
-    const double gx = left + 12 + g * group_w;
+    const double gx = left + pad + g * group_w;
     for (size_t s = 0; s < systems.size(); ++s) {
       const MeanStd& m = values[s][g];
       const double x = gx + s * bar;
@@ -180,19 +212,62 @@ std::string bars_svg(const std::string& title,
             "stroke=\"#222222\"/>\n",
             x + (bar - 2) / 2, y_of(m.mean - m.std), y_of(m.mean + m.std));
       }
-      if (bar >= 18) {
-        svg += text(x + (bar - 2) / 2, y_of(m.mean + m.std) - 3, fmt::format("{:.2f}", m.mean), 9,
-                    "text-anchor=\"middle\"");
+      if (values_fit) {
+        svg += text(x + (bar - 2) / 2, y_of(m.mean + m.std) - 3, fmt::format("{:.2f}", m.mean),
+                    kValueFont, "text-anchor=\"middle\"");
       }
     }
-    svg +=
-        text(gx + bar * systems.size() / 2.0, bottom + 16, groups[g], 11, "text-anchor=\"middle\"");
+    svg += text(gx + bars_w / 2, bottom + 16, groups[g], kGroupFont, "text-anchor=\"middle\"");
   }
   svg += fmt::format(
       "<line x1=\"{0:.1f}\" y1=\"{1:.1f}\" x2=\"{2:.1f}\" y2=\"{1:.1f}\" stroke=\"#444444\"/>\n",
       left, bottom, width - 10.0);
-  svg += legend(left, bottom + 44, systems);
-  return svg + "</svg>\n";
+  return svg + key.svg + "</svg>\n";
+}
+
+// Where a training log's scalar goes on the page: throughput apart from the optimisation's own
+// numbers, validation metrics apart from both.
+std::string scalar_section(const std::string& name) {
+  if (name.rfind("val/", 0) == 0) return "validation";
+  const bool rate = name.size() > 6 && name.compare(name.size() - 6, 6, "_per_s") == 0;
+  return rate || name == "train/allreduce_s" ? "throughput" : "training";
+}
+
+// One scalar as TensorBoard's scalars page draws it: the raw values faint, their smoothed curve
+// over them. The page's script recomputes the smoothed line from the raw one (class "raw" and
+// "smooth" in one group), which the axes' linear scale allows: an average of positions is the
+// position of the average.
+std::string scalar_svg(const ScalarSeries& s, const std::string& colour_of) {
+  constexpr int kW = 420, kH = 260;
+  const std::vector<Series> series = {
+      {s.name + " (raw)", colour_of, s.points,
+       "class=\"raw\" stroke-width=\"1\" stroke-opacity=\"0.3\""},
+      {s.name + fmt::format(" (smoothed {:.2f})", kDefaultSmoothing), colour_of,
+       ema_smoothed(s.points, kDefaultSmoothing), "class=\"smooth\" stroke-width=\"2\""}};
+  std::string svg = eval::svg_open(kW, kH);
+  svg += fmt::format("<g class=\"scalar\" data-series=\"{}\" data-points=\"{}\">\n",
+                     eval::xml_escape(s.name), s.points.size());
+  svg += line_panel(0, 0, kW, kH, s.name, series);
+  return svg + "</g>\n</svg>\n";
+}
+
+std::vector<ReportChart> training_charts(const ReportExperiment& e, const std::string& prefix) {
+  std::vector<ReportChart> charts;
+  for (const ReportSystem& sys : e.systems) {
+    for (const ReportRun& r : sys.runs) {
+      for (const char* section : {"training", "validation", "throughput"}) {
+        for (size_t i = 0; i < r.scalars.size(); ++i) {
+          const ScalarSeries& s = r.scalars[i];
+          if (scalar_section(s.name) != section) continue;
+          charts.push_back({fmt::format("{}-{}.svg", prefix, file_slug(s.name)), section,
+                            fmt::format("{} per step ({} points), smoothed; raw values faint",
+                                        s.name, s.points.size()),
+                            scalar_svg(s, colour(i))});
+        }
+      }
+    }
+  }
+  return charts;
 }
 
 std::vector<const ReportSystem*> charted_systems(const ReportExperiment& e) {
@@ -228,9 +303,21 @@ std::string file_slug(const std::string& name, const std::string& empty) {
   return out.empty() ? empty : out;
 }
 
+std::vector<CurvePoint> ema_smoothed(const std::vector<CurvePoint>& raw, double weight) {
+  std::vector<CurvePoint> out;
+  double last = 0.0;
+  for (size_t k = 0; k < raw.size(); ++k) {
+    last = last * weight + (1.0 - weight) * raw[k].value;
+    const double debias = 1.0 - std::pow(weight, static_cast<double>(k + 1));
+    out.push_back({raw[k].step, debias > 0 ? last / debias : raw[k].value});
+  }
+  return out;
+}
+
 std::vector<ReportChart> report_charts(const ReportExperiment& e, size_t index) {
-  std::vector<ReportChart> charts;
   const std::string prefix = fmt::format("{}-{}", index + 1, file_slug(e.name));
+  if (e.kind == ReportKind::kTraining) return training_charts(e, prefix);
+  std::vector<ReportChart> charts;
   const std::vector<const ReportSystem*> systems = charted_systems(e);
   for (const ReportSystem* s : systems) {
     bool trained = false;

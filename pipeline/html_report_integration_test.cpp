@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <map>
 #include <regex>
@@ -335,6 +336,248 @@ TEST_F(HtmlReportIntegration, TinyExperimentReportInChromium) {
   {
     SCOPED_TRACE("ScreenshotIsDrawn");
     check_screenshot();
+  }
+}
+
+// Single training runs, as small as `cohex train` and `cohex pretrain` allow: the tiny DeBERTa
+// fixture on the golden pairs, validated every few steps so that the curves have several points.
+struct TrainingFolders {
+  fs::path train, pretrain;
+};
+
+TrainingFolders tiny_training_runs(const fs::path& dir) {
+  const Json golden =
+      read_json_file((testing::fixtures_dir() / "deberta-v3-tiny.golden.json").string());
+  std::vector<PairRecord> pairs;
+  for (const Json& e : golden.at("training").at("examples")) {
+    pairs.push_back({"golden-" + std::to_string(pairs.size()), "boil water", "plan",
+                     e.at("premise").get<std::string>(), e.at("hypothesis").get<std::string>(),
+                     e.at("label").get<std::string>()});
+  }
+  write_pairs_tsv((dir / "train.tsv").string(), pairs);
+  write_pairs_tsv((dir / "val.tsv").string(),
+                  std::vector<PairRecord>(pairs.begin(), pairs.begin() + 8));
+  const fs::path tiny = testing::fixtures_dir() / "deberta-v3-tiny";
+  TrainingFolders out{dir / "train-run", dir / "pretrain-run"};
+  Json train;
+  train["model"] = {{"init", tiny.string()}};
+  train["data"] = {{"train", (dir / "train.tsv").string()}, {"val", (dir / "val.tsv").string()}};
+  train["train"] = {{"epochs", 2}, {"batch_size", 4}, {"eval_every", 3}, {"threads", 1}};
+  train["output_dir"] = out.train.string();
+  write_file_atomic(dir / "train.json", train.dump(2));
+  Json arch = read_json_file((tiny / "config.json").string());
+  arch.erase("id2label");
+  arch.erase("label2id");
+  write_file_atomic(dir / "arch.json", arch.dump(2));
+  Json pretrain;
+  pretrain["model"] = {
+      {"init", (dir / "arch.json").string()}, {"tokenizer", tiny.string()}, {"max_length", 64}};
+  pretrain["corpus"] = {{"files", {(dir / "train.tsv").string()}}, {"val_fraction", 0.25}};
+  pretrain["objective"] = {{"type", "mlm"}};
+  pretrain["train"] = {{"epochs", 3},     {"batch_size", 4}, {"learning_rate", 3e-3},
+                       {"eval_every", 3}, {"threads", 1},    {"seed", 3}};
+  pretrain["output_dir"] = out.pretrain.string();
+  write_file_atomic(dir / "pretrain.json", pretrain.dump(2));
+  for (const char* command : {"train", "pretrain"}) {
+    auto r = run_cohex(std::string("--quiet ") + command + " --config " +
+                       shell_quote((dir / (std::string(command) + ".json")).string()));
+    EXPECT_EQ(r.exit_code, 0) << command << ": " << r.output;
+  }
+  return out;
+}
+
+// The number of points of the chart of `series` on the page ("" when it has no chart), as its
+// group says and as its raw line has them.
+std::pair<long long, size_t> chart_points(const std::string& html, const std::string& series) {
+  const size_t at = html.find("<g class=\"scalar\" data-series=\"" + series + "\" data-points=\"");
+  if (at == std::string::npos) return {-1, 0};
+  const size_t number = html.find("data-points=\"", at) + 13;
+  const long long said = std::stoll(html.substr(number));
+  const size_t end = html.find("</g>", at);
+  const size_t raw = html.find("class=\"raw\"", at);
+  if (raw > end) return {said, said == 1 ? 1u : 0u};  // a single point is a dot
+  const size_t start = html.rfind("points=\"", raw) + 8;
+  const std::string points = html.substr(start, html.find('"', start) - start);
+  return {said, static_cast<size_t>(std::count(points.begin(), points.end(), ','))};
+}
+
+// `cohex report` on one `cohex train` folder and on one `cohex pretrain` folder: the curves of
+// their train_log.jsonl (loss, learning rate, gradient norm, validation metrics, throughput),
+// each series with its points, raw and smoothed.
+TEST(TrustAtTheSeams, ReportShowsASingleTrainingRunsCurves) {
+  const fs::path dir = testing::make_temp_dir("report-training");
+  const TrainingFolders runs = tiny_training_runs(dir);
+  const std::vector<std::pair<fs::path, std::vector<std::string>>> cases = {
+      {runs.train,
+       {"train/loss", "train/lr", "train/grad_norm", "train/examples_per_s", "val/macro_f1",
+        "val/loss"}},
+      {runs.pretrain,
+       {"train/loss", "train/lr", "train/grad_norm", "train/tokens_per_s", "val/loss",
+        "val/accuracy", "val/perplexity"}}};
+  for (const auto& [folder, series] : cases) {
+    SCOPED_TRACE(folder.string());
+    const fs::path page = folder.parent_path() / (folder.filename().string() + ".html");
+    auto r = run_cohex("report " + shell_quote(folder.string()) + " --out " +
+                       shell_quote(page.string()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const std::string html = read_file(page);
+    EXPECT_EQ(xml_error_of_page(html), "");
+    for (const std::string& name : series) {
+      const auto [said, drawn] = chart_points(html, name);
+      EXPECT_GT(said, 1) << name << " has no chart with points";
+      EXPECT_EQ(static_cast<long long>(drawn), said) << name;
+    }
+    // Smoothed as TensorBoard smooths, with its slider; the raw values faint behind.
+    EXPECT_NE(html.find("class=\"smooth\""), std::string::npos);
+    EXPECT_NE(html.find("type=\"range\""), std::string::npos);
+    EXPECT_NE(html.find("value=\"0.60\""), std::string::npos);
+    // No test split, so no error browser and no tables.
+    EXPECT_EQ(html.find("id=\"errors\""), std::string::npos);
+    EXPECT_EQ(html.find("Table I"), std::string::npos);
+  }
+}
+
+// Finds, in the page itself, every pair of pieces of text whose boxes overlap (HTML text by its
+// line boxes, each SVG <text> by its box) and every SVG <text> that runs past its own <svg>,
+// then writes them into <pre id="overlap-check"> for --dump-dom. Boxes are swept in order of
+// their tops, so a page of thousands of table cells is measured in milliseconds.
+constexpr char kOverlapScript[] = R"js(<script>
+(function () {
+  var boxes = [], cut = [];
+  function label(t) { return t.replace(/\s+/g, ' ').trim().slice(0, 40); }
+  var walk = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT), t;
+  var seen = new Set();
+  while ((t = walk.nextNode())) {
+    var el = t.parentElement;
+    if (!t.textContent.trim() || el.closest('script,style,title,noscript,select,option')) continue;
+    var svg = el.closest('svg');
+    if (svg) {
+      var text = el.closest('text');
+      if (!text || seen.has(text)) continue;
+      seen.add(text);
+      var r = text.getBoundingClientRect(), s = svg.getBoundingClientRect();
+      if (r.width == 0) continue;
+      boxes.push({r: r, what: label(text.textContent)});
+      if (r.left < s.left - 1 || r.right > s.right + 1 || r.top < s.top - 1 ||
+          r.bottom > s.bottom + 1) cut.push('cut: ' + label(text.textContent));
+      continue;
+    }
+    var range = document.createRange();
+    range.selectNodeContents(t);
+    Array.prototype.forEach.call(range.getClientRects(), function (r) {
+      if (r.width > 0) boxes.push({r: r, what: label(t.textContent)});
+    });
+  }
+  boxes.sort(function (a, b) { return a.r.top - b.r.top; });
+  var overlaps = [];
+  for (var i = 0; i < boxes.length; i++) {
+    for (var j = i + 1; j < boxes.length; j++) {
+      var a = boxes[i].r, b = boxes[j].r;
+      if (b.top >= a.bottom - 1) break;
+      var w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+      var h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+      if (w > 1 && h > 1) overlaps.push('overlap: ' + boxes[i].what + ' | ' + boxes[j].what);
+    }
+  }
+  var pre = document.createElement('pre');
+  pre.id = 'overlap-check';
+  pre.textContent = 'viewport ' + document.documentElement.clientWidth + ' texts ' +
+      boxes.length + '\n' + overlaps.concat(cut).join('\n');
+  document.body.appendChild(pre);
+})();
+</script>
+)js";
+
+// What kOverlapScript found on `page` at `width` px: the first line ("viewport W texts N"), then
+// one line per overlap or cut text. Empty with a failure when Chromium or the script did not run.
+std::string overlaps_in(const fs::path& page, int width, const fs::path& work) {
+  const std::string html = read_file(page);
+  const fs::path measured = work / ("measured-" + std::to_string(width) + ".html");
+  write_file_atomic(measured,
+                    html.substr(0, html.rfind("</body>")) + kOverlapScript + "</body>\n</html>\n");
+  const fs::path dom = work / ("dom-" + std::to_string(width) + ".html");
+  const std::string cmd =
+      "cd " + shell_quote(work.string()) + " && HOME=" + shell_quote(work.string()) +
+      " timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
+      "--disable-background-networking --disable-component-update --disable-sync --no-first-run "
+      "--user-data-dir=" +
+      shell_quote((work / "profile").string()) + " --window-size=" + std::to_string(width) +
+      ",1000 --dump-dom " + shell_quote("file://" + fs::absolute(measured).string()) + " >" +
+      shell_quote(dom.string()) + " 2>" + shell_quote((work / "chromium.log").string());
+  if (std::system(cmd.c_str()) != 0) {
+    ADD_FAILURE() << "chromium failed: " << read_file(work / "chromium.log");
+    return "";
+  }
+  const std::string out = read_file(dom);
+  const std::string open = "<pre id=\"overlap-check\">";
+  const size_t at = out.find(open);
+  if (at == std::string::npos) {
+    ADD_FAILURE() << "the measuring script did not run on " << page;
+    return "";
+  }
+  std::string report = out.substr(at + open.size());
+  report = report.substr(0, report.find("</pre>"));
+  for (const auto& [entity, c] :
+       {std::pair<std::string, std::string>{"&amp;", "&"}, {"&lt;", "<"}, {"&gt;", ">"}}) {
+    for (size_t k = report.find(entity); k != std::string::npos; k = report.find(entity, k + 1)) {
+      report.replace(k, entity.size(), c);
+    }
+  }
+  return report;
+}
+
+// The lines of a measurement after its first ("viewport W texts N").
+std::string found_in(const std::string& report) {
+  const size_t nl = report.find('\n');
+  return nl == std::string::npos ? "" : report.substr(nl + 1);
+}
+
+// A quickstart's report.html and `cohex report`'s page over it and over a training and a
+// pretraining run, in headless Chromium at 800 and 1280 px: no two pieces of text overlap and no
+// chart text is cut at its chart's edge. The same check must flag a page made to fail.
+TEST(TrustAtTheSeams, ReportHasNoOverlappingText) {
+  if (std::system("command -v chromium >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium)";
+  }
+  const fs::path dir = testing::make_temp_dir("report-overlap");
+  {
+    SCOPED_TRACE("negative control");
+    const fs::path page = dir / "control.html";
+    write_file_atomic(
+        page,
+        "<!DOCTYPE html>\n<html><body>\n"
+        "<div style=\"position:absolute;left:10px;top:10px;font-size:20px\">first text</div>\n"
+        "<div style=\"position:absolute;left:40px;top:16px;font-size:20px\">second text</div>\n"
+        "<svg width=\"200\" height=\"60\" style=\"position:absolute;left:10px;top:100px\">"
+        "<text x=\"10\" y=\"30\" font-size=\"14\">legend one</text>"
+        "<text x=\"40\" y=\"32\" font-size=\"14\">legend two</text>"
+        "<text x=\"150\" y=\"50\" font-size=\"14\">cut off here</text></svg>\n"
+        "<p style=\"position:absolute;left:10px;top:300px\">apart</p>\n</body></html>\n");
+    const std::string found = found_in(overlaps_in(page, 800, dir));
+    EXPECT_NE(found.find("overlap: first text | second text"), std::string::npos) << found;
+    EXPECT_NE(found.find("overlap: legend one | legend two"), std::string::npos) << found;
+    EXPECT_NE(found.find("cut: cut off here"), std::string::npos) << found;
+    EXPECT_EQ(found.find("apart"), std::string::npos) << found;
+  }
+  const fs::path qs = dir / "qs";
+  auto r = run_cohex("--threads 2 --quiet quickstart --out " + shell_quote(qs.string()) +
+                     " --count 100 --epochs 1 --max-train-pairs 100 --no-paper-split");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const TrainingFolders runs = tiny_training_runs(dir);
+  const fs::path combined = dir / "combined.html";
+  r = run_cohex("report " + shell_quote(qs.string()) + " " + shell_quote(runs.train.string()) +
+                " " + shell_quote(runs.pretrain.string()) + " --out " +
+                shell_quote(combined.string()));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const fs::path& page : {qs / "report.html", combined}) {
+    for (int width : {800, 1280}) {
+      SCOPED_TRACE(page.string() + " at " + std::to_string(width) + " px");
+      const std::string report = overlaps_in(page, width, dir);
+      const std::string first = "viewport " + std::to_string(width) + " texts ";
+      ASSERT_EQ(report.rfind(first, 0), 0u) << report;
+      EXPECT_GT(std::stoi(report.substr(first.size())), 200) << report;  // the page was measured
+      EXPECT_EQ(found_in(report), "");
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include "core/file_util.h"
 #include "datagen/pairs.h"
 #include "datagen/stats.h"
+#include "eval/paper_numbers.h"
 #include "pipeline/html_report.h"
 
 namespace cohex::pipeline {
@@ -88,8 +89,23 @@ void read_predictions(const fs::path& path, size_t n, ReportRun* run) {
   }
 }
 
-// train/train_log.jsonl: training lines {step, loss, lr, examples_per_s} and validation lines
-// {eval: "val", step, macro_f1}.
+// Every numeric field of a log line but its position (step, epoch) as a scalar of `prefix`.
+void add_scalars(const Json& line, const std::string& prefix, double step, ReportRun* run) {
+  for (auto it = line.begin(); it != line.end(); ++it) {
+    if (!it.value().is_number() || it.key() == "step" || it.key() == "epoch") continue;
+    const std::string name = prefix + it.key();
+    auto series = std::find_if(run->scalars.begin(), run->scalars.end(),
+                               [&](const ScalarSeries& s) { return s.name == name; });
+    if (series == run->scalars.end()) {
+      run->scalars.push_back({name, {}});
+      series = run->scalars.end() - 1;
+    }
+    series->points.push_back({step, it.value().get<double>()});
+  }
+}
+
+// train/train_log.jsonl: training lines {step, loss, lr, examples_per_s, ...} and validation
+// lines {eval: "val", step, macro_f1, ...}.
 void read_train_log(const fs::path& path, ReportRun* run) {
   double throughput = 0.0;
   int with_throughput = 0;
@@ -102,7 +118,9 @@ void read_train_log(const fs::path& path, ReportRun* run) {
       if (!line.contains(key) || !line.at(key).is_number()) return std::nullopt;
       return line.at(key).get<double>();
     };
-    if (line.contains("eval")) {
+    const bool validation = line.contains("eval");
+    add_scalars(line, validation ? "val/" : "train/", step, run);
+    if (validation) {
       if (auto f1 = number("macro_f1")) run->val_f1.push_back({step, *f1});
       return;
     }
@@ -114,6 +132,21 @@ void read_train_log(const fs::path& path, ReportRun* run) {
     }
   });
   if (with_throughput > 0) run->examples_per_s = throughput / with_throughput;
+}
+
+// What a training folder (`cohex train` or `cohex pretrain` output) says about its run: the log,
+// the resolved configuration, when it started and how long it took. Returns its run_info.json
+// (an empty object when there is none).
+Json read_training_output(const fs::path& train, ReportRun* run) {
+  if (fs::exists(train / "train_log.jsonl")) read_train_log(train / "train_log.jsonl", run);
+  if (!fs::exists(train / "run_info.json")) return Json::object();
+  Json info = read_json_file((train / "run_info.json").string());
+  run->train_config = info.value("config", Json());
+  run->started_at = string_at(info, "started_at");
+  const double start = utc_seconds(run->started_at);
+  const double end = mtime_seconds(train / "metrics.json");
+  if (start >= 0 && end >= start) run->train_seconds = end - start;
+  return info;
 }
 
 // Everything one run folder holds: <run>/eval/report.json, predictions, the training log.
@@ -133,16 +166,7 @@ ReportRun read_run(const fs::path& dir, long long seed, size_t n_test) {
     run.eval_config = info.value("config", Json());
     run.started_at = string_at(info, "started_at");
   }
-  const fs::path train = dir / "train";
-  if (fs::exists(train / "train_log.jsonl")) read_train_log(train / "train_log.jsonl", &run);
-  if (fs::exists(train / "run_info.json")) {
-    const Json info = read_json_file((train / "run_info.json").string());
-    run.train_config = info.value("config", Json());
-    run.started_at = string_at(info, "started_at");
-    const double start = utc_seconds(run.started_at);
-    const double end = mtime_seconds(train / "metrics.json");
-    if (start >= 0 && end >= start) run.train_seconds = end - start;
-  }
+  read_training_output(dir / "train", &run);
   return run;
 }
 
@@ -233,6 +257,8 @@ ReportExperiment read_experiment(const fs::path& dir) {
     e.test_source = first_existing({string_at(results, "test"), dir / "data" / "test.csv"},
                                    where + ": field \"test\": the test split");
     n_test = read_pairs_tsv(e.test_source).size();
+    e.test_set = e.test_source;
+    e.paper_split = eval::is_paper_test_split(e.test_source);
   }
   for (size_t i = 0; i < results.at("systems").size(); ++i) {
     const Json& js = results.at("systems").at(i);
@@ -303,6 +329,8 @@ std::vector<ReportExperiment> read_quickstart(const fs::path& dir) {
         {string_at(eval_info.value("config", Json::object()), "data"), tdir / "data" / "test.csv"},
         report.string() + ": the test split");
     const size_t n_test = read_pairs_tsv(e.test_source).size();
+    e.test_set = track == "generated" ? "generated data" : e.test_source;
+    e.paper_split = eval::is_paper_test_split(e.test_source);
     ReportSystem model;
     model.name = "quickstart (from scratch)";
     model.mode = "fine-tune";
@@ -336,15 +364,51 @@ std::vector<ReportExperiment> read_quickstart(const fs::path& dir) {
   return out;
 }
 
+// One `cohex train` or `cohex pretrain` output folder: its log's scalars as the one run of one
+// system; no test split, so no tables.
+ReportExperiment read_training(const fs::path& dir) {
+  ReportExperiment e;
+  e.kind = ReportKind::kTraining;
+  e.dir = dir.string();
+  ReportSystem system;
+  ReportRun run;
+  run.dir = dir.string();
+  const Json info = read_training_output(dir, &run);
+  if (run.scalars.empty()) {
+    throw UserError((dir / "train_log.jsonl").string() +
+                    ": no logged step yet (the run has not finished its first optimiser step)");
+  }
+  run.seed = info.value("seed", 0LL);
+  const Json& config = run.train_config;
+  const bool pretrain = config.is_object() && config.contains("corpus");
+  const fs::path normal = dir.lexically_normal();
+  const std::string leaf =
+      (normal.has_filename() ? normal : normal.parent_path()).filename().string();
+  e.name = fmt::format("{} / {}", pretrain ? "pretrain" : "train", leaf);
+  e.description =
+      fmt::format("One `cohex {}` run: the scalars of its train_log.jsonl per optimiser step.",
+                  pretrain ? "pretrain" : "train");
+  e.git_commit = string_at(info, "git_commit");
+  e.cohex_version = string_at(info, "cohex_version");
+  e.config = config.is_null() ? Json::object() : config;
+  system.name = pretrain ? "cohex pretrain" : "cohex train";
+  system.mode = pretrain ? "pretrain" : "fine-tune";
+  system.runs.push_back(std::move(run));
+  e.systems.push_back(std::move(system));
+  return e;
+}
+
 }  // namespace
 
 std::vector<ReportExperiment> load_report_folder(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw UserError(dir.string() + ": not a folder");
   if (fs::exists(dir / "results.json")) return {read_experiment(dir)};
   if (fs::exists(dir / "quickstart.json")) return read_quickstart(dir);
+  if (fs::exists(dir / "train_log.jsonl")) return {read_training(dir)};
   throw UserError(dir.string() +
-                  ": neither an experiment folder (results.json) nor a quickstart folder "
-                  "(quickstart.json); run `cohex experiment` or `cohex quickstart` first");
+                  ": neither an experiment folder (results.json), a quickstart folder "
+                  "(quickstart.json) nor a training folder (train_log.jsonl); run `cohex "
+                  "experiment`, `cohex quickstart`, `cohex train` or `cohex pretrain` first");
 }
 
 }  // namespace cohex::pipeline

@@ -40,6 +40,8 @@ table.pairs tr.ok td { background: #f3faf3; }
 table.pairs td.pred.wrong { background: #fdf0f0; }
 table.pairs td.pred.ok { background: #f3faf3; }
 #pager button { margin: 0 0.4em; }
+div.scalars { display: flex; flex-wrap: wrap; gap: 0.5em; }
+p.smoothing input { vertical-align: middle; width: 14em; }
 )css";
 
 inline constexpr const char* kReportScript = R"js(
@@ -188,6 +190,47 @@ inline constexpr const char* kReportScript = R"js(
   // How long the page took from navigation to its first rows (pipeline/html_report_bench.sh).
   document.documentElement.setAttribute('data-report-ms', performance.now().toFixed(0));
   document.documentElement.setAttribute('data-report-script', 'ready');
+})();
+)js";
+
+// A training run's smoothing slider: on every move, each chart's smoothed line (polyline.smooth)
+// is recomputed from its raw line (polyline.raw, the same group) with TensorBoard's debiased
+// exponential moving average (html_report.h's ema_smoothed). The charts' y axes are linear, so
+// the average of the drawn positions is the drawn position of the average.
+inline constexpr const char* kSmoothingScript = R"js(
+(function () {
+  'use strict';
+  function smoothed(values, weight) {
+    var last = 0;
+    return values.map(function (v, k) {
+      last = last * weight + (1 - weight) * v;
+      var debias = 1 - Math.pow(weight, k + 1);
+      return debias > 0 ? last / debias : v;
+    });
+  }
+  document.querySelectorAll('section.training').forEach(function (section) {
+    var slider = section.querySelector('input.smoothing');
+    var shown = section.querySelector('output.smoothing');
+    function apply() {
+      var weight = parseFloat(slider.value);
+      shown.textContent = weight.toFixed(2);
+      section.querySelectorAll('polyline.raw').forEach(function (raw) {
+        var line = raw.parentNode.querySelector('polyline.smooth');
+        if (!line) return;
+        var points = raw.getAttribute('points').trim().split(/\s+/).map(function (p) {
+          return p.split(',').map(Number);
+        });
+        var ys = smoothed(points.map(function (p) { return p[1]; }), weight);
+        line.setAttribute('points', points.map(function (p, k) {
+          return p[0].toFixed(1) + ',' + ys[k].toFixed(1);
+        }).join(' '));
+      });
+    }
+    slider.addEventListener('input', apply);
+    slider.parentNode.parentNode.hidden = false;
+    apply();
+  });
+  document.documentElement.setAttribute('data-smoothing-script', 'ready');
 })();
 )js";
 

@@ -39,21 +39,46 @@ std::vector<PairRecord> train_pairs() {
   return {t[0], t[4], {"other", "water plant", "plan", "p9", "h9", "N"}};
 }
 
+// The first `n` of `pattern` repeated.
+std::vector<Coherence> repeated(const std::vector<Coherence>& pattern, size_t n) {
+  std::vector<Coherence> out;
+  for (size_t i = 0; i < n; ++i) out.push_back(pattern[i % pattern.size()]);
+  return out;
+}
+
 struct Fixture {
   fs::path dir;
-  std::vector<PairRecord> test = test_pairs();
-  std::vector<std::vector<Coherence>> seeds = {
-      {Coherence::kC, Coherence::kN, Coherence::kN, Coherence::kE, Coherence::kE, Coherence::kN},
-      {Coherence::kC, Coherence::kE, Coherence::kN, Coherence::kN, Coherence::kC, Coherence::kN}};
-  std::vector<Coherence> rules = {Coherence::kC, Coherence::kE, Coherence::kE,
-                                  Coherence::kE, Coherence::kC, Coherence::kN};
+  std::vector<PairRecord> test;
+  std::vector<std::vector<Coherence>> seeds;
+  std::vector<Coherence> rules;
   eval::EvalOptions options;
+  std::vector<std::string> unseen;
 
-  Fixture() {
+  // The six pairs above as the test split; or the pairs of `test_file`, whose bytes are copied
+  // as the split's test.csv, with the same predictions repeated over them.
+  explicit Fixture(const fs::path& test_file = {},
+                   std::vector<std::string> unseen_types = {"make salad"})
+      : unseen(std::move(unseen_types)) {
     dir = testing::make_temp_dir("html-report") / "exp";
-    write_pairs_tsv((dir / "data" / "test.csv").string(), test);
+    if (test_file.empty()) {
+      test = test_pairs();
+      write_pairs_tsv((dir / "data" / "test.csv").string(), test);
+    } else {
+      test = read_pairs_tsv(test_file.string());
+      fs::create_directories(dir / "data");
+      fs::copy_file(test_file, dir / "data" / "test.csv");
+    }
+    seeds = {repeated({Coherence::kC, Coherence::kN, Coherence::kN, Coherence::kE, Coherence::kE,
+                       Coherence::kN},
+                      test.size()),
+             repeated({Coherence::kC, Coherence::kE, Coherence::kN, Coherence::kN, Coherence::kC,
+                       Coherence::kN},
+                      test.size())};
+    rules = repeated(
+        {Coherence::kC, Coherence::kE, Coherence::kE, Coherence::kE, Coherence::kC, Coherence::kN},
+        test.size());
     write_pairs_tsv((dir / "data" / "train.csv").string(), train_pairs());
-    options.unseen_task_types = {"make salad"};
+    options.unseen_task_types = unseen;
     options.training_pairs = eval::pair_keys(train_pairs());
     OrderedJson systems = OrderedJson::array();
     OrderedJson runs = OrderedJson::array();
@@ -64,7 +89,7 @@ struct Fixture {
         eval::PredictionRow r;
         r.label = c;
         std::array<double, kNumCoherence> p{0.1, 0.1, 0.1};
-        p[static_cast<int>(c)] = 0.8 - 0.1 * static_cast<double>(rows.size());
+        p[static_cast<int>(c)] = 0.8 - 0.1 * static_cast<double>(rows.size() % 6);
         r.probs = p;
         rows.push_back(r);
       }
@@ -107,7 +132,7 @@ struct Fixture {
                            {"description", "a & b"},
                            {"test", (dir / "data" / "test.csv").string()},
                            {"systems", systems},
-                           {"unseen_task_types", {{"types", {"make salad"}}, {"from", "here"}}}};
+                           {"unseen_task_types", {{"types", unseen}, {"from", "here"}}}};
     write_file_atomic(dir / "results.json", results.dump(2));
   }
 
@@ -257,8 +282,8 @@ TEST(HtmlReport, CellsAreMeanAndSdOverSeedsWithTheExperimentsCi) {
   for (const auto& p : f.test) gold.push_back(*parse_coherence(p.label));
   const auto ci = bootstrap_macro_f1(gold, runs, 50);
   EXPECT_NE(html.find(fmt::format("[{:.2f}, {:.2f}]", ci.first, ci.second)), std::string::npos);
-  // The paper's Table I rows sit beside ours; its Table IV rows do not (other unseen types).
-  EXPECT_EQ(count_of(html, "<tr class=\"paper\">"), 5u + 3u + 3u);
+  // Six pairs of no paper's split: the paper's rows are not beside them.
+  EXPECT_EQ(count_of(html, "<tr class=\"paper\">"), 0u);
 }
 
 TEST(HtmlReport, ChartsAndCsvFiles) {
@@ -324,12 +349,11 @@ TEST(HtmlReport, BadInputNamesTheFileAndField) {
   EXPECT_NE(error.find("neither an experiment folder"), std::string::npos) << error;
 }
 
-// A quickstart folder: one experiment per track, the model's run and the majority baseline
-// (baseline.json: its label and report, no predictions file) as its rows.
-TEST(HtmlReport, ReadsAQuickstartFolder) {
-  Fixture f;
+// The fixture's data and first seed as a quickstart folder with one track, `track`: the model's
+// run and the majority baseline (baseline.json: its label and report, no predictions file).
+fs::path quickstart_of(const Fixture& f, const std::string& track_name = "generated") {
   const fs::path q = f.dir.parent_path() / "quickstart";
-  const fs::path track = q / "generated";
+  const fs::path track = q / track_name;
   fs::create_directories(track);
   fs::copy(f.dir / "data", track / "data");
   fs::copy(f.dir / "runs" / "model" / "seed-0", track, fs::copy_options::recursive);
@@ -340,10 +364,19 @@ TEST(HtmlReport, ReadsAQuickstartFolder) {
       track / "baseline.json",
       OrderedJson{{"label", "N"}, {"report", eval::report_json(eval::evaluate(f.test, all_n, o))}}
           .dump());
-  write_file_atomic(q / "quickstart.json",
-                    R"({"tracks": [{"name": "generated"}], "resolved": {"config": )"
-                    R"({"description": "d", "unseen_task_types": ["make salad"]}}})");
-  const std::vector<ReportExperiment> e = load_report_folder(q);
+  write_file_atomic(
+      q / "quickstart.json",
+      OrderedJson{
+          {"tracks", {{{"name", track_name}}}},
+          {"resolved", {{"config", {{"description", "d"}, {"unseen_task_types", f.unseen}}}}}}
+          .dump());
+  return q;
+}
+
+TEST(HtmlReport, ReadsAQuickstartFolder) {
+  Fixture f;
+  const std::vector<Coherence> all_n(f.test.size(), Coherence::kN);
+  const std::vector<ReportExperiment> e = load_report_folder(quickstart_of(f));
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0].name, "quickstart / generated");
   ASSERT_EQ(e[0].systems.size(), 2u);
@@ -363,9 +396,68 @@ TEST(HtmlReport, ReadsAQuickstartFolder) {
 
 TEST(HtmlReport, InlineScriptAndStyleStayValidXml) {
   // No CDATA: the inline script and style sheet must hold neither '<' nor '&'.
-  for (const char* text : {kReportScript, kReportCss}) {
+  for (const char* text : {kReportScript, kSmoothingScript, kReportCss}) {
     EXPECT_EQ(std::string(text).find_first_of("<&"), std::string::npos);
     EXPECT_EQ(std::string(text).find("]]>"), std::string::npos);
+  }
+}
+
+// The paper's rows compare with numbers on the paper's test split only (the authors'
+// preprocessed test.csv, wherever it was copied); beside any other test set the page says in one
+// line why they are missing. A subset with no pairs is one sentence, not a table of zeros.
+TEST(TrustAtTheSeams, ReportComparesLikeWithLike) {
+  constexpr const char* kPaperRow = "<tr class=\"paper\">";
+  const std::vector<std::string> paper_unseen = {"make salad", "warm water", "store egg"};
+  {
+    SCOPED_TRACE("a quickstart's generated data");
+    Fixture f;
+    const std::string html = html_report(load_report_folder(quickstart_of(f)), kDefaultPageSize);
+    EXPECT_EQ(count_of(html, kPaperRow), 0u);
+    EXPECT_EQ(count_of(html,
+                       "paper rows not shown: this test set is not the paper's split (generated "
+                       "data, n = 6)"),
+              1u);
+    // Both sources have pairs here: a table each, and no sentence about an empty one.
+    EXPECT_NE(html.find("data-subset=\"source:robofail\""), std::string::npos);
+    EXPECT_NE(html.find("data-subset=\"source:counterfactual\""), std::string::npos);
+    EXPECT_EQ(html.find("in this test set</p>"), std::string::npos);
+  }
+  {
+    SCOPED_TRACE("an experiment on another split");
+    Fixture f;
+    const std::string html = html_report(load_report_folder(f.dir), kDefaultPageSize);
+    EXPECT_EQ(count_of(html, kPaperRow), 0u);
+    EXPECT_EQ(count_of(html, "paper rows not shown: this test set is not the paper's split ("), 1u);
+  }
+  const fs::path authors_test = testing::coexp_dir() / "preprocessed" / "test.csv";
+  {
+    SCOPED_TRACE("an experiment on the authors' test split");
+    Fixture f(authors_test, paper_unseen);
+    const std::string html = html_report(load_report_folder(f.dir), kDefaultPageSize);
+    EXPECT_EQ(count_of(html, kPaperRow), 5u + 3u + 3u + 3u);  // Tables I-IV
+    EXPECT_EQ(html.find("paper rows not shown"), std::string::npos);
+  }
+  {
+    SCOPED_TRACE("a quickstart's paper-split track");
+    Fixture f(authors_test, paper_unseen);
+    const std::string html =
+        html_report(load_report_folder(quickstart_of(f, "paper-split")), kDefaultPageSize);
+    EXPECT_EQ(count_of(html, kPaperRow), 5u + 3u + 3u + 3u);
+    EXPECT_EQ(html.find("paper rows not shown"), std::string::npos);
+  }
+  {
+    SCOPED_TRACE("a test set without RoboFail pairs");
+    std::vector<PairRecord> pairs = test_pairs();
+    for (PairRecord& p : pairs) {
+      if (p.task_id == "boilWater-1") p.task_id = "boilWater-1-autogen_dropped_c";
+    }
+    const fs::path file = testing::make_temp_dir("html-report-cf") / "test.csv";
+    write_pairs_tsv(file.string(), pairs);
+    Fixture f(file);
+    const std::string html = html_report(load_report_folder(quickstart_of(f)), kDefaultPageSize);
+    EXPECT_EQ(count_of(html, "no RoboFail pairs in this test set"), 1u);
+    EXPECT_EQ(html.find("data-subset=\"source:robofail\""), std::string::npos);
+    EXPECT_NE(html.find("data-subset=\"source:counterfactual\""), std::string::npos);
   }
 }
 
