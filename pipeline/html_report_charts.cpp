@@ -71,7 +71,9 @@ std::string line_panel(double x0,
                       "text-anchor=\"middle\" fill=\"#777777\"");
   }
   if (xmax == xmin) xmax = xmin + 1;
-  if (ymax == ymin) {
+  // A flat series (its smoothed copy may differ from it by rounding) gets a range of its own:
+  // on a range of a few ulps the ticks would fall onto each other.
+  if (ymax - ymin <= 1e-9 * std::max(std::fabs(ymin), std::fabs(ymax))) {
     ymax += std::max(std::fabs(ymax) * 0.05, 1e-9);
     ymin -= std::max(std::fabs(ymin) * 0.05, 1e-9);
   }

@@ -438,9 +438,9 @@ TEST(TrustAtTheSeams, ReportShowsASingleTrainingRunsCurves) {
 }
 
 // Finds, in the page itself, every pair of pieces of text whose boxes overlap (HTML text by its
-// line boxes, each SVG <text> by its box) and every SVG <text> that runs past its own <svg>,
-// then writes them into <pre id="overlap-check"> for --dump-dom. Boxes are swept in order of
-// their tops, so a page of thousands of table cells is measured in milliseconds.
+// line boxes, each SVG <text> and each legend swatch by its box) and every SVG <text> that runs
+// past its own <svg>, then writes them into <pre id="overlap-check"> for --dump-dom. Boxes are
+// swept in order of their tops, so a page of thousands of table cells is measured in milliseconds.
 constexpr char kOverlapScript[] = R"js(<script>
 (function () {
   var boxes = [], cut = [];
@@ -450,6 +450,7 @@ constexpr char kOverlapScript[] = R"js(<script>
   while ((t = walk.nextNode())) {
     var el = t.parentElement;
     if (!t.textContent.trim() || el.closest('script,style,title,noscript,select,option')) continue;
+    if (!el.checkVisibility()) continue;  // not drawn: a closed <details>, display: none
     var svg = el.closest('svg');
     if (svg) {
       var text = el.closest('text');
@@ -468,6 +469,13 @@ constexpr char kOverlapScript[] = R"js(<script>
       if (r.width > 0) boxes.push({r: r, what: label(t.textContent)});
     });
   }
+  // A legend's colour swatches (small squares) count as text: a name they cover is cut.
+  document.querySelectorAll('svg rect').forEach(function (rect) {
+    var w = rect.getAttribute('width'), h = rect.getAttribute('height');
+    if (w !== h || parseFloat(w) > 16) return;
+    var r = rect.getBoundingClientRect();
+    if (r.width > 0 && rect.checkVisibility()) boxes.push({r: r, what: 'swatch'});
+  });
   boxes.sort(function (a, b) { return a.r.top - b.r.top; });
   var overlaps = [];
   for (var i = 0; i < boxes.length; i++) {
@@ -551,12 +559,15 @@ TEST(TrustAtTheSeams, ReportHasNoOverlappingText) {
         "<svg width=\"200\" height=\"60\" style=\"position:absolute;left:10px;top:100px\">"
         "<text x=\"10\" y=\"30\" font-size=\"14\">legend one</text>"
         "<text x=\"40\" y=\"32\" font-size=\"14\">legend two</text>"
-        "<text x=\"150\" y=\"50\" font-size=\"14\">cut off here</text></svg>\n"
+        "<text x=\"150\" y=\"50\" font-size=\"14\">cut off here</text>"
+        "<rect x=\"60\" y=\"40\" width=\"12\" height=\"12\"/>"
+        "<text x=\"10\" y=\"50\" font-size=\"14\">under a swatch</text></svg>\n"
         "<p style=\"position:absolute;left:10px;top:300px\">apart</p>\n</body></html>\n");
     const std::string found = found_in(overlaps_in(page, 800, dir));
     EXPECT_NE(found.find("overlap: first text | second text"), std::string::npos) << found;
     EXPECT_NE(found.find("overlap: legend one | legend two"), std::string::npos) << found;
     EXPECT_NE(found.find("cut: cut off here"), std::string::npos) << found;
+    EXPECT_NE(found.find("under a swatch | swatch"), std::string::npos) << found;
     EXPECT_EQ(found.find("apart"), std::string::npos) << found;
   }
   const fs::path qs = dir / "qs";
