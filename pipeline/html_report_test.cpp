@@ -394,6 +394,19 @@ TEST(HtmlReport, ReadsAQuickstartFolder) {
   EXPECT_NE(html.find("<tr><td>majority class (N)</td><td>–</td>"), std::string::npos);
 }
 
+// TensorBoard's smoothing: debiased, so the first point is the first value; weight 0 is none.
+TEST(HtmlReport, SmoothingIsTensorBoardsDebiasedMovingAverage) {
+  const std::vector<CurvePoint> raw = {{1, 1.0}, {2, 2.0}, {3, 3.0}};
+  const std::vector<CurvePoint> s = ema_smoothed(raw, 0.6);
+  ASSERT_EQ(s.size(), 3u);
+  EXPECT_DOUBLE_EQ(s[0].value, 1.0);
+  EXPECT_DOUBLE_EQ(s[1].value, (0.6 * 0.4 + 0.4 * 2.0) / (1 - 0.6 * 0.6));
+  EXPECT_DOUBLE_EQ(s[2].value, ((0.6 * 0.4 + 0.4 * 2.0) * 0.6 + 0.4 * 3.0) / (1 - 0.216));
+  EXPECT_DOUBLE_EQ(s[2].step, 3.0);
+  const std::vector<CurvePoint> none = ema_smoothed(raw, 0.0);
+  for (size_t k = 0; k < raw.size(); ++k) EXPECT_DOUBLE_EQ(none[k].value, raw[k].value);
+}
+
 TEST(HtmlReport, InlineScriptAndStyleStayValidXml) {
   // No CDATA: the inline script and style sheet must hold neither '<' nor '&'.
   for (const char* text : {kReportScript, kSmoothingScript, kReportCss}) {
