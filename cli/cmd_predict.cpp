@@ -26,9 +26,12 @@ struct PredictFlags {
 }  // namespace
 
 std::vector<model::TextPair> read_pair_input(const std::string& path) {
-  return is_triplets_kind(detect_file_kind(path))
-             ? model::pair_rows_of(datagen::read_pairs_file(path, "--data"))
-             : model::read_pair_rows(path, "--data");
+  // Read once: the input may be a pipe (--data /dev/stdin), which a second read finds empty.
+  check_exists(path, "--data");
+  const std::string text = read_file(path);
+  return is_triplets_kind(sniff_file_kind(text))
+             ? model::pair_rows_of(datagen::parse_pairs_any(text, path, "--data"))
+             : model::parse_pair_rows(text, path, "--data");
 }
 
 void add_predict_command(CLI::App& app) {

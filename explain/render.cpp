@@ -512,10 +512,11 @@ std::string marker_svg(const StepView& v) {
 std::string classifications_html(const ExplanationResult& r) {
   std::string h =
       "<h3>Classifications</h3>\n<div class=\"scroll\">\n<table>\n<tr><th>phase</th><th>step"
-      "</th><th>premise</th><th>label</th><th>by</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th>"
+      "</th><th>premise</th><th>label</th><th>P(⊥)</th><th>P(⊨)</th><th>P(⊭)</th>"
       "<th>margin</th></tr>\n";
   char buf[32];
   bool uncertain = false;
+  bool rules = false;
   for (const auto& c : r.checks) {
     for (const auto& k : c.composition.classified) {
       const double margin = label_margin(k.result);
@@ -523,13 +524,14 @@ std::string classifications_html(const ExplanationResult& r) {
       uncertain = uncertain || below;
       h += "<tr><td>" + xml_escape(c.phase) + "</td><td>" + std::to_string(c.step) +
            "</td><td title=\"" + xml_escape(k.premise) + "\">" + html_name(k.premise_name) +
-           "</td><td>" + coherence_symbol(k.result.label) + (below ? "?" : "") + "</td><td>" +
-           to_string(k.result.source) + "</td>";
+           "</td><td>" + coherence_symbol(k.result.label) + (below ? "?" : "");
       if (k.result.source == LabelSource::kRules) {
         // A rule label has no probabilities: the rule that decided stands in their place.
-        h += "<td colspan=\"4\">" + xml_escape(k.result.rule_reason) + "</td></tr>\n";
+        rules = true;
+        h += " rules</td><td colspan=\"4\">" + xml_escape(k.result.rule_reason) + "</td></tr>\n";
         continue;
       }
+      h += "</td>";
       for (double p : k.result.probs) {
         std::snprintf(buf, sizeof buf, "%.3f", p);
         h += "<td class=\"n\">" + std::string(buf) + "</td>";
@@ -539,6 +541,10 @@ std::string classifications_html(const ExplanationResult& r) {
     }
   }
   h += "</table>\n</div>\n";
+  if (rules) {
+    h += "<p class=\"legend\">rules after a label: the rule checker labelled the pair "
+         "(--rules-first), for the reason given in place of the probabilities</p>\n";
+  }
   if (uncertain) {
     h += "<p class=\"legend\">? after a label: uncertain, the margin between its top two "
          "probabilities was below " +

@@ -8,6 +8,7 @@
 
 #include "datagen/generator.h"
 #include "datagen/task_library.h"
+#include "explain/graphic.h"
 #include "explain/refine.h"
 #include "explain/score.h"
 #include "tests/testing.h"

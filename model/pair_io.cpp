@@ -20,9 +20,13 @@ std::vector<TextPair> pair_rows_of(const std::vector<PairRecord>& records) {
 }
 
 std::vector<TextPair> read_pair_rows(const std::filesystem::path& path, const std::string& role) {
-  const std::string source = path.string();
-  check_exists(source, role);
-  const std::string text = read_file(path);
+  check_exists(path.string(), role);
+  return parse_pair_rows(read_file(path), path.string(), role);
+}
+
+std::vector<TextPair> parse_pair_rows(const std::string& text,
+                                      const std::string& source,
+                                      const std::string& role) {
   const FileKind kind = sniff_file_kind(text);
   switch (kind) {
     case FileKind::kTripletsArray:

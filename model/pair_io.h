@@ -28,6 +28,12 @@ struct TextPair {
 std::vector<TextPair> read_pair_rows(const std::filesystem::path& path,
                                      const std::string& role = "");
 
+/// read_pair_rows of a file's text, read once (so a pipe such as /dev/stdin works); `source`
+/// names it in messages.
+std::vector<TextPair> parse_pair_rows(const std::string& text,
+                                      const std::string& source,
+                                      const std::string& role = "");
+
 /// Labelled pairs as rows (premise, hypothesis, task_id, premise_type).
 std::vector<TextPair> pair_rows_of(const std::vector<PairRecord>& records);
 

@@ -321,9 +321,9 @@ TEST_F(RecipeTest, NliCorporaJoinTheCorpusAndTheCoherencePairs) {
 // A recipe stage is skipped only while its fingerprint (its settings, its inputs by content)
 // matches: a changed setting, or a changed input from the stage before, is refused naming it,
 // and --retrain makes the stage again instead of skipping it.
-class TrustAtTheSeams : public RecipeTest {};
+class StaleRecipeStages : public RecipeTest {};
 
-TEST_F(TrustAtTheSeams, StaleRecipeStagesAreRefusedOrRebuilt) {
+TEST_F(StaleRecipeStages, AreRefusedOrRebuiltNeverSkipped) {
   const fs::path out = dir_ / "out";
   const auto until_vocab = [&](const std::string& flags) {
     return run_cohex("recipe " + shell_quote((dir_ / "recipe.json").string()) + " --out " +
