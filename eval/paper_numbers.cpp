@@ -1,5 +1,7 @@
 #include "eval/paper_numbers.h"
 
+#include <fmt/format.h>
+
 #include <filesystem>
 
 #include "core/sha256.h"
@@ -60,6 +62,11 @@ bool is_paper_test_split(const std::string& test_path) {
       "08faaea83d94e3caeee55879205afc04f4d743fc5b968ad5ff5abaf6ccb150a0";
   return std::filesystem::is_regular_file(test_path) &&
          sha256_file_hex(test_path) == kAuthorsTestSha256;
+}
+
+std::string paper_rows_absent_line(const std::string& test_set, long long n) {
+  return fmt::format("paper rows not shown: this test set is not the paper's split ({}, n = {})",
+                     test_set, n);
 }
 
 }  // namespace cohex::eval

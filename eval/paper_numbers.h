@@ -42,6 +42,11 @@ const PaperRow* paper_row(const PaperTable& table, const std::string& system);
 /// counts too; generated data, another seed or any filtered copy is another test set.
 bool is_paper_test_split(const std::string& test_path);
 
+/// The one line every report prints instead of the paper's rows beside a test set that is not
+/// the paper's split: "paper rows not shown: this test set is not the paper's split (`test_set`,
+/// n = `n`)", `test_set` in words ("generated data") or the file's path.
+std::string paper_rows_absent_line(const std::string& test_set, long long n);
+
 /// The name of the paper's own system ("Ours", DeBERTa-v3-base-NLI fine-tuned).
 constexpr const char* kPaperOursSystem = "Ours";
 

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <map>
 #include <stdexcept>
 
@@ -316,15 +317,17 @@ std::string md_escape(const std::string& s) {
   return out;
 }
 
+// The table of one subset under its heading, or the sentence that says it is empty.
 void append_subset_table(std::string* md,
                          const std::string& heading,
-                         const Metrics& m,
+                         const SubsetMetrics& subset,
                          const std::string& ours,
                          const PaperTable* paper,
                          const std::string& system_name) {
+  const Metrics& m = subset.metrics;
   *md += "## " + heading + " (n = " + std::to_string(m.n) + ")\n\n";
   if (m.n == 0) {
-    *md += "No pairs of this subset are in the evaluated data.\n\n";
+    *md += markdown_sentence(empty_subset_sentence(subset.name));
     return;
   }
   *md += kF1Header;
@@ -362,21 +365,45 @@ void append_extra_subsets(std::string* md, const EvalResult& result, const Repor
       "pairs by failure family and variant (task_id suffix).\n\n";
   *md += "| Subset | n | ⊥ (C) F1 | ⊨ (E) F1 | ⊭ (N) F1 | macro-F1 |\n";
   *md += "| --- | ---: | ---: | ---: | ---: | ---: |\n";
+  std::string empty;  // one sentence per subset without pairs, under the table
   for (const SubsetMetrics& s : result.subsets) {
     if (std::find(kSubsetNames.begin(), kSubsetNames.end(), s.name) != kSubsetNames.end()) {
       continue;
     }
     const Metrics& m = s.metrics;
-    *md += "| " + md_escape(s.name) + " | " + std::to_string(m.n) + " | " +
-           (m.n == 0 ? std::string("– | – | – | –")
-                     : f2(m.per_class[0].f1) + " | " + f2(m.per_class[1].f1) + " | " +
-                           f2(m.per_class[2].f1) + " | " + f2(m.macro_f1)) +
+    if (m.n == 0) {
+      empty += markdown_sentence(empty_subset_sentence(s.name));
+      continue;
+    }
+    *md += "| " + md_escape(s.name) + " | " + std::to_string(m.n) + " | " + f2(m.per_class[0].f1) +
+           " | " + f2(m.per_class[1].f1) + " | " + f2(m.per_class[2].f1) + " | " + f2(m.macro_f1) +
            " |\n";
   }
-  *md += "\n";
+  *md += "\n" + empty;
 }
 
 }  // namespace
+
+std::string empty_subset_sentence(const std::string& subset) {
+  if (subset == "all") return "no test pairs in this test set";
+  if (subset == "plan" || subset == "observation") {
+    return "no " + subset + " pairs in this test set";
+  }
+  if (subset == "unseen") return "no pairs of held-out task types in this test set";
+  if (subset == "triplet") return "no triplets (a plan and an observation pair) in this test set";
+  if (subset == kNovelSubset) {
+    return "no novel pairs in this test set (every test pair is in the training data)";
+  }
+  if (subset == kRoboFailSubset) return "no RoboFail pairs in this test set";
+  if (subset == kCounterfactualSubset) return "no counterfactual pairs in this test set";
+  return "no pairs of subset " + subset + " in this test set";
+}
+
+std::string markdown_sentence(const std::string& line) {
+  std::string s = line;
+  if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
+  return s + ".\n\n";
+}
 
 std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
   std::string ours = md_escape(info.system_name);
@@ -394,9 +421,16 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
   std::vector<std::string> unseen = info.unseen_task_types;
   std::sort(paper_unseen.begin(), paper_unseen.end());
   std::sort(unseen.begin(), unseen.end());
+  // The paper's rows only beside the paper's test split; elsewhere one line says why.
+  if (!info.paper_split) {
+    const std::string test_set = info.test_set.empty() ? info.data_source : info.test_set;
+    md += markdown_sentence(paper_rows_absent_line(test_set, result.subset("all").n));
+  }
+  auto subset = [&](const std::string& name) { return SubsetMetrics{name, result.subset(name)}; };
   for (const PaperTable& t : paper_tables()) {
+    const PaperTable* paper = info.paper_split ? &t : nullptr;
     if (t.subset != "unseen") {
-      append_subset_table(&md, t.table + ": " + t.description, result.subset(t.subset), ours, &t,
+      append_subset_table(&md, t.table + ": " + t.description, subset(t.subset), ours, paper,
                           info.system_name);
       continue;
     }
@@ -405,9 +439,9 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
     const bool paper_rows = unseen == paper_unseen;
     std::string heading = t.table + ": " + datagen::unseen_caption(info.unseen_task_types);
     if (!info.unseen_source.empty()) heading += ", from " + info.unseen_source;
-    append_subset_table(&md, heading, result.subset(t.subset), ours, paper_rows ? &t : nullptr,
+    append_subset_table(&md, heading, subset(t.subset), ours, paper_rows ? paper : nullptr,
                         info.system_name);
-    if (!paper_rows && result.subset(t.subset).n > 0) {
+    if (paper != nullptr && !paper_rows && result.subset(t.subset).n > 0) {
       md +=
           "(The paper's rows are not shown: its Table IV holds out make salad, warm water and "
           "store egg.)\n\n";
@@ -416,7 +450,7 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
   append_subset_table(&md,
                       "Triplet level (not in the paper): task_ids with both pairs, labels "
                       "composed by the paper's rule",
-                      result.subset("triplet"), ours, nullptr, info.system_name);
+                      subset("triplet"), ours, nullptr, info.system_name);
 
   append_extra_subsets(&md, result, info);
 

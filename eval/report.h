@@ -106,12 +106,26 @@ struct ReportInfo {
   // paper's Table IV rows are printed only when they are the paper's three.
   std::vector<std::string> unseen_task_types = {"make salad", "warm water", "store egg"};
   std::string unseen_source;  // e.g. "split7/run_info.json"; empty: not said
+  // Whether the evaluated data is the paper's test split (eval::is_paper_test_split): the
+  // paper's rows are printed only then; otherwise one line says why they are not.
+  bool paper_split = false;
+  std::string test_set;  // what the evaluated data is, in words; empty: data_source
 };
 
+/// What a report says instead of the table of `subset` when it holds no pairs, e.g. "no
+/// RoboFail pairs in this test set" for `source:robofail`.
+std::string empty_subset_sentence(const std::string& subset);
+
+/// `line` (one of the sentences above) as a paragraph of a markdown report: first letter
+/// upper-case, a full stop, a blank line.
+std::string markdown_sentence(const std::string& line);
+
 /// report.md: one table per paper table (rows = systems, columns ⊥ / ⊨ / ⊭ / macro-F1) with our
-/// row first and the paper's published rows below it; a difference row when `system_name`
-/// names one of the paper's systems; then the triplet table, the novel / source / family
-/// subsets (one table), a summary (n, accuracy, weighted F1) and the confusion matrices.
+/// row first and, when `info.paper_split`, the paper's published rows below it and a difference
+/// row when `system_name` names one of the paper's systems (otherwise one line says why the
+/// paper's rows are absent); a subset without pairs is one sentence instead of its table; then the
+/// triplet table, the novel / source / family subsets (one table), a summary (n, accuracy, weighted
+/// F1) and the confusion matrices.
 std::string report_markdown(const EvalResult& result, const ReportInfo& info);
 
 }  // namespace cohex::eval

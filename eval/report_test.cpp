@@ -319,6 +319,7 @@ TEST(ReportMarkdown, ShowsPaperTablesBesideOurs) {
   EvalResult r = evaluate(f.data, f.predicted);
   ReportInfo info;
   info.system_name = "Ours";
+  info.paper_split = true;  // the paper's rows are printed beside the paper's test split only
   std::string md = report_markdown(r, info);
   for (const char* s :
        {"Table I", "Table II", "Table III", "Table IV", "Triplet level",

@@ -72,14 +72,21 @@ void write_eval_outputs(const fs::path& dir,
   OutputDirRule rule = options.out_rule;
   if (rule.command.empty()) rule.command = "eval";
   const Metrics& all = result.subset("all");
-  std::string reference_label;
-  const PaperRow* reference = reference_row(options.info.system_name, &reference_label);
+  // f1.svg compares with the paper only on the paper's test split, as report.md does.
+  std::string reference_label, note;
+  const PaperRow* reference = nullptr;
+  if (options.info.paper_split) {
+    reference = reference_row(options.info.system_name, &reference_label);
+  } else {
+    note = paper_rows_absent_line(
+        options.info.test_set.empty() ? options.info.data_source : options.info.test_set, all.n);
+  }
   std::string report = report_json(result).dump(2) + "\n";
   std::string markdown = report_markdown(result, options.info);
   std::string confusion =
       confusion_svg(all, "Confusion matrix, all test pairs: " + options.info.system_name);
   std::string f1 = f1_svg(all, options.info.system_name, reference, reference_label,
-                          "Per-class F1, all test pairs (Table I)");
+                          "Per-class F1, all test pairs (Table I)", note);
   write_output_dir(dir, rule, [&](const fs::path& tmp) {
     write_file_atomic(tmp / "report.json", report);
     write_file_atomic(tmp / "report.md", markdown);
@@ -153,6 +160,7 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   // setting fails before a model run.
   w.info.system_name = o.system_name.empty() ? default_system_name(o) : o.system_name;
   w.info.data_source = o.data_path;
+  w.info.paper_split = is_paper_test_split(o.data_path);
   EvalOptions eval_options = o.eval;
   const datagen::UnseenTaskTypes unseen =
       datagen::resolve_unseen_task_types(o.data_path, o.unseen_task_types, "--unseen-task-types");

@@ -153,8 +153,10 @@ std::string f1_svg(const Metrics& m,
                    const std::string& system_name,
                    const PaperRow* reference,
                    const std::string& reference_name,
-                   const std::string& title) {
-  constexpr int kWidth = 640;
+                   const std::string& title,
+                   const std::string& note) {
+  constexpr int kBaseWidth = 640;  // the chart's own width; a long note widens the canvas
+  constexpr double kNoteSize = 11;
   constexpr int kHeight = 420;
   constexpr double kPlotLeft = 70, kPlotRight = 610, kPlotTop = 110, kPlotBottom = 350;
   constexpr const char* kOursColour = "#2b6cb0";
@@ -170,8 +172,10 @@ std::string f1_svg(const Metrics& m,
     return kPlotBottom - std::clamp(v, 0.0, 1.0) * (kPlotBottom - kPlotTop);
   };
 
-  std::string svg = svg_open(kWidth, kHeight);
-  svg += text(kWidth / 2.0, 28, title, 16, "text-anchor=\"middle\" font-weight=\"bold\"");
+  const double note_width = note.empty() ? 0.0 : kPlotLeft + text_width(note, kNoteSize) + 10;
+  const int width = std::max(kBaseWidth, static_cast<int>(std::ceil(note_width)));
+  std::string svg = svg_open(width, kHeight);
+  svg += text(kBaseWidth / 2.0, 28, title, 16, "text-anchor=\"middle\" font-weight=\"bold\"");
   // Legend, one entry per line so that long system names fit.
   svg += fmt::format("<rect x=\"{}\" y=\"44\" width=\"14\" height=\"14\" fill=\"{}\"/>\n",
                      kPlotLeft, kOursColour);
@@ -220,6 +224,7 @@ std::string f1_svg(const Metrics& m,
     svg += text(centre, kPlotBottom + 22, groups[g], 14, "text-anchor=\"middle\"");
   }
   svg += text(kPlotLeft, kHeight - 22, fmt::format("n = {}", m.n), 12, "fill=\"#555555\"");
+  if (!note.empty()) svg += text(kPlotLeft, kHeight - 6, note, kNoteSize, "fill=\"#555555\"");
   if (reference != nullptr) {
     svg += text(kPlotRight, kHeight - 22, std::string("paper: ") + kPaperCitation, 11,
                 "text-anchor=\"end\" fill=\"#555555\"");

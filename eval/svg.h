@@ -30,10 +30,13 @@ std::string confusion_svg(const Metrics& metrics, const std::string& title);
 
 /// Bars of F1 for ⊥, ⊨, ⊭ and macro-F1: ours (`system_name`) and, when `reference` is not null,
 /// the paper's row beside each (labelled with `reference_name`). Every bar carries its value.
+/// A non-empty `note` is one line under the chart (e.g. why the paper's row is absent); the
+/// chart widens to fit it.
 std::string f1_svg(const Metrics& metrics,
                    const std::string& system_name,
                    const PaperRow* reference,
                    const std::string& reference_name,
-                   const std::string& title);
+                   const std::string& title,
+                   const std::string& note = "");
 
 }  // namespace cohex::eval

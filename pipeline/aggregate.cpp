@@ -74,6 +74,11 @@ void append_extra_subsets(std::string* md, const ExperimentSummary& summary) {
       families.push_back(name);
       continue;
     }
+    if (n_of(name) == 0) {
+      *md += fmt::format("## `{}` (n = 0)\n\n", name) +
+             eval::markdown_sentence(eval::empty_subset_sentence(name));
+      continue;
+    }
     if (name == eval::kNovelSubset) {
       *md += fmt::format(
           "## `novel` — test pairs that no system trained on (n = {})\n\n"
@@ -367,23 +372,33 @@ std::string results_markdown(const ExperimentSummary& summary) {
   if (!summary.description.empty()) md += summary.description + "\n\n";
   md += fmt::format("Test split: `{}` ({} pairs). cohex {} (git {}).\n\n", summary.test_source,
                     summary.test.size(), version(), git_commit());
+  // The paper's rows only beside the paper's test split; elsewhere one line says why.
+  if (!summary.paper_split) {
+    md += eval::markdown_sentence(eval::paper_rows_absent_line(
+        summary.test_source, static_cast<long long>(summary.test.size())));
+  }
   const auto gold = gold_of(summary.test);
   bool any_ran = false;
   for (const auto& s : summary.systems) any_ran |= !s.skipped;
+  const SystemResult* first = reference_system(summary);
 
   for (const auto& name : eval::kSubsetNames) {
-    const eval::PaperTable* paper = eval::paper_table_for(name);
+    const eval::PaperTable* paper = summary.paper_split ? eval::paper_table_for(name) : nullptr;
     // Table IV is on the split's own held-out task types (issue 25); the paper's rows are its
     // three and are printed only beside those.
     const bool unseen = name == "unseen";
     const bool paper_rows = paper && (!unseen || summary.unseen.paper);
-    if (paper) {
+    if (const eval::PaperTable* table = eval::paper_table_for(name)) {
       md +=
-          fmt::format("## {} — {}\n\n", paper->table,
-                      unseen ? datagen::unseen_caption(summary.unseen.types) : paper->description);
+          fmt::format("## {} — {}\n\n", table->table,
+                      unseen ? datagen::unseen_caption(summary.unseen.types) : table->description);
       if (unseen) md += fmt::format("Held-out task types from {}.\n\n", summary.unseen.source);
     } else {
       md += "## Triplet level (plan and observation pairs composed; not in the paper)\n\n";
+    }
+    if (first != nullptr && first->runs.front().eval.subset(name).n == 0) {
+      md += eval::markdown_sentence(eval::empty_subset_sentence(name));
+      continue;
     }
     md += "| System | Source | ⊥ (C) | ⊨ (E) | ⊭ (N) | Macro-F1 |\n|---|---|---|---|---|---|\n";
     for (const auto& s : summary.systems) {

@@ -71,6 +71,7 @@ struct ExperimentSummary {
   std::string name;
   std::string description;
   std::string test_source;       // the test split file
+  bool paper_split = false;      // test_source is the paper's test split (is_paper_test_split)
   std::vector<PairRecord> test;  // its pairs (gold labels for the bootstrap)
   std::vector<SystemResult> systems;
   int bootstrap_samples = 1000;
@@ -83,8 +84,10 @@ struct ExperimentSummary {
 OrderedJson results_json(const ExperimentSummary& summary);
 
 /// results.md: one table per paper table (and the triplet level) with every system's
-/// "mean ± std" cells, the paper's published rows beside them, the CIs, the skipped systems
-/// with what to download where, the configuration and the cohex version.
+/// "mean ± std" cells, the paper's published rows beside them when `paper_split` (otherwise one
+/// line says why they are absent), a sentence instead of the table of a subset without pairs,
+/// the CIs, the skipped systems with what to download where, the configuration and the cohex
+/// version.
 std::string results_markdown(const ExperimentSummary& summary);
 
 }  // namespace cohex::pipeline

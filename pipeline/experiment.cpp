@@ -23,6 +23,7 @@
 #include "datagen/split.h"
 #include "datagen/stats.h"
 #include "datagen/unseen_tasks.h"
+#include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
 #include "model/deberta_v3_vocab.h"
@@ -732,6 +733,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
           ctx, options.report_only);
     }
     summary.test_source = split.test;
+    summary.paper_split = eval::is_paper_test_split(split.test);
     summary.test = read_pairs_tsv(split.test);
     // `novel` (issue 15): the test pairs that no system can have trained on, one subset for
     // every system so that rows compare: not in the split's train file, the generated data or

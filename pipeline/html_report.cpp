@@ -178,29 +178,13 @@ long long subset_size(const StatsTable& stats,
   return n;
 }
 
-// What the page says instead of the table of a subset with nothing in it.
-std::string empty_subset_sentence(const std::string& subset) {
-  if (subset == "all") return "no test pairs in this test set";
-  if (subset == "plan" || subset == "observation") {
-    return "no " + subset + " pairs in this test set";
-  }
-  if (subset == "unseen") return "no pairs of held-out task types in this test set";
-  if (subset == "triplet") return "no triplets (a plan and an observation pair) in this test set";
-  if (subset == eval::kNovelSubset) {
-    return "no novel pairs in this test set (every test pair is in the training data)";
-  }
-  if (subset == eval::kRoboFailSubset) return "no RoboFail pairs in this test set";
-  if (subset == eval::kCounterfactualSubset) return "no counterfactual pairs in this test set";
-  return "no pairs of subset " + subset + " in this test set";
-}
-
 // The one line that says why the paper's rows are absent, or "" beside the paper's own split.
 std::string paper_rows_note(const ReportExperiment& e) {
   if (e.paper_split) return "";
-  return fmt::format(
-      "<p class=\"note\">paper rows not shown: this test set is not the paper's split ({}, n = "
-      "{})</p>\n",
-      xml_escape(e.test_set.empty() ? e.test_source : e.test_set), e.test.size());
+  const std::string test_set = e.test_set.empty() ? e.test_source : e.test_set;
+  return "<p class=\"note\">" +
+         eval::paper_rows_absent_line(xml_escape(test_set), static_cast<long long>(e.test.size())) +
+         "</p>\n";
 }
 
 // Tables I–IV and the triplet level, then the novel / source tables and the families table. A
@@ -210,7 +194,7 @@ std::string tables_html(const ReportExperiment& e, const StatsTable& stats, cons
   std::string h = systems.empty() ? "" : paper_rows_note(e);
   auto empty = [&](const std::string& name) {
     if (systems.empty() || subset_size(stats, systems, name) > 0) return false;
-    h += "<p class=\"note empty\">" + xml_escape(empty_subset_sentence(name)) + "</p>\n";
+    h += "<p class=\"note empty\">" + xml_escape(eval::empty_subset_sentence(name)) + "</p>\n";
     return true;
   };
   for (const std::string& name : eval::kSubsetNames) {

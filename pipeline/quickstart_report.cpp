@@ -7,6 +7,7 @@
 
 #include "datagen/unseen_tasks.h"
 #include "eval/paper_numbers.h"
+#include "eval/report.h"
 #include "pipeline/quickstart.h"
 
 namespace cohex::pipeline {
@@ -60,9 +61,8 @@ std::string track_text(const QuickstartTrack& t, bool with_paper_rows) {
       t.train_pairs, t.val_pairs, t.test_pairs, t.vocab_pieces, t.parameters, t.epochs,
       t.epochs == 1 ? "" : "s", t.learning_rate, t.steps, t.best_val_macro_f1, duration(t.seconds));
   if (!with_paper_rows) {
-    s += fmt::format(
-        "Paper rows not shown: this test set is not the paper's split ({}, n = {}).\n\n",
-        t.name == "generated" ? "generated data" : t.name, t.test_pairs);
+    s += eval::markdown_sentence(eval::paper_rows_absent_line(
+        t.name == "generated" ? "generated data" : t.name, t.test_pairs));
   }
   const std::string baseline_name = fmt::format(
       "majority class (always {} {})", coherence_symbol(t.majority), to_string(t.majority));

@@ -46,4 +46,7 @@ std::string user_error_of(F&& f) {
 /// Quotes a string for /bin/sh.
 std::string shell_quote(const std::string& s);
 
+/// How often `needle` (not empty) occurs in `text`, overlapping occurrences counted.
+int count_of(const std::string& text, const std::string& needle);
+
 }  // namespace cohex::testing

@@ -17,6 +17,7 @@
 namespace cohex {
 namespace {
 namespace fs = std::filesystem;
+using testing::count_of;
 using testing::run_cohex;
 using testing::shell_quote;
 
@@ -74,7 +75,11 @@ TEST(UnseenSplitIntegration, EvalReadsTheSplitsOwnHeldOutTaskTypes) {
                     (split7() / "run_info.json").string()),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("The paper's rows are not shown"), std::string::npos);
+  // Not the paper's test split: no paper rows at all, and one line says why.
+  EXPECT_NE(md.find("Paper rows not shown: this test set is not the paper's split ("),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(md.find("(paper)"), std::string::npos) << md;
   // An explicit list that contradicts the split's record is refused before anything is written.
   r = run_cohex("eval --data " + shell_quote(test.string()) + " --predictions " +
                 shell_quote(preds.string()) + " --unseen-task-types 'make salad' --out " +
@@ -130,14 +135,92 @@ TEST(UnseenSplitIntegration, ExperimentReportsTableIVOnTheSplitsTaskTypes) {
                     "devices)"),
             std::string::npos)
       << md;
-  // The paper's rows beside Tables I–III only.
-  int ours_rows = 0;
-  for (size_t at = md.find("| Ours | paper |"); at != std::string::npos;
-       at = md.find("| Ours | paper |", at + 1)) {
-    ++ours_rows;
+  // Not the paper's test split: none of the paper's rows, and one line says why.
+  EXPECT_EQ(count_of(md, "| paper |"), 0) << md;
+  EXPECT_EQ(count_of(md, "Paper rows not shown: this test set is not the paper's split ("), 1)
+      << md;
+}
+
+// The paper's published rows stand beside cohex's in results.md and in eval's report.md and
+// f1.svg only when the test set is the paper's split (the authors' test.csv, wherever it was
+// copied); beside another test set one line says why. A subset without pairs is one sentence.
+TEST(TrustAtTheSeams, ResultsAndEvalReportsCompareLikeWithLike) {
+  const fs::path tmp = testing::make_temp_dir("paper-rows");
+  const std::string kAbsent = "Paper rows not shown: this test set is not the paper's split (";
+  auto experiment = [&](const fs::path& split_dir, const std::string& name) {
+    const fs::path config = tmp / (name + ".json");
+    write_file_atomic(config, Json{{"name", name},
+                                   {"data", {{"split_dir", split_dir.string()}}},
+                                   {"bootstrap_samples", 0},
+                                   {"systems", {{{"name", "Rules"}, {"mode", "rules"}}}}}
+                                  .dump());
+    auto r = run_cohex("experiment " + shell_quote(config.string()) + " --out " +
+                       shell_quote((tmp / name).string()));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return read_file((tmp / name / "results.md").string());
+  };
+  auto eval = [&](const fs::path& test, const std::string& name) {
+    const fs::path dir = tmp / name;
+    fs::create_directories(dir);
+    auto r = run_cohex("eval --data " + shell_quote(test.string()) + " --predictions " +
+                       shell_quote(all_n_predictions(test, dir).string()) + " --name Ours --out " +
+                       shell_quote((dir / "ev").string()));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return std::pair{read_file((dir / "ev" / "report.md").string()),
+                     read_file((dir / "ev" / "f1.svg").string())};
+  };
+  const fs::path paper = tmp / "paper-split";
+  fs::copy(testing::coexp_dir() / "preprocessed", paper);
+  {
+    SCOPED_TRACE("the paper's split, copied");
+    const std::string md = experiment(paper, "paper-exp");
+    EXPECT_EQ(count_of(md, "| Ours | paper |"), 4) << md;  // Tables I-IV
+    EXPECT_EQ(count_of(md, "| paper |"), 5 + 3 + 3 + 3) << md;
+    EXPECT_EQ(md.find("Paper rows not shown"), std::string::npos) << md;
+    const auto [report, f1] = eval(paper / "test.csv", "paper-eval");
+    EXPECT_EQ(count_of(report, "| Ours (paper) |"), 4) << report;
+    EXPECT_NE(report.find("Δ this run − paper Ours"), std::string::npos) << report;
+    EXPECT_EQ(report.find("Paper rows not shown"), std::string::npos) << report;
+    EXPECT_NE(f1.find("paper: Ours"), std::string::npos) << f1;
+    EXPECT_EQ(f1.find("paper rows not shown"), std::string::npos) << f1;
   }
-  EXPECT_EQ(ours_rows, 3) << md;
-  EXPECT_NE(md.find("the paper's rows are not shown"), std::string::npos);
+  const fs::path test7 = split7() / "test.csv";
+  const size_t n7 = read_pairs_tsv(test7.string()).size();
+  {
+    SCOPED_TRACE("another split");
+    const std::string md = experiment(split7(), "split7-exp");
+    EXPECT_EQ(count_of(md, "| paper |"), 0) << md;
+    EXPECT_NE(md.find(kAbsent + test7.string() + ", n = " + std::to_string(n7) + ")."),
+              std::string::npos)
+        << md;
+    const auto [report, f1] = eval(test7, "split7-eval");
+    EXPECT_EQ(count_of(report, "(paper)"), 0) << report;
+    EXPECT_EQ(report.find("Δ this run"), std::string::npos) << report;
+    EXPECT_EQ(count_of(report, kAbsent + test7.string() + ", n = " + std::to_string(n7) + ")."), 1)
+        << report;
+    EXPECT_EQ(f1.find("paper: "), std::string::npos) << f1;
+    // (the SVG writes the apostrophe as an entity)
+    EXPECT_NE(f1.find("paper rows not shown: this test set is not the paper"), std::string::npos)
+        << f1;
+  }
+  {
+    SCOPED_TRACE("a test set without RoboFail pairs");
+    const fs::path dir = tmp / "counterfactual-only";
+    fs::copy(split7(), dir);
+    std::vector<PairRecord> pairs;
+    for (const PairRecord& p : read_pairs_tsv(test7.string())) {
+      if (p.task_id.find("autogen") != std::string::npos) pairs.push_back(p);
+    }
+    ASSERT_FALSE(pairs.empty());
+    ASSERT_LT(pairs.size(), n7);
+    write_pairs_tsv((dir / "test.csv").string(), pairs);
+    const std::string md = experiment(dir, "cf-exp");
+    EXPECT_NE(md.find("No RoboFail pairs in this test set."), std::string::npos) << md;
+    EXPECT_EQ(md.find("## `source:robofail` (n = 0)\n\n|"), std::string::npos) << md;
+    const auto [report, f1] = eval(dir / "test.csv", "cf-eval");
+    EXPECT_NE(report.find("No RoboFail pairs in this test set."), std::string::npos) << report;
+    EXPECT_EQ(report.find("| source:robofail | 0 | –"), std::string::npos) << report;
+  }
 }
 
 TEST(UnseenSplitIntegration, ExperimentNamingATrainingTaskAsUnseenIsRefused) {
