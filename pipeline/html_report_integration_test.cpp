@@ -20,6 +20,7 @@
 #include "core/pair_record.h"
 #include "explain/png_check.h"
 #include "tests/testing.h"
+#include "tests/text_overlap.h"
 #include "tests/xml_check.h"
 
 namespace cohex {
@@ -437,116 +438,17 @@ TEST(TrustAtTheSeams, ReportShowsASingleTrainingRunsCurves) {
   }
 }
 
-// Finds, in the page itself, every pair of pieces of text whose boxes overlap (HTML text by its
-// line boxes, each SVG <text> and each legend swatch by its box) and every SVG <text> that runs
-// past its own <svg>, then writes them into <pre id="overlap-check"> for --dump-dom. Boxes are
-// swept in order of their tops, so a page of thousands of table cells is measured in milliseconds.
-constexpr char kOverlapScript[] = R"js(<script>
-(function () {
-  var boxes = [], cut = [];
-  function label(t) { return t.replace(/\s+/g, ' ').trim().slice(0, 40); }
-  var walk = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT), t;
-  var seen = new Set();
-  while ((t = walk.nextNode())) {
-    var el = t.parentElement;
-    if (!t.textContent.trim() || el.closest('script,style,title,noscript,select,option')) continue;
-    if (!el.checkVisibility()) continue;  // not drawn: a closed <details>, display: none
-    var svg = el.closest('svg');
-    if (svg) {
-      var text = el.closest('text');
-      if (!text || seen.has(text)) continue;
-      seen.add(text);
-      var r = text.getBoundingClientRect(), s = svg.getBoundingClientRect();
-      if (r.width == 0) continue;
-      boxes.push({r: r, what: label(text.textContent)});
-      if (r.left < s.left - 1 || r.right > s.right + 1 || r.top < s.top - 1 ||
-          r.bottom > s.bottom + 1) cut.push('cut: ' + label(text.textContent));
-      continue;
-    }
-    var range = document.createRange();
-    range.selectNodeContents(t);
-    Array.prototype.forEach.call(range.getClientRects(), function (r) {
-      if (r.width > 0) boxes.push({r: r, what: label(t.textContent)});
-    });
-  }
-  // A legend's colour swatches (small squares) count as text: a name they cover is cut.
-  document.querySelectorAll('svg rect').forEach(function (rect) {
-    var w = rect.getAttribute('width'), h = rect.getAttribute('height');
-    if (w !== h || parseFloat(w) > 16) return;
-    var r = rect.getBoundingClientRect();
-    if (r.width > 0 && rect.checkVisibility()) boxes.push({r: r, what: 'swatch'});
-  });
-  boxes.sort(function (a, b) { return a.r.top - b.r.top; });
-  var overlaps = [];
-  for (var i = 0; i < boxes.length; i++) {
-    for (var j = i + 1; j < boxes.length; j++) {
-      var a = boxes[i].r, b = boxes[j].r;
-      if (b.top >= a.bottom - 1) break;
-      var w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
-      var h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
-      if (w > 1 && h > 1) overlaps.push('overlap: ' + boxes[i].what + ' | ' + boxes[j].what);
-    }
-  }
-  var pre = document.createElement('pre');
-  pre.id = 'overlap-check';
-  pre.textContent = 'viewport ' + document.documentElement.clientWidth + ' texts ' +
-      boxes.length + '\n' + overlaps.concat(cut).join('\n');
-  document.body.appendChild(pre);
-})();
-</script>
-)js";
-
-// What kOverlapScript found on `page` at `width` px: the first line ("viewport W texts N"), then
-// one line per overlap or cut text. Empty with a failure when Chromium or the script did not run.
-std::string overlaps_in(const fs::path& page, int width, const fs::path& work) {
-  const std::string html = read_file(page);
-  const fs::path measured = work / ("measured-" + std::to_string(width) + ".html");
-  write_file_atomic(measured,
-                    html.substr(0, html.rfind("</body>")) + kOverlapScript + "</body>\n</html>\n");
-  const fs::path dom = work / ("dom-" + std::to_string(width) + ".html");
-  const std::string cmd =
-      "cd " + shell_quote(work.string()) + " && HOME=" + shell_quote(work.string()) +
-      " timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
-      "--disable-background-networking --disable-component-update --disable-sync --no-first-run "
-      "--user-data-dir=" +
-      shell_quote((work / "profile").string()) + " --window-size=" + std::to_string(width) +
-      ",1000 --dump-dom " + shell_quote("file://" + fs::absolute(measured).string()) + " >" +
-      shell_quote(dom.string()) + " 2>" + shell_quote((work / "chromium.log").string());
-  if (std::system(cmd.c_str()) != 0) {
-    ADD_FAILURE() << "chromium failed: " << read_file(work / "chromium.log");
-    return "";
-  }
-  const std::string out = read_file(dom);
-  const std::string open = "<pre id=\"overlap-check\">";
-  const size_t at = out.find(open);
-  if (at == std::string::npos) {
-    ADD_FAILURE() << "the measuring script did not run on " << page;
-    return "";
-  }
-  std::string report = out.substr(at + open.size());
-  report = report.substr(0, report.find("</pre>"));
-  for (const auto& [entity, c] :
-       {std::pair<std::string, std::string>{"&amp;", "&"}, {"&lt;", "<"}, {"&gt;", ">"}}) {
-    for (size_t k = report.find(entity); k != std::string::npos; k = report.find(entity, k + 1)) {
-      report.replace(k, entity.size(), c);
-    }
-  }
-  return report;
-}
-
-// The lines of a measurement after its first ("viewport W texts N").
-std::string found_in(const std::string& report) {
-  const size_t nl = report.find('\n');
-  return nl == std::string::npos ? "" : report.substr(nl + 1);
-}
-
 // A quickstart's report.html and `cohex report`'s page over it and over a training and a
 // pretraining run, in headless Chromium at 800 and 1280 px: no two pieces of text overlap and no
 // chart text is cut at its chart's edge. The same check must flag a page made to fail.
 TEST(TrustAtTheSeams, ReportHasNoOverlappingText) {
-  if (std::system("command -v chromium >/dev/null 2>&1") != 0) {
+  if (!testing::chromium_available()) {
     GTEST_SKIP() << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium)";
   }
+  // Legend swatches count as text, and chart text must stay inside its chart.
+  testing::TextOverlapOptions options;
+  options.swatches = true;
+  options.chart_edges = true;
   const fs::path dir = testing::make_temp_dir("report-overlap");
   {
     SCOPED_TRACE("negative control");
@@ -563,12 +465,14 @@ TEST(TrustAtTheSeams, ReportHasNoOverlappingText) {
         "<rect x=\"60\" y=\"40\" width=\"12\" height=\"12\"/>"
         "<text x=\"10\" y=\"50\" font-size=\"14\">under a swatch</text></svg>\n"
         "<p style=\"position:absolute;left:10px;top:300px\">apart</p>\n</body></html>\n");
-    const std::string found = found_in(overlaps_in(page, 800, dir));
-    EXPECT_NE(found.find("overlap: first text | second text"), std::string::npos) << found;
-    EXPECT_NE(found.find("overlap: legend one | legend two"), std::string::npos) << found;
-    EXPECT_NE(found.find("cut: cut off here"), std::string::npos) << found;
-    EXPECT_NE(found.find("under a swatch | swatch"), std::string::npos) << found;
-    EXPECT_EQ(found.find("apart"), std::string::npos) << found;
+    const testing::TextOverlapReport found = testing::text_overlap_report(page, 800, options);
+    const std::string all = testing::describe(found.overlaps) + testing::describe(found.cut);
+    EXPECT_TRUE(testing::has_overlap(found.overlaps, "first text", "second text")) << all;
+    EXPECT_TRUE(testing::has_overlap(found.overlaps, "legend one", "legend two")) << all;
+    EXPECT_TRUE(testing::has_overlap(found.overlaps, "under a swatch", "swatch")) << all;
+    ASSERT_EQ(found.cut.size(), 1u) << all;
+    EXPECT_EQ(found.cut[0].text, "cut off here");
+    EXPECT_EQ(all.find("apart"), std::string::npos) << all;
   }
   const fs::path qs = dir / "qs";
   auto r = run_cohex("--threads 2 --quiet quickstart --out " + shell_quote(qs.string()) +
@@ -583,11 +487,11 @@ TEST(TrustAtTheSeams, ReportHasNoOverlappingText) {
   for (const fs::path& page : {qs / "report.html", combined}) {
     for (int width : {800, 1280}) {
       SCOPED_TRACE(page.string() + " at " + std::to_string(width) + " px");
-      const std::string report = overlaps_in(page, width, dir);
-      const std::string first = "viewport " + std::to_string(width) + " texts ";
-      ASSERT_EQ(report.rfind(first, 0), 0u) << report;
-      EXPECT_GT(std::stoi(report.substr(first.size())), 200) << report;  // the page was measured
-      EXPECT_EQ(found_in(report), "");
+      const testing::TextOverlapReport report = testing::text_overlap_report(page, width, options);
+      EXPECT_EQ(report.width, width);
+      EXPECT_GT(report.texts, 200);  // the page was measured
+      EXPECT_TRUE(report.overlaps.empty()) << testing::describe(report.overlaps);
+      EXPECT_TRUE(report.cut.empty()) << testing::describe(report.cut);
     }
   }
 }

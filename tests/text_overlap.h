@@ -4,7 +4,9 @@
 // summary.html, report.html). The page is copied with tests/text_overlap.js injected before
 // </body> and a <base> pointing at its own folder (so that relative images and styles still
 // load), opened with `chromium --headless --dump-dom`, and the script's findings read back from
-// the dumped DOM. See text_overlap.js for what counts as a piece of text and as an overlap.
+// the dumped DOM. Options add a chart legend's colour squares as text and SVG text past its
+// chart's edge (report.html's charts). See text_overlap.js for what counts as a piece of text and
+// as an overlap.
 
 #include <cstdlib>
 #include <filesystem>
@@ -35,6 +37,13 @@ struct TextOverlapReport {
   int width = 0;  // the viewport width the page was laid out at
   int texts = 0;  // pieces of text measured (a page that measured nothing proves nothing)
   std::vector<TextOverlap> overlaps;
+  std::vector<TextBox> cut;  // SVG text past its own <svg> (TextOverlapOptions::chart_edges)
+};
+
+/// What else a measurement looks for (both off: text against text only).
+struct TextOverlapOptions {
+  bool swatches = false;     // a chart legend's colour squares (≤ 16 px) count as text
+  bool chart_edges = false;  // SVG text running past its own <svg> is listed in `cut`
 };
 
 /// Whether `chromium` is on PATH.
@@ -58,8 +67,9 @@ inline TextBox text_box(const Json& text, const Json& box) {
           box.at(2).get<double>(), box.at(3).get<double>()};
 }
 
-// The page with the script and a <base> for its own folder.
-inline std::string instrumented(const std::filesystem::path& page) {
+// The page with the script, its options and a <base> for its own folder.
+inline std::string instrumented(const std::filesystem::path& page,
+                                const TextOverlapOptions& options) {
   std::string html = read_file(page);
   const std::string base =
       "<base href=\"file://" + std::filesystem::absolute(page).parent_path().string() + "/\">";
@@ -70,7 +80,9 @@ inline std::string instrumented(const std::filesystem::path& page) {
     html = base + html;
   }
   const std::string script =
-      "<script>\n" + read_file(source_dir() / "tests" / "text_overlap.js") + "</script>\n";
+      "<script>\nwindow.cohexTextOverlapOptions = " +
+      Json{{"swatches", options.swatches}, {"chart_edges", options.chart_edges}}.dump() + ";\n" +
+      read_file(source_dir() / "tests" / "text_overlap.js") + "</script>\n";
   const size_t body = html.rfind("</body>");
   if (body != std::string::npos) {
     html.insert(body, script);
@@ -83,13 +95,16 @@ inline std::string instrumented(const std::filesystem::path& page) {
 }  // namespace text_overlap_detail
 
 /// Lays `html_path` out at `width` px (the window 2000 px high; the page may be longer) and
-/// returns every pair of overlapping pieces of text. Throws std::runtime_error, with Chromium's
-/// log, when Chromium fails or the script's result is missing from the dumped DOM.
-inline TextOverlapReport text_overlap_report(const std::filesystem::path& html_path, int width) {
+/// returns every pair of overlapping pieces of text, and what else `options` asks for. Throws
+/// std::runtime_error, with Chromium's log, when Chromium fails or the script's result is
+/// missing from the dumped DOM.
+inline TextOverlapReport text_overlap_report(const std::filesystem::path& html_path,
+                                             int width,
+                                             const TextOverlapOptions& options = {}) {
   namespace fs = std::filesystem;
   const fs::path dir = make_temp_dir("text-overlap");
   const fs::path page = dir / "page.html", dom = dir / "dom.html", log = dir / "chromium.log";
-  write_file_atomic(page, text_overlap_detail::instrumented(html_path));
+  write_file_atomic(page, text_overlap_detail::instrumented(html_path, options));
   const std::string cmd =
       "cd " + shell_quote(dir.string()) + " && HOME=" + shell_quote(dir.string()) +
       " timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars "
@@ -119,7 +134,20 @@ inline TextOverlapReport text_overlap_report(const std::filesystem::path& html_p
     report.overlaps.push_back({text_overlap_detail::text_box(o.at("a"), o.at("a_box")),
                                text_overlap_detail::text_box(o.at("b"), o.at("b_box"))});
   }
+  for (const auto& c : doc.at("cut")) {
+    report.cut.push_back(text_overlap_detail::text_box(c.at("text"), c.at("box")));
+  }
   return report;
+}
+
+/// Whether `overlaps` holds a pair of the text `a` with the text `b`, in either order.
+inline bool has_overlap(const std::vector<TextOverlap>& overlaps,
+                        const std::string& a,
+                        const std::string& b) {
+  for (const auto& o : overlaps) {
+    if ((o.a.text == a && o.b.text == b) || (o.a.text == b && o.b.text == a)) return true;
+  }
+  return false;
 }
 
 /// The overlapping pairs of text_overlap_report.
@@ -127,16 +155,29 @@ inline std::vector<TextOverlap> text_overlaps(const std::filesystem::path& html_
   return text_overlap_report(html_path, width).overlaps;
 }
 
+namespace text_overlap_detail {
+
+inline std::string box_text(const TextBox& b) {
+  return "\"" + b.text + "\" [" + std::to_string(b.left) + ", " + std::to_string(b.top) + ", " +
+         std::to_string(b.right) + ", " + std::to_string(b.bottom) + "]";
+}
+
+}  // namespace text_overlap_detail
+
 /// The pairs one per line, for a failure message.
 inline std::string describe(const std::vector<TextOverlap>& overlaps) {
   std::string s;
-  auto box = [](const TextBox& b) {
-    return "[" + std::to_string(b.left) + ", " + std::to_string(b.top) + ", " +
-           std::to_string(b.right) + ", " + std::to_string(b.bottom) + "]";
-  };
   for (const auto& o : overlaps) {
-    s += "\"" + o.a.text + "\" " + box(o.a) + " overlaps \"" + o.b.text + "\" " + box(o.b) + "\n";
+    s += text_overlap_detail::box_text(o.a) + " overlaps " + text_overlap_detail::box_text(o.b) +
+         "\n";
   }
+  return s;
+}
+
+/// The texts past their chart's edge one per line, for a failure message.
+inline std::string describe(const std::vector<TextBox>& cut) {
+  std::string s;
+  for (const auto& c : cut) s += text_overlap_detail::box_text(c) + " runs past its chart\n";
   return s;
 }
 
