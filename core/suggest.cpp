@@ -1,20 +1,11 @@
 #include "core/suggest.h"
 
 #include <algorithm>
-#include <cctype>
 #include <numeric>
 
+#include "core/strings.h"
+
 namespace cohex {
-
-namespace {
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-}  // namespace
 
 size_t edit_distance(std::string_view a, std::string_view b) {
   // One row of the dynamic-programming table at a time: row[j] is the distance between the
