@@ -145,20 +145,24 @@ set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIO
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
 cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 add_dependencies(cohex_model cohex_spm)
-cohex_library(cohex_datagen datagen cohex_core)
-cohex_library(cohex_eval eval cohex_model cohex_datagen)
+# The data layer (records, pairs, file formats, split), the paper's labelling rules over the
+# symbolic world, and the counterfactual generator: generator -> rules -> data -> core.
+cohex_library(cohex_data data cohex_core)
+cohex_library(cohex_rules rules cohex_data)
+cohex_library(cohex_generator generator cohex_rules)
+cohex_library(cohex_eval eval cohex_model cohex_rules)
 cohex_library(cohex_train train cohex_model cohex_eval)
 # c10d's Gloo process group (train/distributed.cpp, issue 17): ProcessGroupGloo.hpp declares it
 # only with these set, as PyTorch's own build does; the Gloo headers are Debian's libgloo-dev.
 target_compile_definitions(cohex_train PRIVATE USE_C10D_GLOO USE_DISTRIBUTED)
 # Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
-cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_datagen)
+cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_generator)
 # Coherent explanations of one episode (composition, refinement, the figure).
-cohex_library(cohex_explain explain cohex_model cohex_datagen cohex_eval)
+cohex_library(cohex_explain explain cohex_model cohex_generator cohex_eval)
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(cohex ${cli_srcs})
-target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval cohex_datagen
+target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval cohex_generator
                       cohex_model CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 cohex_unity_batches(cohex ${cli_srcs})
@@ -186,7 +190,11 @@ target_link_libraries(cohex_zygote_probe PRIVATE cohex_test_main)
 set_target_properties(cohex_zygote_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 cohex_tests(core cohex_core)
-cohex_tests(datagen cohex_datagen)
+cohex_tests(data cohex_data)
+# Some rules tests label generated data, so their executables link the generator (the rules
+# library itself does not).
+cohex_tests(rules cohex_generator)
+cohex_tests(generator cohex_generator)
 cohex_tests(model cohex_model)
 cohex_tests(eval cohex_eval)
 cohex_tests(train cohex_train)

@@ -5,11 +5,11 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "datagen/dataset.h"
-#include "datagen/family_compare.h"
-#include "datagen/fidelity.h"
-#include "datagen/scale.h"
-#include "datagen/stats.h"
+#include "data/dataset.h"
+#include "data/stats.h"
+#include "generator/family_compare.h"
+#include "generator/fidelity.h"
+#include "generator/scale.h"
 
 namespace cohex::cli {
 
@@ -48,16 +48,16 @@ void add_data_command(CLI::App& app) {
                     "a second JSON dataset (e.g. the authors' CounterFactual_generated.json): "
                     "print both files' failure-family and label counts side by side");
   stats->callback([flags] {
-    if (datagen::is_generator_config_file(flags->path)) {
+    if (generator::is_generator_config_file(flags->path)) {
       // A generator config (configs/datagen/*.json): the distinct space per task and family.
-      datagen::SpaceEstimate e = datagen::config_space(flags->path);
-      fmt::print("{}", flags->json ? datagen::format_space_json(e, flags->path)
-                                   : datagen::format_space_text(e, flags->path));
+      generator::SpaceEstimate e = generator::config_space(flags->path);
+      fmt::print("{}", flags->json ? generator::format_space_json(e, flags->path)
+                                   : generator::format_space_text(e, flags->path));
       return;
     }
-    datagen::DatasetStats s = datagen::file_stats(flags->path);
-    if (!flags->compare.empty()) datagen::add_family_comparison(&s, flags->path, flags->compare);
-    fmt::print("{}", flags->json ? datagen::format_stats_json(s) : datagen::format_stats_text(s));
+    data::DatasetStats s = data::file_stats(flags->path);
+    if (!flags->compare.empty()) generator::add_family_comparison(&s, flags->path, flags->compare);
+    fmt::print("{}", flags->json ? data::format_stats_json(s) : data::format_stats_text(s));
   });
 
   auto cmp = std::make_shared<CompareFlags>();
@@ -74,11 +74,11 @@ void add_data_command(CLI::App& app) {
       ->required();
   compare->add_flag("--json", cmp->json, "print the coverage as JSON");
   compare->callback([cmp] {
-    datagen::FidelityReport r = datagen::compare_datasets(
-        datagen::read_triplets_any(cmp->reference, "--reference"),
-        datagen::read_triplets_any(cmp->generated, "GENERATED"), cmp->reference, cmp->generated);
+    generator::FidelityReport r = generator::compare_datasets(
+        data::read_triplets_any(cmp->reference, "--reference"),
+        data::read_triplets_any(cmp->generated, "GENERATED"), cmp->reference, cmp->generated);
     fmt::print("{}",
-               cmp->json ? datagen::format_fidelity_json(r) : datagen::format_fidelity_text(r));
+               cmp->json ? generator::format_fidelity_json(r) : generator::format_fidelity_text(r));
   });
 }
 

@@ -8,14 +8,14 @@
 
 #include "cli/commands.h"
 #include "core/error.h"
-#include "datagen/generator.h"
+#include "generator/generator.h"
 
 namespace cohex::cli {
 
 namespace {
 
 struct DatagenFlags {
-  datagen::DatagenOptions options;
+  generator::DatagenOptions options;
   uint64_t seed = 0;
   int count = 0;
   std::string shard;
@@ -84,8 +84,8 @@ void add_datagen_command(CLI::App& app) {
     }
     if (*seed) flags->options.seed = flags->seed;
     if (*count) flags->options.count = flags->count;
-    datagen::GenerationReport report = datagen::run_datagen(flags->options);
-    std::fputs(datagen::format_report(report, flags->options.out).c_str(), stderr);
+    generator::GenerationReport report = generator::run_datagen(flags->options);
+    std::fputs(generator::format_report(report, flags->options.out).c_str(), stderr);
   });
 }
 

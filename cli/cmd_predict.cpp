@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/file_kind.h"
 #include "core/file_util.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 #include "model/auto.h"
 #include "model/pair_io.h"
 #include "model/predict.h"
@@ -30,7 +30,7 @@ std::vector<model::TextPair> read_pair_input(const std::string& path) {
   check_exists(path, "--data");
   const std::string text = read_file(path);
   return is_triplets_kind(sniff_file_kind(text))
-             ? model::pair_rows_of(datagen::parse_pairs_any(text, path, "--data"))
+             ? model::pair_rows_of(data::parse_pairs_any(text, path, "--data"))
              : model::parse_pair_rows(text, path, "--data");
 }
 

@@ -4,12 +4,12 @@
 #include <memory>
 
 #include "cli/commands.h"
-#include "datagen/rule_checker.h"
+#include "rules/rule_checker.h"
 
 namespace cohex::cli {
 
 void add_rules_command(CLI::App& app) {
-  auto options = std::make_shared<datagen::RulesOptions>();
+  auto options = std::make_shared<rules::RulesOptions>();
   auto* sub = app.add_subcommand(
       "rules",
       "Label premise/hypothesis pairs from their text by the paper's proposition rules: the "
@@ -36,8 +36,8 @@ void add_rules_command(CLI::App& app) {
                 "dirty\", \"toggled on the toaster before ...\"); the form read is "
                 "\"free text: <cues>\" in the report");
   sub->callback([options] {
-    datagen::RuleCheckRun run = datagen::run_rules(*options);
-    std::fputs(datagen::format_rule_summary(run.summary, options->data).c_str(), stderr);
+    rules::RuleCheckRun run = rules::run_rules(*options);
+    std::fputs(rules::format_rule_summary(run.summary, options->data).c_str(), stderr);
   });
 }
 

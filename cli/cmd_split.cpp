@@ -9,14 +9,14 @@
 #include "cli/commands.h"
 #include "core/file_util.h"
 #include "core/paths.h"
-#include "datagen/split.h"
+#include "data/split.h"
 
 namespace cohex::cli {
 
 namespace {
 
 struct SplitFlags {
-  datagen::SplitFilesOptions files;
+  data::SplitFilesOptions files;
   long long seed = 0;
   std::string unseen_tasks = "make salad,warm water,store egg";
 };
@@ -62,18 +62,18 @@ void add_split_command(CLI::App& app) {
   // The spelling before issue 22's one-name-per-thing rule; eval and train say "task types".
   add_deprecated_alias(sub, types, "--unseen-tasks", &flags->unseen_tasks);
   sub->callback([flags] {
-    datagen::SplitFilesOptions options = flags->files;
+    data::SplitFilesOptions options = flags->files;
     // coexp:NAME is the authors' data folder, as for eval, train and experiment.
     options.robofail_path = resolve_coexp_path(options.robofail_path, "--rf");
     options.counterfactual_path = resolve_coexp_path(options.counterfactual_path, "--cf");
     options.split.seed = static_cast<uint32_t>(flags->seed);
-    options.pairs.unseen_task_types = datagen::parse_task_type_list(flags->unseen_tasks);
+    options.pairs.unseen_task_types = data::parse_task_type_list(flags->unseen_tasks);
     std::string command = fmt::format(
         "cohex split --rf {} --cf {} --out {} --seed {} --test-size {} --val-size {} "
         "--unseen-task-types \"{}\"",
         options.robofail_path, options.counterfactual_path, options.out_dir, flags->seed,
         options.split.test_size, options.split.val_size, flags->unseen_tasks);
-    datagen::PairSplit split = datagen::write_split_files(options, command);
+    data::PairSplit split = data::write_split_files(options, command);
     fmt::print("wrote {} ({} pairs), val.csv ({}), test.csv ({})\n",
                display_path(options.out_dir, "train.csv"), split.train.size(), split.val.size(),
                split.test.size());

@@ -8,14 +8,14 @@
 #include <vector>
 
 #include "cli/commands.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 #include "train/corpus.h"
 
 namespace cohex::cli {
 
 void add_vocab_command(CLI::App& app) {
   auto opts = std::make_shared<train::VocabOptions>();
-  opts->excluded_task_types = datagen::kPaperUnseenTaskTypes;
+  opts->excluded_task_types = data::kPaperUnseenTaskTypes;
   auto* sub = app.add_subcommand(
       "vocab",
       "Train a DeBERTa-v3-style SentencePiece vocabulary (unigram; [PAD] [CLS] [SEP] [UNK], "

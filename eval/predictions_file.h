@@ -24,7 +24,7 @@ struct PredictionRow {
   // "fallback_label".
   struct RuleOverride {
     bool read = false;                   // the rule checker read the pair: label is its
-    std::string reason;                  // datagen::RuleCheck::reason
+    std::string reason;                  // rules::RuleCheck::reason
     Coherence fallback = Coherence::kN;  // the label without the rule checker
   };
   std::optional<RuleOverride> rule;

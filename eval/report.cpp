@@ -9,9 +9,9 @@
 
 #include "core/error.h"
 #include "core/run_info.h"
-#include "datagen/pairs.h"
-#include "datagen/stats.h"
-#include "datagen/unseen_tasks.h"
+#include "data/pairs.h"
+#include "data/stats.h"
+#include "data/unseen_tasks.h"
 #include "eval/paper_numbers.h"
 
 namespace cohex::eval {
@@ -137,7 +137,7 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
     }
     if (is_counterfactual_pair(p)) {
       add(kCounterfactualSubset, g, y);
-      if (const auto family = datagen::failure_family(p.task_id)) {
+      if (const auto family = data::failure_family(p.task_id)) {
         std::string name = kFamilySubsetPrefix + *family;
         if (!gold_by_subset.count(name)) extras.push_back(name);
         add(name, g, y);
@@ -417,7 +417,7 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
         " (F1 per class and macro-F1, as published, two decimals)\n";
   md += "- Classes: ⊥ = C (contradiction), ⊨ = E (supported), ⊭ = N (not supported)\n\n";
 
-  std::vector<std::string> paper_unseen = datagen::kPaperUnseenTaskTypes;
+  std::vector<std::string> paper_unseen = data::kPaperUnseenTaskTypes;
   std::vector<std::string> unseen = info.unseen_task_types;
   std::sort(paper_unseen.begin(), paper_unseen.end());
   std::sort(unseen.begin(), unseen.end());
@@ -437,7 +437,7 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
     // Table IV on the split's own held-out task types (issue 25); the paper's rows only beside
     // the paper's three.
     const bool paper_rows = unseen == paper_unseen;
-    std::string heading = t.table + ": " + datagen::unseen_caption(info.unseen_task_types);
+    std::string heading = t.table + ": " + data::unseen_caption(info.unseen_task_types);
     if (!info.unseen_source.empty()) heading += ", from " + info.unseen_source;
     append_subset_table(&md, heading, subset(t.subset), ours, paper_rows ? paper : nullptr,
                         info.system_name);

@@ -59,7 +59,7 @@ struct SubsetMetrics {
 
 /// The result of one evaluation: every subset of kSubsetNames, in that order, then `novel`
 /// (when asked for), `source:robofail`, `source:counterfactual` and the `family:*` subsets by
-/// family name (datagen::kAllFamilies' order), _e before _c.
+/// family name (generator::kAllFamilies' order), _e before _c.
 struct EvalResult {
   std::vector<SubsetMetrics> subsets;
 

@@ -9,13 +9,13 @@
 #include "core/file_util.h"
 #include "core/paths.h"
 #include "core/run_info.h"
-#include "datagen/pairs.h"
-#include "datagen/rule_checker.h"
-#include "datagen/unseen_tasks.h"
+#include "data/pairs.h"
+#include "data/unseen_tasks.h"
 #include "eval/model_predictions.h"
 #include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
 #include "eval/svg.h"
+#include "rules/rule_checker.h"
 
 namespace cohex::eval {
 namespace fs = std::filesystem;
@@ -105,12 +105,12 @@ RulesFirstCounts apply_rules_first(const std::vector<PairRecord>& data,
   if (rows->size() != data.size()) {
     throw std::invalid_argument("apply_rules_first: data and predictions differ in size");
   }
-  datagen::RuleCheckOptions check_options;
+  rules::RuleCheckOptions check_options;
   check_options.free_text = free_text;
-  const datagen::RuleCheckRun run = datagen::check_pairs(data, check_options);
+  const rules::RuleCheckRun run = rules::check_pairs(data, check_options);
   RulesFirstCounts counts;
   for (size_t i = 0; i < data.size(); ++i) {
-    const datagen::RuleCheck& check = run.results[i];
+    const rules::RuleCheck& check = run.results[i];
     PredictionRow& row = (*rows)[i];
     PredictionRow::RuleOverride rule;
     rule.read = check.label.has_value();
@@ -154,7 +154,7 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   w.out_rule.inputs = {o.data_path, o.model_dir, o.predictions_path};
   check_output_dir(o.out_dir, w.out_rule);
 
-  std::vector<PairRecord> data = datagen::read_pairs_file(o.data_path, "--data");
+  std::vector<PairRecord> data = data::read_pairs_file(o.data_path, "--data");
   std::vector<Coherence> labels;
   // The subsets first (Table IV's task types, the training data of `novel`), so that a wrong
   // setting fails before a model run.
@@ -162,8 +162,8 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   w.info.data_source = o.data_path;
   w.info.paper_split = is_paper_test_split(o.data_path);
   EvalOptions eval_options = o.eval;
-  const datagen::UnseenTaskTypes unseen =
-      datagen::resolve_unseen_task_types(o.data_path, o.unseen_task_types, "--unseen-task-types");
+  const data::UnseenTaskTypes unseen =
+      data::resolve_unseen_task_types(o.data_path, o.unseen_task_types, "--unseen-task-types");
   eval_options.unseen_task_types = unseen.types;
   w.info.unseen_task_types = unseen.types;
   w.info.unseen_source = unseen.source;
@@ -175,10 +175,10 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   if (!train_paths.empty()) {
     PairKeys keys;
     for (const std::string& path : train_paths) {
-      const std::vector<PairRecord> train = datagen::read_pairs_file(path, "--train");
+      const std::vector<PairRecord> train = data::read_pairs_file(path, "--train");
       // A held-out task type in the training data makes Table IV a seen-task score (issue 25).
       if (!o.allow_seen_unseen) {
-        datagen::check_unseen_stay_unseen(
+        data::check_unseen_stay_unseen(
             train, unseen.types, path,
             "Table IV's task types are " + unseen.source +
                 "; evaluate with --unseen-task-types naming the split's held-out task types, or "

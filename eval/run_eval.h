@@ -44,7 +44,7 @@ struct EvalCommandOptions {
   std::string system_name;       // our row's name; empty = the model folder's or file's name
   EvalOptions eval;              // subset definitions (unseen_task_types: resolved, below)
   // --unseen-task-types; unset: the split folder's run_info.json or the paper's three for the
-  // authors' files (datagen::resolve_unseen_task_types decides; an explicit list that
+  // authors' files (data::resolve_unseen_task_types decides; an explicit list that
   // disagrees with the split folder's is an error).
   std::optional<std::vector<std::string>> unseen_task_types;
   // --allow-seen-unseen: score Table IV even when a training file holds one of its task types

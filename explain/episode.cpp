@@ -6,7 +6,7 @@
 #include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
-#include "datagen/actions.h"
+#include "rules/actions.h"
 
 namespace cohex::explain {
 
@@ -19,7 +19,7 @@ const GraphNode* SceneGraph::find(const std::string& id) const {
 
 std::string SceneGraph::held() const {
   for (const auto& e : edges) {
-    if (e.target == datagen::kGripperId) return e.source;
+    if (e.target == rules::kGripperId) return e.source;
   }
   return "";
 }
@@ -101,9 +101,9 @@ SceneGraph parse_graph(const Json& doc, const std::string& where) {
     if (n.id.empty()) throw UserError(w + ": field \"id\" is empty");
     if (!ids.insert(n.id).second) throw UserError(w + ": duplicate node id \"" + n.id + "\"");
     n.name = optional_string(nodes[k], "name", w);
-    if (n.name.empty()) n.name = datagen::display_name(n.id);
+    if (n.name.empty()) n.name = rules::display_name(n.id);
     n.type = optional_string(nodes[k], "type", w);
-    if (n.type.empty()) n.type = datagen::type_name_of_id(n.id);
+    if (n.type.empty()) n.type = rules::type_name_of_id(n.id);
     if (nodes[k].contains("states")) {
       const Json& states = array_field(nodes[k], "states", w);
       for (size_t s = 0; s < states.size(); ++s) {
@@ -119,11 +119,11 @@ SceneGraph parse_graph(const Json& doc, const std::string& where) {
   for (size_t k = 0; k < edges.size(); ++k) {
     std::string w = where + ".edges[" + std::to_string(k) + "]";
     if (!edges[k].is_object()) throw UserError(w + ": must be an object");
-    datagen::GraphEdge e;
+    rules::GraphEdge e;
     e.source = string_field(edges[k], "source", w);
     e.target = string_field(edges[k], "target", w);
     std::string rel = string_field(edges[k], "relation", w);
-    auto r = datagen::parse_relation(rel);
+    auto r = rules::parse_relation(rel);
     if (!r) {
       throw UserError(w + ": field \"relation\": unknown relation \"" + rel +
                       "\" (expected inside, on_top, left_of, right_of or beside)");
@@ -142,9 +142,9 @@ SceneGraph parse_graph(const Json& doc, const std::string& where) {
 std::string resolve_argument(const SceneGraph& g, const std::string& arg) {
   if (g.find(arg)) return arg;
   std::string type = arg;
-  if (const auto* t = datagen::find_type(arg)) type = t->name;
+  if (const auto* t = rules::find_type(arg)) type = t->name;
   for (const auto& n : g.nodes) {
-    if (n.type == type || datagen::type_name_of_id(n.id) == type) return n.id;
+    if (n.type == type || rules::type_name_of_id(n.id) == type) return n.id;
   }
   return "";
 }
@@ -219,8 +219,8 @@ Episode parse_episode(const Json& doc, const std::string& where) {
     } else {
       throw UserError(w + ": must be an object or an action string");
     }
-    datagen::Action a = datagen::parse_action(s.action, w + ": field \"action\"");
-    if (s.text.empty()) s.text = datagen::plan_text(a);
+    rules::Action a = rules::parse_action(s.action, w + ": field \"action\"");
+    if (s.text.empty()) s.text = rules::plan_text(a);
     ep.plan.push_back(std::move(s));
   }
   const int n = static_cast<int>(ep.plan.size());
@@ -263,13 +263,13 @@ Episode parse_episode(const Json& doc, const std::string& where) {
       std::string r = optional_string(plan[k], "resolved", w);
       if (!r.empty()) resolved = r;
     }
-    datagen::Action a = datagen::parse_action(resolved, w + ": field \"resolved\"");
-    for (const auto& arg : datagen::action_objects(a)) {
+    rules::Action a = rules::parse_action(resolved, w + ": field \"resolved\"");
+    for (const auto& arg : rules::action_objects(a)) {
       std::string id = resolve_argument(ep.after[k], arg);
       // The failing step may act on an object that is not in the scene at all: in a "missing"
       // failure the step that would have made it (slicing the bread) was skipped. That absence
       // is the failure, not a malformed episode; the observation shows the rest, as
-      // datagen::observe does.
+      // generator::observe does.
       const bool failed = static_cast<int>(k) == ep.failure_step ||
                           (plan[k].is_object() && plan[k].contains("ok") &&
                            plan[k]["ok"].is_boolean() && !plan[k]["ok"].get<bool>());

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/labels.h"
-#include "datagen/world.h"
+#include "rules/world.h"
 
 namespace cohex::explain {
 
@@ -25,8 +25,8 @@ struct GraphNode {
 /// A scene graph O_j.
 struct SceneGraph {
   std::vector<GraphNode> nodes;
-  std::vector<datagen::GraphEdge> edges;  // source relation target; "X inside RobotGripper" =
-                                          // held
+  std::vector<rules::GraphEdge> edges;  // source relation target; "X inside RobotGripper" =
+                                        // held
 
   /// The node with that id, or nullptr.
   const GraphNode* find(const std::string& id) const;

@@ -20,14 +20,14 @@ namespace cohex::explain {
 /// The filtered scene sub-graph E^{O_j} of one step.
 struct SubGraph {
   int step = -1;
-  std::vector<std::string> arguments;     // the action's arguments, what the gripper carried into
-                                          // the step and what it holds after it (node ids)
-  std::vector<std::string> nodes;         // the vertices shown: the gripper, then the others in
-                                          // the graph's node order
-  std::vector<datagen::GraphEdge> edges;  // the edges between shown vertices (the gripper edge
-                                          // included when the gripper holds an object)
-  std::string held;                       // the object in the gripper after the step, or ""
-  std::vector<std::string> sentences;     // the observation as the authors' sentences
+  std::vector<std::string> arguments;   // the action's arguments, what the gripper carried into
+                                        // the step and what it holds after it (node ids)
+  std::vector<std::string> nodes;       // the vertices shown: the gripper, then the others in
+                                        // the graph's node order
+  std::vector<rules::GraphEdge> edges;  // the edges between shown vertices (the gripper edge
+                                        // included when the gripper holds an object)
+  std::string held;                     // the object in the gripper after the step, or ""
+  std::vector<std::string> sentences;   // the observation as the authors' sentences
 };
 
 /// E^{O_j}: the filter applied to the scene graph after step `step` (any observed step).
@@ -47,7 +47,7 @@ std::vector<int> key_frames(const Episode& episode);
 
 /// The refinement template of the paper (Sec. III-C) for step `step`: "The robot failed to
 /// complete [TASK] because it was unable to perform [ACTION] at [TIME]", with the task name,
-/// the step's plan text and its time (datagen::refinement_template).
+/// the step's plan text and its time (generator::refinement_template).
 std::string template_text(const Episode& episode, int step);
 
 }  // namespace cohex::explain

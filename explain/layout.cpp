@@ -16,21 +16,21 @@ constexpr double kChannelStep = 7;   // between two routes that share a channel
 constexpr int kContentsShown = 3;    // names listed in "holds ..." before "and K more"
 constexpr int kLineChars = 24;       // a box's state lines wrap here
 
-bool is_support(datagen::Relation r) {
-  return r == datagen::Relation::kInside || r == datagen::Relation::kOnTop;
+bool is_support(rules::Relation r) {
+  return r == rules::Relation::kInside || r == rules::Relation::kOnTop;
 }
 
-std::string relation_label(datagen::Relation r) {
+std::string relation_label(rules::Relation r) {
   switch (r) {
-    case datagen::Relation::kInside:
+    case rules::Relation::kInside:
       return "inside";
-    case datagen::Relation::kOnTop:
+    case rules::Relation::kOnTop:
       return "on top of";
-    case datagen::Relation::kLeftOf:
+    case rules::Relation::kLeftOf:
       return "left of";
-    case datagen::Relation::kRightOf:
+    case rules::Relation::kRightOf:
       return "right of";
-    case datagen::Relation::kBeside:
+    case rules::Relation::kBeside:
       return "beside";
   }
   return "";
@@ -43,12 +43,12 @@ std::string node_name(const SceneGraph& g, const std::string& id) {
 
 // The support edges drawn: in/on edges between shown nodes, without those implied by nesting
 // (X on Y, Y in Z makes "X in Z" redundant in a picture that shows both).
-std::vector<datagen::GraphEdge> drawn_support(const SubGraph& sub, int* hidden) {
-  std::vector<datagen::GraphEdge> sup;
+std::vector<rules::GraphEdge> drawn_support(const SubGraph& sub, int* hidden) {
+  std::vector<rules::GraphEdge> sup;
   for (const auto& e : sub.edges) {
     if (is_support(e.relation)) sup.push_back(e);
   }
-  std::vector<datagen::GraphEdge> out;
+  std::vector<rules::GraphEdge> out;
   for (const auto& e : sup) {
     bool implied = false;
     for (const auto& a : sup) {
@@ -194,18 +194,18 @@ std::vector<std::string> wrap_text(const std::string& text, int max_chars) {
 std::vector<std::string> box_lines(const SceneGraph& g,
                                    const std::string& id,
                                    const SubGraph& sub) {
-  if (id == datagen::kGripperId) {
+  if (id == rules::kGripperId) {
     return sub.held.empty() ? std::vector<std::string>{"holds nothing"}
                             : std::vector<std::string>{};
   }
   const GraphNode* n = g.find(id);
   if (!n) return {};
   std::vector<std::string> lines;
-  // The simulator's "empty" is the fill state (datagen::Fill): no water or coffee in it.
+  // The simulator's "empty" is the fill state (rules::Fill): no water or coffee in it.
   for (const auto& s : n->states) lines.push_back(s == "empty" ? "no liquid" : s);
   std::vector<std::string> inside;
   for (const auto& e : g.edges) {
-    if (e.target == id && e.relation == datagen::Relation::kInside) {
+    if (e.target == id && e.relation == rules::Relation::kInside) {
       inside.push_back(node_name(g, e.source));
     }
   }
@@ -224,7 +224,7 @@ std::vector<std::string> box_lines(const SceneGraph& g,
 
 std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, double gap) {
   int hidden = 0;
-  const std::vector<datagen::GraphEdge> sup = drawn_support(sub, &hidden);
+  const std::vector<rules::GraphEdge> sup = drawn_support(sub, &hidden);
   std::map<std::string, int> level;
   for (const auto& id : sub.nodes) level[id] = 0;
   // Longest-path layering: what rests on or in something sits one layer above it.
@@ -262,7 +262,7 @@ std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, d
     b.level = level[id];
     b.name = node_name(g, id);
     b.lines = box_lines(g, id, sub);
-    b.gripper = id == datagen::kGripperId;
+    b.gripper = id == rules::kGripperId;
     b.argument = std::find(sub.arguments.begin(), sub.arguments.end(), id) != sub.arguments.end();
     max_level = std::max(max_level, b.level);
     double w = text_width(b.name, 13, true);

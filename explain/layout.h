@@ -31,7 +31,7 @@ struct NodeBox {
 
 /// One drawn edge: its route and its label.
 struct EdgeRoute {
-  datagen::GraphEdge edge;
+  rules::GraphEdge edge;
   bool support = false;     // inside / on top of (solid, drawn downwards); else spatial (dashed)
   bool curved = false;      // a quadratic arc over a row (path holds its samples)
   std::vector<Point> path;  // from the source to the target; the arrow head is at the end

@@ -10,9 +10,9 @@
 #include <cmath>
 #include <regex>
 
-#include "datagen/generator.h"
 #include "explain/render.h"
 #include "explain/test_episode.h"
+#include "generator/generator.h"
 #include "tests/testing.h"
 
 namespace cohex::explain {
@@ -128,14 +128,14 @@ TEST(LayoutTest, ACrowdedGraphIsRoutedAroundItsBoxes) {
                        "Bread",        "Knife",        "Mug",   "Fork", "Cup"};
   for (const char* id : ids) g.nodes.push_back({id, std::string(id) + " x", id, {}});
   g.nodes[3].states = {"empty", "clean"};
-  auto edge = [](const std::string& s, datagen::Relation r, const std::string& t) {
-    datagen::GraphEdge e;
+  auto edge = [](const std::string& s, rules::Relation r, const std::string& t) {
+    rules::GraphEdge e;
     e.source = s;
     e.relation = r;
     e.target = t;
     return e;
   };
-  using R = datagen::Relation;
+  using R = rules::Relation;
   g.edges = {edge("Plate", R::kOnTop, "CounterTop-1"), edge("Bowl", R::kOnTop, "CounterTop-1"),
              edge("Knife", R::kOnTop, "CounterTop-1"), edge("Apple", R::kInside, "Bowl"),
              edge("Bread", R::kInside, "Bowl"),        edge("Mug", R::kOnTop, "Plate"),
@@ -159,16 +159,16 @@ TEST(LayoutTest, ACrowdedGraphIsRoutedAroundItsBoxes) {
 // failure, so later steps too).
 TEST(LayoutTest, EveryStepOfGeneratedEpisodesIsClean) {
   const auto library =
-      datagen::read_task_library((testing::source_dir() / "configs" / "tasks").string());
+      generator::read_task_library((testing::source_dir() / "configs" / "tasks").string());
   int graphs = 0, edges = 0;
   for (const char* name : {"paper-cf.json", "all-tasks.json"}) {
-    datagen::GeneratorConfig c = datagen::read_generator_config(
+    generator::GeneratorConfig c = generator::read_generator_config(
         (testing::source_dir() / "configs" / "datagen" / name).string());
     c.count = 40;
     c.seed = 23;
-    datagen::GenerationReport rep;
-    for (const auto& rec : datagen::generate(c, library, nullptr, &rep)) {
-      Episode ep = parse_episode(datagen::episode_json(rec, true), name);
+    generator::GenerationReport rep;
+    for (const auto& rec : generator::generate(c, library, nullptr, &rep)) {
+      Episode ep = parse_episode(generator::episode_json(rec, true), name);
       for (size_t j = 0; j < ep.after.size(); ++j) {
         SubGraph sg = observation_subgraph(ep, static_cast<int>(j));
         SceneLayout lay = layout_scene(ep.after[j], sg);

@@ -21,7 +21,7 @@ PairLabel RulesFirstClassifier::classify_premise(const std::string& premise,
   pair.premise_type = kind == PremiseKind::kPlan ? "plan" : "observation";
   pair.premise = premise;
   pair.hypothesis = hypothesis;
-  const datagen::RuleCheck check = datagen::check_pair(pair, check_);
+  const rules::RuleCheck check = rules::check_pair(pair, check_);
   if (!check.label) {
     ++model_labels_;
     return model_.classify(premise, hypothesis);

@@ -5,8 +5,8 @@
 // gets the rule label; the trained model labels the rest. Each label says which of the two gave
 // it (PairLabel::source) and, for a rule label, the rule's reason.
 
-#include "datagen/rule_checker.h"
 #include "explain/compose.h"
+#include "rules/rule_checker.h"
 
 namespace cohex::explain {
 
@@ -33,7 +33,7 @@ class RulesFirstClassifier : public PairClassifier {
 
  private:
   PairClassifier& model_;
-  datagen::RuleCheckOptions check_;
+  rules::RuleCheckOptions check_;
   int rule_labels_ = 0;
   int model_labels_ = 0;
 };

@@ -6,11 +6,11 @@
 
 #include <gtest/gtest.h>
 
-#include "datagen/generator.h"
-#include "datagen/task_library.h"
 #include "explain/graphic.h"
 #include "explain/refine.h"
 #include "explain/score.h"
+#include "generator/generator.h"
+#include "generator/task_library.h"
 #include "tests/testing.h"
 
 namespace cohex::explain {
@@ -38,15 +38,15 @@ class ConstantClassifier : public PairClassifier {
 // Generated episodes of the paper's configuration, with their ground truth.
 std::vector<Episode> generated_episodes(int count, uint64_t seed) {
   const auto root = testing::source_dir();
-  datagen::GeneratorConfig config =
-      datagen::read_generator_config((root / "configs/datagen/paper-cf.json").string());
+  generator::GeneratorConfig config =
+      generator::read_generator_config((root / "configs/datagen/paper-cf.json").string());
   config.seed = seed;
   config.count = count;
-  datagen::GenerationReport report;
-  const auto library = datagen::read_task_library((root / "configs/tasks").string());
+  generator::GenerationReport report;
+  const auto library = generator::read_task_library((root / "configs/tasks").string());
   std::vector<Episode> out;
-  for (const auto& r : datagen::generate(config, library, nullptr, &report)) {
-    out.push_back(parse_episode(datagen::episode_json(r), "generated"));
+  for (const auto& r : generator::generate(config, library, nullptr, &report)) {
+    out.push_back(parse_episode(generator::episode_json(r), "generated"));
   }
   return out;
 }

@@ -13,8 +13,8 @@ target_link_libraries(cohex_fuzz_util PUBLIC cohex_core)
 # The libraries each target reads through (fuzz_replay links them all). Each libFuzzer target
 # links only its own, so that the instrumented build of the readers it needs comes first.
 set(fuzz_libs_pairs_tsv cohex_core)
-set(fuzz_libs_triplets_json cohex_datagen)
-set(fuzz_libs_datagen_config cohex_datagen)
+set(fuzz_libs_triplets_json cohex_data)
+set(fuzz_libs_datagen_config cohex_generator)
 set(fuzz_libs_safetensors cohex_model)
 set(fuzz_libs_pytorch_bin cohex_model)
 set(fuzz_libs_model_config cohex_model)

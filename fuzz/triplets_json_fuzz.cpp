@@ -4,22 +4,22 @@
 // Invariant: a UserError naming the file, or triplets that validate and survive a round trip
 // through format_triplets_json unchanged.
 
-#include "datagen/dataset.h"
+#include "data/dataset.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace cohex;
   const std::string path = "RoboFail.json";
   fuzz::accepted(path, [&] {
-    const std::vector<datagen::Triplet> triplets =
-        datagen::parse_triplets_json(fuzz::bytes_of(data, size), path);
-    const std::string text = datagen::format_triplets_json(triplets);
-    const std::vector<datagen::Triplet> again = datagen::parse_triplets_json(text, "again.json");
+    const std::vector<data::Triplet> triplets =
+        data::parse_triplets_json(fuzz::bytes_of(data, size), path);
+    const std::string text = data::format_triplets_json(triplets);
+    const std::vector<data::Triplet> again = data::parse_triplets_json(text, "again.json");
     fuzz::check(again.size() == triplets.size(), "the round trip changed the number of triplets");
     for (size_t i = 0; i < triplets.size(); ++i) {
-      datagen::validate_triplet(triplets[i], path);
+      data::validate_triplet(triplets[i], path);
       fuzz::check(
-          datagen::format_triplets_json({again[i]}) == datagen::format_triplets_json({triplets[i]}),
+          data::format_triplets_json({again[i]}) == data::format_triplets_json({triplets[i]}),
           "the round trip changed triplet " + std::to_string(i));
     }
   });

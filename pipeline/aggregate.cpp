@@ -389,9 +389,8 @@ std::string results_markdown(const ExperimentSummary& summary) {
     const bool unseen = name == "unseen";
     const bool paper_rows = paper && (!unseen || summary.unseen.paper);
     if (const eval::PaperTable* table = eval::paper_table_for(name)) {
-      md +=
-          fmt::format("## {} — {}\n\n", table->table,
-                      unseen ? datagen::unseen_caption(summary.unseen.types) : table->description);
+      md += fmt::format("## {} — {}\n\n", table->table,
+                        unseen ? data::unseen_caption(summary.unseen.types) : table->description);
       if (unseen) md += fmt::format("Held-out task types from {}.\n\n", summary.unseen.source);
     } else {
       md += "## Triplet level (plan and observation pairs composed; not in the paper)\n\n";

@@ -8,7 +8,7 @@
 #include "core/json_fields.h"
 #include "core/labels.h"
 #include "core/pair_record.h"
-#include "datagen/unseen_tasks.h"
+#include "data/unseen_tasks.h"
 #include "eval/report.h"
 
 namespace cohex::pipeline {
@@ -75,8 +75,8 @@ struct ExperimentSummary {
   std::vector<PairRecord> test;  // its pairs (gold labels for the bootstrap)
   std::vector<SystemResult> systems;
   int bootstrap_samples = 1000;
-  Json config = Json::object();     // the resolved experiment config
-  datagen::UnseenTaskTypes unseen;  // Table IV's task types and where they came from
+  Json config = Json::object();  // the resolved experiment config
+  data::UnseenTaskTypes unseen;  // Table IV's task types and where they came from
 };
 
 /// results.json: per system, per subset, per class F1 and macro-F1 as mean/std over seeds, the

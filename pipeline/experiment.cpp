@@ -15,22 +15,22 @@
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "core/sha256.h"
-#include "datagen/dataset.h"
-#include "datagen/generator.h"
-#include "datagen/numpy_random.h"
-#include "datagen/pairs.h"
-#include "datagen/rule_checker.h"
-#include "datagen/split.h"
-#include "datagen/stats.h"
-#include "datagen/unseen_tasks.h"
+#include "data/dataset.h"
+#include "data/numpy_random.h"
+#include "data/pairs.h"
+#include "data/split.h"
+#include "data/stats.h"
+#include "data/unseen_tasks.h"
 #include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
 #include "eval/run_eval.h"
+#include "generator/generator.h"
 #include "model/deberta_v3_vocab.h"
 #include "pipeline/experiment_data.h"
 #include "pipeline/html_report.h"
 #include "pipeline/run_fingerprint.h"
 #include "pipeline/train_jobs.h"
+#include "rules/rule_checker.h"
 #include "train/options.h"
 #include "train/trainer.h"
 
@@ -121,12 +121,12 @@ static RunResult run_rules_system(const SystemConfig& sys,
                                   std::vector<std::string>* notes) {
   const fs::path run_dir = out_dir / "runs" / slug(sys.name) / "rules";
   fs::create_directories(run_dir);
-  datagen::RuleCheckOptions check;
+  rules::RuleCheckOptions check;
   check.free_text = sys.free_text;
-  const datagen::RuleCheckRun checked = datagen::check_pairs(test, check);
+  const rules::RuleCheckRun checked = rules::check_pairs(test, check);
   const fs::path predictions = run_dir / "predictions.jsonl";
-  write_file_atomic(predictions, datagen::format_rule_predictions(test, checked.results));
-  const datagen::RuleTally& t = checked.summary.total;
+  write_file_atomic(predictions, rules::format_rule_predictions(test, checked.results));
+  const rules::RuleTally& t = checked.summary.total;
   notes->push_back(fmt::format(
       "{}: the rule checker read {} of {} test pairs ({:.1f}%); the {} it could not read are "
       "scored as N",
@@ -159,9 +159,9 @@ static void run_hybrid_system(const SystemConfig& sys,
     result->skip_reason = "its fallback system " + fallback.name + " has no finished run";
     return;
   }
-  datagen::RuleCheckOptions check;
+  rules::RuleCheckOptions check;
   check.free_text = sys.free_text;
-  const datagen::RuleTally read = datagen::check_pairs(test, check).summary.total;
+  const rules::RuleTally read = rules::check_pairs(test, check).summary.total;
   result->notes.push_back(fmt::format(
       "{}: the rule checker labels the {} of {} test pairs it reads ({:.1f}%), {} the other {}",
       sys.name, read.read, read.pairs, read.read_pct(), fallback.name, read.pairs - read.read));
@@ -241,7 +241,7 @@ static FineTuneRun plan_fine_tune_run(const SystemConfig& sys,
                                       const SplitPaths& split,
                                       const std::string& generated,
                                       const std::string& system_generated,
-                                      const datagen::UnseenTaskTypes& unseen,
+                                      const data::UnseenTaskTypes& unseen,
                                       bool allow_seen_unseen) {
   FineTuneRun run;
   run.seed = seed;
@@ -251,14 +251,14 @@ static FineTuneRun plan_fine_tune_run(const SystemConfig& sys,
     auto pairs = filter_train_pairs(read_pairs_tsv(split.train), sys.train_data, seed, generated,
                                     system_generated);
     if (!allow_seen_unseen) {
-      datagen::check_unseen_stay_unseen(pairs, unseen.types, sys.source, kUnseenHint);
+      data::check_unseen_stay_unseen(pairs, unseen.types, sys.source, kUnseenHint);
     }
     train_path = (run_dir / "train.tsv").string();
     run.train_tsv = format_pairs_tsv(pairs);
   } else if (!allow_seen_unseen) {
-    datagen::check_unseen_stay_unseen(read_pairs_tsv(split.train), unseen.types,
-                                      sys.source + " (training split " + split.train + ")",
-                                      kUnseenHint);
+    data::check_unseen_stay_unseen(read_pairs_tsv(split.train), unseen.types,
+                                   sys.source + " (training split " + split.train + ")",
+                                   kUnseenHint);
   }
   run.overrides = sys.set;
   run.overrides.push_back("model.init=" + model_dir);
@@ -363,7 +363,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   check_output_dir(out_dir, out_rule);
 
   // Table IV's task types: the split's own (issue 25), decided before anything runs.
-  const datagen::UnseenTaskTypes unseen = experiment_unseen_task_types(config);
+  const data::UnseenTaskTypes unseen = experiment_unseen_task_types(config);
   ExperimentSummary summary;
   summary.unseen = unseen;
   summary.name = config.name;
@@ -468,7 +468,7 @@ ExperimentSummary run_experiment(const ExperimentConfig& given_config,
   if (!config.data.split_dir.empty() && !options.allow_seen_unseen) {
     const fs::path train = fs::path(resolve_data_path(config.data.split_dir, "")) / "train.csv";
     if (fs::is_regular_file(train)) {
-      datagen::check_unseen_stay_unseen(
+      data::check_unseen_stay_unseen(
           read_pairs_tsv(train.string()), unseen.types,
           options.config_path + ": data.split_dir " + train.string(),
           fmt::format("Table IV's task types are {}; {}", unseen.source, kUnseenHint) +

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "core/pair_record.h"
-#include "datagen/unseen_tasks.h"
+#include "data/unseen_tasks.h"
 #include "pipeline/aggregate.h"
 #include "pipeline/experiment_config.h"
 
@@ -54,12 +54,12 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
                                            const std::string& system_generated = "");
 
 /// The experiment's `unseen` task types (Table IV): for split_dir the split's own
-/// (datagen::resolve_unseen_task_types on its test.csv, data.unseen_task_types as the explicit
+/// (data::resolve_unseen_task_types on its test.csv, data.unseen_task_types as the explicit
 /// setting); for rf/cf, which the experiment splits itself, data.unseen_task_types or the
 /// paper's three. UserError when the setting disagrees with the split folder's record.
-datagen::UnseenTaskTypes experiment_unseen_task_types(const ExperimentConfig& config);
+data::UnseenTaskTypes experiment_unseen_task_types(const ExperimentConfig& config);
 
-/// datagen::check_unseen_stay_unseen's check on a generator config before anything is generated:
+/// data::check_unseen_stay_unseen's check on a generator config before anything is generated:
 /// UserError when it can draw a task of an unseen type (add them to its exclude_task_types).
 void check_generator_keeps_unseen_out(const std::string& generator_config,
                                       const std::vector<std::string>& unseen_task_types,

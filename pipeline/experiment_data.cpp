@@ -8,14 +8,14 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
-#include "datagen/dataset.h"
-#include "datagen/generator.h"
-#include "datagen/numpy_random.h"
-#include "datagen/pairs.h"
-#include "datagen/split.h"
-#include "datagen/stats.h"
-#include "datagen/unseen_tasks.h"
+#include "data/dataset.h"
+#include "data/numpy_random.h"
+#include "data/pairs.h"
+#include "data/split.h"
+#include "data/stats.h"
+#include "data/unseen_tasks.h"
 #include "eval/paper_numbers.h"
+#include "generator/generator.h"
 #include "model/deberta_v3_vocab.h"
 #include "pipeline/experiment.h"
 
@@ -44,7 +44,7 @@ SplitPaths prepare_split(const ExperimentConfig& config,
   } else {
     fs::path dir = out_dir / "data";
     paths = {(dir / "train.csv").string(), (dir / "val.csv").string(), (dir / "test.csv").string()};
-    datagen::SplitFilesOptions s;
+    data::SplitFilesOptions s;
     s.robofail_path = resolve_data_path(config.data.rf, "");
     s.counterfactual_path = resolve_data_path(config.data.cf, "");
     s.out_dir = dir.string();
@@ -65,7 +65,7 @@ SplitPaths prepare_split(const ExperimentConfig& config,
       // The experiment owns its folder (claimed in run_experiment); data/ is its own part. Its
       // run_info.json records the held-out task types, so the split is scored alike anywhere.
       s.force = true;
-      datagen::write_split_files(
+      data::write_split_files(
           s, fmt::format("cohex split (for experiment {}) --rf {} --cf {} --seed {} "
                          "--unseen-task-types \"{}\"",
                          config.name, s.robofail_path, s.counterfactual_path,
@@ -81,15 +81,15 @@ SplitPaths prepare_split(const ExperimentConfig& config,
 }
 
 void generate_data(const GeneratedDataConfig& g, const std::string& out) {
-  datagen::DatagenOptions d;
+  generator::DatagenOptions d;
   d.config = g.config;
   d.out = out;
   if (g.seed >= 0) d.seed = static_cast<uint64_t>(g.seed);
   if (g.count > 0) d.count = g.count;
   d.allow_fewer = g.allow_fewer;
   fs::create_directories(fs::path(out).parent_path());
-  datagen::GenerationReport report = datagen::run_datagen(d);
-  std::fputs(datagen::format_report(report, d.out).c_str(), stderr);
+  generator::GenerationReport report = generator::run_datagen(d);
+  std::fputs(generator::format_report(report, d.out).c_str(), stderr);
 }
 
 Json generated_data_fingerprint(const GeneratedDataConfig& g) {
@@ -150,7 +150,7 @@ std::string prepare_scratch_model(const ExperimentConfig& config,
     }
   };
   add_texts(read_pairs_tsv(train_split));
-  if (!generated.empty()) add_texts(datagen::read_pairs_file(generated));
+  if (!generated.empty()) add_texts(data::read_pairs_file(generated));
   model::DebertaV3VocabOptions vo;
   vo.vocab_size = config.vocabulary.size;
   Progress progress("vocabulary", 1);
@@ -175,7 +175,7 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
     if (filter.exclude == "counterfactual" && cf) continue;
     if (filter.exclude == "robofail" && !cf) continue;
     if (cf && !filter.families.empty()) {
-      const std::string fam = datagen::failure_family(p.task_id).value_or("");
+      const std::string fam = data::failure_family(p.task_id).value_or("");
       if (std::find(filter.families.begin(), filter.families.end(), fam) == filter.families.end()) {
         continue;
       }
@@ -192,15 +192,15 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
     extras.push_back(system_generated);
   }
   for (const auto& extra : extras) {
-    auto more = datagen::read_pairs_file(extra);
+    auto more = data::read_pairs_file(extra);
     kept.insert(kept.end(), more.begin(), more.end());
   }
   if (filter.fraction < 1.0 && !kept.empty()) {
     // A stratified sample, as train_test_split(kept, train_size=fraction, stratify=labels).
     std::vector<std::string> labels;
     for (const auto& p : kept) labels.push_back(p.label);
-    auto idx = datagen::stratified_train_test_split(labels, 1.0 - filter.fraction,
-                                                    static_cast<uint32_t>(seed));
+    auto idx = data::stratified_train_test_split(labels, 1.0 - filter.fraction,
+                                                 static_cast<uint32_t>(seed));
     std::vector<PairRecord> sample;
     for (size_t i : idx.train) sample.push_back(kept[i]);
     kept = std::move(sample);
@@ -212,10 +212,10 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
 void check_generator_keeps_unseen_out(const std::string& generator_config,
                                       const std::vector<std::string>& unseen_task_types,
                                       const std::string& where) {
-  const datagen::GeneratorConfig g = datagen::read_generator_config(generator_config);
-  const std::vector<datagen::TaskSpec> library = datagen::read_generator_library(g);
+  const generator::GeneratorConfig g = generator::read_generator_config(generator_config);
+  const std::vector<generator::TaskSpec> library = generator::read_generator_library(g);
   std::vector<std::string> leaked;
-  for (const datagen::TaskSpec* t : datagen::selected_tasks(g, library)) {
+  for (const generator::TaskSpec* t : generator::selected_tasks(g, library)) {
     if (std::find(unseen_task_types.begin(), unseen_task_types.end(), t->name) !=
         unseen_task_types.end()) {
       leaked.push_back(t->name);
@@ -229,19 +229,19 @@ void check_generator_keeps_unseen_out(const std::string& generator_config,
       where, generator_config, fmt::join(leaked, ", ")));
 }
 
-datagen::UnseenTaskTypes experiment_unseen_task_types(const ExperimentConfig& config) {
+data::UnseenTaskTypes experiment_unseen_task_types(const ExperimentConfig& config) {
   if (config.data.split_dir.empty()) {
     // rf/cf: the experiment makes the split, so its setting (default the paper's) is the split's.
-    datagen::UnseenTaskTypes u;
-    u.types = config.data.unseen_task_types.value_or(datagen::kPaperUnseenTaskTypes);
+    data::UnseenTaskTypes u;
+    u.types = config.data.unseen_task_types.value_or(data::kPaperUnseenTaskTypes);
     u.source = config.data.unseen_task_types ? "data.unseen_task_types"
                                              : "the paper's three (data.unseen_task_types unset)";
-    u.paper = u.types == datagen::kPaperUnseenTaskTypes;
+    u.paper = u.types == data::kPaperUnseenTaskTypes;
     return u;
   }
   const fs::path dir = resolve_data_path(config.data.split_dir, "");
-  return datagen::resolve_unseen_task_types(
-      (dir / "test.csv").string(), config.data.unseen_task_types, "data.unseen_task_types");
+  return data::resolve_unseen_task_types((dir / "test.csv").string(), config.data.unseen_task_types,
+                                         "data.unseen_task_types");
 }
 
 }  // namespace cohex::pipeline

@@ -13,7 +13,7 @@
 #include "core/output_dir.h"
 #include "core/progress.h"
 #include "core/run_info.h"
-#include "datagen/unseen_tasks.h"
+#include "data/unseen_tasks.h"
 #include "eval/paper_numbers.h"
 #include "eval/svg.h"
 #include "pipeline/aggregate.h"
@@ -207,7 +207,7 @@ std::string tables_html(const ReportExperiment& e, const StatsTable& stats, cons
         paper == nullptr
             ? "Triplet level (plan and observation pairs composed; not in the paper)"
             : paper->table + " — " +
-                  (unseen ? datagen::unseen_caption(e.unseen_task_types) : paper->description);
+                  (unseen ? data::unseen_caption(e.unseen_task_types) : paper->description);
     h += fmt::format(
         "<table class=\"results\" id=\"{}-{}\" data-subset=\"{}\">\n<caption>{}</caption>\n", id,
         file_slug(name), name, xml_escape(caption));

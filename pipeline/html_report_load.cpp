@@ -10,8 +10,8 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
-#include "datagen/pairs.h"
-#include "datagen/stats.h"
+#include "data/pairs.h"
+#include "data/stats.h"
 #include "eval/paper_numbers.h"
 #include "pipeline/html_report.h"
 
@@ -178,7 +178,7 @@ std::vector<ReportPair> read_test_pairs(const std::string& test_file,
   eval::PairKeys train_keys;
   for (const std::string& f : training) {
     if (f.empty() || !fs::exists(f)) continue;
-    const eval::PairKeys k = eval::pair_keys(datagen::read_pairs_file(f));
+    const eval::PairKeys k = eval::pair_keys(data::read_pairs_file(f));
     train_keys.insert(k.begin(), k.end());
   }
   std::vector<ReportPair> out;
@@ -187,7 +187,7 @@ std::vector<ReportPair> read_test_pairs(const std::string& test_file,
     r.pair = p;
     const bool cf = eval::is_counterfactual_pair(p);
     r.source = cf ? "counterfactual" : "robofail";
-    r.family = cf ? datagen::failure_family(p.task_id).value_or("") : "";
+    r.family = cf ? data::failure_family(p.task_id).value_or("") : "";
     r.in_train = train_keys.count({p.premise, p.hypothesis}) > 0;
     r.unseen = std::find(unseen.begin(), unseen.end(), p.task_type) != unseen.end();
     out.push_back(std::move(r));

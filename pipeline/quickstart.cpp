@@ -12,11 +12,11 @@
 #include "core/paths.h"
 #include "core/progress.h"
 #include "core/run_info.h"
-#include "datagen/dataset.h"
-#include "datagen/generator.h"
-#include "datagen/pairs.h"
-#include "datagen/split.h"
+#include "data/dataset.h"
+#include "data/pairs.h"
+#include "data/split.h"
 #include "eval/run_eval.h"
+#include "generator/generator.h"
 #include "model/deberta_v3_vocab.h"
 #include "pipeline/experiment.h"
 #include "pipeline/html_report.h"
@@ -172,23 +172,23 @@ QuickstartTrack run_track(const QuickstartConfig& config,
 void generate_data(const QuickstartConfig& config, int count, const fs::path& dir) {
   status("quickstart [generated]: generating {} counterfactual triplets ({})\n", count,
          config.datagen);
-  datagen::DatagenOptions d;
+  generator::DatagenOptions d;
   d.config = config.datagen;
   d.out = (dir / "dataset.json").string();
   d.seed = static_cast<uint64_t>(config.seed);
   d.count = count;
-  datagen::GenerationReport report = datagen::run_datagen(d);
+  generator::GenerationReport report = generator::run_datagen(d);
   for (const std::string& w : report.warnings) fmt::print(stderr, "datagen: warning: {}\n", w);
 
   // The generated records are all counterfactual; those of the unseen task types go to test
   // only, as the authors' split does with RoboFail's unseen tasks.
-  datagen::PairOptions po;
+  data::PairOptions po;
   po.unseen_task_types = config.unseen_task_types;
   po.hold_out_unseen_counterfactuals = true;
-  datagen::PairSets pairs = datagen::build_pairs({}, datagen::read_triplets_json(d.out), po);
-  datagen::SplitOptions so;
+  data::PairSets pairs = data::build_pairs({}, data::read_triplets_json(d.out), po);
+  data::SplitOptions so;
   so.seed = static_cast<uint32_t>(config.split_seed);
-  datagen::PairSplit split = datagen::paper_split(pairs, so);
+  data::PairSplit split = data::paper_split(pairs, so);
   write_pairs_tsv((dir / "data" / "train.csv").string(), split.train);
   write_pairs_tsv((dir / "data" / "val.csv").string(), split.val);
   write_pairs_tsv((dir / "data" / "test.csv").string(), split.test);
@@ -244,7 +244,7 @@ QuickstartConfig parse_quickstart_config(const Json& doc,
                                          const std::string& dir) {
   if (!doc.is_object()) throw UserError(source + ": expected a JSON object");
   QuickstartConfig c;
-  c.unseen_task_types = datagen::kPaperUnseenTaskTypes;
+  c.unseen_task_types = data::kPaperUnseenTaskTypes;
   JsonFields f(doc, source);
   f.get("description", &c.description);
   f.require("datagen", &c.datagen);

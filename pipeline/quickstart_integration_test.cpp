@@ -13,8 +13,8 @@
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "core/pair_record.h"
-#include "datagen/dataset.h"
-#include "datagen/pairs.h"
+#include "data/dataset.h"
+#include "data/pairs.h"
 #include "eval/report.h"
 #include "model/sentencepiece.h"
 #include "model/tokenizer.h"
@@ -150,10 +150,10 @@ TEST(QuickstartIntegration, ReducedRunWritesEveryArtefact) {
 
   // The generated data: ten task types, the three unseen ones only in test.
   const fs::path gen = out / "generated";
-  auto triplets = datagen::read_triplets_json((gen / "dataset.json").string());
+  auto triplets = data::read_triplets_json((gen / "dataset.json").string());
   EXPECT_EQ(triplets.size(), 150u);
   std::set<std::string> types;
-  for (const auto& t : triplets) types.insert(datagen::task_type_of(t.task_id));
+  for (const auto& t : triplets) types.insert(data::task_type_of(t.task_id));
   EXPECT_EQ(types.size(), 10u);
   auto train = read_pairs_tsv((gen / "data" / "train.csv").string());
   auto val = read_pairs_tsv((gen / "data" / "val.csv").string());
@@ -194,7 +194,7 @@ TEST(QuickstartIntegration, ReducedRunWritesEveryArtefact) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("The paper's split was not run"), std::string::npos);
   EXPECT_FALSE(fs::exists(out / "paper-split"));
-  EXPECT_EQ(datagen::read_triplets_json((gen / "dataset.json").string()).size(), 100u);
+  EXPECT_EQ(data::read_triplets_json((gen / "dataset.json").string()).size(), 100u);
 }
 
 TEST(QuickstartIntegration, RefusesAFolderThatIsNotAQuickstart) {
@@ -253,9 +253,8 @@ TEST(TrustAtTheSeams, QuickstartsFirstLineSaysWhatItWillRun) {
   EXPECT_EQ(line.find("scale"), std::string::npos) << line;
   EXPECT_EQ(line.find("paper"), std::string::npos) << line;
   // What it said is what it ran.
-  EXPECT_EQ(
-      datagen::read_triplets_json((tmp / "qs" / "generated" / "dataset.json").string()).size(),
-      100u);
+  EXPECT_EQ(data::read_triplets_json((tmp / "qs" / "generated" / "dataset.json").string()).size(),
+            100u);
   Json summary = read_json_file((tmp / "qs" / "quickstart.json").string());
   ASSERT_EQ(summary.at("tracks").size(), 1u);
   EXPECT_EQ(summary.at("tracks").at(0).at("epochs"), 1);

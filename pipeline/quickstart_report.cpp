@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "datagen/unseen_tasks.h"
+#include "data/unseen_tasks.h"
 #include "eval/paper_numbers.h"
 #include "eval/report.h"
 #include "pipeline/quickstart.h"
@@ -70,7 +70,7 @@ std::string track_text(const QuickstartTrack& t, bool with_paper_rows) {
     const eval::Metrics& m = t.eval.subset(pt.subset);
     s += fmt::format(
         "{}: {} (n = {})\n\n", pt.table,
-        pt.subset == "unseen" ? datagen::unseen_caption(t.unseen_task_types) : pt.description, m.n);
+        pt.subset == "unseen" ? data::unseen_caption(t.unseen_task_types) : pt.description, m.n);
     if (m.n == 0) {
       s += "No pairs of this subset in the test split.\n\n";
       continue;

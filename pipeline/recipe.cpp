@@ -17,10 +17,10 @@
 #include "core/progress.h"
 #include "core/run_info.h"
 #include "core/sha256.h"
-#include "datagen/generator.h"
-#include "datagen/pairs.h"
-#include "datagen/unseen_tasks.h"
+#include "data/pairs.h"
+#include "data/unseen_tasks.h"
 #include "eval/report.h"
+#include "generator/generator.h"
 #include "pipeline/experiment.h"
 #include "pipeline/run_fingerprint.h"
 #include "train/corpus.h"
@@ -188,8 +188,8 @@ ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions
   r.rule.force = options.force;
   r.rule.inputs = {config.source, r.split_dir, options.init};
   // Table IV's task types are the split's (issue 25): every stage keeps them out.
-  r.unseen = datagen::resolve_unseen_task_types(r.test, config.unseen_task_types,
-                                                config.source + ": unseen_task_types")
+  r.unseen = data::resolve_unseen_task_types(r.test, config.unseen_task_types,
+                                             config.source + ": unseen_task_types")
                  .types;
   check_generator_keeps_unseen_out(config.generate.config, r.unseen, config.source);
   return r;
@@ -207,9 +207,9 @@ void convert_nli_corpora(const RecipeConfig& config, const ResolvedRecipe& r, co
   for (const std::string& file : config.nli_corpora) {
     NliCorpus corpus = read_nli_corpus(file);
     skipped += corpus.skipped;
-    datagen::check_unseen_stay_unseen(corpus.pairs, r.unseen, file,
-                                      "leave them out of the corpus, or change the recipe's "
-                                      "\"unseen_task_types\"");
+    data::check_unseen_stay_unseen(corpus.pairs, r.unseen, file,
+                                   "leave them out of the corpus, or change the recipe's "
+                                   "\"unseen_task_types\"");
     for (PairRecord& p : corpus.pairs) {
       if (held.count({p.premise, p.hypothesis})) {
         throw UserError(file + ": pair " + p.task_id +
@@ -474,7 +474,7 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
         overrides.push_back(std::move(o));
       }
       const auto coherence_data = [&] {
-        return format_pairs_jsonl(datagen::read_pairs_file(generated)) +
+        return format_pairs_jsonl(data::read_pairs_file(generated)) +
                read_file(nli / "pairs.jsonl");
       };
       folder_stage(

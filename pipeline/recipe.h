@@ -55,7 +55,7 @@ struct RecipeConfig {
   int jobs = 1;  // fine-tuning seeds trained at once, each a `cohex train` process (same weights
                  // as one after another: pipeline/train_jobs.h)
   // Table IV's task types, kept out of every stage's data; unset = the split folder's record
-  // (datagen::resolve_unseen_task_types: run_info.json, or the paper's three for the authors').
+  // (data::resolve_unseen_task_types: run_info.json, or the paper's three for the authors').
   std::optional<std::vector<std::string>> unseen_task_types;
   int bootstrap_samples = 1000;   // macro-F1 CI resamples
   bool hybrid_row = false;        // also report "Offline recipe + rules": the rule checker's label

@@ -8,7 +8,7 @@
 #include "core/job_pool.h"
 #include "core/json_fields.h"
 #include "core/pair_record.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 #include "tests/testing.h"
 #include "train/test_fixtures.h"
 
@@ -262,13 +262,13 @@ TEST_F(RecipeTest, NliCorporaJoinTheCorpusAndTheCoherencePairs) {
                           "gold label skipped"),
             std::string::npos)
       << r.output;
-  const auto nli = datagen::read_pairs_file((out / "nli/pairs.jsonl").string());
+  const auto nli = data::read_pairs_file((out / "nli/pairs.jsonl").string());
   ASSERT_EQ(nli.size(), 4u);
   EXPECT_EQ(nli[0].label, "N");
   EXPECT_EQ(nli[2].label, "C");
   EXPECT_EQ(nli[2].task_id, "nli:4n");
-  const auto generated = datagen::read_pairs_file((out / "finetune/data/generated.json").string());
-  const auto coherence = datagen::read_pairs_file((out / "coherence-data/train.jsonl").string());
+  const auto generated = data::read_pairs_file((out / "finetune/data/generated.json").string());
+  const auto coherence = data::read_pairs_file((out / "coherence-data/train.jsonl").string());
   ASSERT_EQ(coherence.size(), generated.size() + 4);
   EXPECT_EQ(coherence.front().premise, generated.front().premise);
   EXPECT_EQ(coherence.back().hypothesis, "The bread was toasted.");
@@ -287,7 +287,7 @@ TEST_F(RecipeTest, NliCorporaJoinTheCorpusAndTheCoherencePairs) {
                        " --until data --out " + shell_quote(sampled.string()));
   ASSERT_EQ(two.exit_code, 0) << two.output;
   EXPECT_NE(two.output.find("4 pairs from 1 file(s) (2 kept)"), std::string::npos) << two.output;
-  const auto sample = datagen::read_pairs_file((sampled / "nli/pairs.jsonl").string());
+  const auto sample = data::read_pairs_file((sampled / "nli/pairs.jsonl").string());
   ASSERT_EQ(sample.size(), 2u);
   EXPECT_LT(sample[0].task_id, sample[1].task_id);
   recipe.erase("nli_max_pairs");

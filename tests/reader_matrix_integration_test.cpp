@@ -17,7 +17,7 @@
 #include "core/file_util.h"
 #include "core/json_fields.h"
 #include "core/pair_record.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 #include "tests/testing.h"
 
 namespace cohex {
@@ -142,7 +142,7 @@ std::vector<testing::CommandResult> run_side_by_side(const std::vector<std::stri
 fs::path predictions_for(const fs::path& data, const fs::path& out) {
   size_t n = 1;
   try {
-    n = datagen::read_pairs_file(data.string()).size();
+    n = data::read_pairs_file(data.string()).size();
   } catch (const UserError&) {
   }
   std::string lines;

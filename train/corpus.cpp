@@ -11,7 +11,7 @@
 #include "core/output_dir.h"
 #include "core/paths.h"
 #include "core/progress.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 #include "model/deberta_v3_vocab.h"
 
 namespace cohex::train {
@@ -48,7 +48,7 @@ void read_jsonl(const std::string& path, std::vector<CorpusText>* out) {
 void read_pairs(const std::string& path,
                 const std::set<std::string>& excluded,
                 std::vector<CorpusText>* out) {
-  const std::vector<PairRecord> pairs = datagen::read_pairs_file(path);
+  const std::vector<PairRecord> pairs = data::read_pairs_file(path);
   for (size_t i = 0; i < pairs.size(); ++i) {
     const PairRecord& p = pairs[i];
     const std::string where = fmt::format("{}: record {} ({})", path, i + 1, p.task_id);

@@ -6,7 +6,7 @@
 #include <random>
 
 #include "core/error.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 #include "model/batching.h"
 
 namespace cohex::train {
@@ -41,7 +41,7 @@ EncodedSplit encode_split(const std::string& path,
                           bool allow_empty) {
   EncodedSplit split;
   split.source = path;
-  split.rows = datagen::read_pairs_file(path);
+  split.rows = data::read_pairs_file(path);
   if (split.rows.empty() && !allow_empty) throw UserError(path + ": the split has no rows");
   split.encodings.reserve(split.rows.size());
   for (size_t i = 0; i < split.rows.size(); ++i) {

@@ -30,7 +30,7 @@ struct EncodedSplit {
 std::vector<int64_t> output_index_by_coherence(const model::ClassifierConfig& config,
                                                const std::string& source);
 
-/// Reads labelled pairs of any kind datagen::read_pairs_file takes, chosen by content (a split
+/// Reads labelled pairs of any kind data::read_pairs_file takes, chosen by content (a split
 /// TSV, pairs JSON Lines, or a datagen triplets file as a JSON array or JSON Lines: its pairs)
 /// and tokenises every pair (`max_length` as Tokenizer::encode_pair). A row
 /// whose label is not E/N/C is a UserError naming the file and line. An empty file is an error

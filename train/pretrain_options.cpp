@@ -7,7 +7,7 @@
 
 #include "core/error.h"
 #include "core/file_util.h"
-#include "datagen/pairs.h"
+#include "data/pairs.h"
 
 namespace cohex::train {
 
@@ -92,7 +92,7 @@ std::vector<std::string> resolve_files(const std::vector<std::string>& files,
 PretrainConfig default_pretrain_config() {
   PretrainConfig c;
   c.model.max_length = 128;
-  c.corpus.exclude_task_types = datagen::kPaperUnseenTaskTypes;
+  c.corpus.exclude_task_types = data::kPaperUnseenTaskTypes;
   c.train.epochs = 1;
   c.train.batch_size = 32;
   c.train.learning_rate = 5e-4;

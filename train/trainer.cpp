@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/progress.h"
-#include "datagen/unseen_tasks.h"
+#include "data/unseen_tasks.h"
 #include "eval/metrics.h"
 #include "model/auto.h"
 #include "model/autocast.h"
@@ -57,12 +57,12 @@ class ClassificationObjective : public Objective {
       test_ = encode_split(config.data.test, tokenizer, output_index, max_len,
                            /*allow_empty=*/true);
       // Table IV of the test scoring: the split's held-out task types (issue 25), never trained on.
-      unseen_ = datagen::resolve_unseen_task_types(config.data.test, config.data.unseen_task_types,
-                                                   "data.unseen_task_types");
-      datagen::check_unseen_stay_unseen(train_.rows, unseen_.types, config.data.train,
-                                        "Table IV's task types are " + unseen_.source +
-                                            "; set data.unseen_task_types to the "
-                                            "task types this training data holds out");
+      unseen_ = data::resolve_unseen_task_types(config.data.test, config.data.unseen_task_types,
+                                                "data.unseen_task_types");
+      data::check_unseen_stay_unseen(train_.rows, unseen_.types, config.data.train,
+                                     "Table IV's task types are " + unseen_.source +
+                                         "; set data.unseen_task_types to the "
+                                         "task types this training data holds out");
     }
     score_options_ =
         ScoreOptions{options_.batch_size, tokenizer.pad_id(), model->uses_token_type_ids(),
@@ -143,7 +143,7 @@ class ClassificationObjective : public Objective {
   EncodedSplit train_;
   EncodedSplit val_;
   std::optional<EncodedSplit> test_;
-  datagen::UnseenTaskTypes unseen_;  // the test scoring's Table IV task types
+  data::UnseenTaskTypes unseen_;  // the test scoring's Table IV task types
   ScoreOptions score_options_;
   ProcessGroup* validation_group_ = nullptr;
 };

@@ -1,0 +1,805 @@
+#include "generator/generator.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+#include <unordered_set>
+
+#include "core/error.h"
+#include "core/file_util.h"
+#include "core/json_fields.h"
+#include "core/labels.h"
+#include "core/paths.h"
+#include "core/progress.h"
+#include "data/dataset.h"
+#include "data/pairs.h"
+#include "generator/scale.h"
+#include "generator/unobserved_claims.h"
+
+namespace cohex::generator {
+
+using data::observation_premise;
+using data::plan_premise;
+using rules::action_objects;
+using rules::format_clock;
+using rules::holds_in;
+using rules::kOpenable;
+using rules::kToggleable;
+using rules::label_observation_pair;
+using rules::label_plan_pair;
+using rules::plan_facts;
+using rules::plan_text;
+using rules::Pred;
+using rules::resolve_action;
+using rules::step_seconds;
+using rules::StepContext;
+using rules::to_thor;
+
+namespace {
+
+const char* const kTokenAlphabet = "abcdefghijklmnopqrstuvwxyz0123456789";
+
+// When a cell of the plain generator gives up (issue 26): after this many attempts in a row
+// that made no record (before, only after max_attempts x its quota, which grows with the
+// count). It draws with replacement, so near the end of a cell's distinct space nearly every
+// draw repeats a pair it has. The bound lies above what the committed configs' data needs, so
+// their output is unchanged: the longest such run among them is 240 907 attempts
+// (paper-cf-authors-80.json at 6200, a request beyond its space) and 90 135 (the offline
+// recipe's 20 000 of seen-plus-new-authors-80.json).
+constexpr long long kGiveUpAfter = 250000;
+
+std::set<std::string> mentioned_objects(const std::vector<ObservationItem>& items,
+                                        const Action& resolved) {
+  std::set<std::string> out;
+  for (const auto& it : items) {
+    for (const auto& f : it.facts) {
+      if (f.pred != Pred::kState) out.insert(f.objects.begin(), f.objects.end());
+      if (f.pred == Pred::kState) out.insert(f.objects[0]);
+    }
+  }
+  for (const auto& id : action_objects(resolved)) out.insert(id);
+  return out;
+}
+
+// One (task, family, variant) cell of the quota table.
+struct Cell {
+  const TaskSpec* task;
+  Family family;
+  bool contradicting;
+  double exact;  // weight, then the exact share of the count
+  int quota;
+};
+
+// Largest-remainder rounding of one vector of shares to `total` units (ties: lower index).
+std::vector<int> round_shares(const std::vector<double>& exact, int total) {
+  std::vector<int> out(exact.size());
+  int assigned = 0;
+  for (size_t i = 0; i < exact.size(); ++i) {
+    out[i] = static_cast<int>(exact[i]);
+    assigned += out[i];
+  }
+  std::vector<size_t> order(exact.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](size_t a, size_t b) { return exact[a] - out[a] > exact[b] - out[b]; });
+  for (size_t i = 0; assigned < total && !order.empty(); ++i, ++assigned)
+    out[order[i % order.size()]]++;
+  return out;
+}
+
+// Quotas whose task totals and family-variant totals are both the rounded shares of their
+// margins (so a config with the authors' counts reproduces both of the authors' margins): the
+// cells' floors, then the remaining units to the cells of rows and columns that still need
+// them, largest remainder first. Cells are laid out task-major, 10 family-variants per task.
+void apportion(std::vector<Cell>* cells, size_t n_tasks, int count) {
+  const size_t n_fam = cells->size() / std::max<size_t>(1, n_tasks);
+  double total = 0;
+  for (const auto& c : *cells) total += c.exact;
+  std::vector<double> row_exact(n_tasks, 0), col_exact(n_fam, 0);
+  for (size_t i = 0; i < cells->size(); ++i) {
+    auto& c = (*cells)[i];
+    c.exact = c.exact / total * count;
+    c.quota = static_cast<int>(c.exact);
+    row_exact[i / n_fam] += c.exact;
+    col_exact[i % n_fam] += c.exact;
+  }
+  std::vector<int> row_need = round_shares(row_exact, count);
+  std::vector<int> col_need = round_shares(col_exact, count);
+  for (size_t i = 0; i < cells->size(); ++i) {
+    row_need[i / n_fam] -= (*cells)[i].quota;
+    col_need[i % n_fam] -= (*cells)[i].quota;
+  }
+  while (true) {
+    long best = -1;
+    for (size_t pass = 0; pass < 2 && best < 0; ++pass) {
+      for (size_t i = 0; i < cells->size(); ++i) {
+        const auto& c = (*cells)[i];
+        if (c.exact <= 0 || row_need[i / n_fam] <= 0) continue;
+        if (pass == 0 && col_need[i % n_fam] <= 0) continue;
+        if (best < 0 || c.exact - c.quota > (*cells)[static_cast<size_t>(best)].exact -
+                                                (*cells)[static_cast<size_t>(best)].quota) {
+          best = static_cast<long>(i);
+        }
+      }
+    }
+    if (best < 0) break;
+    (*cells)[static_cast<size_t>(best)].quota++;
+    row_need[static_cast<size_t>(best) / n_fam]--;
+    col_need[static_cast<size_t>(best) % n_fam]--;
+  }
+}
+
+}  // namespace
+
+// Adds up to `max_extra` distractor objects on the task's surfaces, some beside a neighbour.
+Scene randomize_scene(const Scene& base, const TaskSpec& task, int max_extra, Rng* rng) {
+  Scene scene = base;
+  std::vector<std::string> types;
+  for (const auto& t : task.distractor_types) {
+    if (scene.resolve(t).empty()) types.push_back(t);
+  }
+  std::vector<std::string> surfaces;
+  for (const auto& s : task.distractor_surfaces) {
+    if (scene.find(s)) surfaces.push_back(s);
+  }
+  if (types.empty() || surfaces.empty() || max_extra <= 0) return scene;
+  rng->shuffle(&types);
+  size_t n = std::min(types.size(), rng->index(static_cast<size_t>(max_extra) + 1));
+  for (size_t i = 0; i < n; ++i) {
+    const std::string& surface = rng->choice(surfaces);
+    std::vector<std::string> neighbours = scene.children(surface);
+    Object o;
+    o.id = types[i];
+    o.parent = surface;
+    o.parent_relation = Relation::kOnTop;
+    scene.add_object(o, task.source + ": distractor");
+    if (!neighbours.empty() && rng->chance(0.6)) {
+      static const Relation kRel[] = {Relation::kLeftOf, Relation::kRightOf, Relation::kBeside};
+      scene.add_spatial({types[i], kRel[rng->index(3)], rng->choice(neighbours)});
+    }
+  }
+  return scene;
+}
+
+// The authors' scenes show appliances in states their plans never set ("fridge (open)",
+// "microwave (closed and turned on)"): each fixed openable or toggleable object that no step of
+// `plan` names is, with probability `share`, opened or switched on.
+std::vector<std::string> background_appliances(const Scene& scene,
+                                               const std::vector<Action>& plan) {
+  std::set<std::string> touched;
+  for (const Action& a : plan) {
+    for (const auto& id : action_objects(resolve_action(scene, a))) touched.insert(id);
+  }
+  std::vector<std::string> ids;
+  for (const Object& o : scene.objects()) {
+    if (o.type && o.type->fixed() && !touched.count(o.id) &&
+        (o.type->has(kOpenable) || o.type->has(kToggleable))) {
+      ids.push_back(o.id);
+    }
+  }
+  return ids;
+}
+
+void set_background_states(Scene* scene, const std::vector<Action>& plan, double share, Rng* rng) {
+  if (share <= 0) return;
+  const std::vector<std::string> ids = background_appliances(*scene, plan);
+  for (const std::string& id : ids) {
+    if (!rng->chance(share)) continue;
+    Object* o = scene->find(id);
+    // Both kinds (a microwave): open ("microwave (open and turned off)") or, as often, closed
+    // and running ("microwave (closed and turned on)").
+    bool openable = o->type->has(kOpenable), toggleable = o->type->has(kToggleable);
+    if (openable && (!toggleable || rng->chance(0.5))) {
+      o->state.open = true;
+    } else {
+      o->state.on = true;
+    }
+  }
+}
+
+std::vector<int> apportion_cells(const std::vector<double>& weights, size_t n_tasks, int count) {
+  std::vector<Cell> cells;
+  for (size_t i = 0; i < weights.size(); ++i) {
+    cells.push_back({nullptr, Family::kActionFailed, false, weights[i], 0});
+  }
+  apportion(&cells, n_tasks, count);
+  std::vector<int> out;
+  for (const auto& c : cells) out.push_back(c.quota);
+  return out;
+}
+
+std::vector<double> cell_weights(const GeneratorConfig& config,
+                                 const std::vector<TaskSpec>& library,
+                                 const std::vector<const TaskSpec*>& tasks) {
+  for (const auto& [k, w] : config.task_weights) {
+    if (!find_task(library, k)) {
+      throw UserError("datagen config: task_weights: \"" + k + "\" is not in the task library");
+    }
+  }
+  auto task_weight = [&](const TaskSpec* t) {
+    for (const auto& [k, w] : config.task_weights) {
+      if (k == t->name || k == t->task_type) return w;
+    }
+    return config.task_weights.empty() ? 1.0 : 0.0;
+  };
+  auto family_weight = [&](Family f, bool c) {
+    auto it = config.family_weights.find(family_variant_name(f, c));
+    if (it != config.family_weights.end()) return it->second;
+    return config.family_weights.empty() ? 1.0 : 0.0;
+  };
+  std::vector<double> out;
+  for (const TaskSpec* t : tasks) {
+    for (Family f : kAllFamilies) {
+      for (bool c : {false, true}) out.push_back(task_weight(t) * family_weight(f, c));
+    }
+  }
+  return out;
+}
+
+std::vector<TaskSpec> read_generator_library(const GeneratorConfig& config) {
+  std::string tasks_dir =
+      config.tasks_dir.empty() ? (cohex::configs_dir() / "tasks").string() : config.tasks_dir;
+  std::vector<TaskSpec> library = read_task_library(tasks_dir);
+  for (const std::string& dir : config.extra_tasks_dirs) {
+    for (TaskSpec& t : read_task_library(dir)) {
+      for (const TaskSpec& have : library) {
+        if (have.name == t.name || have.task_type == t.task_type) {
+          throw UserError(t.source + ": task \"" + t.name + "\" (" + t.task_type +
+                          ") is already in the library, from " + have.source);
+        }
+      }
+      library.push_back(std::move(t));
+    }
+  }
+  return library;
+}
+
+std::vector<const TaskSpec*> selected_tasks(const GeneratorConfig& config,
+                                            const std::vector<TaskSpec>& library) {
+  std::vector<const TaskSpec*> excluded;
+  for (const std::string& name : config.exclude_task_types) {
+    const TaskSpec* t = find_task(library, name);
+    if (!t) {
+      throw UserError("datagen config: exclude_task_types: \"" + name +
+                      "\" is not in the task library");
+    }
+    excluded.push_back(t);
+  }
+  auto is_excluded = [&](const TaskSpec* t) {
+    return std::find(excluded.begin(), excluded.end(), t) != excluded.end();
+  };
+  std::vector<const TaskSpec*> tasks;
+  if (config.tasks.empty()) {
+    for (const auto& t : library) {
+      if (!is_excluded(&t)) tasks.push_back(&t);
+    }
+  } else {
+    for (const auto& name : config.tasks) {
+      const TaskSpec* t = find_task(library, name);
+      if (!t) throw UserError("datagen config: task \"" + name + "\" is not in the task library");
+      if (is_excluded(t)) {
+        throw UserError("datagen config: task \"" + name +
+                        "\" is listed in both \"tasks\" and \"exclude_task_types\"");
+      }
+      tasks.push_back(t);
+    }
+  }
+  if (tasks.empty()) throw UserError("datagen config: exclude_task_types leaves no task to draw");
+  return tasks;
+}
+
+std::pair<Verdict, Verdict> label_record(const Episode& ep,
+                                         int step,
+                                         const std::vector<ObservationItem>& observation,
+                                         const std::vector<Proposition>& claims) {
+  std::vector<Action> resolved;
+  for (int k = 0; k <= step; ++k) resolved.push_back(ep.steps[static_cast<size_t>(k)].resolved);
+  const EpisodeStep& s = ep.steps[static_cast<size_t>(step)];
+  std::vector<Proposition> facts;
+  for (const auto& item : observation)
+    facts.insert(facts.end(), item.facts.begin(), item.facts.end());
+  Proposition attempt;
+  attempt.pred = Pred::kAttempt;
+  attempt.actions = {s.resolved};
+  facts.push_back(attempt);
+  StepContext ctx{s.resolved, s.carried};
+  return {label_plan_pair(plan_facts(resolved), claims),
+          label_observation_pair(facts, claims, ctx)};
+}
+
+std::vector<std::string> plan_until_failure_text(const Injection& inj, PlanStyle plan_style) {
+  std::vector<std::string> out;
+  for (int k = 0; k <= inj.explained_step; ++k) {
+    out.push_back(plan_text(inj.episode.steps[static_cast<size_t>(k)].action, plan_style));
+  }
+  return out;
+}
+
+Triplet build_triplet(const Injection& inj,
+                      const std::vector<ObservationItem>& items,
+                      const std::string& explanation,
+                      const Verdict& plan_v,
+                      const Verdict& obs_v,
+                      PlanStyle plan_style,
+                      const std::string& variant_id) {
+  const int i = inj.explained_step;
+  const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(i)];
+  Triplet t;
+  t.plan_until_failure = plan_until_failure_text(inj, plan_style);
+  t.action = plan_text(step.action);
+  for (const auto& item : items) t.observation.push_back(item.sentence);
+  t.explanation = explanation;
+  t.label = to_string(compose({plan_v.label, obs_v.label}));
+  t.l_plan_exp = to_string(plan_v.label);
+  t.l_obs_exp = to_string(obs_v.label);
+  Json props;
+  Json plan_props = Json::array();
+  for (int k = 0; k <= i; ++k) {
+    Proposition p;
+    p.pred = Pred::kStep;
+    p.step = k;
+    p.actions = {inj.episode.steps[static_cast<size_t>(k)].resolved};
+    plan_props.push_back(p.to_string());
+  }
+  Json obs_props = Json::array();
+  for (const auto& item : items) {
+    for (const auto& f : item.facts) obs_props.push_back(f.to_string());
+  }
+  Proposition att;
+  att.pred = Pred::kAttempt;
+  att.actions = {step.resolved};
+  obs_props.push_back(att.to_string());
+  props["plan"] = plan_props;
+  props["observation"] = obs_props;
+  props["explanation"] = Json::array({inj.claim.to_string()});
+  if (!step.carried.empty()) props["carried"] = step.carried;
+  t.extra["failure_type"] = family_name(inj.family);
+  t.extra["variant"] = inj.contradicting ? "c" : "e";
+  t.extra["propositions"] = props;
+  t.extra["label_reasons"] = {{"plan", plan_v.why}, {"observation", obs_v.why}};
+  t.extra["cause"] = inj.cause;
+  t.extra["failure_step"] = inj.episode.failure_step;
+  t.extra["explained_step"] = i;
+  t.extra["scene_variant"] = variant_id;
+  return t;
+}
+
+namespace {
+
+// What fits (issue 26): the largest count whose (family, variant) quotas are within what
+// `made` holds of each group that fell short of its quota at `count`; a group that filled is
+// no bound. `cells` carry their shares of `base_count` (apportion); sets report->space_estimate
+// and names the short groups in report->space_note.
+void estimate_fit(const std::vector<Cell>& cells,
+                  int base_count,
+                  int count,
+                  const std::vector<GeneratedRecord>& made,
+                  GenerationReport* report) {
+  // The groups are the columns of `cells` (task-major, families then variants within a task).
+  const size_t n_groups = kAllFamilies.size() * 2;
+  std::vector<double> share(n_groups, 0);
+  for (size_t i = 0; i < cells.size(); ++i) share[i % n_groups] += cells[i].exact / base_count;
+  std::vector<int> made_in(n_groups, 0);
+  for (const auto& r : made) {
+    for (size_t g = 0; g < n_groups; ++g) {
+      if (cells[g].family == r.injection.family &&
+          cells[g].contradicting == r.injection.contradicting) {
+        ++made_in[g];
+      }
+    }
+  }
+  auto quotas = [&](int n) {
+    std::vector<double> exact(n_groups);
+    for (size_t g = 0; g < n_groups; ++g) exact[g] = share[g] * n;
+    return round_shares(exact, n);
+  };
+  const std::vector<int> asked = quotas(count);
+  std::string note;
+  for (size_t g = 0; g < n_groups; ++g) {
+    if (made_in[g] >= asked[g]) continue;
+    note += (note.empty() ? "" : ", ") +
+            family_variant_name(cells[g].family, cells[g].contradicting) + " " +
+            std::to_string(made_in[g]) + " of " + std::to_string(asked[g]);
+  }
+  auto fits = [&](int n) {
+    const std::vector<int> q = quotas(n);
+    for (size_t g = 0; g < n_groups; ++g) {
+      if (made_in[g] < asked[g] && q[g] > made_in[g]) return false;
+    }
+    return true;
+  };
+  int lo = 0, hi = count;  // fits(lo), !fits(hi)
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    (fits(mid) ? lo : hi) = mid;
+  }
+  report->space_estimate = lo;
+  report->space_note = note;
+}
+
+}  // namespace
+
+std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
+                                      const std::vector<TaskSpec>& library,
+                                      const SeedPool* seeds,
+                                      GenerationReport* report,
+                                      const std::function<void(int)>& on_record) {
+  GenerationReport local;
+  GenerationReport& rep = report ? *report : local;
+  rep = GenerationReport{};
+  rep.requested = config.count;
+  const std::vector<const TaskSpec*> tasks = selected_tasks(config, library);
+  std::vector<Cell> cells;
+  double total = 0;
+  {
+    std::vector<double> weights = cell_weights(config, library, tasks);
+    size_t i = 0;
+    for (const TaskSpec* t : tasks) {
+      for (Family f : kAllFamilies) {
+        for (bool c : {false, true}) {
+          cells.push_back({t, f, c, weights[i], 0});
+          total += weights[i++];
+        }
+      }
+    }
+  }
+  if (total <= 0) throw UserError("datagen config: every task or family weight is zero");
+  apportion(&cells, tasks.size(), config.count);
+
+  Rng rng(config.seed);
+  std::unordered_set<std::string> seen_pairs, seen_ids;
+  std::vector<GeneratedRecord> records;
+
+  // What one attempt drew before its failure injection: the record's world.
+  struct Draw {
+    Scene scene;
+    std::vector<Action> plan;
+    std::vector<Proposition> goal;
+    std::string variant_id;
+    const std::vector<ObservationItem>* seed_sentences = nullptr;
+  };
+  // The explanation wording an accepted record used, so that its contrast partner says the
+  // same: cohex's phrasing index, and the authors' template index (-1 = none).
+  struct Wording {
+    int phrasing = 0;
+    int authors = -1;
+  };
+
+  // The explanation of `inj` in wording `*w`: the authors' template w->authors where it can
+  // phrase the claim, else cohex's phrasing w->phrasing (w->authors becomes -1 then, so that a
+  // contrast partner falls back the same way). Returns {explanation, phrasing name}.
+  auto word = [&](const Injection& inj, const std::string& task_name, Wording* w) {
+    if (w->authors >= 0) {
+      if (auto theirs = explain_authors(inj, task_name, w->authors)) {
+        return std::make_pair(*theirs, "authors-" + std::to_string(w->authors));
+      }
+      w->authors = -1;
+    }
+    return std::make_pair(explain(inj, task_name, w->phrasing), std::to_string(w->phrasing));
+  };
+
+  // The observation of the explained step, with seed context and hidden claim evidence.
+  auto render_observation = [&](const Draw& d, const Injection& inj, Rng* r) {
+    const EpisodeStep& step = inj.episode.steps[static_cast<size_t>(inj.explained_step)];
+    ObservationOptions obs_opt = config.observation;
+    if (d.seed_sentences) obs_opt.max_distractors = 0;
+    std::vector<ObservationItem> items = observe_explained_step(inj, obs_opt, r);
+    if (d.seed_sentences && config.observation.max_distractors > 0) {
+      auto used = mentioned_objects(items, step.resolved);
+      std::vector<ObservationItem> pool;
+      // Seed context must not speak of the observed objects, and what it says about objects
+      // of this scene must hold in it.
+      for (const auto& s : *d.seed_sentences) {
+        bool keep = true;
+        for (const auto& f : s.facts) {
+          bool in_scene = false;
+          for (const auto& o : f.objects) {
+            keep = keep && used.count(o) == 0;
+            bool names_object = f.pred != Pred::kState || &o == &f.objects[0];
+            in_scene = in_scene || (names_object && step.after.find(o) != nullptr);
+          }
+          keep = keep && (!in_scene || holds_in(step.after, f));
+        }
+        if (keep) pool.push_back(s);
+      }
+      r->shuffle(&pool);
+      size_t n = std::min(pool.size(),
+                          r->index(static_cast<size_t>(config.observation.max_distractors) + 1));
+      for (size_t k = 0; k < n; ++k)
+        items.insert(items.begin() + static_cast<long>(r->index(items.size() + 1)), pool[k]);
+    }
+    hide_claim_evidence(inj, config.missing_c_unobserved_share, r, &items);
+    return items;
+  };
+
+  // Labels, checks and keeps a rendered record; true when it was accepted. `repeatable_plan_pair`
+  // (a contrast partner's) is a plan pair the record may share with its partner; `plan_key`,
+  // when set, receives the record's plan pair as the duplicate check keys it.
+  auto accept = [&](const Cell& cell, const Draw& d, Injection inj,
+                    std::vector<ObservationItem> items, const std::string& explanation,
+                    const std::string& phrasing_name, const std::string& reject_prefix,
+                    const std::string* repeatable_plan_pair, std::string* plan_key_out) -> bool {
+    const TaskSpec& task = *cell.task;
+    const int i = inj.explained_step;
+    auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
+    Coherence label = compose({plan_v.label, obs_v.label});
+    Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
+    if (label != expected) {
+      rep.rejected[reject_prefix + "rule label " + to_string(label) + " for " +
+                   family_variant_name(cell.family, cell.contradicting)]++;
+      return false;
+    }
+    GeneratedRecord rec;
+    rec.triplet =
+        build_triplet(inj, items, explanation, plan_v, obs_v, config.plan_style, d.variant_id);
+    Triplet& t = rec.triplet;
+    std::string plan_key = plan_premise(t) + "\t" + t.explanation;
+    std::string obs_key = observation_premise(t) + "\t" + t.explanation;
+    bool plan_repeat = repeatable_plan_pair && plan_key == *repeatable_plan_pair;
+    if ((seen_pairs.count(plan_key) && !plan_repeat) || seen_pairs.count(obs_key)) {
+      rep.rejected[reject_prefix + "duplicate (premise, hypothesis) pair"]++;
+      return false;
+    }
+    std::string id;
+    do {
+      id = task.task_type + "-" + rng.token(8, kTokenAlphabet) + "-autogen_" +
+           family_variant_name(cell.family, cell.contradicting);
+    } while (seen_ids.count(id));
+    t.task_id = id;
+    seen_pairs.insert(plan_key);
+    seen_pairs.insert(obs_key);
+    seen_ids.insert(id);
+    if (plan_key_out) *plan_key_out = plan_key;
+    rec.task = &task;
+    rec.scene_variant = d.variant_id;
+    rec.injection = std::move(inj);
+    rec.observation = std::move(items);
+    rec.explanation_phrasing = std::string(family_name(cell.family)) + "/" + phrasing_name;
+    records.push_back(std::move(rec));
+    if (on_record) on_record(static_cast<int>(records.size()));
+    return true;
+  };
+
+  // The _c partner of an accepted _e record (contrast_share): the same world, explained step
+  // and claim (wrong order: the same swapped plan, the claim reversed; missing: the claim, the
+  // plan whole), the run failing for another reason, the observation drawn from `obs_rng` (the
+  // state the _e record's draw started from, so that its distractors and wording match where the
+  // scenes allow), and the same explanation wording. The two pairs differ where the label does;
+  // that is the point.
+  // `records.back()` is the _e record.
+  auto partner = [&](const Cell& c_cell, const Draw& d, Wording w, Rng obs_rng,
+                     const std::string& e_plan_key) -> bool {
+    const Injection& e_inj = records.back().injection;
+    const std::string e_id = records.back().triplet.task_id;
+    auto matches = [&](std::vector<Injection> candidates) {
+      std::vector<Injection> out;
+      for (auto& c : candidates) {
+        // A missing step's _e run lacks the step, so its explained step has another index.
+        bool same_step =
+            c.explained_step == e_inj.explained_step || c_cell.family == Family::kMissing;
+        bool same = same_step && (c_cell.family == Family::kWrongOrder ? c.plan == e_inj.plan
+                                                                       : c.claim == e_inj.claim);
+        if (same) out.push_back(std::move(c));
+      }
+      return out;
+    };
+    std::vector<Injection> matching =
+        matches(enumerate_injections(d.scene, d.plan, d.goal, c_cell.family,
+                                     /*contradicting=*/true, config.injection, &rng));
+    // The random draw may have taken other blockers or a later step than the claim needs; every
+    // way of the choices then (left stands for left or right of a blocking record's blocker).
+    if (matching.empty()) {
+      matching = matches(enumerate_all_injections(d.scene, d.plan, d.goal, c_cell.family,
+                                                  /*contradicting=*/true, config.injection));
+    }
+    if (matching.empty()) {
+      rep.rejected["contrast partner: no _c injection shares the step and claim"]++;
+      return false;
+    }
+    Injection inj = std::move(matching[rng.index(matching.size())]);
+    std::vector<ObservationItem> items = render_observation(d, inj, &obs_rng);
+    auto [explanation, phrasing_name] = word(inj, c_cell.task->name, &w);
+    if (!accept(c_cell, d, std::move(inj), std::move(items), explanation, phrasing_name,
+                "contrast partner: ", &e_plan_key, nullptr)) {
+      return false;
+    }
+    records.back().triplet.extra["contrast_of"] = e_id;  // the _e record it was made beside
+    return true;
+  };
+
+  // One attempt at a record for a cell; true when it was accepted. With contrast_share, an
+  // accepted _e record may bring its _c partner into `partner_cell` (counted in *partnered).
+  auto attempt = [&](const Cell& cell, const Cell* partner_cell, int* partnered) -> bool {
+    const TaskSpec& task = *cell.task;
+    const TaskVariant& variant = task.variants[rng.index(task.variants.size())];
+    Draw d;
+    d.scene = randomize_scene(variant.scene, task, config.extra_objects, &rng);
+    d.plan = variant.plan;
+    d.goal = variant.goal;
+    d.variant_id = variant.id;
+    if (seeds) {
+      auto sit = seeds->sentences.find(task.task_type);
+      if (sit != seeds->sentences.end() && !sit->second.empty()) d.seed_sentences = &sit->second;
+      auto pit = seeds->plans.find(task.task_type);
+      if (pit != seeds->plans.end() && !pit->second.empty() && rng.chance(config.seed_plan_share)) {
+        size_t k = rng.index(pit->second.size());
+        d.plan = pit->second[k];
+        d.goal.clear();  // a seed plan stops at its failure: it need not reach the goal
+        d.variant_id = "seed:" + std::to_string(k) + "@" + variant.id;
+      }
+    }
+    set_background_states(&d.scene, d.plan, config.background_state_share, &rng);
+    auto candidates = enumerate_injections(d.scene, d.plan, d.goal, cell.family, cell.contradicting,
+                                           config.injection, &rng);
+    if (candidates.empty()) {
+      rep.rejected["no injection fits the sampled scene"]++;
+      return false;
+    }
+    Injection inj = candidates[rng.index(candidates.size())];
+    // The partner's observation is drawn from the state this one's starts from.
+    std::optional<Rng> obs_start;
+    if (partner_cell) obs_start = rng;
+    std::vector<ObservationItem> items = render_observation(d, inj, &rng);
+    Wording w;
+    w.phrasing = static_cast<int>(rng.index(static_cast<size_t>(phrasing_count(cell.family))));
+    // Drawn only when asked for, so that configs without the key generate what they always did.
+    if (config.authors_phrasing_share > 0 && rng.chance(config.authors_phrasing_share)) {
+      w.authors =
+          static_cast<int>(rng.index(static_cast<size_t>(authors_phrasing_count(cell.family))));
+    }
+    auto [explanation, phrasing_name] = word(inj, task.name, &w);
+    std::string e_plan_key;
+    if (!accept(cell, d, std::move(inj), std::move(items), explanation, phrasing_name, "", nullptr,
+                &e_plan_key)) {
+      return false;
+    }
+    // Drawn only when asked for, as above.
+    if (partner_cell && rng.chance(config.contrast_share)) {
+      if (partner(*partner_cell, d, w, *obs_start, e_plan_key)) ++*partnered;
+    }
+    return true;
+  };
+
+  // Fill the cells; what a task cannot supply (e.g. duplicates exhausted) moves to the next
+  // task of the same family and variant.
+  std::map<const Cell*, int> partnered;  // contrast partners made into each _c cell
+  for (Family f : kAllFamilies) {
+    for (bool c : {false, true}) {
+      int carry = 0;
+      std::vector<const Cell*> group;
+      for (const auto& cell : cells) {
+        if (cell.family == f && cell.contradicting == c) group.push_back(&cell);
+      }
+      // Cells that gave up on a run of fruitless attempts: a second pass would only repeat it.
+      std::set<const Cell*> exhausted;
+      for (int pass = 0; pass < 2; ++pass) {
+        for (const Cell* cell : group) {
+          // A _c cell's contrast partners (made beside its _e cell's records) count to its quota.
+          int want = (pass == 0 ? cell->quota - partnered[cell] : 0) + carry;
+          if (pass == 0 && cell->quota == 0 && carry == 0) continue;
+          if (exhausted.count(cell)) continue;
+          int got = 0, tries = 0;
+          long long fruitless = 0;
+          while (got < want && tries < config.max_attempts * std::max(1, want)) {
+            ++tries;
+            // cells holds each task's family as its _e cell, then its _c cell.
+            const Cell* c_cell = c ? nullptr : cell + 1;
+            bool room = config.contrast_share > 0 && c_cell && partnered[c_cell] < c_cell->quota;
+            if (attempt(*cell, room ? c_cell : nullptr, room ? &partnered[c_cell] : nullptr)) {
+              ++got;
+              fruitless = 0;
+              continue;
+            }
+            ++fruitless;
+            if (fruitless >= kGiveUpAfter) {
+              exhausted.insert(cell);
+              break;
+            }
+          }
+          carry = want - got;
+          if (pass == 1 && carry == 0) break;
+        }
+        if (carry == 0) break;
+      }
+      if (carry > 0) {
+        rep.warnings.push_back(family_variant_name(f, c) + ": " + std::to_string(carry) +
+                               " record(s) could not be generated");
+      }
+    }
+  }
+  rng.shuffle(&records);
+  rep.generated = static_cast<int>(records.size());
+  if (rep.generated < config.count) estimate_fit(cells, config.count, config.count, records, &rep);
+  return records;
+}
+
+std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records) {
+  std::vector<Triplet> out;
+  out.reserve(records.size());
+  for (const auto& r : records) out.push_back(r.triplet);
+  return out;
+}
+
+namespace {
+
+// The generator's verdict on the paper's template ("… unable to perform [ACTION] at [TIME]",
+// the claim failed(A) of the failed step A) against the plan until the failure and the whole
+// observed sub-graph at the failure step: what `cohex explain` presents when it replaces a text.
+// N when the run did not fail. The template is true of the run, but the graphic need not show it
+// (a navigation that fails leaves no trace in the scene graph): then it is ⊭, not ⊨.
+Coherence template_verdict(const Episode& ep) {
+  const int i = ep.failure_step;
+  if (i < 0 || i >= static_cast<int>(ep.steps.size())) return Coherence::kN;
+  const EpisodeStep& s = ep.steps[static_cast<size_t>(i)];
+  ObservationOptions whole;  // every neighbour, in edge order, read forwards: the graphic's
+  whole.max_support_neighbours = 1 << 20;
+  whole.max_spatial_neighbours = 1 << 20;
+  whole.inverse_phrasing = 0;
+  whole.shuffle = false;
+  Rng rng(0);
+  const auto items = observe(s.after, s.resolved, s.carried, whole, &rng);
+  Proposition failed;
+  failed.pred = Pred::kFailed;
+  failed.actions = {s.resolved};
+  const auto [plan_v, obs_v] = label_record(ep, i, items, {failed});
+  return compose({plan_v.label, obs_v.label});
+}
+
+}  // namespace
+
+Json episode_json(const GeneratedRecord& r, bool continue_after_failure) {
+  // A copy: the record's episode (up to the failure) is what its labels were computed on.
+  Episode ep = r.injection.episode;
+  if (continue_after_failure) generator::continue_after_failure(&ep);
+  Json plan = Json::array();
+  int clock = 5;
+  for (size_t k = 0; k < ep.plan.size(); ++k) {
+    Json step = {{"step", k},
+                 {"action", to_thor(ep.plan[k])},
+                 {"text", plan_text(ep.plan[k])},
+                 {"time", format_clock(clock)},
+                 {"executed", k < ep.steps.size()}};
+    if (k < ep.steps.size()) {
+      // Arguments as the scene resolved them ("CounterTop" -> "CounterTop-1"): the graph's ids.
+      step["resolved"] = to_thor(ep.steps[k].resolved);
+      step["ok"] = ep.steps[k].ok;
+      if (!ep.steps[k].ok) step["reason"] = ep.steps[k].reason;
+    }
+    clock += step_seconds(ep.plan[k].kind);
+    plan.push_back(step);
+  }
+  Json observations = Json::array();
+  for (size_t k = 0; k < ep.steps.size(); ++k) {
+    observations.push_back({{"step", k},
+                            {"time", format_clock(ep.steps[k].time_s)},
+                            {"graph", ep.steps[k].after.to_json()}});
+  }
+  const Triplet& t = r.triplet;
+  return {{"task_id", t.task_id},
+          {"task", r.task->name},
+          {"task_type", r.task->task_type},
+          {"scene_variant", r.scene_variant},
+          {"plan", plan},
+          {"failure_step", ep.failure_step},
+          {"explained_step", r.injection.explained_step},
+          {"fault", r.injection.fault.to_json()},
+          {"initial", ep.initial.to_json()},
+          {"observations", observations},
+          {"explanation", t.explanation},
+          {"failure_type", t.extra.value("failure_type", "")},
+          {"variant", t.extra.value("variant", "")},
+          {"label", t.label},
+          {"L_plan_exp", t.l_plan_exp},
+          {"L_obs_exp", t.l_obs_exp},
+          // The ground truth `cohex explain --all` scores its answers against: the generator's
+          // verdicts on the text (the whole graphic and each part) and on the template.
+          {"expected",
+           {{"text", t.label},
+            {"plan", t.l_plan_exp},
+            {"scene", t.l_obs_exp},
+            {"template", to_string(template_verdict(r.injection.episode))}}},
+          {"observation", t.observation},
+          {"propositions", t.extra.value("propositions", Json::object())}};
+}
+
+}  // namespace cohex::generator
