@@ -42,8 +42,7 @@ endfunction()
 # (CMake's UNITY_BUILD_MODE GROUP), sources that include LibTorch and sources that do not in
 # separate batches, so that a batch without LibTorch never parses it.
 #
-# Why (issue 19): parsing <torch/torch.h> costs ~12 s per translation unit on our 2-core
-# machines, about what loading a precompiled header of it costs (the .gch is 620 MB), so a
+# Why: parsing <torch/torch.h> costs ~12 s per translation unit on a 2-core build machine, about what loading a precompiled header of it costs (the .gch is 620 MB), so a
 # PCH saves little; a batch of four pays it once. Batches stay small so that an edit still
 # recompiles little, and so that two cores have work to share.
 set(COHEX_TORCH_BATCH 4 CACHE STRING "LibTorch sources per unity batch")
@@ -86,7 +85,7 @@ function(cohex_unity_batches target)
                                              COHEX_TORCH_SOURCES ${any_torch})
 endfunction()
 
-# The precompiled torch header (issue 19), with clang only. Clang's PCH of <torch/torch.h>, built
+# The precompiled torch header, with clang only. Clang's PCH of <torch/torch.h>, built
 # with -fpch-instantiate-templates (CMake adds it), halves a LibTorch translation unit: a batch of
 # four model sources took 19.1 s without it and 10.1 s with it; building the PCH takes ~11 s, once
 # per optimisation level. GCC's .gch of the same header is 620 MB and costs as much to load as

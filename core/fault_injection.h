@@ -1,5 +1,5 @@
 #pragma once
-// Issue 18, item 4: a test seam that makes one file-system operation of cohex's output writers
+// A test seam that makes one file-system operation of cohex's output writers
 // fail, as a full or failing disk would (SQLite's I/O-error testing injects a fault at every
 // write in turn and checks that the database is never corrupt; tests/write_fault_* walks the
 // same way over cohex's commands).

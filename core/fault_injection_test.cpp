@@ -1,4 +1,4 @@
-// Issue 18, item 4: with COHEX_FAULT_INJECT, each operation of write_file_atomic and
+// With COHEX_FAULT_INJECT, each operation of write_file_atomic and
 // write_dir_atomic in turn fails as a full or failing disk would; after every one the caller
 // gets a UserError naming the file and the system's reason, the previous output is intact (or,
 // past the rename, the new one is whole), and no temporary is left behind.

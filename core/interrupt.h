@@ -1,5 +1,5 @@
 #pragma once
-// Interrupts at safe points (issue 22, item 5): while an InterruptScope is alive, SIGINT and
+// Interrupts at safe points: while an InterruptScope is alive, SIGINT and
 // SIGTERM only set a flag, which long-running loops poll between steps (the trainer after each
 // optimiser step) to stop where everything on disk is consistent, say what is there and how to
 // go on, and exit 130 / 143 as a shell expects. A second signal while the first is pending

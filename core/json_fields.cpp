@@ -47,7 +47,7 @@ Json parse_json(const std::string& text, const std::string& source) {
                     e.what());
   } catch (const nlohmann::json::out_of_range& e) {
     // A number no double holds (1e309): nlohmann's out_of_range, not a parse_error (found by
-    // every JSON fuzz target, issue 18).
+    // every JSON fuzz target).
     throw UserError(source + ": a number in the JSON is out of range: " + e.what());
   }
 }

@@ -123,7 +123,7 @@ class JsonFields {
 
   // Whether the number `v` is an integer that T holds: an integer in T's range, or a float with
   // no fraction inside it (1e3 for 1000). A float is compared before it is cast, since casting
-  // one outside T's range is undefined behaviour (issue 18: found by fuzz/model_config_fuzz.cpp),
+  // one outside T's range is undefined behaviour (found by fuzz/model_config_fuzz.cpp),
   // and an integer outside T's range would wrap.
   template <typename T>
   static bool holds_integer(const Json& v) {
@@ -158,7 +158,7 @@ Json read_json_file(const std::string& path);
 
 /// Calls `fn(record, where)` for each non-blank line of JSON Lines `text` (a leading UTF-8 BOM
 /// skipped); `where` is "SOURCE: line N". A line that is not a JSON object is a UserError naming
-/// the line. The one JSON Lines reader of the pairs files (issue 22: one pairs format).
+/// the line. The one JSON Lines reader of the pairs files (one pairs format everywhere).
 void for_each_json_line(
     const std::string& text,
     const std::string& source,

@@ -40,7 +40,7 @@ TEST(ForEachJsonLine, RefusesAMalformedLineOrOneThatIsNotAnObject) {
 }
 
 // nlohmann reports a number no double holds as out_of_range, not as a parse error; both are the
-// file's fault (issue 18: every JSON fuzz target found it within seconds).
+// file's fault (every JSON fuzz target found it within seconds).
 TEST(ParseJson, ANumberOutOfRangeIsAUserError) {
   EXPECT_NE(message_of([] {
               parse_json("{\"epochs\": 1e309}", "t.json");

@@ -1,9 +1,9 @@
 #pragma once
-// Natural-language-inference corpora as coherence pairs (issue 16, "what would unblock it"): the
-// paper's model owes its last +0.20 macro-F1 to MNLI pre-training (Table I: generically
-// pre-trained DeBERTa-v3-base 0.67, NLI-pre-trained 0.87), and no NLI corpus can be had on our
-// machines. A lab that has one on disk gives it to `cohex recipe` (key "nli_corpora") in the
-// JSON Lines layout its authors ship; this reader turns it into the pairs every trainer reads.
+// Natural-language-inference corpora as coherence pairs: the paper's model owes its last +0.20
+// macro-F1 to MNLI pre-training (Table I: generically pre-trained DeBERTa-v3-base 0.67,
+// NLI-pre-trained 0.87), and cohex ships no NLI corpus. A user who has one on disk gives it to
+// `cohex recipe` (key "nli_corpora") in the JSON Lines layout its authors ship; this reader
+// turns it into the pairs every trainer reads.
 // The three labels are the paper's (Sec. III): entailment ⊨ E, neutral ⊭ N, contradiction ⊥ C.
 //
 // Accepted per line (one JSON object; other fields, e.g. MNLI's parse trees, are ignored):

@@ -1,5 +1,5 @@
 #pragma once
-// The one rule for every command that writes a folder (issue 22, item 1): it may create the
+// The one rule for every command that writes a folder: it may create the
 // folder, or reuse/replace it when it holds a previous output of the same command; anything
 // else is refused with exit 2, naming the folder and what is in it, unless the user passes
 // --force. Even with --force, a folder whose loss would destroy the user's work is never taken:
@@ -61,7 +61,7 @@ OutputDirState claim_output_dir(const std::filesystem::path& dir, const OutputDi
 
 /// Replaces every occurrence of `from` by `to` in the text files (.json, .jsonl, .md, .txt,
 /// .html, .svg) under `dir`, so that a folder built under a temporary name records the paths it
-/// will have once renamed into place (issue 22: no recorded path may name the temporary).
+/// will have once renamed into place (no recorded path may name the temporary).
 void relocate_recorded_paths(const std::filesystem::path& dir,
                              const std::string& from,
                              const std::string& to);

@@ -44,7 +44,7 @@ namespace {
 
 // The offset of the first byte that is not well-formed UTF-8 (RFC 3629: no overlong forms, no
 // surrogates, nothing above U+10FFFF), or npos. JSON Lines are checked by the JSON parser; the
-// TSV reader checks the same, so that one file is refused alike in either format (issue 22).
+// TSV reader checks the same, so that one file is refused alike in either format.
 size_t invalid_utf8_at(const std::string& s) {
   const auto* b = reinterpret_cast<const unsigned char*>(s.data());
   const size_t n = s.size();

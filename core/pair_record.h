@@ -38,7 +38,7 @@ std::vector<PairRecord> parse_pairs_tsv(const std::string& text, const std::stri
 /// Reads a split TSV file (see parse_pairs_tsv).
 std::vector<PairRecord> read_pairs_tsv(const std::string& path);
 
-/// Parses labelled pairs as JSON Lines (issue 22: one pairs format everywhere): one object per
+/// Parses labelled pairs as JSON Lines (one pairs format everywhere): one object per
 /// non-blank line with string fields "premise", "hypothesis" and "label" (E, N or C) and
 /// optional "task_id", "task_type" and "premise_type" (plan or observation); other fields (a
 /// prediction's "probs", ...) are ignored. Errors name `source`, the line and the field.

@@ -62,7 +62,7 @@ TEST(PairRecord, MissingColumnIsAnError) {
   EXPECT_THROW(parse_pairs_tsv("", "x.tsv"), UserError);
 }
 
-// Issue 22, item 4: errors that point the right way.
+// Errors that point the right way.
 std::string parse_error(const std::string& text) {
   return testing::user_error_of([&] { parse_pairs_tsv(text, "in.csv"); });
 }
@@ -84,7 +84,7 @@ TEST(PairRecord, CommaSeparatedAndJsonFilesAreNamedAsSuch) {
             std::string::npos);
 }
 
-// Issue 22: one pairs format everywhere. Labelled pairs as JSON Lines, chosen by content.
+// One pairs format everywhere: labelled pairs as JSON Lines, chosen by content.
 TEST(PairRecord, JsonLinesOfLabelledPairs) {
   const std::string text =
       "{\"task_id\": \"a\", \"task_type\": \"boil water\", \"premise_type\": \"plan\", "
@@ -125,7 +125,7 @@ TEST(PairRecord, JsonLinesErrorsNameLineAndField) {
   EXPECT_NE(error("[1]").find("p.jsonl: line 1: expected a JSON object"), std::string::npos);
 }
 
-// Invalid UTF-8 is refused in a TSV as the JSON parser refuses it in JSON Lines (issue 22).
+// Invalid UTF-8 is refused in a TSV as the JSON parser refuses it in JSON Lines.
 TEST(PairRecord, InvalidUtf8IsRefusedInEveryFormat) {
   const std::string header = "task_id\ttask_type\tpremise_type\tpremise\thypothesis\tlabel\n";
   EXPECT_EQ(testing::user_error_of([&] {

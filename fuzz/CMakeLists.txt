@@ -1,4 +1,4 @@
-# Fuzz targets (issue 18, README "Fuzzing"): one fuzz/<target>_fuzz.cpp per reader of outside
+# Fuzz targets (README "Fuzzing"): one fuzz/<target>_fuzz.cpp per reader of outside
 # data, each defining LLVMFuzzerTestOneInput.
 #
 # With COHEX_FUZZ (scripts/fuzz.sh, clang, its own build folder) each target is a libFuzzer

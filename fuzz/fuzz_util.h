@@ -1,5 +1,5 @@
 #pragma once
-// What every fuzz target (fuzz/*_fuzz.cpp, issue 18) shares: writing the input where the reader
+// What every fuzz target (fuzz/*_fuzz.cpp) shares: writing the input where the reader
 // expects a file, and the invariant that a reader either returns a valid object or refuses the
 // input with a UserError that names it. Anything else (another exception, a sanitizer report, a
 // broken invariant) is a crash: libFuzzer saves the input, and fuzz_replay fails its test.

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Issue 8's comparison, on this machine, now: the Hugging Face reference step
+# The training-speed comparison with the authors' stack, on this machine, now: the Hugging Face
+# reference step
 # (scripts/hf_reference.py, Transformers 4.27 restated in PyTorch and checked against its golden
 # fixture first) and `cohex bench` at the same shapes and threads, fp32 and bf16; prints both
 # JSON lines and the ratios.

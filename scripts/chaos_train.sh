@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 18, item 5: chaos training. Trains once without interruption, then trains the same run
+# Chaos training. Trains once without interruption, then trains the same run
 # again, SIGKILLing it KILLS times and resuming after each kill with --resume; after every kill,
 # every checkpoint on disk must load (cohex export reads it strictly), and at the end the final
 # and best weights must be byte-identical to the uninterrupted run's.

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 18, item 6: what is bit-identical and what is not. Trains one tiny run (the same one as
+# What is bit-identical and what is not. Trains one tiny run (the same one as
 # scripts/chaos_train.sh: the deberta-v3-tiny fixture, 48 training pairs, 18 steps, one thread,
 # OPENBLAS_CORETYPE=Haswell) as the baseline, then variants of it, and prints for each whether
 # its final weights are byte-identical to the baseline's and, if not, the largest difference of

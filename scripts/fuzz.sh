@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the fuzz targets (fuzz/*_fuzz.cpp, issue 18) with clang-14 under libFuzzer,
+# Builds the fuzz targets (fuzz/*_fuzz.cpp) with clang-14 under libFuzzer,
 # AddressSanitizer and UndefinedBehaviorSanitizer into their own build folder (build-fuzz/,
 # never build/), then runs them one after the other.
 #

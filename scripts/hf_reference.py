@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The Hugging Face reference for `cohex bench` (issue 8), in PyTorch, without Transformers.
+"""The Hugging Face reference for `cohex bench`, in PyTorch, without Transformers.
 
 Transformers is not in Debian's archive and PyPI cannot be reached here, so this file restates,
 op for op, what the authors ran: transformers 4.27 `DebertaV2ForSequenceClassification`

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 8's inference comparison over a split, on this machine, now: the Hugging Face reference
+# The inference comparison with the authors' stack over a split, on this machine, now: the Hugging Face reference
 # (scripts/hf_reference.py infer) one pair at a time padded to the dataset's longest pair, as the
 # authors' script predicts, and length-sorted batches; then `cohex bench --infer-data` (the same
 # two policies and one pair at a time unpadded) at the same threads; prints both JSON lines and

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes eval/testdata/subset_report.json: scikit-learn's metrics on the subsets of issue 15.
+"""Writes eval/testdata/subset_report.json: scikit-learn's metrics on the report's subsets.
 
 eval/report_test.cpp evaluates the same rows with cohex::eval::evaluate and compares every
 subset to 1e-12. The subsets are selected here from their definitions, independently of the

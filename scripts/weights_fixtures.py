@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""The PyTorch side of issue 21's weight-file tests (run with Debian's python3-torch).
+"""The PyTorch side of the weight-file tests (run with Debian's python3-torch).
 
   weights_fixtures.py make FIXTURE OUT
       From a Hugging Face folder (the tiny DeBERTa of ../shared/fixtures/hf-tiny), writes with

@@ -1,4 +1,4 @@
-// Issue 18, item 5, the CI version of scripts/chaos_train.sh: a tiny training run killed three
+// The CI version of scripts/chaos_train.sh: a tiny training run killed three
 // times (once by a timer, twice inside the writers, COHEX_FAULT_INJECT=<n>:KILL), resumed after
 // each; every checkpoint left on disk must load, and the final and best weights must be
 // byte-identical to a run that was never killed. The seed fixes where the kills fall.

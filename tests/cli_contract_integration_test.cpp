@@ -1,6 +1,6 @@
-// The command-line contract of issue 22. Each test runs a command as a user would and checks
+// The command-line contract. Each test runs a command as a user would and checks
 // the exit status, the message and the files left on disk (nothing deleted, no temporary left
-// behind). The test suites are the issue's six items, so `ctest -R <Item>` runs one of them:
+// behind). The test suites are its six parts, so `ctest -R <Item>` runs one of them:
 //
 //   1. OneOutputFolderRule.*           (this file) every command that writes a folder (split,
 //      explain, eval, train, export, experiment, quickstart) creates it, or replaces it only when
@@ -348,7 +348,7 @@ TEST(ErrorsPointTheRightWay, TrainWithABadInitLeavesNoOutputFolder) {
   EXPECT_FALSE(fs::exists(out)) << r.output;
 }
 
-// Issue 22: `split` with the two files swapped, or a held-out task type no RoboFail record has,
+// `split` with the two files swapped, or a held-out task type no RoboFail record has,
 // used to exit 0; both are errors naming the flag, and nothing is written.
 TEST(ErrorsPointTheRightWay, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
   const Inputs& in = inputs();
@@ -364,7 +364,7 @@ TEST(ErrorsPointTheRightWay, SplitRefusesSwappedFilesAndUnknownTaskTypes) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// Issue 22: global flags after the subcommand, and -q silencing status lines.
+// Global flags after the subcommand, and -q silencing status lines.
 TEST(Consistency, GlobalFlagsWorkAfterTheSubcommand) {
   const Inputs& in = inputs();
   const fs::path out = testing::make_temp_dir("cli-contract-flags") / "report";
@@ -403,7 +403,7 @@ TEST(Consistency, ModelCommandsSetPassiveOpenMpWait) {
   EXPECT_EQ(policy(chosen), "ACTIVE") << chosen.output;
 }
 
-// An empty subset is reported as such, not as a score of 0.000 (issue 22): two plan pairs of a
+// An empty subset is reported as such, not as a score of 0.000: two plan pairs of a
 // seen task type leave `observation`, `unseen` and `triplet` empty.
 TEST(Consistency, EvalSaysWhenASubsetIsEmpty) {
   const fs::path dir = testing::make_temp_dir("cli-contract-empty");
@@ -429,7 +429,7 @@ TEST(Consistency, EvalSaysWhenASubsetIsEmpty) {
   EXPECT_DOUBLE_EQ(report.at("subsets").at("plan").at("accuracy").get<double>(), 0.5);
 }
 
-// Issue 22, item 4: lengths are checked against the model's positions before any work. predict
+// Lengths are checked against the model's positions before any work. predict
 // lowers its default (512) to bert-tiny's 256 positions and says so; train refuses a
 // model.max_length its init cannot embed, before creating output_dir.
 TEST(ErrorsPointTheRightWay, LengthsAreCheckedAgainstTheModelsPositions) {
@@ -455,7 +455,7 @@ TEST(ErrorsPointTheRightWay, LengthsAreCheckedAgainstTheModelsPositions) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-// Issue 22, item 3: one pairs format everywhere. The same labelled pairs as JSON Lines are read
+// One pairs format everywhere. The same labelled pairs as JSON Lines are read
 // by eval, data stats, rules and train (by content, whatever the name), and a two-column
 // premise/hypothesis TSV by predict; where labels are needed the two-column file is named.
 TEST(OnePairsAndPredictionsFormat, OnePairsFormatForEveryCommand) {
@@ -502,7 +502,7 @@ TEST(OnePairsAndPredictionsFormat, OnePairsFormatForEveryCommand) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string predictions = read_file(dir / "two-pred.jsonl");
   EXPECT_EQ(std::count(predictions.begin(), predictions.end(), '\n'), 2) << predictions;
-  // --max-length 0 is "no truncation" in eval as in predict (issue 22's small inconsistencies).
+  // --max-length 0 is "no truncation" in eval as in predict (one meaning per flag value).
   r = run_cohex("eval --data " + q(dir / "pairs.data") + " --model " +
                 q(testing::fixtures_dir() / "deberta-v3-tiny") + " --max-length 0 --out " +
                 q(dir / "ev-model"));
@@ -515,7 +515,7 @@ TEST(OnePairsAndPredictionsFormat, OnePairsFormatForEveryCommand) {
       << r.output;
 }
 
-// Issue 22, item 4: `experiment --dry-run` resolves what the real run will read: a missing
+// `experiment --dry-run` resolves what the real run will read: a missing
 // split folder and a typo in a system's `set` fail the dry run, naming the file and the key,
 // and nothing is written.
 TEST(ErrorsPointTheRightWay, DryRunChecksWhatTheRunWillRead) {
@@ -621,7 +621,7 @@ TEST(ErrorsPointTheRightWay, TheNliRecipeNeedsOnlyItsCorpus) {
   EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
-// Issue 22's small inconsistencies that a command line shows: `quickstart --minutes 0` is
+// Small inconsistencies that a command line shows: `quickstart --minutes 0` is
 // refused by the flag's check (it printed a 300-digit range), and a model folder without
 // config.json is named as an incomplete download, not as a checkpoint that is not there.
 TEST(Consistency, SmallInconsistencies) {

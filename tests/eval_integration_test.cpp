@@ -71,7 +71,7 @@ TEST(EvalIntegration, PredictionsFileOnTestSplit) {
   const Json& subsets = report.at("subsets");
   // Five paper subsets, novel, two sources, ten families.
   EXPECT_EQ(subsets.size(), 18u);
-  // The measured facts of issue 15: 91 of the 364 test pairs also occur in train.csv; 253
+  // Measured on the authors' split: 91 of the 364 test pairs also occur in train.csv; 253
   // CounterFactual and 111 RoboFail pairs.
   EXPECT_EQ(subsets.at("novel").at("n"), 364 - 91);
   EXPECT_EQ(subsets.at("source:counterfactual").at("n"), 253);

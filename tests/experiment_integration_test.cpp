@@ -1,4 +1,4 @@
-// `cohex experiment` end to end (issue 5): the paper's five rows with the tiny Hugging Face
+// `cohex experiment` end to end: the paper's five rows with the tiny Hugging Face
 // fixtures standing in for the checkpoints, on the authors' split: two zero-shot systems, three
 // fine-tuned ones over two seeds, the rule checker's row, one system whose checkpoint is
 // absent; and the paper's own configs/paper/all.json with no checkpoints at all, which must list
@@ -83,7 +83,7 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
       if (s.at("mode") == "fine-tune") {
         EXPECT_TRUE(fs::exists(dir / "train" / "best" / "model.safetensors")) << dir;
         EXPECT_TRUE(fs::exists(dir / "train" / "train_log.jsonl")) << dir;
-        // Issue 24: each training's wall time, kept beside the run and in results.json.
+        // Each training's wall time, kept beside the run and in results.json.
         EXPECT_GT(read_json_file((dir / "timing.json").string()).at("train_s").get<double>(), 0)
             << dir;
       }
@@ -94,7 +94,7 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
     }
   }
   EXPECT_NE(md.find("## Wall time of the training runs"), std::string::npos) << md;
-  // Issue 24: every row against the first that ran, with paired bootstrap CIs.
+  // Every row against the first that ran, with paired bootstrap CIs.
   EXPECT_NE(md.find("## Effect against "), std::string::npos) << md;
   EXPECT_NE(md.find("| System | Δ Table I | Δ Table IV |"), std::string::npos) << md;
   int effects = 0;
@@ -109,7 +109,7 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   EXPECT_EQ(skipped, std::set<std::string>{"Not downloaded"});
   EXPECT_TRUE(fs::exists(out / "run_info.json"));
 
-  // Issue 15: "Ours" trains on a dataset generated for it alone; `novel` excludes the test pairs
+  // "Ours" trains on a dataset generated for it alone; `novel` excludes the test pairs
   // of the training split (91 of 364) and of every generated dataset, the same for every row.
   EXPECT_TRUE(fs::exists(out / "data" / "generated-ours.json"));
   for (const char* heading :
@@ -147,7 +147,7 @@ TEST(ExperimentIntegration, TinyFixturesRunEndToEnd) {
   }
 }
 
-// Issue 24: --init runs systems whose hub checkpoint is absent from another model folder, and
+// --init runs systems whose hub checkpoint is absent from another model folder, and
 // every table and results.json say which rows it replaced; without it they are skipped, and a
 // folder that is no model is refused before anything runs.
 TEST(ExperimentIntegration, InitReplacesMissingCheckpoints) {
@@ -198,7 +198,7 @@ TEST(ExperimentIntegration, InitReplacesMissingCheckpoints) {
   EXPECT_NE(mixed.output.find("give another --out"), std::string::npos) << mixed.output;
 }
 
-// Issue 15, item 4: a configuration whose training data holds a task type of the evaluated
+// A configuration whose training data holds a task type of the evaluated
 // `unseen` subset is refused with a clear error — before anything runs for a generator that can
 // draw one (a dry run included), and before training for an added file that holds one.
 TEST(ExperimentIntegration, UnseenTaskTypesInTrainingDataAreRefused) {

@@ -1,4 +1,4 @@
-// Issue 19: `cmake --install` gives a cohex that runs from any working directory, with the
+// `cmake --install` gives a cohex that runs from any working directory, with the
 // SentencePiece shim and the configs it installed (not the source tree's).
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Issue 22, item 5: SIGINT/SIGTERM during `experiment` and `quickstart` stop at a safe point,
+// SIGINT/SIGTERM during `experiment` and `quickstart` stop at a safe point,
 // say what is on disk and how to go on, and exit 130/143 (train and pretrain: the resume tests
 // in train/). A stopped experiment continues when run again; a stopped quickstart leaves no
 // temporary folder.

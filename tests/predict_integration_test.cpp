@@ -138,7 +138,7 @@ TEST(PredictIntegration, SplitTsvInputGivesTheSameLogits) {
   }
 }
 
-// Issue 22, item 3: `cohex predict`'s output is accepted by `cohex eval --predictions` as it is,
+// `cohex predict`'s output is accepted by `cohex eval --predictions` as it is,
 // and scores exactly what `cohex eval --model` scores on the same split.
 TEST(OnePairsAndPredictionsFormat, PredictOutputIsEvalInput) {
   const fs::path model = testing::fixtures_dir() / "deberta-v3-tiny";

@@ -1,5 +1,5 @@
-// Every cohex command of README.md runs here as a reader types it (issue 22: "the README's
-// examples are run by a test exactly as written"). A command is an indented line of the README
+// Every cohex command of README.md runs here as a reader types it, so that the README's
+// examples are known to run exactly as written. A command is an indented line of the README
 // that starts with `build/cohex` or `scripts/bootstrap.sh`, with its `\` continuations joined.
 // The commands run in order, in one fresh folder laid out as a reader's checkout is: build/cohex
 // (this build's binary), configs/ (the source tree's) and ../shared beside it.

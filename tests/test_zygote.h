@@ -1,5 +1,5 @@
 #pragma once
-// A fork server for test executables (issue 19). A process linked against Debian's LibTorch
+// A fork server for test executables. A process linked against Debian's LibTorch
 // spends about 0.6 s before main() (libtorch_cpu's static initialisers register thousands of
 // operators; the dynamic loader binds ~140,000 symbols), and CTest runs every GoogleTest test
 // in a process of its own: that start-up, not the tests, was most of `ctest -L unit`. So CTest

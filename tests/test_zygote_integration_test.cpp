@@ -1,4 +1,4 @@
-// The test fork server (tests/test_zygote.h, issue 19): a test run through cohex_test_run gets
+// The test fork server (tests/test_zygote.h): a test run through cohex_test_run gets
 // the client's working directory, environment and streams, in a fresh copy of the initialised
 // executable each time; its exit status or signal is the client's; a server serves one
 // environment; and a test whose client is killed (ctest's timeout) is killed with it.

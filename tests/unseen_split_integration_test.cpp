@@ -1,4 +1,4 @@
-// Issue 25: a split's held-out task types travel with it. A split made with other unseen task
+// A split's held-out task types travel with it. A split made with other unseen task
 // types is scored on exactly those by `cohex eval` (no flags) and `cohex experiment`; the
 // authors' files keep the paper's three wherever they are copied; a training file that holds a
 // Table IV task type is refused unless --allow-seen-unseen.

@@ -1,4 +1,4 @@
-// Issue 18, item 4: the write-fault walk. Each command that writes outputs users keep (train's
+// The write-fault walk. Each command that writes outputs users keep (train's
 // checkpoints, export, eval, quickstart) is run once with COHEX_FAULT_INJECT=0 to list its
 // file-system operations, then again with a fault (ENOSPC or EIO) at each chosen operation. After
 // every fault: exit status 2 with the system's reason on the error line; no temporary left; the

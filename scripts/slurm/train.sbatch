@@ -1,5 +1,5 @@
 #!/bin/bash
-# Data-parallel `cohex train` on Slurm (issue 17): one rank per task, torchrun's variables set
+# Data-parallel `cohex train` on Slurm: one rank per task, torchrun's variables set
 # from Slurm's, rank 0's host as the rendezvous. Submit from the checkout (a folder every node
 # sees, so that ranks > 0 can read rank 0's checkpoints on --resume):
 #   sbatch --nodes=2 --ntasks-per-node=1 --cpus-per-task=16 scripts/slurm/train.sbatch CONFIG
