@@ -1,4 +1,4 @@
-# Sourced by run_ablation_r10.sh and run_selection_r11.sh (needs COHEX and SEEDS): the offline
+# Sourced by run_ablation_finetune_start.sh and run_selection_mlm_then_coherence.sh (needs COHEX and SEEDS): the offline
 # recipe's fine-tuning (configs/offline/finetune.json, 30 epochs, one thread per run) from INIT
 # for every seed of SEEDS, the seeds side by side as the recipe's "jobs": 3 runs them, each into
 # PREFIX<seed>; a seed whose metrics.json exists is not run again. Fails if any training fails.

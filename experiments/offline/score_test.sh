@@ -1,7 +1,7 @@
 #!/bin/sh
-# Issue 16, offline recipe: scores the paper's test split ONCE for each reported row (run after
-# run_selection.sh for round 1, run_selection_r2.sh to _r6.sh for rounds 2 to 6; every choice was
-# made on validation before). A row whose report exists is not scored again.
+# The offline recipe: scores the paper's test split ONCE for each reported row (run after
+# run_selection.sh for round 1 and run_selection_{h128,ft20,ft30,rules_first,free_text}.sh for
+# rounds 2 to 6; every choice was made on validation before). A row whose report exists is not scored again.
 # `novel` is relative to the union of every row's training data (train.csv and the generated
 # pairs of the coherence stage and the pre-training corpus), the same subset for every row.
 set -eu
@@ -22,7 +22,7 @@ for spec in scratch:ft-scratch mlm:ft-mlm rtd:ft-rtd coh-scratch:ft-coh-scratch 
       --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null
   done
 done
-# Round 5 (run_selection_r5.sh): round 4's test predictions with the rule checker first.
+# Round 5 (run_selection_rules_first.sh): round 4's test predictions with the rule checker first.
 for seed in $SEEDS; do
   run="$E/runs/r2-h128/ft30-coh-scratch-s$seed"
   [ -f "$run/test/predictions.jsonl" ] || continue
@@ -31,7 +31,7 @@ for seed in $SEEDS; do
     --out "$run/test-hybrid" \
     --train coexp:preprocessed/train.csv --train "$E/data/generated.json" > /dev/null
 done
-# Round 6 (run_selection_r6.sh): round 4's test predictions with the rule checker first, its
+# Round 6 (run_selection_free_text.sh): round 4's test predictions with the rule checker first, its
 # free-text reader included (chosen on the grouped cross-validation of folds/run_folds.sh).
 for seed in $SEEDS; do
   run="$E/runs/r2-h128/ft30-coh-scratch-s$seed"

@@ -21,7 +21,7 @@ rows.append((HYBRID, "r2-h128/ft30-coh-scratch-s*"))
 FREE = "coh-scratch-h128-ft30-rules-free-text"
 rows.append((FREE, "r2-h128/ft30-coh-scratch-s*"))
 REPORTS = {HYBRID: "hybrid", FREE: "hybrid-free-text"}
-# Round 10's ablation rows (run_ablation_r10.sh): the recipe's fine-tuning from random weights and
+# Round 10's ablation rows (run_ablation_finetune_start.sh): the recipe's fine-tuning from random weights and
 # from MLM pre-training only (no coherence stage), alone and with the rule checker first.
 # Round 13's: RTD pre-training only, and MLM pre-training then the coherence stage (round 11's
 # fine-tuned runs).

@@ -32,7 +32,7 @@ EPOCHS=${EPOCHS:-20}
 RF_COPIES=${RF_COPIES:-1}
 COHERENCE=${COHERENCE:-$E/runs/r2-h128/coherence-scratch/best}
 [ -f "$COHERENCE/config.json" ] || {
-  echo "run experiments/offline/run_selection_r2.sh first (or set COHERENCE)" >&2; exit 2; }
+  echo "run experiments/offline/run_selection_h128.sh first (or set COHERENCE)" >&2; exit 2; }
 GROUPING=${GROUPING:-task}
 FOLDS="a b c"
 [ "$GROUPING" = explanation ] && FOLDS="x y z"

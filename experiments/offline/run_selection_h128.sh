@@ -3,7 +3,7 @@
 # weights, then the paper's fine-tuning) with a larger encoder, configs/models/deberta-v3-offline-h128.json
 # (hidden 128, 4 layers, 4 heads; round 1 used hidden 64, 2 layers). Validation split only.
 # Runs on one thread so that the machine's other core stays free:
-#   sh experiments/offline/run_selection_r2.sh
+#   sh experiments/offline/run_selection_h128.sh
 # Stages skip themselves when their output exists, so the script can be re-run after a stop.
 set -eu
 COHEX=${COHEX:-build/cohex}

@@ -1,9 +1,9 @@
 #!/bin/sh
 # Issue 16, offline recipe, selection round 3: round 2's encoder and coherence stage
-# (run_selection_r2.sh), fine-tuned for 20 epochs instead of 10 (two of round 2's three seeds had
+# (run_selection_h128.sh), fine-tuned for 20 epochs instead of 10 (two of round 2's three seeds had
 # their best validation score at the last step). Validation split only; one thread:
-#   sh experiments/offline/run_selection_r3.sh
-# EPOCHS=N fine-tunes for N epochs into ft<N>-coh-scratch-s<seed> (round 4: run_selection_r4.sh).
+#   sh experiments/offline/run_selection_ft20.sh
+# EPOCHS=N fine-tunes for N epochs into ft<N>-coh-scratch-s<seed> (round 4: run_selection_ft30.sh).
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -12,7 +12,7 @@ R=$E/runs/r2-h128
 SEEDS=${SEEDS:-"0 1 2"}
 EPOCHS=${EPOCHS:-20}
 [ -f "$R/coherence-scratch/best/config.json" ] || {
-  echo "run experiments/offline/run_selection_r2.sh first" >&2; exit 2; }
+  echo "run experiments/offline/run_selection_h128.sh first" >&2; exit 2; }
 for seed in $SEEDS; do
   out="$R/ft$EPOCHS-coh-scratch-s$seed"
   start=$(date +%s)

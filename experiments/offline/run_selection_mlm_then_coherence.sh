@@ -6,8 +6,8 @@
 # only: this script never reads the test split (it is scored once, afterwards, only if the rule
 # chooses the candidate).
 #   cohex recipe configs/offline/recipe.json     # its data and vocab stages at least
-#   ROWS=mlm sh experiments/offline/run_ablation_r10.sh   # the MLM encoder (or its pretrain step)
-#   sh experiments/offline/run_selection_r11.sh
+#   ROWS=mlm sh experiments/offline/run_ablation_finetune_start.sh   # the MLM encoder (or its pretrain step)
+#   sh experiments/offline/run_selection_mlm_then_coherence.sh
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -17,7 +17,7 @@ OUT=$E/runs/r11-coh-mlm-h128
 SEEDS=${SEEDS:-"0 1 2"}
 . "$E/finetune_seeds.sh"
 [ -f "$MLM/config.json" ] && [ -f "$R/finetune/data/generated.json" ] || {
-  echo "run cohex recipe configs/offline/recipe.json and ROWS=mlm run_ablation_r10.sh first" >&2
+  echo "run cohex recipe configs/offline/recipe.json and ROWS=mlm run_ablation_finetune_start.sh first" >&2
   exit 2
 }
 # The coherence stage as the recipe runs it (one thread), from the MLM encoder.

@@ -8,7 +8,7 @@
 #   rtd      RTD pre-training only (configs/offline/pretrain-rtd-h128.json: round 1's RTD
 #            settings, the same vocabulary and corpus), no coherence stage (round 13)
 #   coh-mlm  MLM pre-training, then the coherence stage: round 11's candidate, whose fine-tuned
-#            runs run_selection_r11.sh made (experiments/offline/runs/r11-coh-mlm-h128/ft30-s*);
+#            runs run_selection_mlm_then_coherence.sh made (experiments/offline/runs/r11-coh-mlm-h128/ft30-s*);
 #            not chosen on validation, scored here as the issue's "pre-training + coherence
 #            stage" row (round 13)
 # Each is fine-tuned as the recipe fine-tunes (configs/offline/finetune.json, 30 epochs, one thread
@@ -17,8 +17,8 @@
 # scores the recipe's rows. Round 1 measured these ablations at hidden 64 only; nothing is chosen
 # on them.
 #   cohex recipe configs/offline/recipe.json      # its data and vocab stages at least
-#   ROWS="scratch mlm" sh experiments/offline/run_ablation_r10.sh
-#   ROWS="rtd coh-mlm" sh experiments/offline/run_ablation_r10.sh      # round 13
+#   ROWS="scratch mlm" sh experiments/offline/run_ablation_finetune_start.sh
+#   ROWS="rtd coh-mlm" sh experiments/offline/run_ablation_finetune_start.sh      # round 13
 # `novel` is relative to train.csv and the recipe's generated pairs, the same subset as every
 # other row of results.md. The table: /usr/bin/python3 experiments/offline/summarize.py
 set -eu
@@ -47,7 +47,7 @@ for row in $ROWS; do
       init="$E/runs/r11-coh-mlm-h128/coherence/best"
       prefix="$E/runs/r11-coh-mlm-h128/ft30-s"
       [ -f "$init/config.json" ] || {
-        echo "run experiments/offline/run_selection_r11.sh first" >&2; exit 2; }
+        echo "run experiments/offline/run_selection_mlm_then_coherence.sh first" >&2; exit 2; }
       ;;
     *) echo "unknown row $row (scratch, mlm, rtd, coh-mlm)" >&2; exit 2 ;;
   esac

@@ -7,13 +7,13 @@
 # the choice is made on a grouped cross-validation of train.csv's RoboFail pairs by task type
 # (folds/run_folds.sh, which fine-tunes one model per fold). Runs round 4 first when its models
 # are not there:
-#   sh experiments/offline/run_selection_r6.sh
+#   sh experiments/offline/run_selection_free_text.sh
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
 R=$E/runs/r2-h128
 SEEDS=${SEEDS:-"0 1 2"}
-SEEDS="$SEEDS" COHEX="$COHEX" sh "$E/run_selection_r5.sh"
+SEEDS="$SEEDS" COHEX="$COHEX" sh "$E/run_selection_rules_first.sh"
 for seed in $SEEDS; do
   run="$R/ft30-coh-scratch-s$seed"
   [ -f "$run/val-hybrid-free-text/report.json" ] || "$COHEX" -q eval \

@@ -5,7 +5,7 @@
 # text). Nothing is trained; each of round 4's seeds is scored on the validation split with and
 # without the rule checker (the same model, the same truncation), so the two rows compare like
 # for like. Runs round 4 first when its models are not there:
-#   sh experiments/offline/run_selection_r5.sh
+#   sh experiments/offline/run_selection_rules_first.sh
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -13,7 +13,7 @@ R=$E/runs/r2-h128
 SEEDS=${SEEDS:-"0 1 2"}
 for seed in $SEEDS; do
   [ -f "$R/ft30-coh-scratch-s$seed/metrics.json" ] || SEEDS=$seed COHEX="$COHEX" \
-    sh "$E/run_selection_r4.sh"
+    sh "$E/run_selection_ft30.sh"
 done
 for seed in $SEEDS; do
   run="$R/ft30-coh-scratch-s$seed"
