@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Issue 24: the seven dataset ablations without downloaded weights. Every row starts from the
+# The seven dataset ablations without downloaded weights. Every row starts from the
 # offline recipe's coherence-stage checkpoint and is fine-tuned with the recipe's settings
 # (configs/ablations/offline/*.json), three seeds; results land in
 # experiments/ablation-<name>-offline/ (results.md, results.json, run_info.json; the runs/

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The summary table of the offline ablations (issue 24) from their committed results.json.
+"""The summary table of the offline ablations from their committed results.json.
 
 One row per ablation row (the reference, Ours (offline), once): Table I and Table IV macro-F1
 as mean ± sd over seeds, the effect against Ours with its paired bootstrap CI (results.json's

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""validation.md of one offline ablation (issue 24): each run's best validation macro-F1.
+"""validation.md of one offline ablation: each run's best validation macro-F1.
 
 Nothing is chosen inside an ablation (every setting is the offline recipe's, chosen on the
 validation split in experiments/offline/), but the science rules ask for every configuration's

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 23: cohex explain over the 50-episode set (25 episodes each of configs/datagen/paper-cf.json
+# cohex explain over the 50-episode set (25 episodes each of configs/datagen/paper-cf.json
 # and configs/datagen/all-tasks.json, fixed seeds) with the quickstart's generated-data model, and
 # the outcome counts of each batch's summary.json. Run after `build/cohex quickstart` (its default
 # output folder, experiments/quickstart/):

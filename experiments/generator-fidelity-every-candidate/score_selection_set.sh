@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 15, rounds 7-8: scores every generated-row run of an experiment folder on train.csv's
+# The generator-fidelity selection, rounds 7-8: scores every generated-row run of an experiment folder on train.csv's
 # CounterFactual pairs (first of each repeated pair kept; no generated row trains on them) and
 # prints each system's three-seed macro-F1. Usage:
 #   score_selection_set.sh EXPERIMENT_DIR [COHEX]     (COHEX: default build/cohex)

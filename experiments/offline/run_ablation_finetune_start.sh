@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, ablation rows at the recipe's final size (round 10 of results.md). The recipe is the
+# The offline recipe's ablation rows at the recipe's final size (round 10 of results.md). The recipe is the
 # hidden-128 4-layer encoder, its coherence stage, then the paper's fine-tuning for 30 epochs;
 # these rows change the start of the fine-tuning:
 #   scratch  the encoder from random weights with the recipe's vocabulary (no coherence stage)

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 1: every stage scored on the validation split only
+# The offline recipe, selection round 1: every stage scored on the validation split only
 # (no test scoring: the configs have no data.test). Run from the repository root:
 #   sh experiments/offline/run_selection.sh
 # Stages skip themselves when their output exists, so the script can be re-run after a stop.
@@ -20,7 +20,7 @@ timed() {  # timed NAME COMMAND...: runs and appends "NAME seconds" to runs/timi
 }
 
 # 1. Generated, rule-labelled coherence pairs: the ten task types minus the paper's unseen three,
-#    plus the 23 extended ones (issue 15's generator at its validation-chosen fidelity).
+#    plus the 23 extended ones (the generator at the fidelity the generator-fidelity study chose on validation).
 [ -f "$E/data/generated.json" ] || timed datagen "$COHEX" -q datagen \
   --config configs/ablations/generator-fidelity/seen-plus-new-authors-80.json \
   --count 20000 --seed 101 --out "$E/data/generated.json"

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 3: round 2's encoder and coherence stage
+# The offline recipe, selection round 3: round 2's encoder and coherence stage
 # (run_selection_h128.sh), fine-tuned for 20 epochs instead of 10 (two of round 2's three seeds had
 # their best validation score at the last step). Validation split only; one thread:
 #   sh experiments/offline/run_selection_ft20.sh

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 4: round 3's configuration (round 2's encoder and
+# The offline recipe, selection round 4: round 3's configuration (round 2's encoder and
 # coherence stage, run_selection_h128.sh) fine-tuned for 30 epochs instead of 20 (round 3's best
 # validation steps were again near the end: 2432, 2432, 2304 of 2560). Validation split only; one
 # thread. Re-creates what rounds 1 and 2 made when the folder is new (datagen, vocabulary,

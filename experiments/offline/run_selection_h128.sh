@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 2: round 1's choice (the coherence stage from random
+# The offline recipe, selection round 2: round 1's choice (the coherence stage from random
 # weights, then the paper's fine-tuning) with a larger encoder, configs/models/deberta-v3-offline-h128.json
 # (hidden 128, 4 layers, 4 heads; round 1 used hidden 64, 2 layers). Validation split only.
 # Runs on one thread so that the machine's other core stays free:

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 11 (results.md; rule written before any score): MLM
+# The offline recipe, selection round 11 (results.md; rule written before any score): MLM
 # pre-training *then* the coherence stage at the recipe's size, i.e. the recipe with its coherence
 # stage started from round 10's MLM encoder (configs/offline/pretrain-mlm-h128.json) instead of
 # random weights; then the recipe's fine-tuning (30 epochs, three seeds side by side). Validation

@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 5: rules first, round 4's model for the rest (the
+# The offline recipe, selection round 5: rules first, round 4's model for the rest (the
 # hybrid of `cohex eval --rules-first`): the rule checker labels the pairs whose text it reads
 # (the templated counterfactual pairs), round 4's fine-tuned models the others (RoboFail's free
 # text). Nothing is trained; each of round 4's seeds is scored on the validation split with and

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Issue 16: the selection-round table (validation) and the test table of experiments/offline/runs,
+"""The offline recipe: the selection-round table (validation) and the test table of experiments/offline/runs,
 mean ± sd over seeds. Usage: /usr/bin/python3 experiments/offline/summarize.py [RUNS]"""
 import json
 import pathlib

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Context for session 21's fold measurement: a bag-of-n-grams logistic regression on the same
+"""Context for the fold measurement of held-out explanations (results.md, last section): a bag-of-n-grams logistic regression on the same
 folds. TF-IDF of word 1-3-grams of "premise hypothesis" (smooth idf, l2-normalised rows, as
 scikit-learn's TfidfVectorizer defaults), multinomial logistic regression with an L2 penalty of
 1/(2C)·|w|² beside the summed log loss, C = 100 (the brief's TF-IDF baseline: C=100, trigrams);

@@ -1,12 +1,12 @@
 #!/usr/bin/env python3
-"""Issue 16, selection set for free-text levers: train.csv's 138 RoboFail pairs in three folds
+"""The offline recipe's selection set for free-text levers: train.csv's 138 RoboFail pairs in three folds
 grouped by task type (validation holds 11 RoboFail pairs, 10 of whose records are also in
 train.csv, so it measures memory, not reading). For each fold F writes
   train-minus-F.tsv  train.csv without F's RoboFail pairs (its counterfactual pairs stay), and
   fold-F.tsv         F's RoboFail pairs, and, with ROBOFAIL_COPIES K > 1,
   train-minus-F-rfK.tsv  train-minus-F.tsv with each RoboFail pair K times in its place (round 7:
                      does weighting the free-text pairs up in fine-tuning help on unseen tasks?).
-With GROUPING "explanation" (session 21's measurement, no selection) the folds are x, y and z
+With GROUPING "explanation" (a measurement, no selection) the folds are x, y and z
 instead: train.csv's distinct RoboFail explanations, each task type's shuffled with a fixed seed
 and dealt round-robin, so every fold holds every task type and no explanation is in two folds;
 the fold model has seen the task types' other free text, not the fold's.

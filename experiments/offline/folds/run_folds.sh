@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 16, selection round 6: does the rule checker's free-text reader (`--rules-free-text`)
+# The offline recipe's selection round 6: does the rule checker's free-text reader (`--rules-free-text`)
 # beat the model on RoboFail pairs of task types the model was not fine-tuned on? Validation
 # cannot tell (its 11 RoboFail pairs: 10 share their record with train.csv). Three folds of
 # train.csv's RoboFail pairs grouped by task type (make_folds.py); for each, round 3's model
@@ -19,7 +19,7 @@
 # the folder names of rounds 6-8 (<tag>-minus-<fold>); seed K's are <tag>-minus-<fold>-seedK.
 # The three folds of a seed train side by side, one seed after another.
 #
-# Session 21 (a measurement, nothing chosen): GROUPING=explanation holds out a third of train.csv's
+# A measurement, nothing chosen: GROUPING=explanation holds out a third of train.csv's
 # distinct RoboFail explanations per fold (folds x, y, z; every task type in each) instead of
 # task types, e.g.
 #   GROUPING=explanation COHERENCE=experiments/offline/runs/recipe/coherence/best \
