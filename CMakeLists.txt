@@ -129,7 +129,11 @@ function(cohex_tests dir)
   endforeach()
 endfunction()
 
-cohex_library(cohex_core core nlohmann_json::nlohmann_json fmt::fmt)
+# SHA-256 from Nettle (core/sha256.cpp); CRC-32 of PyTorch's zip entries from zlib
+# (model/pytorch_bin.cpp).
+pkg_check_modules(NETTLE REQUIRED IMPORTED_TARGET nettle)
+find_package(ZLIB REQUIRED)
+cohex_library(cohex_core core nlohmann_json::nlohmann_json fmt::fmt PkgConfig::NETTLE)
 add_dependencies(cohex_core cohex_git_commit)
 target_include_directories(cohex_core PRIVATE ${COHEX_GENERATED_DIR})
 target_compile_definitions(cohex_core PRIVATE COHEX_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -143,7 +147,7 @@ set_target_properties(cohex_spm PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINA
 # unity batches); set before cohex_library, which batches by it.
 set_source_files_properties(model/sentencepiece.cpp PROPERTIES COMPILE_DEFINITIONS
                             COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
-cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
+cohex_library(cohex_model model cohex_core ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS} ZLIB::ZLIB)
 add_dependencies(cohex_model cohex_spm)
 cohex_library(cohex_datagen datagen cohex_core)
 cohex_library(cohex_eval eval cohex_model cohex_datagen)
@@ -193,7 +197,6 @@ cohex_tests(train cohex_train)
 cohex_tests(pipeline cohex_pipeline)
 cohex_tests(explain cohex_explain)
 # The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
-find_package(ZLIB REQUIRED)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
 cohex_tests(tests cohex_pipeline)
@@ -227,5 +230,5 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libtorch1.13, libsentencepiece0, libfmt9, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libstdc++6")
+    "libtorch1.13, libsentencepiece0, libfmt9, libnettle8, zlib1g, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libstdc++6")
 include(CPack)

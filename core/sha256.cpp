@@ -1,12 +1,11 @@
-// SHA-256 as specified in FIPS 180-4, Sec. 4.1.2, 5.1.1 and 6.2: 64-byte blocks, big-endian
-// words, the message padded with 0x80, zeros and its bit length.
+// SHA-256 (FIPS 180-4) from Nettle (Debian's nettle-dev), behind cohex's hex-string interface.
 
 #include "core/sha256.h"
 
+#include <nettle/sha2.h>
+
 #include <array>
-#include <cstdint>
 #include <fstream>
-#include <sstream>
 
 #include "core/error.h"
 
@@ -14,85 +13,40 @@ namespace cohex {
 
 namespace {
 
-constexpr std::array<uint32_t, 64> kRound = {
-    0x428a2f98, 0x71374491, 0xb5c0fbcf, 0xe9b5dba5, 0x3956c25b, 0x59f111f1, 0x923f82a4, 0xab1c5ed5,
-    0xd807aa98, 0x12835b01, 0x243185be, 0x550c7dc3, 0x72be5d74, 0x80deb1fe, 0x9bdc06a7, 0xc19bf174,
-    0xe49b69c1, 0xefbe4786, 0x0fc19dc6, 0x240ca1cc, 0x2de92c6f, 0x4a7484aa, 0x5cb0a9dc, 0x76f988da,
-    0x983e5152, 0xa831c66d, 0xb00327c8, 0xbf597fc7, 0xc6e00bf3, 0xd5a79147, 0x06ca6351, 0x14292967,
-    0x27b70a85, 0x2e1b2138, 0x4d2c6dfc, 0x53380d13, 0x650a7354, 0x766a0abb, 0x81c2c92e, 0x92722c85,
-    0xa2bfe8a1, 0xa81a664b, 0xc24b8b70, 0xc76c51a3, 0xd192e819, 0xd6990624, 0xf40e3585, 0x106aa070,
-    0x19a4c116, 0x1e376c08, 0x2748774c, 0x34b0bcb5, 0x391c0cb3, 0x4ed8aa4a, 0x5b9cca4f, 0x682e6ff3,
-    0x748f82ee, 0x78a5636f, 0x84c87814, 0x8cc70208, 0x90befffa, 0xa4506ceb, 0xbef9a3f7, 0xc67178f2};
-
-uint32_t rotr(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
-
-void compress(std::array<uint32_t, 8>* state, const unsigned char* block) {
-  std::array<uint32_t, 64> w{};
-  for (int t = 0; t < 16; ++t) {
-    w[t] = (uint32_t{block[4 * t]} << 24) | (uint32_t{block[4 * t + 1]} << 16) |
-           (uint32_t{block[4 * t + 2]} << 8) | uint32_t{block[4 * t + 3]};
+std::string hex_digest(sha256_ctx* ctx) {
+  std::array<uint8_t, SHA256_DIGEST_SIZE> digest{};
+  sha256_digest(ctx, digest.size(), digest.data());
+  static const char* const kHex = "0123456789abcdef";
+  std::string out;
+  out.reserve(2 * digest.size());
+  for (uint8_t byte : digest) {
+    out += kHex[byte >> 4];
+    out += kHex[byte & 0xf];
   }
-  for (int t = 16; t < 64; ++t) {
-    const uint32_t s0 = rotr(w[t - 15], 7) ^ rotr(w[t - 15], 18) ^ (w[t - 15] >> 3);
-    const uint32_t s1 = rotr(w[t - 2], 17) ^ rotr(w[t - 2], 19) ^ (w[t - 2] >> 10);
-    w[t] = w[t - 16] + s0 + w[t - 7] + s1;
-  }
-  uint32_t a = (*state)[0], b = (*state)[1], c = (*state)[2], d = (*state)[3];
-  uint32_t e = (*state)[4], f = (*state)[5], g = (*state)[6], h = (*state)[7];
-  for (int t = 0; t < 64; ++t) {
-    const uint32_t t1 =
-        h + (rotr(e, 6) ^ rotr(e, 11) ^ rotr(e, 25)) + ((e & f) ^ (~e & g)) + kRound[t] + w[t];
-    const uint32_t t2 = (rotr(a, 2) ^ rotr(a, 13) ^ rotr(a, 22)) + ((a & b) ^ (a & c) ^ (b & c));
-    h = g;
-    g = f;
-    f = e;
-    e = d + t1;
-    d = c;
-    c = b;
-    b = a;
-    a = t1 + t2;
-  }
-  (*state)[0] += a;
-  (*state)[1] += b;
-  (*state)[2] += c;
-  (*state)[3] += d;
-  (*state)[4] += e;
-  (*state)[5] += f;
-  (*state)[6] += g;
-  (*state)[7] += h;
+  return out;
 }
 
 }  // namespace
 
 std::string sha256_hex(const std::string& data) {
-  std::array<uint32_t, 8> state = {0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a,
-                                   0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
-  const auto* bytes = reinterpret_cast<const unsigned char*>(data.data());
-  size_t full = data.size() / 64;
-  for (size_t i = 0; i < full; ++i) compress(&state, bytes + 64 * i);
-  // The tail, 0x80, zeros and the length in bits fill one or two more blocks.
-  std::array<unsigned char, 128> tail{};
-  const size_t rest = data.size() - 64 * full;
-  for (size_t i = 0; i < rest; ++i) tail[i] = bytes[64 * full + i];
-  tail[rest] = 0x80;
-  const size_t tail_len = rest + 9 <= 64 ? 64 : 128;
-  const uint64_t bits = static_cast<uint64_t>(data.size()) * 8;
-  for (int i = 0; i < 8; ++i) tail[tail_len - 1 - i] = static_cast<unsigned char>(bits >> (8 * i));
-  for (size_t off = 0; off < tail_len; off += 64) compress(&state, tail.data() + off);
-  static const char* const kHex = "0123456789abcdef";
-  std::string out;
-  for (uint32_t word : state) {
-    for (int shift = 28; shift >= 0; shift -= 4) out += kHex[(word >> shift) & 0xf];
-  }
-  return out;
+  sha256_ctx ctx;
+  sha256_init(&ctx);
+  sha256_update(&ctx, data.size(), reinterpret_cast<const uint8_t*>(data.data()));
+  return hex_digest(&ctx);
 }
 
 std::string sha256_file_hex(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw UserError(path + ": cannot open file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return sha256_hex(buffer.str());
+  sha256_ctx ctx;
+  sha256_init(&ctx);
+  std::array<char, 1 << 16> buffer{};
+  while (in.read(buffer.data(), buffer.size()) || in.gcount() > 0) {
+    sha256_update(&ctx, static_cast<size_t>(in.gcount()),
+                  reinterpret_cast<const uint8_t*>(buffer.data()));
+  }
+  if (in.bad()) throw UserError(path + ": cannot read file");
+  return hex_digest(&ctx);
 }
 
 }  // namespace cohex

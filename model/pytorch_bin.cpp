@@ -1,6 +1,7 @@
 #include "model/pytorch_bin.h"
 
-#include <array>
+#include <zlib.h>
+
 #include <cstdint>
 #include <limits>
 
@@ -66,20 +67,10 @@ class PickleWriter {
   std::string out_;
 };
 
-// CRC-32 (ISO 3309, the zip checksum), table-driven.
+// CRC-32 (ISO 3309, the zip checksum), zlib's.
 uint32_t crc32(const std::string& data) {
-  static const std::array<uint32_t, 256> kTable = [] {
-    std::array<uint32_t, 256> t{};
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  uint32_t c = 0xFFFFFFFFu;
-  for (unsigned char b : data) c = kTable[(c ^ b) & 0xff] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
+  return static_cast<uint32_t>(
+      crc32_z(0L, reinterpret_cast<const Bytef*>(data.data()), data.size()));
 }
 
 // An uncompressed zip as PyTorch's stream writer makes it: each entry's data aligned to 64
