@@ -5,18 +5,22 @@
 #
 #   data/fetch.sh            # into data/coexp/
 #   data/fetch.sh DIR        # into DIR (then export COHEX_COEXP_DIR=DIR)
+#
+# Environment: COHEX_COEXP_URL, the folder the six files are downloaded from (default: the
+# pinned commit's data/ on raw.githubusercontent.com; a mirror must hold the same bytes, since
+# every file is checked against data/coexp.sha256 before anything is installed).
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 dest=${1:-$here/coexp}
 commit=33f2490fc3239da0a438a9c0bec3bccf48300193
-base="https://raw.githubusercontent.com/pradippramanick/coexp-iros24/$commit/data"
+base=${COHEX_COEXP_URL:-https://raw.githubusercontent.com/pradippramanick/coexp-iros24/$commit/data}
 files=(RoboFail_generated_w_SRL.json RoboFail_generated.json CounterFactual_generated.json
        preprocessed/train.csv preprocessed/val.csv preprocessed/test.csv)
 
 if command -v curl >/dev/null; then
-  get() { curl -fsSL --retry 3 -o "$2" "$1"; }
+  get() { curl -fsSL --connect-timeout 20 --retry 3 -o "$2" "$1"; }
 elif command -v wget >/dev/null; then
-  get() { wget -q -O "$2" "$1"; }
+  get() { wget -q --connect-timeout=20 --tries=3 -O "$2" "$1"; }
 else
   echo "fetch.sh: need curl or wget" >&2; exit 1
 fi

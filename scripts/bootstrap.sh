@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
-# Installs cohex's build dependencies from Debian (only those missing) and builds Release into
-# build/. Idempotent: a second run installs nothing and rebuilds only what changed.
+# Installs cohex's build dependencies from Debian (only those missing), makes sure the authors'
+# data is there (scripts/find_data.sh: found, else downloaded and sha256-checked, else one
+# message saying where to put it and a stop before anything is built) and builds Release into
+# build/. Idempotent: a second run installs and downloads nothing and rebuilds only what changed.
 #
-#   scripts/bootstrap.sh            # install + configure + build
+#   scripts/bootstrap.sh            # install + data + configure + build
 #   COHEX_BUILD_DIR=out scripts/bootstrap.sh
+#   COHEX_SKIP_DATA=1 scripts/bootstrap.sh   # build without the data (tests that read it fail)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # chromium: the explain integration test screenshots explanation.html headlessly.
-# libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training, issue 17).
-# python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
-# LibTorch 1.13), checked against the golden fixture by a golden test.
+# libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training).
+# python3-torch: scripts/hf_reference.py, the Hugging Face side of `cohex bench`'s comparison
+# (the same LibTorch 1.13), checked against the golden fixture by a golden test.
+# nettle-dev: SHA-256 (core/sha256.cpp); zlib1g-dev: CRC-32 of PyTorch's zip entries
+# (model/pytorch_bin.cpp) and PNG decoding (explain/png_check.h). curl: data/fetch.sh.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
-          libgloo-dev
+          libgloo-dev nettle-dev zlib1g-dev curl
           ninja-build)
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; README, Building); also scripts/fuzz.sh's. Optional: where it
@@ -47,6 +52,12 @@ blas=$(readlink -f /usr/lib/x86_64-linux-gnu/libblas.so.3 2>/dev/null || true)
 if [[ -n $blas && $blas != *openblas* ]]; then
   echo "bootstrap: warning: libblas.so.3 -> $blas is not OpenBLAS; LibTorch will be slow" >&2
   echo "bootstrap: fix with: update-alternatives --config libblas.so.3-x86_64-linux-gnu" >&2
+fi
+
+# The authors' data, which most tests read: without it, stop here with find_data.sh's message
+# rather than build tests that would fail by the hundred.
+if [[ ${COHEX_SKIP_DATA:-0} != 1 ]]; then
+  scripts/find_data.sh >/dev/null
 fi
 
 build=${COHEX_BUILD_DIR:-build}

@@ -42,7 +42,7 @@ fs::path coexp_dir() {
   auto dir = find_coexp_dir();
   if (!dir) {
     ADD_FAILURE() << "the authors' coexp data was not found (COHEX_COEXP_DIR, data/coexp, "
-                     "../shared/coexp)";
+                     "../shared/coexp); scripts/find_data.sh fetches it or says where it goes";
     throw std::runtime_error("coexp data missing");
   }
   return *dir;
