@@ -1,13 +1,13 @@
 #!/bin/sh
-# Issue 16, offline recipe, selection round 11 (results.md; rule written before any score): MLM
+# The offline recipe, selection round 11 (results.md; rule written before any score): MLM
 # pre-training *then* the coherence stage at the recipe's size, i.e. the recipe with its coherence
 # stage started from round 10's MLM encoder (configs/offline/pretrain-mlm-h128.json) instead of
 # random weights; then the recipe's fine-tuning (30 epochs, three seeds side by side). Validation
 # only: this script never reads the test split (it is scored once, afterwards, only if the rule
 # chooses the candidate).
 #   cohex recipe configs/offline/recipe.json     # its data and vocab stages at least
-#   ROWS=mlm sh experiments/offline/run_ablation_r10.sh   # the MLM encoder (or its pretrain step)
-#   sh experiments/offline/run_selection_r11.sh
+#   ROWS=mlm sh experiments/offline/run_ablation_finetune_start.sh   # the MLM encoder (or its pretrain step)
+#   sh experiments/offline/run_selection_mlm_then_coherence.sh
 set -eu
 COHEX=${COHEX:-build/cohex}
 E=experiments/offline
@@ -17,7 +17,7 @@ OUT=$E/runs/r11-coh-mlm-h128
 SEEDS=${SEEDS:-"0 1 2"}
 . "$E/finetune_seeds.sh"
 [ -f "$MLM/config.json" ] && [ -f "$R/finetune/data/generated.json" ] || {
-  echo "run cohex recipe configs/offline/recipe.json and ROWS=mlm run_ablation_r10.sh first" >&2
+  echo "run cohex recipe configs/offline/recipe.json and ROWS=mlm run_ablation_finetune_start.sh first" >&2
   exit 2
 }
 # The coherence stage as the recipe runs it (one thread), from the MLM encoder.
