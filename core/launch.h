@@ -1,5 +1,5 @@
 #pragma once
-// `cohex launch` (issue 17): a one-host launcher for users without torchrun. It starts N ranks
+// `cohex launch`: a one-host launcher for users without torchrun. It starts N ranks
 // of a command on 127.0.0.1 with torchrun's environment variables (RANK, WORLD_SIZE, LOCAL_RANK,
 // LOCAL_WORLD_SIZE, MASTER_ADDR, MASTER_PORT on a free port), prefixes each rank's output lines
 // with "[rank r] ", forwards SIGINT/SIGTERM to every rank, and when one rank fails stops the

@@ -57,7 +57,7 @@ const PaperRow* paper_row(const PaperTable& table, const std::string& system) {
 }
 
 bool is_paper_test_split(const std::string& test_path) {
-  // ../shared/coexp/SHA256SUMS: preprocessed/test.csv.
+  // The authors' preprocessed/test.csv, as data/coexp.sha256 lists it.
   constexpr const char* kAuthorsTestSha256 =
       "08faaea83d94e3caeee55879205afc04f4d743fc5b968ad5ff5abaf6ccb150a0";
   return std::filesystem::is_regular_file(test_path) &&

@@ -50,7 +50,8 @@ std::vector<Coherence> parse_predictions_jsonl(const std::string& text,
       f.require("premise_type", &value);
       premise_type = value;
     }
-    // What `cohex predict` writes beside the label (one predictions format, issue 22).
+    // What `cohex predict` writes beside the label (the one predictions format, so that predict's
+    // output reads back here).
     f.get("probs", &ignored);
     f.get("logits", &ignored);
     f.get("model_label", &ignored);

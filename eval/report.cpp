@@ -171,7 +171,7 @@ EvalResult evaluate(const std::vector<PairRecord>& data,
 namespace {
 
 // The score keys of a subset entry and of its per-class entries: null when the subset is empty
-// (no score, rather than a 0.000 that reads as a model that got everything wrong; issue 22).
+// (no score, rather than a 0.000 that reads as a model that got everything wrong).
 constexpr const char* kScoreKeys[] = {"accuracy", "macro_f1", "weighted_f1"};
 constexpr const char* kClassScoreKeys[] = {"precision", "recall", "f1"};
 
@@ -434,8 +434,8 @@ std::string report_markdown(const EvalResult& result, const ReportInfo& info) {
                           info.system_name);
       continue;
     }
-    // Table IV on the split's own held-out task types (issue 25); the paper's rows only beside
-    // the paper's three.
+    // Table IV on the split's own held-out task types (its split folder's record); the paper's rows
+    // only beside the paper's three.
     const bool paper_rows = unseen == paper_unseen;
     std::string heading = t.table + ": " + datagen::unseen_caption(info.unseen_task_types);
     if (!info.unseen_source.empty()) heading += ", from " + info.unseen_source;

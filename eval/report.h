@@ -19,7 +19,7 @@ namespace cohex::eval {
 /// `observation` (Table III), `unseen` (Table IV) and `triplet` (not in the paper).
 extern const std::vector<std::string> kSubsetNames;
 
-/// The leakage-aware and per-source subsets that follow them (issue 15, item 1):
+/// The leakage-aware and per-source subsets that follow them:
 ///   `novel`                 test pairs whose (premise, hypothesis) is not a training pair
 ///                           (only when EvalOptions::training_pairs is set; 91 of the paper's
 ///                           364 test pairs also occur in its train.csv);

@@ -111,7 +111,7 @@ TEST(Evaluate, TaskIdWithTwoPairsOfOneTypeIsNoTriplet) {
   EXPECT_EQ(r.subset("observation").macro_f1, 0.0);
 }
 
-// report.json: an empty subset has null scores (issue 22), and reads back as n = 0.
+// report.json: an empty subset has null scores, and reads back as n = 0.
 TEST(Evaluate, EmptySubsetsHaveNullScoresAndReadBack) {
   std::vector<PairRecord> data = {row("a", "boil water", "plan", "C"),
                                   row("b", "boil water", "plan", "E")};

@@ -60,7 +60,7 @@ struct EvalCommandOptions {
   // predictions.jsonl and in run_info.json.
   bool rules_first = false;
   // --rules-free-text: with --rules-first, the rule checker also reads explanations that no
-  // template matches by the free-text cues of datagen/free_text_reader.h (issue 16).
+  // template matches by the free-text cues of datagen/free_text_reader.h.
   bool rules_free_text = false;
 };
 

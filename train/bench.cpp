@@ -71,7 +71,8 @@ double time_steps(int steps, const std::string& what, Fn fn) {
   return median(times);
 }
 
-// fp32 GEMM rate of a 2048×2048 matmul (the reference point of issue 8's numbers).
+// fp32 GEMM rate of a 2048×2048 matmul (the machine's reference point, which bench reports beside
+// its step times).
 double measure_gemm_gflops() {
   torch::NoGradGuard no_grad;
   const int64_t n = 2048;
@@ -273,7 +274,7 @@ OrderedJson BenchResult::to_json() const {
   j["seq"] = seq;
   j["threads"] = threads;
   j["bf16"] = bf16;
-  // A mode that was not run has no time (null), not a time of 0 s (issue 22).
+  // A mode that was not run has no time (null), not a time of 0 s.
   const auto measured = [](double v) { return v > 0 ? OrderedJson(v) : OrderedJson(nullptr); };
   j["train_step_s"] = measured(train_step_s);
   j["infer_batch_s"] = measured(infer_batch_s);

@@ -1,5 +1,5 @@
 #pragma once
-// `cohex bench` (issue 8): time a training step and an inference batch of an architecture with
+// `cohex bench`: time a training step and an inference batch of an architecture with
 // random weights (no download), count the model's matmul FLOPs, and compare with the machine's
 // fp32 GEMM rate.
 

@@ -1,5 +1,5 @@
 #pragma once
-// `cohex bench --data/--infer-data` (issue 8): real epochs and real inference passes over split
+// `cohex bench --data/--infer-data`: real epochs and real inference passes over split
 // files, tokenisation included, under the authors' padding policy and under cohex's.
 
 #include <string>

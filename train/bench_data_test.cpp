@@ -1,4 +1,4 @@
-// cohex bench --data/--infer-data (issue 8): the padding policies process the tokens they
+// cohex bench --data/--infer-data: the padding policies process the tokens they
 // promise, every policy runs the same number of steps, and bad options are UserErrors.
 
 #include "train/bench_data.h"

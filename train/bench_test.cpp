@@ -1,4 +1,4 @@
-// cohex bench (issue 8): the FLOP count against hand-computed values, and a tiny run that
+// cohex bench: the FLOP count against hand-computed values, and a tiny run that
 // reports every field the issue asks for.
 
 #include "train/bench.h"
@@ -15,7 +15,7 @@ TEST(Bench, DebertaV3BaseFlopsMatchTheHandCount) {
   // T = 8·128 tokens, H = 768, I = 3072, S = 128, 2k = 512 relative positions, 12 layers:
   //   projections 8·T·H² = 4.832e9, feed-forward 4·T·H·I = 9.664e9, attention 4·T·S·H =
   //   0.403e9, relative projections 2 terms · 2·2k·H² = 1.208e9, c2p + p2c 2 · 2·T·2k·H =
-  //   1.611e9 → 17.718e9 per layer, 212.6e9 in all (issue 8: "≈ 0.21 TFLOP forward").
+  //   1.611e9 → 17.718e9 per layer, 212.6e9 in all (≈ 0.21 TFLOP forward).
   const double t = 8 * 128, h = 768, i = 3072, s = 128, p = 512;
   const double expected =
       12 * (8 * t * h * h + 4 * t * h * i + 4 * t * s * h + 2 * 2 * p * h * h + 2 * 2 * t * p * h);

@@ -1,5 +1,5 @@
 #pragma once
-// Pre-training corpora (issue 16): texts from files, tokenised once for a DeBERTa-v2/v3
+// Pre-training corpora: texts from files, tokenised once for a DeBERTa-v2/v3
 // tokenizer, with what masking needs per token (which tokens may be masked, where words start).
 //
 // A corpus file is read by its name:

@@ -1,4 +1,4 @@
-// Pre-training corpora (issue 16): the four file formats, held-out task types refused in pair
+// Pre-training corpora: the four file formats, held-out task types refused in pair
 // files, and tokenisation with the flags masking needs.
 
 #include "train/corpus.h"

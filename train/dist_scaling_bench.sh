@@ -1,5 +1,5 @@
 #!/bin/sh
-# Issue 17's scaling figure: DeBERTa-v3-xsmall's shape (hidden 384, 12 layers, 6 heads, its
+# The data-parallel scaling figure: DeBERTa-v3-xsmall's shape (hidden 384, 12 layers, 6 heads, its
 # 128,100-piece embedding) from random weights, global batch 16 x 128 tokens, 15 optimiser steps
 # on train.csv's first 240 pairs, on this machine: one process with 2 threads against two ranks
 # (`cohex launch`) with 1 thread each and batch 8. Prints the median examples/s and, for the two

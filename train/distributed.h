@@ -1,5 +1,5 @@
 #pragma once
-// Data-parallel training on torch.distributed's engine (issue 17): a c10d TCPStore rendezvous
+// Data-parallel training on torch.distributed's engine: a c10d TCPStore rendezvous
 // and a Gloo process group, set up from torchrun's environment variables, so that torchrun,
 // Slurm (srun with the variables set), mpirun wrappers, a shell loop or `cohex launch` can start
 // the ranks. The training loop (train/loop.h) uses it for PyTorch DDP's semantics: weights

@@ -1,4 +1,4 @@
-// Data-parallel training on loopback (issue 17): two ranks started by `cohex launch` train like
+// Data-parallel training on loopback: two ranks started by `cohex launch` train like
 // one process with the global batch; a rank with another config, an incomplete environment and
 // a lost rank end every rank with a clear error instead of a hang; the launcher prefixes,
 // stops and propagates.

@@ -12,7 +12,7 @@ namespace cohex::train {
 
 namespace {
 
-// Sharded validation (issue 17): every rank holds its batches' losses and its rows' outputs,
+// Sharded validation: every rank holds its batches' losses and its rows' outputs,
 // zeros elsewhere; one all-reduce sum each gives every rank all of them. Each slot is non-zero
 // on one rank only, so the sums are exact (x + 0 = x). A collective rather than the store: a
 // lost rank then ends the others at once, as in training's all-reduce.

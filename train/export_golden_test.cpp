@@ -1,8 +1,8 @@
-// Issue 21 against PyTorch itself (Debian's python3-torch, scripts/weights_fixtures.py):
-// a cohex pytorch_model.bin loads with torch.load(weights_only=True) as the very state dict
-// Transformers 4.27 saved for the fixture; checkpoints that torch.save wrote sharded, in
-// float16 and in bfloat16 load in cohex with the golden logits (for the half-precision files,
-// those of scripts/hf_reference.py on the same weights); an export cut into three shards
+// Export and weight loading against PyTorch itself (Debian's python3-torch,
+// scripts/weights_fixtures.py): a cohex pytorch_model.bin loads with torch.load(weights_only=True)
+// as the very state dict Transformers 4.27 saved for the fixture; checkpoints that torch.save wrote
+// sharded, in float16 and in bfloat16 load in cohex with the golden logits (for the half-precision
+// files, those of scripts/hf_reference.py on the same weights); an export cut into three shards
 // reloads with identical logits.
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 #pragma once
-// Gradient averaging overlapped with backward, as PyTorch DDP's Reducer does it (issue 17):
+// Gradient averaging overlapped with backward, as PyTorch DDP's Reducer does it:
 // the parameters are put in buckets in reverse order (backward produces their gradients
 // roughly last layer first), and a bucket's all-reduce starts as soon as every gradient in it
 // has been accumulated, on Gloo's threads, while autograd goes on with the layers below.

@@ -1,4 +1,4 @@
-// The overlapped gradient average (issue 17): the accumulators' hooks start the buckets while
+// The overlapped gradient average: the accumulators' hooks start the buckets while
 // backward runs, and what finish() writes back is the average. One rank on loopback (the sum is
 // then the gradient itself); the two-rank equivalence with one process is
 // DistributedTest.TwoRanksTrainLikeOneProcessWithTheGlobalBatch.

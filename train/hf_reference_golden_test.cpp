@@ -1,4 +1,4 @@
-// scripts/hf_reference.py, the Hugging Face side of `cohex bench`'s comparison (issue 8), must
+// scripts/hf_reference.py, the Hugging Face side of `cohex bench`'s comparison, must
 // itself be Hugging Face: it is run against the golden fixture that Transformers 4.27 produced
 // (logits of every case and of the padded batch, and the 6-step training trajectory).
 

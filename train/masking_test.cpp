@@ -1,4 +1,4 @@
-// MLM masking statistics (issue 16): the share of tokens chosen and the 80/10/10 split match
+// MLM masking statistics: the share of tokens chosen and the 80/10/10 split match
 // BERT's recipe over a large batch, special tokens and padding are never chosen, whole words
 // are chosen together, and masks depend only on (seed, step).
 

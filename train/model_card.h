@@ -12,7 +12,8 @@
 namespace cohex::train {
 
 /// The Transformers version whose folder format cohex writes, recorded as config.json's
-/// `transformers_version` (the golden fixtures of ../shared/fixtures/hf-tiny were saved by it).
+/// `transformers_version` (the hf-tiny golden fixtures of the test fixtures folder were saved by
+/// it).
 inline constexpr const char kTransformersFormatVersion[] = "4.27.1";
 
 /// The BibTeX entry of the paper cohex reproduces (Pramanick & Rossi, IROS 2024).

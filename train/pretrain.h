@@ -1,5 +1,5 @@
 #pragma once
-// `cohex pretrain` (issue 16): masked-language-model pre-training of a DeBERTa-v2/v3 encoder in
+// `cohex pretrain`: masked-language-model pre-training of a DeBERTa-v2/v3 encoder in
 // the one training loop (train/loop.h). The output folders (best/, final/, every checkpoint)
 // are Hugging Face DebertaV2ForMaskedLM folders, so `cohex train` takes any of them as
 // model.init (the encoder's deberta.* weights load by name; the classification head is fresh).

@@ -1,5 +1,5 @@
 #pragma once
-// What every pre-training objective reads (issue 16): the tokenizer, the training corpus, and
+// What every pre-training objective reads: the tokenizer, the training corpus, and
 // the validation examples with masks drawn once, so that every validation scores the same task.
 
 #include <cstdint>
@@ -45,7 +45,7 @@ class PretrainData {
   /// rank_stream(), step)).
   MaskedBatch training_batch(const std::vector<int64_t>& rows, int64_t step) const;
 
-  /// Data-parallel runs (issue 17): every rank masks its shard of a step from a stream of its
+  /// Data-parallel runs: every rank masks its shard of a step from a stream of its
   /// own, or two ranks' rows would share one random draw (one mask pattern per row slot); rank
   /// 0 keeps one process's stream, so a one-process run is unchanged. The validation masks stay
   /// common to all ranks (every rank scores the same task).
@@ -100,7 +100,7 @@ class PretrainObjective : public Objective {
   int64_t examples() const override { return data_->train().size(); }
   std::vector<int64_t> arrange(std::vector<int64_t> order, int64_t batch_size) const override;
 
-  /// Data-parallel runs (issue 17; `group` outlives the objective): the rank's own training
+  /// Data-parallel runs (`group` outlives the objective): the rank's own training
   /// streams (PretrainData::set_rank) and validation sharded over the ranks, batch i on rank
   /// i % world_size, as `cohex train`'s. nullptr: one process.
   void distribute(ProcessGroup* group);

@@ -1,4 +1,4 @@
-// `cohex pretrain` end to end (issue 16) on a tiny DeBERTa-v3 and a small corpus: the loss
+// `cohex pretrain` end to end on a tiny DeBERTa-v3 and a small corpus: the loss
 // falls; SIGKILL after the first checkpoint, --resume, and the final weights and log equal an
 // uninterrupted run's bit for bit; final/ is a model.init for `cohex train`; bad input exits 2
 // naming the file and record and leaves no output folder.
@@ -223,7 +223,7 @@ TEST_F(PretrainTest, HeldOutTaskTypesAndBadSettingsExitTwoWritingNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "smooth"));
 }
 
-// Data parallelism (issue 17) reaches pre-training through the one loop: two ranks (batch 4
+// Data parallelism reaches pre-training through the one loop: two ranks (batch 4
 // each) against one process (batch 4), at a learning rate of 1e-30 (it must be > 0), whose
 // updates vanish in float32 rounding, so that the weights stay the fresh ones. The training corpus
 // is one line repeated, so both ranks hold the same rows at every step: had they drawn their masks

@@ -136,7 +136,7 @@ TEST_F(ResumeTest, KilledAfterFirstCheckpointThenResumedIsBitIdentical) {
       fs::exists(out / ("checkpoint-" + std::to_string(6 * kEpochs)) / "optimizer.safetensors"));
 }
 
-// Issue 22, item 5: SIGINT (and SIGTERM) stop the run after the step in progress with a
+// Interrupts at safe points: SIGINT (and SIGTERM) stop the run after the step in progress with a
 // complete checkpoint of it, say so, exit 130 (143), and --resume then gives the uninterrupted
 // run's weights bit for bit.
 TEST_F(ResumeTest, InterruptedRunStopsAtASafePointAndResumes) {

@@ -1,4 +1,4 @@
-// DeBERTa-v3's replaced token detection (issue 16): the RTD labels, the generator's config,
+// DeBERTa-v3's replaced token detection: the RTD labels, the generator's config,
 // and gradient-disentangled embedding sharing — the RTD loss moves E_Δ and never E_G, the MLM
 // loss moves E_G and never E_Δ, and the saved discriminator holds E_G + E_Δ.
 

@@ -1,7 +1,7 @@
 #pragma once
 // The training policy around the optimiser step (in the manner of Marian's Scheduler): where in
 // the data the run is, when to validate and checkpoint, which validation is the best, when to
-// stop. The step itself lives in trainer.cpp; everything here is plain state that a checkpoint
+// stop. The step itself lives in loop.cpp; everything here is plain state that a checkpoint
 // saves and --resume restores exactly.
 
 #include <cstdint>
