@@ -126,11 +126,11 @@ RulesFirstCounts apply_rules_first(const std::vector<PairRecord>& data,
   return counts;
 }
 
-EvalResult run_eval(const EvalCommandOptions& options, const std::string& command) {
-  // coexp:REL names a file of the authors' data, as in train and experiment configs.
-  EvalCommandOptions o = options;
-  o.data_path = resolve_coexp_path(o.data_path, "--data");
-  for (std::string& t : o.train_paths) t = resolve_coexp_path(t, "--train");
+namespace {
+
+// The flags' own rules, then the paths: a path that is not there is said first; then an
+// unusable --out, before spending minutes on a model run. Returns the --out rule.
+OutputDirRule check_eval_options(const EvalCommandOptions& o) {
   if (o.model_dir.empty() == o.predictions_path.empty()) {
     throw UserError("cohex eval: give exactly one of --model DIR and --predictions FILE");
   }
@@ -142,20 +142,109 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   if (o.rules_free_text && !o.rules_first) {
     throw UserError("cohex eval: --rules-free-text reads free text for --rules-first; give both");
   }
-  // A path that is not there is said first; then an unusable --out, before spending minutes on
-  // a model run.
   check_exists(o.data_path, "--data");
   if (!o.model_dir.empty()) check_exists(o.model_dir, "--model", "folder");
   if (!o.predictions_path.empty()) check_exists(o.predictions_path, "--predictions");
   for (const std::string& t : o.train_paths) check_exists(t, "--train");
+  OutputDirRule rule;
+  rule.command = "eval";
+  rule.force = o.force;
+  rule.inputs = {o.data_path, o.model_dir, o.predictions_path};
+  check_output_dir(o.out_dir, rule);
+  return rule;
+}
+
+// The training data of the `novel` subset: --train, else the file the model's run_info.json
+// records. Each must hold none of Table IV's task types (unless --allow-seen-unseen). Returns
+// the files read.
+std::vector<std::string> read_training_pairs(const EvalCommandOptions& o,
+                                             const datagen::UnseenTaskTypes& unseen,
+                                             EvalOptions* eval_options,
+                                             ReportInfo* info) {
+  std::vector<std::string> train_paths = o.train_paths;
+  if (train_paths.empty() && !o.model_dir.empty()) {
+    std::string recorded = recorded_training_file(o.model_dir);
+    if (!recorded.empty()) train_paths.push_back(recorded);
+  }
+  if (train_paths.empty()) return train_paths;
+  PairKeys keys;
+  for (const std::string& path : train_paths) {
+    const std::vector<PairRecord> train = datagen::read_pairs_file(path, "--train");
+    // A held-out task type in the training data makes Table IV a seen-task score.
+    if (!o.allow_seen_unseen) {
+      datagen::check_unseen_stay_unseen(
+          train, unseen.types, path,
+          "Table IV's task types are " + unseen.source +
+              "; evaluate with --unseen-task-types naming the split's held-out task types, or "
+              "pass --allow-seen-unseen to score them anyway (diagnostics)");
+    }
+    PairKeys more = pair_keys(train);
+    keys.insert(more.begin(), more.end());
+  }
+  eval_options->training_pairs = std::move(keys);
+  info->training_source = fmt::format("{}", fmt::join(train_paths, "`, `"));
+  return train_paths;
+}
+
+// The predictions to score: the model's (--model) or the file's (--predictions).
+std::vector<PredictionRow> prediction_rows(const EvalCommandOptions& o,
+                                           const std::vector<PairRecord>& data,
+                                           ReportInfo* info) {
+  std::vector<PredictionRow> rows;
+  if (!o.model_dir.empty()) {
+    info->predictions_source = "model " + o.model_dir;
+    ModelRunOptions run;
+    run.batch_size = o.batch_size;
+    run.max_length = o.max_length;
+    return predict_rows(o.model_dir, data, run);
+  }
+  info->predictions_source = o.predictions_path;
+  for (Coherence c : read_predictions_jsonl(o.predictions_path, data, "--predictions")) {
+    PredictionRow row;
+    row.label = c;
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+// The run's settings as run_info.json records them.
+Json eval_run_config(const EvalCommandOptions& o,
+                     const ReportInfo& info,
+                     const datagen::UnseenTaskTypes& unseen,
+                     const std::vector<std::string>& train_paths,
+                     const std::optional<RulesFirstCounts>& rules) {
+  Json config = {
+      {"data", o.data_path},
+      {"model", o.model_dir.empty() ? Json(nullptr) : Json(o.model_dir)},
+      {"predictions", o.predictions_path.empty() ? Json(nullptr) : Json(o.predictions_path)},
+      {"out", o.out_dir},
+      {"batch_size", o.batch_size},
+      {"max_length", o.max_length},
+      {"name", info.system_name},
+      {"unseen_task_types", unseen.types},
+      {"unseen_task_types_from", unseen.source},
+      {"allow_seen_unseen", o.allow_seen_unseen},
+      {"train", train_paths},
+      {"rules_first", o.rules_first},
+      {"rules_free_text", o.rules_free_text}};
+  if (rules) {
+    config["rules_first_read"] = rules->read;
+    config["rules_first_changed"] = rules->changed;
+  }
+  return config;
+}
+
+}  // namespace
+
+EvalResult run_eval(const EvalCommandOptions& options, const std::string& command) {
+  // coexp:REL names a file of the authors' data, as in train and experiment configs.
+  EvalCommandOptions o = options;
+  o.data_path = resolve_coexp_path(o.data_path, "--data");
+  for (std::string& t : o.train_paths) t = resolve_coexp_path(t, "--train");
   WriteOptions w;
-  w.out_rule.command = "eval";
-  w.out_rule.force = o.force;
-  w.out_rule.inputs = {o.data_path, o.model_dir, o.predictions_path};
-  check_output_dir(o.out_dir, w.out_rule);
+  w.out_rule = check_eval_options(o);
 
   std::vector<PairRecord> data = datagen::read_pairs_file(o.data_path, "--data");
-  std::vector<Coherence> labels;
   // The subsets first (Table IV's task types, the training data of `novel`), so that a wrong
   // setting fails before a model run.
   w.info.system_name = o.system_name.empty() ? default_system_name(o) : o.system_name;
@@ -167,44 +256,10 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
   eval_options.unseen_task_types = unseen.types;
   w.info.unseen_task_types = unseen.types;
   w.info.unseen_source = unseen.source;
-  std::vector<std::string> train_paths = o.train_paths;
-  if (train_paths.empty() && !o.model_dir.empty()) {
-    std::string recorded = recorded_training_file(o.model_dir);
-    if (!recorded.empty()) train_paths.push_back(recorded);
-  }
-  if (!train_paths.empty()) {
-    PairKeys keys;
-    for (const std::string& path : train_paths) {
-      const std::vector<PairRecord> train = datagen::read_pairs_file(path, "--train");
-      // A held-out task type in the training data makes Table IV a seen-task score (issue 25).
-      if (!o.allow_seen_unseen) {
-        datagen::check_unseen_stay_unseen(
-            train, unseen.types, path,
-            "Table IV's task types are " + unseen.source +
-                "; evaluate with --unseen-task-types naming the split's held-out task types, or "
-                "pass --allow-seen-unseen to score them anyway (diagnostics)");
-      }
-      PairKeys more = pair_keys(train);
-      keys.insert(more.begin(), more.end());
-    }
-    eval_options.training_pairs = std::move(keys);
-    w.info.training_source = fmt::format("{}", fmt::join(train_paths, "`, `"));
-  }
-  std::vector<PredictionRow> rows;
-  if (!o.model_dir.empty()) {
-    w.info.predictions_source = "model " + o.model_dir;
-    ModelRunOptions run;
-    run.batch_size = o.batch_size;
-    run.max_length = o.max_length;
-    rows = predict_rows(o.model_dir, data, run);
-  } else {
-    w.info.predictions_source = o.predictions_path;
-    for (Coherence c : read_predictions_jsonl(o.predictions_path, data, "--predictions")) {
-      PredictionRow row;
-      row.label = c;
-      rows.push_back(row);
-    }
-  }
+  const std::vector<std::string> train_paths =
+      read_training_pairs(o, unseen, &eval_options, &w.info);
+
+  std::vector<PredictionRow> rows = prediction_rows(o, data, &w.info);
   std::optional<RulesFirstCounts> rules;
   if (o.rules_first) {
     rules = apply_rules_first(data, &rows, o.rules_free_text);
@@ -213,30 +268,14 @@ EvalResult run_eval(const EvalCommandOptions& options, const std::string& comman
         "otherwise (--rules-first)",
         rules->read, data.size(), rules->changed, w.info.predictions_source);
   }
+  std::vector<Coherence> labels;
   for (const PredictionRow& r : rows) labels.push_back(r.label);
   // A predictions file is not copied unless the rule checker changed what it says.
   if (!o.model_dir.empty() || rules) w.predictions_jsonl = format_predictions_jsonl(data, rows);
   EvalResult result = evaluate(data, labels, eval_options);
 
   w.command = command;
-  w.config = {
-      {"data", o.data_path},
-      {"model", o.model_dir.empty() ? Json(nullptr) : Json(o.model_dir)},
-      {"predictions", o.predictions_path.empty() ? Json(nullptr) : Json(o.predictions_path)},
-      {"out", o.out_dir},
-      {"batch_size", o.batch_size},
-      {"max_length", o.max_length},
-      {"name", w.info.system_name},
-      {"unseen_task_types", unseen.types},
-      {"unseen_task_types_from", unseen.source},
-      {"allow_seen_unseen", o.allow_seen_unseen},
-      {"train", train_paths},
-      {"rules_first", o.rules_first},
-      {"rules_free_text", o.rules_free_text}};
-  if (rules) {
-    w.config["rules_first_read"] = rules->read;
-    w.config["rules_first_changed"] = rules->changed;
-  }
+  w.config = eval_run_config(o, w.info, unseen, train_paths, rules);
   write_eval_outputs(o.out_dir, result, w);
   return result;
 }

@@ -80,7 +80,9 @@ void check_file(const std::string& path, const char* flag) {
 
 std::vector<std::string> data_bench_paddings() { return {"global", "batch", "bucket"}; }
 
-DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions& options) {
+namespace {
+
+void check_data_bench_options(const BenchOptions& bench, const DataBenchOptions& options) {
   if (options.train.empty() && options.infer.empty()) {
     throw UserError("bench: --data or --infer-data is needed for a data benchmark");
   }
@@ -103,129 +105,176 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
   if (!std::filesystem::is_directory(options.tokenizer)) {
     throw UserError("--tokenizer " + options.tokenizer + ": not a folder");
   }
+}
 
-  std::string source;
-  const Json config = bench_model_config(bench, &source);
-  const std::unique_ptr<model::Tokenizer> tokenizer = model::load_tokenizer(options.tokenizer);
-  const auto fresh_model = [&] {
+// What every timed policy shares: the architecture, the tokenizer, the head's output order and
+// the authors' global padding length.
+class DataBench {
+ public:
+  DataBench(const BenchOptions& bench, const DataBenchOptions& options)
+      : bench_(bench),
+        options_(options),
+        config_(bench_model_config(bench, &source_)),
+        tokenizer_(model::load_tokenizer(options.tokenizer)),
+        output_index_(
+            output_index_by_coherence(model::parse_classifier_config(config_, source_), source_)) {
+    // The authors padded every pair to the longest of the whole dataset: here every file given.
+    global_length_ = options.global_length > 0
+                         ? options.global_length
+                         : std::max(longest_of(options.train), longest_of(options.infer));
+  }
+
+  long long global_length() const { return global_length_; }
+
+  /// options.epochs of training with `padding`; `lengths` receives the training file's lengths.
+  EpochTiming time_epochs(const std::string& padding, SplitLengths* lengths_out) const;
+  /// The authors' inference: every pair tokenised and padded to the dataset's longest, then one
+  /// forward pass per pair.
+  InferTiming time_authors_inference(model::SequenceClassifier& net,
+                                     SplitLengths* lengths_out) const;
+  /// cohex predict: one at a time without padding (batch_size 1), or batched (length-sorted,
+  /// padded per batch); tokenisation included.
+  InferTiming time_predict(model::SequenceClassifier& net,
+                           int batch_size,
+                           const std::vector<PairRecord>& rows) const;
+
+  /// The architecture with the same random weights for every policy.
+  model::SequenceClassifier fresh_model() const {
     torch::manual_seed(0);  // the same random weights for every policy
-    return model::create_classifier(config, source);
-  };
+    return model::create_classifier(config_, source_);
+  }
 
-  const std::vector<int64_t> output_index =
-      output_index_by_coherence(model::parse_classifier_config(config, source), source);
-  // The authors padded every pair to the longest of the whole dataset: here every file given.
-  const auto longest_of = [&](const std::string& path) -> long long {
-    if (path.empty()) return 0;
-    return lengths(path, encode_split(path, *tokenizer, output_index, options.max_length,
-                                      /*allow_empty=*/false))
-        .longest;
-  };
-  const long long global_length =
-      options.global_length > 0 ? options.global_length
-                                : std::max(longest_of(options.train), longest_of(options.infer));
+ private:
+  EncodedSplit encode(const std::string& path) const {
+    return encode_split(path, *tokenizer_, output_index_, options_.max_length,
+                        /*allow_empty=*/false);
+  }
 
+  long long longest_of(const std::string& path) const {
+    return path.empty() ? 0 : lengths(path, encode(path)).longest;
+  }
+
+  const BenchOptions& bench_;
+  const DataBenchOptions& options_;
+  std::string source_;
+  Json config_;
+  std::unique_ptr<model::Tokenizer> tokenizer_;
+  std::vector<int64_t> output_index_;
+  long long global_length_ = 0;
+};
+
+EpochTiming DataBench::time_epochs(const std::string& padding, SplitLengths* lengths_out) const {
+  model::SequenceClassifier net = fresh_model();
+  const bool token_types = net->uses_token_type_ids();
+  const long long pad_id = tokenizer_->pad_id();
+  EpochTiming timing;
+  timing.padding = padding;
+  const auto start = Clock::now();
+  const EncodedSplit split = encode(options_.train);
+  timing.tokenize_s = since(start);
+  *lengths_out = lengths(options_.train, split);
+
+  std::vector<NamedParameter> params = named_parameters_for_decay(*net);
+  AdamWOptions ao;
+  ao.weight_decay = 0.01;
+  AdamW optimizer(params, ao);
+  net->train();
+  for (int epoch = 0; epoch < options_.epochs; ++epoch) {
+    const auto batches = epoch_batches(split, padding, bench_.batch, epoch);
+    for (size_t b = 0; b < batches.size(); ++b) {
+      LabelledBatch batch = make_batch(split, batches[b], pad_id, token_types);
+      if (padding == "global") batch.inputs = pad_to(batch.inputs, global_length_, pad_id);
+      timing.padded_tokens += batch.inputs.input_ids.numel();
+      torch::Tensor logits;
+      {
+        model::Bf16Autocast autocast(bench_.bf16);
+        logits = net->forward(batch.inputs).to(torch::kFloat32);
+      }
+      torch::Tensor loss = label_smoothed_cross_entropy(logits, batch.targets, 0.05);
+      loss.backward();
+      clip_grad_norm(params, 1.0);
+      optimizer.step(5e-5);
+      optimizer.zero_grad();
+      ++timing.steps;
+      if ((b + 1) % 16 == 0 || b + 1 == batches.size()) {
+        fmt::print(stderr, "bench: epoch {} ({} padding): step {}/{}, {:.1f} s\n", epoch + 1,
+                   padding, b + 1, batches.size(), since(start));
+      }
+    }
+  }
+  timing.seconds = since(start);
+  return timing;
+}
+
+InferTiming DataBench::time_authors_inference(model::SequenceClassifier& net,
+                                              SplitLengths* lengths_out) const {
+  const long long pad_id = tokenizer_->pad_id();
+  const bool token_types = net->uses_token_type_ids();
+  InferTiming timing;
+  timing.policy = "one-at-a-time-global";
+  const auto start = Clock::now();
+  const EncodedSplit split = encode(options_.infer);
+  *lengths_out = lengths(options_.infer, split);
+  torch::NoGradGuard no_grad;
+  for (size_t i = 0; i < split.size(); ++i) {
+    LabelledBatch one = make_batch(split, {static_cast<int64_t>(i)}, pad_id, token_types);
+    one.inputs = pad_to(one.inputs, global_length_, pad_id);
+    timing.padded_tokens += one.inputs.input_ids.numel();
+    model::Bf16Autocast autocast(bench_.bf16);
+    net->forward(one.inputs);
+    ++timing.forwards;
+    if ((i + 1) % 64 == 0) {
+      fmt::print(stderr, "bench: inference (one at a time, global padding): {}/{}, {:.1f} s\n",
+                 i + 1, split.size(), since(start));
+    }
+  }
+  timing.seconds = since(start);
+  return timing;
+}
+
+InferTiming DataBench::time_predict(model::SequenceClassifier& net,
+                                    int batch_size,
+                                    const std::vector<PairRecord>& rows) const {
+  std::vector<std::pair<std::string, std::string>> pairs;
+  for (const auto& row : rows) pairs.emplace_back(row.premise, row.hypothesis);
+  InferTiming timing;
+  timing.policy = batch_size == 1 ? "one-at-a-time" : "batched";
+  model::PredictOptions po;
+  po.batch_size = batch_size;
+  po.max_length = options_.max_length;
+  const auto start = Clock::now();
+  {
+    model::Bf16Autocast autocast(bench_.bf16);
+    model::predict(*net, *tokenizer_, pairs, po);
+  }
+  timing.seconds = since(start);
+  timing.forwards = (static_cast<long long>(pairs.size()) + batch_size - 1) / batch_size;
+  fmt::print(stderr, "bench: inference ({}): {:.1f} s\n", timing.policy, timing.seconds);
+  return timing;
+}
+
+}  // namespace
+
+DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions& options) {
+  check_data_bench_options(bench, options);
+  const DataBench data_bench(bench, options);
   DataBenchResult r;
-  r.global_length = global_length;
+  r.global_length = data_bench.global_length();
   r.setup = describe_bench_run(bench);
-
   if (!options.train.empty()) {
     r.train.file = options.train;  // named even when no padding policy was asked for
     for (const std::string& padding : options.paddings) {
-      model::SequenceClassifier net = fresh_model();
-      const bool token_types = net->uses_token_type_ids();
-      const long long pad_id = tokenizer->pad_id();
-      EpochTiming timing;
-      timing.padding = padding;
-      const auto start = Clock::now();
-      const EncodedSplit split = encode_split(options.train, *tokenizer, output_index,
-                                              options.max_length, /*allow_empty=*/false);
-      timing.tokenize_s = since(start);
-      r.train = lengths(options.train, split);
-
-      std::vector<NamedParameter> params = named_parameters_for_decay(*net);
-      AdamWOptions ao;
-      ao.weight_decay = 0.01;
-      AdamW optimizer(params, ao);
-      net->train();
-      for (int epoch = 0; epoch < options.epochs; ++epoch) {
-        const auto batches = epoch_batches(split, padding, bench.batch, epoch);
-        for (size_t b = 0; b < batches.size(); ++b) {
-          LabelledBatch batch = make_batch(split, batches[b], pad_id, token_types);
-          if (padding == "global") batch.inputs = pad_to(batch.inputs, global_length, pad_id);
-          timing.padded_tokens += batch.inputs.input_ids.numel();
-          torch::Tensor logits;
-          {
-            model::Bf16Autocast autocast(bench.bf16);
-            logits = net->forward(batch.inputs).to(torch::kFloat32);
-          }
-          torch::Tensor loss = label_smoothed_cross_entropy(logits, batch.targets, 0.05);
-          loss.backward();
-          clip_grad_norm(params, 1.0);
-          optimizer.step(5e-5);
-          optimizer.zero_grad();
-          ++timing.steps;
-          if ((b + 1) % 16 == 0 || b + 1 == batches.size()) {
-            fmt::print(stderr, "bench: epoch {} ({} padding): step {}/{}, {:.1f} s\n", epoch + 1,
-                       padding, b + 1, batches.size(), since(start));
-          }
-        }
-      }
-      timing.seconds = since(start);
-      r.epochs.push_back(timing);
+      r.epochs.push_back(data_bench.time_epochs(padding, &r.train));
     }
   }
-
   if (!options.infer.empty()) {
-    model::SequenceClassifier net = fresh_model();
+    // One model for every inference policy.
+    model::SequenceClassifier net = data_bench.fresh_model();
     net->eval();
-    const long long pad_id = tokenizer->pad_id();
-    const bool token_types = net->uses_token_type_ids();
-    // The authors' inference: every pair tokenised and padded to the dataset's longest, then one
-    // forward pass per pair.
-    {
-      InferTiming timing;
-      timing.policy = "one-at-a-time-global";
-      const auto start = Clock::now();
-      const EncodedSplit split = encode_split(options.infer, *tokenizer, output_index,
-                                              options.max_length, /*allow_empty=*/false);
-      r.test = lengths(options.infer, split);
-      torch::NoGradGuard no_grad;
-      for (size_t i = 0; i < split.size(); ++i) {
-        LabelledBatch one = make_batch(split, {static_cast<int64_t>(i)}, pad_id, token_types);
-        one.inputs = pad_to(one.inputs, global_length, pad_id);
-        timing.padded_tokens += one.inputs.input_ids.numel();
-        model::Bf16Autocast autocast(bench.bf16);
-        net->forward(one.inputs);
-        ++timing.forwards;
-        if ((i + 1) % 64 == 0) {
-          fmt::print(stderr, "bench: inference (one at a time, global padding): {}/{}, {:.1f} s\n",
-                     i + 1, split.size(), since(start));
-        }
-      }
-      timing.seconds = since(start);
-      r.infer.push_back(timing);
-    }
-    // cohex predict: one at a time without padding, and batched (length-sorted, padded per
-    // batch); tokenisation included in both.
+    r.infer.push_back(data_bench.time_authors_inference(net, &r.test));
     const std::vector<PairRecord> rows = read_pairs_tsv(options.infer);
-    std::vector<std::pair<std::string, std::string>> pairs;
-    for (const auto& row : rows) pairs.emplace_back(row.premise, row.hypothesis);
     for (const int batch_size : {1, options.infer_batch}) {
-      InferTiming timing;
-      timing.policy = batch_size == 1 ? "one-at-a-time" : "batched";
-      model::PredictOptions po;
-      po.batch_size = batch_size;
-      po.max_length = options.max_length;
-      const auto start = Clock::now();
-      {
-        model::Bf16Autocast autocast(bench.bf16);
-        model::predict(*net, *tokenizer, pairs, po);
-      }
-      timing.seconds = since(start);
-      timing.forwards = (static_cast<long long>(pairs.size()) + batch_size - 1) / batch_size;
-      r.infer.push_back(timing);
-      fmt::print(stderr, "bench: inference ({}): {:.1f} s\n", timing.policy, timing.seconds);
+      r.infer.push_back(data_bench.time_predict(net, batch_size, rows));
     }
   }
   r.setup.peak_rss_mb = process_peak_rss_mb();

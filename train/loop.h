@@ -1,12 +1,12 @@
 #pragma once
-// The one training loop of cohex (issue 16; ../shared/design/training-loop.md), cut as Marian
-// and Hugging Face Trainer cut theirs:
+// The one training loop of cohex, cut as Marian and Hugging Face Trainer cut theirs:
 //   - an Objective (below) is what varies: the model, its data, the loss of a batch, how a
 //     validation scores, how the model is saved. Sequence classification (train/trainer.cpp) and
 //     masked-language-model pre-training (train/pretrain.cpp) are objectives;
-//   - TrainingLoop::run is the step — zero_grad → loss → backward → clip → AdamW → schedule —
-//     in one place, with its services: train_log.jsonl, checkpoints and bit-identical --resume,
-//     the finiteness checks, SIGINT/SIGTERM, progress;
+//   - TrainingLoop::run drives the step — zero_grad → loss → backward → clip → AdamW → schedule,
+//     one short member of the run (loop.cpp) — and its services, each a member of its own:
+//     train_log.jsonl, checkpoints and bit-identical --resume, the finiteness checks,
+//     SIGINT/SIGTERM, progress;
 //   - TrainingScheduler (train/scheduler.h) is the policy: when to validate and checkpoint,
 //     which validation is the best, when to stop.
 // The tests of the loop (golden trajectory, SIGKILL resume, NaN stop) therefore cover every
@@ -89,7 +89,7 @@ struct LoopSettings {
   Json config;                       // the resolved config, for run_info.json
   std::vector<std::string> inputs;   // files the run reads (never inside output_dir)
   RunOptions run;                    // resume, force, the command line
-  // Data parallelism (issue 17; train/distributed.h), nullptr for one process: weights
+  // Data parallelism (train/distributed.h), nullptr for one process: weights
   // broadcast from rank 0, each rank a DistributedSampler shard of every epoch's order (padded
   // by repetition), gradients averaged over ranks before clipping, so that clipping, AdamW and
   // the schedule see what one process with world_size × train.batch_size rows would see; rank 0
@@ -151,6 +151,8 @@ class TrainingLoop {
   bool writer() const { return !settings_.group || settings_.group->rank() == 0; }
 
  private:
+  class Run;  // one run's state and steps (loop.cpp)
+
   void check_output_dir_and_resume();  // rank 0's (or the only process's) part of the constructor
 
   LoopSettings settings_;
