@@ -1,6 +1,7 @@
 #include "train/model_init.h"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -55,12 +56,6 @@ void apply_dropout(Json* config, const std::optional<double>& dropout) {
   if (!dropout) return;
   (*config)["hidden_dropout_prob"] = *dropout;
   (*config)["attention_probs_dropout_prob"] = *dropout;
-}
-
-std::string join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
 }
 
 // For each of E, N, C (in that output order) the row of `names` carrying it; empty when the
@@ -133,7 +128,8 @@ InitializedModel initialize_model(const ModelOptions& options) {
     out.note = fmt::format(
         "randomly initialised {} from the architecture config {} (fresh "
         "3-way head: {})",
-        config.value("model_type", std::string("?")), init.string(), join(kFreshHeadLabels));
+        config.value("model_type", std::string("?")), init.string(),
+        fmt::join(kFreshHeadLabels, ", "));
     return out;
   }
 
@@ -159,15 +155,16 @@ InitializedModel initialize_model(const ModelOptions& options) {
     std::vector<std::string> reordered = {names[rows[0]], names[rows[1]], names[rows[2]]};
     set_labels(&config, reordered);
     bool same_order = rows == std::vector<int64_t>{0, 1, 2};
-    out.note =
-        fmt::format("reusing the NLI head of {} by name ({}){}", init.string(), join(reordered),
-                    same_order ? "" : fmt::format(" (reordered from {})", join(names)));
+    out.note = fmt::format(
+        "reusing the NLI head of {} by name ({}){}", init.string(), fmt::join(reordered, ", "),
+        same_order ? "" : fmt::format(" (reordered from {})", fmt::join(names, ", ")));
   } else {
     for (const auto& k : head_keys) weights.erase(k);
     set_labels(&config, kFreshHeadLabels);
-    out.note =
-        fmt::format("{} has no NLI head (labels: {}); training a fresh 3-way head ({})",
-                    init.string(), names.empty() ? "none" : join(names), join(kFreshHeadLabels));
+    out.note = fmt::format("{} has no NLI head (labels: {}); training a fresh 3-way head ({})",
+                           init.string(),
+                           names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", ")),
+                           fmt::join(kFreshHeadLabels, ", "));
   }
   apply_dropout(&config, options.dropout);
   config = hf_ready_config(config);

@@ -2,8 +2,10 @@
 
 #include <ATen/Parallel.h>
 #include <fmt/format.h>
+#include <torch/nn/utils/clip_grad.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 #include "core/error.h"
@@ -181,40 +183,32 @@ double LrSchedule::rate(long long step) const {
   const double s = static_cast<double>(step);
   const double warmup = static_cast<double>(warmup_steps);
   auto factor = [&]() -> double {
-    if (kind == "constant") return 1.0;
+    if (kind == ScheduleKind::kConstant) return 1.0;
     if (step < warmup_steps) return s / std::max(1.0, warmup);
-    if (kind == "constant_with_warmup") return 1.0;
     const double span = static_cast<double>(std::max<long long>(1, total_steps - warmup_steps));
-    if (kind == "linear") {
-      return std::max(0.0, static_cast<double>(total_steps - step) / span);
+    switch (kind) {
+      case ScheduleKind::kConstant:
+      case ScheduleKind::kConstantWithWarmup:
+        return 1.0;
+      case ScheduleKind::kLinear:
+        return std::max(0.0, static_cast<double>(total_steps - step) / span);
+      case ScheduleKind::kCosine:
+        break;
     }
-    if (kind == "cosine") {
-      const double progress = (s - warmup) / span;
-      return std::max(0.0, 0.5 * (1.0 + std::cos(M_PI * 0.5 * 2.0 * progress)));
-    }
-    throw UserError("unknown learning-rate scheduler \"" + kind + "\"");
+    const double progress = (s - warmup) / span;
+    return std::max(0.0, 0.5 * (1.0 + std::cos(M_PI * 0.5 * 2.0 * progress)));
   };
   return base_lr * factor();
 }
 
 double clip_grad_norm(const std::vector<NamedParameter>& params, double max_norm) {
-  torch::NoGradGuard no_grad;
-  std::vector<torch::Tensor> grads;
-  for (const auto& p : params) {
-    if (p.tensor.grad().defined()) grads.push_back(p.tensor.grad());
-  }
-  if (grads.empty()) return 0.0;
-  std::vector<torch::Tensor> norms;
-  norms.reserve(grads.size());
-  for (const auto& g : grads) norms.push_back(torch::norm(g, /*p=*/2));
-  torch::Tensor total = torch::norm(torch::stack(norms), /*p=*/2);
-  if (max_norm > 0.0) {
-    // clip_coef = max_norm / (total + 1e-6), clamped to 1, computed as float32 tensors as torch
-    // does; every gradient is multiplied by it (a no-op when it is 1).
-    torch::Tensor coef = torch::clamp_max(max_norm / (total + 1e-6), 1.0);
-    for (auto& g : grads) g.mul_(coef);
-  }
-  return total.item<double>();
+  std::vector<torch::Tensor> tensors;
+  tensors.reserve(params.size());
+  for (const auto& p : params) tensors.push_back(p.tensor);
+  // No clipping (max_norm <= 0) as an infinite threshold: the coefficient clamps to 1 and the
+  // multiplication by 1 leaves every gradient bit for bit as it was.
+  const double threshold = max_norm > 0.0 ? max_norm : std::numeric_limits<double>::infinity();
+  return torch::nn::utils::clip_grad_norm_(tensors, threshold);
 }
 
 torch::Tensor label_smoothed_cross_entropy(const torch::Tensor& logits,

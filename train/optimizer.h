@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "model/weights.h"
+#include "train/options.h"
 
 namespace cohex::train {
 
@@ -90,10 +91,10 @@ class AdamW {
 /// A learning-rate schedule as transformers' `get_scheduler` builds it (a LambdaLR over the
 /// base rate). Steps are counted from 0: rate(0) is the rate of the first optimiser step.
 struct LrSchedule {
-  std::string kind = "linear";  // linear | constant | constant_with_warmup | cosine
-  double base_lr = 5e-5;        // the peak rate
-  long long warmup_steps = 0;   // linear warm-up length
-  long long total_steps = 1;    // number of optimiser steps of the run
+  ScheduleKind kind = ScheduleKind::kLinear;  // linear | constant | constant_with_warmup | cosine
+  double base_lr = 5e-5;                      // the peak rate
+  long long warmup_steps = 0;                 // linear warm-up length
+  long long total_steps = 1;                  // number of optimiser steps of the run
 
   /// The rate used by step `step` (0-based):
   ///   linear:  base·step/max(1,warmup) during warm-up, then
@@ -105,10 +106,12 @@ struct LrSchedule {
   double rate(long long step) const;
 };
 
-/// torch.nn.utils.clip_grad_norm_ (norm_type 2): the 2-norm of all defined gradients together
-/// (the norm of the per-tensor norms), then every gradient scaled by
+/// LibTorch's torch::nn::utils::clip_grad_norm_ (norm_type 2) over the defined gradients: the
+/// 2-norm of all of them together (the norm of the per-tensor norms, as PyTorch 1.13's Python
+/// clip_grad_norm_ that Hugging Face Trainer calls), then every gradient scaled by
 /// clamp(max_norm / (norm + 1e-6), max = 1). Returns the norm before clipping. `max_norm` <= 0
-/// only measures. Assumes float32 gradients.
+/// only measures (a NaN or infinite norm then still scales the gradients to NaN: the loop stops
+/// on such a norm before any step).
 double clip_grad_norm(const std::vector<NamedParameter>& params, double max_norm);
 
 /// The label-smoothed cross entropy of transformers' `LabelSmoother` (trainer_pt_utils.py):

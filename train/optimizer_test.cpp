@@ -161,7 +161,7 @@ TEST(NoDecayRule, BiasesAndLayerNormParametersAreExempt) {
 }
 
 TEST(LrSchedule, LinearWithWarmupByHand) {
-  LrSchedule s{"linear", /*base_lr=*/1.0, /*warmup_steps=*/2, /*total_steps=*/10};
+  LrSchedule s{ScheduleKind::kLinear, /*base_lr=*/1.0, /*warmup_steps=*/2, /*total_steps=*/10};
   // warm-up: 0/2, 1/2; then (10 − step)/8.
   const double expected[] = {0.0,     0.5,     1.0,     7.0 / 8, 6.0 / 8,
                              5.0 / 8, 4.0 / 8, 3.0 / 8, 2.0 / 8, 1.0 / 8};
@@ -172,19 +172,19 @@ TEST(LrSchedule, LinearWithWarmupByHand) {
 
 TEST(LrSchedule, LinearWithoutWarmupMatchesTheGoldenTrajectoryShape) {
   // 6 steps from 0.001: 0.001, 0.000833…, …, 0.000166… (the fixture's lr values).
-  LrSchedule s{"linear", 0.001, 0, 6};
+  LrSchedule s{ScheduleKind::kLinear, 0.001, 0, 6};
   EXPECT_DOUBLE_EQ(s.rate(0), 0.001);
   EXPECT_NEAR(s.rate(1), 0.0008333333333333334, 1e-18);
   EXPECT_NEAR(s.rate(5), 0.00016666666666666666, 1e-18);
 }
 
 TEST(LrSchedule, OtherKinds) {
-  LrSchedule c{"constant", 2.0, 5, 10};
+  LrSchedule c{ScheduleKind::kConstant, 2.0, 5, 10};
   EXPECT_DOUBLE_EQ(c.rate(0), 2.0);
-  LrSchedule cw{"constant_with_warmup", 2.0, 4, 10};
+  LrSchedule cw{ScheduleKind::kConstantWithWarmup, 2.0, 4, 10};
   EXPECT_DOUBLE_EQ(cw.rate(1), 0.5);
   EXPECT_DOUBLE_EQ(cw.rate(9), 2.0);
-  LrSchedule cos{"cosine", 1.0, 0, 4};
+  LrSchedule cos{ScheduleKind::kCosine, 1.0, 0, 4};
   EXPECT_DOUBLE_EQ(cos.rate(0), 1.0);
   EXPECT_NEAR(cos.rate(2), 0.5, 1e-15);  // half way: 0.5·(1 + cos(π/2))
   EXPECT_NEAR(cos.rate(4), 0.0, 1e-15);
@@ -212,6 +212,38 @@ TEST(ClipGradNorm, LeavesSmallGradientsAlone) {
   EXPECT_NEAR(clip_grad_norm(params, 1.0), 0.5, 1e-6);
   EXPECT_FLOAT_EQ(a.grad()[0].item<float>(), 0.3f);
   EXPECT_FLOAT_EQ(a.grad()[1].item<float>(), 0.4f);
+}
+
+TEST(ClipGradNorm, ZeroMaxNormOnlyMeasures) {
+  torch::Tensor a = torch::zeros({2}).set_requires_grad(true);
+  a.mutable_grad() = torch::tensor({30.0f, 40.0f});
+  std::vector<NamedParameter> params = {{"a", a, true}};
+  EXPECT_NEAR(clip_grad_norm(params, 0.0), 50.0, 1e-5);
+  EXPECT_TRUE(torch::equal(a.grad(), torch::tensor({30.0f, 40.0f})));
+}
+
+// What Hugging Face Trainer's clip_grad_norm_ (PyTorch 1.13) computes, written out: the 2-norm
+// of the stacked per-tensor 2-norms, and every gradient times clamp(max / (norm + 1e-6), 1), as
+// float32 tensors. The trained weights depend on these bits, so they must equal it exactly.
+TEST(ClipGradNorm, EqualsTheNormOfPerTensorNormsBitForBit) {
+  torch::manual_seed(7);
+  std::vector<NamedParameter> params;
+  std::vector<torch::Tensor> expected;
+  for (int64_t size : {5, 300, 17, 1024}) {
+    torch::Tensor p = torch::zeros({size}).set_requires_grad(true);
+    p.mutable_grad() = torch::randn({size}) * 3.0;
+    params.push_back({"p" + std::to_string(size), p, true});
+  }
+  std::vector<torch::Tensor> norms;
+  for (const auto& p : params) norms.push_back(torch::norm(p.tensor.grad(), 2));
+  const torch::Tensor total = torch::norm(torch::stack(norms), 2);
+  const torch::Tensor coef = torch::clamp_max(1.0 / (total + 1e-6), 1.0);
+  for (const auto& p : params) expected.push_back(p.tensor.grad() * coef);
+
+  EXPECT_EQ(clip_grad_norm(params, 1.0), total.item<double>());
+  for (size_t i = 0; i < params.size(); ++i) {
+    EXPECT_TRUE(torch::equal(params[i].tensor.grad(), expected[i])) << params[i].name;
+  }
 }
 
 TEST(LabelSmoothing, ByHand) {

@@ -13,28 +13,34 @@
 namespace cohex::train {
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kSchedulers = {"linear", "constant", "constant_with_warmup",
-                                              "cosine"};
-const std::vector<std::string> kSelectBest = {"val_macro_f1", "val_loss", "last"};
+const EnumNames<ScheduleKind> kSchedulers = {
+    {ScheduleKind::kLinear, "linear"},
+    {ScheduleKind::kConstant, "constant"},
+    {ScheduleKind::kConstantWithWarmup, "constant_with_warmup"},
+    {ScheduleKind::kCosine, "cosine"}};
+const EnumNames<SelectBest> kSelectBest = {{SelectBest::kValMacroF1, "val_macro_f1"},
+                                           {SelectBest::kValLoss, "val_loss"},
+                                           {SelectBest::kLast, "last"}};
 
 namespace {
 
-std::string join(const std::vector<std::string>& items) {
-  std::string out;
-  for (const auto& s : items) out += (out.empty() ? "" : ", ") + s;
-  return out;
-}
-
 // Range checks: one line naming the section and the key.
 template <typename T>
-void check_at_least(const JsonFields& f, const char* key, T value, T low) {
+void check_at_least(const JsonFields& f, const std::string& key, T value, T low) {
   if (value < low) {
     throw KeyError(f.where(), key, fmt::format("key \"{}\"", key),
                    fmt::format(" must be >= {} (got {})", low, value));
   }
 }
 
-void check_open_unit(const JsonFields& f, const char* key, double value, bool allow_zero) {
+template <typename T>
+FieldCheck<T> at_least(T low) {
+  return [low](const JsonFields& f, const std::string& key, const T& value) {
+    check_at_least(f, key, value, low);
+  };
+}
+
+void check_open_unit(const JsonFields& f, const std::string& key, double value, bool allow_zero) {
   bool ok = std::isfinite(value) && value < 1.0 && (allow_zero ? value >= 0.0 : value > 0.0);
   if (!ok) {
     throw KeyError(f.where(), key, fmt::format("key \"{}\"", key),
@@ -42,54 +48,99 @@ void check_open_unit(const JsonFields& f, const char* key, double value, bool al
   }
 }
 
-void check_one_of(const JsonFields& f,
-                  const char* key,
-                  const std::string& value,
-                  const std::vector<std::string>& valid) {
-  if (std::find(valid.begin(), valid.end(), value) == valid.end()) {
-    throw KeyError(f.where(), key, fmt::format("key \"{}\"", key),
-                   fmt::format(" must be one of {} (got \"{}\")", join(valid), value));
-  }
+// [0, 1): a probability that may be 0 but never 1.
+const FieldCheck<double> kUnitShare =
+    [](const JsonFields& f, const std::string& key, const double& value) {
+      check_open_unit(f, key, value, /*allow_zero=*/true);
+    };
+
+// A UserError "WHERE: key "KEY" must be > 0 (got V)" unless `ok(value)`.
+FieldCheck<double> positive(bool (*ok)(double)) {
+  return [ok](const JsonFields& f, const std::string& key, const double& value) {
+    if (!ok(value)) {
+      throw UserError(fmt::format("{}: key \"{}\" must be > 0 (got {})", f.where(), key, value));
+    }
+  };
 }
 
-}  // namespace
+const FieldCheck<std::string> kNotEmpty =
+    [](const JsonFields& f, const std::string& key, const std::string& value) {
+      if (value.empty()) throw UserError(f.where() + ": key \"" + key + "\" must not be empty");
+    };
 
-void parse_model_options(const Json& j, const std::string& where, ModelOptions* m) {
-  JsonFields f(j, where);
-  f.require("init", &m->init);
-  f.get("tokenizer", &m->tokenizer);
-  double dropout = std::nan("");
-  f.get("dropout", &dropout);
-  if (!std::isnan(dropout)) {
-    check_open_unit(f, "dropout", dropout, /*allow_zero=*/true);
-    m->dropout = dropout;
-  }
-  m->max_length_given = j.contains("max_length");
-  f.get("max_length", &m->max_length);
-  f.finish();
-  check_at_least(f, "max_length", m->max_length, 0);
-  if (m->max_length > 0 && m->max_length < 4) {
-    throw UserError(f.where() + ": key \"max_length\" must be 0 (no truncation) or >= 4 (got " +
-                    std::to_string(m->max_length) + ")");
-  }
-  if (m->init.empty()) throw UserError(f.where() + ": key \"init\" must not be empty");
+const FieldTable<ModelOptions>& model_table() {
+  using M = ModelOptions;
+  static const FieldTable<M> table = [] {
+    FieldTable<M> t;
+    t.add("init", &M::init, "HF model folder, cohex checkpoint, or architecture .json", {},
+          /*required=*/true);
+    t.add("tokenizer", &M::tokenizer,
+          "tokenizer folder for an architecture .json (\"\" = its folder)");
+    t.add_custom({"dropout", "number or null",
+                  "overrides hidden and attention dropout, in [0, 1); null keeps the config's",
+                  [](JsonFields& f, const Json&, M* m) -> FieldTable<M>::Deferred {
+                    double dropout = std::nan("");
+                    f.get("dropout", &dropout);
+                    if (!std::isnan(dropout)) {
+                      check_open_unit(f, "dropout", dropout, /*allow_zero=*/true);
+                      m->dropout = dropout;
+                    }
+                    return {};
+                  },
+                  [](const M& m, Json* out) {
+                    (*out)["dropout"] = m.dropout ? Json(*m.dropout) : Json(nullptr);
+                  }});
+    t.add_custom({"max_length", "integer",
+                  "truncation length of a pair, special tokens included; 0 = none (unset: 512, "
+                  "lowered to the model's absolute positions)",
+                  [](JsonFields& f, const Json& j, M* m) -> FieldTable<M>::Deferred {
+                    m->max_length_given = j.contains("max_length");
+                    f.get("max_length", &m->max_length);
+                    return [&f, m] {
+                      check_at_least(f, "max_length", m->max_length, 0);
+                      if (m->max_length > 0 && m->max_length < 4) {
+                        throw UserError(f.where() +
+                                        ": key \"max_length\" must be 0 (no truncation) or >= 4 "
+                                        "(got " +
+                                        std::to_string(m->max_length) + ")");
+                      }
+                    };
+                  },
+                  [](const M& m, Json* out) { (*out)["max_length"] = m.max_length; }});
+    return t;
+  }();
+  return table;
 }
 
-namespace {
-
-void parse_data(const Json& j, const std::string& where, DataOptions* d) {
-  JsonFields f(j, where);
-  f.require("train", &d->train);
-  f.require("val", &d->val);
-  f.get("test", &d->test);
-  if (j.is_object() && j.contains("unseen_task_types")) {
-    std::vector<std::string> types;
-    f.get("unseen_task_types", &types);
-    d->unseen_task_types = types;
-  }
-  f.finish();
-  if (d->train.empty()) throw UserError(f.where() + ": key \"train\" must not be empty");
-  if (d->val.empty()) throw UserError(f.where() + ": key \"val\" must not be empty");
+const FieldTable<DataOptions>& data_table() {
+  using D = DataOptions;
+  static const FieldTable<D> table = [] {
+    FieldTable<D> t;
+    t.add("train", &D::train, "training pairs (a split file of `cohex split`)", kNotEmpty,
+          /*required=*/true);
+    t.add("val", &D::val, "validation pairs (evaluation and best-checkpoint selection)", kNotEmpty,
+          /*required=*/true);
+    t.add("test", &D::test, "optional test pairs (\"\" = none), scored for metrics.json only");
+    t.add_custom(
+        {"unseen_task_types", "array of strings",
+         "task types of the test scoring's unseen subset (Table IV); unset = the test file's "
+         "split folder record, or the paper's three for the authors' files",
+         [](JsonFields& f, const Json& j, D* d) -> FieldTable<D>::Deferred {
+           if (j.is_object() && j.contains("unseen_task_types")) {
+             std::vector<std::string> types;
+             f.get("unseen_task_types", &types);
+             d->unseen_task_types = types;
+           }
+           return {};
+         },
+         // Written only when set, so that the resume key of runs made before the key existed
+         // holds.
+         [](const D& d, Json* out) {
+           if (d.unseen_task_types) (*out)["unseen_task_types"] = *d.unseen_task_types;
+         }});
+    return t;
+  }();
+  return table;
 }
 
 // eval_every is "epoch" or a positive step count (a JSON integer or a digit string, so that
@@ -117,56 +168,77 @@ EvalEvery parse_eval_every(const JsonFields& f, const Json& v) {
   return e;
 }
 
+FieldTable<TrainOptions>::Field eval_every_field() {
+  using T = TrainOptions;
+  return {"eval_every", "\"epoch\" or integer",
+          "validate and checkpoint at the end of every epoch, or every N optimiser steps (and "
+          "after the last)",
+          [](JsonFields& f, const Json&, T* t) -> FieldTable<T>::Deferred {
+            Json eval_every;
+            f.get("eval_every", &eval_every);
+            if (!eval_every.is_null()) t->eval_every = parse_eval_every(f, eval_every);
+            return {};
+          },
+          [](const T& t, Json* out) {
+            (*out)["eval_every"] = t.eval_every.epoch ? Json("epoch") : Json(t.eval_every.steps);
+          }};
+}
+
+void add_optimiser_fields(FieldTable<TrainOptions>* table) {
+  using T = TrainOptions;
+  FieldTable<T>& t = *table;
+  t.add("epochs", &T::epochs, "passes over the training data", at_least(1));
+  t.add("batch_size", &T::batch_size, "pairs per optimiser step", at_least(1));
+  t.add("learning_rate", &T::learning_rate, "peak learning rate (after warm-up)",
+        positive([](double v) { return v > 0.0 && std::isfinite(v); }));
+  t.add("weight_decay", &T::weight_decay,
+        "decoupled AdamW decay (paper 0.02; the authors' script 0.01)", at_least(0.0));
+  t.add("label_smoothing", &T::label_smoothing, "epsilon spread evenly over the classes",
+        kUnitShare);
+  t.add("warmup_steps", &T::warmup_steps, "linear warm-up from 0 to learning_rate", at_least(0LL));
+  t.add_enum("scheduler", &T::scheduler, &kSchedulers, "the learning-rate schedule after warm-up");
+  t.add("adam_beta1", &T::adam_beta1, "Adam beta1", kUnitShare);
+  t.add("adam_beta2", &T::adam_beta2, "Adam beta2", kUnitShare);
+  t.add("adam_epsilon", &T::adam_epsilon, "Adam epsilon (added to sqrt(v), not bias-corrected)",
+        positive([](double v) { return v > 0.0; }));
+  t.add("max_grad_norm", &T::max_grad_norm, "total-norm clipping threshold; 0 = no clipping",
+        at_least(0.0));
+}
+
+const FieldTable<TrainOptions>& train_table() {
+  using T = TrainOptions;
+  static const FieldTable<T> table = [] {
+    FieldTable<T> t;
+    add_optimiser_fields(&t);
+    t.add("shuffle", &T::shuffle, "a seeded permutation per epoch; false = file order");
+    t.add("group_by_length", &T::group_by_length,
+          "batches of similar length (Hugging Face's group_by_length): less padding");
+    t.add("seed", &T::seed, "seeds head initialisation, dropout and shuffling", at_least(0LL));
+    t.add("threads", &T::threads, "LibTorch intra-op threads; 0 = keep the process's", at_least(0));
+    t.add("bf16", &T::bf16,
+          "bf16 autocast of the matmuls in every forward (Hugging Face's bf16=True on a CPU)");
+    t.add_custom(eval_every_field());
+    t.add_enum("select_best", &T::select_best, &kSelectBest,
+               "which validation best/ keeps: highest macro-F1, lowest loss, or the last");
+    t.add("keep_checkpoints", &T::keep_checkpoints,
+          "newest checkpoint-<step>/ folders kept; 0 = all", at_least(0));
+    t.add("dist_timeout_s", &T::dist_timeout_s,
+          "distributed runs: how long a rendezvous or collective may wait for a rank",
+          at_least(1.0));
+    return t;
+  }();
+  return table;
+}
+
 }  // namespace
 
-void parse_train_options(const Json& j, const std::string& where, TrainOptions* t) {
-  JsonFields f(j, where);
-  f.get("epochs", &t->epochs);
-  f.get("batch_size", &t->batch_size);
-  f.get("learning_rate", &t->learning_rate);
-  f.get("weight_decay", &t->weight_decay);
-  f.get("label_smoothing", &t->label_smoothing);
-  f.get("warmup_steps", &t->warmup_steps);
-  f.get("scheduler", &t->scheduler);
-  f.get("adam_beta1", &t->adam_beta1);
-  f.get("adam_beta2", &t->adam_beta2);
-  f.get("adam_epsilon", &t->adam_epsilon);
-  f.get("max_grad_norm", &t->max_grad_norm);
-  f.get("shuffle", &t->shuffle);
-  f.get("group_by_length", &t->group_by_length);
-  f.get("seed", &t->seed);
-  f.get("threads", &t->threads);
-  f.get("bf16", &t->bf16);
-  Json eval_every;
-  f.get("eval_every", &eval_every);
-  if (!eval_every.is_null()) t->eval_every = parse_eval_every(f, eval_every);
-  f.get("select_best", &t->select_best);
-  f.get("keep_checkpoints", &t->keep_checkpoints);
-  f.get("dist_timeout_s", &t->dist_timeout_s);
-  f.finish();
+void parse_model_options(const Json& j, const std::string& where, ModelOptions* m) {
+  model_table().read(j, where, m);
+  if (m->init.empty()) throw UserError(where + ": key \"init\" must not be empty");
+}
 
-  check_at_least(f, "epochs", t->epochs, 1);
-  check_at_least(f, "batch_size", t->batch_size, 1);
-  if (!(t->learning_rate > 0.0) || !std::isfinite(t->learning_rate)) {
-    throw UserError(
-        fmt::format("{}: key \"learning_rate\" must be > 0 (got {})", f.where(), t->learning_rate));
-  }
-  check_at_least(f, "weight_decay", t->weight_decay, 0.0);
-  check_open_unit(f, "label_smoothing", t->label_smoothing, /*allow_zero=*/true);
-  check_at_least(f, "warmup_steps", t->warmup_steps, 0LL);
-  check_one_of(f, "scheduler", t->scheduler, kSchedulers);
-  check_open_unit(f, "adam_beta1", t->adam_beta1, /*allow_zero=*/true);
-  check_open_unit(f, "adam_beta2", t->adam_beta2, /*allow_zero=*/true);
-  if (!(t->adam_epsilon > 0.0)) {
-    throw UserError(
-        fmt::format("{}: key \"adam_epsilon\" must be > 0 (got {})", f.where(), t->adam_epsilon));
-  }
-  check_at_least(f, "max_grad_norm", t->max_grad_norm, 0.0);
-  check_at_least(f, "seed", t->seed, 0LL);
-  check_at_least(f, "threads", t->threads, 0);
-  check_one_of(f, "select_best", t->select_best, kSelectBest);
-  check_at_least(f, "keep_checkpoints", t->keep_checkpoints, 0);
-  check_at_least(f, "dist_timeout_s", t->dist_timeout_s, 1.0);
+void parse_train_options(const Json& j, const std::string& where, TrainOptions* t) {
+  train_table().read(j, where, t);
 }
 
 namespace {
@@ -183,7 +255,7 @@ TrainConfig parse_train_config(const Json& doc, const std::string& source) {
   TrainConfig c;
   JsonFields f(doc, source);
   parse_model_options(f.object("model"), source + ": model", &c.model);
-  parse_data(f.object("data"), source + ": data", &c.data);
+  data_table().read(f.object("data"), source + ": data", &c.data);
   parse_train_options(f.object("train"), source + ": train", &c.train);
   f.require("output_dir", &c.output_dir);
   f.finish();
@@ -249,48 +321,33 @@ TrainConfig load_train_config(const std::string& path,
 Json to_json(const TrainConfig& c) {
   Json j;
   j["model"] = to_json(c.model);
-  j["data"]["train"] = c.data.train;
-  j["data"]["val"] = c.data.val;
-  j["data"]["test"] = c.data.test;
-  // Written only when set, so that the resume key of runs made before the key existed holds.
-  if (c.data.unseen_task_types) j["data"]["unseen_task_types"] = *c.data.unseen_task_types;
+  j["data"] = data_table().write(c.data);
   j["train"] = to_json(c.train);
   j["output_dir"] = c.output_dir;
   return j;
 }
 
-Json to_json(const ModelOptions& m) {
-  Json j;
-  j["init"] = m.init;
-  j["tokenizer"] = m.tokenizer;
-  j["dropout"] = m.dropout ? Json(*m.dropout) : Json(nullptr);
-  j["max_length"] = m.max_length;
-  return j;
+Json to_json(const ModelOptions& m) { return model_table().write(m); }
+
+Json to_json(const TrainOptions& t) { return train_table().write(t); }
+
+std::vector<ConfigKey> model_config_keys(const ModelOptions& defaults) {
+  return model_table().reference(defaults);
 }
 
-Json to_json(const TrainOptions& t) {
-  Json jt;
-  jt["epochs"] = t.epochs;
-  jt["batch_size"] = t.batch_size;
-  jt["learning_rate"] = t.learning_rate;
-  jt["weight_decay"] = t.weight_decay;
-  jt["label_smoothing"] = t.label_smoothing;
-  jt["warmup_steps"] = t.warmup_steps;
-  jt["scheduler"] = t.scheduler;
-  jt["adam_beta1"] = t.adam_beta1;
-  jt["adam_beta2"] = t.adam_beta2;
-  jt["adam_epsilon"] = t.adam_epsilon;
-  jt["max_grad_norm"] = t.max_grad_norm;
-  jt["shuffle"] = t.shuffle;
-  jt["group_by_length"] = t.group_by_length;
-  jt["seed"] = t.seed;
-  jt["threads"] = t.threads;
-  jt["bf16"] = t.bf16;
-  jt["eval_every"] = t.eval_every.epoch ? Json("epoch") : Json(t.eval_every.steps);
-  jt["select_best"] = t.select_best;
-  jt["keep_checkpoints"] = t.keep_checkpoints;
-  jt["dist_timeout_s"] = t.dist_timeout_s;
-  return jt;
+std::vector<ConfigKey> data_config_keys() { return data_table().reference(DataOptions{}); }
+
+std::vector<ConfigKey> train_config_keys(const TrainOptions& defaults) {
+  return train_table().reference(defaults);
+}
+
+std::vector<ConfigSection> train_config_reference() {
+  const ConfigKey output_dir{"output_dir", "string", "",
+                             "where train_log.jsonl, checkpoints, best/, final/ go"};
+  return {{"model", model_config_keys(ModelOptions{})},
+          {"data", data_config_keys()},
+          {"train", train_config_keys(TrainOptions{})},
+          {"", {output_dir}}};
 }
 
 }  // namespace cohex::train

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/json_fields.h"
+#include "train/option_table.h"
 
 namespace cohex::train {
 
@@ -39,31 +40,43 @@ struct EvalEvery {
   long long steps = 0;  // when !epoch: every `steps` optimiser steps, and after the last step
 };
 
+/// The learning-rate schedule's shape (transformers' SchedulerType; train/optimizer.h LrSchedule).
+enum class ScheduleKind { kLinear, kConstant, kConstantWithWarmup, kCosine };
+
+/// Which validation best/ keeps.
+enum class SelectBest {
+  kValMacroF1,  // the highest validation macro-F1
+  kValLoss,     // the lowest validation loss
+  kLast,        // the last validation
+};
+
 /// `train` section: the optimisation.
 struct TrainOptions {
-  int epochs = 3;                            // passes over the training data
-  int batch_size = 8;                        // pairs per optimiser step
-  double learning_rate = 5e-5;               // peak learning rate (after warm-up)
-  double weight_decay = 0.02;                // decoupled AdamW decay (paper; authors' script 0.01)
-  double label_smoothing = 0.05;             // ε spread evenly over the classes
-  long long warmup_steps = 0;                // linear warm-up from 0 to learning_rate
-  std::string scheduler = "linear";          // linear | constant | constant_with_warmup | cosine
-  double adam_beta1 = 0.9;                   // Adam β1
-  double adam_beta2 = 0.999;                 // Adam β2
-  double adam_epsilon = 1e-8;                // Adam ε (added to sqrt(v), not bias-corrected)
-  double max_grad_norm = 1.0;                // total-norm clipping threshold; 0 = no clipping
-  bool shuffle = true;                       // a seeded permutation per epoch; false = file order
-  bool group_by_length = false;              // batches of similar length (Hugging Face's
-                                             // group_by_length; train/data.h): less padding
-  long long seed = 0;                        // seeds head initialisation, dropout and shuffling
-  int threads = 0;                           // LibTorch intra-op threads; 0 = keep the process's
-  bool bf16 = false;                         // bf16 autocast of the matmuls in every forward
-                                             // (Hugging Face's bf16=True on a CPU); false = fp32
-  EvalEvery eval_every;                      // "epoch" or a step count
-  std::string select_best = "val_macro_f1";  // val_macro_f1 (higher) | val_loss (lower) | last
-  int keep_checkpoints = 1;                  // newest checkpoint-<step>/ folders kept; 0 = all
-  double dist_timeout_s = 1800;              // distributed runs (train/distributed.h): how long
-                                             // a rendezvous or collective may wait for a rank
+  int epochs = 3;                 // passes over the training data
+  int batch_size = 8;             // pairs per optimiser step
+  double learning_rate = 5e-5;    // peak learning rate (after warm-up)
+  double weight_decay = 0.02;     // decoupled AdamW decay (paper; authors' script 0.01)
+  double label_smoothing = 0.05;  // ε spread evenly over the classes
+  long long warmup_steps = 0;     // linear warm-up from 0 to learning_rate
+  ScheduleKind scheduler = ScheduleKind::kLinear;  // linear | constant | constant_with_warmup |
+                                                   // cosine
+  double adam_beta1 = 0.9;                         // Adam β1
+  double adam_beta2 = 0.999;                       // Adam β2
+  double adam_epsilon = 1e-8;                      // Adam ε (added to sqrt(v), not bias-corrected)
+  double max_grad_norm = 1.0;                      // total-norm clipping threshold; 0 = no clipping
+  bool shuffle = true;           // a seeded permutation per epoch; false = file order
+  bool group_by_length = false;  // batches of similar length (Hugging Face's
+                                 // group_by_length; train/data.h): less padding
+  long long seed = 0;            // seeds head initialisation, dropout and shuffling
+  int threads = 0;               // LibTorch intra-op threads; 0 = keep the process's
+  bool bf16 = false;             // bf16 autocast of the matmuls in every forward
+                                 // (Hugging Face's bf16=True on a CPU); false = fp32
+  EvalEvery eval_every;          // "epoch" or a step count
+  SelectBest select_best = SelectBest::kValMacroF1;  // val_macro_f1 (higher) | val_loss
+                                                     // (lower) | last
+  int keep_checkpoints = 1;      // newest checkpoint-<step>/ folders kept; 0 = all
+  double dist_timeout_s = 1800;  // distributed runs (train/distributed.h): how long
+                                 // a rendezvous or collective may wait for a rank
 };
 
 /// The whole config file.
@@ -74,11 +87,12 @@ struct TrainConfig {
   std::string output_dir;  // where train_log.jsonl, checkpoints, best/, final/ go
 };
 
-/// The schedulers `TrainOptions::scheduler` accepts.
-extern const std::vector<std::string> kSchedulers;
+/// The spellings of `TrainOptions::scheduler` (read and written: "linear", "constant",
+/// "constant_with_warmup", "cosine").
+extern const EnumNames<ScheduleKind> kSchedulers;
 
-/// The criteria `TrainOptions::select_best` accepts.
-extern const std::vector<std::string> kSelectBest;
+/// The spellings of `TrainOptions::select_best` ("val_macro_f1", "val_loss", "last").
+extern const EnumNames<SelectBest> kSelectBest;
 
 /// Reads a config document. Unknown keys (listing the valid ones), wrong types and out-of-range
 /// values throw UserError naming `source`, the section and the key. Paths are taken as written
@@ -128,5 +142,15 @@ Json to_json(const TrainOptions& t);
 /// The config with every field spelt out (defaults included), for run_info.json and for
 /// checking that --resume continues the same run.
 Json to_json(const TrainConfig& config);
+
+/// The keys of the `model`, `data` and `train` sections (from the tables that parse and write
+/// them), with the defaults of `train` (fine-tuning's, or default_pretrain_config()'s).
+std::vector<ConfigKey> model_config_keys(const ModelOptions& defaults);
+std::vector<ConfigKey> data_config_keys();
+std::vector<ConfigKey> train_config_keys(const TrainOptions& defaults);
+
+/// The reference of `cohex train`'s config file: every section's keys with type, default and
+/// meaning (config_reference_markdown renders it).
+std::vector<ConfigSection> train_config_reference();
 
 }  // namespace cohex::train

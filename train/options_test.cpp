@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <set>
 
 #include "core/file_util.h"
 #include "core/pair_record.h"
@@ -35,7 +36,7 @@ TEST(TrainConfig, DefaultsAreThePaperRecipe) {
   EXPECT_DOUBLE_EQ(c.train.weight_decay, 0.02);
   EXPECT_DOUBLE_EQ(c.train.label_smoothing, 0.05);
   EXPECT_EQ(c.train.warmup_steps, 0);
-  EXPECT_EQ(c.train.scheduler, "linear");
+  EXPECT_EQ(c.train.scheduler, ScheduleKind::kLinear);
   EXPECT_DOUBLE_EQ(c.train.adam_beta1, 0.9);
   EXPECT_DOUBLE_EQ(c.train.adam_beta2, 0.999);
   EXPECT_DOUBLE_EQ(c.train.adam_epsilon, 1e-8);
@@ -43,7 +44,7 @@ TEST(TrainConfig, DefaultsAreThePaperRecipe) {
   EXPECT_TRUE(c.train.shuffle);
   EXPECT_EQ(c.train.seed, 0);
   EXPECT_TRUE(c.train.eval_every.epoch);
-  EXPECT_EQ(c.train.select_best, "val_macro_f1");
+  EXPECT_EQ(c.train.select_best, SelectBest::kValMacroF1);
   EXPECT_FALSE(c.train.bf16);  // fp32 unless asked (Hugging Face's bf16=False)
   EXPECT_FALSE(c.train.group_by_length);
   EXPECT_FALSE(c.model.dropout.has_value());
@@ -76,6 +77,68 @@ TEST(TrainConfig, OverridesAndEvalEvery) {
   // to_json spells every field out and parses back to the same config.
   TrainConfig again = parse_train_config(to_json(c), "c.json");
   EXPECT_EQ(to_json(again), to_json(c));
+}
+
+// run_info.json and the resume key of checkpoints hold this serialisation: its keys, their
+// JSON types and the defaults' spellings must stay as they are, or --resume of an earlier run
+// would see another config.
+TEST(TrainConfig, SerialisesTheDefaultsAsRunInfoRecordsThem) {
+  Json doc = minimal_doc();
+  EXPECT_EQ(to_json(parse_train_config(doc, "c.json")).dump(),
+            R"({"data":{"test":"","train":"a.tsv","val":"b.tsv"},)"
+            R"("model":{"dropout":null,"init":"m","max_length":512,"tokenizer":""},)"
+            R"("output_dir":"out",)"
+            R"("train":{"adam_beta1":0.9,"adam_beta2":0.999,"adam_epsilon":1e-08,"batch_size":8,)"
+            R"("bf16":false,"dist_timeout_s":1800.0,"epochs":3,"eval_every":"epoch",)"
+            R"("group_by_length":false,"keep_checkpoints":1,"label_smoothing":0.05,)"
+            R"("learning_rate":5e-05,"max_grad_norm":1.0,"scheduler":"linear","seed":0,)"
+            R"("select_best":"val_macro_f1","shuffle":true,"threads":0,"warmup_steps":0,)"
+            R"("weight_decay":0.02}})");
+  doc["data"]["unseen_task_types"] = {"make salad"};
+  doc["train"]["scheduler"] = "cosine";
+  doc["train"]["select_best"] = "last";
+  doc["train"]["eval_every"] = 7;
+  const Json j = to_json(parse_train_config(doc, "c.json"));
+  EXPECT_EQ(j["data"]["unseen_task_types"], Json({"make salad"}));
+  EXPECT_EQ(j["train"]["scheduler"], "cosine");
+  EXPECT_EQ(j["train"]["select_best"], "last");
+  EXPECT_EQ(j["train"]["eval_every"], 7);
+}
+
+// The reference is made from the tables that parse and write the config: every key the
+// serialiser writes is in it, with a type and a meaning, and nothing else is.
+TEST(ConfigReference, ListsEveryKeyTheConfigWrites) {
+  Json doc = minimal_doc();
+  doc["data"]["unseen_task_types"] = {"make salad"};
+  const Json written = to_json(parse_train_config(doc, "c.json"));
+  const std::vector<ConfigSection> reference = train_config_reference();
+  std::set<std::string> listed, expected;
+  for (const ConfigSection& section : reference) {
+    for (const ConfigKey& k : section.keys) {
+      EXPECT_FALSE(k.type.empty()) << k.key;
+      EXPECT_FALSE(k.comment.empty()) << k.key;
+      listed.insert(section.name.empty() ? k.key : section.name + "." + k.key);
+    }
+  }
+  for (auto it = written.begin(); it != written.end(); ++it) {
+    if (!it.value().is_object()) {
+      expected.insert(it.key());
+      continue;
+    }
+    for (auto k = it.value().begin(); k != it.value().end(); ++k) {
+      expected.insert(it.key() + "." + k.key());
+    }
+  }
+  EXPECT_EQ(listed, expected);
+  const std::string md = config_reference_markdown(reference);
+  EXPECT_NE(md.find("| `epochs` | integer | `3` | passes over the training data |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| `scheduler` | one of linear, constant, constant_with_warmup, cosine | "
+                    "`\"linear\"` |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| `init` | string | required |"), std::string::npos) << md;
 }
 
 TEST(TrainConfig, UnknownKeyListsTheValidOnes) {

@@ -116,7 +116,7 @@ PretrainResult run_pretraining(const PretrainConfig& config, const RunOptions& r
   settings.group = process_group_from_environment(config.train.dist_timeout_s);
   TrainingLoop loop(settings);
   std::unique_ptr<PretrainObjective> objective;
-  if (config.objective.type == "rtd") {
+  if (config.objective.type == PretrainObjectiveType::kRtd) {
     objective = make_rtd_objective(config, loop.checkpoint());
   } else {
     objective = std::make_unique<MaskedLmObjective>(config, loop.checkpoint());
@@ -127,7 +127,7 @@ PretrainResult run_pretraining(const PretrainConfig& config, const RunOptions& r
 
   OrderedJson metrics;
   metrics["steps"] = scheduler.step();
-  metrics["objective"] = config.objective.type;
+  metrics["objective"] = enum_name(kPretrainObjectives, config.objective.type);
   metrics["train_examples"] = objective->examples();
   metrics["train_tokens"] = objective->data().train().tokens();
   metrics["final"] = {{"step", scheduler.step()},

@@ -1,5 +1,5 @@
 #pragma once
-// `cohex pretrain --config FILE.json` as a typed config (issue 16): self-supervised
+// `cohex pretrain --config FILE.json` as a typed config: self-supervised
 // pre-training of a DeBERTa-v2/v3 encoder from random initialisation, in the one training loop.
 //
 //   {"model": {"init": "vocab/config.json", "max_length": 128},
@@ -28,12 +28,16 @@ struct CorpusOptions {
                                                 // unseen three (make salad, warm water, store egg)
 };
 
+/// What a pre-training run learns.
+enum class PretrainObjectiveType {
+  kMlm,  // "mlm": masked language modelling (BERT's 80/10/10)
+  kRtd,  // "rtd": DeBERTa-v3's replaced token detection (a generator trained with MLM, a
+         // discriminator spotting its replacements, gradient-disentangled embedding sharing)
+};
+
 /// `objective` section: what the model learns.
 struct PretrainObjectiveOptions {
-  std::string type = "mlm";  // "mlm": masked language modelling (BERT's 80/10/10); "rtd":
-                             // DeBERTa-v3's replaced token detection (a generator trained with
-                             // MLM, a discriminator spotting its replacements, gradient-
-                             // disentangled embedding sharing)
+  PretrainObjectiveType type = PretrainObjectiveType::kMlm;
   MaskingOptions masking;    // keys mask_probability, whole_word, replace_mask, replace_random
                              // (rtd defaults to every chosen token [MASK], as DeBERTa's RTD task)
   double rtd_weight = 50.0;  // rtd: λ of loss = MLM + λ·RTD (ELECTRA's and DeBERTa-v3's 50)
@@ -55,8 +59,8 @@ struct PretrainConfig {
 /// val_loss.
 PretrainConfig default_pretrain_config();
 
-/// The objective types `objective.type` accepts.
-extern const std::vector<std::string> kPretrainObjectives;
+/// The spellings of `objective.type` ("mlm", "rtd").
+extern const EnumNames<PretrainObjectiveType> kPretrainObjectives;
 
 /// Reads a config document (unknown keys, wrong types and out-of-range values are UserErrors
 /// naming `source`, the section and the key; train.label_smoothing must be 0 and
@@ -70,5 +74,9 @@ PretrainConfig load_pretrain_config(const std::string& path,
 
 /// The config with every field spelt out, for run_info.json and --resume.
 Json to_json(const PretrainConfig& config);
+
+/// The reference of `cohex pretrain`'s config file (pre-training's defaults; see
+/// config_reference_markdown).
+std::vector<ConfigSection> pretrain_config_reference();
 
 }  // namespace cohex::train

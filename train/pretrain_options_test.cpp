@@ -1,4 +1,4 @@
-// The pre-training config (issue 16): pre-training defaults, typed sections shared with
+// The pre-training config: pre-training defaults, typed sections shared with
 // `cohex train`, and settings that mean nothing in pre-training refused by name.
 
 #include "train/pretrain_options.h"
@@ -20,9 +20,9 @@ TEST(PretrainConfig, DefaultsArePreTrainingOnes) {
   EXPECT_EQ(c.model.max_length, 128);
   EXPECT_EQ(c.train.batch_size, 32);
   EXPECT_DOUBLE_EQ(c.train.learning_rate, 5e-4);
-  EXPECT_EQ(c.train.select_best, "val_loss");
+  EXPECT_EQ(c.train.select_best, SelectBest::kValLoss);
   EXPECT_DOUBLE_EQ(c.train.label_smoothing, 0.0);
-  EXPECT_EQ(c.objective.type, "mlm");
+  EXPECT_EQ(c.objective.type, PretrainObjectiveType::kMlm);
   EXPECT_DOUBLE_EQ(c.objective.masking.probability, 0.15);
   EXPECT_EQ(c.corpus.exclude_task_types,
             (std::vector<std::string>{"make salad", "warm water", "store egg"}));
@@ -49,6 +49,16 @@ TEST(PretrainConfig, ErrorsNameTheSectionAndKey) {
   EXPECT_NE(error_with("/model/max_length", 0).find("max_length"), std::string::npos);
   EXPECT_NE(error_with("/train/epochs", 0).find("epochs"), std::string::npos);
   EXPECT_EQ(error_with("/train/epochs", 2), "");
+}
+
+// The pre-training reference shows pre-training's own defaults, and rtd's keys as rtd-only.
+TEST(PretrainConfig, ReferenceShowsPreTrainingDefaults) {
+  const std::string md = config_reference_markdown(pretrain_config_reference());
+  EXPECT_NE(md.find("| `batch_size` | integer | `32` |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `max_length` | integer | `128` |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `type` | one of mlm, rtd | `\"mlm\"` |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `rtd_weight` | number | unset | rtd only"), std::string::npos) << md;
+  EXPECT_NE(md.find("| `files` | array of strings | required |"), std::string::npos) << md;
 }
 
 }  // namespace

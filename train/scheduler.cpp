@@ -40,14 +40,18 @@ bool TrainingScheduler::record_validation(double macro_f1, double loss, const Js
   last_metrics_ = metrics;
   bool better = false;
   double value = 0.0;
-  if (options_.select_best == "val_macro_f1") {
-    value = macro_f1;
-    better = !has_best() || value > best_value_;
-  } else if (options_.select_best == "val_loss") {
-    value = loss;
-    better = !has_best() || value < best_value_;
-  } else {  // "last"
-    better = true;
+  switch (options_.select_best) {
+    case SelectBest::kValMacroF1:
+      value = macro_f1;
+      better = !has_best() || value > best_value_;
+      break;
+    case SelectBest::kValLoss:
+      value = loss;
+      better = !has_best() || value < best_value_;
+      break;
+    case SelectBest::kLast:
+      better = true;
+      break;
   }
   if (better) {
     best_step_ = step_;

@@ -112,14 +112,14 @@ TEST(TrainingScheduler, BestByMacroF1KeepsTheEarlierOnTies) {
 
 TEST(TrainingScheduler, BestByLossOrLast) {
   TrainOptions t = options_with(3, 1);
-  t.select_best = "val_loss";
+  t.select_best = SelectBest::kValLoss;
   TrainingScheduler by_loss(t, 2);
   by_loss.advance();
   by_loss.record_validation(0.9, 1.0, Json::object());
   by_loss.advance();
   EXPECT_TRUE(by_loss.record_validation(0.1, 0.5, Json::object()));
   EXPECT_EQ(by_loss.best_step(), 2);
-  t.select_best = "last";
+  t.select_best = SelectBest::kLast;
   TrainingScheduler last(t, 2);
   last.advance();
   last.record_validation(0.9, 0.1, Json::object());

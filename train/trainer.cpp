@@ -40,7 +40,7 @@ class ClassificationObjective : public Objective {
     const int max_len = config.model.max_length;
     // A recorded setting is never changed behind the user's back (predict lowers its default
     // instead): a length the architecture cannot embed fails here, before any folder is made,
-    // rather than in the first forward pass (issue 22).
+    // rather than in the first forward pass.
     if (const int64_t limit = model->max_input_length();
         limit > 0 && (max_len == 0 || max_len > limit)) {
       throw UserError(fmt::format(
@@ -56,7 +56,7 @@ class ClassificationObjective : public Objective {
     if (!config.data.test.empty()) {
       test_ = encode_split(config.data.test, tokenizer, output_index, max_len,
                            /*allow_empty=*/true);
-      // Table IV of the test scoring: the split's held-out task types (issue 25), never trained on.
+      // Table IV of the test scoring: the split's held-out task types, never trained on.
       unseen_ = datagen::resolve_unseen_task_types(config.data.test, config.data.unseen_task_types,
                                                    "data.unseen_task_types");
       datagen::check_unseen_stay_unseen(train_.rows, unseen_.types, config.data.train,
@@ -90,7 +90,7 @@ class ClassificationObjective : public Objective {
     return out;
   }
 
-  /// Data-parallel runs score the validation split sharded over `group`'s ranks (issue 17);
+  /// Data-parallel runs score the validation split sharded over `group`'s ranks;
   /// the test scoring stays whole, on rank 0 alone.
   void shard_validation(ProcessGroup* group) { validation_group_ = group; }
 
@@ -179,7 +179,7 @@ TrainResult run_training(const TrainConfig& config, const RunOptions& run) {
   }
   OrderedJson metrics;
   metrics["steps"] = scheduler.step();
-  metrics["select_best"] = t.select_best;
+  metrics["select_best"] = enum_name(kSelectBest, t.select_best);
   metrics["final"] = {{"step", scheduler.step()},
                       {"epoch", scheduler.epoch_progress()},
                       {"val", scheduler.last_metrics()},
