@@ -7,12 +7,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdlib>
+#include <optional>
 
 #include "core/error.h"
 #include "model/auto.h"
 #include "model/autocast.h"
 #include "model/runtime.h"
 #include "train/optimizer.h"
+#include "train/option_table.h"
 
 namespace cohex::train {
 
@@ -199,11 +201,21 @@ double count_forward_flops(const Json& config, int batch, int seq) {
   return per_layer * layers;
 }
 
+namespace {
+
+// What `--mode` times: a training step, an inference batch, or both.
+enum class BenchMode { kTrain, kInfer, kBoth };
+const EnumNames<BenchMode> kBenchModes = {
+    {BenchMode::kTrain, "train"}, {BenchMode::kInfer, "infer"}, {BenchMode::kBoth, "both"}};
+
+}  // namespace
+
 BenchResult run_bench(const BenchOptions& options) {
   if (options.batch < 1 || options.seq < 4 || options.steps < 1) {
     throw UserError("bench: --batch, --steps must be >= 1 and --seq >= 4");
   }
-  if (options.mode != "train" && options.mode != "infer" && options.mode != "both") {
+  const std::optional<BenchMode> mode = enum_value(kBenchModes, options.mode);
+  if (!mode) {
     throw UserError("bench: --mode must be train, infer or both, got \"" + options.mode + "\"");
   }
   std::string source;
@@ -231,7 +243,7 @@ BenchResult run_bench(const BenchOptions& options) {
   const torch::Tensor labels = torch::randint(0, num_labels, {options.batch}, torch::kInt64);
   r.forward_gflop = count_forward_flops(config, options.batch, options.seq) / 1e9;
 
-  if (options.mode != "infer") {
+  if (*mode != BenchMode::kInfer) {
     std::vector<NamedParameter> params = named_parameters_for_decay(*net);
     AdamWOptions ao;
     ao.weight_decay = 0.01;
@@ -251,7 +263,7 @@ BenchResult run_bench(const BenchOptions& options) {
     });
     r.gflops = 3.0 * r.forward_gflop / r.train_step_s;
   }
-  if (options.mode != "train") {
+  if (*mode != BenchMode::kTrain) {
     torch::NoGradGuard no_grad;
     net->eval();
     r.infer_batch_s = time_steps(options.steps, "inference batch", [&] {

@@ -14,6 +14,7 @@
 #include "model/predict.h"
 #include "train/data.h"
 #include "train/optimizer.h"
+#include "train/option_table.h"
 
 namespace cohex::train {
 
@@ -53,14 +54,22 @@ model::Batch pad_to(model::Batch inputs, int64_t length, long long pad_id) {
   return inputs;
 }
 
+// The padding policies of data_bench_paddings, in its order.
+enum class PaddingPolicy { kGlobal, kBatch, kBucket };
+const EnumNames<PaddingPolicy> kPaddingPolicies = {{PaddingPolicy::kGlobal, "global"},
+                                                   {PaddingPolicy::kBatch, "batch"},
+                                                   {PaddingPolicy::kBucket, "bucket"}};
+
 // The batches (row indices) of one epoch under `padding` (see data_bench_paddings).
 std::vector<std::vector<int64_t>> epoch_batches(const EncodedSplit& split,
-                                                const std::string& padding,
+                                                PaddingPolicy padding,
                                                 int64_t batch_size,
                                                 int64_t epoch) {
   std::vector<int64_t> order =
       epoch_order(static_cast<int64_t>(split.size()), /*shuffle=*/true, /*seed=*/0, epoch);
-  if (padding == "bucket") order = group_by_length(std::move(order), split, batch_size);
+  if (padding == PaddingPolicy::kBucket) {
+    order = group_by_length(std::move(order), split, batch_size);
+  }
   std::vector<std::vector<int64_t>> batches;
   for (size_t start = 0; start < order.size(); start += static_cast<size_t>(batch_size)) {
     const size_t end = std::min(order.size(), start + static_cast<size_t>(batch_size));
@@ -78,7 +87,7 @@ void check_file(const std::string& path, const char* flag) {
 
 }  // namespace
 
-std::vector<std::string> data_bench_paddings() { return {"global", "batch", "bucket"}; }
+std::vector<std::string> data_bench_paddings() { return enum_spellings(kPaddingPolicies); }
 
 namespace {
 
@@ -94,9 +103,8 @@ void check_data_bench_options(const BenchOptions& bench, const DataBenchOptions&
   if (bench.batch < 1 || options.epochs < 1 || options.infer_batch < 1) {
     throw UserError("bench: --batch, --epochs and --infer-batch must be >= 1");
   }
-  const std::vector<std::string> known = data_bench_paddings();
   for (const auto& p : options.paddings) {
-    if (std::find(known.begin(), known.end(), p) == known.end()) {
+    if (!enum_value(kPaddingPolicies, p)) {
       throw UserError("bench: --padding must be global, batch or bucket, got \"" + p + "\"");
     }
   }
@@ -169,6 +177,7 @@ EpochTiming DataBench::time_epochs(const std::string& padding, SplitLengths* len
   const long long pad_id = tokenizer_->pad_id();
   EpochTiming timing;
   timing.padding = padding;
+  const PaddingPolicy policy = *enum_value(kPaddingPolicies, padding);  // checked by the caller
   const auto start = Clock::now();
   const EncodedSplit split = encode(options_.train);
   timing.tokenize_s = since(start);
@@ -180,10 +189,12 @@ EpochTiming DataBench::time_epochs(const std::string& padding, SplitLengths* len
   AdamW optimizer(params, ao);
   net->train();
   for (int epoch = 0; epoch < options_.epochs; ++epoch) {
-    const auto batches = epoch_batches(split, padding, bench_.batch, epoch);
+    const auto batches = epoch_batches(split, policy, bench_.batch, epoch);
     for (size_t b = 0; b < batches.size(); ++b) {
       LabelledBatch batch = make_batch(split, batches[b], pad_id, token_types);
-      if (padding == "global") batch.inputs = pad_to(batch.inputs, global_length_, pad_id);
+      if (policy == PaddingPolicy::kGlobal) {
+        batch.inputs = pad_to(batch.inputs, global_length_, pad_id);
+      }
       timing.padded_tokens += batch.inputs.input_ids.numel();
       torch::Tensor logits;
       {
