@@ -1,4 +1,4 @@
-// The paired bootstrap of a macro-F1 difference (issue 24's effect table).
+// The paired bootstrap of a macro-F1 difference (results.md's "Effect against" table).
 
 #include "pipeline/aggregate.h"
 

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The report page's load time at the issue's size (issue 20: "a report over 10 systems x 3 seeds
-# x 364 pairs opens in under 2 s in Chromium"). A speed target is measured here, not asserted in a
+# The report page's load time at the size it is meant to open quickly at (a report over 10 systems
+# x 3 seeds x 364 pairs opens in under 2 s in Chromium). A speed target is measured here, not asserted in a
 # timed unit test: the number depends on the machine and its load, so it is printed with both.
 #
 #   pipeline/html_report_bench.sh [BUILD_DIR] [WORK_DIR]

@@ -1,4 +1,4 @@
-// The report's charts (issue 20): learning curves with seeds overlaid, per-class and
+// The report's charts: learning curves with seeds overlaid, per-class and
 // per-family F1 bars across systems, and confusion matrices (eval/svg.h's, pooled over seeds).
 // Plain SVG 1.1 documents, so that the same text is a standalone file and, inlined, part of the
 // page; no scripts or external resources.

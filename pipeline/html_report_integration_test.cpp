@@ -1,4 +1,4 @@
-// `cohex report` in a real browser (issue 20): the tiny experiment (tests/testdata/
+// `cohex report` in a real browser: the tiny experiment (tests/testdata/
 // experiment-tiny.json, about 10 s) is run once for the whole suite; its report.html, written by
 // `cohex experiment` beside results.md, and `cohex report`'s own, with --svg-dir and --csv, are
 // then opened in headless Chromium (Debian's, as explain's test does). Each filter is set in the

@@ -1,5 +1,5 @@
 #pragma once
-// `cohex quickstart` (issue 7): the whole toolkit on an embedded default, with no network and
+// `cohex quickstart`: the whole toolkit on an embedded default, with no network and
 // no downloaded checkpoint. Generates a counterfactual dataset with the built-in task library,
 // splits it as the paper does (three task types held out as unseen), trains a SentencePiece
 // vocabulary on it, builds a small DeBERTa-v3-architecture model with random weights, trains it

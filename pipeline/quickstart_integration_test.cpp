@@ -136,7 +136,7 @@ TEST(QuickstartIntegration, ReducedRunWritesEveryArtefact) {
     EXPECT_EQ(e.path().filename().string().find(".qs.tmp"), std::string::npos)
         << "temporary folder left behind: " << e.path();
   }
-  // Issue 22: the paths recorded inside (report.md, run_info.json, trainer_state.json, ...) are
+  // The paths recorded inside (report.md, run_info.json, trainer_state.json, ...) are
   // the final ones, never the temporary folder the quickstart was built in.
   int recorded = 0;
   for (const auto& e : fs::recursive_directory_iterator(out)) {

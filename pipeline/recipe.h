@@ -1,5 +1,5 @@
 #pragma once
-// `cohex recipe CONFIG` (issue 16, item 4): the offline recipe in one command — generated data →
+// `cohex recipe CONFIG`: the offline recipe in one command — generated data →
 // vocabulary → pre-training → coherence stage → the paper's fine-tuning over seeds → Tables I–IV
 // (with the novel / source / family subsets and the paper's rows beside, via `cohex
 // experiment`'s results writer). Each stage writes its own folder under output_dir and is
@@ -46,7 +46,7 @@ struct RecipeConfig {
   std::vector<std::string> finetune_set;         // --set overrides of that config
   // NLI corpora in JSON Lines (MNLI, SNLI, ANLI; core/nli_corpus.h), relative to the file: their
   // texts join the vocabulary's and pre-training's corpus, their pairs the coherence stage's.
-  // None is on our machines; a lab that has one names it here. [] = none.
+  // cohex ships and downloads none; a lab that has one names it here. [] = none.
   std::vector<std::string> nli_corpora;
   long long nli_max_pairs = 0;  // keep this many of their pairs (a seeded sample, file order
                                 // kept), for the 2-hour budget; 0 = all

@@ -1,4 +1,4 @@
-// `cohex recipe` end to end on tiny sizes (issue 16): every stage runs and is timed; a second
+// `cohex recipe` end to end on tiny sizes: every stage runs and is timed; a second
 // run skips every stage (keeping their timings) and reports the same results; a stage whose output
 // was removed runs again, continuing from its newest checkpoint.
 

@@ -20,7 +20,7 @@ struct TrainJob {
   bool resume = false;                 // continue from the run's newest checkpoint
 };
 
-/// Writes run_dir/timing.json (issue 24: each run's wall time, kept beside the run so that a
+/// Writes run_dir/timing.json (each run's wall time, kept beside the run so that a
 /// continued experiment reports the time of the run that trained it; a resumed training counts
 /// its last part only, and says so).
 void write_run_timing(const std::filesystem::path& run_dir, double seconds, bool resumed);
