@@ -64,31 +64,30 @@ struct TrackInputs {
   std::optional<int> max_train_pairs;  // sample the training pairs down to this many
 };
 
-// Vocabulary → architecture → training → evaluation → baseline, for one split.
-QuickstartTrack run_track(const QuickstartConfig& config,
-                          const TrackInputs& in,
-                          const std::string& command) {
-  const auto started = Clock::now();
-  QuickstartTrack track;
-  track.name = in.name;
-  track.title = in.title;
-  track.dir = in.final_dir;
+// The training pairs of a track: its train.csv, or a stratified sample of at most
+// max_train_pairs (the experiment runner's data-size ablation), kept beside the run at
+// *train_path.
+std::vector<PairRecord> track_training_pairs(const QuickstartConfig& config,
+                                             const TrackInputs& in,
+                                             std::string* train_path) {
   std::vector<PairRecord> train_pairs = read_pairs_tsv(in.train);
-  std::string train_path = in.train;
+  *train_path = in.train;
   if (in.max_train_pairs && static_cast<int>(train_pairs.size()) > *in.max_train_pairs) {
-    // A stratified sample (the experiment runner's data-size ablation), kept beside the run.
     TrainDataFilter filter;
     filter.fraction = static_cast<double>(*in.max_train_pairs) / train_pairs.size();
     train_pairs = filter_train_pairs(train_pairs, filter, config.split_seed);
-    train_path = (in.dir / "data" / "train-sample.csv").string();
-    write_pairs_tsv(train_path, train_pairs);
+    *train_path = (in.dir / "data" / "train-sample.csv").string();
+    write_pairs_tsv(*train_path, train_pairs);
   }
-  const std::vector<PairRecord> test_pairs = read_pairs_tsv(in.test);
-  track.train_pairs = static_cast<long long>(train_pairs.size());
-  track.val_pairs = static_cast<long long>(read_pairs_tsv(in.val).size());
-  track.test_pairs = static_cast<long long>(test_pairs.size());
+  return train_pairs;
+}
 
-  // (b) A DeBERTa-v3-style vocabulary, from the training pairs only (no test text).
+// (b) A DeBERTa-v3-style vocabulary, from the training pairs only (no test text), and (c) the
+// architecture with the vocabulary's size: in.dir/vocab then holds a config.json and the
+// tokenizer files, which is what an architecture `init` needs. Returns its piece count.
+int build_track_vocabulary(const QuickstartConfig& config,
+                           const TrackInputs& in,
+                           const std::vector<PairRecord>& train_pairs) {
   status("quickstart [{}]: SentencePiece vocabulary ({} pieces wanted)\n", in.name,
          config.vocab_size);
   const fs::path vocab_dir = in.dir / "vocab";
@@ -106,17 +105,20 @@ QuickstartTrack run_track(const QuickstartConfig& config,
     progress.update(1);
     progress.finish(fmt::format("{} pieces from {} sentences", vocab.pieces, vocab.sentences));
   }
-  track.vocab_pieces = vocab.pieces;
-
-  // (c) The architecture with the vocabulary's size; the folder then holds a config.json and
-  // the tokenizer files, which is what an architecture `init` needs.
   Json arch = read_json_file(config.architecture);
   if (!arch.is_object()) throw UserError(config.architecture + ": expected a JSON object");
   arch["vocab_size"] = vocab.size;
   write_file_atomic(vocab_dir / "config.json", arch.dump(2) + "\n");
+  return vocab.pieces;
+}
 
+// The track's training config: the recipe with the track's overrides, then its placements (the
+// from-scratch model of in.dir/vocab, its data, its output folder) and its epochs.
+train::TrainConfig track_train_config(const QuickstartConfig& config,
+                                      const TrackInputs& in,
+                                      const std::string& train_path) {
   std::vector<std::string> overrides = in.set;
-  overrides.push_back("model.init=" + (vocab_dir / "config.json").string());
+  overrides.push_back("model.init=" + (in.dir / "vocab" / "config.json").string());
   overrides.push_back("model.tokenizer=");
   overrides.push_back("data.train=" + train_path);
   overrides.push_back("data.val=" + in.val);
@@ -125,6 +127,60 @@ QuickstartTrack run_track(const QuickstartConfig& config,
   overrides.push_back("output_dir=" + (in.dir / "train").string());
   train::TrainConfig tc = train::load_train_config(config.recipe, overrides);
   tc.train.epochs = in.epochs;
+  return tc;
+}
+
+// (d) Tables I–IV on the test split with the best checkpoint of `tr`, and the majority-class
+// baseline beside them (in.dir/baseline.json).
+void evaluate_track(const QuickstartConfig& config,
+                    const TrackInputs& in,
+                    const train::TrainConfig& tc,
+                    const train::TrainResult& tr,
+                    const std::vector<PairRecord>& train_pairs,
+                    const std::vector<PairRecord>& test_pairs,
+                    const std::string& command,
+                    QuickstartTrack* track) {
+  status("quickstart [{}]: evaluating on {} test pairs\n", in.name, track->test_pairs);
+  eval::EvalCommandOptions eo;
+  eo.data_path = in.test;
+  eo.model_dir = tr.best_dir.string();
+  eo.out_dir = (in.dir / "eval").string();
+  eo.max_length = tc.model.max_length > 0 ? tc.model.max_length : 512;
+  eo.system_name = "quickstart (from scratch)";
+  eo.unseen_task_types = config.unseen_task_types;       // the quickstart's own split's
+  eo.eval.unseen_task_types = config.unseen_task_types;  // and its baseline's, below
+  track->eval = eval::run_eval(eo, command);
+  track->unseen_task_types = config.unseen_task_types;
+
+  track->majority = majority_label(train_pairs);
+  track->baseline = eval::evaluate(
+      test_pairs, std::vector<Coherence>(test_pairs.size(), track->majority), eo.eval);
+  OrderedJson baseline;
+  baseline["system"] = "majority class";
+  baseline["label"] = to_string(track->majority);
+  baseline["label_from"] = "the most frequent label of train.csv";
+  baseline["report"] = eval::report_json(track->baseline);
+  write_file_atomic(in.dir / "baseline.json", baseline.dump(2) + "\n");
+}
+
+// Vocabulary → architecture → training → evaluation → baseline, for one split.
+QuickstartTrack run_track(const QuickstartConfig& config,
+                          const TrackInputs& in,
+                          const std::string& command) {
+  const auto started = Clock::now();
+  QuickstartTrack track;
+  track.name = in.name;
+  track.title = in.title;
+  track.dir = in.final_dir;
+  std::string train_path;
+  const std::vector<PairRecord> train_pairs = track_training_pairs(config, in, &train_path);
+  track.train_pairs = static_cast<long long>(train_pairs.size());
+  track.val_pairs = static_cast<long long>(read_pairs_tsv(in.val).size());
+  const std::vector<PairRecord> test_pairs = read_pairs_tsv(in.test);
+  track.test_pairs = static_cast<long long>(test_pairs.size());
+  track.vocab_pieces = build_track_vocabulary(config, in, train_pairs);
+
+  const train::TrainConfig tc = track_train_config(config, in, train_path);
   track.epochs = tc.train.epochs;
   track.learning_rate = tc.train.learning_rate;
   status(
@@ -134,36 +190,14 @@ QuickstartTrack run_track(const QuickstartConfig& config,
       tc.train.learning_rate, tc.train.batch_size);
   train::RunOptions ro;
   ro.command = command;
-  train::TrainResult tr = train::run_training(tc, ro);
+  const train::TrainResult tr = train::run_training(tc, ro);
   track.steps = tr.steps;
   track.best_val_macro_f1 = tr.best_val_macro_f1;
   {
     train::InitializedModel best = train::load_model_folder(tr.best_dir);
     for (const auto& p : best.model->parameters()) track.parameters += p.numel();
   }
-
-  // (d) Tables I–IV on the test split, and the majority-class baseline beside them.
-  status("quickstart [{}]: evaluating on {} test pairs\n", in.name, track.test_pairs);
-  eval::EvalCommandOptions eo;
-  eo.data_path = in.test;
-  eo.model_dir = tr.best_dir.string();
-  eo.out_dir = (in.dir / "eval").string();
-  eo.max_length = tc.model.max_length > 0 ? tc.model.max_length : 512;
-  eo.system_name = "quickstart (from scratch)";
-  eo.unseen_task_types = config.unseen_task_types;       // the quickstart's own split's
-  eo.eval.unseen_task_types = config.unseen_task_types;  // and its baseline's, below
-  track.eval = eval::run_eval(eo, command);
-  track.unseen_task_types = config.unseen_task_types;
-
-  track.majority = majority_label(train_pairs);
-  track.baseline = eval::evaluate(
-      test_pairs, std::vector<Coherence>(test_pairs.size(), track.majority), eo.eval);
-  OrderedJson baseline;
-  baseline["system"] = "majority class";
-  baseline["label"] = to_string(track.majority);
-  baseline["label_from"] = "the most frequent label of train.csv";
-  baseline["report"] = eval::report_json(track.baseline);
-  write_file_atomic(in.dir / "baseline.json", baseline.dump(2) + "\n");
+  evaluate_track(config, in, tc, tr, train_pairs, test_pairs, command, &track);
   track.seconds = seconds_since(started);
   return track;
 }
@@ -328,6 +362,114 @@ std::string quickstart_plan_line(const QuickstartOptions& options,
   return line + "; output " + out + "\n";
 }
 
+namespace {
+
+// The authors' split for the second track (e), when it is to run and is found; otherwise
+// nullopt, with *note saying why it did not run.
+std::optional<fs::path> find_paper_split(const QuickstartOptions& options, std::string* note) {
+  if (!options.paper_split) {
+    *note = "skipped (--no-paper-split)";
+    return std::nullopt;
+  }
+  std::optional<fs::path> coexp = find_coexp_dir();
+  if (coexp && !fs::exists(*coexp / "preprocessed" / "test.csv")) {
+    *note = (*coexp / "preprocessed").string() + " has no test.csv";
+    return std::nullopt;
+  }
+  if (!coexp) {
+    *note =
+        "the authors' data was not found ($COHEX_COEXP_DIR, data/coexp/ or ../shared/coexp/; "
+        "data/fetch.sh downloads it)";
+  }
+  return coexp;
+}
+
+// What the run resolved (quickstart.json's "resolved", run_info.json's config).
+OrderedJson resolved_json(const QuickstartConfig& config,
+                          const std::string& config_path,
+                          const QuickstartOptions& options,
+                          const QuickstartSizes& sizes,
+                          const std::optional<fs::path>& coexp,
+                          const fs::path& out) {
+  OrderedJson resolved;
+  resolved["config"] = config_json(config);
+  resolved["config_file"] = config_path;
+  resolved["minutes"] = sizes.minutes;
+  resolved["count"] = sizes.count;
+  resolved["epochs"] = options.epochs ? Json(*options.epochs) : Json(nullptr);
+  resolved["max_train_pairs"] =
+      options.max_train_pairs ? Json(*options.max_train_pairs) : Json(nullptr);
+  resolved["paper_split"] = coexp ? Json(coexp->string()) : Json(nullptr);
+  resolved["out"] = out.string();
+  return resolved;
+}
+
+// The track (a)-(d) on generated data in tmp/generated (its split made by generate_data).
+TrackInputs generated_track(const QuickstartConfig& config,
+                            const QuickstartOptions& options,
+                            const QuickstartSizes& sizes,
+                            const fs::path& tmp,
+                            const fs::path& out) {
+  const fs::path gen = tmp / "generated";
+  TrackInputs g;
+  g.name = "generated";
+  g.title = fmt::format(
+      "Generated counterfactual data ({} triplets, all ten task types; "
+      "unseen: {})",
+      sizes.count, fmt::join(config.unseen_task_types, ", "));
+  g.dir = gen;
+  g.final_dir = out / "generated";
+  g.train = (gen / "data" / "train.csv").string();
+  g.val = (gen / "data" / "val.csv").string();
+  g.test = (gen / "data" / "test.csv").string();
+  g.set = config.set;
+  g.epochs = sizes.epochs;
+  g.max_train_pairs = options.max_train_pairs;
+  return g;
+}
+
+// The track (e): the same model and recipe on the paper's own split in `coexp`.
+TrackInputs paper_split_track(const QuickstartConfig& config,
+                              const QuickstartOptions& options,
+                              const QuickstartSizes& sizes,
+                              const fs::path& coexp,
+                              const fs::path& tmp,
+                              const fs::path& out) {
+  const fs::path pre = coexp / "preprocessed";
+  TrackInputs p;
+  p.name = "paper-split";
+  p.title = "The paper's split (the authors' preprocessed/{train,val,test}.csv)";
+  p.dir = tmp / "paper-split";
+  p.final_dir = out / "paper-split";
+  p.train = (pre / "train.csv").string();
+  p.val = (pre / "val.csv").string();
+  p.test = (pre / "test.csv").string();
+  p.set = config.paper_set;
+  p.epochs = sizes.paper_epochs;
+  p.max_train_pairs = options.max_train_pairs;
+  return p;
+}
+
+// quickstart.json, quickstart.md, run_info.json and report.html in the temporary folder `tmp`.
+void write_quickstart_files(const fs::path& tmp,
+                            const QuickstartResult& result,
+                            const OrderedJson& resolved,
+                            const QuickstartOptions& options,
+                            const QuickstartConfig& config) {
+  OrderedJson summary;
+  summary["tracks"] = OrderedJson::array();
+  for (const auto& t : result.tracks) summary["tracks"].push_back(track_json(t));
+  summary["paper_split_note"] = result.paper_split_note;
+  summary["seconds"] = std::round(result.seconds * 10.0) / 10.0;
+  summary["resolved"] = resolved;
+  write_file_atomic(tmp / "quickstart.json", summary.dump(2) + "\n");
+  write_file_atomic(tmp / "quickstart.md", result.text);
+  write_run_info(tmp.string(), options.command, Json::parse(resolved.dump()), config.seed);
+  write_report_beside(tmp, "quickstart");  // report.html (pipeline/html_report.h)
+}
+
+}  // namespace
+
 QuickstartResult run_quickstart(const QuickstartOptions& options) {
   const auto started = Clock::now();
   const std::string config_path =
@@ -341,88 +483,26 @@ QuickstartResult run_quickstart(const QuickstartOptions& options) {
   rule.inputs = {config_path};
   check_output_dir(out, rule);
 
-  // The authors' data, when present, for the second track (e).
   QuickstartResult result;
-  std::optional<fs::path> coexp;
-  if (options.paper_split) {
-    coexp = find_coexp_dir();
-    if (coexp && !fs::exists(*coexp / "preprocessed" / "test.csv")) {
-      result.paper_split_note = (*coexp / "preprocessed").string() + " has no test.csv";
-      coexp.reset();
-    } else if (!coexp) {
-      result.paper_split_note =
-          "the authors' data was not found ($COHEX_COEXP_DIR, data/coexp/ or ../shared/coexp/; "
-          "data/fetch.sh downloads it)";
-    }
-  } else {
-    result.paper_split_note = "skipped (--no-paper-split)";
-  }
+  const std::optional<fs::path> coexp = find_paper_split(options, &result.paper_split_note);
   status("{}", quickstart_plan_line(options, sizes, coexp.has_value(), out.string()));
-
-  OrderedJson resolved;
-  resolved["config"] = config_json(config);
-  resolved["config_file"] = config_path;
-  resolved["minutes"] = sizes.minutes;
-  resolved["count"] = sizes.count;
-  resolved["epochs"] = options.epochs ? Json(*options.epochs) : Json(nullptr);
-  resolved["max_train_pairs"] =
-      options.max_train_pairs ? Json(*options.max_train_pairs) : Json(nullptr);
-  resolved["paper_split"] = coexp ? Json(coexp->string()) : Json(nullptr);
-  resolved["out"] = out.string();
+  const OrderedJson resolved = resolved_json(config, config_path, options, sizes, coexp, out);
 
   // The whole quickstart is built in a temporary folder, which an interrupt removes: nothing is
   // left half-written, and a rerun starts again.
   InterruptScope interrupts;
   try {
     write_output_dir(out, rule, [&](const fs::path& tmp) {
-      // (a)-(d) on generated data.
-      const fs::path gen = tmp / "generated";
-      generate_data(config, sizes.count, gen);
-      TrackInputs g;
-      g.name = "generated";
-      g.title = fmt::format(
-          "Generated counterfactual data ({} triplets, all ten task types; "
-          "unseen: {})",
-          sizes.count, fmt::join(config.unseen_task_types, ", "));
-      g.dir = gen;
-      g.final_dir = out / "generated";
-      g.train = (gen / "data" / "train.csv").string();
-      g.val = (gen / "data" / "val.csv").string();
-      g.test = (gen / "data" / "test.csv").string();
-      g.set = config.set;
-      g.epochs = sizes.epochs;
-      g.max_train_pairs = options.max_train_pairs;
-      result.tracks.push_back(run_track(config, g, options.command));
-
-      // (e) The same model and recipe on the paper's own split.
+      generate_data(config, sizes.count, tmp / "generated");
+      result.tracks.push_back(
+          run_track(config, generated_track(config, options, sizes, tmp, out), options.command));
       if (coexp) {
-        const fs::path pre = *coexp / "preprocessed";
-        TrackInputs p;
-        p.name = "paper-split";
-        p.title = "The paper's split (the authors' preprocessed/{train,val,test}.csv)";
-        p.dir = tmp / "paper-split";
-        p.final_dir = out / "paper-split";
-        p.train = (pre / "train.csv").string();
-        p.val = (pre / "val.csv").string();
-        p.test = (pre / "test.csv").string();
-        p.set = config.paper_set;
-        p.epochs = sizes.paper_epochs;
-        p.max_train_pairs = options.max_train_pairs;
-        result.tracks.push_back(run_track(config, p, options.command));
+        result.tracks.push_back(run_track(
+            config, paper_split_track(config, options, sizes, *coexp, tmp, out), options.command));
       }
       result.seconds = seconds_since(started);
       result.text = format_quickstart(result, options.out);
-
-      OrderedJson summary;
-      summary["tracks"] = OrderedJson::array();
-      for (const auto& t : result.tracks) summary["tracks"].push_back(track_json(t));
-      summary["paper_split_note"] = result.paper_split_note;
-      summary["seconds"] = std::round(result.seconds * 10.0) / 10.0;
-      summary["resolved"] = resolved;
-      write_file_atomic(tmp / "quickstart.json", summary.dump(2) + "\n");
-      write_file_atomic(tmp / "quickstart.md", result.text);
-      write_run_info(tmp.string(), options.command, Json::parse(resolved.dump()), config.seed);
-      write_report_beside(tmp, "quickstart");  // report.html (issue 20)
+      write_quickstart_files(tmp, result, resolved, options, config);
       // The trainer and the evaluator recorded where they wrote, which is the temporary folder:
       // every path is made the one it will have once renamed into place.
       relocate_recorded_paths(tmp, tmp.string(), out.string());
