@@ -624,7 +624,7 @@ std::string html_report(const std::vector<ReportExperiment>& experiments, long l
   for (size_t i = 0; i < experiments.size(); ++i) h += experiment_html(experiments[i], i);
   if (evaluated) {
     h += browser_html(experiments, page_size);
-    h += "<script>\n" + std::string(kReportScript) + "</script>\n";
+    h += "<script>\n" + report_script() + "</script>\n";
   }
   if (training) h += "<script>\n" + std::string(kSmoothingScript) + "</script>\n";
   return h + "</body>\n</html>\n";

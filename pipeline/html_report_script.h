@@ -1,11 +1,13 @@
 #pragma once
-// The report page's inline style sheet and script (issue 20). The page is also checked as XML,
+// The report page's inline style sheet and script. The page is also checked as XML,
 // which an inline script can only pass without CDATA sections when it holds no '<' and no '&':
 // comparisons are written with '>', conjunctions as nested ifs, and '&' as a character code.
 // Every row is in the HTML inside <noscript>, so the page reads the same with scripts off; with
 // scripts on the script builds only the shown page of rows from the page's JSON data block
 // (html_report.cpp's browser_data) and filters, sorts and pages over that data. It fetches
 // nothing.
+
+#include <string>
 
 namespace cohex::pipeline {
 
@@ -44,9 +46,13 @@ div.scalars { display: flex; flex-wrap: wrap; gap: 0.5em; }
 p.smoothing input { vertical-align: middle; width: 14em; }
 )css";
 
-inline constexpr const char* kReportScript = R"js(
-(function () {
-  'use strict';
+// The error browser's script, in named parts: one function expression (kReportScriptOpen ...
+// kReportScriptClose) around the parts below, joined in this order by report_script().
+inline constexpr const char* kReportScriptOpen = "\n(function () {\n  'use strict';";
+inline constexpr const char* kReportScriptClose = "})();\n";
+
+// The data block read into one entry per row of the scripts-off table.
+inline constexpr const char* kReportScriptRows = R"js(
   var data = JSON.parse(document.getElementById('pairs-data').textContent);
   var table = document.getElementById('pairs');
   var body = table.tBodies[0];
@@ -68,7 +74,10 @@ inline constexpr const char* kReportScript = R"js(
       });
     });
   });
+)js";
 
+// The filters: from the address and the form, and whether a row matches them.
+inline constexpr const char* kReportScriptFilters = R"js(
   // Filters from the address: ?system=BERT or #system=BERT, joined by the character 38.
   function addressParams() {
     var out = {};
@@ -101,7 +110,10 @@ inline constexpr const char* kReportScript = R"js(
     if (f.errors === '1') { if (p[5] === r.pred) return false; }
     return true;
   }
+)js";
 
+// A row of the shown page, built as the scripts-off table has it.
+inline constexpr const char* kReportScriptRowElements = R"js(
   // Rows without a confidence (the rule checker's) go last in either order.
   function byConfidence(sign) {
     return function (a, b) {
@@ -151,7 +163,10 @@ inline constexpr const char* kReportScript = R"js(
     cell(tr, p[8], 'text');
     return tr;
   }
+)js";
 
+// Filtering, sorting and paging on every change, and the wiring of the form and buttons.
+inline constexpr const char* kReportScriptPaging = R"js(
   // Only the shown page of rows becomes DOM: a large page's cost is its DOM, not this loop.
   function apply() {
     var f = {};
@@ -190,8 +205,13 @@ inline constexpr const char* kReportScript = R"js(
   // How long the page took from navigation to its first rows (pipeline/html_report_bench.sh).
   document.documentElement.setAttribute('data-report-ms', performance.now().toFixed(0));
   document.documentElement.setAttribute('data-report-script', 'ready');
-})();
 )js";
+
+// The error browser's whole script, as the page holds it.
+inline std::string report_script() {
+  return std::string(kReportScriptOpen) + kReportScriptRows + kReportScriptFilters +
+         kReportScriptRowElements + kReportScriptPaging + kReportScriptClose;
+}
 
 // A training run's smoothing slider: on every move, each chart's smoothed line (polyline.smooth)
 // is recomputed from its raw line (polyline.raw, the same group) with TensorBoard's debiased

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <regex>
 
 #include "core/error.h"
@@ -409,10 +410,17 @@ TEST(HtmlReport, SmoothingIsTensorBoardsDebiasedMovingAverage) {
 
 TEST(HtmlReport, InlineScriptAndStyleStayValidXml) {
   // No CDATA: the inline script and style sheet must hold neither '<' nor '&'.
-  for (const char* text : {kReportScript, kSmoothingScript, kReportCss}) {
-    EXPECT_EQ(std::string(text).find_first_of("<&"), std::string::npos);
-    EXPECT_EQ(std::string(text).find("]]>"), std::string::npos);
+  for (const std::string& text :
+       {report_script(), std::string(kSmoothingScript), std::string(kReportCss)}) {
+    EXPECT_EQ(text.find_first_of("<&"), std::string::npos);
+    EXPECT_EQ(text.find("]]>"), std::string::npos);
   }
+  // The error browser's script is one function expression, whole: its parts join into it.
+  const std::string script = report_script();
+  EXPECT_EQ(script.rfind("\n(function () {\n  'use strict';\n", 0), 0u);
+  EXPECT_EQ(script.substr(script.size() - 6), "})();\n");
+  EXPECT_EQ(std::count(script.begin(), script.end(), '{'),
+            std::count(script.begin(), script.end(), '}'));
 }
 
 // The paper's rows compare with numbers on the paper's test split only (the authors'
