@@ -58,7 +58,7 @@ std::vector<Coherence> gold_of(const std::vector<PairRecord>& test) {
   return gold;
 }
 
-// The subsets beyond the paper (issue 15): novel and the sources with per-class cells, then the
+// The subsets beyond the paper: novel and the sources with per-class cells, then the
 // failure families as one macro-F1 table (rows families, columns systems).
 void append_extra_subsets(std::string* md, const ExperimentSummary& summary) {
   std::vector<std::string> families;
@@ -237,9 +237,9 @@ std::pair<double, double> bootstrap_macro_f1_difference(
 
 namespace {
 
-// The effect of each system against the first one that ran (an ablation's reference row, issue
-// 24): the difference of the seed-mean macro-F1 on Table I (all pairs) and Table IV (the unseen
-// task types), with paired bootstrap CIs.
+// The effect of each system against the first one that ran (an ablation's reference row): the
+// difference of the seed-mean macro-F1 on Table I (all pairs) and Table IV (the unseen task types),
+// with paired bootstrap CIs.
 struct Effect {
   std::string subset;  // "all" or "unseen"
   double delta = 0.0;  // mean macro-F1 of the system minus the reference's
@@ -298,7 +298,7 @@ OrderedJson results_json(const ExperimentSummary& summary) {
   for (const auto& s : summary.systems) {
     OrderedJson js;
     js["name"] = s.name;
-    js["mode"] = s.mode;
+    js["mode"] = mode_name(s.mode);
     js["hub_id"] = s.hub_id;
     if (!s.init.empty()) js["init"] = s.init;
     if (s.skipped) {
@@ -367,25 +367,30 @@ OrderedJson results_json(const ExperimentSummary& summary) {
   return out;
 }
 
-std::string results_markdown(const ExperimentSummary& summary) {
-  std::string md = fmt::format("# Experiment `{}`\n\n", summary.name);
-  if (!summary.description.empty()) md += summary.description + "\n\n";
-  md += fmt::format("Test split: `{}` ({} pairs). cohex {} (git {}).\n\n", summary.test_source,
-                    summary.test.size(), version(), git_commit());
-  // The paper's rows only beside the paper's test split; elsewhere one line says why.
-  if (!summary.paper_split) {
-    md += eval::markdown_sentence(eval::paper_rows_absent_line(
-        summary.test_source, static_cast<long long>(summary.test.size())));
-  }
-  const auto gold = gold_of(summary.test);
+namespace {
+
+// The "Source" cell of a system's row: how many runs it averages, whether the rule checker
+// labels first, and the --init folder it started from.
+std::string source_of(const SystemResult& s) {
+  std::string seeds = s.mode == SystemMode::kRules ? "rules"
+                      : s.runs.size() == 1         ? "1 run"
+                                                   : fmt::format("{} seeds", s.runs.size());
+  if (s.mode == SystemMode::kHybrid) seeds = "rules, else " + seeds;
+  if (!s.init.empty()) seeds += "; init " + s.init;
+  return seeds;
+}
+
+// One table per paper table (Tables I–IV) and the triplet level: every system that ran, the
+// paper's rows beside them on the paper's split.
+std::string paper_tables_markdown(const ExperimentSummary& summary) {
+  std::string md;
   bool any_ran = false;
   for (const auto& s : summary.systems) any_ran |= !s.skipped;
   const SystemResult* first = reference_system(summary);
-
   for (const auto& name : eval::kSubsetNames) {
     const eval::PaperTable* paper = summary.paper_split ? eval::paper_table_for(name) : nullptr;
-    // Table IV is on the split's own held-out task types (issue 25); the paper's rows are its
-    // three and are printed only beside those.
+    // Table IV is on the split's own held-out task types (those its test split holds out); the
+    // paper's rows are its three and are printed only beside those.
     const bool unseen = name == "unseen";
     const bool paper_rows = paper && (!unseen || summary.unseen.paper);
     if (const eval::PaperTable* table = eval::paper_table_for(name)) {
@@ -403,13 +408,8 @@ std::string results_markdown(const ExperimentSummary& summary) {
     md += "| System | Source | ⊥ (C) | ⊨ (E) | ⊭ (N) | Macro-F1 |\n|---|---|---|---|---|---|\n";
     for (const auto& s : summary.systems) {
       if (s.skipped) continue;
-      std::string seeds = s.mode == "rules"    ? "rules"
-                          : s.runs.size() == 1 ? "1 run"
-                                               : fmt::format("{} seeds", s.runs.size());
-      if (s.mode == "hybrid") seeds = "rules, else " + seeds;
-      if (!s.init.empty()) seeds += "; init " + s.init;
       md +=
-          fmt::format("| {} | cohex ({}) | {} | {} | {} | {} |\n", s.name, seeds,
+          fmt::format("| {} | cohex ({}) | {} | {} | {} | {} |\n", s.name, source_of(s),
                       cell(collect(s, name, Coherence::kC)), cell(collect(s, name, Coherence::kE)),
                       cell(collect(s, name, Coherence::kN)), cell(collect(s, name, std::nullopt)));
     }
@@ -427,10 +427,13 @@ std::string results_markdown(const ExperimentSummary& summary) {
     if (!any_ran) md += "\n(no system ran: see the skipped systems below)\n";
     md += "\n";
   }
+  return md;
+}
 
-  append_extra_subsets(&md, summary);
-
-  md += "## Macro-F1 confidence intervals (Table I subset)\n\n";
+// The macro-F1 95% bootstrap interval of every system that ran (Table I subset).
+std::string confidence_intervals_markdown(const ExperimentSummary& summary) {
+  const auto gold = gold_of(summary.test);
+  std::string md = "## Macro-F1 confidence intervals (Table I subset)\n\n";
   md += fmt::format(
       "95% percentile bootstrap over the {} test pairs, {} resamples, averaged over seeds.\n\n",
       summary.test.size(), summary.bootstrap_samples);
@@ -444,39 +447,43 @@ std::string results_markdown(const ExperimentSummary& summary) {
                       std::isnan(ci.first) ? std::string("–")
                                            : fmt::format("[{:.3f}, {:.3f}]", ci.first, ci.second));
   }
-  md += "\n";
+  return md + "\n";
+}
 
-  // Each system against the first (issue 24: an ablation row against its reference).
-  if (const SystemResult* ref = reference_system(summary)) {
-    std::string rows;
-    for (const auto& s : summary.systems) {
-      if (&s == ref || s.skipped || s.runs.empty()) continue;
-      std::string cells;
-      const std::vector<Effect> effects = effects_against(summary, *ref, s);
-      for (const char* subset : {"all", "unseen"}) {
-        std::string c = "–";
-        for (const Effect& e : effects) {
-          if (e.subset != subset) continue;
-          c = fmt::format("{:+.3f}", e.delta);
-          if (!std::isnan(e.ci.first))
-            c += fmt::format(" [{:+.3f}, {:+.3f}]", e.ci.first, e.ci.second);
-        }
-        cells += " " + c + " |";
+// Each system against the first (an ablation row against its reference, listed first); "" when
+// there is no other row.
+std::string effects_markdown(const ExperimentSummary& summary) {
+  const SystemResult* ref = reference_system(summary);
+  if (!ref) return "";
+  std::string rows;
+  for (const auto& s : summary.systems) {
+    if (&s == ref || s.skipped || s.runs.empty()) continue;
+    std::string cells;
+    const std::vector<Effect> effects = effects_against(summary, *ref, s);
+    for (const char* subset : {"all", "unseen"}) {
+      std::string c = "–";
+      for (const Effect& e : effects) {
+        if (e.subset != subset) continue;
+        c = fmt::format("{:+.3f}", e.delta);
+        if (!std::isnan(e.ci.first))
+          c += fmt::format(" [{:+.3f}, {:+.3f}]", e.ci.first, e.ci.second);
       }
-      rows += "| " + s.name + " |" + cells + "\n";
+      cells += " " + c + " |";
     }
-    if (!rows.empty()) {
-      md += fmt::format("## Effect against {}\n\n", ref->name);
-      md += fmt::format(
-          "Macro-F1 of each row minus {}'s (means over seeds), with a paired 95% percentile "
-          "bootstrap over the test pairs ({} resamples; both rows scored on the same resamples, "
-          "each as the mean over its seeds).\n\n",
-          ref->name, summary.bootstrap_samples);
-      md += "| System | Δ Table I | Δ Table IV |\n|---|---|---|\n" + rows + "\n";
-    }
+    rows += "| " + s.name + " |" + cells + "\n";
   }
+  if (rows.empty()) return "";
+  std::string md = fmt::format("## Effect against {}\n\n", ref->name);
+  md += fmt::format(
+      "Macro-F1 of each row minus {}'s (means over seeds), with a paired 95% percentile "
+      "bootstrap over the test pairs ({} resamples; both rows scored on the same resamples, "
+      "each as the mean over its seeds).\n\n",
+      ref->name, summary.bootstrap_samples);
+  return md + "| System | Δ Table I | Δ Table IV |\n|---|---|---|\n" + rows + "\n";
+}
 
-  // Wall time of each system's training runs (issue 24), where the runs recorded it.
+// Wall time of each system's training runs, where the runs recorded it; "" when none did.
+std::string wall_times_markdown(const ExperimentSummary& summary) {
   std::string times;
   for (const auto& s : summary.systems) {
     std::vector<double> v;
@@ -488,17 +495,17 @@ std::string results_markdown(const ExperimentSummary& summary) {
     times += fmt::format("| {} | {} of {} | {:.0f} ± {:.0f} | {:.0f} |\n", s.name, v.size(),
                          s.runs.size(), ms.mean, ms.std, std::accumulate(v.begin(), v.end(), 0.0));
   }
-  if (!times.empty()) {
-    md += "## Wall time of the training runs\n\n";
-    md +=
-        "Seconds, measured by the run that trained each seed (a resumed training counts its "
-        "last part only).\n\n";
-    md += "| System | runs timed | seconds per run | seconds in all |\n|---|---|---|---|\n";
-    md += times + "\n";
-  }
+  if (times.empty()) return "";
+  return "## Wall time of the training runs\n\n"
+         "Seconds, measured by the run that trained each seed (a resumed training counts its "
+         "last part only).\n\n"
+         "| System | runs timed | seconds per run | seconds in all |\n|---|---|---|---|\n" +
+         times + "\n";
+}
 
-  // Which training each fine-tuned row reports: its runs' fingerprints (the full ones are in
-  // results.json and each run's fingerprint.json).
+// Which training each fine-tuned row reports: its runs' fingerprints (the full ones are in
+// results.json and each run's fingerprint.json); "" when no run trained.
+std::string fingerprints_markdown(const ExperimentSummary& summary) {
   std::string fingerprints;
   for (const auto& s : summary.systems) {
     std::vector<std::string> ids;
@@ -509,14 +516,18 @@ std::string results_markdown(const ExperimentSummary& summary) {
     }
     if (!ids.empty()) fingerprints += fmt::format("| {} | {} |\n", s.name, fmt::join(ids, ", "));
   }
-  if (!fingerprints.empty()) {
-    md += "## Run fingerprints\n\n";
-    md +=
-        "What each training was made from (settings, data and init by content, cohex version); "
-        "a rerun reuses a run only when its fingerprint matches.\n\n";
-    md += "| System | runs |\n|---|---|\n" + fingerprints + "\n";
-  }
+  if (fingerprints.empty()) return "";
+  return "## Run fingerprints\n\n"
+         "What each training was made from (settings, data and init by content, cohex version); "
+         "a rerun reuses a run only when its fingerprint matches.\n\n"
+         "| System | runs |\n|---|---|\n" +
+         fingerprints + "\n";
+}
 
+// The skipped systems with what to download where, then every system's notes; each section only
+// when it has a line.
+std::string skipped_and_notes_markdown(const ExperimentSummary& summary) {
+  std::string md;
   bool any_skipped = false;
   for (const auto& s : summary.systems) any_skipped |= s.skipped;
   if (any_skipped) {
@@ -535,6 +546,28 @@ std::string results_markdown(const ExperimentSummary& summary) {
     }
     md += "\n";
   }
+  return md;
+}
+
+}  // namespace
+
+std::string results_markdown(const ExperimentSummary& summary) {
+  std::string md = fmt::format("# Experiment `{}`\n\n", summary.name);
+  if (!summary.description.empty()) md += summary.description + "\n\n";
+  md += fmt::format("Test split: `{}` ({} pairs). cohex {} (git {}).\n\n", summary.test_source,
+                    summary.test.size(), version(), git_commit());
+  // The paper's rows only beside the paper's test split; elsewhere one line says why.
+  if (!summary.paper_split) {
+    md += eval::markdown_sentence(eval::paper_rows_absent_line(
+        summary.test_source, static_cast<long long>(summary.test.size())));
+  }
+  md += paper_tables_markdown(summary);
+  append_extra_subsets(&md, summary);
+  md += confidence_intervals_markdown(summary);
+  md += effects_markdown(summary);
+  md += wall_times_markdown(summary);
+  md += fingerprints_markdown(summary);
+  md += skipped_and_notes_markdown(summary);
   md += fmt::format("Paper numbers: {}.\n\n", eval::kPaperCitation);
   md += "## Configuration\n\n```json\n" + summary.config.dump(2) + "\n```\n";
   return md;

@@ -10,6 +10,7 @@
 #include "core/pair_record.h"
 #include "datagen/unseen_tasks.h"
 #include "eval/report.h"
+#include "pipeline/modes.h"
 
 namespace cohex::pipeline {
 
@@ -27,9 +28,9 @@ struct RunResult {
 
 /// One system of the experiment: its runs, or why it was skipped.
 struct SystemResult {
-  std::string name;         // row name
-  std::string mode;         // zero-shot | fine-tune
-  std::string hub_id;       // the checkpoint it starts from
+  std::string name;                         // row name
+  SystemMode mode = SystemMode::kZeroShot;  // its config's mode
+  std::string hub_id;                       // the checkpoint it starts from
   std::string init;         // the model folder `--init` started it from instead ("" = its own)
   bool skipped = false;     // true when it could not run
   std::string skip_reason;  // why, and what to download where

@@ -74,7 +74,7 @@ static void check_experiment_inputs(const ExperimentConfig& config,
   }
   for (size_t i = 0; i < config.systems.size(); ++i) {
     const SystemConfig& sys = config.systems[i];
-    if (!runnable[i] || sys.mode != "fine-tune") continue;
+    if (!runnable[i] || sys.mode != SystemMode::kFineTune) continue;
     Json doc = read_json_file(sys.recipe);
     // The experiment fills the data, the init and the output folder of every run itself.
     for (const char* filled : {"data.train=-", "data.val=-", "model.init=-", "output_dir=-"}) {
@@ -109,8 +109,8 @@ static eval::EvalCommandOptions test_eval_options(const std::string& system_name
   return eo;
 }
 
-// The "rules" row (issue 15, item 2): the rule checker's labels of the test pairs, the pairs it
-// cannot read scored as N, and its coverage as a note.
+// The "rules" row: the rule checker's labels of the test pairs, the pairs it cannot read scored
+// as N, and its coverage as a note.
 static RunResult run_rules_system(const SystemConfig& sys,
                                   const std::string& test_path,
                                   const std::vector<PairRecord>& test,
@@ -200,7 +200,8 @@ std::vector<std::string> apply_init_override(ExperimentConfig* config, const std
   const std::string dir = fs::absolute(init).lexically_normal().string();
   std::vector<std::string> replaced;
   for (auto& s : config->systems) {
-    if ((s.mode != "zero-shot" && s.mode != "fine-tune") || !s.architecture.empty()) continue;
+    const bool checkpoint = s.mode == SystemMode::kZeroShot || s.mode == SystemMode::kFineTune;
+    if (!checkpoint || !s.architecture.empty()) continue;
     s.model = dir;
     replaced.push_back(s.name);
   }
@@ -210,7 +211,8 @@ std::vector<std::string> apply_init_override(ExperimentConfig* config, const std
 // A system's run folder for `seed` (zero-shot systems have one run).
 static fs::path system_run_dir(const fs::path& out_dir, const SystemConfig& sys, long long seed) {
   return out_dir / "runs" / slug(sys.name) /
-         (sys.mode == "zero-shot" ? "zero-shot" : fmt::format("seed-{}", seed));
+         (sys.mode == SystemMode::kZeroShot ? std::string(mode_name(sys.mode))
+                                            : fmt::format("seed-{}", seed));
 }
 
 static bool training_finished(const fs::path& run_dir) {
@@ -333,347 +335,450 @@ static void train_or_reuse(const SystemConfig& sys,
                    ro.resume);
 }
 
-ExperimentSummary run_experiment(const ExperimentConfig& given_config,
-                                 const ExperimentRunOptions& options) {
-  // --init (issue 24): the same systems from another starting checkpoint, said in every table.
-  ExperimentConfig config = given_config;
-  const std::vector<std::string> init_replaced = apply_init_override(&config, options.init);
+namespace {
+
+// One run of the experiment: what run_experiment's steps settle, in order, and the later steps
+// read.
+struct ExperimentRun {
+  ExperimentRun(const ExperimentConfig& given_config, const ExperimentRunOptions& run_options)
+      : given(given_config), config(given_config), options(run_options) {}
+
+  const ExperimentConfig& given;           // as the file has it
+  ExperimentConfig config;                 // with --init and --set applied
+  const ExperimentRunOptions& options;     // the command line's
+  std::vector<std::string> init_replaced;  // the systems --init starts from its folder
+  std::string models_dir;
+  std::vector<long long> seeds;
+  fs::path out_dir;
+  OutputDirRule out_rule;
+  datagen::UnseenTaskTypes unseen;  // Table IV's task types
+  std::vector<bool> runnable;       // per system: its checkpoint (or fallback) is there
+  ReuseContext ctx;
+  SplitPaths split;
+  std::string generated;                      // the experiment's generated dataset ("" = none)
+  std::vector<std::string> system_generated;  // per system: its own generated dataset
+  std::vector<std::string> novel_reference;   // the files `novel` excludes the pairs of
+  std::vector<FineTuneRun> planned;           // every fine-tune run, planned before any trains
+  std::string continue_hint;                  // how to continue after an interruption
+
+  bool replaced_by_init(const SystemConfig& s) const {
+    return std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end();
+  }
+
+  std::string stop_message(int sig, const std::string& what) const {
+    return fmt::format("{}: experiment {} interrupted{}; {}", signal_name(sig), config.name, what,
+                       continue_hint);
+  }
+
+  // The model a system's fine-tuning starts from: its checkpoint, or a from-scratch model folder
+  // for its architecture (made once).
+  std::string fine_tune_start(const SystemConfig& sys) const {
+    return sys.architecture.empty() ? system_model_dir(sys, models_dir)
+                                    : prepare_scratch_model(config, sys.architecture, split.train,
+                                                            generated, out_dir, ctx);
+  }
+
+  const FineTuneRun* planned_run(size_t system, long long seed) const {
+    for (const FineTuneRun& run : planned) {
+      if (run.system == system && run.seed == seed) return &run;
+    }
+    return nullptr;
+  }
+};
+
+// The command line's overrides (--init, --set, --models-dir, --seeds, --out), the output-folder
+// rule (core/output_dir.h) and Table IV's task types, all settled before anything runs (a dry
+// run too).
+void settle_run(ExperimentRun* run) {
+  const ExperimentRunOptions& options = run->options;
+  ExperimentConfig& config = run->config;
+  // --init: the same systems from another starting checkpoint, said in every table.
+  run->init_replaced = apply_init_override(&config, options.init);
   // --set: after each fine-tuned system's own "set", so that the fingerprints and results.json
   // hold the values the runs trained with.
   for (SystemConfig& s : config.systems) {
-    if (s.mode == "fine-tune") s.set.insert(s.set.end(), options.set.begin(), options.set.end());
+    if (s.mode == SystemMode::kFineTune) {
+      s.set.insert(s.set.end(), options.set.begin(), options.set.end());
+    }
   }
-  auto replaced_by_init = [&](const SystemConfig& s) {
-    return std::find(init_replaced.begin(), init_replaced.end(), s.name) != init_replaced.end();
-  };
-  const std::string models_dir =
-      options.models_dir.empty() ? config.models_dir : options.models_dir;
-  const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
-  const fs::path out_dir = !options.output_dir.empty()  ? fs::path(options.output_dir)
-                           : !config.output_dir.empty() ? fs::path(config.output_dir)
-                                                        : fs::path("experiments") / config.name;
-
-  // The output-folder rule (core/output_dir.h), checked before anything runs (a dry run too).
+  run->models_dir = options.models_dir.empty() ? config.models_dir : options.models_dir;
+  run->seeds = options.seeds.empty() ? config.seeds : options.seeds;
+  run->out_dir = !options.output_dir.empty()  ? fs::path(options.output_dir)
+                 : !config.output_dir.empty() ? fs::path(config.output_dir)
+                                              : fs::path("experiments") / config.name;
   // The experiment fills its folder in place and reuses finished runs, so "ours" means continue.
-  OutputDirRule out_rule;
-  out_rule.command = "experiment";
-  out_rule.force = options.force;
-  out_rule.inputs = {options.config_path, config.data.split_dir, config.data.rf, config.data.cf,
-                     models_dir};
-  check_output_dir(out_dir, out_rule);
+  run->out_rule.command = "experiment";
+  run->out_rule.force = options.force;
+  run->out_rule.inputs = {options.config_path, config.data.split_dir, config.data.rf,
+                          config.data.cf, run->models_dir};
+  check_output_dir(run->out_dir, run->out_rule);
+  // Table IV's task types: the split's own (those its test split holds out).
+  run->unseen = experiment_unseen_task_types(config);
+}
 
-  // Table IV's task types: the split's own (issue 25), decided before anything runs.
-  const datagen::UnseenTaskTypes unseen = experiment_unseen_task_types(config);
-  ExperimentSummary summary;
-  summary.unseen = unseen;
-  summary.name = config.name;
-  summary.description = config.description;
-  summary.bootstrap_samples = config.bootstrap_samples;
+// One system as results.json's "config" records it.
+OrderedJson system_config_json(const ExperimentRun& run, const SystemConfig& s) {
+  return {{"name", s.name},
+          {"hub_id", s.hub_id},
+          {"model", system_model_dir(s, run.models_dir)},
+          {"init_override", run.replaced_by_init(s)},
+          {"architecture", s.architecture},
+          {"mode", mode_name(s.mode)},
+          {"fallback", s.fallback},
+          {"recipe", s.recipe},
+          {"set", s.set},
+          {"max_length", s.max_length},
+          {"train_data",
+           {{"exclude", exclusion_name(s.train_data.exclude)},
+            {"families", s.train_data.families},
+            {"fraction", s.train_data.fraction},
+            {"add", s.train_data.add},
+            {"add_generated", s.train_data.add_generated},
+            {"generate", generated_config_json(s.train_data.generate)}}},
+          {"source", s.source}};
+}
+
+// The resolved experiment config (results.json's and run_info.json's "config").
+Json resolved_config_json(const ExperimentRun& run) {
+  const ExperimentConfig& config = run.config;
   OrderedJson cfg;
-  cfg["models_dir"] = models_dir;
-  cfg["seeds"] = seeds;
+  cfg["models_dir"] = run.models_dir;
+  cfg["seeds"] = run.seeds;
   cfg["data"] = {{"split_dir", config.data.split_dir},
                  {"rf", config.data.rf},
                  {"cf", config.data.cf},
                  {"split_seed", config.data.split_seed}};
   cfg["generate"] = generated_config_json(config.generate);
   cfg["vocabulary"] = {{"size", config.vocabulary.size}};
-  cfg["data"]["unseen_task_types"] = unseen.types;
-  cfg["data"]["unseen_task_types_from"] = unseen.source;
-  cfg["set"] = options.set;
+  cfg["data"]["unseen_task_types"] = run.unseen.types;
+  cfg["data"]["unseen_task_types_from"] = run.unseen.source;
+  cfg["set"] = run.options.set;
   cfg["systems"] = OrderedJson::array();
-  for (const auto& s : config.systems) {
-    cfg["systems"].push_back({{"name", s.name},
-                              {"hub_id", s.hub_id},
-                              {"model", system_model_dir(s, models_dir)},
-                              {"init_override", replaced_by_init(s)},
-                              {"architecture", s.architecture},
-                              {"mode", s.mode},
-                              {"fallback", s.fallback},
-                              {"recipe", s.recipe},
-                              {"set", s.set},
-                              {"max_length", s.max_length},
-                              {"train_data",
-                               {{"exclude", s.train_data.exclude},
-                                {"families", s.train_data.families},
-                                {"fraction", s.train_data.fraction},
-                                {"add", s.train_data.add},
-                                {"add_generated", s.train_data.add_generated},
-                                {"generate", generated_config_json(s.train_data.generate)}}},
-                              {"source", s.source}});
-  }
-  summary.config = Json::parse(cfg.dump());
+  for (const auto& s : config.systems) cfg["systems"].push_back(system_config_json(run, s));
+  return Json::parse(cfg.dump());
+}
 
-  // Which systems can run: their checkpoint folder must hold a config.json.
-  std::vector<bool> runnable;
+// Why a model system cannot run ("" = it can): its checkpoint folder must hold a config.json.
+// UserError for an architecture file that is not there.
+std::string model_skip_reason(const ExperimentRun& run, const SystemConfig& s) {
+  const std::string dir = system_model_dir(s, run.models_dir);
+  if (!s.architecture.empty()) {
+    if (!fs::exists(dir)) throw UserError(s.source + ": architecture file not found: " + dir);
+    return "";
+  }
+  if (fs::exists(fs::path(dir) / "config.json")) return "";
+  // A folder that exists without config.json is an incomplete download, not a missing one.
+  return fmt::format("{}: download {} into {}/ (e.g. `git clone https://huggingface.co/{} {}`)",
+                     fs::is_directory(dir) ? fmt::format("{}/ has no config.json (not a complete "
+                                                         "Hugging Face model folder)",
+                                                         dir)
+                                           : std::string("checkpoint not found"),
+                     s.hub_id.empty() ? "the model" : s.hub_id, dir, s.hub_id, dir);
+}
+
+// Which systems can run, each announced on stderr; a skipped one's result says why and what to
+// download where.
+void resolve_systems(ExperimentRun* run, ExperimentSummary* summary) {
+  const ExperimentConfig& config = run->config;
   for (const auto& s : config.systems) {
     SystemResult r;
     r.name = s.name;
     r.mode = s.mode;
     r.hub_id = s.hub_id;
-    if (replaced_by_init(s)) {
+    if (run->replaced_by_init(s)) {
       r.init = s.model;
-      const auto& own = given_config.systems[&s - config.systems.data()];
+      const auto& own = run->given.systems[&s - config.systems.data()];
       r.notes.push_back(fmt::format("{}: started from {} (--init) instead of {}", s.name, s.model,
                                     own.hub_id.empty() ? own.model : own.hub_id));
     }
-    const bool no_model = s.mode == "rules" || s.mode == "hybrid";
-    const std::string dir = no_model ? "" : system_model_dir(s, models_dir);
-    if (s.mode == "hybrid") {
+    if (s.mode == SystemMode::kHybrid) {
       // As runnable as its fallback (listed before: load_experiment_config checks).
-      for (size_t j = 0; j < runnable.size(); ++j) {
-        if (config.systems[j].name != s.fallback || runnable[j]) continue;
+      for (size_t j = 0; j < run->runnable.size(); ++j) {
+        if (config.systems[j].name != s.fallback || run->runnable[j]) continue;
         r.skipped = true;
         r.skip_reason = "its fallback system " + s.fallback + " is skipped";
       }
-    } else if (no_model) {
-      // Nothing to download: the rule checker reads the test pairs.
-    } else if (!s.architecture.empty()) {
-      if (!fs::exists(dir)) throw UserError(s.source + ": architecture file not found: " + dir);
-    } else if (!fs::exists(fs::path(dir) / "config.json")) {
-      r.skipped = true;
-      // A folder that exists without config.json is an incomplete download, not a missing one.
-      r.skip_reason = fmt::format(
-          "{}: download {} into {}/ (e.g. `git clone https://huggingface.co/{} {}`)",
-          fs::is_directory(dir) ? fmt::format("{}/ has no config.json (not a complete Hugging "
-                                              "Face model folder)",
-                                              dir)
-                                : std::string("checkpoint not found"),
-          s.hub_id.empty() ? "the model" : s.hub_id, dir, s.hub_id, dir);
+    } else if (!uses_rule_checker(s.mode)) {
+      // A rules system has nothing to download: the rule checker reads the test pairs.
+      r.skip_reason = model_skip_reason(*run, s);
+      r.skipped = !r.skip_reason.empty();
     }
-    runnable.push_back(!r.skipped);
-    summary.systems.push_back(std::move(r));
+    run->runnable.push_back(!r.skipped);
+    summary->systems.push_back(std::move(r));
   }
-  for (const auto& s : summary.systems) {
+  for (const auto& s : summary->systems) {
     status("experiment {}: {:<40} {}\n", config.name, s.name,
-           s.skipped ? "SKIPPED — " + s.skip_reason : s.mode);
+           s.skipped ? "SKIPPED — " + s.skip_reason : std::string(mode_name(s.mode)));
   }
-  // Unseen task types stay unseen (issue 15, item 4): refuse a generator that could draw one
-  // before anything runs, a dry run included.
+}
+
+// What must hold before anything runs, a dry run included: no generator that could draw an
+// unseen task type (Table IV scores task types no training pair has), readable inputs, and a
+// split whose training file holds no Table IV task type (it would report seen tasks as unseen).
+void check_before_running(const ExperimentRun& run) {
+  const ExperimentConfig& config = run.config;
+  const ExperimentRunOptions& options = run.options;
   if (!config.generate.config.empty()) {
     bool used = false;
     for (const auto& s : config.systems) used |= s.train_data.add_generated;
     if (used) {
-      check_generator_keeps_unseen_out(config.generate.config, unseen.types, "generate");
+      check_generator_keeps_unseen_out(config.generate.config, run.unseen.types, "generate");
     }
   }
   for (const auto& s : config.systems) {
     if (!s.train_data.generate.config.empty()) {
-      check_generator_keeps_unseen_out(s.train_data.generate.config, unseen.types,
+      check_generator_keeps_unseen_out(s.train_data.generate.config, run.unseen.types,
                                        s.source + ": train_data.generate");
     }
   }
-  check_experiment_inputs(config, runnable, options.config_path);
-  // A split whose training file holds a Table IV task type would report seen tasks as unseen.
+  check_experiment_inputs(config, run.runnable, options.config_path);
   if (!config.data.split_dir.empty() && !options.allow_seen_unseen) {
     const fs::path train = fs::path(resolve_data_path(config.data.split_dir, "")) / "train.csv";
     if (fs::is_regular_file(train)) {
       datagen::check_unseen_stay_unseen(
-          read_pairs_tsv(train.string()), unseen.types,
+          read_pairs_tsv(train.string()), run.unseen.types,
           options.config_path + ": data.split_dir " + train.string(),
-          fmt::format("Table IV's task types are {}; {}", unseen.source, kUnseenHint) +
+          fmt::format("Table IV's task types are {}; {}", run.unseen.source, kUnseenHint) +
               ", or pass --allow-seen-unseen (diagnostics)");
     }
   }
+}
+
+// The split and the generated datasets, made (or reused) in the claimed output folder, and the
+// test pairs read into the summary.
+void prepare_data(ExperimentRun* run, ExperimentSummary* summary) {
+  const ExperimentConfig& config = run->config;
+  const bool report_only = run->options.report_only;
+  claim_output_dir(run->out_dir, run->out_rule);
+  run->split = prepare_split(config, run->unseen.types, run->out_dir, run->ctx);
+  // --report-only generates nothing: a dataset that is not there yet leaves its runs unfinished.
+  run->generated = prepare_generated(config.generate, run->out_dir / "data" / "generated.json",
+                                     run->ctx, report_only);
+  for (size_t i = 0; i < config.systems.size(); ++i) {
+    const SystemConfig& sys = config.systems[i];
+    if (!run->runnable[i] || sys.train_data.generate.config.empty()) continue;
+    run->system_generated[i] = prepare_generated(
+        sys.train_data.generate, run->out_dir / "data" / ("generated-" + slug(sys.name) + ".json"),
+        run->ctx, report_only);
+  }
+  summary->test_source = run->split.test;
+  summary->paper_split = eval::is_paper_test_split(run->split.test);
+  summary->test = read_pairs_tsv(run->split.test);
+  // `novel`: the test pairs that no system can have trained on, one subset for every system so
+  // that rows compare: not in the split's train file, the generated data or any added file
+  // (before filtering, a superset of every system's training pairs).
+  std::vector<std::string>& novel = run->novel_reference;
+  novel.push_back(run->split.train);
+  if (!run->generated.empty()) novel.push_back(run->generated);
+  for (const std::string& g : run->system_generated) {
+    if (!g.empty()) novel.push_back(g);
+  }
+  for (const auto& sys : config.systems) {
+    for (const auto& a : sys.train_data.add) {
+      if (std::find(novel.begin(), novel.end(), a) == novel.end()) novel.push_back(a);
+    }
+  }
+}
+
+// Every fine-tune run, planned and checked against what its folder holds before any trains; then
+// each run's folder put in order.
+void plan_fine_tune_runs(ExperimentRun* run) {
+  const ExperimentConfig& config = run->config;
+  const ExperimentRunOptions& options = run->options;
+  const std::vector<long long>& seeds = run->seeds;
+  for (size_t i = 0; i < config.systems.size(); ++i) {
+    const SystemConfig& sys = config.systems[i];
+    if (!run->runnable[i] || sys.mode != SystemMode::kFineTune) continue;
+    std::string model_dir;
+    for (size_t k = 0; k < seeds.size(); ++k) {
+      const fs::path run_dir = system_run_dir(run->out_dir, sys, seeds[k]);
+      // --report-only: an unfinished seed is named in the notes; nothing is written for it.
+      if (options.report_only && !training_finished(run_dir)) continue;
+      if (model_dir.empty()) model_dir = run->fine_tune_start(sys);
+      FineTuneRun planned =
+          plan_fine_tune_run(sys, seeds[k], run_dir, model_dir, run->split, run->generated,
+                             run->system_generated[i], run->unseen, options.allow_seen_unseen);
+      planned.system = i;
+      planned.index = k + 1;
+      planned.count = seeds.size();
+      planned.reuse = check_reuse(
+          reusable(run_dir / "fingerprint.json", has_training(run_dir),
+                   fmt::format("{} seed {} ({})", sys.name, seeds[k], run_dir.string()), run->ctx),
+          planned.fingerprint, run->ctx.retrain);
+      run->planned.push_back(std::move(planned));
+    }
+  }
+  for (const FineTuneRun& planned : run->planned) prepare_run_folder(planned);
+}
+
+// --jobs N (N > 1): every fine-tune training not yet finished runs first, N at once, each a
+// `cohex train` process (pipeline/train_jobs.h); evaluate_system then finds them finished and
+// evaluates them in turn, as it does a rerun's.
+void train_in_jobs(const ExperimentRun& run) {
+  std::vector<TrainJob> jobs;
+  for (const FineTuneRun& planned : run.planned) {
+    if (training_finished(planned.dir)) continue;
+    const SystemConfig& sys = run.config.systems[planned.system];
+    TrainJob job;
+    job.name = fmt::format("{} seed {}", sys.name, planned.seed);
+    job.recipe = sys.recipe;
+    job.overrides = planned.overrides;
+    // A bad recipe or --set value fails here, before any job starts.
+    train::load_train_config(sys.recipe, job.overrides);
+    job.run_dir = planned.dir;
+    job.resume = fs::exists(planned.dir / "train" / "train_log.jsonl");
+    jobs.push_back(std::move(job));
+  }
+  const ExperimentRunOptions& options = run.options;
+  train_side_by_side(jobs, options.jobs, threads_per_job(options.jobs),
+                     options.executable.empty() ? self_executable() : options.executable,
+                     run.continue_hint);
+}
+
+// --report-only: the fine-tune seeds whose training has not finished are named in the notes;
+// true when none has (the system is then skipped).
+bool note_unfinished_seeds(const ExperimentRun& run, size_t i, SystemResult* result) {
+  std::vector<long long> unfinished;
+  for (long long seed : run.seeds) {
+    if (!run.planned_run(i, seed)) unfinished.push_back(seed);
+  }
+  if (!unfinished.empty()) {
+    result->notes.push_back(fmt::format(
+        "{}: seed(s) {} not finished yet (reported with --report-only; run the experiment "
+        "again to finish them)",
+        run.config.systems[i].name, fmt::join(unfinished, ", ")));
+  }
+  if (unfinished.size() < run.seeds.size()) return false;
+  result->skipped = true;
+  result->skip_reason = "no finished training yet (--report-only)";
+  return true;
+}
+
+// One seed of a model system: trained first when it is a planned fine-tune run (or its finished
+// training reused), then scored on the test split.
+RunResult evaluate_model_run(const ExperimentRun& run,
+                             const SystemConfig& sys,
+                             const FineTuneRun* planned,
+                             const std::string& model_dir,
+                             long long seed,
+                             const std::vector<PairRecord>& test) {
+  const fs::path run_dir = system_run_dir(run.out_dir, sys, seed);
+  fs::create_directories(run_dir);
+  std::string eval_model = model_dir;
+  int eval_max_length = sys.max_length > 0 ? sys.max_length : 512;
+  if (!planned) {
+    status("experiment: {} ({}): evaluating {}\n", sys.name, mode_name(sys.mode), model_dir);
+  } else {
+    const train::TrainConfig tc = train::load_train_config(sys.recipe, planned->overrides);
+    eval_max_length = tc.model.max_length;
+    train_or_reuse(sys, *planned, tc, run.options.command,
+                   [&](int sig, const std::string& what) { return run.stop_message(sig, what); });
+    eval_model = (run_dir / "train" / "best").string();
+  }
+  eval::EvalCommandOptions eo =
+      test_eval_options(sys.name, run.split.test, run_dir, run.unseen.types, run.novel_reference);
+  eo.model_dir = eval_model;
+  eo.max_length = eval_max_length;
+  RunResult r;
+  r.seed = seed;
+  r.eval = eval::run_eval(eo, run.options.command);
+  r.predictions =
+      eval::read_predictions_jsonl((run_dir / "eval" / "predictions.jsonl").string(), test);
+  r.dir = run_dir.string();
+  if (planned) r.fingerprint = planned->fingerprint;
+  if (fs::is_regular_file(run_dir / "timing.json")) {
+    const Json timing = read_json_file((run_dir / "timing.json").string());
+    r.train_s = timing.value("train_s", -1.0);
+  }
+  return r;
+}
+
+// Runs system i (a runnable one) into summary->systems[i]: the rule checker, the hybrid over its
+// fallback's runs, or the model's seeds (zero-shot: one run).
+void evaluate_system(const ExperimentRun& run, size_t i, ExperimentSummary* summary) {
+  const SystemConfig& sys = run.config.systems[i];
+  SystemResult& result = summary->systems[i];
+  const ExperimentRunOptions& options = run.options;
+  if (sys.mode == SystemMode::kRules) {
+    result.runs.push_back(run_rules_system(sys, run.split.test, summary->test, run.novel_reference,
+                                           run.unseen.types, run.out_dir, options.command,
+                                           &result.notes));
+    return;
+  }
+  if (sys.mode == SystemMode::kHybrid) {
+    const auto fallback =
+        std::find_if(summary->systems.begin(), summary->systems.begin() + i,
+                     [&](const SystemResult& r) { return r.name == sys.fallback; });
+    run_hybrid_system(sys, *fallback, run.split.test, summary->test, run.novel_reference,
+                      run.unseen.types, run.out_dir, options.command, &result);
+    return;
+  }
+  const bool fine_tune = sys.mode == SystemMode::kFineTune;
+  const std::vector<long long> sys_seeds = fine_tune ? run.seeds : std::vector<long long>{0};
+  // Only the seeds whose training finished are evaluated; the others are named.
+  if (options.report_only && fine_tune && note_unfinished_seeds(run, i, &result)) return;
+  const std::string model_dir = fine_tune ? "" : run.fine_tune_start(sys);
+  for (long long seed : sys_seeds) {
+    if (const int sig = pending_interrupt()) {
+      throw Interrupted(
+          sig, run.stop_message(sig, " before " + sys.name + fmt::format(" seed {}", seed)));
+    }
+    const FineTuneRun* planned = fine_tune ? run.planned_run(i, seed) : nullptr;
+    if (fine_tune && !planned) continue;  // --report-only: not finished
+    result.runs.push_back(evaluate_model_run(run, sys, planned, model_dir, seed, summary->test));
+  }
+}
+
+// results.md, results.json, run_info.json and report.html in the output folder.
+void write_results(const ExperimentRun& run, const ExperimentSummary& summary) {
+  const fs::path& out_dir = run.out_dir;
+  write_file_atomic(out_dir / "results.md", results_markdown(summary));
+  write_file_atomic(out_dir / "results.json", results_json(summary).dump(2) + "\n");
+  write_run_info(out_dir.string(), run.options.command, summary.config, run.seeds.front());
+  status("experiment: results in {}\n", (out_dir / "results.md").string());
+  write_report_beside(out_dir, "experiment");  // report.html (pipeline/html_report.h)
+}
+
+}  // namespace
+
+ExperimentSummary run_experiment(const ExperimentConfig& given_config,
+                                 const ExperimentRunOptions& options) {
+  ExperimentRun run(given_config, options);
+  settle_run(&run);
+  ExperimentSummary summary;
+  summary.unseen = run.unseen;
+  summary.name = run.config.name;
+  summary.description = run.config.description;
+  summary.bootstrap_samples = run.config.bootstrap_samples;
+  summary.config = resolved_config_json(run);
+  resolve_systems(&run, &summary);
+  check_before_running(run);
   if (options.dry_run) return summary;
 
-  bool any = false;
-  for (bool r : runnable) any |= r;
   // "cohex experiment ...", or "cohex recipe ..." when a recipe runs its fine-tuning stage here:
   // the command line that continues (or redoes) this run, for every piece of advice below.
-  ReuseContext ctx;
-  ctx.rerun = options.command.rfind("cohex ", 0) == 0 ? options.command : "cohex experiment";
-  ctx.retrain = options.retrain;
+  run.ctx.rerun = options.command.rfind("cohex ", 0) == 0 ? options.command : "cohex experiment";
+  run.ctx.retrain = options.retrain;
   if (options.retrain && options.report_only) {
     throw UserError("--retrain with --report-only: --report-only trains nothing");
   }
-  SplitPaths split;
-  std::string generated;
-  std::vector<std::string> system_generated(config.systems.size());
-  std::vector<std::string> novel_reference;
-  if (any) {
-    claim_output_dir(out_dir, out_rule);
-    split = prepare_split(config, unseen.types, out_dir, ctx);
-    // --report-only generates nothing: a dataset that is not there yet leaves its runs unfinished.
-    generated = prepare_generated(config.generate, out_dir / "data" / "generated.json", ctx,
-                                  options.report_only);
-    for (size_t i = 0; i < config.systems.size(); ++i) {
-      const SystemConfig& sys = config.systems[i];
-      if (!runnable[i] || sys.train_data.generate.config.empty()) continue;
-      system_generated[i] = prepare_generated(
-          sys.train_data.generate, out_dir / "data" / ("generated-" + slug(sys.name) + ".json"),
-          ctx, options.report_only);
-    }
-    summary.test_source = split.test;
-    summary.paper_split = eval::is_paper_test_split(split.test);
-    summary.test = read_pairs_tsv(split.test);
-    // `novel` (issue 15): the test pairs that no system can have trained on, one subset for
-    // every system so that rows compare: not in the split's train file, the generated data or
-    // any added file (before filtering, a superset of every system's training pairs).
-    novel_reference.push_back(split.train);
-    if (!generated.empty()) novel_reference.push_back(generated);
-    for (const std::string& g : system_generated) {
-      if (!g.empty()) novel_reference.push_back(g);
-    }
-    for (const auto& sys : config.systems) {
-      for (const auto& a : sys.train_data.add) {
-        if (std::find(novel_reference.begin(), novel_reference.end(), a) == novel_reference.end())
-          novel_reference.push_back(a);
-      }
-    }
-  }
+  run.system_generated.assign(run.config.systems.size(), "");
+  const bool any = std::find(run.runnable.begin(), run.runnable.end(), true) != run.runnable.end();
+  if (any) prepare_data(&run, &summary);
 
   // SIGINT/SIGTERM: the training in progress stops after its step with a checkpoint; between
   // runs, the experiment stops before the next one. Either way a rerun continues.
   InterruptScope interrupts;
-  const std::string continue_hint = fmt::format(
+  run.continue_hint = fmt::format(
       "run the same command again to continue: `{}` (finished runs in {} are reused, an "
       "interrupted training resumes from its checkpoint)",
-      ctx.rerun, out_dir.string());
-  const auto stop_message = [&](int sig, const std::string& what) {
-    return fmt::format("{}: experiment {} interrupted{}; {}", signal_name(sig), config.name, what,
-                       continue_hint);
-  };
-  // The model a system's fine-tuning starts from: its checkpoint, or a from-scratch model folder
-  // for its architecture (made once).
-  const auto fine_tune_start = [&](const SystemConfig& sys) {
-    return sys.architecture.empty() ? system_model_dir(sys, models_dir)
-                                    : prepare_scratch_model(config, sys.architecture, split.train,
-                                                            generated, out_dir, ctx);
-  };
-  // Every fine-tune run, planned and checked against what its folder holds before any trains.
-  std::vector<FineTuneRun> planned;
-  for (size_t i = 0; i < config.systems.size(); ++i) {
-    const SystemConfig& sys = config.systems[i];
-    if (!runnable[i] || sys.mode != "fine-tune") continue;
-    std::string model_dir;
-    for (size_t k = 0; k < seeds.size(); ++k) {
-      const fs::path run_dir = system_run_dir(out_dir, sys, seeds[k]);
-      // --report-only: an unfinished seed is named in the notes; nothing is written for it.
-      if (options.report_only && !training_finished(run_dir)) continue;
-      if (model_dir.empty()) model_dir = fine_tune_start(sys);
-      FineTuneRun run = plan_fine_tune_run(sys, seeds[k], run_dir, model_dir, split, generated,
-                                           system_generated[i], unseen, options.allow_seen_unseen);
-      run.system = i;
-      run.index = k + 1;
-      run.count = seeds.size();
-      run.reuse = check_reuse(
-          reusable(run_dir / "fingerprint.json", has_training(run_dir),
-                   fmt::format("{} seed {} ({})", sys.name, seeds[k], run_dir.string()), ctx),
-          run.fingerprint, ctx.retrain);
-      planned.push_back(std::move(run));
-    }
+      run.ctx.rerun, run.out_dir.string());
+  plan_fine_tune_runs(&run);
+  if (options.jobs > 1 && !options.report_only) train_in_jobs(run);
+  for (size_t i = 0; i < run.config.systems.size(); ++i) {
+    if (run.runnable[i]) evaluate_system(run, i, &summary);
   }
-  for (const FineTuneRun& run : planned) prepare_run_folder(run);
-  const auto planned_run = [&](size_t system, long long seed) -> const FineTuneRun* {
-    for (const FineTuneRun& run : planned) {
-      if (run.system == system && run.seed == seed) return &run;
-    }
-    return nullptr;
-  };
-  // --jobs N (N > 1): every fine-tune training not yet finished runs first, N at once, each a
-  // `cohex train` process (pipeline/train_jobs.h); the loop below then finds them finished and
-  // evaluates them in turn, as it does a rerun's.
-  if (options.jobs > 1 && !options.report_only) {
-    std::vector<TrainJob> jobs;
-    for (const FineTuneRun& run : planned) {
-      if (training_finished(run.dir)) continue;
-      const SystemConfig& sys = config.systems[run.system];
-      TrainJob job;
-      job.name = fmt::format("{} seed {}", sys.name, run.seed);
-      job.recipe = sys.recipe;
-      job.overrides = run.overrides;
-      // A bad recipe or --set value fails here, before any job starts.
-      train::load_train_config(sys.recipe, job.overrides);
-      job.run_dir = run.dir;
-      job.resume = fs::exists(run.dir / "train" / "train_log.jsonl");
-      jobs.push_back(std::move(job));
-    }
-    train_side_by_side(jobs, options.jobs, threads_per_job(options.jobs),
-                       options.executable.empty() ? self_executable() : options.executable,
-                       continue_hint);
-  }
-  for (size_t i = 0; i < config.systems.size(); ++i) {
-    if (!runnable[i]) continue;
-    const SystemConfig& sys = config.systems[i];
-    SystemResult& result = summary.systems[i];
-    if (sys.mode == "rules") {
-      result.runs.push_back(run_rules_system(sys, split.test, summary.test, novel_reference,
-                                             unseen.types, out_dir, options.command,
-                                             &result.notes));
-      continue;
-    }
-    if (sys.mode == "hybrid") {
-      const auto fallback =
-          std::find_if(summary.systems.begin(), summary.systems.begin() + i,
-                       [&](const SystemResult& r) { return r.name == sys.fallback; });
-      run_hybrid_system(sys, *fallback, split.test, summary.test, novel_reference, unseen.types,
-                        out_dir, options.command, &result);
-      continue;
-    }
-    const std::vector<long long> sys_seeds =
-        sys.mode == "zero-shot" ? std::vector<long long>{0} : seeds;
-    if (options.report_only && sys.mode == "fine-tune") {
-      // Only the seeds whose training finished are evaluated; the others are named.
-      std::vector<long long> unfinished;
-      for (long long seed : sys_seeds) {
-        if (!planned_run(i, seed)) unfinished.push_back(seed);
-      }
-      if (!unfinished.empty()) {
-        result.notes.push_back(fmt::format(
-            "{}: seed(s) {} not finished yet (reported with --report-only; run the experiment "
-            "again to finish them)",
-            sys.name, fmt::join(unfinished, ", ")));
-      }
-      if (unfinished.size() == sys_seeds.size()) {
-        result.skipped = true;
-        result.skip_reason = "no finished training yet (--report-only)";
-        continue;
-      }
-    }
-    const std::string model_dir = sys.mode == "zero-shot" ? fine_tune_start(sys) : "";
-    for (long long seed : sys_seeds) {
-      if (const int sig = pending_interrupt()) {
-        throw Interrupted(sig,
-                          stop_message(sig, " before " + sys.name + fmt::format(" seed {}", seed)));
-      }
-      const fs::path run_dir = system_run_dir(out_dir, sys, seed);
-      const FineTuneRun* run = sys.mode == "fine-tune" ? planned_run(i, seed) : nullptr;
-      if (sys.mode == "fine-tune" && !run) continue;  // --report-only: not finished
-      fs::create_directories(run_dir);
-      std::string eval_model = model_dir;
-      int eval_max_length = sys.max_length > 0 ? sys.max_length : 512;
-      if (!run) status("experiment: {} ({}): evaluating {}\n", sys.name, sys.mode, model_dir);
-      if (run) {
-        const train::TrainConfig tc = train::load_train_config(sys.recipe, run->overrides);
-        eval_max_length = tc.model.max_length;
-        train_or_reuse(sys, *run, tc, options.command, stop_message);
-        eval_model = (run_dir / "train" / "best").string();
-      }
-      eval::EvalCommandOptions eo =
-          test_eval_options(sys.name, split.test, run_dir, unseen.types, novel_reference);
-      eo.model_dir = eval_model;
-      eo.max_length = eval_max_length;
-      RunResult r;
-      r.seed = seed;
-      r.eval = eval::run_eval(eo, options.command);
-      r.predictions = eval::read_predictions_jsonl(
-          (run_dir / "eval" / "predictions.jsonl").string(), summary.test);
-      r.dir = run_dir.string();
-      if (run) r.fingerprint = run->fingerprint;
-      if (fs::is_regular_file(run_dir / "timing.json")) {
-        const Json timing = read_json_file((run_dir / "timing.json").string());
-        r.train_s = timing.value("train_s", -1.0);
-      }
-      result.runs.push_back(std::move(r));
-    }
-  }
-
-  write_file_atomic(out_dir / "results.md", results_markdown(summary));
-  write_file_atomic(out_dir / "results.json", results_json(summary).dump(2) + "\n");
-  write_run_info(out_dir.string(), options.command, summary.config, seeds.front());
-  status("experiment: results in {}\n", (out_dir / "results.md").string());
-  write_report_beside(out_dir, "experiment");  // report.html (issue 20)
+  write_results(run, summary);
   return summary;
 }
 

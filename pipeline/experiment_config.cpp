@@ -39,6 +39,58 @@ void parse_generated_config(const Json& doc,
   }
 }
 
+namespace {
+
+// A rules or hybrid system: the rule checker (datagen/rule_checker.h) reads the test pairs'
+// text, so it takes no model and no data (`exclude` is train_data.exclude as written).
+void check_rule_checker_system(const SystemConfig& s, const std::string& exclude) {
+  if (!s.model.empty() || !s.architecture.empty() || !s.recipe.empty() || !s.set.empty() ||
+      !s.train_data.is_identity() || !exclude.empty() || s.max_length != 0) {
+    throw UserError(
+        s.source + ": a " + mode_name(s.mode) +
+        " system takes no \"model\", \"architecture\", \"recipe\", \"set\", "
+        "\"train_data\" or \"max_length\" (it labels the test pairs by the "
+        "paper's rules" +
+        (s.mode == SystemMode::kHybrid ? std::string(", the fallback system the rest)") : ")"));
+  }
+}
+
+// A zero-shot or fine-tune system: its checkpoint or architecture, recipe and training data
+// checked, train_data.exclude (`exclude`, as written) parsed, and its paths resolved against
+// `dir`.
+void check_model_system(const std::string& exclude, const std::string& dir, SystemConfig* s) {
+  const std::string& source = s->source;
+  if (s->mode == SystemMode::kFineTune && s->recipe.empty()) {
+    throw UserError(source +
+                    ": a fine-tune system needs a \"recipe\" (e.g. configs/train/paper.json)");
+  }
+  if (s->model.empty() == s->architecture.empty()) {
+    throw UserError(source +
+                    ": a system needs exactly one of \"model\" (a checkpoint folder) "
+                    "and \"architecture\" (a config to train from scratch)");
+  }
+  if (!s->architecture.empty()) {
+    if (s->mode != SystemMode::kFineTune) {
+      throw UserError(source + ": an \"architecture\" system must have mode fine-tune");
+    }
+    s->architecture = resolve_data_path(s->architecture, dir);
+  }
+  if (s->max_length < 0) throw UserError(source + ": key \"max_length\" must be >= 0");
+  const std::optional<TrainExclusion> exclusion = parse_train_exclusion(exclude);
+  if (!exclusion) {
+    throw UserError(source + ": train_data.exclude must be robofail or counterfactual, got \"" +
+                    exclude + "\"");
+  }
+  s->train_data.exclude = *exclusion;
+  if (!(s->train_data.fraction > 0.0 && s->train_data.fraction <= 1.0)) {
+    throw UserError(source + ": train_data.fraction must be in (0, 1]");
+  }
+  if (!s->recipe.empty()) s->recipe = resolve_data_path(s->recipe, dir);
+  for (auto& a : s->train_data.add) a = resolve_data_path(a, dir);
+}
+
+}  // namespace
+
 SystemConfig parse_system_config(const Json& doc,
                                  const std::string& source,
                                  const std::string& dir) {
@@ -49,7 +101,8 @@ SystemConfig parse_system_config(const Json& doc,
   f.get("hub_id", &s.hub_id);
   f.get("model", &s.model);
   f.get("architecture", &s.architecture);
-  f.require("mode", &s.mode);
+  std::string mode;
+  f.require("mode", &mode);
   f.get("recipe", &s.recipe);
   f.get("set", &s.set);
   f.get("max_length", &s.max_length);
@@ -58,7 +111,8 @@ SystemConfig parse_system_config(const Json& doc,
   const Json& td = f.object("train_data");
   f.finish();
   JsonFields t(td, source + ": train_data");
-  t.get("exclude", &s.train_data.exclude);
+  std::string exclude;  // parsed by check_model_system, after the checks that precede it
+  t.get("exclude", &exclude);
   t.get("families", &s.train_data.families);
   t.get("fraction", &s.train_data.fraction);
   t.get("add", &s.train_data.add);
@@ -66,61 +120,83 @@ SystemConfig parse_system_config(const Json& doc,
   const Json& generate = t.object("generate");
   t.finish();
   parse_generated_config(generate, source + ": train_data.generate", dir, &s.train_data.generate);
-  if (s.mode != "zero-shot" && s.mode != "fine-tune" && s.mode != "rules" && s.mode != "hybrid") {
-    throw UserError(source +
-                    ": key \"mode\" must be zero-shot, fine-tune, rules or hybrid, got \"" +
-                    s.mode + "\"");
+  const std::optional<SystemMode> parsed = parse_experiment_mode(mode);
+  if (!parsed) {
+    throw UserError(source + ": key \"mode\" must be " + experiment_modes_text() + ", got \"" +
+                    mode + "\"");
   }
-  if ((s.mode == "hybrid") != !s.fallback.empty()) {
-    throw UserError(source + (s.mode == "hybrid"
+  s.mode = *parsed;
+  if ((s.mode == SystemMode::kHybrid) != !s.fallback.empty()) {
+    throw UserError(source + (s.mode == SystemMode::kHybrid
                                   ? ": a hybrid system needs \"fallback\", the name of the "
                                     "model system whose predictions label what the rule checker "
                                     "cannot read"
                                   : ": \"fallback\" is for mode hybrid only"));
   }
-  if (s.free_text && s.mode != "rules" && s.mode != "hybrid") {
+  if (s.free_text && !uses_rule_checker(s.mode)) {
     throw UserError(source + ": \"free_text\" is for modes rules and hybrid only");
   }
-  if (s.mode == "rules" || s.mode == "hybrid") {
-    // The rule checker (datagen/rule_checker.h) reads the test pairs' text: no model, no data.
-    if (!s.model.empty() || !s.architecture.empty() || !s.recipe.empty() || !s.set.empty() ||
-        !s.train_data.is_identity() || s.max_length != 0) {
-      throw UserError(source + ": a " + s.mode +
-                      " system takes no \"model\", \"architecture\", \"recipe\", \"set\", "
-                      "\"train_data\" or \"max_length\" (it labels the test pairs by the "
-                      "paper's rules" +
-                      (s.mode == "hybrid" ? std::string(", the fallback system the rest)") : ")"));
-    }
-    return s;
+  if (uses_rule_checker(s.mode)) {
+    check_rule_checker_system(s, exclude);
+  } else {
+    check_model_system(exclude, dir, &s);
   }
-  if (s.mode == "fine-tune" && s.recipe.empty()) {
-    throw UserError(source +
-                    ": a fine-tune system needs a \"recipe\" (e.g. configs/train/paper.json)");
-  }
-  if (s.model.empty() == s.architecture.empty()) {
-    throw UserError(source +
-                    ": a system needs exactly one of \"model\" (a checkpoint folder) "
-                    "and \"architecture\" (a config to train from scratch)");
-  }
-  if (!s.architecture.empty()) {
-    if (s.mode != "fine-tune") {
-      throw UserError(source + ": an \"architecture\" system must have mode fine-tune");
-    }
-    s.architecture = resolve_data_path(s.architecture, dir);
-  }
-  if (s.max_length < 0) throw UserError(source + ": key \"max_length\" must be >= 0");
-  const auto& ex = s.train_data.exclude;
-  if (!ex.empty() && ex != "robofail" && ex != "counterfactual") {
-    throw UserError(source + ": train_data.exclude must be robofail or counterfactual, got \"" +
-                    ex + "\"");
-  }
-  if (!(s.train_data.fraction > 0.0 && s.train_data.fraction <= 1.0)) {
-    throw UserError(source + ": train_data.fraction must be in (0, 1]");
-  }
-  if (!s.recipe.empty()) s.recipe = resolve_data_path(s.recipe, dir);
-  for (auto& a : s.train_data.add) a = resolve_data_path(a, dir);
   return s;
 }
+
+namespace {
+
+// The experiment's "systems": each a file name (relative to the experiment file `path`, in
+// `dir`) or an inline object.
+std::vector<SystemConfig> parse_systems(const Json& systems,
+                                        const std::string& path,
+                                        const std::string& dir) {
+  std::vector<SystemConfig> out;
+  for (size_t i = 0; i < systems.size(); ++i) {
+    const Json& s = systems[i];
+    if (s.is_string()) {
+      std::string file = resolve_data_path(s.get<std::string>(), dir);
+      if (!fs::is_regular_file(file)) {
+        // Named with the entry that names it: the file is the experiment's mistake.
+        throw UserError(path + ": systems[" + std::to_string(i) + "]: " + file + ": no such file");
+      }
+      out.push_back(
+          parse_system_config(read_json_file(file), file, fs::path(file).parent_path().string()));
+    } else if (s.is_object()) {
+      out.push_back(parse_system_config(s, path + ": systems[" + std::to_string(i) + "]", dir));
+    } else {
+      throw UserError(path + ": systems[" + std::to_string(i) + "] must be a file name or object");
+    }
+  }
+  return out;
+}
+
+// What one system asks of the others or of the experiment: a hybrid's fallback is a model
+// system listed before it; add_generated needs the experiment's "generate" section.
+void check_systems_against_each_other(const ExperimentConfig& c, const std::string& path) {
+  for (size_t i = 0; i < c.systems.size(); ++i) {
+    const SystemConfig& s = c.systems[i];
+    if (s.mode != SystemMode::kHybrid) continue;
+    const auto fallback = std::find_if(c.systems.begin(), c.systems.begin() + i,
+                                       [&](const SystemConfig& o) { return o.name == s.fallback; });
+    if (fallback == c.systems.begin() + i ||
+        (fallback->mode != SystemMode::kZeroShot && fallback->mode != SystemMode::kFineTune)) {
+      throw UserError(s.source + ": \"fallback\": \"" + s.fallback +
+                      "\" is not the name of a zero-shot or fine-tune system listed before this "
+                      "one");
+    }
+  }
+  for (const auto& s : c.systems) {
+    if (s.train_data.add_generated && c.generate.config.empty()) {
+      throw UserError(s.source +
+                      ": train_data.add_generated needs the experiment's "
+                      "\"generate\" section (" +
+                      path + ")");
+    }
+  }
+}
+
+}  // namespace
 
 ExperimentConfig load_experiment_config(const std::string& path) {
   Json doc = read_json_file(path);
@@ -169,48 +245,13 @@ ExperimentConfig load_experiment_config(const std::string& path) {
   if (!systems.is_array() || systems.empty()) {
     throw UserError(path + ": systems must be a non-empty list of files or objects");
   }
-  for (size_t i = 0; i < systems.size(); ++i) {
-    const Json& s = systems[i];
-    if (s.is_string()) {
-      std::string file = resolve_data_path(s.get<std::string>(), dir);
-      if (!fs::is_regular_file(file)) {
-        // Named with the entry that names it: the file is the experiment's mistake.
-        throw UserError(path + ": systems[" + std::to_string(i) + "]: " + file + ": no such file");
-      }
-      c.systems.push_back(
-          parse_system_config(read_json_file(file), file, fs::path(file).parent_path().string()));
-    } else if (s.is_object()) {
-      c.systems.push_back(
-          parse_system_config(s, path + ": systems[" + std::to_string(i) + "]", dir));
-    } else {
-      throw UserError(path + ": systems[" + std::to_string(i) + "] must be a file name or object");
-    }
-  }
+  c.systems = parse_systems(systems, path, dir);
   // Paths in the data section are relative to the experiment file; coexp: ones stay as written
   // until the run (pipeline/experiment.cpp), so that an experiment parses without the data.
   for (std::string* p : {&c.data.split_dir, &c.data.rf, &c.data.cf}) {
     if (!is_coexp_path(*p)) *p = resolve_data_path(*p, dir);
   }
-  for (size_t i = 0; i < c.systems.size(); ++i) {
-    const SystemConfig& s = c.systems[i];
-    if (s.mode != "hybrid") continue;
-    const auto fallback = std::find_if(c.systems.begin(), c.systems.begin() + i,
-                                       [&](const SystemConfig& o) { return o.name == s.fallback; });
-    if (fallback == c.systems.begin() + i ||
-        (fallback->mode != "fine-tune" && fallback->mode != "zero-shot")) {
-      throw UserError(s.source + ": \"fallback\": \"" + s.fallback +
-                      "\" is not the name of a zero-shot or fine-tune system listed before this "
-                      "one");
-    }
-  }
-  for (const auto& s : c.systems) {
-    if (s.train_data.add_generated && c.generate.config.empty()) {
-      throw UserError(s.source +
-                      ": train_data.add_generated needs the experiment's "
-                      "\"generate\" section (" +
-                      path + ")");
-    }
-  }
+  check_systems_against_each_other(c, path);
   return c;
 }
 

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "core/json_fields.h"
+#include "pipeline/modes.h"
 
 namespace cohex::pipeline {
 
@@ -24,9 +25,7 @@ struct GeneratedDataConfig {
 
 /// Which pairs of the training split a system trains on (dataset ablations, Sec. V).
 struct TrainDataFilter {
-  // "" keeps every pair; "robofail" drops the RoboFail pairs; "counterfactual" drops the
-  // counterfactual ones (task_ids with "autogen", the authors' CounterFactual records).
-  std::string exclude;
+  TrainExclusion exclude = TrainExclusion::kNone;  // pipeline/modes.h
   // Failure families (task_id suffix after "autogen_", e.g. "dropped_e") to keep among the
   // counterfactual pairs; empty keeps all.
   std::vector<std::string> families;
@@ -35,30 +34,29 @@ struct TrainDataFilter {
   // Extra training pairs appended: split TSVs, or datasets in the authors' JSON schema (e.g. a
   // `cohex datagen` output), whose triplets give their two pairs each.
   std::vector<std::string> add;
-  // Append the pairs of the experiment's `generate` dataset (issue 6 ablation).
+  // Append the pairs of the experiment's `generate` dataset (the generated-data ablation: the
+  // authors' training split plus cohex's own counterfactuals).
   bool add_generated = false;
-  // Append the pairs of a dataset generated for this system alone (issue 15 ablation: one
+  // Append the pairs of a dataset generated for this system alone (an ablation with one
   // generator setting per row).
   GeneratedDataConfig generate;
 
   bool is_identity() const {
-    return exclude.empty() && families.empty() && fraction == 1.0 && add.empty() &&
+    return exclude == TrainExclusion::kNone && families.empty() && fraction == 1.0 && add.empty() &&
            !add_generated && generate.config.empty();
   }
 };
 
 /// One system: a table row of the paper or an ablation.
 struct SystemConfig {
-  std::string name;              // row name in results.md (the paper's row name where it is one)
-  std::string hub_id;            // Hugging Face hub id of the starting checkpoint
-  std::string model;             // its folder: absolute, or relative to the experiment's models_dir
-  std::string architecture;      // or an architecture config (configs/models/*.json): a model
-                                 // trained from scratch with the experiment's vocabulary
-  std::string mode;              // "zero-shot" (predict with the NLI head), "fine-tune",
-                                 // "rules" (the rule checker on the test text; no model) or
-                                 // "hybrid" (the rule checker where it reads a pair, the
-                                 // `fallback` system's prediction elsewhere; trains nothing)
-  std::string fallback;          // mode hybrid: name of a model system listed before it
+  std::string name;          // row name in results.md (the paper's row name where it is one)
+  std::string hub_id;        // Hugging Face hub id of the starting checkpoint
+  std::string model;         // its folder: absolute, or relative to the experiment's models_dir
+  std::string architecture;  // or an architecture config (configs/models/*.json): a model
+                             // trained from scratch with the experiment's vocabulary
+  SystemMode mode = SystemMode::kZeroShot;  // "mode": zero-shot, fine-tune, rules or hybrid
+                                            // (pipeline/modes.h)
+  std::string fallback;                     // mode hybrid: name of a model system listed before it
   bool free_text = false;        // modes rules and hybrid: the checker also reads free-text
                                  // explanations (`cohex rules --free-text`)
   std::string recipe;            // training config (configs/train/*.json) for mode fine-tune

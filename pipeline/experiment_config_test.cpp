@@ -1,4 +1,4 @@
-// Experiment configs (issue 5): typed keys, unknown keys rejected with the file and key named,
+// Experiment configs: typed keys, unknown keys rejected with the file and key named,
 // relative paths resolved against the file, and the rules between keys.
 
 #include "pipeline/experiment_config.h"
@@ -63,10 +63,54 @@ TEST(ExperimentConfig, ReadsSystemsAndResolvesPathsAgainstTheFile) {
   EXPECT_EQ(c.systems[1].architecture, (dir / "arch.json").string());
   EXPECT_EQ(c.systems[1].recipe, (dir / "r.json").string());
   EXPECT_TRUE(c.systems[1].train_data.add_generated);
-  EXPECT_EQ(c.systems[1].train_data.exclude, "counterfactual");
+  EXPECT_EQ(c.systems[1].train_data.exclude, TrainExclusion::kCounterfactual);
+  EXPECT_EQ(c.systems[0].train_data.exclude, TrainExclusion::kNone);
   EXPECT_DOUBLE_EQ(c.systems[1].train_data.fraction, 0.5);
   EXPECT_FALSE(c.systems[1].train_data.is_identity());
   EXPECT_TRUE(c.systems[0].train_data.is_identity());
+  EXPECT_EQ(c.systems[0].mode, SystemMode::kZeroShot);
+  EXPECT_EQ(c.systems[1].mode, SystemMode::kFineTune);
+}
+
+// Every mode a config may name reads back as the mode it spells, and is written out the same.
+TEST(ExperimentConfig, ModesReadAndWriteWithOneSpelling) {
+  for (const char* name : {"zero-shot", "fine-tune", "rules", "hybrid"}) {
+    const std::optional<SystemMode> mode = parse_experiment_mode(name);
+    ASSERT_TRUE(mode.has_value()) << name;
+    EXPECT_STREQ(mode_name(*mode), name);
+  }
+  EXPECT_EQ(parse_experiment_mode("rules"), SystemMode::kRules);
+  EXPECT_EQ(parse_experiment_mode("hybrid"), SystemMode::kHybrid);
+  // The report's own rows are not an experiment's modes.
+  EXPECT_STREQ(mode_name(SystemMode::kBaseline), "baseline");
+  EXPECT_STREQ(mode_name(SystemMode::kPretrain), "pretrain");
+  EXPECT_FALSE(parse_experiment_mode("baseline").has_value());
+  EXPECT_FALSE(parse_experiment_mode("pretrain").has_value());
+  EXPECT_FALSE(parse_experiment_mode("Zero-shot").has_value());
+  EXPECT_EQ(experiment_modes_text(), "zero-shot, fine-tune, rules or hybrid");
+}
+
+// train_data.exclude reads and writes with one spelling too; "" keeps every pair.
+TEST(ExperimentConfig, ExclusionsReadAndWriteWithOneSpelling) {
+  for (const char* name : {"", "robofail", "counterfactual"}) {
+    const std::optional<TrainExclusion> e = parse_train_exclusion(name);
+    ASSERT_TRUE(e.has_value()) << name;
+    EXPECT_STREQ(exclusion_name(*e), name);
+  }
+  EXPECT_EQ(parse_train_exclusion("robofail"), TrainExclusion::kRoboFail);
+  EXPECT_FALSE(parse_train_exclusion("RoboFail").has_value());
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "A", "model": "m", "mode": "zero-shot",
+                                      "train_data": {"exclude": "cf"}}]})")
+                .find("systems[0]: train_data.exclude must be robofail or counterfactual, got "
+                      "\"cf\""),
+            std::string::npos);
+  // A rules system takes no train_data, whatever it says.
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "R", "mode": "rules",
+                                      "train_data": {"exclude": "cf"}}]})")
+                .find("a rules system takes no"),
+            std::string::npos);
 }
 
 TEST(ExperimentConfig, UnknownKeysAreErrorsNamingTheKey) {
@@ -83,7 +127,8 @@ TEST(ExperimentConfig, UnknownKeysAreErrorsNamingTheKey) {
                          "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
                 .find("cfg"),
             std::string::npos);
-  // The held-out task types moved into `data` (issue 25); the old place says where they went.
+  // The held-out task types are the split's, so they sit in `data`; the old place says where they
+  // went.
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"}, "unseen_task_types": ["a"],
                          "systems": [{"name": "A", "model": "m", "mode": "zero-shot"}]})")
                 .find("is now \"data.unseen_task_types\""),
@@ -144,7 +189,13 @@ TEST(ExperimentConfig, RulesBetweenKeys) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
                          "systems": [{"name": "R", "mode": "guess"}]})")
-                .find("zero-shot, fine-tune, rules or hybrid"),
+                .find(": systems[0]: key \"mode\" must be zero-shot, fine-tune, rules or hybrid, "
+                      "got \"guess\""),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},
+                         "systems": [{"name": "B", "mode": "baseline"}]})")
+                .find("key \"mode\" must be zero-shot, fine-tune, rules or hybrid, got "
+                      "\"baseline\""),
             std::string::npos);
   // A hybrid system names an earlier model system as its fallback, and trains nothing itself.
   EXPECT_NE(error_of(R"({"name": "x", "data": {"split_dir": "s"},

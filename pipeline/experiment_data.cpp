@@ -172,8 +172,8 @@ std::vector<PairRecord> filter_train_pairs(const std::vector<PairRecord>& train,
   std::vector<PairRecord> kept;
   for (const auto& p : train) {
     const bool cf = eval::is_counterfactual_pair(p);
-    if (filter.exclude == "counterfactual" && cf) continue;
-    if (filter.exclude == "robofail" && !cf) continue;
+    if (filter.exclude == TrainExclusion::kCounterfactual && cf) continue;
+    if (filter.exclude == TrainExclusion::kRoboFail && !cf) continue;
     if (cf && !filter.families.empty()) {
       const std::string fam = datagen::failure_family(p.task_id).value_or("");
       if (std::find(filter.families.begin(), filter.families.end(), fam) == filter.families.end()) {

@@ -1,4 +1,4 @@
-// `cohex report` (issue 20): the page, the CSV files and writing them. See html_report.h.
+// `cohex report`: the page, the CSV files and writing them. See html_report.h.
 
 #include "pipeline/html_report.h"
 
@@ -130,8 +130,7 @@ std::string ci_text(const CellStats& c) {
 }
 
 std::string seeds_text(const ReportSystem& s) {
-  if (s.mode == "rules") return "rules";
-  if (s.mode == "baseline") return "baseline";
+  if (s.mode == SystemMode::kRules || s.mode == SystemMode::kBaseline) return mode_name(s.mode);
   return s.runs.size() == 1 ? "1 run" : fmt::format("{} seeds", s.runs.size());
 }
 
@@ -299,7 +298,7 @@ std::string runs_html(const ReportExperiment& e, const std::string& id) {
       h += fmt::format(
           "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td>"
           "<td>{}</td><td class=\"path\">{}</td></tr>\n",
-          xml_escape(s->name), xml_escape(s->mode), r.seed, xml_escape(r.started_at),
+          xml_escape(s->name), mode_name(s->mode), r.seed, xml_escape(r.started_at),
           seconds_text(r.train_seconds),
           r.examples_per_s < 0 ? "–" : fmt::format("{:.0f}", r.examples_per_s),
           r.loss.empty() ? "–" : fmt::format("{:.0f}", r.loss.back().step),
@@ -660,7 +659,7 @@ std::vector<ReportCsv> report_csvs(const std::vector<ReportExperiment>& experime
         for (const ReportRun& r : s->runs) {
           if (!r.eval.has_subset(n)) continue;
           const eval::Metrics& m = r.eval.subset(n);
-          tables += csv_line({e.name, s->name, s->mode, std::to_string(r.seed), n,
+          tables += csv_line({e.name, s->name, mode_name(s->mode), std::to_string(r.seed), n,
                               std::to_string(m.n), num(m.per_class[0].f1), num(m.per_class[1].f1),
                               num(m.per_class[2].f1), num(m.macro_f1)});
         }
@@ -745,7 +744,7 @@ size_t write_html_report(const HtmlReportOptions& options) {
 void write_report_beside(const fs::path& dir, const std::string& command) {
   // A page that cannot be made from the folder costs the run only this warning; a page that
   // cannot be written (disk full, I/O error) fails the command like any other of its outputs
-  // (issue 18: an output the command says it wrote must be on disk, whole).
+  // (an output the command says it wrote must be on disk, whole).
   std::string page;
   try {
     page = html_report(load_report_folder(dir.string()), HtmlReportOptions().page_size);

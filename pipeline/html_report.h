@@ -1,5 +1,5 @@
 #pragma once
-// `cohex report DIR...` (issue 20): one self-contained HTML page over experiment (or
+// `cohex report DIR...`: one self-contained HTML page over experiment (or
 // quickstart) output folders: Tables I–IV and the novel / source / family subsets as mean ± sd
 // over seeds with bootstrap CIs (the paper's rows beside them on the paper's test split only),
 // learning curves from each run's train_log.jsonl, per-class and per-family F1 bars, confusion
@@ -23,6 +23,7 @@
 #include "core/labels.h"
 #include "core/pair_record.h"
 #include "eval/report.h"
+#include "pipeline/modes.h"
 
 namespace cohex::pipeline {
 
@@ -69,13 +70,14 @@ struct ReportRun {
 
 /// One system (a row of the tables): its runs, or why it was skipped.
 struct ReportSystem {
-  std::string name;                // row name
-  std::string mode;                // zero-shot | fine-tune | rules | baseline
-  std::string hub_id;              // the checkpoint it starts from
-  bool skipped = false;            // it did not run
-  std::string skip_reason;         // why, and what to download where
-  std::vector<std::string> notes;  // results.json's notes
-  std::vector<ReportRun> runs;     // in seed order
+  std::string name;                         // row name
+  SystemMode mode = SystemMode::kFineTune;  // results.json's mode, or the report's own rows'
+                                            // (a quickstart's baseline, a pretrain run)
+  std::string hub_id;                       // the checkpoint it starts from
+  bool skipped = false;                     // it did not run
+  std::string skip_reason;                  // why, and what to download where
+  std::vector<std::string> notes;           // results.json's notes
+  std::vector<ReportRun> runs;              // in seed order
 };
 
 /// What a folder given to the report is.
@@ -177,7 +179,7 @@ void write_report_beside(const std::filesystem::path& dir, const std::string& co
 /// experiment's run folders are named with it too.
 std::string file_slug(const std::string& name, const std::string& empty = "x");
 
-/// Rows per page the script shows by default (issue 20: page above 20 000 rows).
+/// Rows per page the script shows by default; an error browser with more rows is paged.
 inline constexpr long long kDefaultPageSize = 20000;
 
 }  // namespace cohex::pipeline

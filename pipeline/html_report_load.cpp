@@ -1,4 +1,4 @@
-// Reading experiment and quickstart output folders back for `cohex report` (issue 20). Every
+// Reading experiment and quickstart output folders back for `cohex report`. Every
 // number on the page comes from a file a command wrote (report.json, predictions.jsonl,
 // train_log.jsonl, run_info.json), so that the report says what the runs said, nothing more.
 
@@ -266,7 +266,13 @@ ReportExperiment read_experiment(const fs::path& dir) {
     if (!js.is_object()) throw UserError(at + ": expected an object");
     ReportSystem s;
     s.name = string_at(js, "name");
-    s.mode = string_at(js, "mode");
+    const std::string mode = string_at(js, "mode");
+    const std::optional<SystemMode> parsed = parse_experiment_mode(mode);
+    if (!parsed) {
+      throw UserError(fmt::format("{}: field \"mode\": expected {}, got \"{}\"", at,
+                                  experiment_modes_text(), mode));
+    }
+    s.mode = *parsed;
     s.hub_id = string_at(js, "hub_id");
     s.skipped = js.value("skipped", false);
     s.skip_reason = string_at(js, "reason");
@@ -333,7 +339,7 @@ std::vector<ReportExperiment> read_quickstart(const fs::path& dir) {
     e.paper_split = eval::is_paper_test_split(e.test_source);
     ReportSystem model;
     model.name = "quickstart (from scratch)";
-    model.mode = "fine-tune";
+    model.mode = SystemMode::kFineTune;
     long long seed = 0;
     if (fs::exists(tdir / "train" / "run_info.json")) {
       seed = read_json_file((tdir / "train" / "run_info.json").string()).value("seed", 0LL);
@@ -347,7 +353,7 @@ std::vector<ReportExperiment> read_quickstart(const fs::path& dir) {
       if (!label) throw UserError(baseline_path.string() + ": field \"label\" must be E, N or C");
       ReportSystem base;
       base.name = std::string("majority class (") + to_string(*label) + ")";
-      base.mode = "baseline";
+      base.mode = SystemMode::kBaseline;
       ReportRun run;
       run.dir = tdir.string();
       run.eval = eval::parse_report_json(b.value("report", Json::object()), baseline_path.string());
@@ -392,7 +398,7 @@ ReportExperiment read_training(const fs::path& dir) {
   e.cohex_version = string_at(info, "cohex_version");
   e.config = config.is_null() ? Json::object() : config;
   system.name = pretrain ? "cohex pretrain" : "cohex train";
-  system.mode = pretrain ? "pretrain" : "fine-tune";
+  system.mode = pretrain ? SystemMode::kPretrain : SystemMode::kFineTune;
   system.runs.push_back(std::move(run));
   e.systems.push_back(std::move(system));
   return e;

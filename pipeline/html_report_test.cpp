@@ -1,4 +1,4 @@
-// `cohex report`'s reading and writing (issue 20) on a small experiment folder written here:
+// `cohex report`'s reading and writing on a small experiment folder written here:
 // six test pairs, a fine-tuned system over two seeds with a training log, the rule checker and
 // a skipped system. No model runs and no browser; html_report_integration_test.cpp opens a real
 // experiment's page in Chromium.
@@ -172,6 +172,9 @@ TEST(HtmlReport, ReadsTheExperimentFolder) {
   EXPECT_FALSE(e[0].systems[1].runs[0].probs[0].has_value());
   EXPECT_EQ(e[0].systems[1].runs[0].predicted, f.rules);
   EXPECT_TRUE(e[0].systems[2].skipped);
+  EXPECT_EQ(model.mode, SystemMode::kFineTune);
+  EXPECT_EQ(e[0].systems[1].mode, SystemMode::kRules);
+  EXPECT_EQ(e[0].systems[2].mode, SystemMode::kZeroShot);
   // in_train from the evaluation's own reference; family and source from the task id.
   ASSERT_EQ(e[0].test.size(), 6u);
   EXPECT_TRUE(e[0].test[0].in_train);
@@ -182,6 +185,19 @@ TEST(HtmlReport, ReadsTheExperimentFolder) {
   EXPECT_EQ(e[0].test[0].source, "robofail");
   EXPECT_TRUE(e[0].test[3].unseen);
   EXPECT_FALSE(e[0].test[4].unseen);
+}
+
+// results.json's "mode" is one of the experiment's modes; anything else names the system.
+TEST(HtmlReport, RefusesAnUnknownMode) {
+  Fixture f;
+  Json results = read_json_file((f.dir / "results.json").string());
+  results["systems"][1]["mode"] = "rule";
+  write_file_atomic(f.dir / "results.json", results.dump(2));
+  const std::string error = testing::user_error_of([&] { load_report_folder(f.dir); });
+  EXPECT_NE(error.find("results.json: systems[1]: field \"mode\": expected zero-shot, "
+                       "fine-tune, rules or hybrid, got \"rule\""),
+            std::string::npos)
+      << error;
 }
 
 // The page's error-browser data block (<script type="application/json" id="pairs-data">).

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include "core/error.h"
 #include "core/file_util.h"
@@ -187,7 +188,8 @@ ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions
   r.rule.command = "recipe";
   r.rule.force = options.force;
   r.rule.inputs = {config.source, r.split_dir, options.init};
-  // Table IV's task types are the split's (issue 25): every stage keeps them out.
+  // Table IV's task types are the split's (those its test split holds out): every stage keeps them
+  // out.
   r.unseen = datagen::resolve_unseen_task_types(r.test, config.unseen_task_types,
                                                 config.source + ": unseen_task_types")
                  .types;
@@ -198,7 +200,8 @@ ResolvedRecipe resolve_recipe(const RecipeConfig& config, const RecipeRunOptions
 // Stage "nli": the corpora's pairs (dir/pairs.jsonl) and their texts as a pre-training corpus
 // (dir/text.jsonl, read_corpus's {"text", "text_pair"}). A pair that is one of the split's
 // validation or test pairs, or whose task type is held out, is refused: nothing derived from the
-// test split trains (issue 16, item 2), validation chooses, and Table IV's task types stay unseen.
+// test split trains (a stage that saw one would leak it into every fine-tuned row), validation
+// chooses, and Table IV's task types stay unseen.
 void convert_nli_corpora(const RecipeConfig& config, const ResolvedRecipe& r, const fs::path& dir) {
   eval::PairKeys held = eval::pair_keys(read_pairs_tsv(r.val));
   held.merge(eval::pair_keys(read_pairs_tsv(r.test)));
@@ -242,13 +245,10 @@ void convert_nli_corpora(const RecipeConfig& config, const ResolvedRecipe& r, co
       read, config.nli_corpora.size(), kept.size(), skipped);
 }
 
-}  // namespace
-
-std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
-  const ResolvedRecipe r = resolve_recipe(config, options);
-  const OutputDirState state = check_output_dir(r.out, r.rule);
-  // The stage configs as the run will read them: the recipe fills their data, init and output
-  // folder itself, so those keys are given placeholders that parse.
+// The stage configs as the run will read them: the recipe fills their data, init and output
+// folder itself, so those keys are given placeholders that parse. UserError naming the recipe
+// key whose overrides do not apply or parse.
+void check_stage_configs(const RecipeConfig& config) {
   if (!config.pretrain.empty()) {
     Json doc = read_json_file(config.pretrain);
     for (const char* filled : {"model.init=-", "corpus.files=[\"-\"]", "output_dir=-"}) {
@@ -281,6 +281,14 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
         doc, stage.set.empty() ? stage.path
                                : config.source + ": " + stage.key + " applied to " + stage.path);
   }
+}
+
+}  // namespace
+
+std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
+  const ResolvedRecipe r = resolve_recipe(config, options);
+  const OutputDirState state = check_output_dir(r.out, r.rule);
+  check_stage_configs(config);
   const std::vector<long long> seeds = options.seeds.empty() ? config.seeds : options.seeds;
   std::string plan = fmt::format(
       "recipe {} (dry run: every input found and parsed; nothing written)\n"
@@ -334,35 +342,41 @@ std::string plan_recipe(const RecipeConfig& config, const RecipeRunOptions& opti
   return plan;
 }
 
-ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
-  const ResolvedRecipe r = resolve_recipe(config, options);
-  const fs::path& out = r.out;
-  const std::string& split_dir = r.split_dir;
-  const std::string& train = r.train;
-  const std::string& val = r.val;
-  const std::vector<std::string>& unseen = r.unseen;
-  const OutputDirRule& rule = r.rule;
-  claim_output_dir(out, rule);
+namespace {
 
-  // Wall seconds per stage; a skipped stage keeps the time measured when it ran.
-  OrderedJson timings = OrderedJson::object();
-  const Json previous =
-      fs::exists(out / "timings.json") ? read_json_file((out / "timings.json").string()) : Json();
-  // A stage runs unless its output is complete and its fingerprint matches (a stage made with
-  // other settings or inputs is refused, or with --retrain removed and made again); its
-  // fingerprint is written before it runs (an interrupted stage is recognised) and its wall time
-  // goes to timings.json.
-  auto stage = [&](const std::string& name, const fs::path& done, const fs::path& output,
-                   const fs::path& fingerprint_file, bool interrupted,
-                   const std::function<Json()>& fingerprint, const std::function<void()>& run) {
+// The recipe's stages in its claimed output folder: each runs unless its output is complete and
+// its fingerprint matches (a stage made with other settings or inputs is refused, or with
+// --retrain removed and made again); its fingerprint is written before it runs (an interrupted
+// stage is recognised) and its wall time goes to timings.json. A skipped stage keeps the time
+// measured when it ran.
+class RecipeStages {
+ public:
+  RecipeStages(const RecipeConfig& config, const RecipeRunOptions& options, const ResolvedRecipe& r)
+      : config_(config), options_(options), r_(r), out_(r.out) {
+    if (fs::exists(out_ / "timings.json"))
+      previous_ = read_json_file((out_ / "timings.json").string());
+  }
+
+  const RecipeConfig& config() const { return config_; }
+  const RecipeRunOptions& options() const { return options_; }
+  const ResolvedRecipe& resolved() const { return r_; }
+  const fs::path& out() const { return out_; }
+
+  void run(const std::string& name,
+           const fs::path& done,
+           const fs::path& output,
+           const fs::path& fingerprint_file,
+           bool interrupted,
+           const std::function<Json()>& fingerprint,
+           const std::function<void()>& body) {
     const Json fp = fingerprint();
     const Reuse reuse = check_reuse(
         {fingerprint_file, fs::exists(done) || interrupted,
-         "recipe stage " + name + " (" + output.string() + ")", options.command, "--retrain"},
-        fp, options.retrain);
+         "recipe stage " + name + " (" + output.string() + ")", options_.command, "--retrain"},
+        fp, options_.retrain);
     if (reuse == Reuse::kReuse && fs::exists(done)) {
       status("recipe: {} done ({}); skipped\n", name, done.string());
-      timings[name] = previous.is_object() ? previous.value(name, 0.0) : 0.0;
+      timings_[name] = previous_.is_object() ? previous_.value(name, 0.0) : 0.0;
       return;
     }
     if (reuse == Reuse::kRebuild) fs::remove_all(output);
@@ -370,147 +384,210 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
     fs::create_directories(fingerprint_file.parent_path());
     write_fingerprint(fingerprint_file, fp);
     const auto start = std::chrono::steady_clock::now();
-    run();
+    body();
     write_fingerprint(fingerprint_file, fp);  // a stage that writes its folder whole replaced it
-    timings[name] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    write_file_atomic(out / "timings.json", timings.dump(2) + "\n");
-  };
+    record(name, start);
+  }
+
   // A stage whose output is a folder keeps its fingerprint inside it.
-  auto folder_stage = [&](const std::string& name, const fs::path& dir, const fs::path& done,
-                          const std::function<Json()>& fingerprint,
-                          const std::function<void()>& run) {
-    stage(name, done, dir, dir / "fingerprint.json", fs::exists(dir / "train_log.jsonl"),
-          fingerprint, run);
-  };
-  const std::string generated = (out / "finetune" / "data" / "generated.json").string();
-  train::RunOptions resumable;
-  resumable.force = true;  // the stage folders belong to the recipe, whose folder was claimed
-  resumable.command = options.command;
-  const std::string max_length = fmt::format("model.max_length={}", config.max_length);
+  void run_folder(const std::string& name,
+                  const fs::path& dir,
+                  const fs::path& done,
+                  const std::function<Json()>& fingerprint,
+                  const std::function<void()>& body) {
+    run(name, done, dir, dir / "fingerprint.json", fs::exists(dir / "train_log.jsonl"), fingerprint,
+        body);
+  }
 
   // After --until's stage: the run ends there, before anything reads the test split.
-  auto stop_after = [&](const std::string& name, const std::string& output) {
-    if (name != options.until) return false;
+  bool stop_after(const std::string& name, const std::string& output) const {
+    if (name != options_.until) return false;
     status("recipe: stopped after {} ({}); the same command without --until goes on from there\n",
            name, output);
     return true;
-  };
-  std::string init = options.init;
-  if (init.empty()) {
-    // The generated pairs live where the fine-tuning experiment finds them, so that its
-    // `novel` subset excludes them too.
-    // The corpora's texts join every stage's corpus; the generated pairs stay the first.
-    std::vector<std::string> corpus_files = {train, generated};
-    const fs::path nli = out / "nli";
-    if (!config.nli_corpora.empty()) {
-      folder_stage(
-          "nli", nli, nli / "pairs.jsonl",
-          [&] {
-            return fingerprint_of(Json{{"nli_corpora", config.nli_corpora},
-                                       {"nli_max_pairs", config.nli_max_pairs},
-                                       {"split", {{"val", val}, {"test", r.test}}},
-                                       {"unseen_task_types", unseen}},
-                                  {"nli_corpora", "split.val", "split.test"}, {});
-          },
-          [&] { convert_nli_corpora(config, r, nli); });
-      corpus_files.push_back((nli / "text.jsonl").string());
-    }
-    stage(
-        "data", generated, generated, generated_fingerprint_file(generated), false,
-        [&] { return generated_data_fingerprint(config.generate); },
-        [&] { generate_data(config.generate, generated); });
-    if (stop_after("data", generated)) return {};
-    const auto vocab_fingerprint = [&] {
-      return fingerprint_of(
-          Json{{"corpus", {{"files", corpus_files}, {"exclude_task_types", unseen}}},
-               {"vocab_size", config.vocab_size},
-               {"architecture", config.architecture}},
-          {"corpus.files", "architecture"}, {});
-    };
-    folder_stage("vocab", out / "vocab", out / "vocab" / "config.json", vocab_fingerprint, [&] {
-      train::VocabOptions v;
-      v.inputs = corpus_files;
-      v.excluded_task_types = unseen;
-      v.out = out / "vocab";
-      v.vocab_size = config.vocab_size;
-      v.architecture = config.architecture;
-      v.force = true;
-      train::build_vocabulary(v);
-    });
-    init = (out / "vocab" / "config.json").string();
-    if (stop_after("vocab", init)) return {};
-    if (!config.pretrain.empty()) {
-      const fs::path dir = out / "pretrain";
-      const auto pretrain_config = [&] {
-        return train::load_pretrain_config(
-            config.pretrain,
-            {"model.init=" + init, "model.tokenizer=", "corpus.files=" + quoted_list(corpus_files),
-             "corpus.val_files=[]", "corpus.exclude_task_types=" + quoted_list(unseen),
-             "output_dir=" + dir.string()});
-      };
-      folder_stage(
-          "pretrain", dir, dir / "metrics.json",
-          [&] { return pretraining_fingerprint(train::to_json(pretrain_config())); },
-          [&] {
-            train::RunOptions ro = resumable;
-            ro.resume = fs::exists(dir / "train_log.jsonl");
-            train::run_pretraining(pretrain_config(), ro);
-          });
-      init = (dir / "final").string();
-      if (stop_after("pretrain", init)) return {};
-    }
-    if (!config.coherence.empty()) {
-      const fs::path dir = out / "coherence";
-      // The recipe's own settings first, then the stage's placements, which they may not move.
-      std::vector<std::string> overrides = config.coherence_set;
-      std::string data = generated;
-      if (!config.nli_corpora.empty()) {
-        // One training file: the generated pairs, then the corpora's (the trainer shuffles).
-        data = (out / "coherence-data" / "train.jsonl").string();
-      }
-      for (std::string o : {"model.init=" + init, std::string("model.tokenizer="),
-                            "data.train=" + data, "data.val=" + val, std::string("data.test="),
-                            max_length, "output_dir=" + dir.string()}) {
-        overrides.push_back(std::move(o));
-      }
-      const auto coherence_data = [&] {
-        return format_pairs_jsonl(datagen::read_pairs_file(generated)) +
-               read_file(nli / "pairs.jsonl");
-      };
-      folder_stage(
-          "coherence", dir, dir / "metrics.json",
-          [&] {
-            std::map<std::string, std::string> known;
-            if (!config.nli_corpora.empty()) known[data] = "sha256:" + sha256_hex(coherence_data());
-            return planned_training_fingerprint(config.coherence, overrides, known);
-          },
-          [&] {
-            if (!config.nli_corpora.empty()) write_file_atomic(data, coherence_data());
-            train::TrainConfig tc = train::load_train_config(config.coherence, overrides);
-            train::RunOptions ro = resumable;
-            ro.resume = fs::exists(dir / "train_log.jsonl");
-            train::run_training(tc, ro);
-          });
-      init = (dir / "best").string();
-      if (stop_after("coherence", init)) return {};
-    }
   }
 
-  // The paper's fine-tuning and Tables I–IV: an experiment of one system over the seeds.
+  // The wall time since `start` as stage `name`'s, written to timings.json.
+  void record(const std::string& name, std::chrono::steady_clock::time_point start) {
+    timings_[name] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    write_file_atomic(out_ / "timings.json", timings_.dump(2) + "\n");
+  }
+
+  // A resumable training's options: the stage folders belong to the recipe, whose folder was
+  // claimed.
+  train::RunOptions training_options(const fs::path& dir) const {
+    train::RunOptions ro;
+    ro.force = true;
+    ro.command = options_.command;
+    ro.resume = fs::exists(dir / "train_log.jsonl");
+    return ro;
+  }
+
+ private:
+  const RecipeConfig& config_;
+  const RecipeRunOptions& options_;
+  const ResolvedRecipe& r_;
+  fs::path out_;
+  OrderedJson timings_ = OrderedJson::object();
+  Json previous_;  // timings.json of the previous run
+};
+
+// Where the generated pairs live: where the fine-tuning experiment finds them, so that its
+// `novel` subset excludes them too.
+std::string generated_path(const fs::path& out) {
+  return (out / "finetune" / "data" / "generated.json").string();
+}
+
+// Stages nli (when corpora are named), data and vocab; returns the corpus files of the stages
+// after (the training split, the generated pairs, then the corpora's texts), or nullopt when
+// --until stopped the run.
+std::optional<std::vector<std::string>> run_data_stages(RecipeStages* stages) {
+  const RecipeConfig& config = stages->config();
+  const ResolvedRecipe& r = stages->resolved();
+  const fs::path& out = stages->out();
+  const std::string generated = generated_path(out);
+  // The corpora's texts join every stage's corpus; the generated pairs stay the first.
+  std::vector<std::string> corpus_files = {r.train, generated};
+  const fs::path nli = out / "nli";
+  if (!config.nli_corpora.empty()) {
+    stages->run_folder(
+        "nli", nli, nli / "pairs.jsonl",
+        [&] {
+          return fingerprint_of(Json{{"nli_corpora", config.nli_corpora},
+                                     {"nli_max_pairs", config.nli_max_pairs},
+                                     {"split", {{"val", r.val}, {"test", r.test}}},
+                                     {"unseen_task_types", r.unseen}},
+                                {"nli_corpora", "split.val", "split.test"}, {});
+        },
+        [&] { convert_nli_corpora(config, r, nli); });
+    corpus_files.push_back((nli / "text.jsonl").string());
+  }
+  stages->run(
+      "data", generated, generated, generated_fingerprint_file(generated), false,
+      [&] { return generated_data_fingerprint(config.generate); },
+      [&] { generate_data(config.generate, generated); });
+  if (stages->stop_after("data", generated)) return std::nullopt;
+  const auto vocab_fingerprint = [&] {
+    return fingerprint_of(
+        Json{{"corpus", {{"files", corpus_files}, {"exclude_task_types", r.unseen}}},
+             {"vocab_size", config.vocab_size},
+             {"architecture", config.architecture}},
+        {"corpus.files", "architecture"}, {});
+  };
+  stages->run_folder("vocab", out / "vocab", out / "vocab" / "config.json", vocab_fingerprint, [&] {
+    train::VocabOptions v;
+    v.inputs = corpus_files;
+    v.excluded_task_types = r.unseen;
+    v.out = out / "vocab";
+    v.vocab_size = config.vocab_size;
+    v.architecture = config.architecture;
+    v.force = true;
+    train::build_vocabulary(v);
+  });
+  if (stages->stop_after("vocab", (out / "vocab" / "config.json").string())) return std::nullopt;
+  return corpus_files;
+}
+
+// Stage pretrain: masked-language-model pre-training from `init` on the corpus; returns the
+// encoder's folder.
+std::string run_pretrain_stage(RecipeStages* stages,
+                               const std::string& init,
+                               const std::vector<std::string>& corpus_files) {
+  const fs::path dir = stages->out() / "pretrain";
+  const auto pretrain_config = [&] {
+    return train::load_pretrain_config(
+        stages->config().pretrain,
+        {"model.init=" + init, "model.tokenizer=", "corpus.files=" + quoted_list(corpus_files),
+         "corpus.val_files=[]",
+         "corpus.exclude_task_types=" + quoted_list(stages->resolved().unseen),
+         "output_dir=" + dir.string()});
+  };
+  stages->run_folder(
+      "pretrain", dir, dir / "metrics.json",
+      [&] { return pretraining_fingerprint(train::to_json(pretrain_config())); },
+      [&] { train::run_pretraining(pretrain_config(), stages->training_options(dir)); });
+  return (dir / "final").string();
+}
+
+// Stage coherence: a first coherence training from `init` on the generated pairs (and the
+// corpora's, in one training file); returns its best checkpoint.
+std::string run_coherence_stage(RecipeStages* stages, const std::string& init) {
+  const RecipeConfig& config = stages->config();
+  const fs::path& out = stages->out();
+  const fs::path dir = out / "coherence";
+  const std::string generated = generated_path(out);
+  // The recipe's own settings first, then the stage's placements, which they may not move.
+  std::vector<std::string> overrides = config.coherence_set;
+  std::string data = generated;
+  if (!config.nli_corpora.empty()) {
+    // One training file: the generated pairs, then the corpora's (the trainer shuffles).
+    data = (out / "coherence-data" / "train.jsonl").string();
+  }
+  for (std::string o :
+       {"model.init=" + init, std::string("model.tokenizer="), "data.train=" + data,
+        "data.val=" + stages->resolved().val, std::string("data.test="),
+        fmt::format("model.max_length={}", config.max_length), "output_dir=" + dir.string()}) {
+    overrides.push_back(std::move(o));
+  }
+  const auto coherence_data = [&] {
+    return format_pairs_jsonl(datagen::read_pairs_file(generated)) +
+           read_file(out / "nli" / "pairs.jsonl");
+  };
+  stages->run_folder(
+      "coherence", dir, dir / "metrics.json",
+      [&] {
+        std::map<std::string, std::string> known;
+        if (!config.nli_corpora.empty()) known[data] = "sha256:" + sha256_hex(coherence_data());
+        return planned_training_fingerprint(config.coherence, overrides, known);
+      },
+      [&] {
+        if (!config.nli_corpora.empty()) write_file_atomic(data, coherence_data());
+        train::TrainConfig tc = train::load_train_config(config.coherence, overrides);
+        train::run_training(tc, stages->training_options(dir));
+      });
+  return (dir / "best").string();
+}
+
+// The stages before the fine-tuning; returns the model folder it starts from (--init's when
+// given: the stages are not run), or nullopt when --until stopped the run.
+std::optional<std::string> run_stages_before_finetuning(RecipeStages* stages) {
+  const RecipeConfig& config = stages->config();
+  if (!stages->options().init.empty()) return stages->options().init;
+  const std::optional<std::vector<std::string>> corpus_files = run_data_stages(stages);
+  if (!corpus_files) return std::nullopt;
+  std::string init = (stages->out() / "vocab" / "config.json").string();
+  if (!config.pretrain.empty()) {
+    init = run_pretrain_stage(stages, init, *corpus_files);
+    if (stages->stop_after("pretrain", init)) return std::nullopt;
+  }
+  if (!config.coherence.empty()) {
+    init = run_coherence_stage(stages, init);
+    if (stages->stop_after("coherence", init)) return std::nullopt;
+  }
+  return init;
+}
+
+// The paper's fine-tuning and Tables I–IV: an experiment of one system over the seeds, started
+// from `init`, and the rows with the rule checker first that the recipe asks for.
+ExperimentConfig finetune_experiment(const RecipeConfig& config,
+                                     const RecipeRunOptions& options,
+                                     const ResolvedRecipe& r,
+                                     const std::string& init) {
   ExperimentConfig ec;
   ec.name = config.name;
   ec.description = config.description;
-  ec.data.split_dir = split_dir;
+  ec.data.split_dir = r.split_dir;
   ec.generate = config.generate;  // made above: the experiment reuses it (novel subset)
   ec.seeds = options.seeds.empty() ? config.seeds : options.seeds;
-  ec.data.unseen_task_types = unseen;
+  ec.data.unseen_task_types = r.unseen;
   ec.bootstrap_samples = config.bootstrap_samples;
-  ec.output_dir = (out / "finetune").string();
+  ec.output_dir = (r.out / "finetune").string();
   SystemConfig s;
   s.name = "Offline recipe";
   s.hub_id = "(no download: " + fs::path(init).filename().string() + ")";
   s.model = fs::absolute(init).string();
-  s.mode = "fine-tune";
+  s.mode = SystemMode::kFineTune;
   s.recipe = config.finetune;
   s.set = config.finetune_set;
   s.max_length = config.max_length;
@@ -520,12 +597,25 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
     if (!(free_text ? config.hybrid_free_text : config.hybrid_row)) continue;
     SystemConfig hybrid;
     hybrid.name = s.name + (free_text ? " + rules (free text)" : " + rules");
-    hybrid.mode = "hybrid";
+    hybrid.mode = SystemMode::kHybrid;
     hybrid.fallback = s.name;
     hybrid.free_text = free_text;
     hybrid.source = config.source;
     ec.systems.push_back(hybrid);
   }
+  return ec;
+}
+
+}  // namespace
+
+ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions& options) {
+  const ResolvedRecipe r = resolve_recipe(config, options);
+  claim_output_dir(r.out, r.rule);
+  RecipeStages stages(config, options, r);
+  const std::optional<std::string> init = run_stages_before_finetuning(&stages);
+  if (!init) return {};
+
+  const ExperimentConfig ec = finetune_experiment(config, options, r, *init);
   ExperimentRunOptions eo;
   eo.command = options.command;
   eo.force = true;
@@ -537,12 +627,10 @@ ExperimentSummary run_recipe(const RecipeConfig& config, const RecipeRunOptions&
          eo.jobs > 1 ? fmt::format(", {} at once", eo.jobs) : "");
   const auto start = std::chrono::steady_clock::now();
   ExperimentSummary summary = run_experiment(ec, eo);
-  timings["finetune+eval"] =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  write_file_atomic(out / "timings.json", timings.dump(2) + "\n");
+  stages.record("finetune+eval", start);
   Json resolved = recipe_json(config);
-  resolved["init"] = init;
-  write_run_info(out.string(), options.command, resolved, ec.seeds.front());
+  resolved["init"] = *init;
+  write_run_info(r.out.string(), options.command, resolved, ec.seeds.front());
   return summary;
 }
 
