@@ -1,15 +1,18 @@
-// Every cohex command of README.md runs here as a reader types it (issue 22: "the README's
-// examples are run by a test exactly as written"). A command is an indented line of the README
-// that starts with `build/cohex` or `scripts/bootstrap.sh`, with its `\` continuations joined.
-// The commands run in order, in one fresh folder laid out as a reader's checkout is: build/cohex
-// (this build's binary), configs/ (the source tree's) and ../shared beside it.
+// Every shell example of README.md and docs/*.md runs here as a reader types it. A command is a
+// line of a ```sh block (```text blocks hold output and are not run), with its `\` continuations
+// joined; blank lines and `#` comment lines are skipped. The commands run in the order of the
+// table below, in one fresh folder laid out as a reader's checkout is: build/cohex (this build's
+// binary), configs/ (the source tree's) and ../shared beside it.
 //
-// kExamples lists every such command exactly as the README has it, with the only changes made
+// examples() lists every such command exactly as its pages have it, with the only changes made
 // to it, each with its reason: a placeholder given a value (DIR, MODEL, ...), an optional
 // `[...]` dropped, and for commands that take minutes to hours on 2 cores a scale-down written
-// out (`--count 20000` -> `--count 300`, `--dry-run`, `--steps 1`). A README command that is
-// not in the table fails EveryCommandIsListed, so a new example cannot go untested, and every
-// edit must match the command, so an edit cannot silently stop applying.
+// out (`--count 20000` -> `--count 300`, `--dry-run`, `--steps 1`); or "not run", with why (the
+// network, other hosts, the test suite itself). A command on a page that the table does not
+// list for that page fails EveryCommandIsListed, so a new example cannot go untested, and every
+// edit must match the command, so an edit cannot silently stop applying. LinksResolve checks
+// that every relative link of these pages names a file that exists and, with a `#fragment`, a
+// heading of that page.
 //
 // The build and install commands (cmake --install, cpack, apt install) are not cohex
 // commands; tests/install_integration_test.cpp installs and runs an installed cohex.
@@ -17,6 +20,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -36,16 +41,19 @@ using testing::CommandResult;
 using testing::shell_quote;
 
 struct Edit {
-  std::string from;  // text of the README's command (must occur in it)
+  std::string from;  // text of the page's command (must occur in it)
   std::string to;    // what runs instead
 };
 
+using Check = std::function<void(const CommandResult& result, const fs::path& cwd)>;
+
 struct Example {
-  std::string readme;       // the command as README.md has it, continuations joined by a space
-  std::vector<Edit> edits;  // applied in order
-  std::string why;          // the reason for the edits, or why the command is not run
-  bool run = true;          // false: listed, not run (the reason in `why`)
-  std::function<void(const CommandResult& result, const fs::path& cwd)> check;  // beyond exit 0
+  std::vector<std::string> pages;  // the pages that show it ("README.md", "docs/training.md")
+  std::string command;             // as the pages have it, continuations joined by a space
+  std::vector<Edit> edits;         // applied in order
+  std::string why;                 // the reason for the edits, or why the command is not run
+  bool run = true;                 // false: listed, not run (the reason in `why`)
+  Check check;                     // beyond exit 0
 };
 
 std::string fixture(const std::string& name) { return (testing::fixtures_dir() / name).string(); }
@@ -54,13 +62,33 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-// The README's examples, in the order the commands must run (later ones read earlier outputs).
+Check has_file(const std::string& path) {
+  return [path](const CommandResult&, const fs::path& cwd) {
+    EXPECT_TRUE(fs::is_regular_file(cwd / path)) << path;
+  };
+}
+
+Check prints(const std::string& part) {
+  return [part](const CommandResult& r, const fs::path&) {
+    EXPECT_TRUE(contains(r.output, part)) << r.output;
+  };
+}
+
+const char kReadme[] = "README.md";
+const char kFormats[] = "docs/data-and-formats.md";
+const char kStart[] = "docs/getting-started.md";
+const char kGenerator[] = "docs/generator.md";
+const char kTraining[] = "docs/training.md";
+const char kNotCohex[] = "not run: not a cohex command (the build, the tests, the network)";
+
+// The pages' examples, in the order the commands must run (later ones read earlier outputs).
 std::vector<Example> examples() {
-  const std::string model = fixture("deberta-v3-tiny");
+  const std::string model = shell_quote(fixture("deberta-v3-tiny"));
+  const std::string quickstart_scaled = "quickstart --count 150 --epochs 1 --max-train-pairs 200";
   return {
-      {"scripts/bootstrap.sh && build/cohex quickstart",
-       {{"scripts/bootstrap.sh && ", ""},
-        {"quickstart", "quickstart --count 150 --epochs 1 --max-train-pairs 200"}},
+      {{kReadme, kStart},
+       "scripts/bootstrap.sh && build/cohex quickstart",
+       {{"scripts/bootstrap.sh && ", ""}, {"quickstart", quickstart_scaled}},
        "bootstrap built this binary; the full quickstart takes 5 min (150 triplets, one epoch, "
        "200 training pairs per data set: about 15 s)",
        true,
@@ -69,7 +97,46 @@ std::vector<Example> examples() {
          EXPECT_TRUE(contains(r.output, "Table IV: task types unseen in training")) << r.output;
          EXPECT_TRUE(fs::is_regular_file(cwd / "experiments" / "quickstart" / "quickstart.md"));
        }},
-      {"scripts/bootstrap.sh && build/cohex split --rf "
+      {{kReadme, kStart},
+       "scripts/bootstrap.sh && ctest --test-dir build -j \"$(nproc)\" --output-on-failure",
+       {},
+       "not run: it is the command that runs this test",
+       false,
+       nullptr},
+      {{kStart},
+       "scripts/bootstrap.sh",
+       {},
+       "not run: bootstrap built this binary",
+       false,
+       nullptr},
+      {{kStart},
+       "cmake --install build --prefix ~/.local        # bin/cohex, lib/cohex/libcohex_spm.so, "
+       "share/cohex/configs/",
+       {},
+       "not run: tests/install_integration_test.cpp installs into a temporary prefix",
+       false,
+       nullptr},
+      {{kStart},
+       "(cd build && cpack -G DEB)                     # cohex_0.1.0_amd64.deb",
+       {},
+       kNotCohex,
+       false,
+       nullptr},
+      {{kStart},
+       "sudo apt install ./build/cohex_0.1.0_amd64.deb # or dpkg -i, on a machine with Debian's "
+       "libtorch1.13",
+       {},
+       kNotCohex,
+       false,
+       nullptr},
+      {{kStart},
+       "data/fetch.sh",
+       {},
+       "not run: it downloads (the data is in ../shared here)",
+       false,
+       nullptr},
+      {{kStart},
+       "scripts/bootstrap.sh && build/cohex split --rf "
        "../shared/coexp/RoboFail_generated_w_SRL.json --cf "
        "../shared/coexp/CounterFactual_generated.json --out splits/",
        {{"scripts/bootstrap.sh && ", ""}},
@@ -82,26 +149,38 @@ std::vector<Example> examples() {
                << name << " is not byte-identical to the authors' file";
          }
        }},
-      {"scripts/bootstrap.sh && ctest --test-dir build -j \"$(nproc)\" --output-on-failure",
+      {{kFormats},
+       "build/cohex datagen --config configs/datagen/paper-cf.json --episodes --count 2 --out "
+       "two-episodes.json",
        {},
-       "not run: it is the command that runs this test",
-       false,
-       nullptr},
-      {"build/cohex datagen --config configs/datagen/paper-cf.json --episodes --count 20 --out "
+       "",
+       true,
+       has_file("two-episodes.json")},
+      {{"docs/explain.md"},
+       "build/cohex datagen --config configs/datagen/paper-cf.json --episodes --count 20 --out "
        "episodes.json",
        {},
        "",
        true,
        nullptr},
-      {"build/cohex explain --episode episodes.json --index 3 --model DIR --out explained/",
-       {{"DIR", shell_quote(model)}},
+      {{"docs/explain.md"},
+       "build/cohex explain --episode episodes.json --index 3 --model DIR --out explained/",
+       {{"DIR", model}},
        "DIR: the tiny DeBERTa-v3 fixture (its labels are NLI names)",
        true,
        [](const CommandResult&, const fs::path& cwd) {
          EXPECT_TRUE(fs::is_regular_file(cwd / "explained" / "explanation.json"));
          EXPECT_TRUE(fs::is_regular_file(cwd / "explained" / "explanation.html"));
        }},
-      {"build/cohex report experiments/quickstart --out report.html [--svg-dir charts] [--csv "
+      {{kReadme},
+       "build/cohex explain --episode two-episodes.json --index 1 --model "
+       "experiments/quickstart/generated/train/best --out explained-quickstart",
+       {},
+       "the quickstart above trained the model",
+       true,
+       has_file("explained-quickstart/explanation.json")},
+      {{"docs/report.md"},
+       "build/cohex report experiments/quickstart --out report.html [--svg-dir charts] [--csv "
        "numbers]",
        {{" [--svg-dir charts] [--csv numbers]", " --svg-dir charts --csv numbers"}},
        "the optional parts are run too (brackets dropped); the quickstart above wrote "
@@ -112,43 +191,88 @@ std::vector<Example> examples() {
          EXPECT_FALSE(fs::is_empty(cwd / "charts"));
          EXPECT_FALSE(fs::is_empty(cwd / "numbers"));
        }},
-      {"build/cohex data stats configs/datagen/paper-cf-scale.json",
+      {{kReadme},
+       "build/cohex report experiments/quickstart --out quickstart-report.html",
        {},
        "",
        true,
-       [](const CommandResult& r, const fs::path&) {
-         EXPECT_TRUE(contains(r.output, "wrong_order_c")) << r.output;
+       has_file("quickstart-report.html")},
+      {{kReadme, "docs/export.md"},
+       "build/cohex export --checkpoint experiments/quickstart/generated/train --out exported "
+       "--format both",
+       {},
+       "the quickstart above trained the model",
+       true,
+       [](const CommandResult&, const fs::path& cwd) {
+         EXPECT_TRUE(fs::is_regular_file(cwd / "exported" / "pytorch_model.bin"));
+         EXPECT_TRUE(fs::is_regular_file(cwd / "exported" / "model.safetensors"));
        }},
-      {"build/cohex datagen --config configs/datagen/paper-cf-scale.json --out "
+      {{kReadme},
+       "build/cohex datagen --config configs/datagen/paper-cf.json --count 620 --out cf-620.json",
+       {},
+       "",
+       true,
+       has_file("cf-620.json")},
+      {{kGenerator},
+       "build/cohex data stats configs/datagen/paper-cf-scale.json",
+       {},
+       "",
+       true,
+       prints("wrong_order_c")},
+      {{kGenerator},
+       "build/cohex datagen --config configs/datagen/paper-cf-scale.json --out "
        "paper-cf-100k.jsonl",
        {{"--out", "--count 2000 --out"}},
        "2000 triplets instead of 100 000 (15 s on 2 cores)",
        true,
        nullptr},
-      {"build/cohex datagen --config configs/datagen/paper-cf.json --count 6200 --out /tmp/cf.json",
+      {{kGenerator},
+       "build/cohex datagen --config configs/datagen/paper-cf.json --count 6200 --out /tmp/cf.json",
        {{"--out /tmp/cf.json", "--out cf.json 2>&1; test $? -eq 2 && test ! -e cf.json"}},
-       "the README shows a refusal: exit 2 and no file are the expected outcome",
+       "the page shows a refusal: exit 2 and no file are the expected outcome",
        true,
        [](const CommandResult& r, const fs::path&) {
          EXPECT_TRUE(contains(r.output, "672 distinct plan pairs exist")) << r.output;
          EXPECT_TRUE(contains(r.output, "at most 3364 fit")) << r.output;
        }},
-      {"build/cohex datagen --config configs/datagen/all-tasks-scale.json --shard 0/2 --workers 2 "
+      {{kGenerator},
+       "build/cohex datagen --config configs/datagen/all-tasks-scale.json --shard 0/2 --workers 2 "
        "--out all-1m.part0.jsonl",
        {{"--shard", "--count 2000 --shard"}},
        "2000 triplets instead of a million",
        true,
        nullptr},
-      {"build/cohex split --rf coexp:RoboFail_generated_w_SRL.json --cf "
+      {{"docs/tasks.md"},
+       "build/cohex data stats configs/datagen/new-tasks.json",
+       {},
+       "",
+       true,
+       nullptr},
+      {{"docs/tasks.md"},
+       "build/cohex datagen --config configs/datagen/new-tasks.json --count 200 --out "
+       "new-tasks.json",
+       {},
+       "",
+       true,
+       has_file("new-tasks.json")},
+      {{"docs/tasks.md"},
+       "build/cohex rules --data new-tasks.json --out new-tasks-rules.jsonl",
+       {},
+       "",
+       true,
+       has_file("new-tasks-rules.jsonl")},
+      {{kFormats},
+       "build/cohex split --rf coexp:RoboFail_generated_w_SRL.json --cf "
        "coexp:CounterFactual_generated.json --seed 7 --unseen-task-types \"water plant,cook "
        "egg,switch devices\" --out split7",
        {},
        "",
        true,
        nullptr},
-      {"build/cohex eval --data split7/test.csv --model MODEL --out eval7   # Table IV: those "
+      {{kFormats},
+       "build/cohex eval --data split7/test.csv --model MODEL --out eval7   # Table IV: those "
        "three",
-       {{"MODEL", shell_quote(model)}},
+       {{"MODEL", model}},
        "MODEL: the tiny DeBERTa-v3 fixture",
        true,
        [](const CommandResult&, const fs::path& cwd) {
@@ -156,85 +280,119 @@ std::vector<Example> examples() {
          EXPECT_TRUE(contains(report, "water plant")) << report;
          EXPECT_TRUE(contains(report, "cook egg")) << report;
        }},
-      {"build/cohex experiment configs/paper/all.json [--seeds 0,1,2]",
-       {{" [--seeds 0,1,2]", ""}, {"all.json", "all.json --dry-run"}},
-       "optional part dropped; the hub checkpoints it fine-tunes cannot be downloaded here, so "
-       "the dry run checks the config and lists each system with the folder to download",
+      {{kReadme},
+       "build/cohex experiment configs/paper/all.json --seeds 0,1,2",
+       {{"all.json", "all.json --dry-run"}},
+       "the hub checkpoints it fine-tunes cannot be downloaded here, so the dry run checks the "
+       "config and lists each system with the folder to download",
        true,
-       [](const CommandResult& r, const fs::path&) {
-         EXPECT_TRUE(contains(r.output, "microsoft/deberta-v3-base")) << r.output;
-       }},
-      {"build/cohex recipe configs/offline/recipe.json",
+       prints("microsoft/deberta-v3-base")},
+      {{"docs/reproducing.md"},
+       "build/cohex experiment configs/paper/all.json [--seeds 0,1,2]",
+       {{" [--seeds 0,1,2]", ""}, {"all.json", "all.json --dry-run"}},
+       "optional part dropped; a dry run, as above",
+       true,
+       prints("microsoft/deberta-v3-base")},
+      {{"docs/experiments.md"},
+       "build/cohex experiment configs/paper/all.json --dry-run   # check the config, list each "
+       "system",
+       {},
+       "",
+       true,
+       prints("microsoft/deberta-v3-base")},
+      {{kReadme, "docs/experiments.md"},
+       "build/cohex experiment configs/ablations/generator-fidelity/ablation.json --jobs 2",
+       {{"--jobs 2", "--jobs 2 --dry-run"}},
+       "the ablation trains for 41 minutes; the dry run checks the config and its generator "
+       "configs",
+       true,
+       nullptr},
+      {{"docs/experiments.md"},
+       "experiments/run_offline_ablations.sh               # all seven, cheapest first; or name "
+       "some",
+       {},
+       "not run: seven ablations of three seeds each train for hours",
+       false,
+       nullptr},
+      {{kReadme, "docs/reproducing.md"},
+       "build/cohex recipe configs/offline/recipe.json",
        {{"recipe.json", "recipe.json --dry-run"}},
-       "the recipe takes about 80 minutes; the dry run checks every input and stage config",
+       "the recipe takes about 30 minutes; the dry run checks every input and stage config",
        true,
        [](const CommandResult& r, const fs::path&) {
          EXPECT_TRUE(contains(r.output, "dry run")) << r.output;
          EXPECT_TRUE(contains(r.output, "coherence")) << r.output;
        }},
-      {"build/cohex datagen --config "
+      {{kTraining},
+       "build/cohex datagen --config "
        "configs/ablations/generator-fidelity/seen-plus-new-authors-80.json --count 20000 --seed "
        "101 --out experiments/offline/data/generated.json",
        {{"--count 20000", "--count 300"}},
        "300 triplets instead of 20,000, so that the pre-training below takes seconds",
        true,
        nullptr},
-      {"build/cohex vocab --input coexp:preprocessed/train.csv --input "
+      {{kTraining},
+       "build/cohex vocab --input coexp:preprocessed/train.csv --input "
        "experiments/offline/data/generated.json --vocab-size 1000 --architecture "
        "configs/models/deberta-v3-quickstart.json --out experiments/offline/runs/vocab",
        {},
        "",
        true,
        nullptr},
-      {"build/cohex pretrain --config configs/offline/pretrain-mlm.json",
+      {{kTraining},
+       "build/cohex pretrain --config configs/offline/pretrain-mlm.json",
        {},
        "",
        true,
-       [](const CommandResult&, const fs::path& cwd) {
-         EXPECT_TRUE(fs::is_regular_file(cwd / "experiments/offline/runs/pretrain-mlm/final" /
-                                         "config.json"));
-       }},
-      {"build/cohex train --config configs/offline/finetune.json",
+       has_file("experiments/offline/runs/pretrain-mlm/final/config.json")},
+      {{kTraining},
+       "build/cohex train --config configs/offline/finetune.json",
        {{"finetune.json", "finetune.json --set train.epochs=1"}},
        "one epoch of the ten",
        true,
-       [](const CommandResult&, const fs::path& cwd) {
-         EXPECT_TRUE(
-             fs::is_regular_file(cwd / "experiments/offline/runs/finetune/best/config.json"));
-       }},
-      {"build/cohex export --checkpoint experiments/offline/runs/finetune --out exported --format "
-       "both",
+       has_file("experiments/offline/runs/finetune/best/config.json")},
+      {{kReadme},
+       "build/cohex launch --nproc 2 -- train --config configs/offline/finetune.json",
+       {{"finetune.json", "finetune.json --set train.epochs=1"}},
+       "one epoch of the ten, on two ranks; the pre-training above wrote its init",
+       true,
+       has_file("experiments/offline/runs/finetune/best/config.json")},
+      {{kTraining},
+       "MASTER_ADDR=10.0.0.1 MASTER_PORT=29500 WORLD_SIZE=2 RANK=0 build/cohex train --config FILE",
        {},
-       "",
-       true,
-       [](const CommandResult&, const fs::path& cwd) {
-         EXPECT_TRUE(fs::is_regular_file(cwd / "exported" / "pytorch_model.bin"));
-         EXPECT_TRUE(fs::is_regular_file(cwd / "exported" / "model.safetensors"));
-       }},
-      {"build/cohex recipe configs/offline/recipe.json [--seeds 0,1,2] [--out DIR]",
+       "not run: it needs a second host",
+       false,
+       nullptr},
+      {{kTraining},
+       "MASTER_ADDR=10.0.0.1 MASTER_PORT=29500 WORLD_SIZE=2 RANK=1 build/cohex train --config FILE",
+       {},
+       "not run: it needs a second host",
+       false,
+       nullptr},
+      {{kTraining},
+       "build/cohex recipe configs/offline/recipe.json [--seeds 0,1,2] [--out DIR]",
        {{" [--seeds 0,1,2] [--out DIR]", " --seeds 0,1,2 --out recipe-run --dry-run"}},
-       "DIR: recipe-run; a dry run (the recipe takes about 7 minutes)",
+       "DIR: recipe-run; a dry run (the recipe takes about 30 minutes)",
        true,
-       [](const CommandResult& r, const fs::path&) {
-         EXPECT_TRUE(contains(r.output, "recipe-run")) << r.output;
-       }},
-      {"build/cohex recipe configs/offline/recipe.json --init PRETRAINED_DIR --split-dir "
+       prints("recipe-run")},
+      {{kTraining},
+       "build/cohex recipe configs/offline/recipe.json --init PRETRAINED_DIR --split-dir "
        "OTHER_SPLIT",
        {{"PRETRAINED_DIR", "experiments/offline/runs/pretrain-mlm/final"},
         {"OTHER_SPLIT", "splits --dry-run"}},
        "the encoder pre-trained above and the split rebuilt above; a dry run (three seeds of "
        "fine-tuning take minutes)",
        true,
-       [](const CommandResult& r, const fs::path&) {
-         EXPECT_TRUE(contains(r.output, "the stages before are not run")) << r.output;
-       }},
-      {"build/cohex recipe configs/offline/recipe.json --dry-run   # check every input, list the "
+       prints("the stages before are not run")},
+      {{kTraining},
+       "build/cohex recipe configs/offline/recipe.json --dry-run   # check every input, list the "
        "stages",
        {},
        "",
        true,
        nullptr},
-      {"build/cohex bench --arch deberta-v3-base --batch 8 --seq 128 --mode both --json",
+      {{"docs/performance.md"},
+       "build/cohex bench --arch deberta-v3-base --batch 8 --seq 128 --mode both --json",
        {{"deberta-v3-base", "tiny"}, {"--json", "--json --steps 1"}},
        "the tiny preset, one timed step: a base training step takes 40 s here (the base preset "
        "runs in the next command)",
@@ -243,61 +401,205 @@ std::vector<Example> examples() {
          const std::string json = r.output.substr(r.output.find('{'));
          EXPECT_TRUE(parse_json(json, "bench --json").contains("train_step_s")) << r.output;
        }},
-      {"build/cohex bench --arch deberta-v3-base --bf16          # matmuls in bfloat16",
+      {{"docs/performance.md"},
+       "build/cohex bench --arch deberta-v3-base --bf16          # matmuls in bfloat16",
        {{"--bf16", "--bf16 --steps 1 --mode infer"}},
        "one timed inference step: bfloat16 is emulated on this CPU, a training step takes minutes",
        true,
        nullptr},
-      {"build/cohex bench --arch deberta-v3-base --tokenizer path/to/deberta-v3-base --data "
+      {{"docs/performance.md"},
+       "build/cohex bench --arch deberta-v3-base --tokenizer path/to/deberta-v3-base --data "
        "coexp:preprocessed/train.csv --infer-data coexp:preprocessed/test.csv",
        {{"deberta-v3-base --tokenizer", "tiny --tokenizer"},
-        {"path/to/deberta-v3-base", shell_quote(model)},
+        {"path/to/deberta-v3-base", model},
         {"test.csv", "test.csv --max-length 64"}},
        "path/to/...: the tiny fixture's tokenizer; the tiny preset instead of the base "
        "architecture, whose epochs over the paper's 1022 pairs take an hour here, and pairs cut "
        "to 64 tokens (global padding to 256 takes 35 s even with the tiny preset)",
        true,
        nullptr},
+      {{"docs/reliability.md"},
+       "scripts/fuzz.sh safetensors 1800    # one target, up to 30 minutes",
+       {},
+       "not run: a sanitizer build and 30 minutes; ctest replays the corpus (fuzz_replay.*)",
+       false,
+       nullptr},
+      {{"docs/reliability.md"},
+       "scripts/fuzz.sh all 300             # every target, up to 5 minutes each",
+       {},
+       "not run: a sanitizer build and over an hour; ctest replays the corpus",
+       false,
+       nullptr},
+      {{"docs/reliability.md"},
+       "COHEX_FAULT_INJECT=0 build/cohex eval ...          # lists every operation on stderr, "
+       "fails none",
+       {},
+       "not run: `...` stands for any command; tests/write_fault_integration_test.cpp walks "
+       "the faults of eval, export, quickstart and train",
+       false,
+       nullptr},
+      {{"docs/reliability.md"},
+       "COHEX_FAULT_INJECT=17:EIO build/cohex eval ...     # operation 17 fails with EIO (default "
+       "ENOSPC)",
+       {},
+       "not run: as above",
+       false,
+       nullptr},
+      {{"docs/development.md"},
+       "cmake --build build -j \"$(nproc)\"            # or --target cohex",
+       {},
+       kNotCohex,
+       false,
+       nullptr},
+      {{"docs/development.md"},
+       "ctest --test-dir build -j \"$(nproc)\" --output-on-failure   # everything: what CI runs "
+       "after bootstrap",
+       {},
+       "not run: it runs this test",
+       false,
+       nullptr},
+      {{"docs/development.md"},
+       "ctest --test-dir build -L unit                             # one label",
+       {},
+       kNotCohex,
+       false,
+       nullptr},
+      {{"docs/development.md"},
+       "ctest --test-dir build -R 'ReadmeExamples|CliReference' --output-on-failure",
+       {},
+       "not run: it runs this test",
+       false,
+       nullptr},
+      {{"docs/cli.md"},
+       "scripts/cli_reference.sh",
+       {},
+       "not run here: tests/cli_reference_integration_test.cpp runs it",
+       false,
+       nullptr},
   };
 }
 
-// The README's commands: indented lines starting with a cohex command, `\` continuations
-// joined by one space.
-std::vector<std::string> readme_commands() {
-  const std::vector<std::string> lines =
-      split_lines(read_file(testing::source_dir() / "README.md"));
+// The pages whose shell examples run here: README.md and every docs/*.md, relative to the
+// source tree, sorted.
+std::vector<std::string> pages() {
+  std::vector<std::string> result = {"README.md"};
+  std::vector<std::string> docs;
+  for (const auto& entry : fs::directory_iterator(testing::source_dir() / "docs")) {
+    if (entry.path().extension() == ".md")
+      docs.push_back("docs/" + entry.path().filename().string());
+  }
+  std::sort(docs.begin(), docs.end());
+  result.insert(result.end(), docs.begin(), docs.end());
+  return result;
+}
+
+std::string strip(const std::string& s) {
+  const size_t begin = s.find_first_not_of(' ');
+  if (begin == std::string::npos) return "";
+  return s.substr(begin, s.find_last_not_of(' ') - begin + 1);
+}
+
+// A page's commands: the lines of its ```sh blocks (indented as the fence is, e.g. in a list),
+// `\` continuations joined by one space; blank and `#` lines skipped.
+std::vector<std::string> page_commands(const std::string& page) {
+  const std::vector<std::string> lines = split_lines(read_file(testing::source_dir() / page));
   std::vector<std::string> commands;
+  bool in_sh = false;
   for (size_t i = 0; i < lines.size(); ++i) {
-    const std::string& l = lines[i];
-    if (l.rfind("    build/cohex ", 0) != 0 && l.rfind("    scripts/bootstrap.sh", 0) != 0)
+    const std::string line = strip(lines[i]);
+    if (line.rfind("```", 0) == 0) {
+      in_sh = !in_sh && line == "```sh";
       continue;
-    std::string command = l.substr(4);
+    }
+    if (!in_sh || line.empty() || line[0] == '#') continue;
+    std::string command = line;
     while (!command.empty() && command.back() == '\\' && i + 1 < lines.size()) {
-      command.pop_back();
-      while (!command.empty() && command.back() == ' ') command.pop_back();
-      const std::string& next = lines[++i];
-      command += " " + next.substr(next.find_first_not_of(' '));
+      command = strip(command.substr(0, command.size() - 1));
+      command += " " + strip(lines[++i]);
     }
     commands.push_back(command);
   }
   return commands;
 }
 
+bool shows(const Example& e, const std::string& page) {
+  return std::find(e.pages.begin(), e.pages.end(), page) != e.pages.end();
+}
+
 TEST(ReadmeExamples, EveryCommandIsListed) {
-  const std::vector<std::string> commands = readme_commands();
-  ASSERT_GE(commands.size(), 15u) << "the README's command lines were not found";
-  std::vector<std::string> listed;
-  for (const Example& e : examples()) listed.push_back(e.readme);
-  for (const std::string& c : commands) {
-    EXPECT_NE(std::find(listed.begin(), listed.end(), c), listed.end())
-        << "README command not in this test's kExamples (add it, run or with its reason):\n"
-        << c;
+  const std::vector<Example> table = examples();
+  size_t total = 0;
+  for (const std::string& page : pages()) {
+    const std::vector<std::string> commands = page_commands(page);
+    total += commands.size();
+    for (const std::string& c : commands) {
+      EXPECT_TRUE(std::any_of(table.begin(), table.end(),
+                              [&](const Example& e) { return e.command == c && shows(e, page); }))
+          << page << ": command not in this test's examples() (add it, run or with its reason):\n"
+          << c;
+    }
+    for (const Example& e : table) {
+      if (!shows(e, page)) continue;
+      EXPECT_NE(std::find(commands.begin(), commands.end(), e.command), commands.end())
+          << "listed here for " << page << " but no longer on it:\n"
+          << e.command;
+    }
   }
-  for (const std::string& l : listed) {
-    EXPECT_NE(std::find(commands.begin(), commands.end(), l), commands.end())
-        << "listed here but no longer in the README:\n"
-        << l;
+  EXPECT_GE(total, 40u) << "the pages' ```sh blocks were not found";
+}
+
+// GitHub's anchor of a heading: lower case, spaces to '-', punctuation but '-' and '_' dropped.
+std::string anchor_of(const std::string& heading) {
+  std::string anchor;
+  for (unsigned char c : heading) {
+    if (c == ' ') {
+      anchor += '-';
+    } else if (std::isalnum(c) || c == '-' || c == '_' || c >= 0x80) {
+      anchor += static_cast<char>(std::tolower(c));
+    }
   }
+  return anchor;
+}
+
+std::vector<std::string> anchors_of(const fs::path& page) {
+  std::vector<std::string> anchors;
+  bool in_code = false;
+  for (const std::string& line : split_lines(read_file(page))) {
+    if (strip(line).rfind("```", 0) == 0) in_code = !in_code;
+    if (in_code || line.rfind("#", 0) != 0) continue;
+    anchors.push_back(anchor_of(strip(line.substr(line.find_first_not_of('#')))));
+  }
+  return anchors;
+}
+
+TEST(ReadmeExamples, LinksResolve) {
+  const std::regex link(R"(\]\(([^)\s]+)\))");
+  size_t checked = 0;
+  for (const std::string& page : pages()) {
+    const fs::path source = testing::source_dir() / page;
+    const std::string text = read_file(source);
+    for (auto m = std::sregex_iterator(text.begin(), text.end(), link); m != std::sregex_iterator();
+         ++m) {
+      const std::string target = (*m)[1];
+      if (target.rfind("http://", 0) == 0 || target.rfind("https://", 0) == 0) continue;
+      const size_t hash = target.find('#');
+      const std::string file = target.substr(0, hash);
+      const fs::path resolved = file.empty() ? source : source.parent_path() / file;
+      ++checked;
+      ASSERT_TRUE(fs::exists(resolved)) << page << ": the link " << target << " names no file";
+      if (hash == std::string::npos || resolved.extension() != ".md") continue;
+      const std::vector<std::string> anchors = anchors_of(resolved);
+      EXPECT_NE(std::find(anchors.begin(), anchors.end(), target.substr(hash + 1)), anchors.end())
+          << page << ": the link " << target << " names no heading of " << file;
+    }
+  }
+  EXPECT_GE(checked, 30u) << "no links found";
+}
+
+TEST(ReadmeExamples, AnchorsAreGithubs) {
+  EXPECT_EQ(anchor_of("Held-out task types (Table IV) travel with their split"),
+            "held-out-task-types-table-iv-travel-with-their-split");
+  EXPECT_EQ(anchor_of("Pairs, triplets and predictions"), "pairs-triplets-and-predictions");
 }
 
 TEST(ReadmeExamples, EveryCommandRunsAsWritten) {
@@ -309,12 +611,12 @@ TEST(ReadmeExamples, EveryCommandRunsAsWritten) {
   // ../shared as beside a checkout; the coexp data through it (COHEX_COEXP_DIR unset).
   fs::create_symlink(fs::absolute(testing::coexp_dir().parent_path()), root / "shared");
   for (const Example& e : examples()) {
-    SCOPED_TRACE(e.readme);
+    SCOPED_TRACE(e.command);
     if (!e.run) {
       EXPECT_FALSE(e.why.empty());
       continue;
     }
-    std::string command = e.readme;
+    std::string command = e.command;
     for (const Edit& edit : e.edits) {
       const size_t at = command.find(edit.from);
       ASSERT_NE(at, std::string::npos) << "edit \"" << edit.from << "\" no longer applies";
