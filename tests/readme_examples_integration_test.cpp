@@ -149,7 +149,7 @@ std::vector<Example> examples() {
                << name << " is not byte-identical to the authors' file";
          }
        }},
-      {{kFormats},
+      {{kReadme, kFormats},
        "build/cohex datagen --config configs/datagen/paper-cf.json --episodes --count 2 --out "
        "two-episodes.json",
        {},
