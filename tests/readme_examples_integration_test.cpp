@@ -296,8 +296,8 @@ std::vector<Example> examples() {
       {{"docs/experiments.md"},
        "build/cohex experiment configs/paper/all.json --dry-run   # check the config, list each "
        "system",
-       {},
-       "",
+       {{"   # check the config, list each system", ""}},
+       "the comment dropped, so that the listing on stderr is captured too",
        true,
        prints("microsoft/deberta-v3-base")},
       {{kReadme, "docs/experiments.md"},
