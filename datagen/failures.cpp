@@ -141,6 +141,281 @@ std::vector<int> establishers(const Episode& base, int s) {
   return out;
 }
 
+// One run of enumerate_injections: the base run of the plan and the candidates made so far, one
+// member per family. With `rng` each random choice is drawn; without, every alternative is taken.
+class InjectionEnumerator {
+ public:
+  InjectionEnumerator(const Scene& scene,
+                      const std::vector<Action>& plan,
+                      const std::vector<Proposition>& goal,
+                      Family family,
+                      bool contradicting,
+                      const InjectionOptions& opt,
+                      Rng* rng,
+                      int only_attempt)
+      : scene_(scene),
+        plan_(plan),
+        goal_(goal),
+        family_(family),
+        contradicting_(contradicting),
+        opt_(opt),
+        rng_(rng),
+        only_attempt_(only_attempt),
+        props_(rng ? static_cast<size_t>(opt.max_props_per_step) : SIZE_MAX),
+        base_(run_episode(scene, plan, goal)),
+        n_(static_cast<int>(base_.steps.size())) {}
+
+  // The candidates of the family and variant; none when the base run misses the goal.
+  std::vector<Injection> run() {
+    if (!base_.goal_reached()) return std::move(out_);
+    switch (family_) {
+      case Family::kWrongOrder:
+        for (int j = 0; j < n_; ++j) wrong_order_from(j);
+        break;
+      case Family::kMissing:
+        if (!contradicting_) {
+          missing_e();
+        } else {
+          for (int s = 1; s < n_; ++s) missing_c_at(s);
+        }
+        break;
+      case Family::kDropped:
+        for (int s = 0; s < n_; ++s) dropped_at(s);
+        break;
+      case Family::kBlocking:
+        for (int s = 0; s < n_; ++s) blocking_at(s);
+        break;
+      case Family::kActionFailed:
+        for (int s = 0; s < n_; ++s) action_failed_at(s);
+        break;
+    }
+    return std::move(out_);
+  }
+
+ private:
+  // The resolved action of step i of the base run.
+  Action R(int i) const { return base_.steps[i].resolved; }
+
+  // The scene before step s of the base run.
+  const Scene& before(int s) const { return s > 0 ? base_.steps[s - 1].after : base_.initial; }
+
+  // The steps after s of which one fails later: one drawn, or all of them.
+  std::vector<int> later_steps(int s) {
+    std::vector<int> out;
+    if (rng_) {
+      out.push_back(s + 1 + static_cast<int>(rng_->index(static_cast<size_t>(n_ - s - 1))));
+    } else {
+      for (int f = s + 1; f < n_; ++f) out.push_back(f);
+    }
+    return out;
+  }
+
+  Injection make(std::string cause, std::vector<Action> p, Fault fault) {
+    Injection inj;
+    inj.family = family_;
+    inj.contradicting = contradicting_;
+    inj.cause = std::move(cause);
+    inj.plan = std::move(p);
+    inj.fault = std::move(fault);
+    inj.attempt = attempts_++;
+    // A candidate that is not asked for is not run: its episode has no steps and no failure,
+    // which every family's check below discards.
+    if (only_attempt_ < 0 || inj.attempt == only_attempt_) {
+      inj.episode =
+          run_episode(scene_, inj.plan, goal_, inj.fault.step >= 0 ? &inj.fault : nullptr);
+    }
+    return inj;
+  }
+
+  // Keeps a faulted run when it fails exactly at the fault's step.
+  void keep_if_fails_at(Injection inj,
+                        int explained,
+                        Proposition claim,
+                        std::vector<Action> written) {
+    if (inj.episode.failure_step != inj.fault.step) return;
+    inj.explained_step = explained;
+    inj.claim = std::move(claim);
+    inj.claim_written = std::move(written);
+    out_.push_back(std::move(inj));
+  }
+
+  static Fault suppress_at(int s) {
+    Fault f;
+    f.step = s;
+    f.suppress = true;
+    return f;
+  }
+
+  bool may_miss(const Action& a) const {
+    const auto& names = opt_.missing_actions;
+    return names.empty() ||
+           std::find(names.begin(), names.end(), action_name(a.kind)) != names.end();
+  }
+
+  // Step j swapped with a later step k at most max_swap_distance away; kept when the run
+  // fails between them.
+  void wrong_order_from(int j) {
+    for (int k = j + 1; k < n_ && k - j <= opt_.max_swap_distance; ++k) {
+      if (R(j) == R(k) || (!opt_.swap_unrelated && !shares_object(R(j), R(k)))) continue;
+      std::vector<Action> p = plan_;
+      std::swap(p[j], p[k]);
+      Injection inj = make("swapped", p, Fault{});
+      int f = inj.episode.failure_step;
+      if (f < j || f > k) continue;
+      const auto& steps = inj.episode.steps;
+      Action moved_early = steps[j].resolved;  // the action now at j (was at k)
+      Action moved_late = k < static_cast<int>(steps.size()) ? steps[k].resolved : R(j);
+      inj.explained_step = f;
+      if (contradicting_) {
+        inj.claim = claim_actions(Pred::kBefore, {moved_late, moved_early});
+        inj.claim_written = {plan_[j], plan_[k]};
+      } else {
+        inj.claim = claim_actions(Pred::kBefore, {moved_early, moved_late});
+        inj.claim_written = {plan_[k], plan_[j]};
+      }
+      out_.push_back(std::move(inj));
+    }
+  }
+
+  // missing_e: each step deleted in turn; kept when the run then fails.
+  void missing_e() {
+    for (int d = 0; d < n_; ++d) {
+      if (!may_miss(plan_[d])) continue;
+      std::vector<Action> p = plan_;
+      p.erase(p.begin() + d);
+      Injection inj = make("deleted", p, Fault{});
+      int f = inj.episode.failure_step;
+      if (f < 0) continue;
+      inj.explained_step = f;
+      inj.claim = claim_actions(Pred::kMissingBefore, {R(d), inj.episode.steps[f].resolved});
+      inj.claim_written = {plan_[d], p[f]};
+      out_.push_back(std::move(inj));
+    }
+  }
+
+  // missing_c: the claim that an establisher of step s was missing, the plan whole and the run
+  // failing for another reason.
+  void missing_c_at(int s) {
+    auto ds = establishers(base_, s);
+    ds.erase(std::remove_if(ds.begin(), ds.end(), [&](int d) { return !may_miss(plan_[d]); }),
+             ds.end());
+    if (ds.empty()) return;
+    if (rng_) ds = {ds[rng_->index(ds.size())]};
+    for (int d : ds) {
+      Proposition claim = claim_actions(Pred::kMissingBefore, {R(d), R(s)});
+      std::vector<Action> written = {plan_[d], plan_[s]};
+      // The step really failed, for another reason: its execution failed...
+      if (effect_fact(R(s))) {
+        keep_if_fails_at(make("failed", plan_, suppress_at(s)), s, claim, written);
+      }
+      // ...or a later step failed (the explained step itself went well).
+      if (s + 1 < n_) {
+        for (int f : later_steps(s)) {
+          keep_if_fails_at(make("failed later", plan_, suppress_at(f)), s, claim, written);
+        }
+      }
+    }
+  }
+
+  // A navigation that carries an object: dropped on the way (_e), or the move failing (_c).
+  void dropped_at(int s) {
+    const std::string& carried = base_.steps[s].carried;
+    if (R(s).kind != ActionKind::kNavigate || carried.empty()) return;
+    Fault f;
+    f.step = s;
+    if (contradicting_) {
+      f.suppress = true;
+    } else {
+      f.drop = true;
+    }
+    keep_if_fails_at(make(contradicting_ ? "navigation failed" : "dropped", plan_, f), s,
+                     claim1(Pred::kDropped, {carried}), {});
+  }
+
+  void blocking_at(int s) {
+    const Action a = R(s);
+    const Object* x = before(s).find(a.object);
+    if (!x) return;
+    if (a.kind == ActionKind::kPickUp && !x->type->carrier) blocked_pickup(s, a.object, *x);
+    if (opt_.blocking_puts && is_put(a.kind)) occupied_put(s, a);
+  }
+
+  // A pick-up of `t` (scene object `x`): a blocker put on top of it (_e), or the grasp failing
+  // with the claim naming what `t` rests on, or a blocker put left or right of it (_c).
+  void blocked_pickup(int s, const std::string& t, const Object& x) {
+    const Scene& scene = before(s);
+    if (!contradicting_) {
+      for (const auto& b : prop_objects(scene, base_, opt_.blocker_types, t, props_, rng_)) {
+        Fault f;
+        f.step = s;
+        f.edits = {{b, Relation::kOnTop, t}};
+        keep_if_fails_at(make("blocked", plan_, f), s, claim1(Pred::kBlocking, {b, t}), {});
+      }
+      return;
+    }
+    if (!x.parent.empty() && x.parent_relation == Relation::kOnTop) {
+      keep_if_fails_at(make("grasp failed", plan_, suppress_at(s)), s,
+                       claim1(Pred::kBlocking, {x.parent, t}), {});
+    }
+    for (const auto& b :
+         prop_objects(scene, base_, opt_.blocker_types, t, rng_ ? 1 : SIZE_MAX, rng_)) {
+      Fault f = suppress_at(s);
+      // Left or right gives the same claim and text; without rng, left stands for both.
+      f.edits = {{b, !rng_ || rng_->chance(0.5) ? Relation::kLeftOf : Relation::kRightOf, t}};
+      keep_if_fails_at(make("grasp failed", plan_, f), s, claim1(Pred::kBlocking, {b, t}), {});
+    }
+  }
+
+  // A put into a one-object receptacle: an occupant already in it (_e), or the put failing with
+  // an occupant beside it (_c).
+  void occupied_put(int s, const Action& a) {
+    const Scene& scene = before(s);
+    const Object* r = scene.find(a.target);
+    if (!r || r->type->capacity != 1) return;
+    size_t want = !rng_ ? SIZE_MAX : contradicting_ ? 1 : props_;
+    for (const auto& o : prop_objects(scene, base_, opt_.occupant_types, a.object, want, rng_)) {
+      Fault f;
+      f.step = s;
+      if (contradicting_) {
+        f.suppress = true;
+        f.edits = {{o, Relation::kLeftOf, r->id}};
+      } else {
+        f.edits = {
+            {o, r->type->holds == Holds::kInside ? Relation::kInside : Relation::kOnTop, r->id}};
+      }
+      keep_if_fails_at(make(contradicting_ ? "put failed" : "occupied", plan_, f), s,
+                       claim1(Pred::kOccupied, {r->id, o}), {});
+    }
+  }
+
+  // A step with an effect: it fails (_e), or a later step does (_c).
+  void action_failed_at(int s) {
+    if (!effect_fact(R(s))) return;
+    Proposition claim = claim_actions(Pred::kFailed, {R(s)});
+    if (!contradicting_) {
+      keep_if_fails_at(make("failed", plan_, suppress_at(s)), s, claim, {plan_[s]});
+    } else if (s + 1 < n_) {
+      for (int f : later_steps(s)) {
+        keep_if_fails_at(make("failed later", plan_, suppress_at(f)), s, claim, {plan_[s]});
+      }
+    }
+  }
+
+  const Scene& scene_;
+  const std::vector<Action>& plan_;
+  const std::vector<Proposition>& goal_;
+  const Family family_;
+  const bool contradicting_;
+  const InjectionOptions& opt_;
+  Rng* rng_;
+  const int only_attempt_;
+  const size_t props_;  // blockers or occupants per step: max_props_per_step, or all
+  const Episode base_;
+  const int n_;
+  int attempts_ = 0;
+  std::vector<Injection> out_;
+};
+
 }  // namespace
 
 // With `rng`, each random choice (which establisher a missing_c claim names, which later step
@@ -154,205 +429,8 @@ std::vector<Injection> enumerate_injections(const Scene& scene,
                                             const InjectionOptions& opt,
                                             Rng* rng,
                                             int only_attempt) {
-  // The steps after s of which one fails later: one drawn, or all of them.
-  auto later_steps = [&](int s, int n) {
-    std::vector<int> out;
-    if (rng) {
-      out.push_back(s + 1 + static_cast<int>(rng->index(static_cast<size_t>(n - s - 1))));
-    } else {
-      for (int f = s + 1; f < n; ++f) out.push_back(f);
-    }
-    return out;
-  };
-  const size_t props = rng ? static_cast<size_t>(opt.max_props_per_step) : SIZE_MAX;
-  std::vector<Injection> out;
-  Episode base = run_episode(scene, plan, goal);
-  if (!base.goal_reached()) return out;
-  const int n = static_cast<int>(base.steps.size());
-  auto R = [&](int i) { return base.steps[i].resolved; };
-  int attempts = 0;
-  auto make = [&](std::string cause, std::vector<Action> p, Fault fault) {
-    Injection inj;
-    inj.family = family;
-    inj.contradicting = contradicting;
-    inj.cause = std::move(cause);
-    inj.plan = std::move(p);
-    inj.fault = std::move(fault);
-    inj.attempt = attempts++;
-    // A candidate that is not asked for is not run: its episode has no steps and no failure,
-    // which every family's check below discards.
-    if (only_attempt < 0 || inj.attempt == only_attempt) {
-      inj.episode = run_episode(scene, inj.plan, goal, inj.fault.step >= 0 ? &inj.fault : nullptr);
-    }
-    return inj;
-  };
-  // Keeps a faulted run when it fails exactly at the fault's step.
-  auto keep_if_fails_at = [&](Injection inj, int explained, Proposition claim,
-                              std::vector<Action> written) {
-    if (inj.episode.failure_step != inj.fault.step) return;
-    inj.explained_step = explained;
-    inj.claim = std::move(claim);
-    inj.claim_written = std::move(written);
-    out.push_back(std::move(inj));
-  };
-  auto suppress_at = [](int s) {
-    Fault f;
-    f.step = s;
-    f.suppress = true;
-    return f;
-  };
-
-  switch (family) {
-    case Family::kWrongOrder:
-      for (int j = 0; j < n; ++j) {
-        for (int k = j + 1; k < n && k - j <= opt.max_swap_distance; ++k) {
-          if (R(j) == R(k) || (!opt.swap_unrelated && !shares_object(R(j), R(k)))) continue;
-          std::vector<Action> p = plan;
-          std::swap(p[j], p[k]);
-          Injection inj = make("swapped", p, Fault{});
-          int f = inj.episode.failure_step;
-          if (f < j || f > k) continue;
-          const auto& steps = inj.episode.steps;
-          Action moved_early = steps[j].resolved;  // the action now at j (was at k)
-          Action moved_late = k < static_cast<int>(steps.size()) ? steps[k].resolved : R(j);
-          inj.explained_step = f;
-          if (contradicting) {
-            inj.claim = claim_actions(Pred::kBefore, {moved_late, moved_early});
-            inj.claim_written = {plan[j], plan[k]};
-          } else {
-            inj.claim = claim_actions(Pred::kBefore, {moved_early, moved_late});
-            inj.claim_written = {plan[k], plan[j]};
-          }
-          out.push_back(std::move(inj));
-        }
-      }
-      break;
-    case Family::kMissing: {
-      auto may_miss = [&](const Action& a) {
-        const auto& names = opt.missing_actions;
-        return names.empty() ||
-               std::find(names.begin(), names.end(), action_name(a.kind)) != names.end();
-      };
-      if (!contradicting) {
-        for (int d = 0; d < n; ++d) {
-          if (!may_miss(plan[d])) continue;
-          std::vector<Action> p = plan;
-          p.erase(p.begin() + d);
-          Injection inj = make("deleted", p, Fault{});
-          int f = inj.episode.failure_step;
-          if (f < 0) continue;
-          inj.explained_step = f;
-          inj.claim = claim_actions(Pred::kMissingBefore, {R(d), inj.episode.steps[f].resolved});
-          inj.claim_written = {plan[d], p[f]};
-          out.push_back(std::move(inj));
-        }
-      } else {
-        for (int s = 1; s < n; ++s) {
-          auto ds = establishers(base, s);
-          ds.erase(std::remove_if(ds.begin(), ds.end(), [&](int d) { return !may_miss(plan[d]); }),
-                   ds.end());
-          if (ds.empty()) continue;
-          if (rng) ds = {ds[rng->index(ds.size())]};
-          for (int d : ds) {
-            Proposition claim = claim_actions(Pred::kMissingBefore, {R(d), R(s)});
-            std::vector<Action> written = {plan[d], plan[s]};
-            // The step really failed, for another reason: its execution failed...
-            if (effect_fact(R(s))) {
-              keep_if_fails_at(make("failed", plan, suppress_at(s)), s, claim, written);
-            }
-            // ...or a later step failed (the explained step itself went well).
-            if (s + 1 < n) {
-              for (int f : later_steps(s, n)) {
-                keep_if_fails_at(make("failed later", plan, suppress_at(f)), s, claim, written);
-              }
-            }
-          }
-        }
-      }
-      break;
-    }
-    case Family::kDropped:
-      for (int s = 0; s < n; ++s) {
-        const std::string& carried = base.steps[s].carried;
-        if (R(s).kind != ActionKind::kNavigate || carried.empty()) continue;
-        Fault f;
-        f.step = s;
-        if (contradicting) {
-          f.suppress = true;
-        } else {
-          f.drop = true;
-        }
-        keep_if_fails_at(make(contradicting ? "navigation failed" : "dropped", plan, f), s,
-                         claim1(Pred::kDropped, {carried}), {});
-      }
-      break;
-    case Family::kBlocking:
-      for (int s = 0; s < n; ++s) {
-        const Action a = R(s);
-        const Scene& before = s > 0 ? base.steps[s - 1].after : base.initial;
-        const Object* x = before.find(a.object);
-        if (!x) continue;
-        if (a.kind == ActionKind::kPickUp && !x->type->carrier) {
-          const std::string t = a.object;
-          if (!contradicting) {
-            for (const auto& b : prop_objects(before, base, opt.blocker_types, t, props, rng)) {
-              Fault f;
-              f.step = s;
-              f.edits = {{b, Relation::kOnTop, t}};
-              keep_if_fails_at(make("blocked", plan, f), s, claim1(Pred::kBlocking, {b, t}), {});
-            }
-          } else {
-            if (!x->parent.empty() && x->parent_relation == Relation::kOnTop) {
-              keep_if_fails_at(make("grasp failed", plan, suppress_at(s)), s,
-                               claim1(Pred::kBlocking, {x->parent, t}), {});
-            }
-            for (const auto& b :
-                 prop_objects(before, base, opt.blocker_types, t, rng ? 1 : SIZE_MAX, rng)) {
-              Fault f = suppress_at(s);
-              // Left or right gives the same claim and text; without rng, left stands for both.
-              f.edits = {{b, !rng || rng->chance(0.5) ? Relation::kLeftOf : Relation::kRightOf, t}};
-              keep_if_fails_at(make("grasp failed", plan, f), s, claim1(Pred::kBlocking, {b, t}),
-                               {});
-            }
-          }
-        }
-        if (opt.blocking_puts && is_put(a.kind)) {
-          const Object* r = before.find(a.target);
-          if (!r || r->type->capacity != 1) continue;
-          size_t want = !rng ? SIZE_MAX : contradicting ? 1 : props;
-          for (const auto& o :
-               prop_objects(before, base, opt.occupant_types, a.object, want, rng)) {
-            Fault f;
-            f.step = s;
-            if (contradicting) {
-              f.suppress = true;
-              f.edits = {{o, Relation::kLeftOf, r->id}};
-            } else {
-              f.edits = {{o,
-                          r->type->holds == Holds::kInside ? Relation::kInside : Relation::kOnTop,
-                          r->id}};
-            }
-            keep_if_fails_at(make(contradicting ? "put failed" : "occupied", plan, f), s,
-                             claim1(Pred::kOccupied, {r->id, o}), {});
-          }
-        }
-      }
-      break;
-    case Family::kActionFailed:
-      for (int s = 0; s < n; ++s) {
-        if (!effect_fact(R(s))) continue;
-        Proposition claim = claim_actions(Pred::kFailed, {R(s)});
-        if (!contradicting) {
-          keep_if_fails_at(make("failed", plan, suppress_at(s)), s, claim, {plan[s]});
-        } else if (s + 1 < n) {
-          for (int f : later_steps(s, n)) {
-            keep_if_fails_at(make("failed later", plan, suppress_at(f)), s, claim, {plan[s]});
-          }
-        }
-      }
-      break;
-  }
-  return out;
+  return InjectionEnumerator(scene, plan, goal, family, contradicting, opt, rng, only_attempt)
+      .run();
 }
 
 std::vector<ObservationItem> observe_explained_step(const Injection& injection,

@@ -137,16 +137,15 @@ std::optional<std::string> antecedent(const Words& w, size_t i, const std::strin
   return std::nullopt;
 }
 
-// A verb phrase starting at i read as a plan action: the verb's tense or gerund mapped to plan
-// text ("toggled on the toaster" → "toggle on toaster", "putting the bread slice inside the
-// toaster" → "put bread slice in toaster", "toggle it on" → "toggle on <antecedent>"), then the
-// longest prefix that parse_plan_text reads.
-std::optional<Action> action_at(const Words& w, size_t i, size_t* end = nullptr) {
-  struct Verb {
-    Words forms;
-    const char* plan;
-    bool particle;  // "on"/"off" may follow the object ("turn the stove on")
-  };
+// A verb's forms and the plan text they map to.
+struct Verb {
+  Words forms;
+  const char* plan;
+  bool particle;  // "on"/"off" may follow the object ("turn the stove on")
+};
+
+// The verb whose forms hold `word` (the last in the table when several do), or null.
+const Verb* verb_of(const std::string& word) {
   static const std::vector<Verb> kVerbs = {
       {{"toggled", "toggle", "toggling", "toggles", "turned", "turn", "turning", "turns",
         "switched", "switch", "switching"},
@@ -168,41 +167,39 @@ std::optional<Action> action_at(const Words& w, size_t i, size_t* end = nullptr)
        "move",
        false},
   };
-  if (i >= w.size()) return std::nullopt;
   const Verb* verb = nullptr;
   for (const auto& v : kVerbs) {
-    if (std::find(v.forms.begin(), v.forms.end(), w[i]) != v.forms.end()) verb = &v;
+    if (std::find(v.forms.begin(), v.forms.end(), word) != v.forms.end()) verb = &v;
   }
-  if (!verb) return std::nullopt;
-  size_t j = i + 1;
-  std::string head = verb->plan;
-  if (head == "pick up" && j < w.size() && w[j] == "up") ++j;
-  if (head == "move" && j < w.size() && (w[j] == "to" || w[j] == "towards")) ++j;
-  if (head == "move") head = "move to";
-  if (verb->particle) {
-    if (j < w.size() && (w[j] == "on" || w[j] == "off")) {
-      head += " " + w[j++];
-    } else {
-      // "turn the stove burner on", "toggle it off": the particle after the object.
-      for (size_t k = j; k < w.size() && k < j + 5; ++k) {
-        if (w[k] == "on" || w[k] == "off") {
-          head += " " + w[k];
-          Words rest(w.begin() + j, w.begin() + k);
-          auto obj = rest.size() == 1 && rest[0] == "it" ? antecedent(w, i) : object_after(rest, 0);
-          if (!obj) return std::nullopt;
-          auto a = parse_plan_text(head + " " + display(*obj));
-          if (a && end) *end = k + 1;
-          return a;
-        }
-        if (boundaries().count(w[k])) break;
-      }
-      return std::nullopt;
+  return verb;
+}
+
+// "turn the stove burner on", "toggle it off": a toggle whose particle follows its object,
+// within five words of j (the verb at i); `head` is the verb's plan text.
+std::optional<Action> toggle_with_particle_after(
+    const Words& w, size_t i, size_t j, std::string head, size_t* end) {
+  for (size_t k = j; k < w.size() && k < j + 5; ++k) {
+    if (w[k] == "on" || w[k] == "off") {
+      head += " " + w[k];
+      Words rest(w.begin() + j, w.begin() + k);
+      auto obj = rest.size() == 1 && rest[0] == "it" ? antecedent(w, i) : object_after(rest, 0);
+      if (!obj) return std::nullopt;
+      auto a = parse_plan_text(head + " " + display(*obj));
+      if (a && end) *end = k + 1;
+      return a;
     }
+    if (boundaries().count(w[k])) break;
   }
-  // The rest, normalised: articles dropped, "it" as its antecedent, "inside"/"into" as "in"
-  // (but "into" kept for a pour), "on top of"/"onto" as "on", "water from" as "liquid from".
+  return std::nullopt;
+}
+
+// The words after a verb phrase's head (from j, the verb at i), normalised: articles dropped,
+// "it" as its antecedent, "inside"/"into" as "in" (but "into" kept for a pour), "on top
+// of"/"onto" as "on", "water from" as "liquid from". `source` receives the index in w of each
+// normalised word's last source word.
+Words normalised_object_words(
+    const Words& w, size_t i, size_t j, const std::string& head, std::vector<size_t>* source) {
   Words norm;
-  std::vector<size_t> source;  // index in w of each normalised word's last source word
   for (size_t k = j; k < w.size() && k < j + 12; ++k) {
     const std::string& t = w[k];
     if (t == "," || t == "." || t == ";" || t == "because" || t == "as" || t == "but" ||
@@ -231,8 +228,33 @@ std::optional<Action> action_at(const Words& w, size_t i, size_t* end = nullptr)
     } else {
       norm.push_back(t);
     }
-    source.push_back(k);
+    source->push_back(k);
   }
+  return norm;
+}
+
+// A verb phrase starting at i read as a plan action: the verb's tense or gerund mapped to plan
+// text ("toggled on the toaster" → "toggle on toaster", "putting the bread slice inside the
+// toaster" → "put bread slice in toaster", "toggle it on" → "toggle on <antecedent>"), then the
+// longest prefix that parse_plan_text reads.
+std::optional<Action> action_at(const Words& w, size_t i, size_t* end = nullptr) {
+  if (i >= w.size()) return std::nullopt;
+  const Verb* verb = verb_of(w[i]);
+  if (!verb) return std::nullopt;
+  size_t j = i + 1;
+  std::string head = verb->plan;
+  if (head == "pick up" && j < w.size() && w[j] == "up") ++j;
+  if (head == "move" && j < w.size() && (w[j] == "to" || w[j] == "towards")) ++j;
+  if (head == "move") head = "move to";
+  if (verb->particle) {
+    if (j < w.size() && (w[j] == "on" || w[j] == "off")) {
+      head += " " + w[j++];
+    } else {
+      return toggle_with_particle_after(w, i, j, head, end);
+    }
+  }
+  std::vector<size_t> source;
+  const Words norm = normalised_object_words(w, i, j, head, &source);
   for (size_t n = norm.size(); n >= 1; --n) {
     std::string text = head + " " + join(norm, 0, n);
     if (auto a = parse_plan_text(text)) {
@@ -453,129 +475,168 @@ std::vector<std::pair<size_t, size_t>> read_order(const Words& w, Claims* claims
   return spans;
 }
 
+using Spans = std::vector<std::pair<size_t, size_t>>;
+
+bool in_spans(const Spans& spans, size_t i) {
+  for (const auto& [a, b] : spans) {
+    if (i >= a && i < b) return true;
+  }
+  return false;
+}
+
+// holding(X) at word i: "mis-identified X as Y", "picked up X instead", "instead picked up X",
+// "X was still inside the robot gripper".
+void read_holding_at(const Words& w, size_t i, Claims* claims) {
+  if (w[i] == "mis-identified" || w[i] == "misidentified" || w[i] == "mistook") {
+    if (auto x = object_after(w, i + 1)) claims->add(prop(Pred::kHolding, {*x}), "holding");
+  }
+  if (at(w, i, {"picked", "up"}) || at(w, i, {"grabbed"}) || at(w, i, {"grasped"})) {
+    size_t start = i + (w[i] == "picked" ? 2 : 1), end = 0;
+    auto x = object_after(w, start, &end);
+    bool instead = (i > 0 && w[i - 1] == "instead") || (end < w.size() && w[end] == "instead");
+    if (x && instead) claims->add(prop(Pred::kHolding, {*x}), "holding");
+  }
+  if ((at(w, i, {"still", "inside"}) || at(w, i, {"still", "in"})) && i > 0 &&
+      is_copula(w[i - 1])) {
+    size_t k = i + 2;
+    while (k < w.size() && is_article(w[k])) ++k;
+    if (k < w.size() && w[k] == "robot") {
+      if (auto x = object_before(w, i - 1)) claims->add(prop(Pred::kHolding, {*x}), "holding");
+    }
+  }
+}
+
+// dropped(X) at word i: "X was dropped", "dropped X", "X fell", "X slipped" (not negated).
+void read_dropped_at(const Words& w, size_t i, Claims* claims) {
+  if (w[i] == "dropped" && !negated_before(w, i)) {
+    if (i > 0 && is_copula(w[i - 1])) {
+      if (auto x = object_before(w, i - 1)) claims->add(prop(Pred::kDropped, {*x}), "dropped");
+    } else if (auto x = object_after(w, i + 1)) {
+      claims->add(prop(Pred::kDropped, {*x}), "dropped");
+    }
+  }
+  if ((w[i] == "fell" || w[i] == "slipped") && !negated_before(w, i)) {
+    if (auto x = object_before(w, i)) claims->add(prop(Pred::kDropped, {*x}), "dropped");
+  }
+}
+
+// state(X, word) after the copula at i, its state words from k: "X is/was (already|still)
+// STATE".
+void read_state_after_copula(const Words& w, size_t i, size_t k, Claims* claims) {
+  size_t end = 0;
+  auto state = state_at(w, k, &end);
+  if (state && (end >= w.size() || boundaries().count(w[end]) || w[end] == "at" || w[end] == "by" ||
+                w[end] == "in" || w[end] == "when")) {
+    if (auto x = object_before(w, i)) {
+      claims->add_all(observed(display(*x) + " (" + *state + ")"), "state");
+    }
+  }
+}
+
+// on_top / inside after the copula at i, from k: "X was (placed|put|left) on top of Y", "X is
+// inside Y", "X ended up on top of Y". "In" a receptacle that holds on top is on top of it
+// ("the apple is in the plate"), as observation sentences write it.
+void read_location_after_copula(const Words& w, size_t i, size_t k, Claims* claims) {
+  size_t r = k;
+  while (r < w.size() && (w[r] == "placed" || w[r] == "put" || w[r] == "left" ||
+                          w[r] == "located" || w[r] == "sitting" || w[r] == "lying")) {
+    ++r;
+  }
+  const bool on = at(w, r, {"on", "top", "of"}) || (r < w.size() && w[r] == "on");
+  const bool in = r < w.size() && (w[r] == "inside" || w[r] == "in" || w[r] == "into");
+  if (!(on || in) || (i > 0 && w[i - 1] == "it")) return;
+  size_t y_at = r + (at(w, r, {"on", "top", "of"}) ? 3 : 1);
+  auto y = object_after(w, y_at);
+  auto x = object_before(w, i);
+  size_t g = y_at;
+  while (g < w.size() && is_article(w[g])) ++g;
+  bool gripper = g < w.size() && w[g] == "robot";
+  if (x && gripper) {
+    claims->add(prop(Pred::kHolding, {*x}), "holding");
+  } else if (x && y && *x != *y) {
+    const ObjectType* yt = type_of_id(*y);
+    bool inside = in && !(yt && yt->holds == Holds::kOnTop);
+    claims->add_all(
+        observed(display(*x) + (inside ? " is inside " : " is on top of ") + display(*y)),
+        "location");
+  }
+}
+
+// A state or location after a copula (or "ended up") at word i, not negated.
+void read_copula_at(const Words& w, size_t i, Claims* claims) {
+  const bool ended_up = at(w, i, {"ended", "up"});
+  if (!(is_copula(w[i]) || ended_up) || negated_before(w, i + 1)) return;
+  size_t k = i + (ended_up ? 2 : 1);
+  while (k < w.size() && (w[k] == "already" || w[k] == "still" || w[k] == "left")) ++k;
+  read_state_after_copula(w, i, k, claims);
+  read_location_after_copula(w, i, k, claims);
+}
+
+// "an empty X", "the dirty X": a state before its object.
+void read_article_state_at(const Words& w, size_t i, Claims* claims) {
+  if ((w[i] == "empty" || w[i] == "dirty") && i > 0 && is_article(w[i - 1])) {
+    if (auto x = object_after(w, i + 1)) {
+      claims->add_all(observed(display(*x) + " (" + w[i] + ")"), "state");
+    }
+  }
+}
+
+// "there was already a pot on it": a location.
+void read_there_is_at(const Words& w, size_t i, Claims* claims) {
+  if (!at(w, i, {"there", "was"}) && !at(w, i, {"there", "is"})) return;
+  size_t k = i + 2;
+  while (k < w.size() && (w[k] == "already" || w[k] == "still")) ++k;
+  size_t end = 0;
+  auto x = object_after(w, k, &end);
+  if (!x || end >= w.size() || (w[end] != "on" && w[end] != "in" && w[end] != "inside")) return;
+  size_t y_at = end + (at(w, end, {"on", "top", "of"}) ? 3 : 1);
+  auto y = y_at < w.size() && w[y_at] == "it" ? antecedent(w, i) : object_after(w, y_at);
+  if (y && *x != *y) {
+    const ObjectType* yt = type_of_id(*y);
+    bool inside = yt && yt->holds == Holds::kInside;
+    claims->add_all(
+        observed(display(*x) + (inside ? " is inside " : " is on top of ") + display(*y)),
+        "location");
+  }
+}
+
+// missing_before(D, failing step) at word i: "never D", "did not D", "without D-ing", "forgot
+// to D"; the failing step is the sentence's failed action where it read one other than D.
+void read_missing_at(const Words& w,
+                     size_t i,
+                     const std::optional<Action>& failed,
+                     const Spans& spans,
+                     Claims* claims) {
+  size_t d_at = 0;
+  if (w[i] == "never" || w[i] == "without") {
+    d_at = i + 1;
+  } else if (at(w, i, {"did", "not"}) || at(w, i, {"forgot", "to"})) {
+    d_at = i + 2;
+  } else if (w[i] == "didn't") {
+    d_at = i + 1;
+  }
+  if (!d_at || in_spans(spans, d_at)) return;
+  size_t end = 0;
+  auto d = action_at(w, d_at, &end);
+  if (d && d->kind != ActionKind::kNavigate) {
+    Action f = failed && *failed != *d ? *failed : Action{ActionKind::kNavigate, kFailingStep, ""};
+    claims->add(prop(Pred::kMissingBefore, {}, {*d, f}), "missing");
+  }
+}
+
+// The claims of one sentence: its failures and orderings, then at each word the cues above
+// (no state or location read inside an ordering's span: it describes steps, not the scene).
 void read_sentence(const Words& w, Claims* claims) {
   const std::optional<Action> failed = read_failures(w, claims);
-  const auto spans = read_order(w, claims);
-  auto in_span = [&](size_t i) {
-    for (const auto& [a, b] : spans) {
-      if (i >= a && i < b) return true;
-    }
-    return false;
-  };
+  const Spans spans = read_order(w, claims);
   for (size_t i = 0; i < w.size(); ++i) {
-    // holding(X): "mis-identified X as Y", "picked up X instead", "instead picked up X",
-    // "X was still inside the robot gripper".
-    if (w[i] == "mis-identified" || w[i] == "misidentified" || w[i] == "mistook") {
-      if (auto x = object_after(w, i + 1)) claims->add(prop(Pred::kHolding, {*x}), "holding");
-    }
-    if (at(w, i, {"picked", "up"}) || at(w, i, {"grabbed"}) || at(w, i, {"grasped"})) {
-      size_t start = i + (w[i] == "picked" ? 2 : 1), end = 0;
-      auto x = object_after(w, start, &end);
-      bool instead = (i > 0 && w[i - 1] == "instead") || (end < w.size() && w[end] == "instead");
-      if (x && instead) claims->add(prop(Pred::kHolding, {*x}), "holding");
-    }
-    if ((at(w, i, {"still", "inside"}) || at(w, i, {"still", "in"})) && i > 0 &&
-        is_copula(w[i - 1])) {
-      size_t k = i + 2;
-      while (k < w.size() && is_article(w[k])) ++k;
-      if (k < w.size() && w[k] == "robot") {
-        if (auto x = object_before(w, i - 1)) claims->add(prop(Pred::kHolding, {*x}), "holding");
-      }
-    }
-    // dropped(X).
-    if (w[i] == "dropped" && !negated_before(w, i)) {
-      if (i > 0 && is_copula(w[i - 1])) {
-        if (auto x = object_before(w, i - 1)) claims->add(prop(Pred::kDropped, {*x}), "dropped");
-      } else if (auto x = object_after(w, i + 1)) {
-        claims->add(prop(Pred::kDropped, {*x}), "dropped");
-      }
-    }
-    if ((w[i] == "fell" || w[i] == "slipped") && !negated_before(w, i)) {
-      if (auto x = object_before(w, i)) claims->add(prop(Pred::kDropped, {*x}), "dropped");
-    }
-    if (in_span(i)) continue;
-    // state(X, word): "X is/was (already|still) STATE"; "an empty X".
-    const bool ended_up = at(w, i, {"ended", "up"});
-    if ((is_copula(w[i]) || ended_up) && !negated_before(w, i + 1)) {
-      size_t k = i + (ended_up ? 2 : 1);
-      while (k < w.size() && (w[k] == "already" || w[k] == "still" || w[k] == "left")) ++k;
-      size_t end = 0;
-      auto state = state_at(w, k, &end);
-      if (state && (end >= w.size() || boundaries().count(w[end]) || w[end] == "at" ||
-                    w[end] == "by" || w[end] == "in" || w[end] == "when")) {
-        if (auto x = object_before(w, i)) {
-          claims->add_all(observed(display(*x) + " (" + *state + ")"), "state");
-        }
-      }
-      // on_top / inside: "X was (placed|put|left) on top of Y", "X is inside Y", "X ended up
-      // on top of Y". "In" a receptacle that holds on top is on top of it ("the apple is in
-      // the plate"), as observation sentences write it.
-      size_t r = k;
-      while (r < w.size() && (w[r] == "placed" || w[r] == "put" || w[r] == "left" ||
-                              w[r] == "located" || w[r] == "sitting" || w[r] == "lying")) {
-        ++r;
-      }
-      const bool on = at(w, r, {"on", "top", "of"}) || (r < w.size() && w[r] == "on");
-      const bool in = r < w.size() && (w[r] == "inside" || w[r] == "in" || w[r] == "into");
-      if ((on || in) && !(i > 0 && w[i - 1] == "it")) {
-        size_t y_at = r + (at(w, r, {"on", "top", "of"}) ? 3 : 1);
-        auto y = object_after(w, y_at);
-        auto x = object_before(w, i);
-        size_t g = y_at;
-        while (g < w.size() && is_article(w[g])) ++g;
-        bool gripper = g < w.size() && w[g] == "robot";
-        if (x && gripper) {
-          claims->add(prop(Pred::kHolding, {*x}), "holding");
-        } else if (x && y && *x != *y) {
-          const ObjectType* yt = type_of_id(*y);
-          bool inside = in && !(yt && yt->holds == Holds::kOnTop);
-          claims->add_all(
-              observed(display(*x) + (inside ? " is inside " : " is on top of ") + display(*y)),
-              "location");
-        }
-      }
-    }
-    if ((w[i] == "empty" || w[i] == "dirty") && i > 0 && is_article(w[i - 1])) {
-      if (auto x = object_after(w, i + 1)) {
-        claims->add_all(observed(display(*x) + " (" + w[i] + ")"), "state");
-      }
-    }
-    // "there was already a pot on it".
-    if (at(w, i, {"there", "was"}) || at(w, i, {"there", "is"})) {
-      size_t k = i + 2;
-      while (k < w.size() && (w[k] == "already" || w[k] == "still")) ++k;
-      size_t end = 0;
-      auto x = object_after(w, k, &end);
-      if (x && end < w.size() && (w[end] == "on" || w[end] == "in" || w[end] == "inside")) {
-        size_t y_at = end + (at(w, end, {"on", "top", "of"}) ? 3 : 1);
-        auto y = y_at < w.size() && w[y_at] == "it" ? antecedent(w, i) : object_after(w, y_at);
-        if (y && *x != *y) {
-          const ObjectType* yt = type_of_id(*y);
-          bool inside = yt && yt->holds == Holds::kInside;
-          claims->add_all(
-              observed(display(*x) + (inside ? " is inside " : " is on top of ") + display(*y)),
-              "location");
-        }
-      }
-    }
-    // missing_before(D, failing step): "never D", "did not D", "without D-ing", "forgot to D".
-    size_t d_at = 0;
-    if (w[i] == "never" || w[i] == "without") {
-      d_at = i + 1;
-    } else if (at(w, i, {"did", "not"}) || at(w, i, {"forgot", "to"})) {
-      d_at = i + 2;
-    } else if (w[i] == "didn't") {
-      d_at = i + 1;
-    }
-    if (d_at && !in_span(d_at)) {
-      size_t end = 0;
-      auto d = action_at(w, d_at, &end);
-      if (d && d->kind != ActionKind::kNavigate) {
-        Action f =
-            failed && *failed != *d ? *failed : Action{ActionKind::kNavigate, kFailingStep, ""};
-        claims->add(prop(Pred::kMissingBefore, {}, {*d, f}), "missing");
-      }
-    }
+    read_holding_at(w, i, claims);
+    read_dropped_at(w, i, claims);
+    if (in_spans(spans, i)) continue;
+    read_copula_at(w, i, claims);
+    read_article_state_at(w, i, claims);
+    read_there_is_at(w, i, claims);
+    read_missing_at(w, i, failed, spans, claims);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "core/error.h"
+#include "core/strings.h"
 
 namespace cohex::datagen {
 
@@ -39,13 +40,6 @@ const PredInfo& info(Pred p) {
     if (i.pred == p) return i;
   }
   return kPreds[0];
-}
-
-std::string trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
 }
 
 // Splits "name(a, b(c, d))" into name and top-level arguments; false on bad syntax.
@@ -285,171 +279,225 @@ bool undoes(const Action& later, const Action& est) {
   }
 }
 
+namespace {
+
+// Each judges the observation against one kind of claim; contradictions are looked for
+// first, and any one decides the pair.
+
+// dropped(X): X held contradicts; X on the floor, or the gripper seen after carrying X
+// away, entails.
+Verdict judge_dropped(const std::vector<Proposition>& facts,
+                      const Proposition& claim,
+                      const StepContext& ctx) {
+  const auto& c = claim.objects;
+  const std::string& x = c[0];
+  for (const auto& f : facts) {
+    if (f.pred == Pred::kHolding && f.objects[0] == x) {
+      return verdict(Coherence::kC, f, "contradicts", claim);
+    }
+  }
+  bool carried_away = ctx.carried == x && ctx.action && ctx.action->kind == ActionKind::kNavigate;
+  for (const auto& f : facts) {
+    if (f.pred == Pred::kOnTop && f.objects[0] == x && f.objects[1] == kFloorId) {
+      return verdict(Coherence::kE, f, "entails", claim);
+    }
+    if (carried_away && (f.pred == Pred::kGripperEmpty || f.pred == Pred::kHolding)) {
+      return {Coherence::kE,
+              f.to_string() + " after carrying " + x + " entails " + claim.to_string()};
+    }
+  }
+  return {};
+}
+
+// blocking(B, T): T on B, T held or B elsewhere or beside T contradicts; B on T entails
+// when T is to be picked up.
+Verdict judge_blocking(const std::vector<Proposition>& facts,
+                       const Proposition& claim,
+                       const StepContext& ctx) {
+  const auto& c = claim.objects;
+  const std::string& b = c[0];
+  const std::string& t = c[1];
+  // Seeing B on T is direct evidence that outweighs what else the observation says of B:
+  // the authors' blocking_e observations keep B's old place next to the new one ("egg is on
+  // top of second countertop", "egg is on top of pot"; CounterFactual_generated.json, all
+  // labelled E). A simulated scene never shows both (B has one support).
+  bool b_on_t = std::any_of(facts.begin(), facts.end(), [&](const Proposition& f) {
+    return f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] == t;
+  });
+  for (const auto& f : facts) {
+    bool refutes = (f.pred == Pred::kOnTop && f.objects[0] == t && f.objects[1] == b) ||
+                   (f.pred == Pred::kHolding && f.objects[0] == t) ||
+                   (!b_on_t && f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] != t) ||
+                   (!b_on_t && side_by_side(f, b, t));
+    if (refutes) return verdict(Coherence::kC, f, "contradicts", claim);
+  }
+  const ObjectType* tt = type_of_id(t);
+  Action pick{ActionKind::kPickUp, t, ""};
+  // A carrier carries what lies on it, but not furniture: the authors label "fridge is
+  // blocking plate" (the fridge on the plate) E (blocking_e, CounterFactual_generated.json).
+  if (same_action(ctx.action, pick) && (!(tt && tt->carrier) || fixed_object(b))) {
+    for (const auto& f : facts) {
+      if (f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] == t) {
+        return {Coherence::kE, f.to_string() + " entails " + claim.to_string() + " when " + t +
+                                   " is to be picked up"};
+      }
+    }
+  }
+  return {};
+}
+
+// occupied(R, O): O held, beside R, on or in furniture other than R, or on top of an R that
+// holds inside contradicts; O in (on) a one-object R entails when another object is to be put
+// there.
+Verdict judge_occupied(const std::vector<Proposition>& facts,
+                       const Proposition& claim,
+                       const StepContext& ctx) {
+  const auto& c = claim.objects;
+  const std::string& r = c[0];
+  const std::string& o = c[1];
+  const ObjectType* rt = type_of_id(r);
+  Pred holds = rt && rt->holds == Holds::kInside ? Pred::kInside : Pred::kOnTop;
+  for (const auto& f : facts) {
+    bool refutes = (f.pred == Pred::kHolding && f.objects[0] == o) || side_by_side(f, o, r) ||
+                   (is_support(f.pred) && f.objects[0] == o && f.objects[1] != r &&
+                    fixed_object(f.objects[1])) ||
+                   (f.pred == Pred::kOnTop && holds == Pred::kInside && f.objects[0] == o &&
+                    f.objects[1] == r);
+    if (refutes) return verdict(Coherence::kC, f, "contradicts", claim);
+  }
+  bool putting =
+      ctx.action && is_put(ctx.action->kind) && ctx.action->target == r && ctx.action->object != o;
+  if (putting && rt && rt->capacity == 1) {
+    for (const auto& f : facts) {
+      if (f.pred == holds && f.objects[0] == o && f.objects[1] == r) {
+        return {Coherence::kE,
+                f.to_string() + " entails " + claim.to_string() + " (" + r + " holds one object)"};
+      }
+    }
+  }
+  return {};
+}
+
+// failed(A) of the step A: A's effect seen contradicts; a fact denying it entails.
+Verdict judge_failed(const std::vector<Proposition>& facts,
+                     const Proposition& claim,
+                     const StepContext& ctx) {
+  const Action& a = claim.actions[0];
+  if (!same_action(ctx.action, a)) return {};
+  auto eff = effect_fact(a);
+  if (!eff) return {};
+  // A pour also fills what it pours into (apply_effects): the target's fill state is
+  // evidence too. The authors' make-coffee records show only the sink ("sink (filled with
+  // liquid)": action-failed_c, "sink (empty)": action-failed_e).
+  auto target_state = [&](const Proposition& f, bool filled) {
+    if (a.kind != ActionKind::kPour || f.pred != Pred::kState || f.objects[0] != a.target) {
+      return false;
+    }
+    const std::string& w = f.objects[1];
+    return filled ? w == "filled_water" || w == "filled_coffee" : w == "empty";
+  };
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& f : facts) {
+      if (pass == 0 ? f == *eff : target_state(f, true)) {
+        return {Coherence::kC, f.to_string() + " shows that " + to_key(a) +
+                                   " succeeded, contradicting " + claim.to_string()};
+      }
+    }
+  }
+  // An on-top edge is always the direct support (Scene::edges derives only inside edges),
+  // so X on Y is inside R only through Y, and the observation of a put into R would show Y
+  // inside R (R is an argument: shows_edge). The authors show a failed put so ("pot is on
+  // top of cabinet" after "put pot in sink": action-failed_e).
+  auto elsewhere = [&](const Proposition& f) {
+    if (eff->pred != Pred::kInside || f.pred != Pred::kOnTop || f.objects[0] != eff->objects[0] ||
+        f.objects[1] == eff->objects[1]) {
+      return false;
+    }
+    return std::none_of(facts.begin(), facts.end(), [&](const Proposition& g) {
+      return g.pred == Pred::kInside && g.objects[0] == f.objects[1] &&
+             g.objects[1] == eff->objects[1];
+    });
+  };
+  for (const auto& f : facts) {
+    if (facts_conflict(f, *eff)) {
+      return {Coherence::kE, f.to_string() + " denies the effect " + eff->to_string() +
+                                 ", entailing " + claim.to_string()};
+    }
+  }
+  for (const auto& f : facts) {
+    if (elsewhere(f)) {
+      return {Coherence::kE, f.to_string() + " denies the effect " + eff->to_string() +
+                                 ", entailing " + claim.to_string()};
+    }
+    if (target_state(f, false)) {
+      return {Coherence::kE, f.to_string() + " shows that " + to_key(a) +
+                                 " poured nothing, entailing " + claim.to_string()};
+    }
+  }
+  return {};
+}
+
+// missing_before(D, F) of the step F: D's or F's effect seen contradicts; a fact denying
+// D's effect entails.
+Verdict judge_missing_before(const std::vector<Proposition>& facts,
+                             const Proposition& claim,
+                             const StepContext& ctx) {
+  const Action& d = claim.actions[0];
+  const Action& fa = claim.actions[1];
+  if (!same_action(ctx.action, fa)) return {};
+  auto eff_d = effect_fact(d);
+  auto eff_f = effect_fact(fa);
+  for (const auto& f : facts) {
+    if (eff_d && f == *eff_d) {
+      return {Coherence::kC, f.to_string() + " shows that " + to_key(d) +
+                                 " was done, contradicting " + claim.to_string()};
+    }
+    if (eff_f && f == *eff_f) {
+      return {Coherence::kC, f.to_string() + " shows that " + to_key(fa) +
+                                 " succeeded, so its precondition held, contradicting " +
+                                 claim.to_string()};
+    }
+  }
+  if (eff_d) {
+    for (const auto& f : facts) {
+      if (facts_conflict(f, *eff_d)) {
+        return {Coherence::kE, f.to_string() + " denies the effect " + eff_d->to_string() +
+                                   ", entailing " + claim.to_string()};
+      }
+    }
+  }
+  return {};
+}
+
+// A fact claim (holding, state, a location): a conflicting fact contradicts, the same fact
+// entails.
+Verdict judge_fact(const std::vector<Proposition>& facts, const Proposition& claim) {
+  for (const auto& f : facts) {
+    if (facts_conflict(f, claim)) return verdict(Coherence::kC, f, "contradicts", claim);
+  }
+  for (const auto& f : facts) {
+    if (f == claim) return verdict(Coherence::kE, f, "entails", claim);
+  }
+  return {};
+}
+
+}  // namespace
+
 Verdict judge_observation(const std::vector<Proposition>& facts,
                           const Proposition& claim,
                           const StepContext& ctx) {
   // Contradictions first: any one decides the pair.
-  const auto& c = claim.objects;
   switch (claim.pred) {
-    case Pred::kDropped: {
-      const std::string& x = c[0];
-      for (const auto& f : facts) {
-        if (f.pred == Pred::kHolding && f.objects[0] == x) {
-          return verdict(Coherence::kC, f, "contradicts", claim);
-        }
-      }
-      bool carried_away =
-          ctx.carried == x && ctx.action && ctx.action->kind == ActionKind::kNavigate;
-      for (const auto& f : facts) {
-        if (f.pred == Pred::kOnTop && f.objects[0] == x && f.objects[1] == kFloorId) {
-          return verdict(Coherence::kE, f, "entails", claim);
-        }
-        if (carried_away && (f.pred == Pred::kGripperEmpty || f.pred == Pred::kHolding)) {
-          return {Coherence::kE,
-                  f.to_string() + " after carrying " + x + " entails " + claim.to_string()};
-        }
-      }
-      return {};
-    }
-    case Pred::kBlocking: {
-      const std::string& b = c[0];
-      const std::string& t = c[1];
-      // Seeing B on T is direct evidence that outweighs what else the observation says of B:
-      // the authors' blocking_e observations keep B's old place next to the new one ("egg is on
-      // top of second countertop", "egg is on top of pot"; CounterFactual_generated.json, all
-      // labelled E). A simulated scene never shows both (B has one support).
-      bool b_on_t = std::any_of(facts.begin(), facts.end(), [&](const Proposition& f) {
-        return f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] == t;
-      });
-      for (const auto& f : facts) {
-        bool refutes =
-            (f.pred == Pred::kOnTop && f.objects[0] == t && f.objects[1] == b) ||
-            (f.pred == Pred::kHolding && f.objects[0] == t) ||
-            (!b_on_t && f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] != t) ||
-            (!b_on_t && side_by_side(f, b, t));
-        if (refutes) return verdict(Coherence::kC, f, "contradicts", claim);
-      }
-      const ObjectType* tt = type_of_id(t);
-      Action pick{ActionKind::kPickUp, t, ""};
-      // A carrier carries what lies on it, but not furniture: the authors label "fridge is
-      // blocking plate" (the fridge on the plate) E (blocking_e, CounterFactual_generated.json).
-      if (same_action(ctx.action, pick) && (!(tt && tt->carrier) || fixed_object(b))) {
-        for (const auto& f : facts) {
-          if (f.pred == Pred::kOnTop && f.objects[0] == b && f.objects[1] == t) {
-            return {Coherence::kE, f.to_string() + " entails " + claim.to_string() + " when " + t +
-                                       " is to be picked up"};
-          }
-        }
-      }
-      return {};
-    }
-    case Pred::kOccupied: {
-      const std::string& r = c[0];
-      const std::string& o = c[1];
-      const ObjectType* rt = type_of_id(r);
-      Pred holds = rt && rt->holds == Holds::kInside ? Pred::kInside : Pred::kOnTop;
-      for (const auto& f : facts) {
-        bool refutes = (f.pred == Pred::kHolding && f.objects[0] == o) || side_by_side(f, o, r) ||
-                       (is_support(f.pred) && f.objects[0] == o && f.objects[1] != r &&
-                        fixed_object(f.objects[1])) ||
-                       (f.pred == Pred::kOnTop && holds == Pred::kInside && f.objects[0] == o &&
-                        f.objects[1] == r);
-        if (refutes) return verdict(Coherence::kC, f, "contradicts", claim);
-      }
-      bool putting = ctx.action && is_put(ctx.action->kind) && ctx.action->target == r &&
-                     ctx.action->object != o;
-      if (putting && rt && rt->capacity == 1) {
-        for (const auto& f : facts) {
-          if (f.pred == holds && f.objects[0] == o && f.objects[1] == r) {
-            return {Coherence::kE, f.to_string() + " entails " + claim.to_string() + " (" + r +
-                                       " holds one object)"};
-          }
-        }
-      }
-      return {};
-    }
-    case Pred::kFailed: {
-      const Action& a = claim.actions[0];
-      if (!same_action(ctx.action, a)) return {};
-      auto eff = effect_fact(a);
-      if (!eff) return {};
-      // A pour also fills what it pours into (apply_effects): the target's fill state is
-      // evidence too. The authors' make-coffee records show only the sink ("sink (filled with
-      // liquid)": action-failed_c, "sink (empty)": action-failed_e).
-      auto target_state = [&](const Proposition& f, bool filled) {
-        if (a.kind != ActionKind::kPour || f.pred != Pred::kState || f.objects[0] != a.target) {
-          return false;
-        }
-        const std::string& w = f.objects[1];
-        return filled ? w == "filled_water" || w == "filled_coffee" : w == "empty";
-      };
-      for (int pass = 0; pass < 2; ++pass) {
-        for (const auto& f : facts) {
-          if (pass == 0 ? f == *eff : target_state(f, true)) {
-            return {Coherence::kC, f.to_string() + " shows that " + to_key(a) +
-                                       " succeeded, contradicting " + claim.to_string()};
-          }
-        }
-      }
-      // An on-top edge is always the direct support (Scene::edges derives only inside edges),
-      // so X on Y is inside R only through Y, and the observation of a put into R would show Y
-      // inside R (R is an argument: shows_edge). The authors show a failed put so ("pot is on
-      // top of cabinet" after "put pot in sink": action-failed_e).
-      auto elsewhere = [&](const Proposition& f) {
-        if (eff->pred != Pred::kInside || f.pred != Pred::kOnTop ||
-            f.objects[0] != eff->objects[0] || f.objects[1] == eff->objects[1]) {
-          return false;
-        }
-        return std::none_of(facts.begin(), facts.end(), [&](const Proposition& g) {
-          return g.pred == Pred::kInside && g.objects[0] == f.objects[1] &&
-                 g.objects[1] == eff->objects[1];
-        });
-      };
-      for (const auto& f : facts) {
-        if (facts_conflict(f, *eff)) {
-          return {Coherence::kE, f.to_string() + " denies the effect " + eff->to_string() +
-                                     ", entailing " + claim.to_string()};
-        }
-      }
-      for (const auto& f : facts) {
-        if (elsewhere(f)) {
-          return {Coherence::kE, f.to_string() + " denies the effect " + eff->to_string() +
-                                     ", entailing " + claim.to_string()};
-        }
-        if (target_state(f, false)) {
-          return {Coherence::kE, f.to_string() + " shows that " + to_key(a) +
-                                     " poured nothing, entailing " + claim.to_string()};
-        }
-      }
-      return {};
-    }
-    case Pred::kMissingBefore: {
-      const Action& d = claim.actions[0];
-      const Action& fa = claim.actions[1];
-      if (!same_action(ctx.action, fa)) return {};
-      auto eff_d = effect_fact(d);
-      auto eff_f = effect_fact(fa);
-      for (const auto& f : facts) {
-        if (eff_d && f == *eff_d) {
-          return {Coherence::kC, f.to_string() + " shows that " + to_key(d) +
-                                     " was done, contradicting " + claim.to_string()};
-        }
-        if (eff_f && f == *eff_f) {
-          return {Coherence::kC, f.to_string() + " shows that " + to_key(fa) +
-                                     " succeeded, so its precondition held, contradicting " +
-                                     claim.to_string()};
-        }
-      }
-      if (eff_d) {
-        for (const auto& f : facts) {
-          if (facts_conflict(f, *eff_d)) {
-            return {Coherence::kE, f.to_string() + " denies the effect " + eff_d->to_string() +
-                                       ", entailing " + claim.to_string()};
-          }
-        }
-      }
-      return {};
-    }
+    case Pred::kDropped:
+      return judge_dropped(facts, claim, ctx);
+    case Pred::kBlocking:
+      return judge_blocking(facts, claim, ctx);
+    case Pred::kOccupied:
+      return judge_occupied(facts, claim, ctx);
+    case Pred::kFailed:
+      return judge_failed(facts, claim, ctx);
+    case Pred::kMissingBefore:
+      return judge_missing_before(facts, claim, ctx);
     case Pred::kHolding:
     case Pred::kGripperEmpty:
     case Pred::kState:
@@ -457,13 +505,7 @@ Verdict judge_observation(const std::vector<Proposition>& facts,
     case Pred::kOnTop:
     case Pred::kLeftOf:
     case Pred::kBeside:
-      for (const auto& f : facts) {
-        if (facts_conflict(f, claim)) return verdict(Coherence::kC, f, "contradicts", claim);
-      }
-      for (const auto& f : facts) {
-        if (f == claim) return verdict(Coherence::kE, f, "entails", claim);
-      }
-      return {};
+      return judge_fact(facts, claim);
     default:
       return {};
   }

@@ -357,137 +357,179 @@ struct PartitionOutput {
   std::vector<std::string> warnings;
 };
 
-// Makes the records of partition `pi`; `made` counts them as they come.
-PartitionOutput make_partition(const Deck& deck,
-                               const std::vector<std::vector<int>>& quotas,
-                               size_t pi,
-                               TripletFormat format,
-                               std::atomic<long long>* made) {
-  const GeneratorConfig& config = deck.config;
-  const Partition& part = deck.partitions[pi];
-  // Index of this partition's phrasing among the family's phrasings.
-  const size_t phr = static_cast<size_t>(part.phrasing);
-  PartitionOutput out;
-  // The partition's cells, each with its entries in a random order, and its records' cells in
-  // a random order.
+// Makes the records of partition `pi`: each of its cells' entries in a random order, its
+// records' cells in a random order; what a cell cannot supply, the partition's other cells of
+// the same variant do. `made` counts the records as they come.
+class PartitionMaker {
+ public:
+  PartitionMaker(const Deck& deck,
+                 const std::vector<std::vector<int>>& quotas,
+                 size_t pi,
+                 TripletFormat format,
+                 std::atomic<long long>* made)
+      : deck_(deck),
+        config_(deck.config),
+        part_(deck.partitions[pi]),
+        pi_(pi),
+        format_(format),
+        made_(made) {
+    // Index of this partition's phrasing among the family's phrasings.
+    const size_t phr = static_cast<size_t>(part_.phrasing);
+    for (size_t c = 0; c < deck.cells.size(); ++c) {
+      if (deck.cells[c].family != part_.family || quotas[c][phr] == 0) continue;
+      Cursor cur{c, {}, 0, 0};
+      cur.order.resize(deck.cells[c].entries.size());
+      for (uint32_t i = 0; i < cur.order.size(); ++i) cur.order[i] = i;
+      Rng rng(mix_all({config_.seed, 0x0de, c, pi}));
+      rng.shuffle(&cur.order);
+      for (int k = 0; k < quotas[c][phr]; ++k) {
+        slots_.push_back(static_cast<uint32_t>(cursors_.size()));
+      }
+      cursors_.push_back(std::move(cur));
+    }
+    Rng slot_rng(mix_all({config_.seed, 0x5107, pi}));
+    slot_rng.shuffle(&slots_);
+  }
+
+  PartitionOutput run() {
+    for (size_t s = 0; s < slots_.size(); ++s) {
+      if (!make_one(cursors_[slots_[s]], s)) cursors_[slots_[s]].missing++;
+    }
+    lend_shortfalls();
+    for (const Cursor& cur : cursors_) {
+      if (cur.missing == 0) continue;
+      const CellDeck& cell = deck_.cells[cur.cell];
+      out_.warnings.push_back(deck_.tasks[cell.task].task->name + " " +
+                              family_variant_name(cell.family, cell.contradicting) + ": " +
+                              std::to_string(cur.missing) + " record(s) could not be generated");
+    }
+    return std::move(out_);
+  }
+
+ private:
+  // One of the partition's cells, with its entries in a random order.
   struct Cursor {
     size_t cell;
     std::vector<uint32_t> order;
     size_t next = 0;
     int missing = 0;
   };
-  std::vector<Cursor> cursors;
-  std::vector<uint32_t> slots;
-  for (size_t c = 0; c < deck.cells.size(); ++c) {
-    if (deck.cells[c].family != part.family || quotas[c][phr] == 0) continue;
-    Cursor cur{c, {}, 0, 0};
-    cur.order.resize(deck.cells[c].entries.size());
-    for (uint32_t i = 0; i < cur.order.size(); ++i) cur.order[i] = i;
-    Rng rng(mix_all({config.seed, 0x0de, c, pi}));
-    rng.shuffle(&cur.order);
-    for (int k = 0; k < quotas[c][phr]; ++k) slots.push_back(static_cast<uint32_t>(cursors.size()));
-    cursors.push_back(std::move(cur));
-  }
-  Rng slot_rng(mix_all({config.seed, 0x5107, pi}));
-  slot_rng.shuffle(&slots);
-  std::unordered_set<uint64_t> seen;  // both pairs' keys
+
   // One record of the cursor's cell, the partition's record `s`: the cell's next entries are
   // tried until one gives the cell's label and new pairs; false when they run out.
-  auto make_one = [&](Cursor& cur, size_t s) -> bool {
-    const CellDeck& cell = deck.cells[cur.cell];
-    const TaskSpec& task = *deck.tasks[cell.task].task;
+  bool make_one(Cursor& cur, size_t s) {
+    const CellDeck& cell = deck_.cells[cur.cell];
+    while (cur.next < cur.order.size()) {
+      if (make_from(cell, cell.entries[cur.order[cur.next++]], s)) return true;
+    }
+    return false;
+  }
+
+  // The partition's phrasing of `inj`, or none (counted) when the authors' template it names
+  // cannot phrase the claim.
+  std::optional<std::string> explanation_of(const Injection& inj, const std::string& task_name) {
+    if (part_.phrasing < part_.cohex_phrasings) return explain(inj, task_name, part_.phrasing);
+    if (auto theirs = explain_authors(inj, task_name, part_.phrasing - part_.cohex_phrasings)) {
+      return theirs;
+    }
+    out_.rejected["no authors' template for the claim"]++;
+    return std::nullopt;
+  }
+
+  // Record `s` from deck entry `e` of `cell`: the entry's injection replayed and phrased, then
+  // up to observation_draws observations until one gives the cell's label and a new pair.
+  bool make_from(const CellDeck& cell, const Entry& e, size_t s) {
+    const TaskSpec& task = *deck_.tasks[cell.task].task;
     const Coherence expected = cell.contradicting ? Coherence::kC : Coherence::kE;
     const std::string fv = family_variant_name(cell.family, cell.contradicting);
-    bool done = false;
-    while (!done && cur.next < cur.order.size()) {
-      const Entry& e = cell.entries[cur.order[cur.next++]];
-      std::vector<Injection> cands = deck.injections(cell, e.layout, static_cast<int>(e.injection));
-      auto found = std::find_if(cands.begin(), cands.end(), [&](const Injection& x) {
-        return x.attempt == static_cast<int>(e.injection);
-      });
-      if (found == cands.end()) throw std::logic_error("scale: a deck entry did not replay");
-      const Injection& inj = *found;
-      std::string explanation;
-      if (part.phrasing < part.cohex_phrasings) {
-        explanation = explain(inj, task.name, part.phrasing);
-      } else if (auto theirs =
-                     explain_authors(inj, task.name, part.phrasing - part.cohex_phrasings)) {
-        explanation = *theirs;
-      } else {
-        out.rejected["no authors' template for the claim"]++;
-        continue;
-      }
-      const int i = inj.explained_step;
-      const std::string task_id =
-          task.task_type + "-" + base36(pi, 3) + base36(s, 5) + "-autogen_" + fv;
-      Triplet probe;
-      probe.task_id = task_id;
-      probe.plan_until_failure = plan_until_failure_text(inj, config.plan_style);
-      const uint64_t plan_key = pair_key_hash(plan_premise(probe) + "\t" + explanation);
-      if (seen.count(plan_key)) {
-        out.rejected["duplicate (premise, hypothesis) pair"]++;
-        continue;
-      }
-      const TaskVariant& variant = deck.variant(cell.task, e.layout);
-      const std::string variant_id =
-          variant.id + "#" + std::to_string(e.layout % static_cast<uint32_t>(deck.layouts()));
-      Rng rng(mix_all({config.seed, 0x0b5, pi, s, e.layout, e.injection}));
-      for (int draw = 0; draw < config.scale_options.observation_draws; ++draw) {
-        std::vector<ObservationItem> items = observe_explained_step(inj, config.observation, &rng);
-        hide_claim_evidence(inj, config.missing_c_unobserved_share, &rng, &items);
-        auto [plan_v, obs_v] = label_record(inj.episode, i, items, {inj.claim});
-        Coherence label = compose({plan_v.label, obs_v.label});
-        if (label != expected) {
-          out.rejected[std::string("rule label ") + to_string(label) + " for " + fv]++;
-          continue;
-        }
-        Triplet t =
-            build_triplet(inj, items, explanation, plan_v, obs_v, config.plan_style, variant_id);
-        t.task_id = task_id;
-        const uint64_t obs_key = pair_key_hash(observation_premise(t) + "\t" + explanation);
-        if (seen.count(obs_key)) {
-          out.rejected["duplicate (premise, hypothesis) pair"]++;
-          continue;
-        }
-        seen.insert(plan_key);
-        seen.insert(obs_key);
-        validate_triplet(t, "generated record " + task_id);
-        out.records.push_back(format == TripletFormat::kJsonLines ? format_triplet_line(t)
-                                                                  : format_triplet_element(t));
-        ++*made;
-        done = true;
-        break;
-      }
+    std::vector<Injection> cands = deck_.injections(cell, e.layout, static_cast<int>(e.injection));
+    auto found = std::find_if(cands.begin(), cands.end(), [&](const Injection& x) {
+      return x.attempt == static_cast<int>(e.injection);
+    });
+    if (found == cands.end()) throw std::logic_error("scale: a deck entry did not replay");
+    const Injection& inj = *found;
+    const std::optional<std::string> explanation = explanation_of(inj, task.name);
+    if (!explanation) return false;
+    const std::string task_id =
+        task.task_type + "-" + base36(pi_, 3) + base36(s, 5) + "-autogen_" + fv;
+    Triplet probe;
+    probe.task_id = task_id;
+    probe.plan_until_failure = plan_until_failure_text(inj, config_.plan_style);
+    const uint64_t plan_key = pair_key_hash(plan_premise(probe) + "\t" + *explanation);
+    if (seen_.count(plan_key)) {
+      out_.rejected["duplicate (premise, hypothesis) pair"]++;
+      return false;
     }
-    return done;
-  };
-  for (size_t s = 0; s < slots.size(); ++s) {
-    if (!make_one(cursors[slots[s]], s)) cursors[slots[s]].missing++;
+    const TaskVariant& variant = deck_.variant(cell.task, e.layout);
+    const std::string variant_id =
+        variant.id + "#" + std::to_string(e.layout % static_cast<uint32_t>(deck_.layouts()));
+    Rng rng(mix_all({config_.seed, 0x0b5, pi_, s, e.layout, e.injection}));
+    for (int draw = 0; draw < config_.scale_options.observation_draws; ++draw) {
+      std::vector<ObservationItem> items = observe_explained_step(inj, config_.observation, &rng);
+      hide_claim_evidence(inj, config_.missing_c_unobserved_share, &rng, &items);
+      auto [plan_v, obs_v] = label_record(inj.episode, inj.explained_step, items, {inj.claim});
+      Coherence label = compose({plan_v.label, obs_v.label});
+      if (label != expected) {
+        out_.rejected[std::string("rule label ") + to_string(label) + " for " + fv]++;
+        continue;
+      }
+      Triplet t =
+          build_triplet(inj, items, *explanation, plan_v, obs_v, config_.plan_style, variant_id);
+      t.task_id = task_id;
+      const uint64_t obs_key = pair_key_hash(observation_premise(t) + "\t" + *explanation);
+      if (seen_.count(obs_key)) {
+        out_.rejected["duplicate (premise, hypothesis) pair"]++;
+        continue;
+      }
+      seen_.insert(plan_key);
+      seen_.insert(obs_key);
+      validate_triplet(t, "generated record " + task_id);
+      out_.records.push_back(format_ == TripletFormat::kJsonLines ? format_triplet_line(t)
+                                                                  : format_triplet_element(t));
+      ++*made_;
+      return true;
+    }
+    return false;
   }
+
   // What a cell could not supply, the partition's other tasks of the same variant do (after
   // its shuffled records), so that the partition holds its quota.
-  size_t extra = slots.size();
-  for (Cursor& cur : cursors) {
-    const bool c = deck.cells[cur.cell].contradicting;
-    while (cur.missing > 0) {
-      bool made = false;
-      for (Cursor& other : cursors) {
-        if (&other == &cur || deck.cells[other.cell].contradicting != c) continue;
-        if ((made = make_one(other, extra))) break;
+  void lend_shortfalls() {
+    size_t extra = slots_.size();
+    for (Cursor& cur : cursors_) {
+      const bool c = deck_.cells[cur.cell].contradicting;
+      while (cur.missing > 0) {
+        bool made = false;
+        for (Cursor& other : cursors_) {
+          if (&other == &cur || deck_.cells[other.cell].contradicting != c) continue;
+          if ((made = make_one(other, extra))) break;
+        }
+        if (!made) break;
+        ++extra;
+        cur.missing--;
       }
-      if (!made) break;
-      ++extra;
-      cur.missing--;
     }
   }
-  for (const Cursor& cur : cursors) {
-    if (cur.missing == 0) continue;
-    const CellDeck& cell = deck.cells[cur.cell];
-    out.warnings.push_back(deck.tasks[cell.task].task->name + " " +
-                           family_variant_name(cell.family, cell.contradicting) + ": " +
-                           std::to_string(cur.missing) + " record(s) could not be generated");
-  }
-  return out;
+
+  const Deck& deck_;
+  const GeneratorConfig& config_;
+  const Partition& part_;
+  const size_t pi_;
+  const TripletFormat format_;
+  std::atomic<long long>* made_;
+  std::vector<Cursor> cursors_;
+  std::vector<uint32_t> slots_;        // the cursor of each of the partition's records
+  std::unordered_set<uint64_t> seen_;  // both pairs' keys
+  PartitionOutput out_;
+};
+
+// Makes the records of partition `pi`; `made` counts them as they come.
+PartitionOutput make_partition(const Deck& deck,
+                               const std::vector<std::vector<int>>& quotas,
+                               size_t pi,
+                               TripletFormat format,
+                               std::atomic<long long>* made) {
+  return PartitionMaker(deck, quotas, pi, format, made).run();
 }
 
 void check_scale(const GeneratorConfig& config) {
@@ -500,6 +542,140 @@ std::string beyond_space_message(const Deck& deck, int fit) {
       "can produce at most {} (the distinct space of every task and family: cohex data stats "
       "CONFIG); lower --count to {} or add tasks or variety (\"scale\")",
       deck.config.count, fit, fit);
+}
+
+void check_run(const ScaleRun& run) {
+  if (run.shards < 1 || run.shard < 0 || run.shard >= run.shards) {
+    throw UserError("--shard: K/N needs 0 <= K < N (got " + std::to_string(run.shard) + "/" +
+                    std::to_string(run.shards) + ")");
+  }
+  if (run.workers < 1) throw UserError("--workers must be >= 1");
+}
+
+// The deck to generate from: one that may stop early, or, where that one does not fit
+// config.count, the complete one. UserError when not even that fits.
+std::unique_ptr<Deck> fitting_deck(const GeneratorConfig& config,
+                                   const std::vector<TaskSpec>& library,
+                                   int workers) {
+  auto deck = std::make_unique<Deck>(config, library, workers, false);
+  if (max_count(*deck, config.count) < config.count && deck->stopped_early()) {
+    // The decks stopped early only where they had enough: the complete one says what fits.
+    deck = std::make_unique<Deck>(config, library, workers, true);
+  }
+  const int fit = max_count(*deck, config.count);
+  if (fit < config.count) throw UserError(beyond_space_message(*deck, fit));
+  return deck;
+}
+
+// The partitions of one shard: contiguous runs of partitions of about equal records.
+struct ShardPlan {
+  std::vector<size_t> mine;  // this shard's partitions, in order
+  long long planned = 0;     // their records
+  long long earlier = 0;     // the records of the shards before it
+};
+
+ShardPlan plan_shard(const Deck& deck,
+                     const std::vector<std::vector<int>>& quotas,
+                     const ScaleRun& run) {
+  // Partition quotas: each partition's phrasing among its family's, over the family's cells.
+  std::vector<long long> part_quota(deck.partitions.size(), 0);
+  std::vector<size_t> phr_of(deck.partitions.size());
+  {
+    std::map<Family, size_t> k;
+    for (size_t p = 0; p < deck.partitions.size(); ++p) phr_of[p] = k[deck.partitions[p].family]++;
+  }
+  for (size_t c = 0; c < deck.cells.size(); ++c) {
+    for (size_t p = 0; p < deck.partitions.size(); ++p) {
+      if (deck.partitions[p].family == deck.cells[c].family) part_quota[p] += quotas[c][phr_of[p]];
+    }
+  }
+  long long total = 0;
+  for (long long q : part_quota) total += q;
+  ShardPlan plan;
+  long long before = 0;
+  for (size_t p = 0; p < deck.partitions.size(); ++p) {
+    long long shard = std::min<long long>(run.shards - 1, before * run.shards / total);
+    if (shard == run.shard) {
+      plan.mine.push_back(p);
+      plan.planned += part_quota[p];
+    } else if (shard < run.shard) {
+      plan.earlier += part_quota[p];
+    }
+    before += part_quota[p];
+  }
+  return plan;
+}
+
+// Makes the shard's partitions on `workers` threads, in order, at most 2 × workers ahead of
+// the writer (flat memory), and writes them to `writer` in partition order from the calling
+// thread, adding their rejections and warnings to `report`. Rethrows a worker's exception.
+void write_partitions(const Deck& deck,
+                      const std::vector<std::vector<int>>& quotas,
+                      const ShardPlan& plan,
+                      TripletFormat format,
+                      int workers,
+                      TripletStreamWriter* writer,
+                      GenerationReport* report,
+                      const std::function<void(long long, long long)>& on_progress) {
+  const std::vector<size_t>& mine = plan.mine;
+  std::vector<std::optional<PartitionOutput>> done(mine.size());
+  std::mutex mutex;
+  std::condition_variable cv;
+  std::atomic<size_t> next{0};
+  std::atomic<long long> made{0};
+  size_t written = 0;
+  std::exception_ptr error;
+  const size_t window = 2 * static_cast<size_t>(workers);
+  auto work = [&] {
+    for (size_t j = next++; j < mine.size(); j = next++) {
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        cv.wait(lock, [&] { return j < written + window || error; });
+        if (error) return;
+      }
+      try {
+        PartitionOutput out = make_partition(deck, quotas, mine[j], format, &made);
+        std::lock_guard<std::mutex> lock(mutex);
+        done[j] = std::move(out);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (!error) error = std::current_exception();
+      }
+      cv.notify_all();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int w = 0; w < workers; ++w) threads.emplace_back(work);
+  try {
+    while (written < mine.size()) {
+      PartitionOutput out;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        while (!done[written] && !error) {
+          cv.wait_for(lock, std::chrono::milliseconds(200));
+          if (on_progress) on_progress(made.load(), plan.planned);
+        }
+        if (error) break;
+        out = std::move(*done[written]);
+        done[written].reset();
+      }
+      for (const std::string& r : out.records) writer->add(r);
+      for (const auto& [why, n] : out.rejected) report->rejected[why] += n;
+      for (auto& w : out.warnings) report->warnings.push_back(std::move(w));
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        ++written;
+      }
+      cv.notify_all();
+      if (on_progress) on_progress(made.load(), plan.planned);
+    }
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!error) error = std::current_exception();
+  }
+  cv.notify_all();
+  for (auto& th : threads) th.join();
+  if (error) std::rethrow_exception(error);
 }
 
 }  // namespace
@@ -533,110 +709,15 @@ GenerationReport generate_at_scale(const GeneratorConfig& config,
                                    const ScaleRun& run,
                                    const std::function<void(long long, long long)>& on_progress) {
   check_scale(config);
-  if (run.shards < 1 || run.shard < 0 || run.shard >= run.shards) {
-    throw UserError("--shard: K/N needs 0 <= K < N (got " + std::to_string(run.shard) + "/" +
-                    std::to_string(run.shards) + ")");
-  }
-  if (run.workers < 1) throw UserError("--workers must be >= 1");
-  auto early = std::make_unique<Deck>(config, library, run.workers, false);
-  if (max_count(*early, config.count) < config.count && early->stopped_early()) {
-    // The decks stopped early only where they had enough: the complete one says what fits.
-    early = std::make_unique<Deck>(config, library, run.workers, true);
-  }
-  const int fit = max_count(*early, config.count);
-  if (fit < config.count) throw UserError(beyond_space_message(*early, fit));
-  const Deck& deck = *early;
-  const auto quotas = deck.quotas(config.count);
-  // Partition quotas, and the shard of every partition: contiguous runs of about equal records.
-  std::vector<long long> part_quota(deck.partitions.size(), 0);
-  std::vector<size_t> phr_of(deck.partitions.size());
-  {
-    std::map<Family, size_t> k;
-    for (size_t p = 0; p < deck.partitions.size(); ++p) phr_of[p] = k[deck.partitions[p].family]++;
-  }
-  for (size_t c = 0; c < deck.cells.size(); ++c) {
-    for (size_t p = 0; p < deck.partitions.size(); ++p) {
-      if (deck.partitions[p].family == deck.cells[c].family) part_quota[p] += quotas[c][phr_of[p]];
-    }
-  }
-  long long total = 0;
-  for (long long q : part_quota) total += q;
-  std::vector<size_t> mine;
-  long long before = 0, planned = 0, earlier = 0;
-  for (size_t p = 0; p < deck.partitions.size(); ++p) {
-    long long shard = std::min<long long>(run.shards - 1, before * run.shards / total);
-    if (shard == run.shard) {
-      mine.push_back(p);
-      planned += part_quota[p];
-    } else if (shard < run.shard) {
-      earlier += part_quota[p];
-    }
-    before += part_quota[p];
-  }
+  check_run(run);
+  const std::unique_ptr<Deck> deck = fitting_deck(config, library, run.workers);
+  const auto quotas = deck->quotas(config.count);
+  const ShardPlan plan = plan_shard(*deck, quotas, run);
   GenerationReport report;
-  report.requested = static_cast<int>(planned);
+  report.requested = static_cast<int>(plan.planned);
   const TripletFormat format = triplet_format_for(run.out);
-  TripletStreamWriter writer(run.out, format, {earlier == 0, run.shard == run.shards - 1});
-
-  // Workers make partitions in order, at most 2 × workers ahead of the writer (flat memory).
-  std::vector<std::optional<PartitionOutput>> done(mine.size());
-  std::mutex mutex;
-  std::condition_variable cv;
-  std::atomic<size_t> next{0};
-  std::atomic<long long> made{0};
-  size_t written = 0;
-  std::exception_ptr error;
-  const size_t window = 2 * static_cast<size_t>(run.workers);
-  auto work = [&] {
-    for (size_t j = next++; j < mine.size(); j = next++) {
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        cv.wait(lock, [&] { return j < written + window || error; });
-        if (error) return;
-      }
-      try {
-        PartitionOutput out = make_partition(deck, quotas, mine[j], format, &made);
-        std::lock_guard<std::mutex> lock(mutex);
-        done[j] = std::move(out);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (!error) error = std::current_exception();
-      }
-      cv.notify_all();
-    }
-  };
-  std::vector<std::thread> threads;
-  for (int w = 0; w < run.workers; ++w) threads.emplace_back(work);
-  try {
-    while (written < mine.size()) {
-      PartitionOutput out;
-      {
-        std::unique_lock<std::mutex> lock(mutex);
-        while (!done[written] && !error) {
-          cv.wait_for(lock, std::chrono::milliseconds(200));
-          if (on_progress) on_progress(made.load(), planned);
-        }
-        if (error) break;
-        out = std::move(*done[written]);
-        done[written].reset();
-      }
-      for (const std::string& r : out.records) writer.add(r);
-      for (const auto& [why, n] : out.rejected) report.rejected[why] += n;
-      for (auto& w : out.warnings) report.warnings.push_back(std::move(w));
-      {
-        std::lock_guard<std::mutex> lock(mutex);
-        ++written;
-      }
-      cv.notify_all();
-      if (on_progress) on_progress(made.load(), planned);
-    }
-  } catch (...) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (!error) error = std::current_exception();
-  }
-  cv.notify_all();
-  for (auto& th : threads) th.join();
-  if (error) std::rethrow_exception(error);
+  TripletStreamWriter writer(run.out, format, {plan.earlier == 0, run.shard == run.shards - 1});
+  write_partitions(*deck, quotas, plan, format, run.workers, &writer, &report, on_progress);
   writer.commit();
   report.generated = static_cast<int>(writer.count());
   return report;
