@@ -46,8 +46,8 @@ Json parse_json(const std::string& text, const std::string& source) {
     throw UserError(source + ": malformed JSON at byte " + std::to_string(e.byte) + ": " +
                     e.what());
   } catch (const nlohmann::json::out_of_range& e) {
-    // A number no double holds (1e309): nlohmann's out_of_range, not a parse_error (found by
-    // every JSON fuzz target, issue 18).
+    // A number no double holds (1e309): nlohmann's out_of_range, not a parse_error (every JSON
+    // fuzz target under fuzz/ reaches it).
     throw UserError(source + ": a number in the JSON is out of range: " + e.what());
   }
 }
@@ -143,6 +143,17 @@ void apply_override(Json* doc, const std::string& assignment) {
     if (node->is_null()) *node = Json::object();
     start = dot + 1;
   }
+}
+
+std::string required_string_field(const Json& record,
+                                  const std::string& key,
+                                  const std::string& where) {
+  auto it = record.find(key);
+  if (it == record.end()) throw UserError(where + ": field \"" + key + "\" is missing");
+  if (!it->is_string()) {
+    throw UserError(where + ": field \"" + key + "\" must be a string, got " + it->type_name());
+  }
+  return it->get<std::string>();
 }
 
 }  // namespace cohex

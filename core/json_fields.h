@@ -123,8 +123,8 @@ class JsonFields {
 
   // Whether the number `v` is an integer that T holds: an integer in T's range, or a float with
   // no fraction inside it (1e3 for 1000). A float is compared before it is cast, since casting
-  // one outside T's range is undefined behaviour (issue 18: found by fuzz/model_config_fuzz.cpp),
-  // and an integer outside T's range would wrap.
+  // one outside T's range is undefined behaviour (fuzz/model_config_fuzz.cpp reaches it), and an
+  // integer outside T's range would wrap.
   template <typename T>
   static bool holds_integer(const Json& v) {
     using Limits = std::numeric_limits<T>;
@@ -150,6 +150,13 @@ class JsonFields {
   std::set<std::string> known_;
 };
 
+/// The string at `key` of a dataset record (a triplet, a pair). UserError `WHERE: field "KEY"
+/// is missing` when the record lacks it, `WHERE: field "KEY" must be a string, got TYPE` when it
+/// is not a string.
+std::string required_string_field(const Json& record,
+                                  const std::string& key,
+                                  const std::string& where);
+
 /// Parses JSON text; a syntax error becomes a UserError naming `source` and the byte offset.
 Json parse_json(const std::string& text, const std::string& source);
 
@@ -158,7 +165,7 @@ Json read_json_file(const std::string& path);
 
 /// Calls `fn(record, where)` for each non-blank line of JSON Lines `text` (a leading UTF-8 BOM
 /// skipped); `where` is "SOURCE: line N". A line that is not a JSON object is a UserError naming
-/// the line. The one JSON Lines reader of the pairs files (issue 22: one pairs format).
+/// the line. The one JSON Lines reader of the pairs files (so that there is one pairs format).
 void for_each_json_line(
     const std::string& text,
     const std::string& source,

@@ -40,7 +40,7 @@ TEST(ForEachJsonLine, RefusesAMalformedLineOrOneThatIsNotAnObject) {
 }
 
 // nlohmann reports a number no double holds as out_of_range, not as a parse error; both are the
-// file's fault (issue 18: every JSON fuzz target found it within seconds).
+// file's fault (every JSON fuzz target under fuzz/ reaches it within seconds).
 TEST(ParseJson, ANumberOutOfRangeIsAUserError) {
   EXPECT_NE(message_of([] {
               parse_json("{\"epochs\": 1e309}", "t.json");
@@ -51,6 +51,16 @@ TEST(ParseJson, ANumberOutOfRangeIsAUserError) {
               apply_override(&doc, "train.epochs=1e309");
             }).find("--set train.epochs=1e309: the number is out of range"),
             std::string::npos);
+}
+
+// A dataset record's string field: read, or an error naming the field and what it got.
+TEST(RequiredStringField, ReadsAStringAndNamesTheFieldWhenItIsMissingOrNotAString) {
+  const Json record = {{"action", "pick up mug"}, {"label", 3}};
+  EXPECT_EQ(required_string_field(record, "action", "f.json: record 0"), "pick up mug");
+  EXPECT_EQ(message_of([&] { required_string_field(record, "task_id", "f.json: record 0"); }),
+            "f.json: record 0: field \"task_id\" is missing");
+  EXPECT_EQ(message_of([&] { required_string_field(record, "label", "f.json: record 0"); }),
+            "f.json: record 0: field \"label\" must be a string, got number");
 }
 
 // An integer key takes an integer in its type's range or a float without a fraction inside it;

@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "core/error.h"
+#include "core/strings.h"
 
 namespace cohex::datagen {
 
@@ -28,13 +29,6 @@ const KindInfo kKinds[] = {
     {ActionKind::kCrack, "crack_obj", 1},
     {ActionKind::kPour, "pour", 2},
 };
-
-std::string trim(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  return s.substr(b, e - b);
-}
 
 bool is_knife(const Scene& scene, const std::string& id) {
   const Object* o = scene.find(id);

@@ -35,16 +35,6 @@ std::string with_task_id(const std::string& base, const std::string* task_id) {
   throw UserError(where + ": field \"" + field + "\" " + problem);
 }
 
-// Reads a required string field.
-std::string get_string(const Json& record, const std::string& key, const std::string& where) {
-  auto it = record.find(key);
-  if (it == record.end()) field_error(where, key, "is missing");
-  if (!it->is_string()) {
-    field_error(where, key, std::string("must be a string, got ") + it->type_name());
-  }
-  return it->get<std::string>();
-}
-
 // Reads a required, non-empty list of strings.
 std::vector<std::string> get_string_list(const Json& record,
                                          const std::string& key,
@@ -91,16 +81,16 @@ Triplet parse_record(const Json& record, const std::string& base) {
     throw UserError(base + ": expected a JSON object, got " + record.type_name());
   }
   Triplet t;
-  t.task_id = get_string(record, "task_id", base);
+  t.task_id = required_string_field(record, "task_id", base);
   const std::string where = with_task_id(base, &t.task_id);
   t.plan_until_failure = get_string_list(record, "plan_until_failure", where);
-  t.action = get_string(record, "action", where);
+  t.action = required_string_field(record, "action", where);
   t.observation = get_string_list(record, "observation", where);
-  t.explanation = get_string(record, "explanation", where);
-  t.label = get_string(record, "label", where);
-  t.l_plan_exp = get_string(record, "L_plan_exp", where);
-  t.l_obs_exp = get_string(record, "L_obs_exp", where);
-  if (record.contains("comment")) t.comment = get_string(record, "comment", where);
+  t.explanation = required_string_field(record, "explanation", where);
+  t.label = required_string_field(record, "label", where);
+  t.l_plan_exp = required_string_field(record, "L_plan_exp", where);
+  t.l_obs_exp = required_string_field(record, "L_obs_exp", where);
+  if (record.contains("comment")) t.comment = required_string_field(record, "comment", where);
   if (auto it = record.find("SRL"); it != record.end()) t.srl = *it;
   for (auto it = record.begin(); it != record.end(); ++it) {
     if (!is_standard_key(it.key())) t.extra[it.key()] = it.value();

@@ -8,6 +8,7 @@
 #include <set>
 
 #include "core/json_fields.h"
+#include "core/strings.h"
 #include "datagen/family_compare.h"
 #include "datagen/pairs.h"
 #include "datagen/world.h"
@@ -33,11 +34,6 @@ const char* const kVerbs[] = {
     "close",           "pour",       "slice",       "crack",      "moving to", "picking up",
     "putting",         "turning on", "turning off", "opening",    "closing",   "pouring",
     "slicing",         "cracking"};
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 bool word_char(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';

@@ -1,10 +1,13 @@
 #include "datagen/pairs.h"
 
+#include <fmt/ranges.h>
+
 #include <algorithm>
 
 #include "core/error.h"
 #include "core/file_kind.h"
 #include "core/file_util.h"
+#include "core/strings.h"
 #include "datagen/dataset.h"
 
 namespace cohex::datagen {
@@ -15,23 +18,6 @@ namespace {
 
 bool is_lower(char c) { return c >= 'a' && c <= 'z'; }
 bool is_upper(char c) { return c >= 'A' && c <= 'Z'; }
-
-// Python's str.lower() on ASCII (the datasets are ASCII; other bytes pass through).
-std::string ascii_lower(std::string s) {
-  for (char& c : s) {
-    if (is_upper(c)) c = static_cast<char>(c - 'A' + 'a');
-  }
-  return s;
-}
-
-std::string join(const std::vector<std::string>& parts, const std::string& sep) {
-  std::string out;
-  for (size_t i = 0; i < parts.size(); ++i) {
-    if (i) out += sep;
-    out += parts[i];
-  }
-  return out;
-}
 
 // make_splits.py's constants (utils/ME_constants.py).
 constexpr const char* kActionPrefix = "Robot attempts to ";
@@ -54,18 +40,19 @@ std::string task_type_of(const std::string& task_id) {
     }
     out += name[i];
   }
-  return ascii_lower(out);
+  return lower(out);  // Python's str.lower() on the ASCII datasets
 }
 
 std::string observation_premise(const Triplet& t) {
-  return kActionPrefix + t.action + ". " + kObservationPrefix + join(t.observation, ", ") + ".";
+  return kActionPrefix + t.action + ". " + kObservationPrefix +
+         fmt::format("{}", fmt::join(t.observation, ", ")) + ".";
 }
 
 std::string plan_premise(const Triplet& t) {
   // Plan_prefix_template = 'To [TASK], robot has this plan - '; the joined steps are lower-cased
   // (the task type already is).
   return "To " + task_type_of(t.task_id) + ", robot has this plan - " +
-         ascii_lower(join(t.plan_until_failure, ", ")) + ".";
+         lower(fmt::format("{}", fmt::join(t.plan_until_failure, ", "))) + ".";
 }
 
 uint64_t pair_key_hash(const std::string& key) {

@@ -6,6 +6,7 @@
 #include <set>
 
 #include "core/error.h"
+#include "core/strings.h"
 #include "datagen/seed_episodes.h"
 #include "datagen/text_reader_match.h"
 #include "datagen/world.h"
@@ -27,11 +28,6 @@ std::string squeeze(const std::string& s) {
   }
   if (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
-}
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
 }
 
 std::string strip_final_periods(std::string s) {
@@ -137,7 +133,6 @@ std::vector<std::string> split_top_level(const std::string& text) {
 
 }  // namespace text_match
 
-using text_match::lower;
 using text_match::squeeze;
 
 namespace {

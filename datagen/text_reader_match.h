@@ -41,9 +41,6 @@ bool parse_slot(const Bound& bound, const ReaderOptions& options, Slots* slots);
 /// Whitespace runs as one space, trimmed.
 std::string squeeze(const std::string& s);
 
-/// ASCII lower case.
-std::string lower(std::string s);
-
 /// Without trailing periods and spaces.
 std::string strip_final_periods(std::string s);
 
