@@ -1,5 +1,5 @@
 #pragma once
-// The robot's actions (issue 6, item 2), named as ai2thor/REFLECT name them — navigate_to_obj,
+// The robot's actions, named as ai2thor/REFLECT name them — navigate_to_obj,
 // pick_up, put_on, put_in, toggle_on, toggle_off, open_obj, close_obj, slice_obj, crack_obj,
 // pour — with their preconditions and effects on a Scene, and their rendering as plan text in
 // the authors' style ("move to pot", "put pot in sink", "turn on faucet").

@@ -1,5 +1,5 @@
-// Reading and writing the authors' JSON datasets, and every bad-input case of issue 2, through
-// the library and through the `cohex` binary (exit status 2, one line naming file, record,
+// Reading and writing the authors' JSON datasets, and every bad-input case of a triplet file,
+// through the library and through the `cohex` binary (exit status 2, one line naming file, record,
 // task_id and field).
 
 #include "datagen/dataset.h"
@@ -174,7 +174,8 @@ TEST(ReadTriplets, JsonLinesHoldTheSameRecordsAsTheArray) {
       "--cf " + (dir / "none.json").string() + ": no such file");
 }
 
-// --- Bad input: one case per row of issue 2's "Bad input" list. ---
+// --- Bad input: a missing or malformed file, a missing or mistyped field, an unknown label,
+// an empty list, a duplicate or malformed task_id. ---
 
 TEST(BadInput, MissingFile) {
   fs::path dir = testing::make_temp_dir("missing");

@@ -1,5 +1,5 @@
 #pragma once
-// Episodes (issue 6, item 4): executing a plan in the simulator gives the scene graph O_i after
+// Episodes: executing a plan in the simulator gives the scene graph O_i after
 // every step i; a Fault injects one failure into the run. The observation shown for step i
 // follows the paper's filter (Sec. III-A): the objects that are arguments of the action at step
 // i (with the robot gripper and what it carried) plus every object with an edge to one of

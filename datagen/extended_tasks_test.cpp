@@ -1,4 +1,4 @@
-// The extended task library (issue 15, item 5): configs/tasks-extended holds household task
+// The extended task library: configs/tasks-extended holds household task
 // types beyond RoboFail's ten, kept out of configs/tasks so that configs whose `tasks` list is
 // empty (all-tasks.json, the quickstart) still take exactly the ten. Every task must load, be
 // new, reach its goal in the simulator, and give the generator records of most families.

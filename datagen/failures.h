@@ -1,5 +1,5 @@
 #pragma once
-// Failure injection (issue 6, item 5): the paper's four failure types as the ten families of
+// Failure injection: the paper's four failure types as the ten families of
 // the authors' CounterFactual data — wrong order and missing action (the plan is changed:
 // two actions that share an argument are reversed, or an action whose effect a later one needs
 // is deleted), dropped object and blocking or occupied receptacle (unexpected dynamics), and
@@ -119,7 +119,7 @@ int phrasing_count(Family family);
 /// to complete [TASK] because it was unable to perform [ACTION] at [TIME]".
 std::string explain(const Injection& injection, const std::string& task_name, int phrasing);
 
-/// The number of the authors' explanation templates for a family (issue 15, item 3): the
+/// The number of the authors' explanation templates for a family: the
 /// sentences of their CounterFactual file with objects, actions and the task as slots.
 int authors_phrasing_count(Family family);
 
@@ -133,7 +133,7 @@ std::optional<std::string> explain_authors(const Injection& injection,
                                            const std::string& task_name,
                                            int phrasing);
 
-/// The paper's refinement template with its slots filled (issue 9 reuses it).
+/// The paper's refinement template with its slots filled (`cohex explain` presents it too).
 std::string refinement_template(const std::string& task_name,
                                 const std::string& action_text,
                                 const std::string& time);

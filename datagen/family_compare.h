@@ -1,5 +1,5 @@
 #pragma once
-// `cohex data stats FILE --compare OTHER` (issue 6): the failure-family tables of a generated
+// `cohex data stats FILE --compare OTHER`: the failure-family tables of a generated
 // dataset next to those of another dataset, typically the authors' CounterFactual file, so
 // that the generator's balance of families, triplet labels and pair labels can be read off
 // against the paper's data row by row.

@@ -1,5 +1,5 @@
 #pragma once
-// Generator fidelity (issue 15, item 3): how close a generated dataset is to a reference one
+// Generator fidelity: how close a generated dataset is to a reference one
 // (the authors' CounterFactual file) — per failure family, the share of the reference's
 // explanation, plan-step and observation sentences whose skeleton the generated data also has,
 // next to the pair-label distributions of both (`cohex data compare`).

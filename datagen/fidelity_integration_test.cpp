@@ -1,4 +1,4 @@
-// Generator fidelity on the authors' CounterFactual file (issue 15, item 3): it covers itself,
+// Generator fidelity on the authors' CounterFactual file: it covers itself,
 // `cohex data compare` reports it, and the authors' explanation templates must give exactly the
 // skeletons of their file. Integration: these read ../shared/coexp (seconds), the hand-made
 // cases are fidelity_test.cpp.

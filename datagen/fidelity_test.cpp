@@ -1,4 +1,4 @@
-// Generator fidelity (issue 15, item 3): skeletons and coverage against a reference, on
+// Generator fidelity: skeletons and coverage against a reference, on
 // hand-made records (the authors' file: fidelity_integration_test.cpp).
 
 #include "datagen/fidelity.h"

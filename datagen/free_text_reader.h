@@ -1,5 +1,5 @@
 #pragma once
-// Reading free-text explanations into the rule checker's claims (issue 16): RoboFail's
+// Reading free-text explanations into the rule checker's claims: RoboFail's
 // explanations are LLM or annotator sentences ("The robot failed to pick up the pan and instead
 // picked up a book.", "The robot never opened the fridge, as a result, it could not retrieve the
 // egg.") that no template of text_reader.h matches. This reader looks for a fixed set of clause

@@ -1,5 +1,5 @@
 #pragma once
-// The counterfactual generator (issue 6, items 6-7): samples a task, a scene variant and a
+// The counterfactual generator: samples a task, a scene variant and a
 // failure family, injects the failure in the simulator, renders the plan until the failure,
 // the filtered observation and an explanation, labels both pairs with the proposition rules,
 // and keeps the record when its rule label is the one the variant stands for (_e → E, _c → C)
@@ -22,7 +22,7 @@
 
 namespace cohex::datagen {
 
-/// The "scale" object of a generator config (issue 26, datagen/scale.h): generation from a deck
+/// The "scale" object of a generator config (datagen/scale.h): generation from a deck
 /// of distinct candidates, streamed, shardable.
 struct ScaleOptions {
   VariantExpansion expansion;  // plan and scene variants per task
@@ -171,7 +171,7 @@ std::vector<GeneratedRecord> generate(const GeneratorConfig& config,
 /// The records' triplets.
 std::vector<Triplet> triplets_of(const std::vector<GeneratedRecord>& records);
 
-/// One full episode (issue 9, item 1): task, plan with times, failure and explained step,
+/// One full episode: task, plan with times, failure and explained step,
 /// the scene graph before the run and after every executed step (nodes with states, edges with
 /// relations), the explanation, its labels and propositions. With `continue_after_failure`
 /// the rest of the plan is executed after the failure (datagen::continue_after_failure) and
@@ -194,7 +194,7 @@ struct DatagenOptions {
   std::optional<int> count;      // overrides the config's count
   std::string seed_episodes;     // RoboFail JSON to sample plans and observations from
   std::vector<std::string> exclude_task_types;  // added to the config's exclude_task_types
-  bool episodes = false;                        // write full episodes (issue 9) instead of triplets
+  bool episodes = false;                        // write full episodes instead of triplets
   int shard = 0;                                // with "scale": this run's shard (0-based) ...
   int shards = 1;                               // ... of this many
   int workers = 1;                              // with "scale": threads making partitions

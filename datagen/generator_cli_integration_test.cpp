@@ -68,7 +68,7 @@ TEST(GeneratorCli, WritesCountsAndRefusesAsDocumented) {
     }
   }
   // A count beyond what the config makes: exit 2 naming what fits, no file; --allow-fewer
-  // writes what it made, with a warning (issue 26).
+  // writes what it made, with a warning.
   Json small = Json::parse(read_file(datagen_config("paper-cf.json")));
   small["tasks_dir"] = (testing::source_dir() / "configs" / "tasks").string();
   small["tasks"] = {"boil water"};

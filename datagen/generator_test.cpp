@@ -194,7 +194,7 @@ TEST(Generator, AllTaskTypesAndEpisodes) {
   EXPECT_EQ(ep.at("explanation"), t.explanation);
 }
 
-// continue_after_failure (issue 23): the episode goes on after the failure, so that explain's
+// continue_after_failure: the episode goes on after the failure, so that explain's
 // key-frame search has later steps; the steps up to the failure and the failure step itself
 // are those of the record, and without the option nothing changes.
 TEST(Generator, EpisodesContinueAfterTheFailureWhenAsked) {
@@ -272,7 +272,7 @@ TEST(Generator, ConfigErrors) {
             std::string::npos);
 }
 
-// Issue 15, items 4 and 5: extra task folders join the library; excluded task types are never
+// Extra task folders join the library; excluded task types are never
 // drawn, and contradictory or unknown exclusions are errors.
 TEST(Generator, ExtraTaskFoldersAndExcludedTaskTypes) {
   GeneratorConfig c = read_generator_config(config_path("seen-plus-new.json"));
@@ -318,7 +318,7 @@ TEST(Generator, ExtraTaskFoldersAndExcludedTaskTypes) {
             std::string::npos);
 }
 
-// Issue 15: left/right/beside sentences without "is", as a quarter of the authors' are; the
+// Left/right/beside sentences without "is", as a quarter of the authors' are; the
 // sentence's facts are the same, and nothing else changes.
 TEST(Generator, ShortSpatialPhrasing) {
   GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
@@ -347,7 +347,7 @@ TEST(Generator, ShortSpatialPhrasing) {
   EXPECT_EQ(rep.generated, 120);
 }
 
-// Issue 15: appliances the plan never touches may start open or on, as in the authors' scenes;
+// Appliances the plan never touches may start open or on, as in the authors' scenes;
 // what the plan uses keeps the task file's state (every plan still reaches its goal).
 TEST(Generator, BackgroundStates) {
   GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
@@ -380,7 +380,7 @@ TEST(Generator, BackgroundStates) {
   EXPECT_GT(open_fridge, 0);
 }
 
-// Issue 15: the missing family may be restricted to the actions the authors claim missing (a
+// The missing family may be restricted to the actions the authors claim missing (a
 // pick-up before a put, 43 of their 44 records).
 TEST(Generator, MissingActionsRestrictTheClaim) {
   GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
@@ -402,7 +402,7 @@ TEST(Generator, MissingActionsRestrictTheClaim) {
             std::string::npos);
 }
 
-// Issue 15: with swap_unrelated, wrong order also reverses actions on different objects.
+// With swap_unrelated, wrong order also reverses actions on different objects.
 TEST(Generator, SwapUnrelatedReversesActionsOnDifferentObjects) {
   GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));
   c.count = 80;
@@ -426,7 +426,7 @@ TEST(Generator, SwapUnrelatedReversesActionsOnDifferentObjects) {
   EXPECT_GT(unrelated(), 0);
 }
 
-// Issue 15: wrong-order observations as the authors' show them (the attempted step's effect, the
+// Wrong-order observations as the authors' show them (the attempted step's effect, the
 // gripper said at pick-ups only), and blocking of pick-ups only; every pair still reads back to
 // the label the generator gave it.
 TEST(Generator, WrongOrderIntendedSceneAndPickUpOnlyBlocking) {
@@ -479,7 +479,7 @@ TEST(Generator, WrongOrderIntendedSceneAndPickUpOnlyBlocking) {
   EXPECT_GT(count(intended, "blocking", "", "pick up"), 0);
 }
 
-// Issue 26: a request beyond what a plain config can make comes back short with the largest
+// A request beyond what a plain config can make comes back short with the largest
 // count whose family quotas fit what was made, and that count can be made.
 TEST(Generator, ARequestBeyondTheSpaceSaysWhatFits) {
   GeneratorConfig c = read_generator_config(config_path("paper-cf.json"));

@@ -227,7 +227,8 @@ TEST(LabelRules, CarrierIsNotBlocked) {
   StepContext pot{Action{ActionKind::kPickUp, "Pot", ""}, ""};
   EXPECT_EQ(judge_observation({P("on_top(Egg, Pot)")}, P("blocking(Egg, Pot)"), pot).label,
             Coherence::kE);
-  // The example: on_top(X, Y) entails blocking(X, Y) only when Y is to be picked up.
+  // on_top(X, Y) entails blocking(X, Y) only when Y is to be picked up (X is in the way of
+  // the grasp, not of other steps).
   StepContext other{Action{ActionKind::kNavigate, "Sink", ""}, ""};
   EXPECT_EQ(judge_observation({P("on_top(Egg, Pot)")}, P("blocking(Egg, Pot)"), other).label,
             Coherence::kN);

@@ -1,5 +1,5 @@
 #pragma once
-// What the plain generator (a config without "scale", generator.h) can make (issue 26). Its
+// What the plain generator (a config without "scale", generator.h) can make. Its
 // records are drawn at random, so a count beyond what exists used to show only after a long run
 // of fruitless draws. Every record needs a plan pair (plan premise, explanation) no other record
 // has, and every plan pair a cell can give comes from an injection of one of the task's

@@ -1,4 +1,4 @@
-// The plain generator's records against its enumerated space (issue 26, plain_space.h): every
+// The plain generator's records against its enumerated space (plain_space.h): every
 // record it draws has one of its cell's plan pairs, so the bound holds; at the bound itself the
 // draws make the count. Generation runs of a few seconds each, hence integration.
 

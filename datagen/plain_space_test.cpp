@@ -1,4 +1,4 @@
-// What the plain generator can make (issue 26, plain_space.h): counts beyond the family totals
+// What the plain generator can make (plain_space.h): counts beyond the family totals
 // are refused, and the exhaustive enumeration holds every injection a draw gives. (The
 // generator's records against the enumeration: plain_space_integration_test.cpp.)
 

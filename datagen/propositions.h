@@ -1,5 +1,5 @@
 #pragma once
-// Grounded propositions and the paper's labelling rules (issue 6, item 6; paper Sec. IV-A):
+// Grounded propositions and the paper's labelling rules (paper Sec. IV-A):
 // every observation, plan step and explanation is a conjunction of propositions. A pair is C
 // when some proposition of the premise contradicts one of the hypothesis, E when some
 // proposition of the premise entails one of the hypothesis and none contradicts, N otherwise;

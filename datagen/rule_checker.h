@@ -1,5 +1,5 @@
 #pragma once
-// The rule checker (issue 15, item 2): labels a premise/hypothesis pair from its TEXT alone.
+// The rule checker: labels a premise/hypothesis pair from its TEXT alone.
 // The premise and the explanation are read back into grounded propositions (text_reader.h) and
 // judged by the paper's rules (Sec. IV-A, propositions.h): C if some premise proposition
 // contradicts a hypothesis proposition, E if some entails one and none contradicts, N

@@ -1,4 +1,4 @@
-// The rule checker on the authors' data (issue 15, item 2, "Done when"): it reads at least 97%
+// The rule checker on the authors' data: it reads at least 97%
 // of the 1240 CounterFactual pairs and agrees with the authors' labels on at least 97% of them;
 // RoboFail's free-text explanations come back unread, never guessed; `cohex rules` writes one
 // prediction per row of a split file and exits 2 on bad input.

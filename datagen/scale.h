@@ -1,5 +1,5 @@
 #pragma once
-// The generator at scale (issue 26): a config with a "scale" object generates from a deck of
+// The generator at scale: a config with a "scale" object generates from a deck of
 // distinct candidates instead of by rejection. The task variants are expanded from the world
 // model (scale_variants.h) and laid out with distractors; every injection of every family that
 // a layout admits is one deck entry when its (plan until failure, explanations) differ from

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The generator at scale (issue 26): wall time, peak memory and time per triplet of
+# The generator at scale: wall time, peak memory and time per triplet of
 # `cohex datagen` for 10^3 ... 10^6 triplets, for the paper's four tasks
 # (configs/datagen/paper-cf-scale.json, up to 10^5) and for every task type
 # (configs/datagen/all-tasks-scale.json, up to 10^6). Prints the README's table rows with the

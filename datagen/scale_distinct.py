@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Checks that a generated triplet file holds distinct pairs (issue 26).
+"""Checks that a generated triplet file holds distinct pairs.
 
 Reads JSON Lines (or the authors' JSON array) made by `cohex datagen`, builds each triplet's
 plan and observation pairs as cohex does (datagen/pairs.cpp: plan_premise, observation_premise,

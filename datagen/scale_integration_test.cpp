@@ -1,4 +1,4 @@
-// `cohex datagen` and `cohex data stats` as a user runs them (issue 26): with a "scale" config
+// `cohex datagen` and `cohex data stats` as a user runs them: with a "scale" config
 // and with a plain one, a count beyond the distinct space ends at once with exit 2 and the
 // count that fits, which the space table gives too; the flags that need "scale".
 

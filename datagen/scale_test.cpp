@@ -1,4 +1,4 @@
-// The generator at scale (issue 26): distinct by construction, sharded runs equal to one run,
+// The generator at scale: distinct by construction, sharded runs equal to one run,
 // streaming formats that parse back, a refusal beyond the distinct space, variants from the
 // world model, and pair labels that the rule checker reads back.
 

@@ -1,5 +1,5 @@
 #pragma once
-// Plan and scene variants from the world model (issue 26): each task variant of the library
+// Plan and scene variants from the world model: each task variant of the library
 // becomes many, by renumbering the instances of a type (the pot goes on the second burner
 // instead of the fourth, the potato lies on the first countertop instead of the third), by
 // substituting an interchangeable object type (a kettle for the pot, a cup for the mug, a side

@@ -1,5 +1,5 @@
 #pragma once
-// `--seed-episodes` (issue 6, item 7): plans and observations sampled from a RoboFail JSON,
+// `--seed-episodes`: plans and observations sampled from a RoboFail JSON,
 // as the paper built its counterfactual data from RoboFail episodes. Plan steps ("Move to
 // mug", "Pour liquid from mug into sink", "put pot on fourth stove burner") are parsed back
 // into actions and observation sentences ("mug (filled with water and clean)", "sink on the

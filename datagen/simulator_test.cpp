@@ -175,7 +175,7 @@ TEST(Simulator, ObservationFollowsThePapersFilter) {
   EXPECT_EQ(items[0].facts[0].to_string(), "holding(Pot)");
 }
 
-// Issue 15: "relevant" says the gripper's state only where the step's outcome rests on it, as
+// "relevant" says the gripper's state only where the step's outcome rests on it, as
 // the authors' observations do; a fallen object may be out of view (dropped_on_floor_share).
 TEST(Simulator, ObservationSaysTheGripperWhereTheStepRestsOnIt) {
   auto lib = task_library();
@@ -226,7 +226,7 @@ TEST(Simulator, ObservationSaysTheGripperWhereTheStepRestsOnIt) {
   EXPECT_TRUE(has(sentences(dropped, 7), "nothing is inside robot gripper"));
 }
 
-// Issue 15: the authors' wrong-order observations show the attempted step's effect as if it had
+// The authors' wrong-order observations show the attempted step's effect as if it had
 // succeeded; intended_scene() is that scene, and the scene as it ran when the step succeeded.
 TEST(Simulator, IntendedSceneAppliesTheFailedStepsEffect) {
   auto lib = task_library();

@@ -168,7 +168,7 @@ PairSplit paper_split(const PairSets& pairs, const SplitOptions& options) {
 
 namespace {
 
-// Mistakes that would otherwise split without a word (issue 22): the two files swapped (the
+// Mistakes that would otherwise split without a word: the two files swapped (the
 // RoboFail side then has no annotated record and the split holds no RoboFail pair), or a
 // held-out task type that no RoboFail record has (a typo holds out nothing).
 void check_split_inputs(const std::vector<Triplet>& robofail, const SplitFilesOptions& options) {

@@ -1,5 +1,5 @@
 // `cohex split` on the authors' data reproduces their preprocessed/{train,val,test}.csv byte
-// for byte (issue 2, "Done when"), and `cohex data stats` reads the results.
+// for byte, and `cohex data stats` reads the results.
 
 #include <gtest/gtest.h>
 
@@ -76,7 +76,7 @@ TEST(SplitIntegration, NoUnseenTasksMovesThemIntoThePool) {
       testing::shell_quote((coexp / "CounterFactual_generated.json").string()) + " --out " +
       testing::shell_quote(out.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  // The spelling before --unseen-task-types still works, with a warning (issue 22).
+  // The older spelling --unseen-tasks still works, with a warning.
   EXPECT_NE(r.output.find("--unseen-tasks is deprecated; use --unseen-task-types"),
             std::string::npos)
       << r.output;

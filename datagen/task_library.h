@@ -1,5 +1,5 @@
 #pragma once
-// The task library (issue 6, item 3): one JSON file per RoboFail task type in configs/tasks/,
+// The task library: one JSON file per RoboFail task type in configs/tasks/,
 // each with a scene (objects, initial states, relations), a few scene variants, a correct plan
 // in REFLECT's action syntax and the goal that the plan must reach in the simulator.
 //

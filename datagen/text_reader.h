@@ -1,5 +1,5 @@
 #pragma once
-// Reading premise and hypothesis text back into grounded propositions (issue 15, item 2): the
+// Reading premise and hypothesis text back into grounded propositions: the
 // inverse of pairs.cpp (premise templates), episode.cpp (observation sentences), actions.cpp
 // (plan steps) and explanations.cpp (cohex's explanation phrasings), plus the terse templates of
 // the authors' CounterFactual file ("Failed to do (put_in, Mug, CoffeeMachine)", "The robot

@@ -1,5 +1,5 @@
 #pragma once
-// Streaming output of generated triplets (issue 26): records are written as they are made, so
+// Streaming output of generated triplets: records are written as they are made, so
 // that memory stays flat at any count, in the authors' JSON array (format_triplets_json's bytes)
 // or as JSON Lines. A shard of a sharded run writes its part of the array so that the shards'
 // files, concatenated in order, are the bytes of the single run.

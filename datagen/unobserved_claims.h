@@ -1,5 +1,5 @@
 #pragma once
-// Observations that show nothing of a missing_c claim (issue 15, generator fidelity). In the
+// Observations that show nothing of a missing_c claim (generator fidelity). In the
 // authors' training pairs (preprocessed/train.csv) 21 of the 32 missing_c observation pairs are
 // N, not C: their observation names only the scene around the attempted step ("fridge (open),
 // countertop is on the left of coffee machine"), never the gripper or the claimed step's

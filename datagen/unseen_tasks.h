@@ -1,5 +1,5 @@
 #pragma once
-// The held-out task types of a split (issue 25): the `unseen` subset (paper Sec. V, Table IV) is
+// The held-out task types of a split: the `unseen` subset (paper Sec. V, Table IV) is
 // a property of the split that was made, so every command that scores a test file asks one
 // function which task types it holds out and where that is written.
 

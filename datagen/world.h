@@ -1,5 +1,5 @@
 #pragma once
-// The symbolic household of the counterfactual generator (issue 6, item 1): the ai2thor object
+// The symbolic household of the counterfactual generator: the ai2thor object
 // types that the RoboFail tasks use, their affordances and states, the support and spatial
 // relations between objects, and the robot's single gripper. The semantics follow ai2thor's
 // object metadata (pickupable, receptacle, openable, toggleable, fillable, sliceable,
@@ -201,7 +201,7 @@ class Scene {
   bool nested_in(const std::string& id, const std::string& ancestor) const;
 
   /// The scene graph as JSON: {"nodes": [{id, name, type, states}], "edges": [{source,
-  /// relation, target}]} (issue 9's episode format).
+  /// relation, target}]} (the episode format of `cohex datagen --episodes`).
   Json to_json() const;
 
  private:
