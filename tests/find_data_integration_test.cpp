@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/command.h"
 #include "tests/testing.h"
 
 namespace cohex {
