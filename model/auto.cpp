@@ -11,12 +11,43 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The Hugging Face class a saved folder names in "architectures", by model_type.
+// The architectures cohex implements, one row per config.json model_type: the Hugging Face
+// class a saved folder names in "architectures", how to build one, and the longest input its
+// config allows.
+struct Architecture {
+  const char* model_type;
+  const char* hf_class;
+  SequenceClassifier (*make)(const Json& config, const std::string& source);
+  int64_t (*max_length)(const Json& config, const std::string& source);
+};
+
+const Architecture kArchitectures[] = {
+    {"deberta-v2", "DebertaV2ForSequenceClassification", make_deberta_v2,
+     [](const Json& config, const std::string& source) {
+       return max_input_length(parse_deberta_v2_config(config, source));
+     }},
+    {"bert", "BertForSequenceClassification", make_bert,
+     [](const Json& config, const std::string& source) {
+       return max_input_length(parse_bert_config(config, source));
+     }},
+    {"roberta", "RobertaForSequenceClassification", make_roberta,
+     [](const Json& config, const std::string& source) {
+       return max_input_length(parse_bert_config(config, source, true));
+     }},
+};
+
+// The row of `model_type`; nullptr when cohex has none.
+const Architecture* find_architecture(const std::string& model_type) {
+  for (const Architecture& a : kArchitectures) {
+    if (model_type == a.model_type) return &a;
+  }
+  return nullptr;
+}
+
 std::string architecture_of(const std::string& model_type) {
-  if (model_type == "deberta-v2") return "DebertaV2ForSequenceClassification";
-  if (model_type == "bert") return "BertForSequenceClassification";
-  if (model_type == "roberta") return "RobertaForSequenceClassification";
-  throw UserError("model_type \"" + model_type + "\" cannot be saved");
+  const Architecture* a = find_architecture(model_type);
+  if (a == nullptr) throw UserError("model_type \"" + model_type + "\" cannot be saved");
+  return a->hf_class;
 }
 
 // The model_type of a config.json object; UserError naming `source` when missing.
@@ -29,27 +60,25 @@ std::string model_type_of(const Json& config, const std::string& source) {
   return it->get<std::string>();
 }
 
-UserError unsupported_model_type(const std::string& type, const std::string& source) {
-  return UserError(source + ": model_type \"" + type +
-                   "\" is not supported (expected deberta-v2, bert or roberta)");
+// The row of the config's model_type; UserError naming `source` when cohex has none.
+const Architecture& architecture_for(const Json& config, const std::string& source) {
+  const std::string type = model_type_of(config, source);
+  const Architecture* a = find_architecture(type);
+  if (a == nullptr) {
+    throw UserError(source + ": model_type \"" + type +
+                    "\" is not supported (expected deberta-v2, bert or roberta)");
+  }
+  return *a;
 }
 
 }  // namespace
 
 SequenceClassifier create_classifier(const Json& config, const std::string& source) {
-  const std::string type = model_type_of(config, source);
-  if (type == "deberta-v2") return make_deberta_v2(config, source);
-  if (type == "bert") return make_bert(config, source);
-  if (type == "roberta") return make_roberta(config, source);
-  throw unsupported_model_type(type, source);
+  return architecture_for(config, source).make(config, source);
 }
 
 int64_t max_input_length_of(const Json& config, const std::string& source) {
-  const std::string type = model_type_of(config, source);
-  if (type == "deberta-v2") return max_input_length(parse_deberta_v2_config(config, source));
-  if (type == "bert") return max_input_length(parse_bert_config(config, source));
-  if (type == "roberta") return max_input_length(parse_bert_config(config, source, true));
-  throw unsupported_model_type(type, source);
+  return architecture_for(config, source).max_length(config, source);
 }
 
 LoadedModel load_pretrained(const fs::path& dir, const LoadOptions& options) {

@@ -1,5 +1,5 @@
 #pragma once
-// bf16 autocast of the matmuls on the CPU (issue 8): what Hugging Face's `bf16=True` does on a
+// bf16 autocast of the matmuls on the CPU: what Hugging Face's `bf16=True` does on a
 // CPU (torch.cpu.amp.autocast(dtype=torch.bfloat16)).
 
 #include <c10/core/ScalarType.h>

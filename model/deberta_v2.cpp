@@ -3,12 +3,13 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <limits>
 #include <set>
+#include <variant>
 
 #include "core/error.h"
+#include "core/strings.h"
 
 namespace cohex::model {
 
@@ -74,13 +75,12 @@ const std::set<std::string> kGenericConfigKeys = {
     "use_cache",
 };
 
-std::string lower_strip(const std::string& s) {
-  size_t b = 0, e = s.size();
-  while (b < e && std::isspace(static_cast<unsigned char>(s[b]))) ++b;
-  while (e > b && std::isspace(static_cast<unsigned char>(s[e - 1]))) --e;
-  std::string out = s.substr(b, e - b);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
+void check(bool ok, const std::string& source, const std::string& key, const std::string& what) {
+  if (!ok) throw UserError(source + ": key \"" + key + "\" " + what);
+}
+
+void check_dropout(double p, const std::string& source, const std::string& key) {
+  check(p >= 0.0 && p < 1.0, source, key, "must be a dropout probability in [0, 1)");
 }
 
 // "a|b" → {"a", "b"}, lower-cased and stripped, as DebertaV2Config does for pos_att_type and
@@ -90,10 +90,134 @@ std::vector<std::string> split_bar(const std::string& s) {
   size_t start = 0;
   while (true) {
     size_t bar = s.find('|', start);
-    out.push_back(lower_strip(s.substr(start, bar == std::string::npos ? bar : bar - start)));
+    out.push_back(lower(trim(s.substr(start, bar == std::string::npos ? bar : bar - start))));
     if (bar == std::string::npos) return out;
     start = bar + 1;
   }
+}
+
+// A config.json key read as a plain typed value into one member of DebertaV2Config.
+struct ConfigField {
+  const char* key;
+  std::variant<int64_t DebertaV2Config::*,
+               double DebertaV2Config::*,
+               bool DebertaV2Config::*,
+               std::string DebertaV2Config::*>
+      member;
+};
+
+// The typed keys, in the order they are read (a type error names the first wrong one).
+const ConfigField kConfigFields[] = {
+    {"vocab_size", &DebertaV2Config::vocab_size},
+    {"hidden_size", &DebertaV2Config::hidden_size},
+    {"num_hidden_layers", &DebertaV2Config::num_hidden_layers},
+    {"num_attention_heads", &DebertaV2Config::num_attention_heads},
+    {"attention_head_size", &DebertaV2Config::attention_head_size},
+    {"intermediate_size", &DebertaV2Config::intermediate_size},
+    {"hidden_act", &DebertaV2Config::hidden_act},
+    {"hidden_dropout_prob", &DebertaV2Config::hidden_dropout_prob},
+    {"attention_probs_dropout_prob", &DebertaV2Config::attention_probs_dropout_prob},
+    {"max_position_embeddings", &DebertaV2Config::max_position_embeddings},
+    {"type_vocab_size", &DebertaV2Config::type_vocab_size},
+    {"layer_norm_eps", &DebertaV2Config::layer_norm_eps},
+    {"relative_attention", &DebertaV2Config::relative_attention},
+    {"max_relative_positions", &DebertaV2Config::max_relative_positions},
+    {"position_biased_input", &DebertaV2Config::position_biased_input},
+    {"pooler_dropout", &DebertaV2Config::pooler_dropout},
+    {"pooler_hidden_act", &DebertaV2Config::pooler_hidden_act},
+    {"pooler_hidden_size", &DebertaV2Config::pooler_hidden_size},
+    {"embedding_size", &DebertaV2Config::embedding_size},
+    {"share_att_key", &DebertaV2Config::share_att_key},
+    {"position_buckets", &DebertaV2Config::position_buckets},
+    {"conv_kernel_size", &DebertaV2Config::conv_kernel_size},
+    {"conv_groups", &DebertaV2Config::conv_groups},
+    {"conv_act", &DebertaV2Config::conv_act},
+};
+
+// The keys read with rules of their own: by parse_classifier_config (model_type, id2label,
+// num_labels, initializer_range) and below (null means "none" for pad_token_id and cls_dropout;
+// pos_att_type and norm_rel_ebd are lists of modes; pruned_heads must be empty).
+const char* const kOtherReadKeys[] = {"model_type",   "initializer_range", "id2label",
+                                      "num_labels",   "pad_token_id",      "cls_dropout",
+                                      "pos_att_type", "norm_rel_ebd",      "pruned_heads"};
+
+void read_typed_fields(JsonFields& f, DebertaV2Config* c) {
+  for (const ConfigField& field : kConfigFields) {
+    std::visit([&](auto member) { f.get(field.key, &(c->*member)); }, field.member);
+  }
+}
+
+// pad_token_id and cls_dropout, where null is a value of its own.
+void read_nullable_fields(const Json& j, JsonFields& f, DebertaV2Config* c) {
+  if (auto it = j.find("pad_token_id"); it != j.end() && it->is_null()) {
+    c->pad_token_id.reset();  // nn.Embedding(padding_idx=None)
+  } else {
+    int64_t pad = 0;
+    f.get("pad_token_id", &pad);
+    c->pad_token_id = pad;
+  }
+  if (auto it = j.find("cls_dropout"); it != j.end() && !it->is_null()) {
+    double p = 0;
+    f.get("cls_dropout", &p);
+    c->cls_dropout = p;
+  }
+}
+
+// pos_att_type: a list, or (backwards compatibility) a "|"-separated string that
+// DebertaV2Config lower-cases and strips; the modeling code tests `"c2p" in pos_att_type`.
+void read_pos_att_type(const Json& j, const std::string& source, DebertaV2Config* c) {
+  std::vector<std::string> pos_att_type;
+  if (auto it = j.find("pos_att_type"); it != j.end() && !it->is_null()) {
+    if (it->is_string()) {
+      pos_att_type = split_bar(it->get<std::string>());
+    } else if (it->is_array()) {
+      for (const auto& e : *it) {
+        check(e.is_string(), source, "pos_att_type", "must hold strings");
+        pos_att_type.push_back(e.get<std::string>());
+      }
+    } else {
+      throw UserError(source + ": key \"pos_att_type\" must be a list or a \"|\"-separated string");
+    }
+  }
+  for (const auto& t : pos_att_type) {
+    // "p2p" (original DeBERTa) is accepted and, as in Hugging Face, has no effect.
+    check(t == "c2p" || t == "p2c" || t == "p2p", source, "pos_att_type",
+          "has unsupported entry \"" + t + "\" (supported: c2p, p2c)");
+    c->c2p = c->c2p || t == "c2p";
+    c->p2c = c->p2c || t == "p2c";
+  }
+}
+
+// norm_rel_ebd ("layer_norm" or "none", "|"-separated) and pruned_heads (only empty).
+void read_encoder_options(const Json& j, const std::string& source, DebertaV2Config* c) {
+  if (auto it = j.find("norm_rel_ebd"); it != j.end() && !it->is_null()) {
+    check(it->is_string(), source, "norm_rel_ebd", "must be a string such as \"layer_norm\"");
+    for (const auto& t : split_bar(it->get<std::string>())) {
+      check(t == "layer_norm" || t == "none", source, "norm_rel_ebd",
+            "has unsupported entry \"" + t + "\" (supported: layer_norm, none)");
+      c->norm_rel_ebd_layer_norm = c->norm_rel_ebd_layer_norm || t == "layer_norm";
+    }
+  }
+  if (auto it = j.find("pruned_heads"); it != j.end() && !it->is_null()) {
+    // DebertaV2Model._prune_heads raises NotImplementedError.
+    check(it->is_object() && it->empty(), source, "pruned_heads",
+          "is not supported by DeBERTa (head pruning is not implemented)");
+  }
+}
+
+// Every key neither read (kConfigFields, kOtherReadKeys) nor one of PretrainedConfig's generic
+// keys is ignored, as Hugging Face ignores it, and listed.
+std::vector<std::string> unread_keys(const Json& j) {
+  static const std::set<std::string> kRead = [] {
+    std::set<std::string> read(std::begin(kOtherReadKeys), std::end(kOtherReadKeys));
+    for (const ConfigField& field : kConfigFields) read.insert(field.key);
+    return read;
+  }();
+  std::vector<std::string> out;
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    if (!kRead.count(it.key()) && !kGenericConfigKeys.count(it.key())) out.push_back(it.key());
+  }
+  return out;
 }
 
 // The most negative finite value of a floating dtype (torch.finfo(dtype).min), which XSoftmax
@@ -109,14 +233,6 @@ double lowest_value(torch::ScalarType type) {
     default:
       return std::numeric_limits<float>::lowest();
   }
-}
-
-void check(bool ok, const std::string& source, const std::string& key, const std::string& what) {
-  if (!ok) throw UserError(source + ": key \"" + key + "\" " + what);
-}
-
-void check_dropout(double p, const std::string& source, const std::string& key) {
-  check(p >= 0.0 && p < 1.0, source, key, "must be a dropout probability in [0, 1)");
 }
 
 torch::nn::LayerNorm make_layer_norm(const DebertaV2Config& c) {
@@ -137,127 +253,11 @@ int64_t DebertaV2Config::attention_span() const {
   return position_buckets > 0 ? position_buckets : resolved_max_relative_positions();
 }
 
-DebertaV2Config parse_deberta_v2_config(const Json& j, const std::string& source) {
-  DebertaV2Config c;
-  c.base = parse_classifier_config(j, source);  // model_type, id2label, initializer_range
-  check(c.base.model_type == "deberta-v2", source, "model_type",
-        "is \"" + c.base.model_type + "\"; expected \"deberta-v2\"");
-  JsonFields f(j, source);
-  f.get("vocab_size", &c.vocab_size);
-  f.get("hidden_size", &c.hidden_size);
-  f.get("num_hidden_layers", &c.num_hidden_layers);
-  f.get("num_attention_heads", &c.num_attention_heads);
-  f.get("attention_head_size", &c.attention_head_size);
-  f.get("intermediate_size", &c.intermediate_size);
-  f.get("hidden_act", &c.hidden_act);
-  f.get("hidden_dropout_prob", &c.hidden_dropout_prob);
-  f.get("attention_probs_dropout_prob", &c.attention_probs_dropout_prob);
-  f.get("max_position_embeddings", &c.max_position_embeddings);
-  f.get("type_vocab_size", &c.type_vocab_size);
-  f.get("layer_norm_eps", &c.layer_norm_eps);
-  f.get("relative_attention", &c.relative_attention);
-  f.get("max_relative_positions", &c.max_relative_positions);
-  f.get("position_biased_input", &c.position_biased_input);
-  f.get("pooler_dropout", &c.pooler_dropout);
-  f.get("pooler_hidden_act", &c.pooler_hidden_act);
-  f.get("pooler_hidden_size", &c.pooler_hidden_size);
-  f.get("embedding_size", &c.embedding_size);
-  f.get("share_att_key", &c.share_att_key);
-  f.get("position_buckets", &c.position_buckets);
-  f.get("conv_kernel_size", &c.conv_kernel_size);
-  f.get("conv_groups", &c.conv_groups);
-  f.get("conv_act", &c.conv_act);
-  if (auto it = j.find("pad_token_id"); it != j.end() && it->is_null()) {
-    c.pad_token_id.reset();  // nn.Embedding(padding_idx=None)
-  } else {
-    int64_t pad = 0;
-    f.get("pad_token_id", &pad);
-    c.pad_token_id = pad;
-  }
-  if (auto it = j.find("cls_dropout"); it != j.end() && !it->is_null()) {
-    double p = 0;
-    f.get("cls_dropout", &p);
-    c.cls_dropout = p;
-  }
+namespace {
 
-  // pos_att_type: a list, or (backwards compatibility) a "|"-separated string that
-  // DebertaV2Config lower-cases and strips; the modeling code tests `"c2p" in pos_att_type`.
-  std::vector<std::string> pos_att_type;
-  if (auto it = j.find("pos_att_type"); it != j.end() && !it->is_null()) {
-    if (it->is_string()) {
-      pos_att_type = split_bar(it->get<std::string>());
-    } else if (it->is_array()) {
-      for (const auto& e : *it) {
-        check(e.is_string(), source, "pos_att_type", "must hold strings");
-        pos_att_type.push_back(e.get<std::string>());
-      }
-    } else {
-      throw UserError(source + ": key \"pos_att_type\" must be a list or a \"|\"-separated string");
-    }
-  }
-  for (const auto& t : pos_att_type) {
-    // "p2p" (original DeBERTa) is accepted and, as in Hugging Face, has no effect.
-    check(t == "c2p" || t == "p2c" || t == "p2p", source, "pos_att_type",
-          "has unsupported entry \"" + t + "\" (supported: c2p, p2c)");
-    c.c2p = c.c2p || t == "c2p";
-    c.p2c = c.p2c || t == "p2c";
-  }
-  if (auto it = j.find("norm_rel_ebd"); it != j.end() && !it->is_null()) {
-    check(it->is_string(), source, "norm_rel_ebd", "must be a string such as \"layer_norm\"");
-    for (const auto& t : split_bar(it->get<std::string>())) {
-      check(t == "layer_norm" || t == "none", source, "norm_rel_ebd",
-            "has unsupported entry \"" + t + "\" (supported: layer_norm, none)");
-      c.norm_rel_ebd_layer_norm = c.norm_rel_ebd_layer_norm || t == "layer_norm";
-    }
-  }
-  if (auto it = j.find("pruned_heads"); it != j.end() && !it->is_null()) {
-    // DebertaV2Model._prune_heads raises NotImplementedError.
-    check(it->is_object() && it->empty(), source, "pruned_heads",
-          "is not supported by DeBERTa (head pruning is not implemented)");
-  }
-
-  // Every key not read above and not one of PretrainedConfig's generic keys is ignored (as
-  // Hugging Face ignores it) and listed.
-  static const std::set<std::string> kRead = {"model_type",
-                                              "initializer_range",
-                                              "vocab_size",
-                                              "hidden_size",
-                                              "num_hidden_layers",
-                                              "num_attention_heads",
-                                              "attention_head_size",
-                                              "intermediate_size",
-                                              "hidden_act",
-                                              "hidden_dropout_prob",
-                                              "attention_probs_dropout_prob",
-                                              "max_position_embeddings",
-                                              "type_vocab_size",
-                                              "layer_norm_eps",
-                                              "relative_attention",
-                                              "max_relative_positions",
-                                              "position_biased_input",
-                                              "pooler_dropout",
-                                              "pooler_hidden_act",
-                                              "pooler_hidden_size",
-                                              "embedding_size",
-                                              "share_att_key",
-                                              "position_buckets",
-                                              "conv_kernel_size",
-                                              "conv_groups",
-                                              "conv_act",
-                                              "pad_token_id",
-                                              "cls_dropout",
-                                              "pos_att_type",
-                                              "norm_rel_ebd",
-                                              "pruned_heads",
-                                              "id2label",
-                                              "num_labels"};
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    if (!kRead.count(it.key()) && !kGenericConfigKeys.count(it.key())) {
-      c.ignored_keys.push_back(it.key());
-    }
-  }
-
-  // Values the reference accepts only in these ranges (or that it would fail on in forward).
+// Sizes and probabilities in the ranges the reference accepts (or would not fail on in
+// forward).
+void check_sizes(const DebertaV2Config& c, const std::string& source) {
   check(c.vocab_size > 0, source, "vocab_size", "must be positive");
   check(c.hidden_size > 0, source, "hidden_size", "must be positive");
   check(c.num_hidden_layers >= 0, source, "num_hidden_layers", "must be >= 0");
@@ -281,6 +281,13 @@ DebertaV2Config parse_deberta_v2_config(const Json& j, const std::string& source
     check(*c.pad_token_id >= 0 && *c.pad_token_id < c.vocab_size, source, "pad_token_id",
           fmt::format("({}) must be in [0, vocab_size = {})", *c.pad_token_id, c.vocab_size));
   }
+}
+
+// The widths that default to hidden_size (0 in config.json) resolved, and the optional parts
+// (embed_proj, the pooler, log buckets, the ConvLayer, the activations) checked to be ones this
+// implementation reproduces.
+void resolve_and_check_parts(DebertaV2Config* config, const std::string& source) {
+  DebertaV2Config& c = *config;
   if (c.embedding_size == 0) c.embedding_size = c.hidden_size;
   check(c.embedding_size > 0, source, "embedding_size", "must be positive");
   if (c.pooler_hidden_size == 0) c.pooler_hidden_size = c.hidden_size;
@@ -303,6 +310,23 @@ DebertaV2Config parse_deberta_v2_config(const Json& j, const std::string& source
   }
   make_activation(c.hidden_act, source + ": key \"hidden_act\"");
   make_activation(c.pooler_hidden_act, source + ": key \"pooler_hidden_act\"");
+}
+
+}  // namespace
+
+DebertaV2Config parse_deberta_v2_config(const Json& j, const std::string& source) {
+  DebertaV2Config c;
+  c.base = parse_classifier_config(j, source);  // model_type, id2label, initializer_range
+  check(c.base.model_type == "deberta-v2", source, "model_type",
+        "is \"" + c.base.model_type + "\"; expected \"deberta-v2\"");
+  JsonFields f(j, source);
+  read_typed_fields(f, &c);
+  read_nullable_fields(j, f, &c);
+  read_pos_att_type(j, source, &c);
+  read_encoder_options(j, source, &c);
+  c.ignored_keys = unread_keys(j);
+  check_sizes(c, source);
+  resolve_and_check_parts(&c, source);
   return c;
 }
 
@@ -757,10 +781,8 @@ torch::Tensor DebertaV2ClassifierImpl::classify(const torch::Tensor& hidden) {
 
 void log_ignored_config_keys(const DebertaV2Config& config, const std::string& source) {
   if (config.ignored_keys.empty()) return;
-  std::string keys;
-  for (const auto& k : config.ignored_keys) keys += (keys.empty() ? "" : ", ") + k;
   fmt::print(stderr, "cohex: warning: {}: config keys not used by DeBERTa-v2, ignored: {}\n",
-             source, keys);
+             source, fmt::join(config.ignored_keys, ", "));
 }
 
 int64_t max_input_length(const DebertaV2Config& c) {

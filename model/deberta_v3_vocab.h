@@ -1,6 +1,6 @@
 #pragma once
 // Training a DeBERTa-v3-style SentencePiece vocabulary from text, for models built from scratch
-// (the quickstart, issue 7): the released DeBERTa-v3 spm.model is a unigram model with
+// (the quickstart): the released DeBERTa-v3 spm.model is a unigram model with
 // [PAD]=0, [CLS]=1, [SEP]=2, [UNK]=3, and [MASK] is added by the tokenizer after the vocabulary.
 
 #include <filesystem>

@@ -43,7 +43,7 @@ std::vector<TextPair> parse_pair_rows(const std::string& text,
       break;
   }
   std::vector<TextPair> pairs;
-  // A UTF-8 byte-order mark is skipped here and by both readers (issue 22: BOM accepted).
+  // A UTF-8 byte-order mark (as Windows editors write one) is skipped here and by both readers.
   if (first_content_char(text) == '{') {
     for_each_json_line(text, source, [&](const Json& record, const std::string& where) {
       TextPair pair;

@@ -52,9 +52,9 @@ std::string encoding_jsonl(const Encoding& encoding);
 std::vector<std::string> prediction_keys(const ClassifierConfig& config);
 
 /// One JSONL line (with '\n') in the predictions format that `cohex eval --predictions` reads
-/// (issue 22: one format everywhere): {"task_id", "premise_type" (when `row` has them), "label"
-/// (keys[label_index]), "probs" (an object keyed by `keys`), "logits" (the model's output order),
-/// "model_label" (the model's own name of the label)}.
+/// (one predictions format for every command): {"task_id", "premise_type" (when `row` has them),
+/// "label" (keys[label_index]), "probs" (an object keyed by `keys`), "logits" (the model's output
+/// order), "model_label" (the model's own name of the label)}.
 std::string prediction_jsonl(const Prediction& prediction,
                              const std::vector<std::string>& keys,
                              const TextPair* row = nullptr);

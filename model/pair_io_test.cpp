@@ -9,7 +9,7 @@
 namespace cohex::model {
 namespace {
 
-// predict and tokenize read the same JSON Lines as eval and train (issue 22), through the one
+// predict and tokenize read the same JSON Lines as eval and train, through the one
 // core reader, so a byte-order mark and blank lines are handled the same way.
 TEST(ReadPairRows, JsonLinesWithABomAndBlankLines) {
   const auto dir = testing::make_temp_dir("pair_io");

@@ -15,7 +15,7 @@ int effective_max_length(const SequenceClassifierImpl& model, int requested) {
   const int64_t limit = model.max_input_length();
   if (limit <= 0 || (requested > 0 && requested <= limit)) return requested;
   // As Hugging Face's tokenizers truncate to model_max_length: a longer (or no) limit would
-  // only fail inside the forward pass, with no pair named (issue 22).
+  // only fail inside the forward pass, with no pair named.
   fmt::print(stderr,
              "cohex: warning: {} exceeds the {} positions of this {} model "
              "(max_position_embeddings in its config.json); truncating pairs to {} tokens\n",

@@ -1,5 +1,5 @@
 #pragma once
-// Writing `pytorch_model.bin` as PyTorch's zip serialisation (issue 21): what `torch.save`
+// Writing `pytorch_model.bin` as PyTorch's zip serialisation: what `torch.save`
 // writes for a state dict, so that Transformers 4.2x without the safetensors package and
 // `torch.load(..., weights_only=True)` (torch >= 1.13) both load a cohex export.
 //
@@ -28,7 +28,7 @@ namespace cohex::model {
 /// Tensors by name, in file (state-dict) order.
 using NamedTensors = std::vector<std::pair<std::string, torch::Tensor>>;
 
-/// Reading (issue 21; the reliability issue's "a checkpoint never executes anything"): the zip is
+/// Reading (a checkpoint never executes anything, unlike an unrestricted unpickler): the zip is
 /// parsed with every offset and size bounds-checked (zip64 included, stored entries only, as
 /// torch.save writes them), and data.pkl is run by a small pickle machine that knows only what a
 /// state dict needs, like torch.load(weights_only=True): the opcodes of protocols 2-4 for dicts,

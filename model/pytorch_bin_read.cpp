@@ -146,7 +146,8 @@ class Unpickler {
 
   // Values may hold each other in a cycle (a list appended to itself through the memo), which
   // shared_ptr never frees, and may nest deeper than shared_ptr's recursive release has stack
-  // for: everything the machine made is taken apart here, iteratively (issue 18).
+  // for: everything the machine made is taken apart here, iteratively
+  // (fuzz/regressions/pytorch_bin/).
   ~Unpickler() {
     std::vector<ValuePtr> work(stack_.begin(), stack_.end());
     for (auto& [key, value] : memo_) work.push_back(std::move(value));
@@ -474,7 +475,7 @@ class Unpickler {
         fail(fmt::format("a tensor view reaches element {} of a storage of {}", last, numel));
       }
       // A view with more elements than its storage repeats it (a stride of 0): a few bytes of
-      // file would become terabytes in memory. A state dict never holds one (issue 18).
+      // file would become terabytes in memory. A state dict never holds one.
       for (int64_t s : size) {
         if (s > 0 && count > numel / s) fail("a tensor view has more elements than its storage");
         count *= s;

@@ -106,7 +106,7 @@ TensorMap read_safetensors(const fs::path& path) {
     for (const auto& d : info["shape"]) {
       if (!d.is_number_unsigned()) throw UserError(tw + ": shape entries must be non-negative");
       // A dimension or an element count beyond 64 bits would wrap (to a small size that the
-      // data_offsets check below then accepts; issue 18, fuzz/regressions/safetensors/).
+      // data_offsets check below then accepts; fuzz/regressions/safetensors/).
       const uint64_t dim = d.get<uint64_t>();
       if (dim > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()) ||
           __builtin_mul_overflow(numel, dim, &numel)) {
@@ -307,19 +307,14 @@ LoadReport load_weights(torch::nn::Module& module,
 }
 
 void log_load_report(const LoadReport& report, const std::string& source) {
-  auto join = [](const std::vector<std::string>& names) {
-    std::string s;
-    for (const auto& n : names) s += (s.empty() ? "" : ", ") + n;
-    return s;
-  };
   if (!report.missing.empty()) {
     fmt::print(stderr,
                "cohex: warning: {}: {} weights not in the checkpoint, newly initialised: {}\n",
-               source, report.missing.size(), join(report.missing));
+               source, report.missing.size(), fmt::join(report.missing, ", "));
   }
   // Transformers 4.27 saves the embeddings' position_ids buffer (an arange, derived state that
   // cohex computes) with every BERT/RoBERTa/DeBERTa checkpoint; leaving it unused is expected,
-  // as in Transformers, and not worth a warning on every load (issue 22).
+  // as in Transformers, and not worth a warning on every load.
   std::vector<std::string> unexpected;
   for (const auto& name : report.unexpected) {
     const std::string suffix = "embeddings.position_ids";
@@ -329,7 +324,7 @@ void log_load_report(const LoadReport& report, const std::string& source) {
   }
   if (!unexpected.empty()) {
     fmt::print(stderr, "cohex: warning: {}: {} checkpoint tensors not used by the model: {}\n",
-               source, unexpected.size(), join(unexpected));
+               source, unexpected.size(), fmt::join(unexpected, ", "));
   }
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Writing a model's weights in the forms Transformers reads (issue 21): model.safetensors,
+// Writing a model's weights in the forms Transformers reads: model.safetensors,
 // pytorch_model.bin (model/pytorch_bin.h) or both, whole or sharded with an index, as
 // `save_pretrained(..., max_shard_size=...)` of Transformers 4.27 names and splits them.
 

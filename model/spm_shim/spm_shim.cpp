@@ -35,7 +35,7 @@ extern "C" {
 // No exception may leave these C functions (it would end the process with std::terminate):
 // libsentencepiece mostly reports errors by status, but not all. A model file with a piece of
 // length zero makes its trie builder (darts_clone) throw from inside Load (found by the
-// tokenizer_sentencepiece fuzz target, issue 18), so every entry point that reads outside data
+// tokenizer_sentencepiece fuzz target), so every entry point that reads outside data
 // turns an exception into its error return.
 void* cohex_spm_load(const char* path, char* err, int errlen) {
   auto* p = new sentencepiece::SentencePieceProcessor();
