@@ -63,7 +63,7 @@ void add_data_command(CLI::App& app) {
   auto cmp = std::make_shared<CompareFlags>();
   auto* compare = data->add_subcommand(
       "compare",
-      "Generator fidelity (issue 15): per failure family, the share of the reference's "
+      "Generator fidelity: per failure family, the share of the reference's "
       "explanation, plan-step and observation sentences whose skeleton (objects, tasks and "
       "actions as slots) the generated dataset has, and both files' pair labels side by side");
   compare->add_option("GENERATED", cmp->generated, "the generated JSON dataset (cohex datagen)")

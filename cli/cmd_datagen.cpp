@@ -1,4 +1,5 @@
-// `cohex datagen`: the counterfactual generator (issue 6) and its episodes (issue 9).
+// `cohex datagen`: the counterfactual generator (triplets in the authors' dataset format) and,
+// with --episodes, whole episodes (plan, observations, explanation) for `cohex explain`.
 
 #include <cstdio>
 #include <memory>

@@ -76,9 +76,7 @@ void add_eval_command(CLI::App& app) {
     if (!opts->system_name.empty()) command += " --name " + opts->system_name;
     if (unseen->count() > 0) {
       opts->unseen_task_types = *unseen_types;
-      std::string joined;
-      for (const std::string& t : *unseen_types) joined += (joined.empty() ? "" : ",") + t;
-      command += " --unseen-task-types '" + joined + "'";
+      command += fmt::format(" --unseen-task-types '{}'", fmt::join(*unseen_types, ","));
     }
     if (opts->allow_seen_unseen) command += " --allow-seen-unseen";
     for (const std::string& t : opts->train_paths) command += " --train " + t;

@@ -1,4 +1,4 @@
-// `cohex explain`: a coherent multimodal explanation of one episode's failure (issue 9).
+// `cohex explain`: a coherent multimodal explanation of one episode's failure (paper Sec. III).
 
 #include <cstdio>
 #include <memory>

@@ -1,5 +1,5 @@
 // `cohex launch`: N ranks of a cohex command on this host (core/launch.h), for users without
-// torchrun (issue 17).
+// torchrun.
 
 #include <cstdio>
 #include <cstdlib>

@@ -53,7 +53,8 @@ void add_predict_command(CLI::App& app) {
                                "split`, or a datagen triplets file (its pairs)");
   auto* out =
       sub->add_option("--out", flags->output, "JSONL file to write (atomically); default stdout");
-  // The spellings before issue 22's one-name-per-thing rule (eval, rules: --data, --out).
+  // --input and --output: the older spellings, kept so that existing scripts still run; every
+  // command now names its input --data and its output --out (as eval and rules do).
   add_deprecated_alias(sub, data, "--input", &flags->input);
   add_deprecated_alias(sub, out, "--output", &flags->output);
   sub->add_option("--batch-size", flags->options.batch_size, "pairs per forward pass")

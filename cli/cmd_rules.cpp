@@ -1,4 +1,5 @@
-// `cohex rules`: the rule checker (issue 15, item 2) over a split TSV or a triplet dataset.
+// `cohex rules`: the rule checker (the paper's labelling rules) over a split TSV or a triplet
+// dataset.
 
 #include <cstdio>
 #include <memory>

@@ -59,7 +59,8 @@ void add_split_command(CLI::App& app) {
                                 "appended to test (\"\" for none); recorded in run_info.json, "
                                 "so that eval and experiment score Table IV on them")
                     ->capture_default_str();
-  // The spelling before issue 22's one-name-per-thing rule; eval and train say "task types".
+  // --unseen-tasks: the older spelling, kept so that existing scripts still run; eval and train
+  // name the same thing --unseen-task-types.
   add_deprecated_alias(sub, types, "--unseen-tasks", &flags->unseen_tasks);
   sub->callback([flags] {
     datagen::SplitFilesOptions options = flags->files;

@@ -34,7 +34,8 @@ void add_tokenize_command(CLI::App& app) {
                                "pairs, by content: JSONL with \"premise\" and \"hypothesis\" per "
                                "line, a premise/hypothesis TSV, a split TSV written by `cohex "
                                "split`, or a datagen triplets file (its pairs)");
-  // The spelling before issue 22's one-name-per-thing rule (eval, rules, predict: --data).
+  // --input: the older spelling, kept so that existing scripts still run; every command now
+  // names its input --data (as eval, rules and predict do).
   add_deprecated_alias(sub, data, "--input", &flags->input);
   sub->add_option("--max-length", flags->max_length,
                   "truncate each pair (longest_first) to this many tokens, special tokens "

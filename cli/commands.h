@@ -38,7 +38,8 @@ void add_launch_command(CLI::App& app);      // cli/cmd_launch.cpp
 /// names the option or key that gives the folder, for the help text. Defined in cli/main.cpp.
 CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder = "--out");
 
-/// The old spelling of an option (issue 22: one name for one thing): `old_name` sets the same
+/// The old spelling of an option (one thing has one name across commands; the old one still
+/// works so that existing scripts run): `old_name` sets the same
 /// `variable` as `option`, excludes it, and warns on stderr naming the new spelling when used.
 template <typename T>
 CLI::Option* add_deprecated_alias(CLI::App* sub,

@@ -91,12 +91,6 @@ void add_option_names(const CLI::App* app, std::vector<std::string>* names) {
   }
 }
 
-std::string join(const std::vector<std::string>& items, const std::string& separator) {
-  std::string out;
-  for (const std::string& s : items) out += (out.empty() ? "" : separator) + s;
-  return out;
-}
-
 }  // namespace
 
 CLI::Validator positive_number() {
@@ -166,7 +160,8 @@ std::string parse_error_message(const CLI::App& app, const CLI::ParseError& e) {
   if (dynamic_cast<const CLI::RequiredError*>(&e) != nullptr && !commands.empty() &&
       command->get_subcommands().empty()) {
     if (command == &app) return "a command is required" + help;
-    return "a command is required after '" + path + "': " + join(commands, ", ") + help;
+    return fmt::format("a command is required after '{}': {}{}", path, fmt::join(commands, ", "),
+                       help);
   }
   const std::string what = e.what();
   if (dynamic_cast<const CLI::ConversionError*>(&e) != nullptr &&

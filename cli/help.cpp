@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "core/strings.h"
+
 namespace cohex::cli {
 
 namespace {
@@ -67,9 +69,7 @@ std::string upper(std::string s) {
 }
 
 bool mentions_default(const std::string& text) {
-  std::string lower = text;
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return lower.find("default") != std::string::npos;
+  return lower(text).find("default") != std::string::npos;
 }
 
 // The type CLI11 gives the option's values: INT, UINT, FLOAT, TEXT, ... (its validators' names,

@@ -24,7 +24,7 @@ namespace {
 // after every parallel region they compete with OpenBLAS for the cores (and OpenBLAS's yielding
 // workers with them): `perf` showed 18% of a DeBERTa-v3-base forward in libgomp's spin loop and
 // 13% in sched_yield, and the forward took 2.41 s instead of 1.41 s with OMP_WAIT_POLICY=PASSIVE
-// (issue 8, 2-core machine). libgomp reads the policy only once, in its ELF constructor, which
+// (on 2 cores). libgomp reads the policy only once, in its ELF constructor, which
 // runs before main (and after libc resets the environment, so not even .preinit_array can set
 // it). So a command that runs a model re-executes itself once with the policy set; a value the
 // user chose is kept, and a failed exec just continues with libgomp's default.
