@@ -1,5 +1,5 @@
 #pragma once
-// Composition of a multimodal explanation (paper Sec. III-B, issue 9 item 3). A multimodal
+// Composition of a multimodal explanation (paper Sec. III-B). A multimodal
 // explanation is a list of l unimodal explanations, each rendered as text (the plan premise,
 // the observation premise, the textual explanation, ...). Pairs of them are classified by an
 // NLI-style classifier and the pair labels compose by the paper's rule: ⊥ if any pair is ⊥;

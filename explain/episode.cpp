@@ -6,6 +6,7 @@
 #include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
+#include "core/json_record.h"
 #include "datagen/actions.h"
 
 namespace cohex::explain {
@@ -36,57 +37,11 @@ bool SceneGraph::operator==(const SceneGraph& o) const {
 
 namespace {
 
-const Json& member(const Json& obj, const std::string& key, const std::string& where) {
-  auto it = obj.find(key);
-  if (it == obj.end()) throw UserError(where + ": missing field \"" + key + "\"");
-  return *it;
-}
-
-std::string string_field(const Json& obj, const std::string& key, const std::string& where) {
-  const Json& v = member(obj, key, where);
-  if (!v.is_string()) {
-    throw UserError(where + ": field \"" + key + "\" must be a string (got " + v.type_name() + ")");
-  }
-  return v.get<std::string>();
-}
-
-std::string optional_string(const Json& obj, const std::string& key, const std::string& where) {
-  auto it = obj.find(key);
-  if (it == obj.end() || it->is_null()) return "";
-  return string_field(obj, key, where);
-}
-
-int int_field(const Json& obj, const std::string& key, const std::string& where) {
-  const Json& v = member(obj, key, where);
-  if (!v.is_number_integer()) {
-    throw UserError(where + ": field \"" + key + "\" must be an integer (got " + v.type_name() +
-                    ")");
-  }
-  return v.get<int>();
-}
-
-// A boolean field that may be absent (`fallback`); Json::value would throw nlohmann's type_error,
-// not a UserError, for a string there (issue 18, fuzz/regressions/episode/).
-bool optional_bool(const Json& obj,
-                   const std::string& key,
-                   bool fallback,
-                   const std::string& where) {
-  auto it = obj.find(key);
-  if (it == obj.end() || it->is_null()) return fallback;
-  if (!it->is_boolean()) {
-    throw UserError(where + ": field \"" + key + "\" must be true or false (got " +
-                    it->type_name() + ")");
-  }
-  return it->get<bool>();
-}
-
-const Json& array_field(const Json& obj, const std::string& key, const std::string& where) {
-  const Json& v = member(obj, key, where);
-  if (!v.is_array()) {
-    throw UserError(where + ": field \"" + key + "\" must be an array (got " + v.type_name() + ")");
-  }
-  return v;
-}
+using record::array_field;
+using record::int_field;
+using record::optional_bool;
+using record::optional_string;
+using record::string_field;
 
 SceneGraph parse_graph(const Json& doc, const std::string& where) {
   if (!doc.is_object()) throw UserError(where + ": must be an object with nodes and edges");
@@ -184,6 +139,104 @@ std::optional<ExpectedVerdicts> parse_expected(const Json& doc, const std::strin
   return out;
 }
 
+// The plan: each step an object as datagen writes it, or just REFLECT's action string; a step
+// without text gets the plan text of its action.
+std::vector<PlanStep> parse_plan(const Json& plan, const std::string& where) {
+  std::vector<PlanStep> out;
+  for (size_t k = 0; k < plan.size(); ++k) {
+    std::string w = where + ": plan[" + std::to_string(k) + "]";
+    PlanStep s;
+    if (plan[k].is_string()) {
+      s.action = plan[k].get<std::string>();
+    } else if (plan[k].is_object()) {
+      s.action = string_field(plan[k], "action", w);
+      s.text = optional_string(plan[k], "text", w);
+      s.time = optional_string(plan[k], "time", w);
+      s.executed = optional_bool(plan[k], "executed", false, w);
+      s.ok = optional_bool(plan[k], "ok", true, w);
+      s.reason = optional_string(plan[k], "reason", w);
+    } else {
+      throw UserError(w + ": must be an object or an action string");
+    }
+    datagen::Action a = datagen::parse_action(s.action, w + ": field \"action\"");
+    if (s.text.empty()) s.text = datagen::plan_text(a);
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+// The failure step and the explained step inside a plan of `n` steps.
+void check_steps(const Episode& ep, int n, const std::string& where) {
+  if (ep.failure_step < 0) {
+    throw UserError(where + ": field \"failure_step\" is " + std::to_string(ep.failure_step) +
+                    ": the run did not fail, there is no failure to explain");
+  }
+  if (ep.failure_step >= n) {
+    throw UserError(where + ": field \"failure_step\" is " + std::to_string(ep.failure_step) +
+                    " but the plan has " + std::to_string(n) + " steps");
+  }
+  if (ep.explained_step >= n) {
+    throw UserError(where + ": field \"explained_step\" is " + std::to_string(ep.explained_step) +
+                    " but the plan has " + std::to_string(n) + " steps");
+  }
+}
+
+// The scene graph after each executed step, one per step in order, at least up to the failure.
+std::vector<SceneGraph> parse_observations(const Json& doc,
+                                           int failure_step,
+                                           const std::string& where) {
+  std::vector<SceneGraph> after;
+  const Json& obs = array_field(doc, "observations", where);
+  for (size_t k = 0; k < obs.size(); ++k) {
+    std::string w = where + ": observations[" + std::to_string(k) + "]";
+    if (!obs[k].is_object()) throw UserError(w + ": must be an object with step and graph");
+    int step = int_field(obs[k], "step", w);
+    if (step != static_cast<int>(k)) {
+      throw UserError(w + ": field \"step\" is " + std::to_string(step) + ", expected " +
+                      std::to_string(k) + " (one observation per executed step, in order)");
+    }
+    after.push_back(parse_graph(record::field(obs[k], "graph", w), w + ": graph"));
+  }
+  if (static_cast<int>(after.size()) <= failure_step) {
+    throw UserError(where + ": field \"observations\" has " + std::to_string(after.size()) +
+                    " scene graphs but the failure step " + std::to_string(failure_step) +
+                    " needs one per step 0.." + std::to_string(failure_step));
+  }
+  return after;
+}
+
+// Marks each observed step executed and resolves its action's arguments (its "resolved" action
+// when the plan gives one) to node ids of the scene graph after it.
+void resolve_arguments(const Json& plan, const std::string& where, Episode* ep) {
+  for (size_t k = 0; k < ep->after.size() && k < ep->plan.size(); ++k) {
+    PlanStep& s = ep->plan[k];
+    s.executed = true;
+    std::string w = where + ": plan[" + std::to_string(k) + "]";
+    std::string resolved = s.action;
+    if (plan[k].is_object()) {
+      std::string r = optional_string(plan[k], "resolved", w);
+      if (!r.empty()) resolved = r;
+    }
+    datagen::Action a = datagen::parse_action(resolved, w + ": field \"resolved\"");
+    for (const auto& arg : datagen::action_objects(a)) {
+      std::string id = resolve_argument(ep->after[k], arg);
+      // The failing step may act on an object that is not in the scene at all: in a "missing"
+      // failure the step that would have made it (slicing the bread) was skipped. That absence
+      // is the failure, not a malformed episode; the observation shows the rest, as
+      // datagen::observe does.
+      const bool failed = static_cast<int>(k) == ep->failure_step ||
+                          (plan[k].is_object() && plan[k].contains("ok") &&
+                           plan[k]["ok"].is_boolean() && !plan[k]["ok"].get<bool>());
+      if (id.empty() && failed) continue;
+      if (id.empty()) {
+        throw UserError(w + ": argument \"" + arg + "\" of " + resolved +
+                        " names no node of the scene graph after the step");
+      }
+      s.arguments.push_back(id);
+    }
+  }
+}
+
 }  // namespace
 
 Episode parse_episode(const Json& doc, const std::string& where) {
@@ -203,84 +256,12 @@ Episode parse_episode(const Json& doc, const std::string& where) {
   }
   const Json& plan = array_field(doc, "plan", where);
   if (plan.empty()) throw UserError(where + ": field \"plan\" is empty");
-  for (size_t k = 0; k < plan.size(); ++k) {
-    std::string w = where + ": plan[" + std::to_string(k) + "]";
-    PlanStep s;
-    // A plan step is an object as datagen writes it, or just REFLECT's action string.
-    if (plan[k].is_string()) {
-      s.action = plan[k].get<std::string>();
-    } else if (plan[k].is_object()) {
-      s.action = string_field(plan[k], "action", w);
-      s.text = optional_string(plan[k], "text", w);
-      s.time = optional_string(plan[k], "time", w);
-      s.executed = optional_bool(plan[k], "executed", false, w);
-      s.ok = optional_bool(plan[k], "ok", true, w);
-      s.reason = optional_string(plan[k], "reason", w);
-    } else {
-      throw UserError(w + ": must be an object or an action string");
-    }
-    datagen::Action a = datagen::parse_action(s.action, w + ": field \"action\"");
-    if (s.text.empty()) s.text = datagen::plan_text(a);
-    ep.plan.push_back(std::move(s));
-  }
-  const int n = static_cast<int>(ep.plan.size());
-  if (ep.failure_step < 0) {
-    throw UserError(where + ": field \"failure_step\" is " + std::to_string(ep.failure_step) +
-                    ": the run did not fail, there is no failure to explain");
-  }
-  if (ep.failure_step >= n) {
-    throw UserError(where + ": field \"failure_step\" is " + std::to_string(ep.failure_step) +
-                    " but the plan has " + std::to_string(n) + " steps");
-  }
-  if (ep.explained_step >= n) {
-    throw UserError(where + ": field \"explained_step\" is " + std::to_string(ep.explained_step) +
-                    " but the plan has " + std::to_string(n) + " steps");
-  }
+  ep.plan = parse_plan(plan, where);
+  check_steps(ep, static_cast<int>(ep.plan.size()), where);
   if (doc.contains("initial")) ep.initial = parse_graph(doc["initial"], where + ": initial");
-  const Json& obs = array_field(doc, "observations", where);
-  for (size_t k = 0; k < obs.size(); ++k) {
-    std::string w = where + ": observations[" + std::to_string(k) + "]";
-    if (!obs[k].is_object()) throw UserError(w + ": must be an object with step and graph");
-    int step = int_field(obs[k], "step", w);
-    if (step != static_cast<int>(k)) {
-      throw UserError(w + ": field \"step\" is " + std::to_string(step) + ", expected " +
-                      std::to_string(k) + " (one observation per executed step, in order)");
-    }
-    ep.after.push_back(parse_graph(member(obs[k], "graph", w), w + ": graph"));
-  }
-  if (static_cast<int>(ep.after.size()) <= ep.failure_step) {
-    throw UserError(where + ": field \"observations\" has " + std::to_string(ep.after.size()) +
-                    " scene graphs but the failure step " + std::to_string(ep.failure_step) +
-                    " needs one per step 0.." + std::to_string(ep.failure_step));
-  }
+  ep.after = parse_observations(doc, ep.failure_step, where);
   if (ep.initial.nodes.empty()) ep.initial = ep.after.front();
-  for (size_t k = 0; k < ep.after.size() && k < ep.plan.size(); ++k) {
-    PlanStep& s = ep.plan[k];
-    s.executed = true;
-    std::string w = where + ": plan[" + std::to_string(k) + "]";
-    std::string resolved = s.action;
-    if (plan[k].is_object()) {
-      std::string r = optional_string(plan[k], "resolved", w);
-      if (!r.empty()) resolved = r;
-    }
-    datagen::Action a = datagen::parse_action(resolved, w + ": field \"resolved\"");
-    for (const auto& arg : datagen::action_objects(a)) {
-      std::string id = resolve_argument(ep.after[k], arg);
-      // The failing step may act on an object that is not in the scene at all: in a "missing"
-      // failure the step that would have made it (slicing the bread) was skipped. That absence
-      // is the failure, not a malformed episode; the observation shows the rest, as
-      // datagen::observe does.
-      const bool failed = static_cast<int>(k) == ep.failure_step ||
-                          (plan[k].is_object() && plan[k].contains("ok") &&
-                           plan[k]["ok"].is_boolean() && !plan[k]["ok"].get<bool>());
-      if (id.empty() && failed) continue;
-      if (id.empty()) {
-        throw UserError(w + ": argument \"" + arg + "\" of " + resolved +
-                        " names no node of the scene graph after the step");
-      }
-      s.arguments.push_back(id);
-    }
-  }
+  resolve_arguments(plan, where, &ep);
   return ep;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Episodes as `cohex datagen --episodes` writes them (issue 9, item 1): the task, the whole
+// Episodes as `cohex datagen --episodes` writes them: the task, the whole
 // plan, the failure step i, the scene graph O_j after every executed step (nodes with states,
 // edges with relations) and the textual explanation E^t. Reading validates every field the
 // explanation needs and names the file, the episode and the field on error (UserError).

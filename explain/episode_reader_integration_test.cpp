@@ -1,4 +1,4 @@
-// Issue 22, item 2: datagen writes only what explain accepts. 5,000 generated episodes of every
+// datagen writes only what explain accepts. 5,000 generated episodes of every
 // task type and failure family go through the episode reader and the graphic's sub-graph at
 // their failure step. (The README's explain example runs as written in
 // tests/readme_examples_integration_test.cpp, with every other README command.)

@@ -1,7 +1,7 @@
-// `cohex explain` end to end (issue 9): on generated episodes of every failure family with the
+// `cohex explain` end to end: on generated episodes of every failure family with the
 // deberta-v3-tiny fixture, each result is a refined explanation that the model itself (checked
 // again through `cohex predict`) classifies ⊨, or the template presented as the fallback with
-// an explicit reason why nothing coherent was found (issue 23); bad input exits 2; and
+// an explicit reason why nothing coherent was found; bad input exits 2; and
 // explanation.html fits 800, 1000 and 1400 px in headless Chromium with no text or table clipped
 // (measured in the page), renders to a non-blank screenshot, and it and explanation.svg are
 // well-formed XML.
@@ -224,7 +224,7 @@ TEST(ExplainIntegration, AMarginNoLabelReachesPresentsTheTemplateAsTheFallback) 
   EXPECT_FALSE(doc["base"]["certain"].get<bool>());
 }
 
-// --all (issue 23, item 4): every episode in its own folder, and a summary whose counts add up
+// --all: every episode in its own folder, and a summary whose counts add up
 // to the episodes and agree with the folders' own explanation.json.
 TEST(ExplainIntegration, AllEpisodesWithASummary) {
   fs::path dir = testing::make_temp_dir("explain-all");
@@ -373,7 +373,7 @@ int longest_step_episode() {
 
 // Chromium comes with scripts/bootstrap.sh, so a missing browser is a failure, not a skip. One
 // explain run (the fallback path: the longest texts and most classifications), measured at
-// 800, 1000 and 1400 px (issue 23, item 3), and a screenshot at 1400.
+// 800, 1000 and 1400 px, and a screenshot at 1400.
 TEST(ExplainIntegration, HtmlFitsEveryWidthInHeadlessChromium) {
   ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
       << "chromium is not installed (scripts/bootstrap.sh installs Debian's chromium)";

@@ -73,7 +73,7 @@ SubGraph observation_subgraph(const Episode& ep, int step) {
     }
     // The paper's filter states the edges that touch an argument (datagen::shows_edge); an
     // edge between two neighbours ("potato on top of plate", both inside the microwave) is
-    // kept too (issue 23), so that the picture of the step is not missing a relation it shows
+    // kept too, so that the picture of the step is not missing a relation it shows
     // both ends of. Training pairs keep the paper's filter (datagen::observe).
     if (e.target == datagen::kGripperId || !shown.count(e.source) || !shown.count(e.target)) {
       continue;

@@ -1,10 +1,10 @@
 #pragma once
-// The graphical explanation E^g = E^π ∪ E^{O_j} of a step j (paper Sec. III-A, issue 9 item 2):
+// The graphical explanation E^g = E^π ∪ E^{O_j} of a step j (paper Sec. III-A):
 // E^π is the plan up to step j, E^{O_j} the scene sub-graph that the paper's filter keeps —
 // the vertices that are arguments of the action at j (with what the gripper carried into the
 // step and what it holds after it) plus every vertex with an edge to one of them, and every
 // edge between two vertices kept (so also one between two neighbours, which the paper's
-// filter leaves out; issue 23). The filter and the sentences are datagen's (the same code that
+// filter leaves out). The filter and the sentences are datagen's (the same code that
 // rendered the training data), applied to the episode's scene-graph JSON; only the random
 // caps, inverse readings and shuffling of the generator are left out, so that the explanation
 // is deterministic and complete.

@@ -77,7 +77,7 @@ TEST(SubGraphTest, KeepsTheArgumentsAndEveryVertexWithAnEdgeToThem) {
   EXPECT_FALSE(contains(sg.nodes, "Bowl"));
   EXPECT_FALSE(contains(sg.nodes, "CounterTop-1"));
   // The egg-on-burner edge joins two neighbours, neither an argument: the paper's filter
-  // leaves it out, explain keeps it (issue 23), in the graph's edge order.
+  // leaves it out, explain keeps it, in the graph's edge order.
   EXPECT_EQ(sg.sentences, (std::vector<std::string>{
                               "nothing is inside robot gripper", "pot (empty and clean)",
                               "egg (not cracked)", "first stove burner (turned off)",

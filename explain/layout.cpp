@@ -222,22 +222,30 @@ std::vector<std::string> box_lines(const SceneGraph& g,
   return lines;
 }
 
-std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, double gap) {
-  int hidden = 0;
-  const std::vector<datagen::GraphEdge> sup = drawn_support(sub, &hidden);
+namespace {
+
+// Longest-path layering: what rests on or in something sits one layer above it.
+std::map<std::string, int> support_levels(const SubGraph& sub,
+                                          const std::vector<datagen::GraphEdge>& sup) {
   std::map<std::string, int> level;
   for (const auto& id : sub.nodes) level[id] = 0;
-  // Longest-path layering: what rests on or in something sits one layer above it.
-  for (size_t round = 0; round < sub.nodes.size(); ++round) {
+  for (size_t pass = 0; pass < sub.nodes.size(); ++pass) {
     for (const auto& e : sup) {
       if (level.count(e.source) && level.count(e.target)) {
         level[e.source] = std::max(level[e.source], level[e.target] + 1);
       }
     }
   }
-  // A vertex that only a spatial edge links to the rest (a tomato left of the bread, whose own
-  // support the filter left out) goes into its partner's layer, beside it, so that the edge
-  // is a short horizontal line rather than a diagonal across other edges.
+  return level;
+}
+
+// A vertex that only a spatial edge links to the rest (a tomato left of the bread, whose own
+// support the filter left out) goes into its partner's layer, beside it, so that the edge
+// is a short horizontal line rather than a diagonal across other edges. Returns each such
+// vertex's partner and moves it into the partner's layer in `level`.
+std::map<std::string, std::string> spatial_partners(const SubGraph& sub,
+                                                    const std::vector<datagen::GraphEdge>& sup,
+                                                    std::map<std::string, int>* level) {
   std::map<std::string, std::string> partner;
   auto in_support = [&](const std::string& id) {
     for (const auto& e : sup) {
@@ -246,41 +254,49 @@ std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, d
     return false;
   };
   for (const auto& e : sub.edges) {
-    if (is_support(e.relation) || !level.count(e.source) || !level.count(e.target)) continue;
+    if (is_support(e.relation) || !level->count(e.source) || !level->count(e.target)) continue;
     for (const auto& [x, y] : {std::pair(e.source, e.target), std::pair(e.target, e.source)}) {
       if (!in_support(x) && in_support(y) && !partner.count(x)) {
         partner[x] = y;
-        level[x] = level[y];
+        (*level)[x] = (*level)[y];
       }
     }
   }
-  std::map<std::string, NodeBox> boxes;
-  int max_level = 0;
-  for (const auto& id : sub.nodes) {
-    NodeBox b;
-    b.id = id;
-    b.level = level[id];
-    b.name = node_name(g, id);
-    b.lines = box_lines(g, id, sub);
-    b.gripper = id == datagen::kGripperId;
-    b.argument = std::find(sub.arguments.begin(), sub.arguments.end(), id) != sub.arguments.end();
-    max_level = std::max(max_level, b.level);
-    double w = text_width(b.name, 13, true);
-    for (const auto& s : b.lines) w = std::max(w, text_width(s, 11));
-    b.w = std::max(90.0, w + 20);
-    b.h = 26 + 14.0 * static_cast<double>(b.lines.size());
-    boxes[id] = b;
-  }
-  auto spatial_between = [&](const std::string& a, const std::string& b) -> double {
-    for (const auto& e : sub.edges) {
-      if (is_support(e.relation)) continue;
-      if ((e.source == a && e.target == b) || (e.source == b && e.target == a)) {
-        return text_width(relation_label(e.relation), 11) + 24;
-      }
+  return partner;
+}
+
+// The box of `id` in layer `level`, sized to its name and lines (not yet placed).
+NodeBox sized_box(const SceneGraph& g, const SubGraph& sub, const std::string& id, int level) {
+  NodeBox b;
+  b.id = id;
+  b.level = level;
+  b.name = node_name(g, id);
+  b.lines = box_lines(g, id, sub);
+  b.gripper = id == datagen::kGripperId;
+  b.argument = std::find(sub.arguments.begin(), sub.arguments.end(), id) != sub.arguments.end();
+  double w = text_width(b.name, 13, true);
+  for (const auto& s : b.lines) w = std::max(w, text_width(s, 11));
+  b.w = std::max(90.0, w + 20);
+  b.h = 26 + 14.0 * static_cast<double>(b.lines.size());
+  return b;
+}
+
+// The room a spatial edge between `a` and `b` needs for its label (0 when none joins them).
+double spatial_gap(const SubGraph& sub, const std::string& a, const std::string& b) {
+  for (const auto& e : sub.edges) {
+    if (is_support(e.relation)) continue;
+    if ((e.source == a && e.target == b) || (e.source == b && e.target == a)) {
+      return text_width(relation_label(e.relation), 11) + 24;
     }
-    return 0;
-  };
-  // Rows from the top (highest layer) down; row heights are their tallest box.
+  }
+  return 0;
+}
+
+// The top of each layer's row: rows from the top (highest layer) down, each as tall as its
+// tallest box.
+std::vector<double> row_tops(const SubGraph& sub,
+                             std::map<std::string, NodeBox>& boxes,
+                             int max_level) {
   std::vector<double> row_y(static_cast<size_t>(max_level) + 1, 0);
   double y = 0;
   for (int l = max_level; l >= 0; --l) {
@@ -291,44 +307,73 @@ std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, d
     }
     y += h + kLevelGap;
   }
-  std::vector<NodeBox> out;
-  for (int l = 0; l <= max_level; ++l) {
-    // Order: layer 0 as the graph lists it; higher layers by the position of what they rest
-    // on, so that edges stay short and do not cross.
-    std::vector<std::pair<double, std::string>> row;
-    double next = 0;
-    for (const auto& id : sub.nodes) {
-      if (boxes[id].level != l) continue;
-      double want = next, n = 0, sum = 0;
-      for (const auto& e : sup) {
-        if (e.source != id) continue;
-        for (const auto& placed : out) {
-          if (placed.id == e.target) {
-            sum += placed.x + placed.w / 2;
-            ++n;
-          }
+  return row_y;
+}
+
+// The boxes of layer `l` in drawing order, each with the x its centre wants. Layer 0 as the
+// graph lists it; higher layers by the position of what they rest on (the boxes `placed` in
+// the layers below), so that edges stay short and do not cross; a spatial partner right after
+// its partner.
+std::vector<std::pair<double, std::string>> row_order(
+    int l,
+    const SubGraph& sub,
+    std::map<std::string, NodeBox>& boxes,
+    const std::vector<datagen::GraphEdge>& sup,
+    const std::vector<NodeBox>& placed,
+    const std::map<std::string, std::string>& partner) {
+  std::vector<std::pair<double, std::string>> row;
+  double next = 0;
+  for (const auto& id : sub.nodes) {
+    if (boxes[id].level != l) continue;
+    double want = next, n = 0, sum = 0;
+    for (const auto& e : sup) {
+      if (e.source != id) continue;
+      for (const auto& below : placed) {
+        if (below.id == e.target) {
+          sum += below.x + below.w / 2;
+          ++n;
         }
       }
-      if (n > 0) want = sum / n;
-      row.push_back({want, id});
-      next += 1;
     }
-    for (auto& [want, id] : row) {
-      auto it = partner.find(id);
-      if (it == partner.end()) continue;
-      for (const auto& [w, other] : row) {
-        if (other == it->second) want = w + 1e-3;  // right after its partner
-      }
+    if (n > 0) want = sum / n;
+    row.push_back({want, id});
+    next += 1;
+  }
+  for (auto& [want, id] : row) {
+    auto it = partner.find(id);
+    if (it == partner.end()) continue;
+    for (const auto& [w, other] : row) {
+      if (other == it->second) want = w + 1e-3;  // right after its partner
     }
-    if (l > 0) {
-      std::stable_sort(row.begin(), row.end(),
-                       [](const auto& a, const auto& b) { return a.first < b.first; });
-    }
+  }
+  if (l > 0) {
+    std::stable_sort(row.begin(), row.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+  }
+  return row;
+}
+
+}  // namespace
+
+std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, double gap) {
+  int hidden = 0;
+  const std::vector<datagen::GraphEdge> sup = drawn_support(sub, &hidden);
+  std::map<std::string, int> level = support_levels(sub, sup);
+  const std::map<std::string, std::string> partner = spatial_partners(sub, sup, &level);
+  std::map<std::string, NodeBox> boxes;
+  int max_level = 0;
+  for (const auto& id : sub.nodes) {
+    boxes[id] = sized_box(g, sub, id, level[id]);
+    max_level = std::max(max_level, level[id]);
+  }
+  const std::vector<double> row_y = row_tops(sub, boxes, max_level);
+  std::vector<NodeBox> out;
+  for (int l = 0; l <= max_level; ++l) {
     double right = -1e9;
     std::string prev;
-    for (const auto& [want, id] : row) {
+    for (const auto& [want, id] : row_order(l, sub, boxes, sup, out, partner)) {
       NodeBox b = boxes[id];
-      double g_min = prev.empty() ? 0 : std::max(gap, spatial_between(prev, id));
+      double g_min = prev.empty() ? 0 : std::max(gap, spatial_gap(sub, prev, id));
       double x = l == 0 ? (prev.empty() ? 0 : right + g_min) : want - b.w / 2;
       if (!prev.empty()) x = std::max(x, right + g_min);
       b.x = x;
@@ -344,133 +389,162 @@ std::vector<NodeBox> layout_subgraph(const SceneGraph& g, const SubGraph& sub, d
   return out;
 }
 
-SceneLayout layout_scene(const SceneGraph& g, const SubGraph& sub) {
-  SceneLayout out;
-  out.boxes = layout_subgraph(g, sub);
-  std::map<std::string, size_t> at;
-  std::map<int, double> row_bottom;
-  for (size_t k = 0; k < out.boxes.size(); ++k) {
-    const NodeBox& b = out.boxes[k];
-    at[b.id] = k;
-    row_bottom[b.level] = std::max(row_bottom[b.level], b.y + b.h);
-  }
-  for (const auto& e : drawn_support(sub, &out.hidden)) {
-    if (at.count(e.source) && at.count(e.target)) {
-      out.edges.push_back({e, true, false, {}, relation_label(e.relation)});
+namespace {
+
+// One way an edge may go, and the channel it takes ({0, -1} for none).
+struct RouteCandidate {
+  std::vector<Point> path;
+  std::pair<int, int> channel{0, -1};
+};
+
+// Routes and labels the edges of a layout whose boxes are placed: each end gets its own point
+// on its box's side, and each edge in turn takes the first of its candidate routes that passes
+// through no other box and has a free spot for its label; failing that, the one with the
+// fewest crossings and the least label overlap.
+class EdgeRouter {
+ public:
+  explicit EdgeRouter(SceneLayout* layout) : out_(*layout), boxes_(layout->boxes) {
+    for (size_t k = 0; k < boxes_.size(); ++k) {
+      const NodeBox& b = boxes_[k];
+      at_[b.id] = k;
+      row_bottom_[b.level] = std::max(row_bottom_[b.level], b.y + b.h);
+      taken_.push_back(box_of(b));
     }
   }
-  for (const auto& e : sub.edges) {
-    if (!is_support(e.relation) && at.count(e.source) && at.count(e.target)) {
-      out.edges.push_back({e, false, false, {}, relation_label(e.relation)});
+
+  // The support edges drawn (counting those implied by nesting in out_.hidden), then the
+  // spatial ones, each between two shown boxes.
+  void collect_edges(const SubGraph& sub) {
+    for (const auto& e : drawn_support(sub, &out_.hidden)) {
+      if (at_.count(e.source) && at_.count(e.target)) {
+        out_.edges.push_back({e, true, false, {}, relation_label(e.relation)});
+      }
+    }
+    for (const auto& e : sub.edges) {
+      if (!is_support(e.relation) && at_.count(e.source) && at_.count(e.target)) {
+        out_.edges.push_back({e, false, false, {}, relation_label(e.relation)});
+      }
     }
   }
-  const std::vector<NodeBox>& boxes = out.boxes;
-  auto centre = [&](size_t b) { return boxes[b].x + boxes[b].w / 2; };
+
+  // Every end on a box's top or bottom side gets its own point, so that two routes never merge
+  // into one line at a box (two nearly parallel arrows would read as one). Edges between
+  // same-row boxes with a box between them become arcs over the row.
+  void assign_ports() {
+    std::vector<Attachment> ends;
+    for (size_t k = 0; k < out_.edges.size(); ++k) {
+      size_t s = at_[out_.edges[k].edge.source], t = at_[out_.edges[k].edge.target];
+      if (boxes_[s].y != boxes_[t].y) {
+        bool s_up = boxes_[s].y < boxes_[t].y;
+        ends.push_back({s, s_up ? Side::kBottom : Side::kTop, centre(t), k, true});
+        ends.push_back({t, s_up ? Side::kTop : Side::kBottom, centre(s), k, false});
+      } else if (!adjacent(s, t)) {
+        out_.edges[k].curved = true;
+        ends.push_back({s, Side::kTop, centre(t), k, true});
+        ends.push_back({t, Side::kTop, centre(s), k, false});
+      }
+    }
+    std::map<std::pair<size_t, Side>, std::vector<const Attachment*>> by_side;
+    for (const auto& a : ends) by_side[{a.box, a.side}].push_back(&a);
+    for (auto& [key, list] : by_side) {
+      std::stable_sort(list.begin(), list.end(),
+                       [](const Attachment* a, const Attachment* b) { return a->key < b->key; });
+      const NodeBox& b = boxes_[key.first];
+      for (size_t k = 0; k < list.size(); ++k) {
+        double x = b.x + b.w * static_cast<double>(k + 1) / static_cast<double>(list.size() + 1);
+        port_[{list[k]->edge, list[k]->source}] = {x, key.second == Side::kTop ? b.y : b.y + b.h};
+      }
+    }
+  }
+
+  void route_all() {
+    for (size_t k = 0; k < out_.edges.size(); ++k) route(k);
+  }
+
+ private:
+  double centre(size_t b) const { return boxes_[b].x + boxes_[b].w / 2; }
+
   // Same-row neighbours with nothing between them are joined side to side.
-  auto adjacent = [&](size_t a, size_t b) {
-    double l = std::min(boxes[a].x, boxes[b].x), r = std::max(boxes[a].x, boxes[b].x);
-    for (const auto& o : boxes) {
-      if (o.level == boxes[a].level && o.x > l && o.x < r) return false;
+  bool adjacent(size_t a, size_t b) const {
+    double l = std::min(boxes_[a].x, boxes_[b].x), r = std::max(boxes_[a].x, boxes_[b].x);
+    for (const auto& o : boxes_) {
+      if (o.level == boxes_[a].level && o.x > l && o.x < r) return false;
     }
     return true;
-  };
-  // Every end on a box's top or bottom side gets its own point, so that two routes never merge
-  // into one line at a box (issue 23: two nearly parallel arrows read as one).
-  std::vector<Attachment> ends;
-  std::map<std::pair<size_t, size_t>, int> side_pairs;  // side-to-side routes per pair so far
-  for (size_t k = 0; k < out.edges.size(); ++k) {
-    size_t s = at[out.edges[k].edge.source], t = at[out.edges[k].edge.target];
-    if (boxes[s].y != boxes[t].y) {
-      bool s_up = boxes[s].y < boxes[t].y;
-      ends.push_back({s, s_up ? Side::kBottom : Side::kTop, centre(t), k, true});
-      ends.push_back({t, s_up ? Side::kTop : Side::kBottom, centre(s), k, false});
-    } else if (!adjacent(s, t)) {
-      out.edges[k].curved = true;
-      ends.push_back({s, Side::kTop, centre(t), k, true});
-      ends.push_back({t, Side::kTop, centre(s), k, false});
-    }
   }
-  std::map<std::pair<size_t, Side>, std::vector<const Attachment*>> by_side;
-  for (const auto& a : ends) by_side[{a.box, a.side}].push_back(&a);
-  std::map<std::pair<size_t, bool>, Point> port;  // (edge, source end) -> point
-  for (auto& [key, list] : by_side) {
-    std::stable_sort(list.begin(), list.end(),
-                     [](const Attachment* a, const Attachment* b) { return a->key < b->key; });
-    const NodeBox& b = boxes[key.first];
-    for (size_t k = 0; k < list.size(); ++k) {
-      double x = b.x + b.w * static_cast<double>(k + 1) / static_cast<double>(list.size() + 1);
-      port[{list[k]->edge, list[k]->source}] = {x, key.second == Side::kTop ? b.y : b.y + b.h};
-    }
-  }
-  auto crossings = [&](const std::vector<Point>& p, size_t s, size_t t) {
+
+  int crossings(const std::vector<Point>& p, size_t s, size_t t) const {
     int n = 0;
-    for (size_t b = 0; b < boxes.size(); ++b) {
+    for (size_t b = 0; b < boxes_.size(); ++b) {
       if (b == s || b == t) continue;
-      for (size_t k = 1; k < p.size(); ++k) n += segment_crosses_box(p[k - 1], p[k], boxes[b]);
+      for (size_t k = 1; k < p.size(); ++k) n += segment_crosses_box(p[k - 1], p[k], boxes_[b]);
     }
     return n;
-  };
-  // Each edge in turn takes the first of its candidate routes that passes through no other box
-  // and has a free spot for its label; failing that, the one with the fewest crossings and the
-  // least label overlap.
-  std::vector<Box> taken;
-  for (const auto& b : boxes) taken.push_back(box_of(b));
-  std::map<std::pair<int, int>, int> channel_use;  // (level, below=1/above=0) -> routes
-  int arcs = 0;
-  for (size_t k = 0; k < out.edges.size(); ++k) {
-    EdgeRoute& r = out.edges[k];
+  }
+
+  // Between rows: straight if nothing is in the way, else down into the free channel under the
+  // upper row or over the lower one, across, and down again.
+  std::vector<RouteCandidate> layered_routes(size_t k, const NodeBox& a, const NodeBox& b) {
+    Point p = port_[{k, true}], q = port_[{k, false}];
+    const NodeBox& up = a.y < b.y ? a : b;
+    const NodeBox& low = a.y < b.y ? b : a;
+    std::vector<RouteCandidate> tries;
+    tries.push_back({{p, q}});
+    for (const auto& [level, below] : {std::pair(up.level, 1), std::pair(low.level, 0)}) {
+      int used = channel_use_[{level, below}];
+      double cy =
+          below ? row_bottom_[level] + 16 + kChannelStep * used : low.y - 16 - kChannelStep * used;
+      tries.push_back({{p, {p.x, cy}, {q.x, cy}, q}, {level, below}});
+    }
+    return tries;
+  }
+
+  // Over the row, higher when lower arcs leave no room for the label.
+  std::vector<RouteCandidate> arc_routes(size_t k) {
+    Point p = port_[{k, true}], q = port_[{k, false}];
+    std::vector<RouteCandidate> tries;
+    double first = 34 + 12.0 * (arcs_++ % 3);
+    for (double lift = first; lift < first + 60; lift += 14) {
+      Point c{(p.x + q.x) / 2, std::min(p.y, q.y) - 2 * lift};
+      std::vector<Point> arc;
+      for (int i = 0; i <= 16; ++i) {
+        double u = i / 16.0, v = 1 - u;
+        arc.push_back({v * v * p.x + 2 * u * v * c.x + u * u * q.x,
+                       v * v * p.y + 2 * u * v * c.y + u * u * q.y});
+      }
+      tries.push_back({arc});
+    }
+    return tries;
+  }
+
+  // Side to side between same-row neighbours; a second route between the same pair is offset
+  // from the first.
+  RouteCandidate side_route(size_t s, size_t t) {
+    const NodeBox& a = boxes_[s];
+    const NodeBox& b = boxes_[t];
+    bool a_left = a.x < b.x;
+    const NodeBox& l = a_left ? a : b;
+    const NodeBox& rt = a_left ? b : a;
+    int n = side_pairs_[{std::min(s, t), std::max(s, t)}]++;
+    double y = l.y + std::min(l.h, rt.h) / 2 + (n % 2 ? 1 : -1) * ((n + 1) / 2) * 10.0;
+    return {{{a_left ? a.x + a.w : a.x, y}, {a_left ? b.x : b.x + b.w, y}}};
+  }
+
+  void route(size_t k) {
+    EdgeRoute& r = out_.edges[k];
     r.lw = text_width(r.label, 11) + 8;
     r.lh = kLabelHeight;
-    size_t s = at[r.edge.source], t = at[r.edge.target];
-    const NodeBox& a = boxes[s];
-    const NodeBox& b = boxes[t];
-    std::vector<std::vector<Point>> tries;
-    std::vector<std::pair<int, int>> channel;  // of each try, {0, -1} for none
-    if (a.y != b.y) {
-      Point p = port[{k, true}], q = port[{k, false}];
-      const NodeBox& up = a.y < b.y ? a : b;
-      const NodeBox& low = a.y < b.y ? b : a;
-      // Straight if nothing is in the way, else down into the free channel under the upper
-      // row or over the lower one, across, and down again.
-      tries.push_back({p, q});
-      channel.push_back({0, -1});
-      for (const auto& [level, below] : {std::pair(up.level, 1), std::pair(low.level, 0)}) {
-        int used = channel_use[{level, below}];
-        double cy =
-            below ? row_bottom[level] + 16 + kChannelStep * used : low.y - 16 - kChannelStep * used;
-        tries.push_back({p, {p.x, cy}, {q.x, cy}, q});
-        channel.push_back({level, below});
-      }
-    } else if (r.curved) {
-      // Over the row, higher when lower arcs leave no room for the label.
-      Point p = port[{k, true}], q = port[{k, false}];
-      double first = 34 + 12.0 * (arcs++ % 3);
-      for (double lift = first; lift < first + 60; lift += 14) {
-        Point c{(p.x + q.x) / 2, std::min(p.y, q.y) - 2 * lift};
-        std::vector<Point> arc;
-        for (int i = 0; i <= 16; ++i) {
-          double u = i / 16.0, v = 1 - u;
-          arc.push_back({v * v * p.x + 2 * u * v * c.x + u * u * q.x,
-                         v * v * p.y + 2 * u * v * c.y + u * u * q.y});
-        }
-        tries.push_back(arc);
-        channel.push_back({0, -1});
-      }
-    } else {
-      bool a_left = a.x < b.x;
-      const NodeBox& l = a_left ? a : b;
-      const NodeBox& rt = a_left ? b : a;
-      int n = side_pairs[{std::min(s, t), std::max(s, t)}]++;
-      double y = l.y + std::min(l.h, rt.h) / 2 + (n % 2 ? 1 : -1) * ((n + 1) / 2) * 10.0;
-      tries.push_back({{a_left ? a.x + a.w : a.x, y}, {a_left ? b.x : b.x + b.w, y}});
-      channel.push_back({0, -1});
-    }
+    size_t s = at_[r.edge.source], t = at_[r.edge.target];
+    std::vector<RouteCandidate> tries = boxes_[s].y != boxes_[t].y
+                                            ? layered_routes(k, boxes_[s], boxes_[t])
+                                        : r.curved ? arc_routes(k)
+                                                   : std::vector<RouteCandidate>{side_route(s, t)};
     size_t best = 0;
     Box best_label{};
     std::pair<int, double> least{std::numeric_limits<int>::max(), 0};
     for (size_t c = 0; c < tries.size(); ++c) {
-      auto [label, covered] = place_label(tries[c], r.lw, r.lh, taken);
-      std::pair<int, double> cost{crossings(tries[c], s, t), covered};
+      auto [label, covered] = place_label(tries[c].path, r.lw, r.lh, taken_);
+      std::pair<int, double> cost{crossings(tries[c].path, s, t), covered};
       if (cost < least) {
         least = cost;
         best = c;
@@ -478,14 +552,27 @@ SceneLayout layout_scene(const SceneGraph& g, const SubGraph& sub) {
       }
       if (cost.first == 0 && cost.second == 0) break;
     }
-    if (channel[best].second >= 0) ++channel_use[channel[best]];
-    r.path = tries[best];
+    if (tries[best].channel.second >= 0) ++channel_use_[tries[best].channel];
+    r.path = tries[best].path;
     r.lx = best_label.x;
     r.ly = best_label.y;
-    taken.push_back(best_label);
+    taken_.push_back(best_label);
   }
-  // Shift everything into [0, width] x [0, height]: arcs and their labels rise above the top
-  // row.
+
+  SceneLayout& out_;
+  const std::vector<NodeBox>& boxes_;
+  std::map<std::string, size_t> at_;
+  std::map<int, double> row_bottom_;
+  std::map<std::pair<size_t, bool>, Point> port_;        // (edge, source end) -> point
+  std::map<std::pair<size_t, size_t>, int> side_pairs_;  // side-to-side routes per pair so far
+  std::map<std::pair<int, int>, int> channel_use_;       // (level, below=1/above=0) -> routes
+  std::vector<Box> taken_;                               // boxes and labels placed so far
+  int arcs_ = 0;
+};
+
+// Shifts everything into [0, width] x [0, height]: arcs and their labels rise above the top
+// row.
+void shift_to_origin(SceneLayout* layout) {
   double min_x = 0, min_y = 0, max_x = 0, max_y = 0;
   auto extend = [&](double x, double y) {
     min_x = std::min(min_x, x);
@@ -493,20 +580,20 @@ SceneLayout layout_scene(const SceneGraph& g, const SubGraph& sub) {
     max_x = std::max(max_x, x);
     max_y = std::max(max_y, y);
   };
-  for (const auto& b : boxes) {
+  for (const auto& b : layout->boxes) {
     extend(b.x, b.y);
     extend(b.x + b.w, b.y + b.h);
   }
-  for (const auto& r : out.edges) {
+  for (const auto& r : layout->edges) {
     for (const auto& p : r.path) extend(p.x, p.y);
     extend(r.lx, r.ly);
     extend(r.lx + r.lw, r.ly + r.lh);
   }
-  for (auto& b : out.boxes) {
+  for (auto& b : layout->boxes) {
     b.x -= min_x;
     b.y -= min_y;
   }
-  for (auto& r : out.edges) {
+  for (auto& r : layout->edges) {
     for (auto& p : r.path) {
       p.x -= min_x;
       p.y -= min_y;
@@ -514,8 +601,20 @@ SceneLayout layout_scene(const SceneGraph& g, const SubGraph& sub) {
     r.lx -= min_x;
     r.ly -= min_y;
   }
-  out.width = max_x - min_x;
-  out.height = max_y - min_y;
+  layout->width = max_x - min_x;
+  layout->height = max_y - min_y;
+}
+
+}  // namespace
+
+SceneLayout layout_scene(const SceneGraph& g, const SubGraph& sub) {
+  SceneLayout out;
+  out.boxes = layout_subgraph(g, sub);
+  EdgeRouter router(&out);
+  router.collect_edges(sub);
+  router.assign_ports();
+  router.route_all();
+  shift_to_origin(&out);
   return out;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// The geometry of the scene sub-graph figure (issue 9, item 5; issue 23, item 3): boxes in
+// The geometry of the scene sub-graph figure: boxes in
 // support layers (what rests on or in something is drawn above it) and edges routed so that
 // none passes through a box it does not join, no two share an end point, and every label sits
 // on its own edge without covering a box or another label. render.cpp only draws what this

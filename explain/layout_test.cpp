@@ -1,4 +1,4 @@
-// The scene sub-graph's geometry (issue 23, item 3): boxes that do not overlap, edges that pass
+// The scene sub-graph's geometry: boxes that do not overlap, edges that pass
 // through no box they do not join and never share an end point, labels on their own edge that
 // cover no box and no other label; checked on the hand-built episode, a crowded graph, every
 // step of generated episodes of both configs, and on the rendered SVG's rectangles.

@@ -12,6 +12,63 @@
 
 namespace cohex::explain {
 
+namespace {
+
+// A name from a table of (value, name) pairs, the one place each enumeration is spelt.
+template <typename E, size_t N>
+const char* name_in(const std::pair<E, const char*> (&table)[N], E value) {
+  for (const auto& [v, name] : table) {
+    if (v == value) return name;
+  }
+  return "";
+}
+
+const std::pair<CheckPhase, const char*> kPhaseNames[] = {
+    {CheckPhase::kBase, "base"},
+    {CheckPhase::kSearch, "search"},
+    {CheckPhase::kTemplate, "template"},
+    {CheckPhase::kTemplateSearch, "template-search"},
+    {CheckPhase::kSinglePart, "single-part"},
+};
+
+const std::pair<GraphicParts, const char*> kGraphicNames[] = {
+    {GraphicParts::kPlanAndObservation, "plan+observation"},
+    {GraphicParts::kPlan, "plan"},
+    {GraphicParts::kObservation, "observation"},
+};
+
+const std::pair<Resolution, const char*> kResolutionNames[] = {
+    {Resolution::kKept, "kept"},
+    {Resolution::kKeyFrameSearch, "key-frame search"},
+    {Resolution::kSinglePart, "single part"},
+    {Resolution::kTemplate, "template"},
+    {Resolution::kTemplateSearch, "template + key-frame search"},
+    {Resolution::kTemplateSinglePart, "template single part"},
+    {Resolution::kTemplateFallback, "template fallback"},
+};
+
+const std::pair<Outcome, const char*> kOutcomeNames[] = {
+    {Outcome::kAsGiven, "as_given"},       {Outcome::kAfterSearch, "after_search"},
+    {Outcome::kByTemplate, "by_template"}, {Outcome::kUncertain, "uncertain"},
+    {Outcome::kFallback, "fallback"},
+};
+
+}  // namespace
+
+const char* to_string(CheckPhase phase) { return name_in(kPhaseNames, phase); }
+const char* to_string(GraphicParts parts) { return name_in(kGraphicNames, parts); }
+const char* to_string(Resolution how) { return name_in(kResolutionNames, how); }
+const char* to_string(Outcome outcome) { return name_in(kOutcomeNames, outcome); }
+
+const std::vector<Outcome>& all_outcomes() {
+  static const std::vector<Outcome> kAll = [] {
+    std::vector<Outcome> all;
+    for (const auto& entry : kOutcomeNames) all.push_back(entry.first);
+    return all;
+  }();
+  return kAll;
+}
+
 std::vector<int> search_order(const std::vector<int>& candidates, int failure) {
   std::vector<int> out;
   for (int j : candidates) {
@@ -79,7 +136,7 @@ class Runner {
 
   // (E^π_i, E^t) and (E^{O_j}, E^t), composed with early stopping (Sec. III-B). The plan
   // premise is the plan up to the failure whatever step's observation is checked.
-  const StepCheck& check(int step, const std::string& text, const std::string& phase) {
+  const StepCheck& check(int step, const std::string& text, CheckPhase phase) {
     const int i = res_.failure_step;
     Explanation plan{step_name("E^pi_", i), plan_premise(ep_, i)};
     Explanation obs{step_name("E^O_", step), observation_premise(ep_, step)};
@@ -95,10 +152,10 @@ class Runner {
   // when it presented an explanation. `at_failure` is the check of `text` at step i.
   bool search(const std::string& text,
               size_t at_failure,
-              const std::string& phase,
-              const std::string& how,
-              const std::string& single_how,
-              const std::string& outcome) {
+              CheckPhase phase,
+              Resolution how,
+              Resolution single_how,
+              Outcome outcome) {
     std::vector<int> order = search_order(candidates(), res_.failure_step);
     if (opt_.max_attempts > 0 && static_cast<int>(order.size()) > opt_.max_attempts) {
       order.resize(static_cast<size_t>(opt_.max_attempts));
@@ -111,7 +168,7 @@ class Runner {
       const StepCheck& c = check(j, text, phase);
       checks.push_back(res_.checks.size() - 1);
       if (coherent(c)) {
-        present(c, "plan+observation", how, outcome);
+        present(c, GraphicParts::kPlanAndObservation, how, outcome);
         return true;
       }
     }
@@ -122,7 +179,7 @@ class Runner {
     const StepCheck base = res_.checks[at_failure];
     const Classified& plan = base.composition.classified.at(0);
     if (plan.result.label == Coherence::kE && label_margin(plan.result) >= opt_.min_margin) {
-      present_part(base.step, text, "plan", plan, single_how, outcome);
+      present_part(base.step, text, GraphicParts::kPlan, plan, single_how, outcome);
       return true;
     }
     for (size_t k = 0; k < order.size(); ++k) {
@@ -135,21 +192,18 @@ class Runner {
         Explanation o{step_name("E^O_", j), observation_premise(ep_, j)};
         Explanation t{"E^t", text};
         const StepCheck& c =
-            record(j, text, "single-part", compose_comparisons(memo_, {o, t}, {{0, 1}}));
+            record(j, text, CheckPhase::kSinglePart, compose_comparisons(memo_, {o, t}, {{0, 1}}));
         obs = c.composition.classified.at(0);
       }
       if (obs.result.label == Coherence::kE && label_margin(obs.result) >= opt_.min_margin) {
-        present_part(j, text, "observation", obs, single_how, outcome);
+        present_part(j, text, GraphicParts::kObservation, obs, single_how, outcome);
         return true;
       }
     }
     return false;
   }
 
-  void present(const StepCheck& c,
-               const std::string& graphic,
-               const std::string& how,
-               const std::string& outcome) {
+  void present(const StepCheck& c, GraphicParts graphic, Resolution how, Outcome outcome) {
     Refined r;
     r.step = c.step;
     r.plan_step = res_.failure_step;
@@ -159,8 +213,8 @@ class Runner {
     r.verdict = c.composition.verdict;
     r.coherent = coherent(c);
     r.outcome = r.coherent                                 ? outcome
-                : r.verdict == Coherence::kE && !c.certain ? "uncertain"
-                                                           : "fallback";
+                : r.verdict == Coherence::kE && !c.certain ? Outcome::kUncertain
+                                                           : Outcome::kFallback;
     r.margin = verdict_margin(c.composition.classified, r.verdict);
     for (const auto& k : c.composition.classified) {
       if (k.result.label == r.verdict) r.support.push_back(k);
@@ -190,10 +244,10 @@ class Runner {
 
   void present_part(int step,
                     const std::string& text,
-                    const std::string& graphic,
+                    GraphicParts graphic,
                     const Classified& part,
-                    const std::string& how,
-                    const std::string& outcome) {
+                    Resolution how,
+                    Outcome outcome) {
     Refined r;
     r.step = step;
     r.plan_step = res_.failure_step;
@@ -206,10 +260,7 @@ class Runner {
     res_.refined = r;
   }
 
-  const StepCheck& record(int step,
-                          const std::string& text,
-                          const std::string& phase,
-                          Composition comp) {
+  const StepCheck& record(int step, const std::string& text, CheckPhase phase, Composition comp) {
     res_.classifications += static_cast<int>(comp.classified.size());
     StepCheck c{step, res_.failure_step, phase, text, std::move(comp)};
     c.margin = verdict_margin(c.composition.classified, c.composition.verdict);
@@ -293,7 +344,7 @@ ExplanationResult explain_episode(const Episode& ep,
   Runner run(ep, classifier, options, &res);
   const int i = ep.failure_step;
   const std::string at_i = " at the failure step " + std::to_string(i);
-  const StepCheck& base = run.check(i, ep.explanation, "base");
+  const StepCheck& base = run.check(i, ep.explanation, CheckPhase::kBase);
   res.base_verdict = base.composition.verdict;
   res.base_certain = base.certain;
   res.base_margin = base.margin;
@@ -303,14 +354,14 @@ ExplanationResult explain_episode(const Episode& ep,
     return res;
   };
   if (run.coherent(base)) {
-    run.present(base, "plan+observation", "kept", "as_given");
+    run.present(base, GraphicParts::kPlanAndObservation, Resolution::kKept, Outcome::kAsGiven);
     return done();
   }
   // A firm ⊥ replaces the text at once (Sec. III-C); a ⊭ or an uncertain verdict searches the
   // other key frames for a graphic that supports it first.
   if (!(base.composition.verdict == Coherence::kC && base.certain)) {
-    if (run.search(ep.explanation, 0, "search", "key-frame search", "single part",
-                   "after_search")) {
+    if (run.search(ep.explanation, 0, CheckPhase::kSearch, Resolution::kKeyFrameSearch,
+                   Resolution::kSinglePart, Outcome::kAfterSearch)) {
       return done();
     }
     why += "; " + search_failure(res);
@@ -318,23 +369,26 @@ ExplanationResult explain_episode(const Episode& ep,
   const std::string t = template_text(ep, i);
   res.template_text = t;
   const size_t template_check = res.checks.size();
-  const StepCheck& c = run.check(i, t, "template");
+  const StepCheck& c = run.check(i, t, CheckPhase::kTemplate);
   if (run.coherent(c)) {
-    run.present(c, "plan+observation", "template", "by_template");
+    run.present(c, GraphicParts::kPlanAndObservation, Resolution::kTemplate, Outcome::kByTemplate);
     return done();
   }
   why += "; the template is " + verdict_phrase(c) + " there";
   const bool firm_c = c.composition.verdict == Coherence::kC && c.certain;
   const size_t searched_before = res.searched.size();
-  if (!firm_c && run.search(t, template_check, "template-search", "template + key-frame search",
-                            "template single part", "by_template")) {
+  if (!firm_c &&
+      run.search(t, template_check, CheckPhase::kTemplateSearch, Resolution::kTemplateSearch,
+                 Resolution::kTemplateSinglePart, Outcome::kByTemplate)) {
     return done();
   }
   if (!firm_c && res.searched.size() > searched_before) {
     why += " and at the key frames searched";
   }
   // The safe fallback: the template at the failure step, with the classifier's verdict on it.
-  run.present(res.checks[template_check], "plan+observation", "template fallback", "");
+  // Not coherent (checked above), so present() names the outcome uncertain or fallback.
+  run.present(res.checks[template_check], GraphicParts::kPlanAndObservation,
+              Resolution::kTemplateFallback, Outcome::kFallback);
   res.reason = why;
   return done();
 }
@@ -369,9 +423,9 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
     OrderedJson cls = OrderedJson::array();
     for (const auto& k : c.composition.classified) cls.push_back(classified_json(k));
     checks.push_back({{"step", c.step},
-                      {"phase", c.phase},
+                      {"phase", to_string(c.phase)},
                       {"text", c.text},
-                      {"plan_premise", c.phase == "single-part"
+                      {"plan_premise", c.phase == CheckPhase::kSinglePart
                                            ? OrderedJson(nullptr)
                                            : OrderedJson("E^pi_" + std::to_string(c.plan_step))},
                       {"observation_premise", "E^O_" + std::to_string(c.step)},
@@ -422,11 +476,11 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
                       {"plan_step", f.plan_step},
                       {"time", s.time},
                       {"action", s.text},
-                      {"graphic", f.graphic},
+                      {"graphic", to_string(f.graphic)},
                       {"text", f.text},
-                      {"how", f.how},
-                      {"outcome", f.outcome},
-                      {"fallback", f.how == "template fallback"},
+                      {"how", to_string(f.how)},
+                      {"outcome", to_string(f.outcome)},
+                      {"fallback", f.how == Resolution::kTemplateFallback},
                       {"verdict", to_string(f.verdict)},
                       {"symbol", coherence_symbol(f.verdict)},
                       {"margin", f.margin},
@@ -435,11 +489,12 @@ OrderedJson result_json(const Episode& ep, const ExplanationResult& r) {
     doc["refined"] = nullptr;
   }
   const bool coherent = r.refined && r.refined->coherent;
-  doc["final"] = {{"presented", r.refined.has_value()},
-                  {"coherent", coherent},
-                  {"outcome", r.refined ? OrderedJson(r.refined->outcome) : OrderedJson(nullptr)},
-                  {"verdict", to_string(r.refined ? r.refined->verdict : r.base_verdict)},
-                  {"reason", coherent ? OrderedJson(nullptr) : OrderedJson(r.reason)}};
+  doc["final"] = {
+      {"presented", r.refined.has_value()},
+      {"coherent", coherent},
+      {"outcome", r.refined ? OrderedJson(to_string(r.refined->outcome)) : OrderedJson(nullptr)},
+      {"verdict", to_string(r.refined ? r.refined->verdict : r.base_verdict)},
+      {"reason", coherent ? OrderedJson(nullptr) : OrderedJson(r.reason)}};
   return doc;
 }
 

@@ -1,5 +1,5 @@
 #pragma once
-// Coherent explanation generation (paper Sec. III-C, issues 9 and 23). The base explanation of
+// Coherent explanation generation (paper Sec. III-C). The base explanation of
 // a failure at step i is E^m = (E^t, E^π_i ∪ E^{O_i}). Its composed verdict decides what is
 // presented:
 //   ⊨  the explanation as it is;
@@ -40,29 +40,72 @@ struct RefineOptions {
   double min_margin = 0.1;           // P(top) - P(second) below this makes a label uncertain
 };
 
+/// Which part of the refinement a check belongs to.
+enum class CheckPhase {
+  kBase,            // "base": the given text at the failure step
+  kSearch,          // "search": the given text at another key frame
+  kTemplate,        // "template": the template at the failure step
+  kTemplateSearch,  // "template-search": the template at another key frame
+  kSinglePart,      // "single-part": the scene sub-graph alone against the text
+};
+
+/// The name explanation.json and explanation.html give the phase.
+const char* to_string(CheckPhase phase);
+
 /// One time step checked against a text.
 struct StepCheck {
   int step = -1;       // the step whose observation E^{O_j} was the premise
   int plan_step = -1;  // the plan premise E^π: steps 0..plan_step (the failure step)
-  std::string phase;   // "base", "search", "template", "template-search", "single-part"
-  std::string text;    // the hypothesis E^t checked
+  CheckPhase phase = CheckPhase::kBase;
+  std::string text;  // the hypothesis E^t checked
   Composition composition;
   bool certain = true;  // a label carrying the verdict has a margin >= min_margin
   double margin = 0;    // the largest margin among the labels carrying the verdict
 };
 
+/// Which parts of the graphic the presented explanation was judged with.
+enum class GraphicParts {
+  kPlanAndObservation,  // "plan+observation": E^π_i and E^{O_j} composed
+  kPlan,                // "plan": the plan alone supports the text
+  kObservation,         // "observation": the scene sub-graph alone supports it
+};
+
+/// How the presented explanation was found.
+enum class Resolution {
+  kKept,                // "kept": the given text, supported at the failure step
+  kKeyFrameSearch,      // "key-frame search": the given text, supported at another key frame
+  kSinglePart,          // "single part": the given text, supported by one graphic part alone
+  kTemplate,            // "template": the template, supported at the failure step
+  kTemplateSearch,      // "template + key-frame search": the template, at another key frame
+  kTemplateSinglePart,  // "template single part": the template, by one graphic part alone
+  kTemplateFallback,    // "template fallback": the template, whatever the classifier says
+};
+
+/// What a run presented, as summary.json counts it.
+enum class Outcome {
+  kAsGiven,      // "as_given": the given text as it was (⊨ with margin)
+  kAfterSearch,  // "after_search": the given text, found by the search (⊨ with margin)
+  kByTemplate,   // "by_template": the template (⊨ with margin)
+  kUncertain,    // "uncertain": the fallback, judged ⊨ below the margin
+  kFallback,     // "fallback": the template, judged ⊭ or ⊥
+};
+
+/// The names explanation.json, summary.json and the figures use (in the comments above).
+const char* to_string(GraphicParts parts);
+const char* to_string(Resolution how);
+const char* to_string(Outcome outcome);
+
+/// Every outcome, in the order the summary lists them.
+const std::vector<Outcome>& all_outcomes();
+
 /// The explanation finally presented (always one: the template is the last resort).
 struct Refined {
-  int step = -1;        // the time step whose scene sub-graph is shown
-  int plan_step = -1;   // the plan shown: steps 0..plan_step
-  std::string graphic;  // "plan+observation", "plan" or "observation"
-  std::string text;     // the textual explanation presented
-  std::string how;      // "kept", "key-frame search", "single part", "template",
-                        // "template + key-frame search", "template single part",
-                        // "template fallback"
-  std::string outcome;  // "as_given", "after_search", "by_template" (all three ⊨ with margin),
-                        // "uncertain" (the fallback, ⊨ below the margin) or "fallback" (the
-                        // template, judged ⊭ or ⊥)
+  int step = -1;       // the time step whose scene sub-graph is shown
+  int plan_step = -1;  // the plan shown: steps 0..plan_step
+  GraphicParts graphic = GraphicParts::kPlanAndObservation;  // the parts that carried it
+  std::string text;                                          // the textual explanation presented
+  Resolution how = Resolution::kKept;                        // how it was found
+  Outcome outcome = Outcome::kAsGiven;                       // what summary.json counts it as
   Coherence verdict = Coherence::kE;  // the classifier's composed verdict on what is presented
   bool coherent = true;               // ⊨ with margin: not the fallback
   double margin = 0;                  // the margin of the label that carried the verdict

@@ -1,4 +1,4 @@
-// The refinement strategies of the paper (Sec. III-C, issue 23) with a scripted classifier on
+// The refinement strategies of the paper (Sec. III-C) with a scripted classifier on
 // the hand-built episode (test_episode.h): key frames 1, 3 and the failure step 4 (and a later
 // key frame 5 when the episode goes on).
 
@@ -84,8 +84,8 @@ TEST(RefineTest, SupportedExplanationIsKept) {
   ExplanationResult r = explain_episode(ep, cls);
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->step, 4);
-  EXPECT_EQ(r.refined->how, "kept");
-  EXPECT_EQ(r.refined->outcome, "as_given");
+  EXPECT_EQ(r.refined->how, Resolution::kKept);
+  EXPECT_EQ(r.refined->outcome, Outcome::kAsGiven);
   EXPECT_TRUE(r.refined->coherent);
   EXPECT_EQ(r.refined->text, ep.explanation);
   EXPECT_EQ(r.classifications, 2);
@@ -105,9 +105,9 @@ TEST(RefineTest, UnsupportedTextSearchesOnlyKeyFramesNearestFirst) {
   EXPECT_EQ(r.skipped, (std::vector<int>{0, 2}));  // navigation: no scene change
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->step, 1);
-  EXPECT_EQ(r.refined->graphic, "plan+observation");
-  EXPECT_EQ(r.refined->how, "key-frame search");
-  EXPECT_EQ(r.refined->outcome, "after_search");
+  EXPECT_EQ(r.refined->graphic, GraphicParts::kPlanAndObservation);
+  EXPECT_EQ(r.refined->how, Resolution::kKeyFrameSearch);
+  EXPECT_EQ(r.refined->outcome, Outcome::kAfterSearch);
   EXPECT_EQ(r.refined->text, ep.explanation);
   EXPECT_EQ(r.classifications, 6);
   // The plan premise E^π_4 is the same at every searched step: the model is asked once.
@@ -132,7 +132,7 @@ TEST(RefineTest, PlanClaimsAreCheckedAgainstThePlanUpToTheFailure) {
   EXPECT_TRUE(r.refined->coherent);
   EXPECT_EQ(r.refined->step, 3);
   EXPECT_EQ(r.refined->plan_step, 4);
-  EXPECT_EQ(r.refined->graphic, "plan+observation");
+  EXPECT_EQ(r.refined->graphic, GraphicParts::kPlanAndObservation);
   for (const auto& c : r.checks) {
     EXPECT_EQ(c.plan_step, 4);
     EXPECT_EQ(c.composition.classified.at(0).premise, plan4);
@@ -165,7 +165,7 @@ TEST(RefineTest, AttemptsLimitTheSearch) {
   ExplanationResult r = explain_episode(ep, cls, opt);
   EXPECT_EQ(r.searched, (std::vector<int>{3}));  // step 1 would have supported it
   ASSERT_TRUE(r.refined);
-  EXPECT_EQ(r.refined->how, "template fallback");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplateFallback);
 }
 
 TEST(RefineTest, KeyFramesAfterTheFailureAreSearched) {
@@ -210,14 +210,14 @@ TEST(RefineTest, FallsBackToOneGraphicPartAlone) {
   EXPECT_FALSE(r.template_text);  // an uncertain ⊥ searches before replacing the text
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->step, 3);
-  EXPECT_EQ(r.refined->graphic, "observation");
-  EXPECT_EQ(r.refined->how, "single part");
-  EXPECT_EQ(r.refined->outcome, "after_search");
-  EXPECT_EQ(r.checks.back().phase, "single-part");
+  EXPECT_EQ(r.refined->graphic, GraphicParts::kObservation);
+  EXPECT_EQ(r.refined->how, Resolution::kSinglePart);
+  EXPECT_EQ(r.refined->outcome, Outcome::kAfterSearch);
+  EXPECT_EQ(r.checks.back().phase, CheckPhase::kSinglePart);
   EXPECT_TRUE(r.checks[1].composition.stopped_early);
   RefineOptions no_single;
   no_single.fallback_single = false;
-  EXPECT_EQ(explain_episode(ep, cls, no_single).refined->how, "template fallback");
+  EXPECT_EQ(explain_episode(ep, cls, no_single).refined->how, Resolution::kTemplateFallback);
 }
 
 TEST(RefineTest, NothingSupportsTheTextThenTheTemplateIsTriedAndPresented) {
@@ -227,14 +227,14 @@ TEST(RefineTest, NothingSupportsTheTextThenTheTemplateIsTriedAndPresented) {
   // After the failed ⊭ search, the template at the failure step and its own search.
   ASSERT_TRUE(r.template_text);
   std::vector<std::string> phases;
-  for (const auto& c : r.checks) phases.push_back(c.phase);
+  for (const auto& c : r.checks) phases.push_back(to_string(c.phase));
   EXPECT_EQ(phases, (std::vector<std::string>{"base", "search", "search", "template",
                                               "template-search", "template-search"}));
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->text, *r.template_text);
   EXPECT_EQ(r.refined->step, 4);
-  EXPECT_EQ(r.refined->how, "template fallback");
-  EXPECT_EQ(r.refined->outcome, "fallback");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplateFallback);
+  EXPECT_EQ(r.refined->outcome, Outcome::kFallback);
   EXPECT_EQ(r.refined->verdict, Coherence::kN);
   EXPECT_FALSE(r.refined->coherent);
   EXPECT_NE(r.reason.find("none of the 2 key frames searched (steps 3, 1)"), std::string::npos)
@@ -256,8 +256,8 @@ TEST(RefineTest, UnsupportedTextThenASupportedTemplate) {
       [&](auto&, const std::string& h) { return h == tmpl ? Coherence::kE : Coherence::kN; });
   ExplanationResult r = explain_episode(ep, cls);
   ASSERT_TRUE(r.refined);
-  EXPECT_EQ(r.refined->how, "template");
-  EXPECT_EQ(r.refined->outcome, "by_template");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplate);
+  EXPECT_EQ(r.refined->outcome, Outcome::kByTemplate);
   EXPECT_TRUE(r.refined->coherent);
 }
 
@@ -273,7 +273,7 @@ TEST(RefineTest, ContradictedTextIsReplacedByTheTemplateAndRechecked) {
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->text, tmpl);
   EXPECT_EQ(r.refined->step, 4);
-  EXPECT_EQ(r.refined->how, "template");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplate);
   EXPECT_TRUE(r.searched.empty());      // a firm ⊥ replaces the text at once
   EXPECT_EQ(r.classifications, 1 + 2);  // base stopped at the first ⊥, then the re-check
   OrderedJson j = result_json(ep, r);
@@ -288,8 +288,8 @@ TEST(RefineTest, TemplateIsPresentedAfterAContradictedTemplateVerdict) {
   ExplanationResult r = explain_episode(ep, cls);
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->text, template_text(ep, 4));
-  EXPECT_EQ(r.refined->how, "template fallback");
-  EXPECT_EQ(r.refined->outcome, "fallback");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplateFallback);
+  EXPECT_EQ(r.refined->outcome, Outcome::kFallback);
   EXPECT_EQ(r.refined->verdict, Coherence::kC);
   EXPECT_FALSE(r.refined->coherent);
   EXPECT_TRUE(r.searched.empty());  // a firm ⊥ template is not searched
@@ -313,11 +313,12 @@ TEST(RefineTest, UnsupportedTemplateGoesThroughTheKeyFrameSearch) {
   ASSERT_TRUE(r.refined);
   EXPECT_EQ(r.refined->step, 3);
   EXPECT_EQ(r.refined->text, tmpl);
-  EXPECT_EQ(r.refined->how, "template + key-frame search");
-  EXPECT_EQ(r.refined->outcome, "by_template");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplateSearch);
+  EXPECT_EQ(r.refined->outcome, Outcome::kByTemplate);
 }
 
-// Weak calls are not presented as coherent (issue 23: ⊨ at P=0.497 against ⊥ at 0.488).
+// Weak calls are not presented as coherent (⊨ at P=0.497 against ⊥ at 0.488 is a coin toss,
+// not a verdict).
 TEST(RefineTest, AVerdictBelowTheMarginIsUncertain) {
   Episode ep = testdata::sample_episode();
   RuleClassifier cls([](auto&, auto&) -> Says { return {Coherence::kE, kWeak}; });
@@ -326,8 +327,8 @@ TEST(RefineTest, AVerdictBelowTheMarginIsUncertain) {
   EXPECT_FALSE(r.base_certain);
   EXPECT_EQ(r.searched, (std::vector<int>{3, 1}));  // searched for a firmer one
   ASSERT_TRUE(r.refined);
-  EXPECT_EQ(r.refined->how, "template fallback");
-  EXPECT_EQ(r.refined->outcome, "uncertain");
+  EXPECT_EQ(r.refined->how, Resolution::kTemplateFallback);
+  EXPECT_EQ(r.refined->outcome, Outcome::kUncertain);
   EXPECT_EQ(r.refined->verdict, Coherence::kE);
   EXPECT_FALSE(r.refined->coherent);
   EXPECT_NEAR(r.refined->margin, kWeak - (1 - kWeak) / 2, 1e-12);
@@ -339,7 +340,7 @@ TEST(RefineTest, AVerdictBelowTheMarginIsUncertain) {
   RefineOptions lenient;
   lenient.min_margin = 0.05;
   ExplanationResult k = explain_episode(ep, cls, lenient);
-  EXPECT_EQ(k.refined->how, "kept");
+  EXPECT_EQ(k.refined->how, Resolution::kKept);
   EXPECT_TRUE(k.refined->coherent);
   // A firm ⊨ at a searched step wins over the weak one at the failure.
   const std::string obs1 = observation_premise(ep, 1);
@@ -348,7 +349,7 @@ TEST(RefineTest, AVerdictBelowTheMarginIsUncertain) {
   });
   ExplanationResult f = explain_episode(ep, firm_at_1);
   EXPECT_EQ(f.refined->step, 1);
-  EXPECT_EQ(f.refined->outcome, "after_search");
+  EXPECT_EQ(f.refined->outcome, Outcome::kAfterSearch);
   lenient.min_margin = 2;
   EXPECT_THROW(explain_episode(ep, cls, lenient), UserError);
 }

@@ -207,13 +207,18 @@ std::string base_verdict(const ExplanationResult& r) {
 std::string resolution_words(const ExplanationResult& r) {
   if (!r.refined) return "nothing presented";
   const Refined& f = *r.refined;
-  if (f.how == "kept") return "kept as given";
-  if (f.how == "key-frame search" || f.how == "single part") {
-    return "kept as given: the key-frame search found a graphic for it at step " +
-           std::to_string(f.step);
+  switch (f.how) {
+    case Resolution::kKept:
+      return "kept as given";
+    case Resolution::kKeyFrameSearch:
+    case Resolution::kSinglePart:
+      return "kept as given: the key-frame search found a graphic for it at step " +
+             std::to_string(f.step);
+    case Resolution::kTemplateFallback:
+      return "replaced by the template, presented as the fallback";
+    default:
+      return "replaced by the template";
   }
-  if (f.how == "template fallback") return "replaced by the template, presented as the fallback";
-  return "replaced by the template";
 }
 
 // The verdict on what is presented, as stated_verdict says it.
@@ -224,13 +229,33 @@ std::string refined_verdict(const ExplanationResult& r) {
 
 int shown_step(const ExplanationResult& r) { return r.refined ? r.refined->step : r.failure_step; }
 
-std::string how_words(const std::string& how) {
-  if (how == "kept") return "the explanation as it was given";
-  if (how == "template") return "the contradicted or unsupported text replaced by the template";
-  if (how == "single part") return "found by the key-frame search (one graphic part alone)";
-  if (how == "template + key-frame search") return "the template, found by the key-frame search";
-  if (how == "template single part") return "the template, one graphic part alone";
-  return "found by the key-frame search";
+std::string how_words(Resolution how) {
+  switch (how) {
+    case Resolution::kKept:
+      return "the explanation as it was given";
+    case Resolution::kTemplate:
+      return "the contradicted or unsupported text replaced by the template";
+    case Resolution::kSinglePart:
+      return "found by the key-frame search (one graphic part alone)";
+    case Resolution::kTemplateSearch:
+      return "the template, found by the key-frame search";
+    case Resolution::kTemplateSinglePart:
+      return "the template, one graphic part alone";
+    default:
+      return "found by the key-frame search";
+  }
+}
+
+// The graphic parts that carried the verdict, as the figure's verdict line names them.
+std::string parts_words(GraphicParts parts) {
+  switch (parts) {
+    case GraphicParts::kPlanAndObservation:
+      return "plan and scene sub-graph";
+    case GraphicParts::kPlan:
+      return "the plan alone";
+    default:
+      return "the scene sub-graph alone";
+  }
 }
 
 // One plan step as both figures draw it.
@@ -244,7 +269,7 @@ struct StepView {
 StepView step_view(const Episode& ep, const ExplanationResult& r, int k) {
   const PlanStep& s = ep.plan[static_cast<size_t>(k)];
   const int shown = shown_step(r);
-  const bool plan_part = !r.refined || r.refined->graphic != "observation";
+  const bool plan_part = !r.refined || r.refined->graphic != GraphicParts::kObservation;
   // The plan premise is the plan up to the failure, whichever step's scene is shown.
   const int plan_last = r.refined ? r.refined->plan_step : r.failure_step;
   StepView v;
@@ -268,7 +293,7 @@ std::string marker_el(const StepView& v, double cx, double cy) {
 }
 
 std::string plan_heading(const ExplanationResult& r, int steps, bool svg) {
-  const bool plan_part = !r.refined || r.refined->graphic != "observation";
+  const bool plan_part = !r.refined || r.refined->graphic != GraphicParts::kObservation;
   if (!plan_part) return "Plan (not part of the explanation shown)";
   const int plan_last = r.refined ? r.refined->plan_step : r.failure_step;
   return "Plan " + (svg ? math("π") : std::string("E<sup>π</sup>")) + ": steps 0–" +
@@ -302,77 +327,98 @@ std::string scene_rest(const Episode& ep, int shown) {
          ": " + ss.text;
 }
 
-}  // namespace
+// How many characters of `size` px text fit in `room` px (text_width's estimate).
+int chars_for(double room, double size, bool bold = false) {
+  return static_cast<int>(room / (size * (bold ? 0.66 : 0.6)));
+}
 
-std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const FigureInfo& info) {
-  const int shown = shown_step(r);
-  const int n = static_cast<int>(ep.plan.size());
-  const SubGraph sub = observation_subgraph(ep, shown);
-  double gw = 0, gh = 0;
-  const std::string graph_svg = scene_svg(ep.after[static_cast<size_t>(shown)], sub, &gw, &gh);
-  const double gx = kTimelineWidth + 40;
-  const double width = std::max(kMinWidth, gx + gw + kMargin);
-  auto chars_for = [](double room, double size, bool bold = false) {
-    return static_cast<int>(room / (size * (bold ? 0.66 : 0.6)));
-  };
+// The title, the meta line and the warning, wrapped to the figure's width, from y = 26 down;
+// sets `*y` under them.
+std::string header_svg(const Episode& ep,
+                       const ExplanationResult& r,
+                       const FigureInfo& info,
+                       double width,
+                       double* y) {
   std::string body;
-  double y = 26;
+  *y = 26;
   for (const auto& line : wrap_text(title_of(ep, r), chars_for(width - 2 * kMargin, 17, true))) {
-    body += text_el(kMargin, y, line, 17, "font-weight=\"bold\" fill=\"#102027\"");
-    y += 22;
+    body += text_el(kMargin, *y, line, 17, "font-weight=\"bold\" fill=\"#102027\"");
+    *y += 22;
   }
   for (const auto& line : wrap_text(meta_of(ep, info), chars_for(width - 2 * kMargin, 12))) {
-    body += text_el(kMargin, y - 4, line, 12, "fill=\"#546e7a\"");
-    y += 16;
+    body += text_el(kMargin, *y - 4, line, 12, "fill=\"#546e7a\"");
+    *y += 16;
   }
   if (!info.warning.empty()) {
     for (const auto& line :
          wrap_text("Warning: " + info.warning, chars_for(width - 2 * kMargin, 13, true))) {
-      body += text_el(kMargin, y, line, 13, "font-weight=\"bold\" fill=\"#b71c1c\"");
-      y += 18;
+      body += text_el(kMargin, *y, line, 13, "font-weight=\"bold\" fill=\"#b71c1c\"");
+      *y += 18;
     }
   }
-  const double top = y + 24;
-  // Plan timeline: every step's text in full, wrapped; the tag under the text.
-  body += markup_el(kMargin, top - 14, plan_heading(r, n, true), 14,
-                    "font-weight=\"bold\" fill=\"#263238\"");
-  const int step_chars = chars_for(kTimelineWidth - kStepTextX - 6, 12, true);
+  return body;
+}
+
+// One step of the plan timeline at `row` (its highlight, the line from the previous marker at
+// `*prev_cy`, its marker, number, time, text and tag); returns its markup and sets `*height`.
+std::string timeline_step_svg(const Episode& ep,
+                              const ExplanationResult& r,
+                              int k,
+                              double row,
+                              double* prev_cy,
+                              double* height) {
+  const StepView v = step_view(ep, r, k);
+  const std::vector<std::string> lines = wrap_text(
+      ep.plan[static_cast<size_t>(k)].text, chars_for(kTimelineWidth - kStepTextX - 6, 12, true));
+  const double h = 7 + kLineHeight * std::max<size_t>(1, lines.size()) + (v.tag.empty() ? 0 : 12);
+  std::string body;
+  if (v.failure || v.shown) {
+    body += rect_el(kMargin, row, kTimelineWidth - kMargin, h - 2,
+                    std::string("rx=\"4\" fill=\"") + (v.failure ? "#fdecea" : "#e3f2fd") + "\"");
+  }
+  const double cy = row + 10;
+  if (*prev_cy >= 0) {
+    body += "<line x1=\"" + num(kStepMarkerX) + "\" y1=\"" + num(*prev_cy + 6) + "\" x2=\"" +
+            num(kStepMarkerX) + "\" y2=\"" + num(cy - 6) +
+            "\" stroke=\"#b0bec5\" stroke-width=\"2\"/>\n";
+  }
+  *prev_cy = cy;
+  body += marker_el(v, kStepMarkerX, cy);
+  const std::string colour = v.in_plan ? "#212121" : "#9e9e9e";
+  // The step's number, as "failure step N" and the plan heading count.
+  body += text_el(kStepMarkerX - 10, cy + 4, std::to_string(k), 11,
+                  "text-anchor=\"end\" font-weight=\"bold\" fill=\"" + colour + "\"");
+  body += text_el(kStepMarkerX + 12, cy + 4, v.time, 11,
+                  "fill=\"" + colour + "\" font-family=\"DejaVu Sans Mono, monospace\"");
+  double ly = cy + 4;
+  for (const auto& line : lines) {
+    body += text_el(kStepTextX, ly, line, 12,
+                    "fill=\"" + colour + "\"" + (v.failure ? " font-weight=\"bold\"" : ""));
+    ly += kLineHeight;
+  }
+  if (!v.tag.empty()) {
+    body += text_el(
+        kStepTextX, ly - 2, v.tag, 10,
+        std::string("font-weight=\"bold\" fill=\"") + (v.failure ? "#c62828" : "#1565c0") + "\"");
+  }
+  *height = h;
+  return body;
+}
+
+// The plan timeline under its heading, from `top`: every step's text in full, wrapped, the tag
+// under the text, and the legend of the markers; sets `*bottom` under the legend.
+std::string timeline_svg(const Episode& ep,
+                         const ExplanationResult& r,
+                         double top,
+                         double* bottom) {
+  const int n = static_cast<int>(ep.plan.size());
+  std::string body = markup_el(kMargin, top - 14, plan_heading(r, n, true), 14,
+                               "font-weight=\"bold\" fill=\"#263238\"");
   double row = top;
   double prev_cy = -1;
   for (int k = 0; k < n; ++k) {
-    const StepView v = step_view(ep, r, k);
-    const std::vector<std::string> lines =
-        wrap_text(ep.plan[static_cast<size_t>(k)].text, step_chars);
-    const double h = 7 + kLineHeight * std::max<size_t>(1, lines.size()) + (v.tag.empty() ? 0 : 12);
-    if (v.failure || v.shown) {
-      body += rect_el(kMargin, row, kTimelineWidth - kMargin, h - 2,
-                      std::string("rx=\"4\" fill=\"") + (v.failure ? "#fdecea" : "#e3f2fd") + "\"");
-    }
-    const double cy = row + 10;
-    if (prev_cy >= 0) {
-      body += "<line x1=\"" + num(kStepMarkerX) + "\" y1=\"" + num(prev_cy + 6) + "\" x2=\"" +
-              num(kStepMarkerX) + "\" y2=\"" + num(cy - 6) +
-              "\" stroke=\"#b0bec5\" stroke-width=\"2\"/>\n";
-    }
-    prev_cy = cy;
-    body += marker_el(v, kStepMarkerX, cy);
-    const std::string colour = v.in_plan ? "#212121" : "#9e9e9e";
-    // The step's number, as "failure step N" and the plan heading count.
-    body += text_el(kStepMarkerX - 10, cy + 4, std::to_string(k), 11,
-                    "text-anchor=\"end\" font-weight=\"bold\" fill=\"" + colour + "\"");
-    body += text_el(kStepMarkerX + 12, cy + 4, v.time, 11,
-                    "fill=\"" + colour + "\" font-family=\"DejaVu Sans Mono, monospace\"");
-    double ly = cy + 4;
-    for (const auto& line : lines) {
-      body += text_el(kStepTextX, ly, line, 12,
-                      "fill=\"" + colour + "\"" + (v.failure ? " font-weight=\"bold\"" : ""));
-      ly += kLineHeight;
-    }
-    if (!v.tag.empty()) {
-      body += text_el(
-          kStepTextX, ly - 2, v.tag, 10,
-          std::string("font-weight=\"bold\" fill=\"") + (v.failure ? "#c62828" : "#1565c0") + "\"");
-    }
+    double h = 0;
+    body += timeline_step_svg(ep, r, k, row, &prev_cy, &h);
     row += h;
   }
   const double legend_y = row + 16;
@@ -386,8 +432,15 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
   body +=
       text_el(kMargin + 20, legend_y + 32,
               "number: the step, as in “failure step N”; then its time", 10, "fill=\"#546e7a\"");
-  const double timeline_bottom = legend_y + 40;
-  // Scene sub-graph, its heading wrapped to the room right of the timeline.
+  *bottom = legend_y + 40;
+  return body;
+}
+
+// The scene sub-graph's heading at (gx, top - 14), wrapped to the room right of the timeline;
+// sets `*y` under it.
+std::string scene_heading_svg(
+    const Episode& ep, int shown, double gx, double width, double top, double* y) {
+  std::string body;
   double hy = top - 14;
   std::vector<std::string> heading = wrap_text("Scene sub-graph EO" + scene_rest(ep, shown),
                                                chars_for(width - gx - kMargin, 14, true));
@@ -398,6 +451,76 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
     body += markup_el(gx, hy, line, 14, "font-weight=\"bold\" fill=\"#263238\"");
     hy += 19;
   }
+  *y = hy;
+  return body;
+}
+
+// Paragraphs of the final text, wrapped to the figure's width, from `*y` down.
+class Paragraphs {
+ public:
+  Paragraphs(double width, double y) : width_(width), y_(y) {}
+  void add(const std::string& text, double size, const std::string& style) {
+    for (const auto& line : wrap_text(text, chars_for(width_ - 2 * kMargin, size, true))) {
+      body_ += text_el(kMargin, y_, line, size, style);
+      y_ += size * 1.4;
+    }
+  }
+  const std::string& body() const { return body_; }
+  double y() const { return y_; }
+
+ private:
+  double width_, y_;
+  std::string body_;
+};
+
+// The textual explanation presented, its verdict and how it was found (or the fallback and
+// why nothing coherent was), and the given text when it was not presented as it was.
+void final_text_svg(const ExplanationResult& r, Paragraphs* para) {
+  if (!r.refined) {
+    para->add("Textual explanation (" + base_verdict(r) + ")", 13,
+              "font-weight=\"bold\" fill=\"#263238\"");
+    para->add(r.base_text, 16, "fill=\"#424242\"");
+    para->add("No coherent explanation found: " + r.reason, 13,
+              "fill=\"#c62828\" font-weight=\"bold\"");
+    return;
+  }
+  const Refined& f = *r.refined;
+  para->add("Textual explanation", 13, "font-weight=\"bold\" fill=\"#263238\"");
+  para->add(f.text, 16, f.coherent ? "fill=\"#1b5e20\"" : "fill=\"#424242\"");
+  const std::string part = parts_words(f.graphic);
+  if (f.coherent) {
+    para->add(verdict_words(Coherence::kE) + " by " + part + " at step " + std::to_string(f.step) +
+                  " — " + how_words(f.how),
+              13, "fill=\"#2e7d32\" font-weight=\"bold\"");
+  } else {
+    para->add("Fallback: the template filled from the execution record; the classifier says " +
+                  refined_verdict(r),
+              13, "fill=\"#e65100\" font-weight=\"bold\"");
+    para->add("No coherent explanation found: " + r.reason, 12, "fill=\"#c62828\"");
+  }
+  if (f.text != r.base_text || f.step != r.failure_step || !r.base_certain) {
+    para->add("Given text (" + base_verdict(r) + " at the failure step " +
+                  std::to_string(r.failure_step) + "; " + resolution_words(r) + "): " + r.base_text,
+              12, "fill=\"#757575\"");
+  }
+}
+
+}  // namespace
+
+std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const FigureInfo& info) {
+  const int shown = shown_step(r);
+  const SubGraph sub = observation_subgraph(ep, shown);
+  double gw = 0, gh = 0;
+  const std::string graph_svg = scene_svg(ep.after[static_cast<size_t>(shown)], sub, &gw, &gh);
+  const double gx = kTimelineWidth + 40;
+  const double width = std::max(kMinWidth, gx + gw + kMargin);
+  double y = 0;
+  std::string body = header_svg(ep, r, info, width, &y);
+  const double top = y + 24;
+  double timeline_bottom = 0;
+  body += timeline_svg(ep, r, top, &timeline_bottom);
+  double hy = 0;
+  body += scene_heading_svg(ep, shown, gx, width, top, &hy);
   const double graph_y = hy + 4;
   body +=
       "<g transform=\"translate(" + num(gx) + " " + num(graph_y) + ")\">\n" + graph_svg + "</g>\n";
@@ -406,41 +529,10 @@ std::string explanation_svg(const Episode& ep, const ExplanationResult& r, const
   body += "<line x1=\"" + num(kMargin) + "\" y1=\"" + num(y - 20) + "\" x2=\"" +
           num(width - kMargin) + "\" y2=\"" + num(y - 20) +
           "\" stroke=\"#cfd8dc\" stroke-width=\"1\"/>\n";
-  auto para = [&](const std::string& text, double size, const std::string& style) {
-    for (const auto& line : wrap_text(text, chars_for(width - 2 * kMargin, size, true))) {
-      body += text_el(kMargin, y, line, size, style);
-      y += size * 1.4;
-    }
-  };
-  if (r.refined) {
-    const Refined& f = *r.refined;
-    para("Textual explanation", 13, "font-weight=\"bold\" fill=\"#263238\"");
-    para(f.text, 16, f.coherent ? "fill=\"#1b5e20\"" : "fill=\"#424242\"");
-    std::string part = f.graphic == "plan+observation" ? "plan and scene sub-graph"
-                       : f.graphic == "plan"           ? "the plan alone"
-                                                       : "the scene sub-graph alone";
-    if (f.coherent) {
-      para(verdict_words(Coherence::kE) + " by " + part + " at step " + std::to_string(f.step) +
-               " — " + how_words(f.how),
-           13, "fill=\"#2e7d32\" font-weight=\"bold\"");
-    } else {
-      para("Fallback: the template filled from the execution record; the classifier says " +
-               refined_verdict(r),
-           13, "fill=\"#e65100\" font-weight=\"bold\"");
-      para("No coherent explanation found: " + r.reason, 12, "fill=\"#c62828\"");
-    }
-    if (f.text != r.base_text || f.step != r.failure_step || !r.base_certain) {
-      para("Given text (" + base_verdict(r) + " at the failure step " +
-               std::to_string(r.failure_step) + "; " + resolution_words(r) + "): " + r.base_text,
-           12, "fill=\"#757575\"");
-    }
-  } else {
-    para("Textual explanation (" + base_verdict(r) + ")", 13,
-         "font-weight=\"bold\" fill=\"#263238\"");
-    para(r.base_text, 16, "fill=\"#424242\"");
-    para("No coherent explanation found: " + r.reason, 13, "fill=\"#c62828\" font-weight=\"bold\"");
-  }
-  const double height = y + 10;
+  Paragraphs para(width, y);
+  final_text_svg(r, &para);
+  body += para.body();
+  const double height = para.y() + 10;
   std::string svg = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width) + "\" height=\"" +
          num(height) + "\" viewBox=\"0 0 " + num(width) + " " + num(height) + "\" font-family=\"" +
@@ -465,9 +557,10 @@ std::string html_name(const std::string& name) {
          (sub.empty() ? "" : "<sub>" + xml_escape(sub) + "</sub>");
 }
 
-// Panels that wrap rather than shrink (issue 23): each has a basis and may grow; the scene
-// keeps its drawn size and scrolls in its own box only where a window is narrower than it; so
-// does the table. overflow-wrap lets a long file name break instead of widening the page.
+// Panels that wrap rather than shrink, so that no text is clipped at any width: each has a basis
+// and may grow; the scene keeps its drawn size and scrolls in its own box only where a window is
+// narrower than it; so does the table. overflow-wrap lets a long file name break instead of
+// widening the page.
 const char* const kCss =
     "body{margin:16px;color:#212121;background:#fafafa;overflow-wrap:anywhere}\n"
     "header h1{font-size:20px;margin:0 0 4px}\n"
@@ -522,7 +615,7 @@ std::string classifications_html(const ExplanationResult& r) {
       const double margin = label_margin(k.result);
       const bool below = margin < r.min_margin;
       uncertain = uncertain || below;
-      h += "<tr><td>" + xml_escape(c.phase) + "</td><td>" + std::to_string(c.step) +
+      h += "<tr><td>" + xml_escape(to_string(c.phase)) + "</td><td>" + std::to_string(c.step) +
            "</td><td title=\"" + xml_escape(k.premise) + "\">" + html_name(k.premise_name) +
            "</td><td>" + coherence_symbol(k.result.label) + (below ? "?" : "");
       if (k.result.source == LabelSource::kRules) {
@@ -605,9 +698,9 @@ std::string explanation_html(const Episode& ep,
        "</p>\n";
   if (r.template_text) h += "<p><b>Template</b>: " + e(*r.template_text) + "</p>\n";
   if (r.refined && r.refined->coherent) {
-    h += "<div class=\"final ok\"><b>Presented</b> (⊨, " + e(r.refined->graphic) + " at step " +
-         std::to_string(r.refined->step) + ", " + e(r.refined->how) + "):<br/>" +
-         e(r.refined->text) + "</div>\n";
+    h += "<div class=\"final ok\"><b>Presented</b> (⊨, " + e(to_string(r.refined->graphic)) +
+         " at step " + std::to_string(r.refined->step) + ", " + e(to_string(r.refined->how)) +
+         "):<br/>" + e(r.refined->text) + "</div>\n";
   } else if (r.refined) {
     h += "<div class=\"final fallback\"><b>Presented as the fallback</b> (the template, filled "
          "from the execution record; the classifier says " +

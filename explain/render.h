@@ -1,5 +1,5 @@
 #pragma once
-// The explanation as a figure (issue 9, item 5; issue 23, item 3): the plan as a timeline with
+// The explanation as a figure: the plan as a timeline with
 // the failure step (and the step whose graphic is shown) marked and every step's text in full,
 // wrapped; the scene sub-graph E^{O_j} of that step (explain/layout.h: boxes in support layers,
 // edges routed around boxes, labels on their edges) with a legend; and the final text.

@@ -1,4 +1,4 @@
-// The figure's text (issue 23, item 3): whole step texts, wrapped; the header naming the model,
+// The figure's text: whole step texts, wrapped; the header naming the model,
 // the episode file and the index; the scene graph's legend; HTML that is well-formed XML
 // after its doctype, with the table in its own scroll box.
 

@@ -62,10 +62,6 @@ void write_three(const std::filesystem::path& dir, const Written& w) {
   write_file_atomic(dir / "explanation.html", w.html);
 }
 
-// The outcomes in the order the summary lists them (Refined::outcome).
-const char* const kOutcomes[] = {"as_given", "after_search", "by_template", "uncertain",
-                                 "fallback"};
-
 // An episode's final answer against its ground truth, for the summary's rows.
 std::string judged(const EpisodeScore& s) {
   if (!s.scored) return "-";
@@ -82,12 +78,12 @@ OrderedJson summary_json(const ExplainOptions& options,
                          ExplainSummary* s) {
   const int n = static_cast<int>(written.size());
   OrderedJson rows = OrderedJson::array();
-  for (const char* k : kOutcomes) s->outcomes[k] = 0;
+  for (Outcome k : all_outcomes()) s->outcomes[to_string(k)] = 0;
   int coherent = 0;
   for (int k = 0; k < n; ++k) {
     const ExplanationResult& r = written[static_cast<size_t>(k)].result;
     const Episode& ep = episodes[static_cast<size_t>(k)];
-    ++s->outcomes[r.refined->outcome];
+    ++s->outcomes[to_string(r.refined->outcome)];
     coherent += r.refined->coherent ? 1 : 0;
     s->classifications += r.classifications;
     rows.push_back({{"index", k},
@@ -95,8 +91,8 @@ OrderedJson summary_json(const ExplainOptions& options,
                     {"task", ep.task},
                     {"family", ep.failure_type + (ep.variant.empty() ? "" : "_" + ep.variant)},
                     {"base", to_string(r.base_verdict) + std::string(r.base_certain ? "" : "?")},
-                    {"outcome", r.refined->outcome},
-                    {"how", r.refined->how},
+                    {"outcome", to_string(r.refined->outcome)},
+                    {"how", to_string(r.refined->how)},
                     {"step", r.refined->step},
                     {"expected", ep.expected ? to_string(ep.expected->text) : "-"},
                     {"judged", judged(score_episode(ep, r))}});
@@ -109,7 +105,7 @@ OrderedJson summary_json(const ExplainOptions& options,
   summary["episodes"] = n;
   summary["coherent"] = coherent;
   summary["outcomes"] = OrderedJson::object();
-  for (const char* k : kOutcomes) summary["outcomes"][k] = s->outcomes[k];
+  for (Outcome k : all_outcomes()) summary["outcomes"][to_string(k)] = s->outcomes[to_string(k)];
   summary["classifications"] = s->classifications;
   summary["rules_first"] = options.rules_first;
   summary["free_text"] = options.rules_free_text;
@@ -142,7 +138,8 @@ std::string summary_html(const ExplainOptions& o,
          e(summary["model_warning"].get<std::string>()) + "</p>\n";
   }
   h += "<table>\n<tr><th>outcome</th><th>episodes</th></tr>\n";
-  for (const char* k : kOutcomes) {
+  for (Outcome outcome : all_outcomes()) {
+    const char* k = to_string(outcome);
     h += "<tr><td>" + std::string(k) + "</td><td class=\"n\">" +
          std::to_string(summary["outcomes"][k].get<int>()) + "</td></tr>\n";
   }
@@ -237,7 +234,7 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   if (options.all) return s;
   const ExplanationResult& result = written.front().result;
   s.found = result.refined && result.refined->coherent;
-  s.outcome = result.refined ? result.refined->outcome : "";
+  s.outcome = result.refined ? to_string(result.refined->outcome) : "";
   s.verdict = to_string(result.refined ? result.refined->verdict : result.base_verdict);
   if (result.refined && !result.refined->coherent && result.refined->margin < result.min_margin) {
     char margin[64];

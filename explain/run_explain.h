@@ -1,7 +1,7 @@
 #pragma once
-// `cohex explain` (issue 9, item 5): reads one episode, composes and refines its explanation
+// `cohex explain`: reads one episode, composes and refines its explanation
 // with a trained classifier, and writes explanation.json, explanation.svg and
-// explanation.html into one folder, atomically. With --all (issue 23, item 4) it does so for
+// explanation.html into one folder, atomically. With --all it does so for
 // every episode of the file, one sub-folder each, with a summary of the outcomes
 // (summary.json, summary.html) beside them.
 

@@ -12,7 +12,7 @@ EpisodeScore score_episode(const Episode& episode, const ExplanationResult& resu
   const ExpectedVerdicts& truth = *episode.expected;
   const Refined& r = *result.refined;
   s.scored = true;
-  s.presented_text = r.outcome == "as_given" || r.outcome == "after_search";
+  s.presented_text = r.outcome == Outcome::kAsGiven || r.outcome == Outcome::kAfterSearch;
   s.claimed_coherent = r.coherent;
   s.text_truth = truth.text;
   s.truth = s.presented_text ? truth.text : truth.template_text;
