@@ -22,7 +22,7 @@ Episode with_truth(Coherence text, const std::string& family, const std::string&
   return ep;
 }
 
-ExplanationResult ending(const std::string& outcome, bool coherent) {
+ExplanationResult ending(Outcome outcome, bool coherent) {
   ExplanationResult r;
   Refined f;
   f.outcome = outcome;
@@ -42,9 +42,10 @@ TEST(ExplainScore, CountsCriticalErrorsFalseReplacementsAndRightAnswers) {
       testdata::sample_episode(),                       // no ground truth
   };
   const std::vector<ExplanationResult> results = {
-      ending("as_given", true), ending("after_search", true), ending("by_template", true),
-      ending("as_given", true), ending("by_template", true),  ending("fallback", false),
-      ending("as_given", true)};
+      ending(Outcome::kAsGiven, true),    ending(Outcome::kAfterSearch, true),
+      ending(Outcome::kByTemplate, true), ending(Outcome::kAsGiven, true),
+      ending(Outcome::kByTemplate, true), ending(Outcome::kFallback, false),
+      ending(Outcome::kAsGiven, true)};
   std::vector<const ExplanationResult*> ptrs;
   for (const auto& r : results) ptrs.push_back(&r);
   const ExplainScore s = score_explanations(episodes, ptrs);
@@ -81,7 +82,7 @@ TEST(ExplainScore, CountsCriticalErrorsFalseReplacementsAndRightAnswers) {
 
 TEST(ExplainScore, WithoutGroundTruthItSaysSo) {
   const std::vector<Episode> episodes = {testdata::sample_episode()};
-  const ExplanationResult r = ending("as_given", true);
+  const ExplanationResult r = ending(Outcome::kAsGiven, true);
   const ExplainScore s = score_explanations(episodes, {&r});
   EXPECT_EQ(s.total.episodes, 0);
   EXPECT_NE(format_score(s).find("no episode carries ground truth"), std::string::npos);
