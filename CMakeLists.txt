@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-# Fuzzing (issue 18): scripts/fuzz.sh configures its own build folder with clang and COHEX_FUZZ,
+# Fuzzing: scripts/fuzz.sh configures its own build folder with clang and COHEX_FUZZ,
 # which instruments every library for libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer
 # and builds fuzz/'s targets as libFuzzer binaries (fuzz/CMakeLists.txt).
 option(COHEX_FUZZ "Build the libFuzzer targets with sanitizers (clang only)" OFF)
@@ -38,10 +38,10 @@ add_custom_target(cohex_git_commit
 
 enable_testing()
 include(GoogleTest)
-# The test sources' own code is compiled without optimisation (issue 19): what they test is
+# The test sources' own code is compiled without optimisation: what they test is
 # the libraries, built as the build type says; a test's own code is assertions and small
 # fixtures, and -O3 more than doubled its compile time (a batch of six datagen tests: 26.9 s
-# at -O3, 11.8 s at -O0). The time a test takes is spent in the libraries (README, Building).
+# at -O3, 11.8 s at -O0). The time a test takes is spent in the libraries (docs/development.md, Building).
 set(COHEX_TEST_CXX_FLAGS -O0 CACHE STRING "extra compile flags of the test executables' sources")
 include(cmake/torch_sources.cmake)
 
@@ -83,7 +83,7 @@ endfunction()
 # cohex_tests(DIR LIBS...): the tests of one folder, DIR/*_test.cpp, linked into one
 # executable per label (DIR_unit_tests, DIR_golden_tests, DIR_integration_tests) rather than one
 # per file: linking a LibTorch-sized binary costs far more than compiling a test, so 47 links
-# became 15 (issue 19). CTest still sees every test by its GoogleTest name. The label comes from
+# became 15. CTest still sees every test by its GoogleTest name. The label comes from
 # the file name: *_golden_test.cpp -> golden, *_integration_test.cpp -> integration, otherwise
 # unit. Sources are compiled in unity batches (cmake/torch_sources.cmake).
 function(cohex_tests dir)
@@ -156,7 +156,7 @@ cohex_library(cohex_rules rules cohex_data)
 cohex_library(cohex_generator generator cohex_rules)
 cohex_library(cohex_eval eval cohex_model cohex_rules)
 cohex_library(cohex_train train cohex_model cohex_eval)
-# c10d's Gloo process group (train/distributed.cpp, issue 17): ProcessGroupGloo.hpp declares it
+# c10d's Gloo process group (train/distributed.cpp): ProcessGroupGloo.hpp declares it
 # only with these set, as PyTorch's own build does; the Gloo headers are Debian's libgloo-dev.
 target_compile_definitions(cohex_train PRIVATE USE_C10D_GLOO USE_DISTRIBUTED)
 # Orchestration of whole runs (split -> train -> eval, experiments, quickstart).
@@ -215,7 +215,7 @@ if(TARGET fuzz_replay)
   add_dependencies(tests_integration_tests fuzz_replay)
 endif()
 
-# Install (issue 19): `cmake --install build --prefix DIR` puts the binary in DIR/bin, the
+# Install: `cmake --install build --prefix DIR` puts the binary in DIR/bin, the
 # SentencePiece shim it dlopens in DIR/lib/cohex (model/sentencepiece.cpp looks there) and the
 # configs it reads in DIR/share/cohex/configs (core/paths.h configs_dir()), so the installed
 # cohex runs from any working directory without the source tree.
@@ -224,6 +224,8 @@ install(TARGETS cohex RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS cohex_spm LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/cohex)
 install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cohex/configs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The README links into docs/, so the installed README's links resolve beside it.
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 # `cpack -G DEB` (run in build/) makes cohex_<version>_amd64.deb. Its dependencies are the
 # runtime packages of what scripts/bootstrap.sh installs (libtorch1.13 brings the rest of

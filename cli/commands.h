@@ -15,23 +15,24 @@ namespace cohex::cli {
 
 // Each add_* registers a subcommand on `app` with its --help text and a callback.
 void add_eval_command(CLI::App& app);
-void add_tokenize_command(CLI::App& app);    // cli/cmd_tokenize.cpp
-void add_predict_command(CLI::App& app);     // cli/cmd_predict.cpp
-void add_split_command(CLI::App& app);       // cli/cmd_split.cpp
-void add_data_command(CLI::App& app);        // cli/cmd_data.cpp
-void add_datagen_command(CLI::App& app);     // cli/cmd_datagen.cpp
-void add_rules_command(CLI::App& app);       // cli/cmd_rules.cpp
-void add_explain_command(CLI::App& app);     // cli/cmd_explain.cpp
-void add_vocab_command(CLI::App& app);       // cli/cmd_vocab.cpp
-void add_pretrain_command(CLI::App& app);    // cli/cmd_pretrain.cpp
-void add_train_command(CLI::App& app);       // cli/cmd_train.cpp
-void add_export_command(CLI::App& app);      // cli/cmd_export.cpp
-void add_experiment_command(CLI::App& app);  // cli/cmd_experiment.cpp
-void add_recipe_command(CLI::App& app);      // cli/cmd_recipe.cpp
-void add_quickstart_command(CLI::App& app);  // cli/cmd_quickstart.cpp
-void add_bench_command(CLI::App& app);       // cli/cmd_bench.cpp
-void add_report_command(CLI::App& app);      // cli/cmd_report.cpp
-void add_launch_command(CLI::App& app);      // cli/cmd_launch.cpp
+void add_tokenize_command(CLI::App& app);          // cli/cmd_tokenize.cpp
+void add_predict_command(CLI::App& app);           // cli/cmd_predict.cpp
+void add_split_command(CLI::App& app);             // cli/cmd_split.cpp
+void add_data_command(CLI::App& app);              // cli/cmd_data.cpp
+void add_datagen_command(CLI::App& app);           // cli/cmd_datagen.cpp
+void add_rules_command(CLI::App& app);             // cli/cmd_rules.cpp
+void add_explain_command(CLI::App& app);           // cli/cmd_explain.cpp
+void add_vocab_command(CLI::App& app);             // cli/cmd_vocab.cpp
+void add_pretrain_command(CLI::App& app);          // cli/cmd_pretrain.cpp
+void add_train_command(CLI::App& app);             // cli/cmd_train.cpp
+void add_export_command(CLI::App& app);            // cli/cmd_export.cpp
+void add_experiment_command(CLI::App& app);        // cli/cmd_experiment.cpp
+void add_recipe_command(CLI::App& app);            // cli/cmd_recipe.cpp
+void add_quickstart_command(CLI::App& app);        // cli/cmd_quickstart.cpp
+void add_bench_command(CLI::App& app);             // cli/cmd_bench.cpp
+void add_report_command(CLI::App& app);            // cli/cmd_report.cpp
+void add_launch_command(CLI::App& app);            // cli/cmd_launch.cpp
+void add_config_reference_command(CLI::App& app);  // cli/cmd_config_reference.cpp
 
 /// `--force` of every command that writes a folder (the output-folder rule of
 /// core/output_dir.h): take a folder that is not a previous output of the command. `folder`

@@ -108,6 +108,8 @@ const CommandEntry kCommands[] = {
      "Time training steps and inference of an architecture or over split files"},
     {"launch", cohex::cli::add_launch_command, "Tools",
      "Start N ranks of a data-parallel cohex command on this host, as torchrun does"},
+    {"config-reference", cohex::cli::add_config_reference_command, "Tools",
+     "Print every key of the training and pre-training configs with its default"},
 };
 
 // The one lines of subcommands' own subcommands (`cohex data --help`).

@@ -48,7 +48,7 @@ TEST(FileUtil, AFailedFillLeavesTheOldFolderAndNoTemporary) {
   EXPECT_EQ(read_file(out / "y"), "3");
 }
 
-// `--out explained/` (the README's own spelling) names the folder, not something inside it.
+// `--out explained/` (the docs' own spelling) names the folder, not something inside it.
 TEST(FileUtil, AFolderNamedWithATrailingSlashIsBuiltBesideIt) {
   const fs::path dir = testing::make_temp_dir("file-util");
   const std::string out = (dir / "explained").string() + "/";

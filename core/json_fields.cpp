@@ -145,15 +145,4 @@ void apply_override(Json* doc, const std::string& assignment) {
   }
 }
 
-std::string required_string_field(const Json& record,
-                                  const std::string& key,
-                                  const std::string& where) {
-  auto it = record.find(key);
-  if (it == record.end()) throw UserError(where + ": field \"" + key + "\" is missing");
-  if (!it->is_string()) {
-    throw UserError(where + ": field \"" + key + "\" must be a string, got " + it->type_name());
-  }
-  return it->get<std::string>();
-}
-
 }  // namespace cohex

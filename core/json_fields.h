@@ -150,13 +150,6 @@ class JsonFields {
   std::set<std::string> known_;
 };
 
-/// The string at `key` of a dataset record (a triplet, a pair). UserError `WHERE: field "KEY"
-/// is missing` when the record lacks it, `WHERE: field "KEY" must be a string, got TYPE` when it
-/// is not a string.
-std::string required_string_field(const Json& record,
-                                  const std::string& key,
-                                  const std::string& where);
-
 /// Parses JSON text; a syntax error becomes a UserError naming `source` and the byte offset.
 Json parse_json(const std::string& text, const std::string& source);
 

@@ -54,15 +54,6 @@ TEST(ParseJson, ANumberOutOfRangeIsAUserError) {
 }
 
 // A dataset record's string field: read, or an error naming the field and what it got.
-TEST(RequiredStringField, ReadsAStringAndNamesTheFieldWhenItIsMissingOrNotAString) {
-  const Json record = {{"action", "pick up mug"}, {"label", 3}};
-  EXPECT_EQ(required_string_field(record, "action", "f.json: record 0"), "pick up mug");
-  EXPECT_EQ(message_of([&] { required_string_field(record, "task_id", "f.json: record 0"); }),
-            "f.json: record 0: field \"task_id\" is missing");
-  EXPECT_EQ(message_of([&] { required_string_field(record, "label", "f.json: record 0"); }),
-            "f.json: record 0: field \"label\" must be a string, got number");
-}
-
 // An integer key takes an integer in its type's range or a float without a fraction inside it;
 // 1e30 for an int was a cast outside the range (undefined behaviour, UBSan via
 // fuzz/model_config_fuzz.cpp) and 2^32 + 1 wrapped to 1.

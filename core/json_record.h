@@ -2,8 +2,8 @@
 // Typed reading of the fields of a JSON record whose other keys are free (an episode): unlike
 // JsonFields (core/json_fields.h), which reads option structs and rejects the keys it did not
 // read, nothing is remembered and no key is rejected. Every error is a UserError prefixed with
-// `where` that names the field: `WHERE: missing field "task"`, `WHERE: field "task" must be a
-// string (got number)`.
+// `where` that names the field: `WHERE: field "task" is missing`, `WHERE: field "task" must be a
+// string, got number`. The readers of records — triplets, pairs, episodes — all use these.
 
 #include <string>
 
@@ -15,7 +15,7 @@ namespace cohex::record {
 /// The value at `key`; missing is an error (null is a value).
 inline const Json& field(const Json& obj, const std::string& key, const std::string& where) {
   auto it = obj.find(key);
-  if (it == obj.end()) throw UserError(where + ": missing field \"" + key + "\"");
+  if (it == obj.end()) throw UserError(where + ": field \"" + key + "\" is missing");
   return *it;
 }
 
@@ -23,7 +23,7 @@ inline const Json& field(const Json& obj, const std::string& key, const std::str
 inline std::string string_field(const Json& obj, const std::string& key, const std::string& where) {
   const Json& v = field(obj, key, where);
   if (!v.is_string()) {
-    throw UserError(where + ": field \"" + key + "\" must be a string (got " + v.type_name() + ")");
+    throw UserError(where + ": field \"" + key + "\" must be a string, got " + v.type_name());
   }
   return v.get<std::string>();
 }
@@ -41,8 +41,7 @@ inline std::string optional_string(const Json& obj,
 inline int int_field(const Json& obj, const std::string& key, const std::string& where) {
   const Json& v = field(obj, key, where);
   if (!v.is_number_integer()) {
-    throw UserError(where + ": field \"" + key + "\" must be an integer (got " + v.type_name() +
-                    ")");
+    throw UserError(where + ": field \"" + key + "\" must be an integer, got " + v.type_name());
   }
   return v.get<int>();
 }
@@ -57,8 +56,8 @@ inline bool optional_bool(const Json& obj,
   auto it = obj.find(key);
   if (it == obj.end() || it->is_null()) return fallback;
   if (!it->is_boolean()) {
-    throw UserError(where + ": field \"" + key + "\" must be true or false (got " +
-                    it->type_name() + ")");
+    throw UserError(where + ": field \"" + key + "\" must be true or false, got " +
+                    it->type_name());
   }
   return it->get<bool>();
 }
@@ -67,7 +66,7 @@ inline bool optional_bool(const Json& obj,
 inline const Json& array_field(const Json& obj, const std::string& key, const std::string& where) {
   const Json& v = field(obj, key, where);
   if (!v.is_array()) {
-    throw UserError(where + ": field \"" + key + "\" must be an array (got " + v.type_name() + ")");
+    throw UserError(where + ": field \"" + key + "\" must be an array, got " + v.type_name());
   }
   return v;
 }

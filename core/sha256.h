@@ -1,6 +1,6 @@
 #pragma once
 // SHA-256 (FIPS 180-4), for recognising known files by content: the authors' preprocessed
-// split files (datagen/split.h: resolve_unseen_task_types), whose SHA256SUMS ship with them.
+// split files (data/split.h: resolve_unseen_task_types), whose SHA256SUMS ship with them.
 
 #include <string>
 

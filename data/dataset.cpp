@@ -7,6 +7,7 @@
 #include "core/file_kind.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
+#include "core/json_record.h"
 #include "core/labels.h"
 
 namespace cohex::data {
@@ -81,16 +82,16 @@ Triplet parse_record(const Json& record, const std::string& base) {
     throw UserError(base + ": expected a JSON object, got " + record.type_name());
   }
   Triplet t;
-  t.task_id = required_string_field(record, "task_id", base);
+  t.task_id = record::string_field(record, "task_id", base);
   const std::string where = with_task_id(base, &t.task_id);
   t.plan_until_failure = get_string_list(record, "plan_until_failure", where);
-  t.action = required_string_field(record, "action", where);
+  t.action = record::string_field(record, "action", where);
   t.observation = get_string_list(record, "observation", where);
-  t.explanation = required_string_field(record, "explanation", where);
-  t.label = required_string_field(record, "label", where);
-  t.l_plan_exp = required_string_field(record, "L_plan_exp", where);
-  t.l_obs_exp = required_string_field(record, "L_obs_exp", where);
-  if (record.contains("comment")) t.comment = required_string_field(record, "comment", where);
+  t.explanation = record::string_field(record, "explanation", where);
+  t.label = record::string_field(record, "label", where);
+  t.l_plan_exp = record::string_field(record, "L_plan_exp", where);
+  t.l_obs_exp = record::string_field(record, "L_obs_exp", where);
+  if (record.contains("comment")) t.comment = record::string_field(record, "comment", where);
   if (auto it = record.find("SRL"); it != record.end()) t.srl = *it;
   for (auto it = record.begin(); it != record.end(); ++it) {
     if (!is_standard_key(it.key())) t.extra[it.key()] = it.value();

@@ -1,4 +1,4 @@
-// datagen/unseen_tasks.h: which task types a test file's Table IV holds out, and the checks.
+// data/unseen_tasks.h: which task types a test file's Table IV holds out, and the checks.
 
 #include "data/unseen_tasks.h"
 

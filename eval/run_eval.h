@@ -54,13 +54,13 @@ struct EvalCommandOptions {
   // empty: the training file recorded in the model's run_info.json (--model), if any.
   std::vector<std::string> train_paths;
   bool force = false;  // replace out_dir even when it is not a previous eval output
-  // --rules-first: a hybrid system. The rule checker (datagen/rule_checker.h) labels every pair
+  // --rules-first: a hybrid system. The rule checker (rules/rule_checker.h) labels every pair
   // whose text it reads (the authors' and cohex's templates); the model or predictions file
   // labels the rest (free text, e.g. RoboFail's LLM explanations). Recorded per pair in
   // predictions.jsonl and in run_info.json.
   bool rules_first = false;
   // --rules-free-text: with --rules-first, the rule checker also reads explanations that no
-  // template matches by the free-text cues of datagen/free_text_reader.h.
+  // template matches by the free-text cues of rules/free_text_reader.h.
   bool rules_free_text = false;
 };
 

@@ -1,7 +1,7 @@
 // datagen writes only what explain accepts. 5,000 generated episodes of every
 // task type and failure family go through the episode reader and the graphic's sub-graph at
-// their failure step. (The README's explain example runs as written in
-// tests/readme_examples_integration_test.cpp, with every other README command.)
+// their failure step. (The explain examples of README.md and docs/ run as written in
+// tests/readme_examples_integration_test.cpp, with every other documented command.)
 
 #include <gtest/gtest.h>
 

@@ -273,7 +273,7 @@ TEST(ExplainIntegration, BadInputExitsTwo) {
   r = run_cohex("explain --episode " + shell_quote(bad.string()) + " --model " +
                 shell_quote(model_dir().string()) + " --out " + shell_quote((dir / "o").string()));
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("bad.json: episode 0: missing field \"observations\""), std::string::npos)
+  EXPECT_NE(r.output.find("bad.json: episode 0: field \"observations\" is missing"), std::string::npos)
       << r.output;
   EXPECT_FALSE(fs::exists(dir / "o"));
   // A model whose labels are LABEL_0.. cannot say ⊨ / ⊭ / ⊥.

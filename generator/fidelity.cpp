@@ -27,7 +27,7 @@ const char* const kOrdinalWords[] = {"first", "second",  "third",  "fourth", "fi
                                      "sixth", "seventh", "eighth", "ninth",  "tenth"};
 
 // Relations an observation sentence states between two objects, in the wordings of the
-// authors' file and of cohex's renderer (datagen/episode.cpp).
+// authors' file and of cohex's renderer (generator/episode.cpp).
 const char* const kRelations[] = {" is on top of ",       " is inside ",      " is on the left of ",
                                   " is on the right of ", " on the left of ", " on the right of ",
                                   " is below ",           " is above ",       " is next to ",

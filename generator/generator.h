@@ -25,7 +25,7 @@ namespace cohex::generator {
 using rules::PlanStyle;
 using rules::Verdict;
 
-/// The "scale" object of a generator config (datagen/scale.h): generation from a deck
+/// The "scale" object of a generator config (generator/scale.h): generation from a deck
 /// of distinct candidates, streamed, shardable.
 struct ScaleOptions {
   VariantExpansion expansion;  // plan and scene variants per task

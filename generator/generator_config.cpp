@@ -1,5 +1,5 @@
 // Reading generator configs (configs/datagen/*.json): the keys, their checks and defaults
-// (datagen/generator.h GeneratorConfig); the generation itself is generator.cpp.
+// (generator/generator.h GeneratorConfig); the generation itself is generator.cpp.
 
 #include <algorithm>
 #include <filesystem>

@@ -30,7 +30,7 @@ size_t record_cell(const PlainSpace& space, const GeneratedRecord& r) {
 
 // Generates `count` records of a shipped config (fewer allowed) and checks that each plan pair
 // is one of its cell's enumerated keys. COHEX_PLAIN_SPACE_COUNT raises the count (a long check,
-// run by hand; the README's numbers were checked so).
+// run by hand; docs/generator.md's numbers were checked so).
 void expect_records_within_space(const std::string& config_file, int count) {
   GeneratorConfig config = read_generator_config((configs_dir() / config_file).string());
   if (const char* n = std::getenv("COHEX_PLAIN_SPACE_COUNT")) count = std::atoi(n);

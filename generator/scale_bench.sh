@@ -5,9 +5,9 @@
 # (configs/datagen/all-tasks-scale.json, up to 10^6). Prints the README's table rows with the
 # machine, its load, the date and the commit. Not a test: it takes about 20 minutes.
 #
-#   datagen/scale_bench.sh                 # both configs, every size
-#   COHEX=build/cohex WORKERS=2 OUT=/tmp/scale datagen/scale_bench.sh
-#   SIZES_PAPER="1000 10000" SIZES_ALL="1000 10000" datagen/scale_bench.sh   # a quick look
+#   generator/scale_bench.sh                 # both configs, every size
+#   COHEX=build/cohex WORKERS=2 OUT=/tmp/scale generator/scale_bench.sh
+#   SIZES_PAPER="1000 10000" SIZES_ALL="1000 10000" generator/scale_bench.sh   # a quick look
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cohex=${COHEX:-build/cohex}

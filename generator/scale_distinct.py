@@ -2,12 +2,12 @@
 """Checks that a generated triplet file holds distinct pairs.
 
 Reads JSON Lines (or the authors' JSON array) made by `cohex datagen`, builds each triplet's
-plan and observation pairs as cohex does (datagen/pairs.cpp: plan_premise, observation_premise,
+plan and observation pairs as cohex does (data/pairs.cpp: plan_premise, observation_premise,
 the authors' make_splits.py templates) and counts the distinct (premise, hypothesis) pairs and
 task ids by a 16-byte BLAKE2 digest each, streaming, so that 10^6 triplets need about 300 MB.
 Exit status 1 when some pair or task id repeats.
 
-    python3 datagen/scale_distinct.py all-1m.jsonl
+    python3 generator/scale_distinct.py all-1m.jsonl
 """
 import hashlib
 import json

@@ -41,7 +41,7 @@ void parse_generated_config(const Json& doc,
 
 namespace {
 
-// A rules or hybrid system: the rule checker (datagen/rule_checker.h) reads the test pairs'
+// A rules or hybrid system: the rule checker (rules/rule_checker.h) reads the test pairs'
 // text, so it takes no model and no data (`exclude` is train_data.exclude as written).
 void check_rule_checker_system(const SystemConfig& s, const std::string& exclude) {
   if (!s.model.empty() || !s.architecture.empty() || !s.recipe.empty() || !s.set.empty() ||

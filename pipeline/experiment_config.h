@@ -76,7 +76,7 @@ struct ExperimentData {
   std::string cf;
   long long split_seed = 0;  // random_state of both train_test_split calls
   // Task types of the `unseen` subset (Table IV); unset = the split folder's run_info.json, the
-  // paper's three for the authors' files or for rf/cf (datagen/unseen_tasks.h decides). No
+  // paper's three for the authors' files or for rf/cf (data/unseen_tasks.h decides). No
   // training pair of a fine-tuned system may have one (the experiment refuses to run otherwise).
   std::optional<std::vector<std::string>> unseen_task_types;
 };

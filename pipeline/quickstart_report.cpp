@@ -111,8 +111,8 @@ std::string format_quickstart(const QuickstartResult& result, const std::string&
   s += "\nThe model above was trained from scratch on data cohex generated itself";
   s += result.tracks.size() > 1 ? " (and, separately, on the paper's split)" : "";
   s += "; the paper fine-tunes the NLI-pretrained DeBERTa-v3-base instead. To run the paper's "
-       "configuration, download the four checkpoints listed in README.md (\"Reproducing the "
-       "paper\") into models/ and run:\n\n"
+       "configuration, download the four checkpoints listed in docs/reproducing.md (\"With "
+       "downloaded checkpoints\") into models/ and run:\n\n"
        "    build/cohex experiment configs/paper/all.json --models-dir models\n\n";
   s += fmt::format(
       "Everything is in {}/ (quickstart.md, generated/eval/report.md, SVG charts, "

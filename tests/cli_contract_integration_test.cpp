@@ -8,7 +8,7 @@
 //      folder are refused even with --force.
 //   2. DatagenWritesWhatExplainAccepts.* (explain/episode_reader_integration_test.cpp: 5,000
 //      generated episodes) and ReadmeExamples.* (tests/readme_examples_integration_test.cpp:
-//      every README command as written, the explain example among them).
+//      every command of README.md and docs/ as written, the explain example among them).
 //   3. OnePairsAndPredictionsFormat.*  (this file: JSONL and both TSVs for every command;
 //      tests/predict_integration_test.cpp: predict's output is eval's input).
 //   4. ErrorsPointTheRightWay.*        (this file: lengths against the model's positions, a bad
@@ -19,7 +19,7 @@
 //      quickstart); train: ResumeTest.InterruptedRunStopsAtASafePointAndResumes.
 //   6. Consistency.*                   (this file: global flags after the subcommand and -q,
 //      empty subsets, --minutes 0, a folder without config.json); the deprecated
-//      `split --unseen-tasks`: datagen/split_integration_test.cpp; bench --mode infer --json:
+//      `split --unseen-tasks`: data/split_integration_test.cpp; bench --mode infer --json:
 //      train/bench_test.cpp; quickstart citing its temporary folder:
 //      pipeline/quickstart_integration_test.cpp.
 
@@ -590,7 +590,7 @@ TEST(ErrorsPointTheRightWay, RecipeDryRunChecksWhatTheRunWillRead) {
 
 // configs/offline/recipe-nli.json names a corpus no machine of ours has: without it the error
 // names the key and the file; with a file in MNLI's layout in its place the recipe resolves and
-// plans the nli stage (it is never run here: README, "An NLI corpus, where you have one").
+// plans the nli stage (it is never run here: docs/training.md, "An NLI corpus, where you have one").
 TEST(ErrorsPointTheRightWay, TheNliRecipeNeedsOnlyItsCorpus) {
   const fs::path dir = testing::make_temp_dir("cli-contract-recipe-nli");
   const fs::path offline = testing::source_dir() / "configs/offline";

@@ -10,7 +10,7 @@
 // temporary suffixes ignored: checkpoint-3 and checkpoint-6 are one path) and the last one of
 // the run, which keeps the walk near two minutes; the unit test core/fault_injection_test.cpp
 // walks every operation inside one file and one folder write. COHEX_FAULT_WALK=all walks every
-// operation of every command (README, "Reliability").
+// operation of every command (docs/reliability.md, "Faults on write").
 
 #include <gtest/gtest.h>
 

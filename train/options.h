@@ -30,7 +30,7 @@ struct DataOptions {
   std::string val;    // validation pairs (evaluation and best-checkpoint selection)
   std::string test;   // optional test pairs ("" = none), scored for metrics.json only
   // Task types of the test scoring's `unseen` subset (Table IV); unset = the test file's split
-  // folder record or the paper's three for the authors' files (datagen/unseen_tasks.h).
+  // folder record or the paper's three for the authors' files (data/unseen_tasks.h).
   std::optional<std::vector<std::string>> unseen_task_types;
 };
 

@@ -1,6 +1,6 @@
 #!/bin/sh
 # The offline recipe, selection round 6: the rule checker's free-text reader
-# (`cohex eval --rules-first --rules-free-text`, datagen/free_text_reader.h) on the RoboFail
+# (`cohex eval --rules-first --rules-free-text`, rules/free_text_reader.h) on the RoboFail
 # pairs, round 4's models for what it does not read. Nothing is trained for the row itself: each
 # of round 4's seeds is scored on validation with it. Validation cannot choose it (its 11
 # RoboFail pairs: 10 share their record with train.csv, so the model has seen their text), so
