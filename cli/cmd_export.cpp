@@ -16,7 +16,7 @@ struct ExportCommandOptions {
   std::string checkpoint;               // the model folder to read
   std::string out;                      // the folder to write
   bool force = false;                   // replace `out` even when it is not a previous export
-  std::string format = "both";          // safetensors, bin or both
+  std::string format = "both";          // safetensors, bin, both, onnx, onnx-fp16
   std::string max_shard_size = "10GB";  // Transformers 4.27's default
 };
 }  // namespace
@@ -37,7 +37,8 @@ void add_export_command(CLI::App& app) {
       ->required();
   sub->add_option("--format", opts->format,
                   "weight files: safetensors (model.safetensors), bin (pytorch_model.bin, which "
-                  "Transformers 4.2x loads without the safetensors package) or both")
+                  "Transformers 4.2x loads without the safetensors package), both, or onnx / "
+                  "onnx-fp16 (model.onnx for ONNX Runtime; docs/export-onnx.md)")
       ->capture_default_str();
   sub->add_option("--max-shard-size", opts->max_shard_size,
                   "shard the weights above this size, as save_pretrained does (e.g. 2GB, "

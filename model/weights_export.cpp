@@ -71,7 +71,10 @@ WeightsFormat parse_weights_format(const std::string& name) {
   if (name == "safetensors") return WeightsFormat::kSafetensors;
   if (name == "bin") return WeightsFormat::kBin;
   if (name == "both") return WeightsFormat::kBoth;
-  throw UserError("--format must be safetensors, bin or both, got \"" + name + "\"");
+  if (name == "onnx") return WeightsFormat::kOnnx;
+  if (name == "onnx-fp16") return WeightsFormat::kOnnxFp16;
+  throw UserError("--format must be safetensors, bin, both, onnx or onnx-fp16, got \"" + name +
+                  "\"");
 }
 
 uint64_t parse_shard_size(const std::string& size) {
@@ -150,6 +153,8 @@ std::vector<fs::path> write_weights(const fs::path& dir,
                                     uint64_t max_shard_bytes) {
   const std::vector<NamedTensors> shards = shard_tensors(tensors, max_shard_bytes);
   std::vector<fs::path> written;
+  // The ONNX graph is built from the model, not from its tensors: write_onnx.
+  if (format == WeightsFormat::kOnnx || format == WeightsFormat::kOnnxFp16) return written;
   if (format != WeightsFormat::kBin) write_kind(dir, shards, "model.safetensors", &written);
   if (format != WeightsFormat::kSafetensors) write_kind(dir, shards, "pytorch_model.bin", &written);
   return written;

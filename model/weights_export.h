@@ -1,5 +1,5 @@
 #pragma once
-// Writing a model's weights in the forms Transformers reads (issue 21): model.safetensors,
+// Writing a model's weights in the forms Transformers reads: model.safetensors,
 // pytorch_model.bin (model/pytorch_bin.h) or both, whole or sharded with an index, as
 // `save_pretrained(..., max_shard_size=...)` of Transformers 4.27 names and splits them.
 
@@ -21,9 +21,11 @@ enum class WeightsFormat {
   kSafetensors,  // model.safetensors (Transformers >= 4.2x with the safetensors package)
   kBin,          // pytorch_model.bin (every Transformers 4.x, torch.load(weights_only=True))
   kBoth,         // both, so that either kind of reader finds its file
+  kOnnx,         // model.onnx (model/onnx_export.h) instead of PyTorch weight files
+  kOnnxFp16,     // model.onnx with float16 weights (OnnxExportOptions::fp16_weights)
 };
 
-/// "safetensors", "bin" or "both"; anything else is a UserError listing them.
+/// "safetensors", "bin", "both", "onnx" or "onnx-fp16"; anything else is a UserError listing them.
 WeightsFormat parse_weights_format(const std::string& name);
 
 /// Transformers' convert_file_size_to_int: "2GB" = 2e9 bytes, "500MB", "10KB", "1GiB" = 2^30,
@@ -44,7 +46,8 @@ std::vector<NamedTensors> shard_tensors(const NamedTensors& tensors, uint64_t ma
 /// they exceed `max_shard_bytes` (0 = never shard), model-0000k-of-0000n.safetensors /
 /// pytorch_model-0000k-of-0000n.bin with model.safetensors.index.json /
 /// pytorch_model.bin.index.json ({"metadata": {"total_size"}, "weight_map"}, keys sorted, as
-/// Transformers writes it). Returns the files written (index files included).
+/// Transformers writes it). Returns the files written (index files included). kOnnx and kOnnxFp16
+/// write no weight file here: the ONNX graph is built from the model itself (write_onnx).
 std::vector<std::filesystem::path> write_weights(const std::filesystem::path& dir,
                                                  const NamedTensors& tensors,
                                                  WeightsFormat format,

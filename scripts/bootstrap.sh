@@ -8,17 +8,23 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 # chromium: the explain integration test screenshots explanation.html headlessly.
-# libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training, issue 17).
-# python3-torch: scripts/hf_reference.py, the Hugging Face side of issue 8's benchmark (the same
-# LibTorch 1.13), checked against the golden fixture by a golden test.
+# libgloo-dev: the Gloo headers behind c10d's ProcessGroupGloo (distributed training,
+# train/distributed.cpp).
+# python3-torch: scripts/hf_reference.py, the Hugging Face side of scripts/bench_compare.sh (the
+# same LibTorch 1.13), checked against the golden fixture by a golden test.
+# python3-onnx: onnx.checker, which the ONNX export's test (tests/onnx_integration_test.cpp)
+# runs on every export.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
-          libgloo-dev
+          libgloo-dev python3-onnx
           ninja-build)
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; README, Building); also scripts/fuzz.sh's. Optional: where it
 # cannot be installed, the build uses GCC.
 optional=(clang-14)
+# nodejs and npm: ONNX Runtime for Node.js (below), the ONNX export's test; Debian's only where
+# no npm is on PATH (a Node.js installed otherwise brings its own npm).
+command -v npm >/dev/null || optional+=(nodejs npm)
 missing_of() {
   local p
   for p in "$@"; do
@@ -63,4 +69,13 @@ elif [[ -z ${CXX:-} ]] && command -v clang++-14 >/dev/null; then
   compiler=(-DCMAKE_CXX_COMPILER=clang++-14)
 fi
 cmake -S . -B "$build" "${generator[@]}" "${compiler[@]}" -DCMAKE_BUILD_TYPE=Release >/dev/null
+# ONNX Runtime for Node.js into $build/node (not committed), which the ONNX export's test runs.
+# The package carries the linux-x64 CPU runtime; --ignore-scripts skips its postinstall, which
+# only downloads CUDA add-ons. Skipped (the test says so) where npm cannot reach its registry.
+ort_node=onnxruntime-node@1.30.0
+if [[ ! -f $build/node/node_modules/onnxruntime-node/package.json ]]; then
+  mkdir -p "$build/node"
+  npm install --prefix "$build/node" --ignore-scripts --no-audit --no-fund "$ort_node" >&2 ||
+    echo "bootstrap: warning: could not install $ort_node; the ONNX Runtime checks will skip" >&2
+fi
 cmake --build "$build" -j "$jobs"

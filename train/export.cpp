@@ -12,6 +12,7 @@
 #include "model/auto.h"
 #include "model/batching.h"
 #include "model/deberta_v2.h"
+#include "model/onnx_export.h"
 #include "model/weights.h"
 #include "train/model_card.h"
 #include "train/model_init.h"
@@ -139,6 +140,12 @@ ExportResult export_model(const fs::path& checkpoint,
     // save_pretrained's folder (config.json, tokenizer files) with the weights as asked.
     model::write_config_and_tokenizer(*exported, *loaded.tokenizer, tmp);
     model::write_weights(tmp, hf_state_dict(*exported), options.format, options.max_shard_bytes);
+    if (options.format == model::WeightsFormat::kOnnx ||
+        options.format == model::WeightsFormat::kOnnxFp16) {
+      model::OnnxExportOptions onnx;
+      onnx.fp16_weights = options.format == model::WeightsFormat::kOnnxFp16;
+      model::write_onnx(*exported, tmp / "model.onnx", onnx);
+    }
     write_file_atomic(tmp / "README.md",
                       model_card(config, result.source, training_run_of(result.source)));
     // Each kind of weight file written, read back into a fresh model.
