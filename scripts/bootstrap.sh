@@ -6,7 +6,8 @@
 #
 #   scripts/bootstrap.sh            # install + data + configure + build
 #   COHEX_BUILD_DIR=out scripts/bootstrap.sh
-#   COHEX_SKIP_DATA=1 scripts/bootstrap.sh   # build without the data (tests that read it fail)
+#   COHEX_SKIP_DATA=1 scripts/bootstrap.sh   # build without the data and the golden fixtures
+#                                             # (tests that read them fail)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -62,8 +63,18 @@ fi
 
 # The authors' data, which most tests read: without it, stop here with find_data.sh's message
 # rather than build tests that would fail by the hundred.
+# The same for the golden fixtures (tiny Hugging Face models with Transformers 4.27's outputs,
+# which the loaders' golden tests compare against): they come with ../shared, not from a download.
 if [[ ${COHEX_SKIP_DATA:-0} != 1 ]]; then
   scripts/find_data.sh >/dev/null
+  fixtures=${COHEX_FIXTURES_DIR:-../shared/fixtures/hf-tiny}
+  if [[ ! -f $fixtures/deberta-v3-tiny.golden.json ]]; then
+    echo "bootstrap: the golden fixtures were not found at $fixtures; put the shared folder" \
+      "(shared/fixtures/hf-tiny) beside this checkout or name the folder with" \
+      "COHEX_FIXTURES_DIR, then run scripts/bootstrap.sh again (COHEX_SKIP_DATA=1 builds" \
+      "without the data and the fixtures; the tests that read them then fail)" >&2
+    exit 3
+  fi
 fi
 
 build=${COHEX_BUILD_DIR:-build}

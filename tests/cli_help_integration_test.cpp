@@ -124,7 +124,7 @@ TEST(TrustAtTheSeams, HelpListsOneLinePerCommand) {
   for (const Listed& c : listed) {
     if (groups.empty() || groups.back() != c.group) groups.push_back(c.group);
     // One line: the name, then its summary on the same line, nothing wrapped below it.
-    EXPECT_TRUE(std::regex_match(c.line, std::regex("  [a-z]+ {2,}[A-Z]\\S.*")))
+    EXPECT_TRUE(std::regex_match(c.line, std::regex("  [a-z][a-z-]* {2,}[A-Z]\\S.*")))
         << "'" << c.line << "'\n"
         << r.output;
     EXPECT_LE(columns(c.line), kMaxColumns) << c.line;

@@ -86,7 +86,7 @@ TEST(CliReference, DocsCliMdIsTheBinarysHelp) {
                                  "scripts/cli_reference.sh";
   // The config reference beside it: the field tables' keys, defaults and meanings.
   const std::string config = read_file(dir / "config-reference.md");
-  EXPECT_NE(config.find("| `train.epochs` |"), std::string::npos) << config;
+  EXPECT_NE(config.find("| `epochs` | integer |"), std::string::npos) << config;
   EXPECT_NE(config.find("## Pre-training configs"), std::string::npos) << config;
   EXPECT_EQ(read_file(testing::source_dir() / "docs" / "config-reference.md"), config)
       << "docs/config-reference.md is not `cohex config-reference`; run scripts/cli_reference.sh";

@@ -80,6 +80,9 @@ const char kStart[] = "docs/getting-started.md";
 const char kGenerator[] = "docs/generator.md";
 const char kTraining[] = "docs/training.md";
 const char kNotCohex[] = "not run: not a cohex command (the build, the tests, the network)";
+const char kOnnxExample[] =
+    "not run here: OnnxExport.DocsNodeExampleRuns (tests/onnx_integration_test.cpp) runs this "
+    "block as written, with the bootstrap's onnxruntime-node in place of the npm install";
 
 // The pages' examples, in the order the commands must run (later ones read earlier outputs).
 std::vector<Example> examples() {
@@ -475,6 +478,38 @@ std::vector<Example> examples() {
        "scripts/cli_reference.sh",
        {},
        "not run here: tests/cli_reference_integration_test.cpp runs it",
+       false,
+       nullptr},
+      {{"docs/export-onnx.md"},
+       "build/cohex export --checkpoint ../shared/fixtures/hf-tiny/deberta-v3-tiny --out "
+       "model-onnx --format onnx",
+       {},
+       kOnnxExample,
+       false,
+       nullptr},
+      {{"docs/export-onnx.md"},
+       "echo '{\"premise\": \"Robot attempts to pick up pot. Robot sees pot on stove.\", "
+       "\"hypothesis\": \"The robot dropped the pot.\"}' > pairs.jsonl",
+       {},
+       kOnnxExample,
+       false,
+       nullptr},
+      {{"docs/export-onnx.md"},
+       "build/cohex tokenize --model model-onnx --data pairs.jsonl > tokens.jsonl",
+       {},
+       kOnnxExample,
+       false,
+       nullptr},
+      {{"docs/export-onnx.md"},
+       "npm install onnxruntime-node@1.30.0 --ignore-scripts",
+       {},
+       kOnnxExample,
+       false,
+       nullptr},
+      {{"docs/export-onnx.md"},
+       "node predict.js model-onnx tokens.jsonl",
+       {},
+       kOnnxExample,
        false,
        nullptr},
   };
