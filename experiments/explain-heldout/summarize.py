@@ -7,7 +7,11 @@ import sys
 from pathlib import Path
 
 SEEDS = [0, 1, 2]
-MODES = [("model", "model alone"), ("rules", "rules first, then the model")]
+# (folder prefix, mode) -> row name; folders are explain-<prefix><seed>-<mode>.
+ROWS = [("", "model", "quickstart model alone"),
+        ("", "rules", "rules first, then the quickstart model"),
+        ("recipe-", "model", "offline recipe's model alone"),
+        ("recipe-", "rules", "rules first, then the offline recipe's model")]
 
 
 def mean_sd(values):
@@ -21,25 +25,26 @@ def main():
           "(% of supported texts) | presented coherent (% of episodes) |")
     print("|---|---:|---:|---:|---:|")
     families = {}
-    for mode, name in MODES:
+    for prefix, mode, name in ROWS:
         totals = []
         for seed in SEEDS:
-            score = json.loads((runs / f"explain-{seed}-{mode}" / "summary.json").read_text())["score"]
+            summary = runs / f"explain-{prefix}{seed}-{mode}" / "summary.json"
+            score = json.loads(summary.read_text())["score"]
             totals.append(score["total"])
             for family, t in score["families"].items():
-                families.setdefault((mode, family), []).append(t)
+                families.setdefault((prefix + mode, family), []).append(t)
         cells = [mean_sd([t[k] for t in totals]) for k in
                  ("critical_error_pct", "false_replacement_pct", "presented_coherent_pct")]
         print(f"| {name} | {totals[0]['episodes']} | " + " | ".join(cells) + " |")
     print()
     print("Per failure family (critical errors % / false replacements % / presented coherent %):")
     print()
-    print("| family | model alone | rules first |")
-    print("|---|---|---|")
+    print("| family | " + " | ".join(name for _, _, name in ROWS) + " |")
+    print("|---|" + "---|" * len(ROWS))
     for family in sorted({f for _, f in families}):
         cells = []
-        for mode, _ in MODES:
-            ts = families[(mode, family)]
+        for prefix, mode, _ in ROWS:
+            ts = families[(prefix + mode, family)]
             cells.append(" / ".join(mean_sd([t[k] for t in ts]) for k in
                                     ("critical_error_pct", "false_replacement_pct",
                                      "presented_coherent_pct")))
