@@ -65,7 +65,12 @@ void prune_checkpoints(const fs::path& output_dir, int keep) {
   auto all = complete_checkpoints(output_dir);
   std::error_code ec;
   for (size_t i = 0; i + static_cast<size_t>(keep) < all.size(); ++i) {
-    fs::remove_all(all[i].second, ec);
+    // Renamed to a temporary sibling first (atomic), then removed: a kill during the removal
+    // leaves a hidden temporary that remove_stale_temporaries clears, never a checkpoint-N
+    // that still has its state file but lacks weights.
+    const fs::path doomed = temp_sibling(all[i].second);
+    fs::rename(all[i].second, doomed, ec);
+    fs::remove_all(ec ? all[i].second : doomed, ec);
   }
 }
 
