@@ -187,4 +187,75 @@ GeneratorConfig read_generator_config(const std::string& path) {
   return parse_generator_config(read_json_file(path), path, base.empty() ? "." : base);
 }
 
+std::vector<TaskSpec> read_generator_library(const GeneratorConfig& config) {
+  std::string tasks_dir =
+      config.tasks_dir.empty() ? (cohex::configs_dir() / "tasks").string() : config.tasks_dir;
+  std::vector<TaskSpec> library = read_task_library(tasks_dir);
+  for (const std::string& dir : config.extra_tasks_dirs) {
+    for (TaskSpec& t : read_task_library(dir)) {
+      for (const TaskSpec& have : library) {
+        if (have.name == t.name || have.task_type == t.task_type) {
+          throw UserError(t.source + ": task \"" + t.name + "\" (" + t.task_type +
+                          ") is already in the library, from " + have.source);
+        }
+      }
+      library.push_back(std::move(t));
+    }
+  }
+  return library;
+}
+
+std::vector<const TaskSpec*> selected_tasks(const GeneratorConfig& config,
+                                            const std::vector<TaskSpec>& library) {
+  std::vector<const TaskSpec*> excluded;
+  for (const std::string& name : config.exclude_task_types) {
+    const TaskSpec* t = find_task(library, name);
+    if (!t) {
+      throw UserError("datagen config: exclude_task_types: \"" + name +
+                      "\" is not in the task library");
+    }
+    excluded.push_back(t);
+  }
+  auto is_excluded = [&](const TaskSpec* t) {
+    return std::find(excluded.begin(), excluded.end(), t) != excluded.end();
+  };
+  std::vector<const TaskSpec*> tasks;
+  if (config.tasks.empty()) {
+    for (const auto& t : library) {
+      if (!is_excluded(&t)) tasks.push_back(&t);
+    }
+  } else {
+    for (const auto& name : config.tasks) {
+      const TaskSpec* t = find_task(library, name);
+      if (!t) throw UserError("datagen config: task \"" + name + "\" is not in the task library");
+      if (is_excluded(t)) {
+        throw UserError("datagen config: task \"" + name +
+                        "\" is listed in both \"tasks\" and \"exclude_task_types\"");
+      }
+      tasks.push_back(t);
+    }
+  }
+  if (tasks.empty()) throw UserError("datagen config: exclude_task_types leaves no task to draw");
+  return tasks;
+}
+
+std::pair<Verdict, Verdict> label_record(const Episode& ep,
+                                         int step,
+                                         const std::vector<ObservationItem>& observation,
+                                         const std::vector<Proposition>& claims) {
+  std::vector<Action> resolved;
+  for (int k = 0; k <= step; ++k) resolved.push_back(ep.steps[static_cast<size_t>(k)].resolved);
+  const EpisodeStep& s = ep.steps[static_cast<size_t>(step)];
+  std::vector<Proposition> facts;
+  for (const auto& item : observation)
+    facts.insert(facts.end(), item.facts.begin(), item.facts.end());
+  Proposition attempt;
+  attempt.pred = Pred::kAttempt;
+  attempt.actions = {s.resolved};
+  facts.push_back(attempt);
+  StepContext ctx{s.resolved, s.carried};
+  return {label_plan_pair(plan_facts(resolved), claims),
+          label_observation_pair(facts, claims, ctx)};
+}
+
 }  // namespace cohex::generator
