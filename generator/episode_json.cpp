@@ -2,23 +2,8 @@
 // after every step and the ground truth `cohex explain` scores against (the text's, its plan and
 // scene parts' and the template's verdicts). The records themselves are generator.cpp's.
 
-#include <algorithm>
-#include <filesystem>
-#include <set>
-#include <tuple>
-#include <unordered_set>
-
-#include "core/error.h"
-#include "core/file_util.h"
-#include "core/json_fields.h"
 #include "core/labels.h"
-#include "core/paths.h"
-#include "core/progress.h"
-#include "data/dataset.h"
-#include "data/pairs.h"
 #include "generator/generator.h"
-#include "generator/scale.h"
-#include "generator/unobserved_claims.h"
 
 namespace cohex::generator {
 
