@@ -122,6 +122,9 @@ function(cohex_tests dir)
       file(READ ${t} body)
       if(body MATCHES "run_cohex")
         add_dependencies(${exe} cohex)
+        if(COHEX_TEST_ZYGOTE)
+          add_dependencies(${exe} cohex_test_cli)
+        endif()
         break()
       endif()
     endforeach()
@@ -164,13 +167,20 @@ cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_generator)
 # Coherent explanations of one episode (composition, refinement, the figure).
 cohex_library(cohex_explain explain cohex_model cohex_generator cohex_eval)
 
+# The command line is a library (argument parsing only) behind two mains: the `cohex`
+# executable and, for the tests, its fork server (tests/cohex_zygote.cpp).
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
-add_executable(cohex ${cli_srcs})
-target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval cohex_generator
-                      cohex_model CLI11::CLI11)
+list(REMOVE_ITEM cli_srcs ${CMAKE_SOURCE_DIR}/cli/cohex_main.cpp)
+add_library(cohex_cli STATIC ${cli_srcs})
+target_include_directories(cohex_cli PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(cohex_cli PUBLIC cohex_explain cohex_pipeline cohex_train cohex_eval
+                      cohex_generator cohex_model CLI11::CLI11)
+target_compile_options(cohex_cli PRIVATE -Wall -Wextra)
+cohex_unity_batches(cohex_cli ${cli_srcs})
+cohex_torch_pch(cohex_cli cohex_torch_pch)
+add_executable(cohex cli/cohex_main.cpp)
+target_link_libraries(cohex PRIVATE cohex_cli)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
-cohex_unity_batches(cohex ${cli_srcs})
-cohex_torch_pch(cohex cohex_torch_pch)
 
 # Test helpers (finding ../shared, running the CLI).
 add_library(cohex_testing STATIC tests/testing.cpp)
@@ -188,6 +198,23 @@ target_link_libraries(cohex_test_main PUBLIC cohex_test_zygote GTest::gtest)
 add_executable(cohex_test_run tests/test_zygote_client.cpp)
 target_include_directories(cohex_test_run PRIVATE ${CMAKE_SOURCE_DIR})
 set_target_properties(cohex_test_run PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+# The CLI behind the same fork server: cohex_zygote runs cohex::cli::run_command_line in a
+# fork of an initialised process, and cohex_test_cli is the client built for it, which tests
+# run instead of `cohex` (testing::cohex_command): a command then starts in milliseconds, not
+# LibTorch's 0.6 s. Tests that signal or time a cohex process run the binary itself.
+if(COHEX_TEST_ZYGOTE)
+  add_executable(cohex_zygote tests/cohex_zygote.cpp)
+  target_link_libraries(cohex_zygote PRIVATE cohex_cli cohex_test_zygote)
+  set_target_properties(cohex_zygote PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  add_executable(cohex_test_cli tests/test_zygote_client.cpp)
+  target_include_directories(cohex_test_cli PRIVATE ${CMAKE_SOURCE_DIR})
+  target_compile_definitions(cohex_test_cli PRIVATE COHEX_ZYGOTE_EXE="$<TARGET_FILE:cohex_zygote>"
+                             COHEX_ZYGOTE_ARGV0="$<TARGET_FILE:cohex>")
+  set_target_properties(cohex_test_cli PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  add_dependencies(cohex_test_cli cohex cohex_zygote)
+  target_compile_definitions(cohex_testing PRIVATE
+                             COHEX_TEST_CLI="$<TARGET_FILE:cohex_test_cli>")
+endif()
 # A test executable that reports where it ran (tests/test_zygote_integration_test.cpp).
 add_executable(cohex_zygote_probe tests/zygote_probe.cpp)
 target_link_libraries(cohex_zygote_probe PRIVATE cohex_test_main)

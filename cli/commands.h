@@ -13,6 +13,11 @@ struct TextPair;  // model/pair_io.h
 
 namespace cohex::cli {
 
+/// The whole command line (cli/main.cpp): parses argv, runs the subcommand and returns the
+/// process's exit status (0, kExitUserError for bad input, 1 for an internal error, or an
+/// interrupted run's code). It may re-execute the process once (OpenMP's wait policy).
+int run_command_line(int argc, char** argv);
+
 // Each add_* registers a subcommand on `app` with its --help text and a callback.
 void add_eval_command(CLI::App& app);
 void add_tokenize_command(CLI::App& app);          // cli/cmd_tokenize.cpp

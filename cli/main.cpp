@@ -1,4 +1,6 @@
-// The `cohex` command line: global flags, then one subcommand (see cli/commands.h).
+// The `cohex` command line: global flags, then one subcommand (see cli/commands.h). The
+// executable's main is cli/cohex_main.cpp; tests also run this from a fork server
+// (tests/cohex_zygote.cpp).
 
 #include <unistd.h>
 
@@ -120,7 +122,7 @@ const std::pair<const char*, const char*> kNestedSummaries[] = {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int cohex::cli::run_command_line(int argc, char** argv) {
   ensure_passive_openmp_wait(argc, argv);
   cohex::model::configure_allocator();
   CLI::App app{

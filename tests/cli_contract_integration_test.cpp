@@ -257,8 +257,9 @@ TEST(OneOutputFolderRule, NoCommandWritesIntoTheWorkingDirectoryOrAParent) {
       write_file_atomic(top / "keep-too.txt", "keep\n");
       const auto before = snapshot(top);
       // --force too: these folders are never taken.
-      auto r = testing::run_command("cd " + q(cwd) + " && " + shell_quote(COHEX_BINARY) + " " +
-                                    c.args(out) + " --force");
+      auto r =
+          testing::run_command("cd " + q(cwd) + " && " + shell_quote(testing::cohex_program()) +
+                               " " + c.args(out) + " --force");
       EXPECT_EQ(r.exit_code, 2) << r.output;
       EXPECT_NE(r.output.find("working directory"), std::string::npos) << r.output;
       EXPECT_EQ(snapshot(top), before);
@@ -590,7 +591,8 @@ TEST(ErrorsPointTheRightWay, RecipeDryRunChecksWhatTheRunWillRead) {
 
 // configs/offline/recipe-nli.json names a corpus no machine of ours has: without it the error
 // names the key and the file; with a file in MNLI's layout in its place the recipe resolves and
-// plans the nli stage (it is never run here: docs/training.md, "An NLI corpus, where you have one").
+// plans the nli stage (it is never run here: docs/training.md, "An NLI corpus, where you have
+// one").
 TEST(ErrorsPointTheRightWay, TheNliRecipeNeedsOnlyItsCorpus) {
   const fs::path dir = testing::make_temp_dir("cli-contract-recipe-nli");
   const fs::path offline = testing::source_dir() / "configs/offline";

@@ -75,7 +75,7 @@ TEST(CliReference, DocsCliMdIsTheBinarysHelp) {
   const fs::path generated = dir / "cli.md";
   const testing::CommandResult r = testing::run_command(
       shell_quote((testing::source_dir() / "scripts" / "cli_reference.sh").string()) + " " +
-      shell_quote(COHEX_BINARY) + " " + shell_quote(generated.string()));
+      shell_quote(testing::cohex_program()) + " " + shell_quote(generated.string()));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const std::string fresh = read_file(generated);
   ASSERT_NE(fresh.find("## cohex train"), std::string::npos) << fresh;

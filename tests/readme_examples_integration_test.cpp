@@ -2,7 +2,8 @@
 // line of a ```sh block (```text blocks hold output and are not run), with its `\` continuations
 // joined; blank lines and `#` comment lines are skipped. The commands run in the order of the
 // table below, in one fresh folder laid out as a reader's checkout is: build/cohex (this build's
-// binary), configs/ (the source tree's) and ../shared beside it.
+// command line, through the tests' fork server: testing::cohex_program), configs/ (the source
+// tree's) and ../shared beside it.
 //
 // examples() lists every such command exactly as its pages have it, with the only changes made
 // to it, each with its reason: a placeholder given a value (DIR, MODEL, ...), an optional
@@ -642,7 +643,7 @@ TEST(ReadmeExamples, EveryCommandRunsAsWritten) {
   const fs::path root = testing::make_temp_dir("readme-examples");
   const fs::path cwd = root / "checkout";
   fs::create_directories(cwd / "build");
-  fs::create_symlink(COHEX_BINARY, cwd / "build" / "cohex");
+  fs::create_symlink(testing::cohex_program(), cwd / "build" / "cohex");
   fs::create_symlink(testing::source_dir() / "configs", cwd / "configs");
   // ../shared as beside a checkout; the coexp data through it (COHEX_COEXP_DIR unset).
   fs::create_symlink(fs::absolute(testing::coexp_dir().parent_path()), root / "shared");

@@ -3,6 +3,15 @@
 // exits as the test did (its status, or its signal). CTest calls it for every test; where no
 // server can be reached it runs EXE itself, so a test never depends on the server.
 // COHEX_TEST_ZYGOTE=off: always run EXE itself (e.g. under a debugger).
+//
+// Built with COHEX_ZYGOTE_EXE and COHEX_ZYGOTE_ARGV0 (cohex_test_cli ARGS...), it does the same
+// for the command line: `cohex ARGS` runs in a fork of COHEX_ZYGOTE_EXE (tests/cohex_zygote.cpp)
+// with argv[0] the cohex executable's path, as a direct run has it, and where no server can be
+// reached that executable runs itself. Two differences from the test executables' client: the
+// server's identity leaves out COHEX_* variables, which cohex reads only in main (never during
+// static initialisation), so COHEX_FAULT_INJECT=N does not start a server per N; and
+// OMP_WAIT_POLICY is PASSIVE unless set, which is what cohex's model commands re-execute
+// themselves to get (cli/main.cpp) and which libgomp reads only at the server's start.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -54,6 +63,9 @@ std::vector<std::string> environment() {
 // working directory it was in, the command it ran), which static initialisation does not read
 // and which differs between runs of one executable from a shell.
 bool identifies_server(const std::string& entry) {
+#ifdef COHEX_ZYGOTE_EXE
+  if (entry.rfind("COHEX_", 0) == 0) return false;
+#endif
   return entry.rfind("PWD=", 0) != 0 && entry.rfind("OLDPWD=", 0) != 0 && entry.rfind("_=", 0) != 0;
 }
 
@@ -176,28 +188,24 @@ bool send_request(int fd, const std::string& body) {
   std::_Exit(WIFEXITED(status) ? WEXITSTATUS(status) : 70);
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  if (argc < 2) {
-    std::fprintf(stderr, "usage: cohex_test_run EXE [ARGS...]\n");
-    return 2;
-  }
+// Runs `argv` (argv[0] the program as the child sees it) in a fork of the server executable
+// `exe`, or `argv` itself where no server can be reached.
+int run(const char* exe, int argc, char** argv) {
   const char* mode = std::getenv(kZygoteVariable);
-  if (mode && std::string(mode) == "off") run_directly(argv + 1);
+  if (mode && std::string(mode) == "off") run_directly(argv);
   const std::vector<std::string> env = environment();
-  const std::string name = socket_name(argv[1], env);
-  if (name.empty()) run_directly(argv + 1);
+  const std::string name = socket_name(exe, env);
+  if (name.empty()) run_directly(argv);
   char cwd[PATH_MAX];
-  if (!::getcwd(cwd, sizeof cwd)) run_directly(argv + 1);
-  std::vector<std::string> strings = {cwd, std::to_string(argc - 1)};
-  strings.insert(strings.end(), argv + 1, argv + argc);
+  if (!::getcwd(cwd, sizeof cwd)) run_directly(argv);
+  std::vector<std::string> strings = {cwd, std::to_string(argc)};
+  strings.insert(strings.end(), argv, argv + argc);
   strings.insert(strings.end(), env.begin(), env.end());
   const std::string body = zygote::encode(strings);
   // A server may close between our connect and its accept (it was idle); nothing ran then, so
   // try once more, then run the test here.
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const int fd = connect_or_start(argv[1], name, env);
+    const int fd = connect_or_start(exe, name, env);
     if (fd < 0) break;
     char started = 0;
     if (!send_request(fd, body) || !zygote::read_all(fd, &started, 1)) {
@@ -206,11 +214,28 @@ int main(int argc, char** argv) {
     }
     int32_t status = 0;
     if (!zygote::read_all(fd, &status, sizeof status)) {
-      std::fprintf(stderr, "cohex_test_run: the fork server of %s ended during the test\n",
-                   argv[1]);
+      std::fprintf(stderr, "cohex_test_run: the fork server of %s ended during the run\n", exe);
       return 70;
     }
     end_as(status);
   }
-  run_directly(argv + 1);
+  run_directly(argv);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+#ifdef COHEX_ZYGOTE_EXE
+  ::setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+  std::vector<char*> args = {const_cast<char*>(COHEX_ZYGOTE_ARGV0)};
+  args.insert(args.end(), argv + 1, argv + argc);
+  args.push_back(nullptr);
+  return run(COHEX_ZYGOTE_EXE, argc, args.data());
+#else
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: cohex_test_run EXE [ARGS...]\n");
+    return 2;
+  }
+  return run(argv[1], argc - 1, argv + 1);
+#endif
 }

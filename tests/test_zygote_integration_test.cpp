@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -110,6 +111,32 @@ TEST(TestZygote, AKilledClientTakesItsTestWithIt) {
     gone = ::kill(test, 0) != 0;
   }
   EXPECT_TRUE(gone) << "test process " << test << " outlived its client";
+}
+
+// The command line through its fork server (testing::cohex_program) is the binary: the same
+// output and exit status for help, a version, bad input and a command that writes a file, with
+// COHEX_* variables read per command (a fault at point 1 fails the write, point 0 lists).
+TEST(CohexZygote, CommandsPrintAndExitAsTheBinaryDoes) {
+  if (cohex_program() == COHEX_BINARY) GTEST_SKIP() << "built without the fork server";
+  const fs::path dir = make_temp_dir("cohex-zygote");
+  const std::string out = shell_quote((dir / "stats.json").string());
+  const std::string split = shell_quote((coexp_dir() / "preprocessed" / "val.csv").string());
+  for (const std::string& args :
+       {std::string("--version"), std::string("split --help"), std::string("bench --help"),
+        std::string("predict --no-such-flag"), std::string("data stats --json " + split),
+        std::string("data stats /no/such/file"), "rules --data " + split + " --out " + out,
+        "COHEX_FAULT_INJECT=1:EIO rules --data " + split + " --out " + out}) {
+    SCOPED_TRACE(args);
+    const size_t env = args.rfind("COHEX_", 0) == 0 ? args.find(' ') + 1 : 0;
+    const std::string prefix = args.substr(0, env), rest = args.substr(env);
+    const CommandResult direct = run_command(prefix + shell_quote(COHEX_BINARY) + " " + rest);
+    const CommandResult forked = run_command(prefix + shell_quote(cohex_program()) + " " + rest);
+    EXPECT_EQ(forked.exit_code, direct.exit_code);
+    // Temporary names carry the process id.
+    const std::regex pid("\\.tmp-[0-9]+-[0-9]+");
+    EXPECT_EQ(std::regex_replace(forked.output, pid, ".tmp"),
+              std::regex_replace(direct.output, pid, ".tmp"));
+  }
 }
 
 }  // namespace

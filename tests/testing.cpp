@@ -112,8 +112,16 @@ std::string shell_quote(const std::string& s) {
   return out + "'";
 }
 
+std::string cohex_program() {
+#ifdef COHEX_TEST_CLI
+  return COHEX_TEST_CLI;
+#else
+  return COHEX_BINARY;
+#endif
+}
+
 CommandResult run_cohex(const std::string& args) {
-  return run_command(shell_quote(COHEX_BINARY) + " " + args);
+  return run_command(shell_quote(cohex_program()) + " " + args);
 }
 
 CommandResult run_command(const std::string& command) {

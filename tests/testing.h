@@ -31,6 +31,13 @@ struct CommandResult {
 /// Runs `cohex <args>` (args is shell-quoted by the caller) and captures its output.
 CommandResult run_cohex(const std::string& args);
 
+/// The program a test runs as `cohex`, unquoted: with the fork server built
+/// (COHEX_TEST_ZYGOTE), its client cohex_test_cli, which runs the command line in a fork of an
+/// initialised process (tests/cohex_zygote.cpp) instead of paying LibTorch's start-up again;
+/// otherwise the cohex binary. Tests that signal, time or inspect the cohex process itself use
+/// COHEX_BINARY.
+std::string cohex_program();
+
 /// The message of the UserError `f()` throws; "" when it throws none (any other exception
 /// propagates, failing the test).
 template <typename F>

@@ -42,8 +42,8 @@ struct Point {
 };
 
 testing::CommandResult run_with_fault(const std::string& value, const std::string& args) {
-  return testing::run_command("COHEX_FAULT_INJECT=" + value + " " + shell_quote(COHEX_BINARY) +
-                              " " + args);
+  return testing::run_command("COHEX_FAULT_INJECT=" + value + " " +
+                              shell_quote(testing::cohex_program()) + " " + args);
 }
 
 std::vector<Point> points_of(const std::string& output) {
