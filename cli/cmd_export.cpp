@@ -18,6 +18,7 @@ struct ExportCommandOptions {
   bool force = false;                   // replace `out` even when it is not a previous export
   std::string format = "both";          // safetensors, bin, both, onnx, onnx-fp16
   std::string max_shard_size = "10GB";  // Transformers 4.27's default
+  bool onnx_external_data = false;      // ONNX weights in model.onnx_data
 };
 }  // namespace
 
@@ -44,12 +45,22 @@ void add_export_command(CLI::App& app) {
                   "shard the weights above this size, as save_pretrained does (e.g. 2GB, "
                   "500MB, 1GiB; a bare number is bytes)")
       ->capture_default_str();
+  sub->add_flag("--onnx-external-data", opts->onnx_external_data,
+                "with --format onnx / onnx-fp16: the weights in model.onnx_data beside "
+                "model.onnx (ONNX's external data), as Optimum writes large models; chosen "
+                "without the flag for weights over 2 GB, which one ONNX file cannot hold");
   add_force_flag(sub, &opts->force);
   sub->callback([opts] {
     train::ExportOptions options;
     options.format = model::parse_weights_format(opts->format);
     options.max_shard_bytes = model::parse_shard_size(opts->max_shard_size);
     options.force = opts->force;
+    options.onnx_external_data = opts->onnx_external_data;
+    if (options.onnx_external_data && options.format != model::WeightsFormat::kOnnx &&
+        options.format != model::WeightsFormat::kOnnxFp16) {
+      throw UserError("--onnx-external-data: expected --format onnx or onnx-fp16, got --format " +
+                      opts->format);
+    }
     train::ExportResult r = train::export_model(opts->checkpoint, opts->out, options);
     fmt::print("exported {} to {}\n", display_path(r.source), display_path(r.out));
   });

@@ -439,10 +439,12 @@ std::string deberta_logits(Exporter& e, const DebertaV2Config& c) {
 
 }  // namespace
 
-std::string onnx_model_bytes(const SequenceClassifierImpl& model,
-                             const OnnxExportOptions& options) {
+OnnxFiles onnx_model_files(const SequenceClassifierImpl& model,
+                           const OnnxExportOptions& options,
+                           const std::string& data_location) {
   Exporter e(model, options.fp16_weights);
   auto& g = e.g();
+  if (options.external_data) g.store_externally(data_location);
   const std::string& type = model.config().model_type;
   g.input("input_ids", ElemType::kInt64, kTokenDims);
   g.input("attention_mask", ElemType::kInt64, kTokenDims);
@@ -458,20 +460,51 @@ std::string onnx_model_bytes(const SequenceClassifierImpl& model,
     throw std::invalid_argument("ONNX export: no graph for model_type " + type);
   }
   g.add_named("logits", "Identity", {logits});
-  if (g.initializer_bytes() > kMaxProtoBytes) {
+  if (!options.external_data && g.initializer_bytes() > kMaxProtoBytes) {
     throw UserError(fmt::format(
-        "ONNX export: the weights take {:.2f} GB, above the 2 GB a single ONNX file can hold",
+        "ONNX export: the weights take {:.2f} GB, above the 2 GB one ONNX file holds inline; "
+        "store them as external data",
         static_cast<double>(g.initializer_bytes()) / 1e9));
   }
   const int64_t labels = static_cast<int64_t>(model.config().id2label.size());
   g.output("logits", ElemType::kFloat, {{-1, "batch"}, {labels, ""}});
-  return g.model_proto(type, kOnnxOpset, version(), {{"model_type", type}});
+  OnnxFiles files;
+  files.model = g.model_proto(type, kOnnxOpset, version(), {{"model_type", type}});
+  if (options.external_data) {
+    files.data_location = data_location;
+    files.data = g.external_bytes();
+  }
+  return files;
 }
 
-void write_onnx(const SequenceClassifierImpl& model,
-                const std::filesystem::path& path,
-                const OnnxExportOptions& options) {
-  write_file_atomic(path, onnx_model_bytes(model, options));
+std::string onnx_model_bytes(const SequenceClassifierImpl& model,
+                             const OnnxExportOptions& options) {
+  if (options.external_data) {
+    throw std::invalid_argument("onnx_model_bytes: external data asked for; use onnx_model_files");
+  }
+  return onnx_model_files(model, options).model;
+}
+
+std::vector<std::filesystem::path> write_onnx(const SequenceClassifierImpl& model,
+                                              const std::filesystem::path& path,
+                                              const OnnxExportOptions& options) {
+  OnnxExportOptions o = options;
+  // The weights' size as the graph stores them (floating-point ones halved with fp16).
+  uint64_t weights = 0;
+  for (const auto& p : model.parameters()) {
+    const bool halved = o.fp16_weights && p.is_floating_point();
+    weights += static_cast<uint64_t>(p.numel()) * (halved ? 2 : p.element_size());
+  }
+  if (weights > kMaxProtoBytes) o.external_data = true;
+  const OnnxFiles files = onnx_model_files(model, o, path.filename().string() + "_data");
+  std::vector<std::filesystem::path> written;
+  if (!files.data_location.empty()) {
+    written.push_back(path.parent_path() / files.data_location);
+    write_file_atomic(written.back(), files.data);
+  }
+  write_file_atomic(path, files.model);
+  written.push_back(path);
+  return written;
 }
 
 }  // namespace cohex::model

@@ -16,6 +16,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "model/classifier.h"
 
@@ -30,6 +31,17 @@ struct OnnxExportOptions {
   /// Weights as float16 initializers, each cast to float32 in the graph: half the file, the
   /// same float32 arithmetic on the weights rounded to float16 (not a float16 graph).
   bool fp16_weights = false;
+  /// Every weight of 1 KiB or more in a second file beside the model (ONNX's external data:
+  /// model.onnx_data for model.onnx), as Optimum writes large models. write_onnx chooses it by
+  /// itself for weights over protobuf's 2 GB, which one ONNX file cannot hold.
+  bool external_data = false;
+};
+
+/// The files of one ONNX model.
+struct OnnxFiles {
+  std::string model;          // the serialised ModelProto
+  std::string data_location;  // the external data file's name beside it; empty: none
+  std::string data;           // that file's bytes
 };
 
 /// The serialised ModelProto of `model` (BERT, RoBERTa or DeBERTa-v2/v3 sequence classifier)
@@ -40,14 +52,24 @@ struct OnnxExportOptions {
 /// looks its c2p / p2c row up in a table built by cohex's own make_log_bucket_position, so the
 /// rows match cohex's float32 bucketing exactly at any length. UserError for what the graph
 /// cannot express (an activation other than gelu, gelu_new / gelu_pytorch_tanh, relu, tanh,
-/// sigmoid, silu / swish or linear; weights over protobuf's 2 GB); std::invalid_argument for
+/// sigmoid, silu / swish or linear; inline weights over protobuf's 2 GB); std::invalid_argument for
 /// a model that is none of the three architectures.
+/// With options.external_data the weights of 1 KiB or more are in OnnxFiles::data, named
+/// `data_location` in the graph (relative to the model file).
+OnnxFiles onnx_model_files(const SequenceClassifierImpl& model,
+                           const OnnxExportOptions& options = {},
+                           const std::string& data_location = "model.onnx_data");
+
+/// onnx_model_files(model, options).model with every weight inline (options.external_data
+/// must be false: std::invalid_argument otherwise).
 std::string onnx_model_bytes(const SequenceClassifierImpl& model,
                              const OnnxExportOptions& options = {});
 
-/// Writes onnx_model_bytes(model, options) to `path` atomically (write_file_atomic).
-void write_onnx(const SequenceClassifierImpl& model,
-                const std::filesystem::path& path,
-                const OnnxExportOptions& options = {});
+/// Writes the model to `path` and, with external data (asked for, or chosen because the
+/// weights exceed 2 GB), its data to `<path's file name>_data` beside it, each atomically
+/// (write_file_atomic), the data first. Returns the files written.
+std::vector<std::filesystem::path> write_onnx(const SequenceClassifierImpl& model,
+                                              const std::filesystem::path& path,
+                                              const OnnxExportOptions& options = {});
 
 }  // namespace cohex::model

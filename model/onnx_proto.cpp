@@ -28,8 +28,10 @@ namespace attr_type {  // AttributeProto.AttributeType
 constexpr int kFloat = 1, kInt = 2, kTensor = 4, kInts = 7;
 }
 namespace tensor_field {
-constexpr int kDims = 1, kDataType = 2, kName = 8, kRawData = 9;
-}
+constexpr int kDims = 1, kDataType = 2, kName = 8, kRawData = 9, kExternalData = 13,
+              kDataLocation = 14;
+constexpr int kExternal = 1;  // TensorProto.DataLocation.EXTERNAL
+}  // namespace tensor_field
 namespace value_info_field {
 constexpr int kName = 1, kType = 2;
 }
@@ -115,6 +117,33 @@ std::string tensor_proto(const std::string& name, const torch::Tensor& tensor) {
   w.bytes(tensor_field::kName, name);
   w.bytes(tensor_field::kRawData,
           std::string_view(static_cast<const char*>(t.data_ptr()), t.numel() * t.element_size()));
+  return std::move(w.data());
+}
+
+std::string external_tensor_proto(const std::string& name,
+                                  const torch::Tensor& tensor,
+                                  const std::string& location,
+                                  std::string* data) {
+  const torch::Tensor t = tensor.detach().cpu().contiguous();
+  const uint64_t offset =
+      (data->size() + kExternalAlignment - 1) / kExternalAlignment * kExternalAlignment;
+  const auto length = static_cast<uint64_t>(t.numel() * t.element_size());
+  data->resize(offset);
+  data->append(static_cast<const char*>(t.data_ptr()), length);
+  ProtoWriter w;
+  w.packed_int64(tensor_field::kDims, t.sizes().vec());
+  w.varint(tensor_field::kDataType, static_cast<int>(elem_type_of(t)));
+  w.bytes(tensor_field::kName, name);
+  for (const auto& [key, value] :
+       std::vector<std::pair<std::string, std::string>>{{"location", location},
+                                                        {"offset", std::to_string(offset)},
+                                                        {"length", std::to_string(length)}}) {
+    ProtoWriter entry;
+    entry.bytes(kStringKey, key);
+    entry.bytes(kStringValue, value);
+    w.bytes(tensor_field::kExternalData, entry.data());
+  }
+  w.varint(tensor_field::kDataLocation, tensor_field::kExternal);
   return std::move(w.data());
 }
 
@@ -237,9 +266,17 @@ void GraphBuilder::add_named(const std::string& output,
 }
 
 std::string GraphBuilder::initializer(const std::string& name, const torch::Tensor& tensor) {
-  initializers_.push_back(tensor_proto(name, tensor));
-  initializer_bytes_ += static_cast<uint64_t>(tensor.numel() * tensor.element_size());
+  const auto bytes = static_cast<uint64_t>(tensor.numel() * tensor.element_size());
+  initializers_.push_back(!location_.empty() && bytes >= threshold_
+                              ? external_tensor_proto(name, tensor, location_, &external_)
+                              : tensor_proto(name, tensor));
+  initializer_bytes_ += bytes;
   return name;
+}
+
+void GraphBuilder::store_externally(const std::string& location, uint64_t threshold) {
+  location_ = location;
+  threshold_ = threshold;
 }
 
 std::string GraphBuilder::int64s(const std::vector<int64_t>& values, bool scalar) {

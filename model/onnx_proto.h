@@ -47,6 +47,18 @@ enum class ElemType : int { kFloat = 1, kInt64 = 7, kBool = 9, kFloat16 = 10 };
 /// dtype is std::invalid_argument) as raw_data in little-endian order, row-major.
 std::string tensor_proto(const std::string& name, const torch::Tensor& tensor);
 
+/// Offsets of tensors in an external data file are multiples of this (a page, so that ONNX
+/// Runtime can map them).
+constexpr uint64_t kExternalAlignment = 4096;
+
+/// The TensorProto of `tensor` with its values appended to `data` (zero-padded first to
+/// kExternalAlignment) rather than held: data_location EXTERNAL and external_data entries
+/// location, offset and length.
+std::string external_tensor_proto(const std::string& name,
+                                  const torch::Tensor& tensor,
+                                  const std::string& location,
+                                  std::string* data);
+
 /// One dimension of a graph input or output: a fixed size or a named symbolic one.
 struct Dim {
   int64_t value = -1;  // >= 0: fixed size
@@ -109,6 +121,13 @@ class GraphBuilder {
   void output(const std::string& name, ElemType type, const std::vector<Dim>& dims);
   /// Bytes of initializers so far (for the 2 GB protobuf limit).
   uint64_t initializer_bytes() const { return initializer_bytes_; }
+  /// From now on, initializers of at least `threshold` bytes are stored outside the model, as
+  /// ONNX's external data: their bytes appended to external_bytes() at offsets aligned to
+  /// kExternalAlignment, each TensorProto naming `location` (the data file's name, relative to
+  /// the model file), its offset and length (onnx.external_data_helper's layout).
+  void store_externally(const std::string& location, uint64_t threshold = 1024);
+  /// The external data file's bytes (empty unless store_externally was called).
+  const std::string& external_bytes() const { return external_; }
 
   /// The ModelProto: IR version 8, the default domain at `opset`, producer "cohex", the graph
   /// named `graph_name`, metadata_props from `metadata` (key, value pairs).
@@ -121,6 +140,9 @@ class GraphBuilder {
   std::string fresh(const std::string& stem);
   std::vector<std::string> nodes_, initializers_, inputs_, outputs_;
   uint64_t initializer_bytes_ = 0;
+  std::string location_;    // the external data file's name; empty: every tensor inline
+  uint64_t threshold_ = 0;  // tensors of at least this many bytes go to external_
+  std::string external_;
   int64_t counter_ = 0;
 };
 

@@ -38,6 +38,36 @@ TEST(OnnxProto, TensorHoldsDimsTypeNameAndRawData) {
   EXPECT_EQ(t, expected);
 }
 
+// External data: each tensor's bytes at a page-aligned offset of the data file, the proto
+// holding dims, type, name, the entries location/offset/length and data_location EXTERNAL.
+TEST(OnnxProto, ExternalTensorsArePageAlignedInTheDataFile) {
+  std::string data;
+  const std::string a =
+      onnx::external_tensor_proto("a", torch::tensor({1, 2}, torch::kInt64), "m.onnx_data", &data);
+  EXPECT_EQ(data.size(), 16u);
+  const std::string b =
+      onnx::external_tensor_proto("b", torch::tensor({7}, torch::kInt64), "m.onnx_data", &data);
+  ASSERT_EQ(data.size(), onnx::kExternalAlignment + 8);
+  EXPECT_EQ(data.substr(16, onnx::kExternalAlignment - 16),
+            std::string(onnx::kExternalAlignment - 16, '\0'));
+  EXPECT_EQ(data[onnx::kExternalAlignment], '\x07');
+  auto entry = [](const std::string& key, const std::string& value) {
+    onnx::ProtoWriter e;
+    e.bytes(1, key);
+    e.bytes(2, value);
+    onnx::ProtoWriter w;
+    w.bytes(13, e.data());
+    return w.data();
+  };
+  const std::string expected = std::string(
+                                   "\x0a\x01\x01\x10\x07\x42\x01"
+                                   "b",
+                                   8) +
+                               entry("location", "m.onnx_data") + entry("offset", "4096") +
+                               entry("length", "8") + std::string("\x70\x01", 2);
+  EXPECT_EQ(b, expected);
+}
+
 Json tiny_bert(const std::string& type) {
   return {{"model_type", type},
           {"vocab_size", 50},

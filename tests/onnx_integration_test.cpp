@@ -239,6 +239,45 @@ TEST(OnnxExport, Fp16WeightsComputeCohexOnRoundedWeights) {
   EXPECT_LE(max_difference(*m, out / "model.onnx", batches), kTolerance);
 }
 
+// --onnx-external-data: the weights in model.onnx_data, page-aligned, the graph naming them;
+// the pair passes the checker and ONNX Runtime computes cohex's logits from it. Without an
+// ONNX format the flag is refused.
+TEST(OnnxExport, ExternalDataHoldsTheWeightsBesideTheGraph) {
+  const fs::path fixture = testing::fixtures_dir() / "deberta-v3-tiny";
+  const fs::path dir = testing::make_temp_dir("onnx-external");
+  const std::string args = "export --checkpoint " + shell_quote(fixture.string()) + " --out ";
+  const testing::CommandResult inline_run =
+      testing::run_cohex(args + shell_quote((dir / "inline").string()) + " --format onnx");
+  ASSERT_EQ(inline_run.exit_code, 0) << inline_run.output;
+  const fs::path out = dir / "external";
+  const testing::CommandResult r =
+      testing::run_cohex(args + shell_quote(out.string()) + " --format onnx --onnx-external-data");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(fs::is_regular_file(out / "model.onnx_data"));
+  const auto graph = fs::file_size(out / "model.onnx");
+  const auto data = fs::file_size(out / "model.onnx_data");
+  const auto whole = fs::file_size(dir / "inline" / "model.onnx");
+  // The weights moved: the graph keeps only small constants, the data file holds the rest.
+  EXPECT_LT(graph, whole / 4);
+  EXPECT_GT(graph + data, whole * 9 / 10);
+  EXPECT_NE(read_file(out / "model.onnx").find("model.onnx_data"), std::string::npos);
+  expect_valid_onnx(out / "model.onnx");
+  const testing::CommandResult refused = testing::run_cohex(
+      args + shell_quote((dir / "bin").string()) + " --format bin --onnx-external-data");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("--onnx-external-data: expected --format onnx or onnx-fp16"),
+            std::string::npos)
+      << refused.output;
+  EXPECT_FALSE(fs::exists(dir / "bin"));
+  SKIP_WITHOUT_ONNX_RUNTIME();
+  model::SequenceClassifier m = train::load_model_folder(fixture).model;
+  const Json golden =
+      Json::parse(read_file(testing::fixtures_dir() / "deberta-v3-tiny.golden.json"));
+  std::vector<model::Batch> batches = golden_batches(golden, false);
+  batches.push_back(random_batch({300, 263, 150}, 407, 0, false, 11));
+  EXPECT_LE(max_difference(*m, out / "model.onnx", batches), kTolerance);
+}
+
 // A DeBERTa-v3 config of width 32 with `buckets` position buckets over max_relative_positions
 // 512 (DeBERTa-v3-base's 256 and 512), weights drawn with std `init_std`.
 Json deberta_config(int64_t buckets, double init_std) {

@@ -144,6 +144,7 @@ ExportResult export_model(const fs::path& checkpoint,
         options.format == model::WeightsFormat::kOnnxFp16) {
       model::OnnxExportOptions onnx;
       onnx.fp16_weights = options.format == model::WeightsFormat::kOnnxFp16;
+      onnx.external_data = options.onnx_external_data;
       model::write_onnx(*exported, tmp / "model.onnx", onnx);
     }
     write_file_atomic(tmp / "README.md",

@@ -26,8 +26,9 @@ Json export_config(const model::SequenceClassifierImpl& model);
 /// How an export writes its weights.
 struct ExportOptions {
   model::WeightsFormat format = model::WeightsFormat::kBoth;  // which weight files to write
-  uint64_t max_shard_bytes = 0;  // shard above this many bytes (0 = one file per format)
-  bool force = false;            // take an output folder that is not a previous export
+  uint64_t max_shard_bytes = 0;     // shard above this many bytes (0 = one file per format)
+  bool force = false;               // take an output folder that is not a previous export
+  bool onnx_external_data = false;  // with an ONNX format: weights in model.onnx_data beside it
 };
 
 /// The state dict Transformers' save_pretrained writes for `model`: its tensors in
