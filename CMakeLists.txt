@@ -18,6 +18,31 @@ if(COHEX_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The Python module `cohex` (python/, docs/python.md): on by default where Debian's Python 3
+# headers and pybind11 are found. It links the same static libraries into a shared extension,
+# so they are compiled as position-independent code (-fPIC) when it is built.
+option(COHEX_PYTHON "Build the Python module cohex (python/) where Python 3 and pybind11 are found"
+       ON)
+if(COHEX_PYTHON AND NOT COHEX_FUZZ)
+  # Debian's interpreter first: its python3-numpy, python3-pytest and python3-sklearn are the ones
+  # the module and its tests use (another python3 may come first on PATH).
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  if(Python3_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 CONFIG)
+  endif()
+  if(Python3_FOUND AND pybind11_FOUND)
+    set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+    set(COHEX_PYTHON_BUILD ON)
+  else()
+    message(STATUS "cohex: the Python module is not built (needs python3-dev and pybind11-dev)")
+    set(COHEX_PYTHON_BUILD OFF)
+  endif()
+endif()
+
 find_package(Torch REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
@@ -210,6 +235,9 @@ target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_rep
 cohex_tests(tests cohex_pipeline)
 add_dependencies(tests_integration_tests cohex_zygote_probe cohex_test_run)
 add_subdirectory(fuzz)
+if(COHEX_PYTHON_BUILD)
+  add_subdirectory(python)
+endif()
 # TempDirs.FuzzReplayLeavesNoScratchFolder runs it; the fuzz build (COHEX_FUZZ) has none.
 if(TARGET fuzz_replay)
   add_dependencies(tests_integration_tests fuzz_replay)
@@ -241,4 +269,16 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
     "libtorch1.13, libsentencepiece0, libfmt9, libnettle8, zlib1g, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libstdc++6")
+# With the Python module, one package per component: cohex (everything above) and
+# python3-cohex (the package cohex for Debian's python3 3.11, which needs cohex's configs and
+# SentencePiece shim, found beside /usr/bin: /usr/share/cohex/configs, /usr/lib/cohex).
+if(COHEX_PYTHON_BUILD)
+  set(CPACK_DEB_COMPONENT_INSTALL ON)
+  set(CPACK_COMPONENTS_ALL Unspecified python)
+  set(CPACK_DEBIAN_UNSPECIFIED_PACKAGE_NAME cohex)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-cohex)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
+  set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
+      "cohex (= ${PROJECT_VERSION}), python3 (>= 3.11), python3 (<< 3.12), python3-numpy")
+endif()
 include(CPack)

@@ -129,6 +129,14 @@ function(cohex_torch_pch target owner)
     return()
   endif()
   target_precompile_headers(${target} REUSE_FROM ${owner})
+  # With position-independent code on (the Python module links the libraries into a shared
+  # object), the owner's PCH is built with -fPIC, and clang refuses it in an executable's -fPIE
+  # sources: such a target is compiled with -fPIC too (which a PIE links as well).
+  get_target_property(type ${target} TYPE)
+  if(CMAKE_POSITION_INDEPENDENT_CODE AND type STREQUAL "EXECUTABLE")
+    set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+    target_compile_options(${target} PRIVATE -fPIC)
+  endif()
   get_target_property(plain ${target} COHEX_PLAIN_UNITS)
   if(plain)
     set_source_files_properties(${plain} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)

@@ -59,6 +59,7 @@ GenerationReport run_at_scale(const GeneratorConfig& config,
       generate_at_scale(config, library, run, [&](long long done, long long planned) {
         if (!progress) progress.emplace("datagen", planned);
         progress->update(done);
+        if (options.poll) options.poll();
       });
   if (progress) progress->finish();
   return report;
@@ -142,8 +143,10 @@ GenerationReport run_datagen(const DatagenOptions& options) {
   if (!seeds && !options.allow_fewer) space_max = check_plain_space(config, library, options);
   GenerationReport report;
   Progress progress("datagen", config.count);
-  auto records = generate(config, library, seeds ? &*seeds : nullptr, &report,
-                          [&](int done) { progress.update(done); });
+  auto records = generate(config, library, seeds ? &*seeds : nullptr, &report, [&](int done) {
+    progress.update(done);
+    if (options.poll) options.poll();
+  });
   progress.finish();
   if (report.generated < report.requested && !options.allow_fewer) {
     refuse_short_run(report, space_max, options);

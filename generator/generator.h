@@ -201,8 +201,11 @@ struct DatagenOptions {
   int shard = 0;                                // with "scale": this run's shard (0-based) ...
   int shards = 1;                               // ... of this many
   int workers = 1;                              // with "scale": threads making partitions
-  bool allow_fewer = false;  // a plain config that cannot make `count` distinct records writes
-                             // what it makes (with a warning) instead of exit 2
+  bool allow_fewer = false;    // a plain config that cannot make `count` distinct records writes
+                               // what it makes (with a warning) instead of exit 2
+  std::function<void()> poll;  // called after each record (a "scale" config: each progress
+                               // update) when set; it may throw to stop the run, which then
+                               // writes nothing (the Python module's Ctrl-C check)
 };
 
 /// Reads the config and the task library, generates, and writes `out` atomically: the

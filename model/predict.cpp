@@ -91,6 +91,7 @@ std::vector<Prediction> predict(SequenceClassifierImpl& model,
       if (coherence) p.coherence = (*coherence)[p.label_index];
     }
     progress.update(static_cast<long long>(end));
+    if (options.after_batch) options.after_batch();
   }
   progress.finish();
   return out;

@@ -1,6 +1,7 @@
 #pragma once
 // Batched inference of a sequence-pair classifier.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -16,6 +17,8 @@ namespace cohex::model {
 struct PredictOptions {
   int batch_size = 32;   // pairs per forward pass (> 0)
   int max_length = 512;  // longest_first truncation length, special tokens included (0: none)
+  std::function<void()> after_batch;  // called after each forward pass when set; it may throw
+                                      // to stop (the Python module's Ctrl-C check)
 };
 
 /// The model's output for one pair.

@@ -20,10 +20,13 @@ cd "$(dirname "$0")/.."
 # (model/pytorch_bin.cpp) and PNG decoding (explain/png_check.h). curl: data/fetch.sh.
 # python3-onnx: onnx.checker, which the ONNX export's test (tests/onnx_integration_test.cpp)
 # runs on every export.
+# pybind11-dev, python3-dev: the Python module `cohex` (python/, docs/python.md), built for
+# Debian's /usr/bin/python3; python3-numpy its arrays; python3-pytest and python3-sklearn its
+# tests (metrics compared with scikit-learn's).
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
           libgloo-dev nettle-dev zlib1g-dev curl python3-onnx
-          ninja-build)
+          ninja-build pybind11-dev python3-dev python3-numpy python3-pytest python3-sklearn)
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; docs/development.md, Building); also scripts/fuzz.sh's. Optional: where it
 # cannot be installed, the build uses GCC.

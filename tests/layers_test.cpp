@@ -33,6 +33,8 @@ const std::map<std::string, std::set<std::string>>& allowed() {
       {"pipeline", {"core", "model", "data", "rules", "generator", "eval", "train"}},
       {"cli",
        {"core", "model", "data", "rules", "generator", "eval", "train", "explain", "pipeline"}},
+      {"python",
+       {"core", "model", "data", "rules", "generator", "eval", "train", "explain", "pipeline"}},
   };
   return kAllowed;
 }

@@ -84,6 +84,10 @@ const char kOnnxExample[] =
     "not run here: OnnxExport.DocsNodeExampleRuns (tests/onnx_integration_test.cpp) runs this "
     "block as written, with the bootstrap's onnxruntime-node in place of the npm install";
 
+const char kPythonExample[] =
+    "not run here: this folder has no build/python; the pytest suite (python/tests, CTest "
+    "label python) imports the built package and Python.test_package runs this example script";
+
 // The pages' examples, in the order the commands must run (later ones read earlier outputs).
 std::vector<Example> examples() {
   const std::string model = shell_quote(fixture("deberta-v3-tiny"));
@@ -510,6 +514,24 @@ std::vector<Example> examples() {
        "node predict.js model-onnx tokens.jsonl",
        {},
        kOnnxExample,
+       false,
+       nullptr},
+      {{"docs/python.md"},
+       "PYTHONPATH=build/python /usr/bin/python3 -c \"import cohex; print(cohex.__version__)\"",
+       {},
+       kPythonExample,
+       false,
+       nullptr},
+      {{"docs/python.md"},
+       "PYTHONPATH=build/python /usr/bin/python3 examples/python/reproduce_table_iv.py",
+       {},
+       kPythonExample,
+       false,
+       nullptr},
+      {{"docs/python.md"},
+       "ctest --test-dir build -L python --output-on-failure",
+       {},
+       kNotCohex,
        false,
        nullptr},
   };
