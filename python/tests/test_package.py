@@ -59,3 +59,23 @@ def test_cmake_install_gives_an_importable_package(tmp_path):
                        cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith(str(site)) and r.stdout.split()[1] == cohex.__version__
+
+
+def test_the_deb_python3_cohex_holds_an_importable_package(tmp_path):
+    build = Path(os.environ.get("COHEX_BINARY", SOURCE / "build" / "cohex")).parent
+    r = subprocess.run(["cpack", "-G", "DEB", "-B", str(tmp_path / "out")], cwd=build,
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    deb = tmp_path / "out" / f"python3-cohex_{cohex.__version__}_amd64.deb"
+    control = subprocess.run(["dpkg-deb", "-f", str(deb), "Package", "Depends"],
+                             capture_output=True, text=True, check=True).stdout
+    assert "Package: python3-cohex" in control and f"cohex (= {cohex.__version__})" in control
+    assert (tmp_path / "out" / f"cohex_{cohex.__version__}_amd64.deb").exists()
+    subprocess.run(["dpkg-deb", "-x", str(deb), str(tmp_path / "root")], check=True)
+    site = tmp_path / "root" / "usr" / "lib" / "python3" / "dist-packages"
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = str(site)
+    r = subprocess.run([sys.executable, "-c", "import cohex; print(cohex.__file__)"],
+                       capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith(str(site))
