@@ -51,6 +51,7 @@ std::vector<Prediction> predict(SequenceClassifierImpl& model,
   encodings.reserve(pairs.size());
   for (const auto& [premise, hypothesis] : pairs) {
     encodings.push_back(tokenizer.encode_pair(premise, hypothesis, max_length));
+    if (options.poll && encodings.size() % options.batch_size == 0) options.poll();
   }
   // Longest first, so that similar lengths share a batch (little padding) and an out-of-memory
   // shows at once; stable, so that equal lengths keep their input order.
@@ -91,7 +92,7 @@ std::vector<Prediction> predict(SequenceClassifierImpl& model,
       if (coherence) p.coherence = (*coherence)[p.label_index];
     }
     progress.update(static_cast<long long>(end));
-    if (options.after_batch) options.after_batch();
+    if (options.poll) options.poll();
   }
   progress.finish();
   return out;

@@ -15,10 +15,11 @@ namespace cohex::model {
 
 /// Options for predict.
 struct PredictOptions {
-  int batch_size = 32;   // pairs per forward pass (> 0)
-  int max_length = 512;  // longest_first truncation length, special tokens included (0: none)
-  std::function<void()> after_batch;  // called after each forward pass when set; it may throw
-                                      // to stop (the Python module's Ctrl-C check)
+  int batch_size = 32;         // pairs per forward pass (> 0)
+  int max_length = 512;        // longest_first truncation length, special tokens included (0: none)
+  std::function<void()> poll;  // called between batches (of tokenisation, then of forward
+                               // passes) when set; it may throw to stop (the Python module's
+                               // Ctrl-C check)
 };
 
 /// The model's output for one pair.

@@ -44,7 +44,7 @@ class Model {
     options.batch_size = batch_size;
     options.max_length = max_length;
     SignalPoll poll;
-    options.after_batch = [&poll] { poll(); };
+    options.poll = [&poll] { poll(); };
     std::vector<model::Prediction> out = without_gil([&] {
       std::lock_guard<std::mutex> lock(mutex_);
       return model::predict(*loaded_.model, *loaded_.tokenizer, pairs, options);

@@ -516,7 +516,7 @@ std::vector<Example> examples() {
        kOnnxExample,
        false,
        nullptr},
-      {{"docs/python.md"},
+      {{kReadme, "docs/python.md"},
        "PYTHONPATH=build/python /usr/bin/python3 -c \"import cohex; print(cohex.__version__)\"",
        {},
        kPythonExample,

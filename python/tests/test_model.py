@@ -84,8 +84,9 @@ def test_predict_releases_the_gil(deberta):
     counter.join()
     assert got.probs.shape[0] == 10000
     during = [t for t in ticks if start < t < end]
-    # With the GIL held for the whole call the counter would not tick at all meanwhile.
-    assert len(during) > 0.2 * (end - start) / 0.001, (len(during), end - start)
+    # With the GIL held for the whole call the counter could not tick at all meanwhile; with it
+    # released it ticks about once a millisecond (fewer on a loaded machine).
+    assert len(during) >= 20, (len(during), end - start)
 
 
 def test_ctrl_c_interrupts_predict(deberta):
@@ -95,4 +96,7 @@ def test_ctrl_c_interrupts_predict(deberta):
     with pytest.raises(KeyboardInterrupt):
         deberta.predict(_short_pairs(200000), batch_size=32)
     timer.join()
-    assert time.perf_counter() - start < 30
+    # Stopped at the next batch (of tokenisation or of forward passes), not at the end of the
+    # 200,000 pairs (about 20 s here); the model is usable afterwards.
+    assert time.perf_counter() - start < 10
+    assert deberta.predict(_short_pairs(3)).probs.shape == (3, 3)

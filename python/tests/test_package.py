@@ -79,3 +79,17 @@ def test_the_deb_python3_cohex_holds_an_importable_package(tmp_path):
                        capture_output=True, text=True, env=env, cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith(str(site))
+
+
+def test_the_docs_import_command_runs_as_written():
+    # README.md and docs/python.md show it; run from the checkout's root, with this build's
+    # folder in place of build/ when it is another.
+    command = 'PYTHONPATH=build/python /usr/bin/python3 -c "import cohex; print(cohex.__version__)"'
+    for page in ("README.md", "docs/python.md"):
+        assert command in (SOURCE / page).read_text(), page
+    build = Path(os.environ.get("COHEX_BINARY", SOURCE / "build" / "cohex")).parent
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    r = subprocess.run(command.replace("build/python", str(build / "python")), shell=True,
+                       cwd=SOURCE, capture_output=True, text=True, env=env)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.strip() == cohex.__version__
