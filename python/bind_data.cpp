@@ -11,33 +11,16 @@
 #include "core/error.h"
 #include "core/file_kind.h"
 #include "core/file_util.h"
-#include "core/json_fields.h"
 #include "core/pair_record.h"
 #include "core/paths.h"
 #include "data/dataset.h"
 #include "data/pairs.h"
 #include "data/split.h"
-#include "model/pair_io.h"
 #include "python/bindings.h"
 
 namespace cohex::python {
 
 namespace {
-
-// Unlabelled pairs as JSON Lines: premise, hypothesis, and task_id / premise_type where the
-// file has them.
-std::string text_pairs_jsonl(const std::vector<model::TextPair>& rows) {
-  std::string out;
-  for (const auto& r : rows) {
-    OrderedJson j = OrderedJson::object();
-    if (!r.task_id.empty()) j["task_id"] = r.task_id;
-    if (!r.premise_type.empty()) j["premise_type"] = r.premise_type;
-    j["premise"] = r.premise;
-    j["hypothesis"] = r.hypothesis;
-    out += j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
-  }
-  return out;
-}
 
 // (kind, text, lines): what `path` holds, told by its content as every reader does, and its
 // records as JSON text: one document, or JSON Lines when `lines`.
@@ -54,7 +37,7 @@ std::tuple<std::string, std::string, bool> read_any(const std::string& path) {
       return {"pairs", format_pairs_jsonl(parse_labelled_pairs(text, path)), true};
     case FileKind::kTextPairsJsonl:
     case FileKind::kTwoColumnTsv:
-      return {"text_pairs", text_pairs_jsonl(model::parse_pair_rows(text, path)), true};
+      return {"text_pairs", text_pairs_jsonl(text, path), true};
     case FileKind::kPredictions:
       return {"predictions", text, true};
     case FileKind::kEpisodes:

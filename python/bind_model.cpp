@@ -11,6 +11,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/json_fields.h"
 #include "core/progress.h"
 #include "model/auto.h"
 #include "model/pair_io.h"
@@ -95,6 +96,19 @@ class Model {
 };
 
 }  // namespace
+
+std::string text_pairs_jsonl(const std::string& text, const std::string& source) {
+  std::string out;
+  for (const auto& r : model::parse_pair_rows(text, source)) {
+    OrderedJson j = OrderedJson::object();
+    if (!r.task_id.empty()) j["task_id"] = r.task_id;
+    if (!r.premise_type.empty()) j["premise_type"] = r.premise_type;
+    j["premise"] = r.premise;
+    j["hypothesis"] = r.hypothesis;
+    out += j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
+  }
+  return out;
+}
 
 void add_model(py::module_& m) {
   py::class_<Model>(m, "Model")

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <stdexcept>
+#include <string>
 
 namespace cohex::python {
 
@@ -17,6 +18,11 @@ void add_eval(py::module_& m);
 void add_model(py::module_& m);
 void add_datagen(py::module_& m);
 void add_explain(py::module_& m);
+
+/// Unlabelled pairs of a premise/hypothesis TSV or JSON Lines `text` (model/pair_io.h's reader)
+/// as JSON Lines: premise, hypothesis, and task_id / premise_type where the file has them. In
+/// bind_model.cpp, which compiles LibTorch's headers anyway.
+std::string text_pairs_jsonl(const std::string& text, const std::string& source);
 
 /// Thrown out of a C++ loop when Python's signal handlers raised (KeyboardInterrupt after
 /// Ctrl-C): the Python error stays set, and the binding raises it once it holds the GIL again.
