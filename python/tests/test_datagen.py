@@ -66,3 +66,16 @@ def test_ctrl_c_interrupts_generate(datagen_config, tmp_path):
         cohex.datagen.generate(datagen_config, count=count, out=tmp_path / "big.json")
     timer.join()
     assert not (tmp_path / "big.json").exists()
+
+
+def test_ctrl_c_interrupts_a_scale_run_with_workers(tmp_path):
+    # The "scale" generator streams to a temporary sibling of `out` from worker threads: the
+    # interrupt stops them, and neither the file nor its temporary sibling is left.
+    config = os.path.join(os.path.dirname(__file__), "..", "..", "configs", "datagen",
+                          "paper-cf-scale.json")
+    timer = threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        cohex.datagen.generate(config, count=100000, workers=2, out=tmp_path / "scale.jsonl")
+    timer.join()
+    assert list(tmp_path.iterdir()) == []
