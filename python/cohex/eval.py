@@ -13,6 +13,7 @@ Records = Sequence[Dict[str, Any]]
 def _predictions_file(predicted: Union[PathLike, Sequence[Any]], folder: str) -> str:
     if is_path(predicted):
         return os.fspath(predicted)
+    predicted = getattr(predicted, "labels", predicted)  # a cohex.Predictions
     rows = [p if isinstance(p, dict) else {"label": str(p)} for p in predicted]
     path = os.path.join(folder, "predictions.jsonl")
     with open(path, "w", encoding="utf-8") as f:
@@ -37,8 +38,9 @@ def report(gold: Union[PathLike, Records], predicted: Union[PathLike, Sequence[A
 
     `gold`: the evaluated pairs, a split TSV (e.g. a split's test.csv) or a list of pair dicts
     (task_id, task_type, premise_type, premise, hypothesis, label). `predicted`: a predictions
-    JSON Lines file, or one entry per gold pair: a label ("C", "E", "N") or a dict with
-    "label" (and optionally task_id, premise_type, probs, ...). `train`: the training pairs
+    JSON Lines file, the :class:`cohex.Predictions` of :meth:`cohex.Model.predict`, or one entry
+    per gold pair: a label ("C", "E", "N") or a dict with "label" (and optionally task_id,
+    premise_type, probs, ...). `train`: the training pairs
     (files or a list of pair dicts) for the `novel` subset. `unseen_task_types`: Table IV's
     task types (default: as the CLI resolves them). Returns the dict of report.json: {"subsets":
     {name: {"n", "accuracy", "macro_f1", "weighted_f1", "per_class", "confusion"}}} for all,

@@ -33,6 +33,9 @@ def test_probabilities_equal_the_cli_bit_for_bit(run_cli, fixtures, test_pairs, 
                           np.array([row["logits"] for row in cli], dtype=np.float64))
     assert got.labels == [row["label"] for row in cli]
     assert got.model_labels == [row["model_label"] for row in cli]
+    if set(keys) == {"C", "E", "N"}:
+        # Scored as the CLI's predictions file is.
+        assert cohex.eval.report(test_pairs, got) == cohex.eval.report(test_pairs, out)
 
 
 def test_tokenize_equals_the_cli(run_cli, deberta, fixtures, test_pairs, tmp_path):
