@@ -1,6 +1,7 @@
 #pragma once
 // Batched inference of a sequence-pair classifier.
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -14,8 +15,11 @@ namespace cohex::model {
 
 /// Options for predict.
 struct PredictOptions {
-  int batch_size = 32;   // pairs per forward pass (> 0)
-  int max_length = 512;  // longest_first truncation length, special tokens included (0: none)
+  int batch_size = 32;         // pairs per forward pass (> 0)
+  int max_length = 512;        // longest_first truncation length, special tokens included (0: none)
+  std::function<void()> poll;  // called between batches (of tokenisation, then of forward
+                               // passes) when set; it may throw to stop (the Python module's
+                               // Ctrl-C check)
 };
 
 /// The model's output for one pair.
