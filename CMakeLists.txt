@@ -163,10 +163,20 @@ target_compile_definitions(cohex_train PRIVATE USE_C10D_GLOO USE_DISTRIBUTED)
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_generator)
 # Coherent explanations of one episode (composition, refinement, the figure).
 cohex_library(cohex_explain explain cohex_model cohex_generator cohex_eval)
+# `cohex serve` (serve/): HTTP on Debian's cpp-httplib, which is built with OpenSSL, zlib and
+# Brotli: its pkg-config flags (CPPHTTPLIB_*_SUPPORT) must match, or the classes' layouts differ.
+# serve/openapi.json is compiled in as a string (serve_openapi.h, regenerated when it changes).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/openapi.json)
+file(READ ${CMAKE_SOURCE_DIR}/serve/openapi.json COHEX_OPENAPI_JSON)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/serve_openapi.h.in ${COHEX_GENERATED_DIR}/serve_openapi.h
+               @ONLY)
+cohex_library(cohex_serve serve cohex_explain PkgConfig::HTTPLIB)
+target_include_directories(cohex_serve PRIVATE ${COHEX_GENERATED_DIR})
 
 file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 add_executable(cohex ${cli_srcs})
-target_link_libraries(cohex PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval cohex_generator
+target_link_libraries(cohex PRIVATE cohex_serve cohex_explain cohex_pipeline cohex_train cohex_eval cohex_generator
                       cohex_model CLI11::CLI11)
 set_target_properties(cohex PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 cohex_unity_batches(cohex ${cli_srcs})
@@ -204,6 +214,7 @@ cohex_tests(eval cohex_eval)
 cohex_tests(train cohex_train)
 cohex_tests(pipeline cohex_pipeline)
 cohex_tests(explain cohex_explain)
+cohex_tests(serve cohex_serve)
 # The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
@@ -240,5 +251,5 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libtorch1.13, libsentencepiece0, libfmt9, libnettle8, zlib1g, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libstdc++6")
+    "libtorch1.13, libsentencepiece0, libfmt9, libnettle8, zlib1g, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libcpp-httplib0.11, libstdc++6")
 include(CPack)

@@ -22,6 +22,7 @@ void add_data_command(CLI::App& app);              // cli/cmd_data.cpp
 void add_datagen_command(CLI::App& app);           // cli/cmd_datagen.cpp
 void add_rules_command(CLI::App& app);             // cli/cmd_rules.cpp
 void add_explain_command(CLI::App& app);           // cli/cmd_explain.cpp
+void add_serve_command(CLI::App& app);             // cli/cmd_serve.cpp
 void add_vocab_command(CLI::App& app);             // cli/cmd_vocab.cpp
 void add_pretrain_command(CLI::App& app);          // cli/cmd_pretrain.cpp
 void add_train_command(CLI::App& app);             // cli/cmd_train.cpp

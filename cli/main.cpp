@@ -30,9 +30,9 @@ namespace {
 // user chose is kept, and a failed exec just continues with libgomp's default.
 void ensure_passive_openmp_wait(int argc, char** argv) {
   if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
-  static const std::set<std::string> kModelCommands = {"bench",   "train",      "pretrain",
-                                                       "predict", "eval",       "experiment",
-                                                       "recipe",  "quickstart", "explain"};
+  static const std::set<std::string> kModelCommands = {
+      "bench",      "train",  "pretrain",   "predict", "eval",
+      "experiment", "recipe", "quickstart", "explain", "serve"};
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--threads") {
@@ -104,6 +104,8 @@ const CommandEntry kCommands[] = {
      "Write one self-contained HTML page over experiment or quickstart folders"},
     {"explain", cohex::cli::add_explain_command, "Explanation",
      "Explain a robot failure coherently from one episode (paper Sec. III)"},
+    {"serve", cohex::cli::add_serve_command, "Explanation",
+     "Serve a model folder over HTTP: classify pairs and explain episodes, batched"},
     {"bench", cohex::cli::add_bench_command, "Tools",
      "Time training steps and inference of an architecture or over split files"},
     {"launch", cohex::cli::add_launch_command, "Tools",

@@ -21,17 +21,20 @@ ModelClassifier::ModelClassifier(const std::filesystem::path& dir,
   }
 }
 
+PairLabel pair_label_of(const model::Prediction& p, const std::vector<Coherence>& coherence) {
+  PairLabel out;
+  out.label = coherence.at(static_cast<size_t>(p.label_index));
+  out.model_label = p.label;
+  for (size_t k = 0; k < p.probs.size() && k < coherence.size(); ++k) {
+    out.probs[static_cast<size_t>(coherence[k])] += p.probs[k];
+  }
+  return out;
+}
+
 PairLabel ModelClassifier::classify(const std::string& premise, const std::string& hypothesis) {
   auto preds =
       model::predict(*loaded_.model, *loaded_.tokenizer, {{premise, hypothesis}}, options_);
-  const model::Prediction& p = preds.at(0);
-  PairLabel out;
-  out.label = coherence_[static_cast<size_t>(p.label_index)];
-  out.model_label = p.label;
-  for (size_t k = 0; k < p.probs.size() && k < coherence_.size(); ++k) {
-    out.probs[static_cast<size_t>(coherence_[k])] += p.probs[k];
-  }
-  return out;
+  return pair_label_of(preds.at(0), coherence_);
 }
 
 const std::vector<std::string>& ModelClassifier::label_names() const {

@@ -11,6 +11,11 @@
 
 namespace cohex::explain {
 
+/// The composition's label of a model prediction: the label mapped by `coherence` (per output
+/// index), the probabilities summed per coherence class, the model's own label name.
+PairLabel pair_label_of(const model::Prediction& prediction,
+                        const std::vector<Coherence>& coherence);
+
 /// Classifies pairs with a model folder; its labels must map to coherence by name
 /// (entailment/neutral/contradiction or E/N/C).
 class ModelClassifier : public PairClassifier {

@@ -35,23 +35,10 @@ Written render_one(const Episode& ep,
                    const std::string& warning) {
   Written w;
   w.result = std::move(result);
-  OrderedJson doc = result_json(ep, w.result);
-  doc["model"] = options.model;
-  doc["episode_file"] = options.episode;
-  doc["index"] = index;
-  doc["max_length"] = options.max_length;
-  doc["options"] = {{"key_frames_only", options.refine.key_frames_only},
-                    {"single_part", options.refine.fallback_single},
-                    {"search_after_failure", options.refine.search_after_failure},
-                    {"attempts", options.refine.max_attempts},
-                    {"min_margin", options.refine.min_margin},
-                    {"rules_first", options.rules_first},
-                    {"free_text", options.rules_free_text}};
-  doc["model_warning"] = warning.empty() ? OrderedJson(nullptr) : OrderedJson(warning);
-  w.json = doc.dump(1) + "\n";
-  const FigureInfo info{options.model, options.episode, index, warning};
-  w.svg = explanation_svg(ep, w.result, info);
-  w.html = explanation_html(ep, w.result, info);
+  ExplanationFiles files = render_explanation(ep, w.result, options, index, warning);
+  w.json = std::move(files.json);
+  w.svg = std::move(files.svg);
+  w.html = std::move(files.html);
   return w;
 }
 
@@ -121,6 +108,32 @@ OrderedJson summary_json(const ExplainOptions& options,
 }
 
 }  // namespace
+
+ExplanationFiles render_explanation(const Episode& ep,
+                                    const ExplanationResult& result,
+                                    const ExplainOptions& options,
+                                    int index,
+                                    const std::string& warning) {
+  OrderedJson doc = result_json(ep, result);
+  doc["model"] = options.model;
+  doc["episode_file"] = options.episode;
+  doc["index"] = index;
+  doc["max_length"] = options.max_length;
+  doc["options"] = {{"key_frames_only", options.refine.key_frames_only},
+                    {"single_part", options.refine.fallback_single},
+                    {"search_after_failure", options.refine.search_after_failure},
+                    {"attempts", options.refine.max_attempts},
+                    {"min_margin", options.refine.min_margin},
+                    {"rules_first", options.rules_first},
+                    {"free_text", options.rules_free_text}};
+  doc["model_warning"] = warning.empty() ? OrderedJson(nullptr) : OrderedJson(warning);
+  ExplanationFiles files;
+  files.json = doc.dump(1) + "\n";
+  const FigureInfo info{options.model, options.episode, index, warning};
+  files.svg = explanation_svg(ep, result, info);
+  files.html = explanation_html(ep, result, info);
+  return files;
+}
 
 std::string summary_html(const ExplainOptions& o,
                          const OrderedJson& summary,

@@ -56,6 +56,23 @@ std::string summary_html(const ExplainOptions& options,
                          const OrderedJson& summary,
                          const std::string& score_part = "");
 
+/// The three files of one explained episode, as text.
+struct ExplanationFiles {
+  std::string json;  // explanation.json
+  std::string svg;   // explanation.svg
+  std::string html;  // explanation.html
+};
+
+/// The files `cohex explain` writes for `result` of `episode`: explanation.json records
+/// `options` (model, episode file, max length, search settings), `index` and `warning` (a
+/// degenerate model, degeneracy_warning; "" for none), which also goes on the figure and page.
+/// Also what `cohex serve`'s /v1/explain answers.
+ExplanationFiles render_explanation(const Episode& episode,
+                                    const ExplanationResult& result,
+                                    const ExplainOptions& options,
+                                    int index,
+                                    const std::string& warning);
+
 /// Runs the whole command. UserError (exit 2) on a bad episode file, index or model folder.
 ExplainSummary run_explain(const ExplainOptions& options);
 

@@ -107,9 +107,9 @@ std::vector<std::string> prediction_keys(const ClassifierConfig& config) {
   }
 }
 
-std::string prediction_jsonl(const Prediction& p,
-                             const std::vector<std::string>& keys,
-                             const TextPair* row) {
+OrderedJson prediction_json(const Prediction& p,
+                            const std::vector<std::string>& keys,
+                            const TextPair* row) {
   if (keys.size() != p.probs.size()) {
     throw std::logic_error("prediction_jsonl: " + std::to_string(keys.size()) + " keys for " +
                            std::to_string(p.probs.size()) + " outputs");
@@ -123,7 +123,14 @@ std::string prediction_jsonl(const Prediction& p,
   j["probs"] = probs;
   j["logits"] = p.logits;
   j["model_label"] = p.label;
-  return j.dump(-1, ' ', false, OrderedJson::error_handler_t::replace) + "\n";
+  return j;
+}
+
+std::string prediction_jsonl(const Prediction& p,
+                             const std::vector<std::string>& keys,
+                             const TextPair* row) {
+  return prediction_json(p, keys, row).dump(-1, ' ', false, OrderedJson::error_handler_t::replace) +
+         "\n";
 }
 
 std::string tokenize_pairs_jsonl(const Tokenizer& tokenizer,

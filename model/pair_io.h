@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/json_fields.h"
 #include "core/pair_record.h"
 #include "model/predict.h"
 #include "model/tokenizer.h"
@@ -50,6 +51,11 @@ std::string encoding_jsonl(const Encoding& encoding);
 /// The key of each output index in predictions files: the coherence letter (C, E, N) when every
 /// label of the model maps to one (coherence_labels), else the model's own label names.
 std::vector<std::string> prediction_keys(const ClassifierConfig& config);
+
+/// The object of one prediction_jsonl line (for writers that embed it, e.g. `cohex serve`).
+OrderedJson prediction_json(const Prediction& prediction,
+                            const std::vector<std::string>& keys,
+                            const TextPair* row = nullptr);
 
 /// One JSONL line (with '\n') in the predictions format that `cohex eval --predictions` reads
 /// (one predictions format for every command): {"task_id", "premise_type" (when `row` has them),

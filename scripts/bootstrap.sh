@@ -20,10 +20,11 @@ cd "$(dirname "$0")/.."
 # (model/pytorch_bin.cpp) and PNG decoding (explain/png_check.h). curl: data/fetch.sh.
 # python3-onnx: onnx.checker, which the ONNX export's test (tests/onnx_integration_test.cpp)
 # runs on every export.
+# libcpp-httplib-dev: the HTTP server of `cohex serve` (serve/) and the client of its tests.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
           libgloo-dev nettle-dev zlib1g-dev curl python3-onnx
-          ninja-build)
+          ninja-build libcpp-httplib-dev)
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; docs/development.md, Building); also scripts/fuzz.sh's. Optional: where it
 # cannot be installed, the build uses GCC.

@@ -31,8 +31,10 @@ const std::map<std::string, std::set<std::string>>& allowed() {
       {"train", {"core", "model", "data", "eval"}},
       {"explain", {"core", "model", "data", "rules", "generator", "eval"}},
       {"pipeline", {"core", "model", "data", "rules", "generator", "eval", "train"}},
+      {"serve", {"core", "model", "data", "rules", "eval", "explain"}},
       {"cli",
-       {"core", "model", "data", "rules", "generator", "eval", "train", "explain", "pipeline"}},
+       {"core", "model", "data", "rules", "generator", "eval", "train", "explain", "pipeline",
+        "serve"}},
   };
   return kAllowed;
 }
