@@ -193,7 +193,11 @@ TEST(ServeIntegration, ExplainAnswersWhatCohexExplainWrites) {
     want.erase(key);
     r.json.erase(key);
   }
-  EXPECT_EQ(r.json, want);
+  ASSERT_TRUE(r.json["episode"].is_object());
+  EXPECT_EQ(r.json["episode"]["source"], "request");
+  r.json["episode"].erase("source");
+  want["episode"].erase("source");
+  EXPECT_TRUE(r.json == want) << Json::diff(want, r.json).dump(1);
   auto svg = post_json(*client, "/v1/explain?format=svg", Json{{"episode", episode}}.dump());
   ASSERT_EQ(svg.status, 200);
   EXPECT_NE(svg.body.find("<svg"), std::string::npos);
