@@ -237,6 +237,9 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cohex/configs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # The README links into docs/, so the installed README's links resolve beside it.
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+# `cohex serve` as a systemd service (docs/serve.md): /usr/lib/systemd/system in the .deb
+# (prefix /usr), where systemd finds system units.
+install(FILES packaging/cohex-serve.service DESTINATION lib/systemd/system)
 
 # `cpack -G DEB` (run in build/) makes cohex_<version>_amd64.deb. Its dependencies are the
 # runtime packages of what scripts/bootstrap.sh installs (libtorch1.13 brings the rest of

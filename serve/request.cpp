@@ -157,8 +157,26 @@ Decoded<ClassifyRequest> decode_classify(const std::string& body, const DecodeLi
   return out;
 }
 
-Decoded<ExplainRequest> decode_explain(const std::string& body, const DecodeLimits& limits) {
+Decoded<ExplainRequest> decode_explain(const std::string& body,
+                                       const DecodeLimits& limits,
+                                       int index) {
   Decoded<ExplainRequest> out;
+  // An array of episodes (as `cohex datagen --episodes` writes): its episode `index`.
+  if (json_depth(body) <= limits.max_depth && !body.empty() &&
+      body.find_first_not_of(" \t\r\n") != std::string::npos &&
+      body[body.find_first_not_of(" \t\r\n")] == '[') {
+    Json array = Json::parse(body, nullptr, false);
+    if (array.is_array()) {
+      if (index < 0 || static_cast<size_t>(index) >= array.size()) {
+        out.error = bad(std::string(kBody) + ": index " + std::to_string(index) +
+                            " is out of range: the array holds " + std::to_string(array.size()) +
+                            " episodes",
+                        "index");
+        return out;
+      }
+      return decode_explain(array[static_cast<size_t>(index)].dump(), limits, 0);
+    }
+  }
   std::optional<Json> doc = parse_body(body, limits, &out.error);
   if (!doc) return out;
   // {"episode": {...}, options} or the episode object itself.

@@ -63,9 +63,12 @@ struct ExplainRequest {
   bool free_text = false;    // as `cohex explain --free-text`
 };
 
-/// Decodes an explain body (see ExplainRequest); errors are the episode reader's, as 400 with
-/// the field it names. Never throws.
-Decoded<ExplainRequest> decode_explain(const std::string& body, const DecodeLimits& limits);
+/// Decodes an explain body (see ExplainRequest), or episode `index` of an array of them (as
+/// `cohex datagen --episodes` writes; an index outside it is a 400 about "index"); errors are
+/// the episode reader's, as 400 with the field it names. Never throws.
+Decoded<ExplainRequest> decode_explain(const std::string& body,
+                                       const DecodeLimits& limits,
+                                       int index = 0);
 
 /// The nesting depth of the JSON text's arrays and objects (brackets outside strings), so that
 /// a body like "[[[[…" is refused before a recursive parser or destructor sees it.

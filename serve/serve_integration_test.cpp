@@ -12,8 +12,9 @@
 #include <thread>
 #include <vector>
 
+#include "data/pairs.h"
 #include "serve/service.h"
-#include "serve/test_server.h"
+#include "serve/test_fixtures_server.h"
 
 namespace cohex::serve {
 namespace {
@@ -141,7 +142,7 @@ TEST(ServeIntegration, ConcurrentClientsShareBatchesWithinRounding) {
   }
 }
 
-TEST(ServeIntegration, HealthModelAndRulesFirst) {
+TEST(ServeIntegration, HealthAndModel) {
   ServerProcess server("--model " + shell_quote(tiny_model().string()));
   auto client = server.client();
   EXPECT_EQ(get(*client, "/healthz").json["status"], "ok");
@@ -155,18 +156,46 @@ TEST(ServeIntegration, HealthModelAndRulesFirst) {
   EXPECT_EQ(model.json["labels"], Json({"entailment", "neutral", "contradiction"}));
   EXPECT_EQ(model.json["keys"], Json({"E", "N", "C"}));
   EXPECT_EQ(model.json["config"]["model_type"], "deberta-v2");
-  // The rule checker reads the authors' template (a plan premise and the paper's sentence).
-  const Json pair = {{"premise", "The robot moved to the pot. The robot picked up the pot."},
-                     {"hypothesis", "The robot failed to pick up the pot."},
-                     {"premise_type", "plan"}};
-  auto r =
-      post_json(*client, "/v1/classify", Json{{"pairs", {pair}}, {"rules_first", true}}.dump());
+}
+
+TEST(ServeIntegration, RulesFirstLabelsAsCohexRules) {
+  // Generated pairs, which the rule checker reads (cohex's templates), and `cohex rules` on them.
+  const fs::path dir = cohex::testing::make_temp_dir("serve-rules");
+  const fs::path triplets = dir / "triplets.json";
+  auto gen = run_cohex(
+      "-q datagen --config " +
+      shell_quote((cohex::testing::source_dir() / "configs/datagen/paper-cf.json").string()) +
+      " --count 4 --out " + shell_quote(triplets.string()));
+  ASSERT_EQ(gen.exit_code, 0) << gen.output;
+  auto rules = run_cohex("-q rules --data " + shell_quote(triplets.string()) + " --out " +
+                         shell_quote((dir / "rules.jsonl").string()));
+  ASSERT_EQ(rules.exit_code, 0) << rules.output;
+  std::vector<Json> want;
+  for_each_json_line(read_file(dir / "rules.jsonl"), "rules",
+                     [&](const Json& j, const std::string&) { want.push_back(j); });
+  const std::vector<PairRecord> records = data::read_pairs_file(triplets.string());
+  ASSERT_EQ(records.size(), want.size());
+  Json pairs = Json::array();
+  for (const PairRecord& p : records) {
+    pairs.push_back(
+        {{"premise", p.premise}, {"hypothesis", p.hypothesis}, {"premise_type", p.premise_type}});
+  }
+  ServerProcess server("--model " + shell_quote(tiny_model().string()));
+  auto client = server.client();
+  auto r = post_json(*client, "/v1/classify", Json{{"pairs", pairs}, {"rules_first", true}}.dump());
   ASSERT_EQ(r.status, 200) << r.body;
-  const Json& got = r.json["results"][0];
-  EXPECT_TRUE(got.contains("rule_read"));
-  EXPECT_TRUE(got["rule_reason"].is_string());
-  EXPECT_TRUE(got["fallback_label"].is_string());
-  if (got["rule_read"] == false) EXPECT_EQ(got["label"], got["fallback_label"]);
+  auto plain = post_json(*client, "/v1/classify", Json{{"pairs", pairs}}.dump());
+  ASSERT_EQ(plain.status, 200) << plain.body;
+  int read = 0;
+  for (size_t i = 0; i < records.size(); ++i) {
+    const Json& got = r.json["results"][i];
+    EXPECT_EQ(got["rule_read"], want[i]["rule_read"]) << i;
+    EXPECT_EQ(got["rule_reason"], want[i]["rule_reason"]) << i;
+    EXPECT_EQ(got["fallback_label"], plain.json["results"][i]["label"]) << i;
+    EXPECT_EQ(got["label"], got["rule_read"] == true ? want[i]["label"] : got["fallback_label"]);
+    read += got["rule_read"] == true ? 1 : 0;
+  }
+  EXPECT_GT(read, 0) << "the rule checker read none of the generated pairs";
 }
 
 TEST(ServeIntegration, ExplainAnswersWhatCohexExplainWrites) {

@@ -10,7 +10,7 @@
 #include <thread>
 #include <vector>
 
-#include "serve/test_server.h"
+#include "serve/test_fixtures_server.h"
 
 namespace cohex::serve {
 namespace {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <exception>
 
@@ -216,7 +217,18 @@ void Service::explain(const httplib::Request& req, httplib::Response& res) {
     return send_error(res, 400, "format: expected json, svg or html (got \"" + format + "\")",
                       "format");
   }
-  Decoded<ExplainRequest> decoded = decode_explain(req.body, limits_);
+  int index = 0;
+  if (req.has_param("index")) {
+    const std::string text = req.get_param_value("index");
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || value < 0 || value > 1000000) {
+      return send_error(res, 400, "index: expected an episode number from 0 (got \"" + text + "\")",
+                        "index");
+    }
+    index = static_cast<int>(value);
+  }
+  Decoded<ExplainRequest> decoded = decode_explain(req.body, limits_, index);
   if (!decoded.value) {
     return send_error(res, decoded.error.status, decoded.error.error, decoded.error.field);
   }

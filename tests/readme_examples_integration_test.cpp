@@ -18,7 +18,11 @@
 // commands; tests/install_integration_test.cpp installs and runs an installed cohex.
 // (This file runs the CLI like run_cohex does, so CMake builds the binary first.)
 
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -84,11 +88,101 @@ const char kOnnxExample[] =
     "not run here: OnnxExport.DocsNodeExampleRuns (tests/onnx_integration_test.cpp) runs this "
     "block as written, with the bootstrap's onnxruntime-node in place of the npm install";
 
+// A TCP port free on loopback now (bound and released), for docs/serve.md's server: its
+// 8080 may be taken on a machine that runs tests in parallel.
+int free_loopback_port() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof addr;
+  int port = 8080;
+  if (fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
+      getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0) {
+    port = ntohs(addr.sin_port);
+  }
+  if (fd >= 0) close(fd);
+  return port;
+}
+
+// docs/serve.md's commands: a server in the background, curl against it, then its drain.
+std::vector<Example> serve_examples() {
+  static const std::string port = std::to_string(free_loopback_port());
+  const char kServe[] = "docs/serve.md";
+  const std::string url = "127.0.0.1:8080";
+  const std::string here = "127.0.0.1:" + port;
+  const std::string why_port = "a port free here instead of 8080 (tests run in parallel)";
+  auto curl = [&](const std::string& command, Check check) {
+    return Example{{kServe}, command, {{url, here}}, why_port, true, std::move(check)};
+  };
+  return {
+      {{kServe},
+       "build/cohex serve --model experiments/quickstart/generated/train/best --port 8080 &",
+       {{"build/cohex serve", "sh -c 'timeout 600 build/cohex serve"},
+        {"--port 8080 &", "--port " + port + " > serve.log 2>&1 & echo $! > serve.pid'"}},
+       "in `sh -c`, with its output to a file and its pid kept, since each command runs in a "
+       "shell of its own behind `env` (and at most 10 minutes); " +
+           why_port,
+       true,
+       nullptr},
+      {{kServe},
+       "until curl -sf http://127.0.0.1:8080/readyz; do sleep 0.5; done",
+       {{"until", "sh -c 'until"}, {url, here}, {"done", "done'"}},
+       "in `sh -c`, since each command runs behind `env`, which takes a program, not a shell "
+       "loop; " +
+           why_port,
+       true,
+       prints("ready")},
+      curl("curl -s -H 'Content-Type: application/json' -d '{\"pairs\": [{\"premise\": \"The robot "
+           "picked up the pot. The robot put the pot on the stove burner.\", \"hypothesis\": "
+           "\"The robot failed to pick up the pot.\"}, {\"premise\": \"The robot moved to the "
+           "fridge.\", \"hypothesis\": \"The egg fell.\"}]}' http://127.0.0.1:8080/v1/classify",
+           [](const CommandResult& r, const fs::path&) {
+             const Json j = parse_json(r.output, "classify");
+             EXPECT_EQ(j.at("results").size(), 2u) << r.output;
+             EXPECT_TRUE(j["results"][0].contains("probs")) << r.output;
+           }),
+      {{kServe},
+       "build/cohex datagen --config configs/datagen/paper-cf.json --episodes --count 1 --out "
+       "episode.json",
+       {},
+       "",
+       true,
+       has_file("episode.json")},
+      curl("curl -s -H 'Content-Type: application/json' --data-binary @episode.json "
+           "http://127.0.0.1:8080/v1/explain > explanation.json",
+           [](const CommandResult&, const fs::path& cwd) {
+             EXPECT_TRUE(read_json_file((cwd / "explanation.json").string()).contains("refined"));
+           }),
+      curl("curl -s -H 'Content-Type: application/json' --data-binary @episode.json "
+           "'http://127.0.0.1:8080/v1/explain?format=svg' > explanation.svg",
+           [](const CommandResult&, const fs::path& cwd) {
+             EXPECT_TRUE(contains(read_file(cwd / "explanation.svg"), "<svg"));
+           }),
+      curl("curl -s http://127.0.0.1:8080/v1/model", prints("\"fingerprint\"")),
+      curl("curl -s http://127.0.0.1:8080/healthz", prints("ok")),
+      curl("curl -s http://127.0.0.1:8080/metrics", prints("cohex_http_requests_total")),
+      curl("curl -s http://127.0.0.1:8080/openapi.json > openapi.json", has_file("openapi.json")),
+      curl("curl -s -X POST -d '' http://127.0.0.1:8080/v1/admin/reload", prints("reloaded")),
+      {{kServe},
+       "kill -TERM %1                    # drain: answer what was accepted, exit 0",
+       {{"%1",
+         "$(cat serve.pid) && while kill -0 $(cat serve.pid) 2>/dev/null; do sleep 0.1; done"}},
+       "the pid kept by the first command (each command runs in a shell of its own), and wait "
+       "for the exit",
+       true,
+       [](const CommandResult&, const fs::path& cwd) {
+         EXPECT_TRUE(contains(read_file(cwd / "serve.log"), "cohex serve: stopped"))
+             << read_file(cwd / "serve.log");
+       }},
+  };
+}
+
 // The pages' examples, in the order the commands must run (later ones read earlier outputs).
 std::vector<Example> examples() {
   const std::string model = shell_quote(fixture("deberta-v3-tiny"));
   const std::string quickstart_scaled = "quickstart --count 150 --epochs 1 --max-train-pairs 200";
-  return {
+  std::vector<Example> list = {
       {{kReadme, kStart},
        "scripts/bootstrap.sh && build/cohex quickstart",
        {{"scripts/bootstrap.sh && ", ""}, {"quickstart", quickstart_scaled}},
@@ -513,6 +607,8 @@ std::vector<Example> examples() {
        false,
        nullptr},
   };
+  for (Example& e : serve_examples()) list.push_back(std::move(e));
+  return list;
 }
 
 // The pages whose shell examples run here: README.md and every docs/*.md, relative to the
