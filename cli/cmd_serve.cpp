@@ -1,7 +1,9 @@
 // `cohex serve`: a model folder behind HTTP, for a robot stack to call (docs/serve.md).
 
 #include <cstdlib>
+#include <map>
 #include <memory>
+#include <string>
 
 #include "cli/commands.h"
 #include "serve/server.h"
@@ -35,6 +37,13 @@ void add_serve_command(CLI::App& app) {
                   "how long a pair waits for others to share its forward pass")
       ->capture_default_str()
       ->check(non_negative_number());
+  const std::map<std::string, serve::BatchWait> waits = {{"arriving", serve::BatchWait::kArriving},
+                                                         {"always", serve::BatchWait::kAlways}};
+  sub->add_option("--batch-wait", opts->batch_wait,
+                  "when a pair waits --max-wait-ms for others: arriving (while another request "
+                  "is being read and tokenised; a lone client waits not at all) or always")
+      ->transform(CLI::CheckedTransformer(waits, CLI::ignore_case))
+      ->default_str("arriving");
   sub->add_option("--bucket-tokens", opts->bucket_tokens,
                   "pairs share a forward pass when their token lengths round up to the same "
                   "multiple of this (padding stays under it); 1 = equal lengths only")

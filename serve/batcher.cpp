@@ -12,6 +12,25 @@ bool Ticket::wait_until(Clock::time_point deadline) {
   return false;
 }
 
+Batcher::Arrival::Arrival(Batcher& batcher) : batcher_(batcher) {
+  std::lock_guard<std::mutex> lock(batcher_.mutex_);
+  ++batcher_.arriving_;
+}
+
+Batcher::Arrival::~Arrival() {
+  if (!active_) return;
+  {
+    std::lock_guard<std::mutex> lock(batcher_.mutex_);
+    end();
+  }
+  batcher_.arrived_cv_.notify_one();  // a waiting pair may now run at once
+}
+
+void Batcher::Arrival::end() {
+  if (active_) --batcher_.arriving_;
+  active_ = false;
+}
+
 Batcher::Batcher(const BatchOptions& options, Metrics* metrics)
     : options_(options), metrics_(metrics) {
   worker_ = std::thread([this] { run(); });
@@ -35,13 +54,15 @@ long long Batcher::depth() const {
 
 std::shared_ptr<Ticket> Batcher::submit(std::shared_ptr<ServedModel> model,
                                         std::vector<std::pair<std::string, std::string>> pairs,
-                                        const std::vector<size_t>& lengths) {
+                                        const std::vector<size_t>& lengths,
+                                        Arrival* arrival) {
   auto ticket = std::make_shared<Ticket>();
   ticket->predictions_.resize(pairs.size());
   ticket->remaining_ = pairs.size();
   const auto now = Clock::now();
   {
     std::lock_guard<std::mutex> lock(mutex_);
+    if (arrival != nullptr) arrival->end();
     if (stopping_ || queue_.size() + pairs.size() > static_cast<size_t>(options_.queue)) {
       return nullptr;
     }
@@ -76,7 +97,8 @@ std::vector<Batcher::Job> Batcher::next_batch(std::unique_lock<std::mutex>& lock
       if (same_group(j, head) && !j.ticket->cancelled_ && ++matching == max_batch) break;
     }
     const auto until = head.enqueued + options_.max_wait;
-    if (matching < max_batch && !stopping_ && Clock::now() < until) {
+    if (matching < max_batch && !stopping_ &&
+        (arriving_ > 0 || options_.wait == BatchWait::kAlways) && Clock::now() < until) {
       arrived_cv_.wait_until(lock, until);
       continue;
     }

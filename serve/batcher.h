@@ -29,10 +29,17 @@ namespace cohex::serve {
 
 using Clock = std::chrono::steady_clock;
 
+/// When the oldest waiting pair waits for company (up to max_wait).
+enum class BatchWait {
+  kArriving,  // while another request is on its way to the queue (decoding, tokenising)
+  kAlways,    // always, until the batch is full or max_wait has passed
+};
+
 /// How the worker batches.
 struct BatchOptions {
   int max_batch = 32;                     // pairs per forward pass
   std::chrono::milliseconds max_wait{2};  // how long the oldest pair waits for company
+  BatchWait wait = BatchWait::kArriving;  // when the oldest pair waits
   int queue = 1024;                       // pairs waiting at most; more is refused
   int bucket_tokens = 16;                 // pairs whose lengths round up to the same
                                           // multiple of this share a pass (1: one length)
@@ -62,6 +69,23 @@ class Ticket {
 /// The worker and its queue.
 class Batcher {
  public:
+  /// A request on its way to the queue (decoding, tokenising): while any is, the oldest pair
+  /// waits up to max_wait for company; when none is, it runs at once (a lone client pays no
+  /// wait). Ends at submit() or when destroyed.
+  class Arrival {
+   public:
+    explicit Arrival(Batcher& batcher);
+    ~Arrival();
+    Arrival(const Arrival&) = delete;
+    Arrival& operator=(const Arrival&) = delete;
+
+   private:
+    friend class Batcher;
+    void end();
+    Batcher& batcher_;
+    bool active_ = true;
+  };
+
   Batcher(const BatchOptions& options, Metrics* metrics);
   ~Batcher();  // stop()
 
@@ -69,7 +93,8 @@ class Batcher {
   /// nullptr when the queue cannot take them all (the caller answers 503).
   std::shared_ptr<Ticket> submit(std::shared_ptr<ServedModel> model,
                                  std::vector<std::pair<std::string, std::string>> pairs,
-                                 const std::vector<size_t>& lengths);
+                                 const std::vector<size_t>& lengths,
+                                 Arrival* arrival = nullptr);
 
   /// Runs what is queued, then ends the worker; later submits are refused.
   void stop();
@@ -97,6 +122,7 @@ class Batcher {
   std::condition_variable arrived_cv_;
   std::deque<Job> queue_;
   bool stopping_ = false;
+  long long arriving_ = 0;  // Arrivals not yet ended
   std::thread worker_;
 };
 

@@ -120,8 +120,9 @@ TEST(ServeIntegration, ConcurrentClientsShareBatchesWithinRounding) {
   const std::vector<Json> want = predict_one_by_one(pairs);
   ASSERT_EQ(want.size(), pairs.size());
   // A long wait and one bucket for every length, so that concurrent pairs surely share passes.
-  ServerProcess server("--max-batch 16 --max-wait-ms 30 --bucket-tokens 64 --model " +
-                       shell_quote(tiny_model().string()));
+  ServerProcess server(
+      "--max-batch 16 --batch-wait always --max-wait-ms 30 --bucket-tokens 64 --model " +
+      shell_quote(tiny_model().string()));
   auto results = classify_concurrently(server, pairs, 8);
   auto client = server.client();
   const std::string metrics = get(*client, "/metrics").body;

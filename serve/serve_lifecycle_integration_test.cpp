@@ -79,9 +79,9 @@ TEST(ServeLifecycle, ApiKeyQueueFullAndDeadline) {
   const fs::path dir = cohex::testing::make_temp_dir("serve-key");
   write_file_atomic(dir / "key", "s3cret-key\n");
   // The oldest pair waits 600 ms for company, so a queue of 2 pairs stays full meanwhile.
-  ServerProcess server("--queue 2 --max-pairs 2 --max-wait-ms 600 --api-key-file " +
-                       shell_quote((dir / "key").string()) + " --model " +
-                       shell_quote(tiny_model().string()));
+  ServerProcess server(
+      "--queue 2 --max-pairs 2 --batch-wait always --max-wait-ms 600 --api-key-file " +
+      shell_quote((dir / "key").string()) + " --model " + shell_quote(tiny_model().string()));
   auto client = server.client();
   EXPECT_EQ(post_json(*client, "/v1/classify", pair_body(1)).status, 401);
   EXPECT_EQ(post_json(*client, "/v1/classify", pair_body(1), {{"X-API-Key", "s3cret-kex"}}).status,
@@ -104,7 +104,7 @@ TEST(ServeLifecycle, ApiKeyQueueFullAndDeadline) {
   EXPECT_EQ(full.retry_after, "1");
   EXPECT_EQ(first.get().status, 200);
 
-  ServerProcess slow("--deadline-ms 50 --max-wait-ms 2000 --model " +
+  ServerProcess slow("--deadline-ms 50 --batch-wait always --max-wait-ms 2000 --model " +
                      shell_quote(tiny_model().string()));
   auto slow_client = slow.client();
   Reply late = post_json(*slow_client, "/v1/classify", pair_body(1));
@@ -113,7 +113,7 @@ TEST(ServeLifecycle, ApiKeyQueueFullAndDeadline) {
 }
 
 TEST(ServeLifecycle, SigtermAnswersEveryAcceptedRequestAndExitsZero) {
-  ServerProcess server("--max-wait-ms 400 --drain-s 20 --model " +
+  ServerProcess server("--batch-wait always --max-wait-ms 400 --drain-s 20 --model " +
                        shell_quote(tiny_model().string()));
   constexpr int kRequests = 8;
   std::vector<std::future<Reply>> replies;

@@ -7,15 +7,18 @@
 #include <cstddef>
 #include <string>
 
+#include "serve/batcher.h"
+
 namespace cohex::serve {
 
 /// What `cohex serve` was asked to do.
 struct ServeOptions {
-  std::string model;                // Hugging Face model folder (loaded again on reload)
-  std::string host = "127.0.0.1";   // address to bind; loopback unless told otherwise
-  int port = 8080;                  // 0: any free port (the one bound is printed)
-  int max_batch = 32;               // pairs per forward pass (1: no batching)
-  int max_wait_ms = 2;              // how long a pair waits for others to share its pass
+  std::string model;               // Hugging Face model folder (loaded again on reload)
+  std::string host = "127.0.0.1";  // address to bind; loopback unless told otherwise
+  int port = 8080;                 // 0: any free port (the one bound is printed)
+  int max_batch = 32;              // pairs per forward pass (1: no batching)
+  int max_wait_ms = 2;             // how long a pair waits for others to share its pass
+  BatchWait batch_wait = BatchWait::kArriving;  // when a pair waits max_wait_ms for company
   int bucket_tokens = 16;           // pairs share a pass when their token lengths round up
                                     // to the same multiple of this (1: equal lengths only)
   int queue = 1024;                 // pairs waiting for the model at most; more: 503

@@ -128,6 +128,7 @@ Service::Service(const ServeOptions& options) : options_(options) {
   batch.max_wait = std::chrono::milliseconds(options.max_wait_ms);
   batch.queue = options.queue;
   batch.bucket_tokens = options.bucket_tokens;
+  batch.wait = options.batch_wait;
   batcher_ = std::make_unique<Batcher>(batch, &metrics_);
 }
 
@@ -167,6 +168,7 @@ void Service::dispatch(const Route& route, const httplib::Request& req, httplib:
 
 void Service::classify(const httplib::Request& req, httplib::Response& res) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(options_.deadline_ms);
+  Batcher::Arrival arrival(*batcher_);
   Decoded<ClassifyRequest> decoded = decode_classify(req.body, limits_);
   if (!decoded.value) {
     return send_error(res, decoded.error.status, decoded.error.error, decoded.error.field);
@@ -181,7 +183,7 @@ void Service::classify(const httplib::Request& req, httplib::Response& res) {
             .input_ids.size());
     pairs.emplace_back(p.premise, p.hypothesis);
   }
-  auto ticket = batcher_->submit(served, std::move(pairs), lengths);
+  auto ticket = batcher_->submit(served, std::move(pairs), lengths, &arrival);
   if (!ticket) throw BatchedClassifier::QueueFull();
   if (!ticket->wait_until(deadline)) throw DeadlineExceeded();
   if (!ticket->error().empty()) throw std::runtime_error(ticket->error());
