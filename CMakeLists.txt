@@ -191,6 +191,16 @@ target_compile_definitions(cohex_train PRIVATE USE_C10D_GLOO USE_DISTRIBUTED)
 cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_generator)
 # Coherent explanations of one episode (composition, refinement, the figure).
 cohex_library(cohex_explain explain cohex_model cohex_generator cohex_eval)
+# `cohex serve` (serve/): HTTP on Debian's cpp-httplib, which is built with OpenSSL, zlib and
+# Brotli: its pkg-config flags (CPPHTTPLIB_*_SUPPORT) must match, or the classes' layouts differ.
+# serve/openapi.json is compiled in as a string (serve_openapi.h, regenerated when it changes).
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/openapi.json)
+file(READ ${CMAKE_SOURCE_DIR}/serve/openapi.json COHEX_OPENAPI_JSON)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/serve_openapi.h.in ${COHEX_GENERATED_DIR}/serve_openapi.h
+               @ONLY)
+cohex_library(cohex_serve serve cohex_explain PkgConfig::HTTPLIB)
+target_include_directories(cohex_serve PRIVATE ${COHEX_GENERATED_DIR})
 
 # The command line is a library (argument parsing only) behind two mains: the `cohex`
 # executable and, for the tests, its fork server (tests/cohex_zygote.cpp).
@@ -198,7 +208,7 @@ file(GLOB cli_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.cpp)
 list(REMOVE_ITEM cli_srcs ${CMAKE_SOURCE_DIR}/cli/cohex_main.cpp)
 add_library(cohex_cli STATIC ${cli_srcs})
 target_include_directories(cohex_cli PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(cohex_cli PUBLIC cohex_explain cohex_pipeline cohex_train cohex_eval
+target_link_libraries(cohex_cli PUBLIC cohex_serve cohex_explain cohex_pipeline cohex_train cohex_eval
                       cohex_generator cohex_model CLI11::CLI11)
 target_compile_options(cohex_cli PRIVATE -Wall -Wextra)
 cohex_unity_batches(cohex_cli ${cli_srcs})
@@ -256,6 +266,7 @@ cohex_tests(eval cohex_eval)
 cohex_tests(train cohex_train)
 cohex_tests(pipeline cohex_pipeline)
 cohex_tests(explain cohex_explain)
+cohex_tests(serve cohex_serve)
 # The screenshot check decodes Chromium's PNG with zlib (explain/png_check.h).
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
@@ -281,6 +292,9 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/cohex/configs)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # The README links into docs/, so the installed README's links resolve beside it.
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
+# `cohex serve` as a systemd service (docs/serve.md): /usr/lib/systemd/system in the .deb
+# (prefix /usr), where systemd finds system units.
+install(FILES packaging/cohex-serve.service DESTINATION lib/systemd/system)
 
 # `cpack -G DEB` (run in build/) makes cohex_<version>_amd64.deb. Its dependencies are the
 # runtime packages of what scripts/bootstrap.sh installs (libtorch1.13 brings the rest of
@@ -295,7 +309,7 @@ set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS
-    "libtorch1.13, libsentencepiece0, libfmt9, libnettle8, zlib1g, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libstdc++6")
+    "libtorch1.13, libsentencepiece0, libfmt9, libnettle8, zlib1g, libopenblas0-pthread, libgoogle-glog0v6, libgflags2.2, libprotobuf32, libcpp-httplib0.11, libstdc++6")
 # With the Python module, one package per component: cohex (everything above) and
 # python3-cohex (the package cohex for Debian's python3 3.11, which needs cohex's configs and
 # SentencePiece shim, found beside /usr/bin: /usr/share/cohex/configs, /usr/lib/cohex).

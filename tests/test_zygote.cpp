@@ -114,6 +114,9 @@ bool same_user(int conn) {
   // again (before this byte it may: nothing has run).
   const char started = 's';
   zygote::write_all(conn, &started, 1);
+  // Its pid, for the client to pass on the signals it gets (a kill -TERM of a server command).
+  const auto pid = static_cast<int32_t>(child);
+  zygote::write_all(conn, &pid, sizeof pid);
   const int pidfd = static_cast<int>(::syscall(SYS_pidfd_open, child, 0));
   int status = 0;
   if (pidfd >= 0) {

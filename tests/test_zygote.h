@@ -19,8 +19,11 @@
 //   client -> server: u64 length, then the request (cwd, argv, environ: u32 count of strings
 //                     after cwd, each u32 length + bytes); fds 0, 1, 2 ride the first byte
 //                     (SCM_RIGHTS)
-//   server -> client: one byte once the test process is forked, then its i32 wait status
-//                     once it has ended
+//   server -> client: one byte once the test process is forked, its i32 pid, then its i32
+//                     wait status once it has ended
+// The client passes on to the test process the termination and user signals it gets
+// (SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2), so that signalling the client, as a
+// shell's `kill` or `timeout` does, signals the test as if it ran in the client's place.
 // A server serves one executable (identified by path, inode, size and mtime) for one
 // environment, so a rebuilt executable or another environment gets a server of its own; it
 // exits after kIdleSeconds without a request. The server forks a keeper per request, which

@@ -188,6 +188,23 @@ bool send_request(int fd, const std::string& body) {
   std::_Exit(WIFEXITED(status) ? WEXITSTATUS(status) : 70);
 }
 
+// The test process, once started, and the signals passed on to it.
+volatile sig_atomic_t forward_to = 0;
+constexpr int kForwarded[] = {SIGTERM, SIGINT, SIGHUP, SIGQUIT, SIGUSR1, SIGUSR2};
+
+void forward(int sig) {
+  if (forward_to > 0) ::kill(static_cast<pid_t>(forward_to), sig);
+}
+
+void forward_signals_to(pid_t pid) {
+  forward_to = pid;
+  struct sigaction a {};
+  a.sa_handler = forward;
+  a.sa_flags = SA_RESTART;
+  sigemptyset(&a.sa_mask);
+  for (int sig : kForwarded) ::sigaction(sig, &a, nullptr);
+}
+
 // Runs `argv` (argv[0] the program as the child sees it) in a fork of the server executable
 // `exe`, or `argv` itself where no server can be reached.
 int run(const char* exe, int argc, char** argv) {
@@ -212,7 +229,8 @@ int run(const char* exe, int argc, char** argv) {
       ::close(fd);
       continue;
     }
-    int32_t status = 0;
+    int32_t pid = 0, status = 0;
+    if (zygote::read_all(fd, &pid, sizeof pid) && pid > 0) forward_signals_to(pid);
     if (!zygote::read_all(fd, &status, sizeof status)) {
       std::fprintf(stderr, "cohex_test_run: the fork server of %s ended during the run\n", exe);
       return 70;

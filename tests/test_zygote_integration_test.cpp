@@ -113,6 +113,33 @@ TEST(TestZygote, AKilledClientTakesItsTestWithIt) {
   EXPECT_TRUE(gone) << "test process " << test << " outlived its client";
 }
 
+// SIGTERM to the client reaches the test process, which handles it (here: ends passing), as
+// it would running in the client's place; without the hand-on the client would die by the
+// signal and its test by the server's SIGKILL.
+TEST(TestZygote, ASignalledClientPassesTheSignalOn) {
+  const fs::path dir = make_temp_dir("zygote-signal");
+  const fs::path pid_file = dir / "pid";
+  const pid_t client = ::fork();
+  if (client == 0) {
+    ::setenv("PROBE_PID_FILE", pid_file.c_str(), 1);
+    ::execl(kClient.c_str(), kClient.c_str(), kProbe.c_str(), "--gtest_filter=Probe.EndsOnSigterm",
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  pid_t test = 0;
+  for (int i = 0; i < 600 && test == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (fs::exists(pid_file)) test = std::atoi(read_file(pid_file).c_str());
+  }
+  ASSERT_GT(test, 0) << "the test never started";
+  ASSERT_NE(test, client) << "the probe ran in the client's place, not through the server";
+  ::kill(client, SIGTERM);
+  int status = 0;
+  ::waitpid(client, &status, 0);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "status " << status;
+  EXPECT_TRUE(fs::exists(dir / "pid.term"));
+}
+
 // The command line through its fork server (testing::cohex_program) is the binary: the same
 // output and exit status for help, a version, bad input and a command that writes a file, with
 // COHEX_* variables read per command (a fault at point 1 fails the write, point 0 lists).

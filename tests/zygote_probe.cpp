@@ -37,4 +37,17 @@ TEST(Probe, Sleeps) {
   std::this_thread::sleep_for(std::chrono::seconds(60));
 }
 
+// Writes its pid to $PROBE_PID_FILE, then waits for SIGTERM and ends the test passing, having
+// written "terminated" to $PROBE_PID_FILE.term.
+volatile sig_atomic_t terminated = 0;
+TEST(Probe, EndsOnSigterm) {
+  ::signal(SIGTERM, [](int) { terminated = 1; });
+  std::ofstream(std::getenv("PROBE_PID_FILE")) << ::getpid() << "\n";
+  for (int i = 0; i < 600 && !terminated; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(terminated);
+  std::ofstream(std::string(std::getenv("PROBE_PID_FILE")) + ".term") << "terminated\n";
+}
+
 }  // namespace
