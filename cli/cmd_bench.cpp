@@ -42,6 +42,7 @@ void add_bench_command(CLI::App& app) {
   sub->add_option("--mode", flags->options.mode, "train, infer or both")->capture_default_str();
   sub->add_flag("--bf16", flags->options.bf16,
                 "bf16 autocast of the matmuls (parameters, softmax and loss stay float32)");
+  add_quantize_option(sub, &flags->options.quantize);
   sub->add_option("--data", flags->data.train,
                   "a split TSV (e.g. the paper's train.csv) to time training epochs on");
   sub->add_option("--infer-data", flags->data.infer,

@@ -44,6 +44,7 @@ void add_eval_command(CLI::App& app) {
                   "truncation, as predict, tokenize and explain")
       ->capture_default_str()
       ->check(non_negative_number());
+  add_quantize_option(sub, &opts->quantize)->needs(model);
   sub->add_option("--name", opts->system_name,
                   "system name of our row in report.md (a paper system name, e.g. Ours or BERT, "
                   "adds a difference row); default: the model folder's or file's name");

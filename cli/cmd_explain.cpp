@@ -42,6 +42,7 @@ void add_explain_command(CLI::App& app) {
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(non_negative_number());
+  add_quantize_option(sub, &opts->quantize);
   sub->add_flag("--rules-first", opts->rules_first,
                 "the rule checker labels every (premise, text) pair whose text it reads (the "
                 "paper's rules over the authors' and cohex's templates), the model the rest, as "

@@ -21,6 +21,7 @@ struct PredictFlags {
   std::string input;
   std::string output;
   model::PredictOptions options;
+  model::Quantize quantize = model::Quantize::kNone;
 };
 
 }  // namespace
@@ -65,12 +66,15 @@ void add_predict_command(CLI::App& app) {
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(non_negative_number());
+  add_quantize_option(sub, &flags->quantize);
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex predict: --data is required");
     const std::vector<model::TextPair> rows = read_pair_input(flags->input);
     std::vector<std::pair<std::string, std::string>> pairs;
     for (const auto& r : rows) pairs.emplace_back(r.premise, r.hypothesis);
-    auto loaded = model::load_pretrained(flags->model_dir);
+    model::LoadOptions load;
+    load.quantize = flags->quantize;
+    auto loaded = model::load_pretrained(flags->model_dir, load);
     auto predictions = model::predict(*loaded.model, *loaded.tokenizer, pairs, flags->options);
     std::string out =
         model::predictions_jsonl(predictions, model::prediction_keys(loaded.model->config()), rows);

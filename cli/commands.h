@@ -8,7 +8,8 @@
 #include <vector>
 
 namespace cohex::model {
-struct TextPair;  // model/pair_io.h
+struct TextPair;      // model/pair_io.h
+enum class Quantize;  // model/quantize.h
 }  // namespace cohex::model
 
 namespace cohex::cli {
@@ -38,6 +39,11 @@ void add_config_reference_command(CLI::App& app);  // cli/cmd_config_reference.c
 /// core/output_dir.h): take a folder that is not a previous output of the command. `folder`
 /// names the option or key that gives the folder, for the help text. Defined in cli/main.cpp.
 CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder = "--out");
+
+/// `--quantize none|int8` of the commands that run a trained model for inference (predict,
+/// explain, eval, bench): int8 dynamic quantization of the Linear layers (model/quantize.h).
+/// Defined in cli/main.cpp.
+CLI::Option* add_quantize_option(CLI::App* sub, model::Quantize* quantize);
 
 /// The old spelling of an option (one thing has one name across commands; the old one still
 /// works so that existing scripts run): `old_name` sets the same

@@ -151,6 +151,15 @@ std::string parse_error_message(const CLI::App& app, const CLI::ParseError& e) {
     if (arg.size() < 2 || arg[0] != '-' || arg == "--") continue;
     // An unknown option: the nearest of those this command accepts, its parents' included.
     const std::string name = arg.substr(0, arg.find('='));
+    if (name == "--quantize") {
+      // Commands that train (train, pretrain, quickstart, recipe, experiment, launch) run their
+      // models in float32 or bf16: int8 layers have no gradient.
+      return "cohex " + prefix +
+             "does not take --quantize: int8 quantization is for inference only (cohex predict, "
+             "explain, eval --model, bench --mode infer); training runs in float32, or bf16 "
+             "with train.bf16" +
+             help;
+    }
     std::vector<std::string> names;
     for (const CLI::App* c = command; c != nullptr; c = c->get_parent())
       add_option_names(c, &names);

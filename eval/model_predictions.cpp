@@ -9,7 +9,9 @@ namespace cohex::eval {
 std::vector<PredictionRow> predict_rows(const std::filesystem::path& model_dir,
                                         const std::vector<PairRecord>& data,
                                         const ModelRunOptions& options) {
-  model::LoadedModel loaded = model::load_pretrained(model_dir);
+  model::LoadOptions load;
+  load.quantize = options.quantize;
+  model::LoadedModel loaded = model::load_pretrained(model_dir, load);
   // Map the head's labels before the (long) run, so that an unmappable model fails at once with
   // the label it cannot map (issue on models: entailment→E, neutral→N, contradiction→C).
   const std::vector<Coherence> coherence_of_output =

@@ -10,12 +10,12 @@
 #include "core/paths.h"
 #include "core/run_info.h"
 #include "data/pairs.h"
-#include "rules/rule_checker.h"
 #include "data/unseen_tasks.h"
 #include "eval/model_predictions.h"
 #include "eval/paper_numbers.h"
 #include "eval/predictions_file.h"
 #include "eval/svg.h"
+#include "rules/rule_checker.h"
 
 namespace cohex::eval {
 namespace fs = std::filesystem;
@@ -196,6 +196,7 @@ std::vector<PredictionRow> prediction_rows(const EvalCommandOptions& o,
     ModelRunOptions run;
     run.batch_size = o.batch_size;
     run.max_length = o.max_length;
+    run.quantize = o.quantize;
     return predict_rows(o.model_dir, data, run);
   }
   info->predictions_source = o.predictions_path;

@@ -10,6 +10,7 @@
 #include "core/output_dir.h"
 #include "eval/predictions_file.h"
 #include "eval/report.h"
+#include "model/quantize.h"
 
 namespace cohex::eval {
 
@@ -41,8 +42,9 @@ struct EvalCommandOptions {
   std::string out_dir;           // report folder to write
   int batch_size = 32;           // pairs per forward pass (model runs only)
   int max_length = 512;          // truncation length in tokens, specials included (model runs)
-  std::string system_name;       // our row's name; empty = the model folder's or file's name
-  EvalOptions eval;              // subset definitions (unseen_task_types: resolved, below)
+  model::Quantize quantize = model::Quantize::kNone;  // the model's Linear layers (model runs)
+  std::string system_name;  // our row's name; empty = the model folder's or file's name
+  EvalOptions eval;         // subset definitions (unseen_task_types: resolved, below)
   // --unseen-task-types; unset: the split folder's run_info.json or the paper's three for the
   // authors' files (data::resolve_unseen_task_types decides; an explicit list that
   // disagrees with the split folder's is an error).

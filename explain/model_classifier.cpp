@@ -6,10 +6,12 @@
 namespace cohex::explain {
 
 ModelClassifier::ModelClassifier(const std::filesystem::path& dir,
-                                 const model::PredictOptions& options)
+                                 const model::PredictOptions& options,
+                                 model::Quantize quantize)
     : options_(options) {
   model::LoadOptions load;
   load.quiet = true;
+  load.quantize = quantize;
   loaded_ = model::load_pretrained(dir, load);
   try {
     coherence_ = model::coherence_labels(loaded_.model->config());

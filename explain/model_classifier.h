@@ -15,9 +15,12 @@ namespace cohex::explain {
 /// (entailment/neutral/contradiction or E/N/C).
 class ModelClassifier : public PairClassifier {
  public:
-  /// Loads `dir`; UserError naming the folder when it cannot be loaded or when its labels do
-  /// not name coherence classes (e.g. LABEL_0, LABEL_1, ...).
-  ModelClassifier(const std::filesystem::path& dir, const model::PredictOptions& options);
+  /// Loads `dir` (its Linear layers int8 with Quantize::kInt8, model/quantize.h); UserError
+  /// naming the folder when it cannot be loaded or when its labels do not name coherence
+  /// classes (e.g. LABEL_0, LABEL_1, ...).
+  ModelClassifier(const std::filesystem::path& dir,
+                  const model::PredictOptions& options,
+                  model::Quantize quantize = model::Quantize::kNone);
 
   /// One forward pass for one pair.
   PairLabel classify(const std::string& premise, const std::string& hypothesis) override;

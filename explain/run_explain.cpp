@@ -189,7 +189,7 @@ ExplainSummary run_explain(const ExplainOptions& options) {
   model::PredictOptions predict;
   predict.batch_size = 1;
   predict.max_length = options.max_length;
-  ModelClassifier model(options.model, predict);
+  ModelClassifier model(options.model, predict, options.quantize);
   RulesFirstOptions rules_options;
   rules_options.free_text = options.rules_free_text;
   RulesFirstClassifier rules_first(model, rules_options);

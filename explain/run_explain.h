@@ -10,19 +10,21 @@
 
 #include "core/json_fields.h"
 #include "explain/refine.h"
+#include "model/quantize.h"
 
 namespace cohex::explain {
 
 /// What `cohex explain` was asked to do.
 struct ExplainOptions {
-  std::string episode;           // episode JSON (one object or an array, as `datagen --episodes`)
-  int index = 0;                 // which episode of the file (0-based)
-  bool all = false;              // every episode: --out/episode-K/ each, and summary.{json,html}
-  std::string model;             // Hugging Face model folder with NLI label names
-  std::string out;               // output folder (replaced atomically; core/output_dir.h rule)
-  bool force = false;            // --force: replace a folder that is not a previous explain output
-  int max_length = 512;          // truncation length of each pair, special tokens included
-  RefineOptions refine;          // search settings
+  std::string episode;   // episode JSON (one object or an array, as `datagen --episodes`)
+  int index = 0;         // which episode of the file (0-based)
+  bool all = false;      // every episode: --out/episode-K/ each, and summary.{json,html}
+  std::string model;     // Hugging Face model folder with NLI label names
+  std::string out;       // output folder (replaced atomically; core/output_dir.h rule)
+  bool force = false;    // --force: replace a folder that is not a previous explain output
+  int max_length = 512;  // truncation length of each pair, special tokens included
+  model::Quantize quantize = model::Quantize::kNone;  // the model's Linear layers (quantize.h)
+  RefineOptions refine;                               // search settings
   bool rules_first = false;      // --rules-first: the rule checker labels every pair it reads, the
                                  // model the rest (as `cohex eval --rules-first`)
   bool rules_free_text = false;  // --free-text: with rules_first, the rule checker also reads

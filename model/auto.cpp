@@ -103,6 +103,7 @@ LoadedModel load_pretrained(const fs::path& dir, const LoadOptions& options) {
   if (!options.quiet) log_load_report(loaded.report, weights_path.string());
   loaded.tokenizer = load_tokenizer(dir);
   loaded.model->eval();
+  quantize_model(*loaded.model, options.quantize);
   return loaded;
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "model/classifier.h"
+#include "model/quantize.h"
 #include "model/tokenizer.h"
 #include "model/weights.h"
 
@@ -25,6 +26,7 @@ int64_t max_input_length_of(const Json& config, const std::string& source);
 struct LoadOptions {
   std::optional<double> dropout;  // overrides hidden/attention dropout; nullopt keeps config's
   bool quiet = false;             // suppress the missing/unexpected-keys warnings
+  Quantize quantize = Quantize::kNone;  // kInt8: Linear layers int8 for inference (quantize_model)
 };
 
 /// A model folder loaded into memory.
@@ -35,7 +37,9 @@ struct LoadedModel {
 };
 
 /// Loads a Hugging Face model folder: config.json, weights (model.safetensors or
-/// pytorch_model.bin), tokenizer files. Errors name the folder and the file.
+/// pytorch_model.bin), tokenizer files. Errors name the folder and the file. The model is in
+/// eval() mode; with options.quantize = kInt8 its Linear layers run int8 (quantize_model: the
+/// weights stay as read, an int8 copy of each is made here), UserError when no engine exists.
 LoadedModel load_pretrained(const std::filesystem::path& dir, const LoadOptions& options = {});
 
 /// Writes a Hugging Face-format folder atomically: config.json (the model's config,

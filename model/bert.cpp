@@ -15,9 +15,9 @@ class BertSelfAttentionImpl : public nn::Module {
  public:
   explicit BertSelfAttentionImpl(const BertConfig& c)
       : heads_(c.num_attention_heads), head_dim_(c.hidden_size / c.num_attention_heads) {
-    query_ = register_module("query", nn::Linear(c.hidden_size, c.hidden_size));
-    key_ = register_module("key", nn::Linear(c.hidden_size, c.hidden_size));
-    value_ = register_module("value", nn::Linear(c.hidden_size, c.hidden_size));
+    query_ = register_module("query", Linear(c.hidden_size, c.hidden_size));
+    key_ = register_module("key", Linear(c.hidden_size, c.hidden_size));
+    value_ = register_module("value", Linear(c.hidden_size, c.hidden_size));
     dropout_ = register_module("dropout", nn::Dropout(c.attention_probs_dropout_prob));
   }
 
@@ -42,7 +42,7 @@ class BertSelfAttentionImpl : public nn::Module {
 
  private:
   int64_t heads_, head_dim_;
-  nn::Linear query_{nullptr}, key_{nullptr}, value_{nullptr};
+  Linear query_{nullptr}, key_{nullptr}, value_{nullptr};
   nn::Dropout dropout_{nullptr};
 };
 TORCH_MODULE(BertSelfAttention);
@@ -51,7 +51,7 @@ TORCH_MODULE(BertSelfAttention);
 class BertResidualImpl : public nn::Module {
  public:
   BertResidualImpl(int64_t in, const BertConfig& c) {
-    dense_ = register_module("dense", nn::Linear(in, c.hidden_size));
+    dense_ = register_module("dense", Linear(in, c.hidden_size));
     norm_ = register_module(
         "LayerNorm", nn::LayerNorm(nn::LayerNormOptions({c.hidden_size}).eps(c.layer_norm_eps)));
     dropout_ = register_module("dropout", nn::Dropout(c.hidden_dropout_prob));
@@ -62,7 +62,7 @@ class BertResidualImpl : public nn::Module {
   }
 
  private:
-  nn::Linear dense_{nullptr};
+  Linear dense_{nullptr};
   nn::LayerNorm norm_{nullptr};
   nn::Dropout dropout_{nullptr};
 };
@@ -93,13 +93,13 @@ class BertIntermediateImpl : public nn::Module {
  public:
   explicit BertIntermediateImpl(const BertConfig& c)
       : act_(make_activation(c.hidden_act, "config.json: hidden_act")) {
-    dense_ = register_module("dense", nn::Linear(c.hidden_size, c.intermediate_size));
+    dense_ = register_module("dense", Linear(c.hidden_size, c.intermediate_size));
   }
   torch::Tensor forward(const torch::Tensor& x) { return act_(dense_(x)); }
 
  private:
   Activation act_;
-  nn::Linear dense_{nullptr};
+  Linear dense_{nullptr};
 };
 TORCH_MODULE(BertIntermediate);
 
@@ -134,11 +134,11 @@ class BertBodyImpl : public nn::Module {
     embeddings = register_module("embeddings", BertEmbeddings(c));
     encoder = register_module("encoder", BertEncoder(c));
     auto pooler = register_module("pooler", std::make_shared<nn::Module>("BertPooler"));
-    dense = pooler->register_module("dense", nn::Linear(c.hidden_size, c.hidden_size));
+    dense = pooler->register_module("dense", Linear(c.hidden_size, c.hidden_size));
   }
   BertEmbeddings embeddings{nullptr};
   BertEncoder encoder{nullptr};
-  nn::Linear dense{nullptr};
+  Linear dense{nullptr};
 };
 TORCH_MODULE(BertBody);
 
@@ -280,7 +280,7 @@ BertForSequenceClassificationImpl::BertForSequenceClassificationImpl(BertConfig 
       "dropout", nn::Dropout(config_.classifier_dropout.value_or(config_.hidden_dropout_prob)));
   classifier_ = register_module(
       "classifier",
-      nn::Linear(config_.hidden_size, static_cast<int64_t>(config_.common.id2label.size())));
+      Linear(config_.hidden_size, static_cast<int64_t>(config_.common.id2label.size())));
   init_bert_weights(*this, config_.common.initializer_range);
 }
 

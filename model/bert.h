@@ -11,6 +11,7 @@
 
 #include "model/activation.h"
 #include "model/classifier.h"
+#include "model/linear.h"
 
 namespace cohex::model {
 
@@ -102,7 +103,7 @@ class BertForSequenceClassificationImpl : public SequenceClassifierImpl {
   BertConfig config_;
   BertEmbeddings embeddings_{nullptr};
   BertEncoder encoder_{nullptr};
-  torch::nn::Linear pooler_{nullptr}, classifier_{nullptr};
+  Linear pooler_{nullptr}, classifier_{nullptr};
   torch::nn::Dropout dropout_{nullptr};
 };
 

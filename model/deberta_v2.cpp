@@ -386,7 +386,7 @@ DebertaV2EmbeddingsImpl::DebertaV2EmbeddingsImpl(const DebertaV2Config& c)
   if (c.embedding_size != c.hidden_size) {
     embed_proj_ = register_module(
         "embed_proj",
-        torch::nn::Linear(torch::nn::LinearOptions(c.embedding_size, c.hidden_size).bias(false)));
+        Linear(torch::nn::LinearOptions(c.embedding_size, c.hidden_size).bias(false)));
   }
   layer_norm_ = register_module("LayerNorm", make_layer_norm(c));
   dropout_ = register_module("dropout", StableDropout(c.hidden_dropout_prob));
@@ -435,16 +435,15 @@ DisentangledSelfAttentionImpl::DisentangledSelfAttentionImpl(const DebertaV2Conf
       // torch.sqrt(torch.tensor(head_size, dtype=float) * scale_factor): float32 throughout.
       scale_(std::sqrt(static_cast<float>(c.head_size()) * static_cast<float>(c.scale_factor()))) {
   const int64_t all = heads_ * head_size_;
-  query_proj_ = register_module("query_proj", torch::nn::Linear(c.hidden_size, all));
-  key_proj_ = register_module("key_proj", torch::nn::Linear(c.hidden_size, all));
-  value_proj_ = register_module("value_proj", torch::nn::Linear(c.hidden_size, all));
+  query_proj_ = register_module("query_proj", Linear(c.hidden_size, all));
+  key_proj_ = register_module("key_proj", Linear(c.hidden_size, all));
+  value_proj_ = register_module("value_proj", Linear(c.hidden_size, all));
   if (relative_attention_) {
     pos_dropout_ = register_module("pos_dropout", StableDropout(c.hidden_dropout_prob));
     if (!share_att_key_) {
-      if (c2p_)
-        pos_key_proj_ = register_module("pos_key_proj", torch::nn::Linear(c.hidden_size, all));
+      if (c2p_) pos_key_proj_ = register_module("pos_key_proj", Linear(c.hidden_size, all));
       if (p2c_) {
-        pos_query_proj_ = register_module("pos_query_proj", torch::nn::Linear(c.hidden_size, all));
+        pos_query_proj_ = register_module("pos_query_proj", Linear(c.hidden_size, all));
       }
     }
   }
@@ -508,7 +507,7 @@ void DisentangledSelfAttentionImpl::add_relative_scores(torch::Tensor& scores,
   const auto per_item = [&](const torch::Tensor& x, int64_t len) {  // [h, b·len, rows] →
     return x.view({heads_, batch, len, rows}).transpose(0, 1);      // [b, h, len, rows] view
   };
-  const auto table = [&](torch::nn::Linear& proj) {  // [rows, hidden] → [h, d, rows]
+  const auto table = [&](Linear& proj) {  // [rows, hidden] → [h, d, rows]
     return split_heads(proj(rel_embeddings)).squeeze(0).transpose(1, 2);
   };
   if (c2p_) {
@@ -529,7 +528,7 @@ void DisentangledSelfAttentionImpl::add_relative_scores(torch::Tensor& scores,
 }
 
 DebertaV2SelfOutputImpl::DebertaV2SelfOutputImpl(int64_t in_features, const DebertaV2Config& c) {
-  dense_ = register_module("dense", torch::nn::Linear(in_features, c.hidden_size));
+  dense_ = register_module("dense", Linear(in_features, c.hidden_size));
   layer_norm_ = register_module("LayerNorm", make_layer_norm(c));
   dropout_ = register_module("dropout", StableDropout(c.hidden_dropout_prob));
 }
@@ -545,8 +544,8 @@ DebertaV2LayerImpl::DebertaV2LayerImpl(const DebertaV2Config& c)
   self_ = attention_->register_module("self", DisentangledSelfAttention(c));
   attention_output_ = attention_->register_module("output", DebertaV2SelfOutput(c.hidden_size, c));
   intermediate_ = register_module("intermediate", std::make_shared<torch::nn::Module>());
-  intermediate_dense_ = intermediate_->register_module(
-      "dense", torch::nn::Linear(c.hidden_size, c.intermediate_size));
+  intermediate_dense_ =
+      intermediate_->register_module("dense", Linear(c.hidden_size, c.intermediate_size));
   output_ = register_module("output", DebertaV2SelfOutput(c.intermediate_size, c));
 }
 
@@ -739,10 +738,9 @@ DebertaV2ClassifierImpl::DebertaV2ClassifierImpl(DebertaV2Config config, Deberta
   deberta_ = register_module("deberta", DebertaV2Model(config_, options));
   pooler_ = register_module("pooler", std::make_shared<torch::nn::Module>());
   pooler_dense_ = pooler_->register_module(
-      "dense", torch::nn::Linear(config_.pooler_hidden_size, config_.pooler_hidden_size));
+      "dense", Linear(config_.pooler_hidden_size, config_.pooler_hidden_size));
   pooler_dropout_ = pooler_->register_module("dropout", StableDropout(config_.pooler_dropout));
-  classifier_ =
-      register_module("classifier", torch::nn::Linear(config_.hidden_size, config_.num_labels()));
+  classifier_ = register_module("classifier", Linear(config_.hidden_size, config_.num_labels()));
   dropout_ = register_module(
       "dropout", StableDropout(config_.cls_dropout.value_or(config_.hidden_dropout_prob)));
   init_weights();

@@ -15,6 +15,7 @@
 #include "core/json_fields.h"
 #include "model/activation.h"
 #include "model/classifier.h"
+#include "model/linear.h"
 
 namespace cohex::model {
 
@@ -142,7 +143,7 @@ class DebertaV2EmbeddingsImpl : public torch::nn::Module {
   torch::nn::Embedding word_embeddings_{nullptr};
   torch::nn::Embedding position_embeddings_{nullptr};
   torch::nn::Embedding token_type_embeddings_{nullptr};
-  torch::nn::Linear embed_proj_{nullptr};
+  Linear embed_proj_{nullptr};
   torch::nn::LayerNorm layer_norm_{nullptr};
   StableDropout dropout_{nullptr};
 };
@@ -180,8 +181,8 @@ class DisentangledSelfAttentionImpl : public torch::nn::Module {
   bool c2p_;
   bool p2c_;
   float scale_;  // sqrt(head_size × scale_factor), in float32 as the reference computes it
-  torch::nn::Linear query_proj_{nullptr}, key_proj_{nullptr}, value_proj_{nullptr};
-  torch::nn::Linear pos_key_proj_{nullptr}, pos_query_proj_{nullptr};
+  Linear query_proj_{nullptr}, key_proj_{nullptr}, value_proj_{nullptr};
+  Linear pos_key_proj_{nullptr}, pos_query_proj_{nullptr};
   StableDropout pos_dropout_{nullptr};
   StableDropout dropout_{nullptr};
 };
@@ -194,7 +195,7 @@ class DebertaV2SelfOutputImpl : public torch::nn::Module {
   torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& residual);
 
  private:
-  torch::nn::Linear dense_{nullptr};
+  Linear dense_{nullptr};
   torch::nn::LayerNorm layer_norm_{nullptr};
   StableDropout dropout_{nullptr};
 };
@@ -218,7 +219,7 @@ class DebertaV2LayerImpl : public torch::nn::Module {
   DisentangledSelfAttention self_{nullptr};
   DebertaV2SelfOutput attention_output_{nullptr};
   std::shared_ptr<torch::nn::Module> intermediate_;  // holds "dense"
-  torch::nn::Linear intermediate_dense_{nullptr};
+  Linear intermediate_dense_{nullptr};
   DebertaV2SelfOutput output_{nullptr};
 };
 TORCH_MODULE(DebertaV2Layer);
@@ -324,10 +325,10 @@ class DebertaV2ClassifierImpl : public SequenceClassifierImpl {
   Activation pooler_act_;
   DebertaV2Model deberta_{nullptr};
   std::shared_ptr<torch::nn::Module> pooler_;  // holds "dense"
-  torch::nn::Linear pooler_dense_{nullptr};
+  Linear pooler_dense_{nullptr};
   StableDropout pooler_dropout_{nullptr};
   StableDropout dropout_{nullptr};
-  torch::nn::Linear classifier_{nullptr};
+  Linear classifier_{nullptr};
 };
 
 /// DebertaV2PreTrainedModel._init_weights (transformers 4.27) on every submodule of `module`:

@@ -34,12 +34,12 @@ RobertaForSequenceClassificationImpl::RobertaForSequenceClassificationImpl(BertC
   // RobertaClassificationHead: classifier.dense, classifier.dropout, classifier.out_proj.
   auto head =
       register_module("classifier", std::make_shared<nn::Module>("RobertaClassificationHead"));
-  dense_ = head->register_module("dense", nn::Linear(config_.hidden_size, config_.hidden_size));
+  dense_ = head->register_module("dense", Linear(config_.hidden_size, config_.hidden_size));
   dropout_ = head->register_module(
       "dropout", nn::Dropout(config_.classifier_dropout.value_or(config_.hidden_dropout_prob)));
   out_proj_ = head->register_module(
       "out_proj",
-      nn::Linear(config_.hidden_size, static_cast<int64_t>(config_.common.id2label.size())));
+      Linear(config_.hidden_size, static_cast<int64_t>(config_.common.id2label.size())));
   init_bert_weights(*this, config_.common.initializer_range);
 }
 

@@ -8,6 +8,7 @@
 
 #include "model/bert.h"
 #include "model/classifier.h"
+#include "model/linear.h"
 
 namespace cohex::model {
 
@@ -38,7 +39,7 @@ class RobertaForSequenceClassificationImpl : public SequenceClassifierImpl {
   BertConfig config_;
   BertEmbeddings embeddings_{nullptr};
   BertEncoder encoder_{nullptr};
-  torch::nn::Linear dense_{nullptr}, out_proj_{nullptr};
+  Linear dense_{nullptr}, out_proj_{nullptr};
   torch::nn::Dropout dropout_{nullptr};
 };
 

@@ -1,9 +1,10 @@
 // `cohex predict` and `cohex tokenize` end to end on each Hugging Face fixture folder: batch size
 // 1 and 4 agree within 1e-5 and match the golden logits; JSONL and split-TSV input agree;
-// tokenize prints the golden tokens and ids.
+// `--quantize int8` stays close to float32; tokenize prints the golden tokens and ids.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/file_util.h"
@@ -107,6 +108,41 @@ TEST(PredictIntegration, BatchSizesAgreeAndMatchGolden) {
       EXPECT_NEAR(prob_sum, 1.0, 1e-5) << "case " << i;
     }
   }
+}
+
+TEST(PredictIntegration, Int8IsCloseToFloat32) {
+  const fs::path model = testing::fixtures_dir() / "deberta-v3-tiny";
+  const Json golden =
+      read_json_file((testing::fixtures_dir() / "deberta-v3-tiny.golden.json").string());
+  auto tmp = testing::make_temp_dir("predict-int8");
+  const fs::path input = write_inputs(golden, tmp);
+  const auto predict = [&](const std::string& quantize) {
+    const fs::path out = tmp / (quantize + ".jsonl");
+    auto r = run_cohex("-q predict --model " + shell_quote(model.string()) + " --data " +
+                       shell_quote(input.string()) + " --batch-size 4 --quantize " + quantize +
+                       " --out " + shell_quote(out.string()));
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return r.exit_code == 0 ? read_jsonl(out) : std::vector<Json>{};
+  };
+  const std::vector<Json> fp32 = predict("none"), int8 = predict("int8");
+  ASSERT_EQ(fp32.size(), golden.at("cases").size());
+  ASSERT_EQ(int8.size(), fp32.size());
+  double worst = 0;
+  for (size_t i = 0; i < fp32.size(); ++i) {
+    const auto a = fp32[i].at("logits").get<std::vector<double>>();
+    const auto b = int8[i].at("logits").get<std::vector<double>>();
+    ASSERT_EQ(a.size(), b.size());
+    for (size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
+    // deberta-v3-tiny's top two logits are at least 0.11 apart in every case.
+    EXPECT_EQ(fp32[i].at("label"), int8[i].at("label")) << "pair " << i;
+    // --quantize none is the float32 model: the golden logits.
+    const auto want = golden.at("cases")[i].at("logits").get<std::vector<double>>();
+    for (size_t k = 0; k < a.size(); ++k) {
+      EXPECT_NEAR(a[k], want[k], golden.at("atol").get<double>());
+    }
+  }
+  EXPECT_GT(worst, 1e-6);  // int8 really ran
+  EXPECT_LE(worst, 0.05);  // model/quantize_golden_test.cpp's tolerance
 }
 
 TEST(PredictIntegration, SplitTsvInputGivesTheSameLogits) {

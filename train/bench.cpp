@@ -106,6 +106,7 @@ BenchResult describe_bench_run(const BenchOptions& options) {
   r.seq = options.seq;
   r.threads = model::num_threads();
   r.bf16 = options.bf16;
+  r.quantize = model::quantize_name(options.quantize);
   if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.openblas_coretype = core;
   if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.omp_wait_policy = wait;
   return r;
@@ -210,6 +211,23 @@ const EnumNames<BenchMode> kBenchModes = {
 
 }  // namespace
 
+void check_quantize_options(const BenchOptions& options, bool trains) {
+  if (options.quantize == model::Quantize::kNone) return;
+  if (options.bf16) {
+    throw UserError("bench: --quantize int8 and --bf16 are exclusive (int8 layers take float32)");
+  }
+  if (trains) {
+    throw UserError(
+        "bench: --quantize int8 is for inference only (int8 layers have no gradient): use --mode "
+        "infer, or --infer-data without --data");
+  }
+}
+
+std::string precision_name(const BenchResult& r) {
+  if (r.quantize != "none") return r.quantize + " dynamic (" + r.qengine + ")";
+  return r.bf16 ? "bf16 autocast" : "fp32";
+}
+
 BenchResult run_bench(const BenchOptions& options) {
   if (options.batch < 1 || options.seq < 4 || options.steps < 1) {
     throw UserError("bench: --batch, --steps must be >= 1 and --seq >= 4");
@@ -218,6 +236,7 @@ BenchResult run_bench(const BenchOptions& options) {
   if (!mode) {
     throw UserError("bench: --mode must be train, infer or both, got \"" + options.mode + "\"");
   }
+  check_quantize_options(options, *mode != BenchMode::kInfer);
   std::string source;
   const Json config = bench_model_config(options, &source);
   const int64_t vocab = get_or<int64_t>(config, "vocab_size", 0);
@@ -266,6 +285,7 @@ BenchResult run_bench(const BenchOptions& options) {
   if (*mode != BenchMode::kTrain) {
     torch::NoGradGuard no_grad;
     net->eval();
+    r.qengine = model::quantize_model(*net, options.quantize).engine;
     r.infer_batch_s = time_steps(options.steps, "inference batch", [&] {
       model::Bf16Autocast autocast(options.bf16);
       net->forward(batch);
@@ -286,6 +306,8 @@ OrderedJson BenchResult::to_json() const {
   j["seq"] = seq;
   j["threads"] = threads;
   j["bf16"] = bf16;
+  j["quantize"] = quantize;
+  j["qengine"] = qengine;
   // A mode that was not run has no time (null), not a time of 0 s.
   const auto measured = [](double v) { return v > 0 ? OrderedJson(v) : OrderedJson(nullptr); };
   j["train_step_s"] = measured(train_step_s);
@@ -303,7 +325,7 @@ OrderedJson BenchResult::to_json() const {
 
 std::string format_bench(const BenchResult& r) {
   std::string out = fmt::format("{} batch {} x {} tokens, {} threads{}\n", r.arch, r.batch, r.seq,
-                                r.threads, r.bf16 ? ", bf16 autocast" : ", fp32");
+                                r.threads, ", " + precision_name(r));
   if (r.train_step_s > 0) {
     out += fmt::format("  training step   {:8.3f} s  {:7.1f} GFLOP/s  ({:.1f} GFLOP)\n",
                        r.train_step_s, r.gflops, 3 * r.forward_gflop);

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "core/json_fields.h"
+#include "model/quantize.h"
 
 namespace cohex::train {
 
@@ -18,6 +19,7 @@ struct BenchOptions {
   int steps = 3;                         // timed steps per mode, after one warm-up step
   std::string mode = "both";             // "train", "infer" or "both"
   bool bf16 = false;                     // bf16 autocast of the matmuls (model/autocast.h)
+  model::Quantize quantize = model::Quantize::kNone;  // int8 Linear layers (inference only)
 };
 
 /// The measurements. Times are medians over `steps` timed steps; 0 when the mode was not run.
@@ -27,6 +29,8 @@ struct BenchResult {
   int seq = 0;
   int threads = 0;                // LibTorch intra-op threads
   bool bf16 = false;              // whether the matmuls ran under bf16 autocast
+  std::string quantize = "none";  // "int8": the Linear layers ran int8 (model/quantize.h)
+  std::string qengine;            // the quantized engine of an int8 run ("" otherwise)
   double train_step_s = 0.0;      // forward + label-smoothed loss + backward + clip + AdamW
   double infer_batch_s = 0.0;     // forward under NoGradGuard in eval()
   double tokens_per_s = 0.0;      // batch·seq / train_step_s (or / infer_batch_s for infer only)
@@ -63,6 +67,13 @@ double count_forward_flops(const Json& config, int batch, int seq);
 /// A result with what describes the run filled in (arch, batch, seq, threads, bf16,
 /// openblas_coretype, omp_wait_policy) and no measurements yet.
 BenchResult describe_bench_run(const BenchOptions& options);
+
+/// UserError when options.quantize is kInt8 with bf16, or with a training measurement (`trains`):
+/// int8 layers have no gradient, and they take float32 activations.
+void check_quantize_options(const BenchOptions& options, bool trains);
+
+/// "fp32", "bf16 autocast" or "int8 dynamic (ENGINE)": how a run's matmuls ran.
+std::string precision_name(const BenchResult& result);
 
 /// The process's peak resident memory so far in MB (getrusage ru_maxrss).
 double process_peak_rss_mb();

@@ -108,6 +108,7 @@ void check_data_bench_options(const BenchOptions& bench, const DataBenchOptions&
       throw UserError("bench: --padding must be global, batch or bucket, got \"" + p + "\"");
     }
   }
+  check_quantize_options(bench, /*trains=*/!options.train.empty());
   if (!options.train.empty()) check_file(options.train, "--data");
   if (!options.infer.empty()) check_file(options.infer, "--infer-data");
   if (!std::filesystem::is_directory(options.tokenizer)) {
@@ -282,6 +283,7 @@ DataBenchResult run_data_bench(const BenchOptions& bench, const DataBenchOptions
     // One model for every inference policy.
     model::SequenceClassifier net = data_bench.fresh_model();
     net->eval();
+    r.setup.qengine = model::quantize_model(*net, bench.quantize).engine;
     r.infer.push_back(data_bench.time_authors_inference(net, &r.test));
     const std::vector<PairRecord> rows = read_pairs_tsv(options.infer);
     for (const int batch_size : {1, options.infer_batch}) {
@@ -307,6 +309,8 @@ OrderedJson DataBenchResult::to_json() const {
   j["batch"] = setup.batch;
   j["threads"] = setup.threads;
   j["bf16"] = setup.bf16;
+  j["quantize"] = setup.quantize;
+  j["qengine"] = setup.qengine;
   j["global_length"] = global_length;
   if (!train.file.empty()) {
     OrderedJson t = train.to_json();
@@ -337,9 +341,9 @@ OrderedJson DataBenchResult::to_json() const {
 }
 
 std::string format_data_bench(const DataBenchResult& r) {
-  std::string out = fmt::format("{} batch {}, {} threads, {}; global padding to {} tokens\n",
-                                r.setup.arch, r.setup.batch, r.setup.threads,
-                                r.setup.bf16 ? "bf16 autocast" : "fp32", r.global_length);
+  std::string out =
+      fmt::format("{} batch {}, {} threads, {}; global padding to {} tokens\n", r.setup.arch,
+                  r.setup.batch, r.setup.threads, precision_name(r.setup), r.global_length);
   if (!r.epochs.empty()) {
     out += fmt::format("training epochs on {} ({} pairs, longest {} tokens, mean {:.1f}):\n",
                        r.train.file, r.train.rows, r.train.longest, r.train.mean_length);
