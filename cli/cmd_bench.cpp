@@ -55,7 +55,10 @@ void add_bench_command(CLI::App& app) {
          "to the dataset's longest pair, as the authors' script), batch (each batch to its "
          "longest), bucket (length-grouped batches, Hugging Face's group_by_length)")
       ->delimiter(',')
-      ->capture_default_str();
+      // Written out rather than captured: CLI11 renders a vector's default by operator<< where
+      // one is visible (LibTorch's headers declare one), so the captured text depended on which
+      // translation unit's copy of the template the linker kept.
+      ->default_str(fmt::format("{}", fmt::join(flags->data.paddings, ",")));
   sub->add_option("--global-length", flags->data.global_length,
                   "tokens of global padding (0 = the longest pair of every file given, i.e. the "
                   "whole dataset, as the authors padded)")

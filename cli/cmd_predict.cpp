@@ -11,6 +11,7 @@
 #include "model/auto.h"
 #include "model/pair_io.h"
 #include "model/predict.h"
+#include "model/quantize.h"
 
 namespace cohex::cli {
 
@@ -33,6 +34,24 @@ std::vector<model::TextPair> read_pair_input(const std::string& path) {
   return is_triplets_kind(sniff_file_kind(text))
              ? model::pair_rows_of(data::parse_pairs_any(text, path, "--data"))
              : model::parse_pair_rows(text, path, "--data");
+}
+
+CLI::Option* add_quantize_option(CLI::App* sub, model::Quantize* quantize) {
+  return sub
+      ->add_option_function<std::string>(
+          "--quantize",
+          [quantize](const std::string& text) {
+            if (text == "none" || text == "int8") {
+              *quantize = text == "int8" ? model::Quantize::kInt8 : model::Quantize::kNone;
+              return;
+            }
+            throw CLI::ValidationError("--quantize", "expected none or int8, got '" + text + "'");
+          },
+          "none, or int8: the Linear layers run int8 dynamic-quantized (int8 weights per output "
+          "channel, activations quantized per batch at run time; LibTorch's onednn or qnnpack "
+          "engine); the model's files are not changed")
+      ->option_text("MODE")
+      ->default_str("none");
 }
 
 void add_predict_command(CLI::App& app) {

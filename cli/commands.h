@@ -42,7 +42,7 @@ CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder = "--
 
 /// `--quantize none|int8` of the commands that run a trained model for inference (predict,
 /// explain, eval, bench): int8 dynamic quantization of the Linear layers (model/quantize.h).
-/// Defined in cli/main.cpp.
+/// Defined in cli/cmd_predict.cpp.
 CLI::Option* add_quantize_option(CLI::App* sub, model::Quantize* quantize);
 
 /// The old spelling of an option (one thing has one name across commands; the old one still

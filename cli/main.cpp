@@ -15,7 +15,6 @@
 #include "core/interrupt.h"
 #include "core/progress.h"
 #include "core/run_info.h"
-#include "model/quantize.h"
 #include "model/runtime.h"
 
 namespace {
@@ -58,23 +57,6 @@ CLI::Option* add_force_flag(CLI::App* sub, bool* force, const char* folder) {
                            " even when it holds files that are not this command's earlier "
                            "output (never the working directory, a folder above it or a folder "
                            "holding an input)");
-}
-
-CLI::Option* add_quantize_option(CLI::App* sub, model::Quantize* quantize) {
-  return sub
-      ->add_option_function<std::string>(
-          "--quantize",
-          [quantize](const std::string& text) {
-            if (text == "none" || text == "int8") {
-              *quantize = text == "int8" ? model::Quantize::kInt8 : model::Quantize::kNone;
-              return;
-            }
-            throw CLI::ValidationError("--quantize", "expected none or int8, got '" + text + "'");
-          },
-          "none, or int8: the Linear layers run int8 dynamic-quantized (int8 weights per output "
-          "channel, activations quantized per batch at run time; LibTorch's onednn or qnnpack "
-          "engine); the model's files are not changed")
-      ->default_str("none");
 }
 
 }  // namespace cohex::cli

@@ -1,11 +1,14 @@
 #!/usr/bin/env bash
-# cohex's inference (cohex bench, fp32 and bf16) beside ONNX Runtime on cohex's own ONNX export
-# of the same architecture, in one run on this machine: DeBERTa-v3-base-sized (768 wide, 12
-# layers, 128100-row vocabulary, 256 position buckets) with random weights, batch 8 x 128
-# tokens, 2 threads. Prints a Markdown table (seconds per batch, the mean of the timed runs
-# after one warm-up, and the ratio to ONNX Runtime's time).
+# cohex's inference (cohex bench: fp32, bf16 and --quantize int8) beside ONNX Runtime on cohex's
+# own ONNX export of the same architecture, in one run on this machine: DeBERTa-v3-base-sized
+# (768 wide, 12 layers, 128100-row vocabulary, 256 position buckets) with random weights, batch
+# 8 x 128 tokens, 2 threads. The four engines are timed in turn, ROUNDS times over (default 3),
+# so that a change of the machine's load falls on all of them alike; each time is over STEPS runs
+# after one warm-up (cohex bench's median of them, ONNX Runtime's mean). Prints a Markdown table: the median over rounds of seconds per
+# batch, and the medians over rounds of each round's ratios to ONNX Runtime's and to cohex fp32's
+# time (a ratio within one round is what a load that changes between rounds spares).
 #
-#   scripts/bench_onnx.sh [WORK_DIR]     # default scratch/bench-onnx; about 3 minutes
+#   scripts/bench_onnx.sh [WORK_DIR]     # default scratch/bench-onnx; about 4 minutes a round
 #
 # The model folder is made by `cohex train` (one step on eight pairs of the authors' data,
 # from the architecture config: random weights with the fresh head) and exported with
@@ -15,7 +18,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${COHEX_BUILD_DIR:-build}
 work=${1:-scratch/bench-onnx}
-threads=2 batch=8 seq=128 steps=3
+threads=2 batch=8 seq=128 steps=${STEPS:-3} rounds=${ROUNDS:-3}
 cohex=$build/cohex
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
@@ -48,9 +51,8 @@ cohex_time() {  # extra flags → seconds per inference batch
     --seq "$seq" --mode infer --steps "$steps" --json "$@" 2>/dev/null |
     sed -n 's/.*"infer_batch_s":\([0-9.e-]*\).*/\1/p'
 }
-fp32=$(cohex_time)
-bf16=$(cohex_time --bf16)
-ort=$(NODE_PATH=$build/node/node_modules node -e '
+ort_time() {  # → seconds per inference batch
+  NODE_PATH=$build/node/node_modules node -e '
 const ort = require("onnxruntime-node");
 const [model, threads, batch, seq, steps] = process.argv.slice(1);
 (async () => {
@@ -64,15 +66,31 @@ const [model, threads, batch, seq, steps] = process.argv.slice(1);
   const t0 = process.hrtime.bigint();
   for (let i = 0; i < steps; ++i) await s.run(feeds);
   console.log(Number(process.hrtime.bigint() - t0) / 1e9 / steps);
-})();' "$work/onnx/model.onnx" "$threads" "$batch" "$seq" "$steps")
+})();' "$work/onnx/model.onnx" "$threads" "$batch" "$seq" "$steps"
+}
 
-ratio() { awk -v a="$1" -v b="$ort" 'BEGIN { printf "%.2f", a / b }'; }
+# One line per round: fp32 bf16 int8 ort (seconds per batch).
+for ((r = 1; r <= rounds; ++r)); do
+  echo "$(cohex_time) $(cohex_time --bf16) $(cohex_time --quantize int8) $(ort_time)"
+done >"$work/rounds.txt"
+# median COLUMN [RATIO_TO_COLUMN]: the median over rounds of a column, or of its ratio to another.
+median() {
+  awk -v c="$1" -v d="${2:-0}" '{ print d ? $c / $d : $c }' "$work/rounds.txt" | sort -g |
+    awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'
+}
 echo "DeBERTa-v3-base-sized, random weights, batch $batch x $seq tokens, $threads threads," \
-  "mean of $steps runs after a warm-up; $(date -u +%Y-%m-%d), $(nproc) cores," \
-  "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //')"
+  "medians of $rounds interleaved rounds (each over $steps runs after a warm-up);" \
+  "$(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 |
+    sed 's/^ //'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
 echo
-echo "| engine | s / batch | x ONNX Runtime |"
-echo "|---|---|---|"
-printf '| cohex fp32 | %.3f | %s |\n' "$fp32" "$(ratio "$fp32")"
-printf '| cohex bf16 | %.3f | %s |\n' "$bf16" "$(ratio "$bf16")"
-printf '| ONNX Runtime 1.30 fp32 (cohex export) | %.3f | 1.00 |\n' "$ort"
+echo "| engine | s / batch | x ONNX Runtime | x cohex fp32 |"
+echo "|---|---|---|---|"
+printf '| cohex fp32 | %.3f | %.2f | 1.00 |\n' "$(median 1)" "$(median 1 4)"
+printf '| cohex bf16 | %.3f | %.2f | %.2f |\n' "$(median 2)" "$(median 2 4)" "$(median 2 1)"
+printf '| cohex int8 (--quantize int8) | %.3f | %.2f | %.2f |\n' "$(median 3)" "$(median 3 4)" \
+  "$(median 3 1)"
+printf '| ONNX Runtime 1.30 fp32 (cohex export) | %.3f | 1.00 | %.2f |\n' "$(median 4)" \
+  "$(median 4 1)"
+echo
+echo "Rounds (fp32 bf16 int8 ort, s / batch):"
+sed 's/^/    /' "$work/rounds.txt"
