@@ -48,8 +48,8 @@ CLI::Option* add_quantize_option(CLI::App* sub, model::Quantize* quantize) {
             throw CLI::ValidationError("--quantize", "expected none or int8, got '" + text + "'");
           },
           "none, or int8: the Linear layers run int8 dynamic-quantized (int8 weights per output "
-          "channel, activations quantized per batch at run time; LibTorch's onednn or qnnpack "
-          "engine); the model's files are not changed")
+          "channel, activations quantized per batch at run time; LibTorch's onednn engine, else "
+          "fbgemm or qnnpack); for inference, the model's files are not changed")
       ->option_text("MODE")
       ->default_str("none");
 }

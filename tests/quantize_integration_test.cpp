@@ -1,25 +1,75 @@
-// `--quantize` refused where it does not apply, with exit 2 and a message saying why: a bad
-// value, eval without --model, the commands that train, and bench's training step or bf16. (Its
-// effect on predict's logits: tests/predict_integration_test.cpp; on the models:
-// model/quantize_golden_test.cpp.)
+// `--quantize` on the command line: eval --model and bench run int8; a bad value, eval without
+// --model, the commands that train, and bench's training step or bf16 are refused with exit 2 and
+// a message saying why. (Its effect on predict's logits: tests/predict_integration_test.cpp; on
+// the models: model/quantize_golden_test.cpp.)
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <string>
+#include <vector>
 
+#include "core/file_util.h"
 #include "core/json_fields.h"
 #include "tests/testing.h"
 
 namespace cohex {
 namespace {
 
+namespace fs = std::filesystem;
 using testing::run_cohex;
+using testing::shell_quote;
 
 // `cohex <args>` exits 2 saying `message`.
 void expect_refused(const std::string& args, const std::string& message) {
   const auto r = run_cohex(args);
   EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
   EXPECT_NE(r.output.find(message), std::string::npos) << args << ": " << r.output;
+}
+
+// The "probs" of every line of a predictions.jsonl, in C, E, N order.
+std::vector<std::vector<double>> probs_of(const fs::path& predictions) {
+  std::vector<std::vector<double>> out;
+  const std::string text = read_file(predictions);
+  for (size_t pos = 0, nl; pos < text.size(); pos = nl + 1) {
+    nl = std::min(text.find('\n', pos), text.size());
+    if (nl == pos) continue;
+    const Json p = Json::parse(text.substr(pos, nl - pos)).at("probs");
+    out.push_back({p.at("C").get<double>(), p.at("E").get<double>(), p.at("N").get<double>()});
+  }
+  return out;
+}
+
+TEST(QuantizeCli, EvalRunsTheModelInInt8) {
+  const fs::path dir = testing::make_temp_dir("quantize-eval");
+  const std::string model = shell_quote((testing::fixtures_dir() / "deberta-v3-tiny").string());
+  for (const std::string q : {"none", "int8"}) {
+    const auto r = run_cohex("-q eval --data coexp:preprocessed/test.csv --model " + model +
+                             " --quantize " + q + " --out " + shell_quote((dir / q).string()));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const auto fp32 = probs_of(dir / "none" / "predictions.jsonl");
+  const auto int8 = probs_of(dir / "int8" / "predictions.jsonl");
+  ASSERT_EQ(fp32.size(), 364u);
+  ASSERT_EQ(int8.size(), fp32.size());
+  double worst = 0;
+  size_t clear = 0;
+  for (size_t i = 0; i < fp32.size(); ++i) {
+    for (size_t k = 0; k < 3; ++k) worst = std::max(worst, std::abs(fp32[i][k] - int8[i][k]));
+    // Where float32 decides by more than 0.1 of probability, int8 decides alike.
+    std::vector<double> sorted = fp32[i];
+    std::sort(sorted.begin(), sorted.end());
+    if (sorted[2] - sorted[1] <= 0.1) continue;
+    ++clear;
+    const auto top = [](const std::vector<double>& p) {
+      return std::max_element(p.begin(), p.end()) - p.begin();
+    };
+    EXPECT_EQ(top(int8[i]), top(fp32[i])) << "test row " << i + 1;
+  }
+  EXPECT_GT(clear, 100u);
+  EXPECT_GT(worst, 1e-6);  // the int8 layers ran
+  EXPECT_LT(worst, 0.05);
 }
 
 TEST(QuantizeCli, BadValueIsRefused) {
