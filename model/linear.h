@@ -18,8 +18,9 @@ class LinearImpl : public torch::nn::LinearImpl {
   /// x [..., in] → [..., out] float32: x · weightᵀ + bias. With int8 weights set, LibTorch's
   /// quantized::linear_dynamic: x is quantized to uint8 per call from its own min and max (one
   /// scale for the whole tensor, i.e. per batch), multiplied with the int8 weights in int32 and
-  /// rescaled to float32, the float32 bias added. The int8 form is inference only: it has no
-  /// gradient, so calling it in train() mode is an error.
+  /// rescaled to float32, the float32 bias added (7 of the 8 bits for x where the engine's
+  /// kernels could saturate: FBGEMM, and oneDNN on a CPU without AVX512-VNNI). The int8 form is
+  /// inference only: it has no gradient, so calling it in train() mode is an error.
   torch::Tensor forward(const torch::Tensor& x);
 
   /// Makes forward use `packed`, the LinearPackedParamsBase that quantized::linear_prepack
