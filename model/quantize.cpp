@@ -6,13 +6,15 @@
 #include <algorithm>
 
 #include "core/error.h"
+#include "core/strings.h"
 #include "model/linear.h"
 
 namespace cohex::model {
 
 std::string quantize_name(Quantize mode) { return mode == Quantize::kInt8 ? "int8" : "none"; }
 
-std::string engine_name(at::QEngine engine) { return c10::toString(engine); }
+// c10 spells engines in capitals ("ONEDNN"); torch.backends.quantized.engine in lower case.
+std::string engine_name(at::QEngine engine) { return lower(c10::toString(engine)); }
 
 at::QEngine int8_engine(const std::vector<at::QEngine>& supported, const std::string& what) {
   for (at::QEngine want : {at::QEngine::ONEDNN, at::QEngine::FBGEMM, at::QEngine::QNNPACK}) {

@@ -32,6 +32,11 @@ TEST(Int8Engine, NoEngineIsAUserErrorNamingWhatWasFound) {
   EXPECT_NE(only_none.find("found none"), std::string::npos) << only_none;
 }
 
+TEST(Int8Engine, NamesAreLibTorchsLowerCaseSpellings) {
+  EXPECT_EQ(engine_name(at::QEngine::ONEDNN), "onednn");
+  EXPECT_EQ(engine_name(at::QEngine::QNNPACK), "qnnpack");
+}
+
 TEST(Int8Engine, ThisLibTorchHasOne) {
   // Debian's LibTorch has onednn and qnnpack; the int8 tests below need one of them.
   const std::vector<at::QEngine> supported = at::globalContext().supportedQEngines();
