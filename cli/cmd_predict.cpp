@@ -11,6 +11,7 @@
 #include "model/auto.h"
 #include "model/pair_io.h"
 #include "model/predict.h"
+#include "model/quantize.h"
 
 namespace cohex::cli {
 
@@ -21,6 +22,7 @@ struct PredictFlags {
   std::string input;
   std::string output;
   model::PredictOptions options;
+  model::Quantize quantize = model::Quantize::kNone;
 };
 
 }  // namespace
@@ -32,6 +34,24 @@ std::vector<model::TextPair> read_pair_input(const std::string& path) {
   return is_triplets_kind(sniff_file_kind(text))
              ? model::pair_rows_of(data::parse_pairs_any(text, path, "--data"))
              : model::parse_pair_rows(text, path, "--data");
+}
+
+CLI::Option* add_quantize_option(CLI::App* sub, model::Quantize* quantize) {
+  return sub
+      ->add_option_function<std::string>(
+          "--quantize",
+          [quantize](const std::string& text) {
+            if (text == "none" || text == "int8") {
+              *quantize = text == "int8" ? model::Quantize::kInt8 : model::Quantize::kNone;
+              return;
+            }
+            throw CLI::ValidationError("--quantize", "expected none or int8, got '" + text + "'");
+          },
+          "none, or int8: the Linear layers run int8 dynamic-quantized (int8 weights per output "
+          "channel, activations quantized per batch at run time; LibTorch's onednn engine, else "
+          "fbgemm or qnnpack); for inference, the model's files are not changed")
+      ->option_text("MODE")
+      ->default_str("none");
 }
 
 void add_predict_command(CLI::App& app) {
@@ -65,12 +85,15 @@ void add_predict_command(CLI::App& app) {
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(non_negative_number());
+  add_quantize_option(sub, &flags->quantize);
   sub->callback([flags] {
     if (flags->input.empty()) throw UserError("cohex predict: --data is required");
     const std::vector<model::TextPair> rows = read_pair_input(flags->input);
     std::vector<std::pair<std::string, std::string>> pairs;
     for (const auto& r : rows) pairs.emplace_back(r.premise, r.hypothesis);
-    auto loaded = model::load_pretrained(flags->model_dir);
+    model::LoadOptions load;
+    load.quantize = flags->quantize;
+    auto loaded = model::load_pretrained(flags->model_dir, load);
     auto predictions = model::predict(*loaded.model, *loaded.tokenizer, pairs, flags->options);
     std::string out =
         model::predictions_jsonl(predictions, model::prediction_keys(loaded.model->config()), rows);
