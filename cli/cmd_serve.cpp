@@ -6,6 +6,7 @@
 #include <string>
 
 #include "cli/commands.h"
+#include "model/quantize.h"
 #include "serve/server.h"
 
 namespace cohex::cli {
@@ -70,6 +71,7 @@ void add_serve_command(CLI::App& app) {
                   "included; 0 = no truncation")
       ->capture_default_str()
       ->check(non_negative_number());
+  add_quantize_option(sub, &opts->quantize);
   sub->add_option("--api-key-file", opts->api_key_file,
                   "file holding an API key: /v1/* then answer 401 without \"Authorization: "
                   "Bearer KEY\" or \"X-API-Key: KEY\"");

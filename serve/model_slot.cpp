@@ -26,13 +26,16 @@ std::string folder_fingerprint(const std::string& dir) {
   return sha256_hex(listing);
 }
 
-std::shared_ptr<ServedModel> load_served_model(const std::string& dir, int max_length) {
+std::shared_ptr<ServedModel> load_served_model(const std::string& dir,
+                                               int max_length,
+                                               model::Quantize quantize) {
   const auto start = std::chrono::steady_clock::now();
   if (!fs::is_directory(dir)) throw UserError("--model " + dir + ": no such folder");
   auto served = std::make_shared<ServedModel>();
   served->dir = dir;
   model::LoadOptions load;
   load.quiet = true;
+  load.quantize = quantize;
   served->loaded = model::load_pretrained(dir, load);
   served->config = read_json_file((fs::path(dir) / "config.json").string());
   served->fingerprint = folder_fingerprint(dir);

@@ -12,6 +12,7 @@
 #include "core/json_fields.h"
 #include "core/labels.h"
 #include "model/auto.h"
+#include "model/quantize.h"
 
 namespace cohex::serve {
 
@@ -29,9 +30,11 @@ struct ServedModel {
 };
 
 /// Loads `dir` (model::load_pretrained), fingerprints it and runs one warm-up forward pass.
-/// `max_length` as `cohex predict --max-length` (0: none). UserError naming the folder and the
-/// file on failure.
-std::shared_ptr<ServedModel> load_served_model(const std::string& dir, int max_length);
+/// `max_length` as `cohex predict --max-length` (0: none), `quantize` as its --quantize.
+/// UserError naming the folder and the file on failure.
+std::shared_ptr<ServedModel> load_served_model(const std::string& dir,
+                                               int max_length,
+                                               model::Quantize quantize = model::Quantize::kNone);
 
 /// sha256 of "NAME SHA256\n" over the regular files directly in `dir`, sorted by name.
 std::string folder_fingerprint(const std::string& dir);

@@ -40,14 +40,16 @@ std::vector<Json> test_pairs() {
   return pairs;
 }
 
-// `cohex predict --batch-size 1` over the pairs: one JSON object per pair.
-std::vector<Json> predict_one_by_one(const std::vector<Json>& pairs) {
+// `cohex predict --batch-size 1` over the pairs (with `flags`): one JSON object per pair.
+std::vector<Json> predict_one_by_one(const std::vector<Json>& pairs,
+                                     const std::string& flags = "") {
   const fs::path dir = cohex::testing::make_temp_dir("serve-predict");
   std::string jsonl;
   for (const Json& p : pairs) jsonl += p.dump() + "\n";
   write_file_atomic(dir / "pairs.jsonl", jsonl);
-  auto r = run_cohex("-q predict --batch-size 1 --model " + shell_quote(tiny_model().string()) +
-                     " --data " + shell_quote((dir / "pairs.jsonl").string()) + " --out " +
+  auto r = run_cohex("-q predict --batch-size 1 " + flags + " --model " +
+                     shell_quote(tiny_model().string()) + " --data " +
+                     shell_quote((dir / "pairs.jsonl").string()) + " --out " +
                      shell_quote((dir / "out.jsonl").string()));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   std::vector<Json> out;
@@ -115,6 +117,27 @@ TEST(ServeIntegration, WithoutBatchingClassifyEqualsPredictBitForBit) {
   }
 }
 
+// --quantize int8 serves what `cohex predict --quantize int8` gives, pair by pair, and says so
+// in /v1/model; its probabilities are not the float32 ones.
+TEST(ServeIntegration, Int8ServesWhatPredictInt8Gives) {
+  const std::vector<Json> pairs = test_pairs();
+  const std::vector<Json> want = predict_one_by_one(pairs, "--quantize int8");
+  const std::vector<Json> fp32 = predict_one_by_one(pairs);
+  ASSERT_EQ(want.size(), pairs.size());
+  ServerProcess server("--max-batch 1 --quantize int8 --model " +
+                       shell_quote(tiny_model().string()));
+  auto client = server.client();
+  EXPECT_EQ(get(*client, "/v1/model").json["quantize"], "int8");
+  auto all = post_json(*client, "/v1/classify", classify_body(pairs));
+  ASSERT_EQ(all.status, 200) << all.body;
+  bool differs = false;
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    EXPECT_EQ(all.json["results"][i]["probs"], want[i]["probs"]) << "pair " << i;
+    differs = differs || want[i]["probs"] != fp32[i]["probs"];
+  }
+  EXPECT_TRUE(differs) << "int8 gave float32's probabilities: was it applied?";
+}
+
 TEST(ServeIntegration, ConcurrentClientsShareBatchesWithinRounding) {
   const std::vector<Json> pairs = test_pairs();
   const std::vector<Json> want = predict_one_by_one(pairs);
@@ -157,6 +180,7 @@ TEST(ServeIntegration, HealthAndModel) {
   EXPECT_EQ(model.json["labels"], Json({"entailment", "neutral", "contradiction"}));
   EXPECT_EQ(model.json["keys"], Json({"E", "N", "C"}));
   EXPECT_EQ(model.json["config"]["model_type"], "deberta-v2");
+  EXPECT_EQ(model.json["quantize"], "none");
 }
 
 TEST(ServeIntegration, RulesFirstLabelsAsCohexRules) {

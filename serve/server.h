@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <string>
 
+#include "model/quantize.h"
 #include "serve/batcher.h"
 
 namespace cohex::serve {
@@ -26,9 +27,10 @@ struct ServeOptions {
   size_t max_body_bytes = 1 << 20;  // larger bodies: 413
   int max_pairs = 64;               // pairs per classify request; more: 413
   int max_length = 512;             // truncation length in tokens, as `cohex predict`
-  std::string api_key_file;         // when set, /v1/* needs its key (401 otherwise)
-  double drain_s = 30;              // SIGTERM/SIGINT: answer what was accepted within this
-  int http_threads = 64;            // connections served at once (keep-alive holds one)
+  model::Quantize quantize = model::Quantize::kNone;  // kInt8: as `cohex predict --quantize`
+  std::string api_key_file;  // when set, /v1/* needs its key (401 otherwise)
+  double drain_s = 30;       // SIGTERM/SIGINT: answer what was accepted within this
+  int http_threads = 64;     // connections served at once (keep-alive holds one)
 };
 
 /// Loads the model, binds, prints "cohex serve: listening on http://HOST:PORT" on stdout and

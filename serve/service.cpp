@@ -120,7 +120,7 @@ Service::Service(const ServeOptions& options) : options_(options) {
       throw UserError("--api-key-file " + options.api_key_file + ": the file is empty");
     key_digest_ = sha256_hex(key);
   }
-  auto model = load_served_model(options.model, options.max_length);
+  auto model = load_served_model(options.model, options.max_length, options.quantize);
   metrics_.set_model_load_seconds(model->load_seconds);
   slot_.publish(std::move(model));
   BatchOptions batch;
@@ -279,6 +279,7 @@ void Service::model_info(const httplib::Request&, httplib::Response& res) {
   body["labels"] = served->loaded.model->config().id2label;
   body["keys"] = served->keys;
   body["max_length"] = served->max_length;
+  body["quantize"] = model::quantize_name(options_.quantize);
   body["load_seconds"] = served->load_seconds;
   body["loaded_at"] = iso_time(served->loaded_at);
   body["config"] = served->config;
@@ -308,7 +309,7 @@ void Service::openapi(const httplib::Request&, httplib::Response& res) {
 std::string Service::reload_model() {
   std::lock_guard<std::mutex> lock(reload_mutex_);
   try {
-    auto model = load_served_model(options_.model, options_.max_length);
+    auto model = load_served_model(options_.model, options_.max_length, options_.quantize);
     const std::string fingerprint = model->fingerprint;
     metrics_.set_model_load_seconds(model->load_seconds);
     slot_.publish(std::move(model));
