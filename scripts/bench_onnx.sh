@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # cohex's inference (cohex bench: fp32, bf16 and --quantize int8) beside ONNX Runtime on cohex's
-# own ONNX export of the same architecture, in one run on this machine: DeBERTa-v3-base-sized
-# (768 wide, 12 layers, 128100-row vocabulary, 256 position buckets) with random weights, batch
-# 8 x 128 tokens, 2 threads. The four engines are timed in turn, ROUNDS times over (default 3),
-# so that a change of the machine's load falls on all of them alike; each time is over STEPS runs
-# after one warm-up (cohex bench's median of them, ONNX Runtime's mean). Prints a Markdown table: the median over rounds of seconds per
-# batch, and the medians over rounds of each round's ratios to ONNX Runtime's and to cohex fp32's
-# time (a ratio within one round is what a load that changes between rounds spares).
+# own ONNX export of the same architecture and the Hugging Face reference on PyTorch
+# (scripts/hf_reference.py, Transformers 4.27's DeBERTa-v2 restated; HF=0 or no python3-torch
+# leaves it out), in one run on this machine: DeBERTa-v3-base-sized (768 wide, 12 layers,
+# 128100-row vocabulary, 256 position buckets) with random weights, batch 8 x 128 tokens, 2
+# threads. The engines are timed in turn, ROUNDS times over (default 3), so that a change of the
+# machine's load falls on all of them alike; each time is over STEPS runs after one warm-up
+# (cohex bench's and the reference's median of them, ONNX Runtime's mean). Prints a Markdown
+# table: the median over rounds of seconds per batch, and the medians over rounds of each
+# round's ratios to ONNX Runtime's and to cohex fp32's time (a ratio within one round is what a
+# load that changes between rounds spares).
 #
 #   scripts/bench_onnx.sh [WORK_DIR]     # default scratch/bench-onnx; about 4 minutes a round
 #
@@ -69,9 +72,19 @@ const [model, threads, batch, seq, steps] = process.argv.slice(1);
 })();' "$work/onnx/model.onnx" "$threads" "$batch" "$seq" "$steps"
 }
 
-# One line per round: fp32 bf16 int8 ort (seconds per batch).
+hf_time() {  # → seconds per inference batch of the Hugging Face reference (PyTorch), or 0
+  if [[ ${HF:-1} == 0 ]] || ! /usr/bin/python3 -c 'import torch' 2>/dev/null; then
+    echo 0
+    return
+  fi
+  /usr/bin/python3 scripts/hf_reference.py bench --arch deberta-v3-base --batch "$batch" \
+    --seq "$seq" --steps "$steps" --mode infer --threads "$threads" 2>/dev/null |
+    sed -n 's/.*"infer_batch_s": *\([0-9.e-]*\).*/\1/p'
+}
+
+# One line per round: fp32 bf16 int8 ort hf (seconds per batch).
 for ((r = 1; r <= rounds; ++r)); do
-  echo "$(cohex_time) $(cohex_time --bf16) $(cohex_time --quantize int8) $(ort_time)"
+  echo "$(cohex_time) $(cohex_time --bf16) $(cohex_time --quantize int8) $(ort_time) $(hf_time)"
 done >"$work/rounds.txt"
 # median COLUMN [RATIO_TO_COLUMN]: the median over rounds of a column, or of its ratio to another.
 median() {
@@ -91,6 +104,10 @@ printf '| cohex int8 (--quantize int8) | %.3f | %.2f | %.2f |\n' "$(median 3)" "
   "$(median 3 1)"
 printf '| ONNX Runtime 1.30 fp32 (cohex export) | %.3f | 1.00 | %.2f |\n' "$(median 4)" \
   "$(median 4 1)"
+if [[ $(median 5) != 0 ]]; then
+  printf '| Hugging Face reference on PyTorch 1.13 fp32 | %.3f | %.2f | %.2f |\n' "$(median 5)" \
+    "$(median 5 4)" "$(median 5 1)"
+fi
 echo
-echo "Rounds (fp32 bf16 int8 ort, s / batch):"
+echo "Rounds (fp32 bf16 int8 ort hf, s / batch; hf 0: not run):"
 sed 's/^/    /' "$work/rounds.txt"
