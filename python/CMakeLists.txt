@@ -6,6 +6,8 @@ pybind11_add_module(cohex_python MODULE ${cohex_python_srcs})
 target_link_libraries(cohex_python PRIVATE cohex_explain cohex_pipeline cohex_train cohex_eval
                       cohex_generator cohex_model)
 target_compile_options(cohex_python PRIVATE -Wall -Wextra)
+# One translation unit per batch, as the libraries: pybind11's and LibTorch's headers parsed once.
+cohex_unity_batches(cohex_python ${cohex_python_srcs})
 target_compile_definitions(cohex_python PRIVATE COHEX_VERSION="${PROJECT_VERSION}")
 set_target_properties(cohex_python PROPERTIES OUTPUT_NAME _cohex
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/cohex)
