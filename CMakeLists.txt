@@ -165,12 +165,16 @@ cohex_library(cohex_pipeline pipeline cohex_train cohex_eval cohex_generator)
 cohex_library(cohex_explain explain cohex_model cohex_generator cohex_eval)
 # `cohex serve` (serve/): HTTP on Debian's cpp-httplib, which is built with OpenSSL, zlib and
 # Brotli: its pkg-config flags (CPPHTTPLIB_*_SUPPORT) must match, or the classes' layouts differ.
-# serve/openapi.json is compiled in as a string (serve_openapi.h, regenerated when it changes).
+# serve/openapi.json and serve/page.html (GET /) are compiled in as strings (serve_openapi.h,
+# serve_page.h, regenerated when they change).
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/openapi.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/serve/openapi.json
+                                                               ${CMAKE_SOURCE_DIR}/serve/page.html)
 file(READ ${CMAKE_SOURCE_DIR}/serve/openapi.json COHEX_OPENAPI_JSON)
 configure_file(${CMAKE_SOURCE_DIR}/cmake/serve_openapi.h.in ${COHEX_GENERATED_DIR}/serve_openapi.h
                @ONLY)
+file(READ ${CMAKE_SOURCE_DIR}/serve/page.html COHEX_PAGE_HTML)
+configure_file(${CMAKE_SOURCE_DIR}/cmake/serve_page.h.in ${COHEX_GENERATED_DIR}/serve_page.h @ONLY)
 cohex_library(cohex_serve serve cohex_explain PkgConfig::HTTPLIB)
 target_include_directories(cohex_serve PRIVATE ${COHEX_GENERATED_DIR})
 

@@ -19,6 +19,7 @@
 #include "model/pair_io.h"
 #include "rules/rule_checker.h"
 #include "serve_openapi.h"
+#include "serve_page.h"
 
 namespace cohex::serve {
 
@@ -106,6 +107,7 @@ const std::vector<Route>& routes() {
       {"GET", "/readyz", false, &Service::readyz},
       {"GET", "/metrics", false, &Service::metrics},
       {"GET", "/openapi.json", false, &Service::openapi},
+      {"GET", "/", false, &Service::page},
   };
   return kRoutes;
 }
@@ -289,6 +291,11 @@ void Service::metrics(const httplib::Request&, httplib::Response& res) {
 void Service::openapi(const httplib::Request&, httplib::Response& res) {
   res.status = 200;
   res.set_content(kOpenApiJson, kJson);
+}
+
+void Service::page(const httplib::Request&, httplib::Response& res) {
+  res.status = 200;
+  res.set_content(kPageHtml, "text/html; charset=utf-8");
 }
 
 std::string Service::reload_model() {

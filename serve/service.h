@@ -46,6 +46,7 @@ class Service {
   void readyz(const httplib::Request& req, httplib::Response& res);
   void metrics(const httplib::Request& req, httplib::Response& res);
   void openapi(const httplib::Request& req, httplib::Response& res);
+  void page(const httplib::Request& req, httplib::Response& res);  // GET /: serve/page.html
   void reload(const httplib::Request& req, httplib::Response& res);
 
   /// Runs `route`'s handler with the key check, the in-flight count and a 500 for anything
