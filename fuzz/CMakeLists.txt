@@ -23,6 +23,9 @@ set(fuzz_libs_episode cohex_explain)
 set(fuzz_libs_train_config cohex_train)
 set(fuzz_libs_pretrain_config cohex_train)
 set(fuzz_libs_experiment_config cohex_pipeline)
+# The request decoder of `cohex serve` reads through the episode reader only: in the fuzz
+# build, its two sources over the rules library (no LibTorch, no HTTP).
+set(fuzz_libs_serve_request cohex_fuzz_serve_request)
 # The tokenizer targets are built from the tokenizer sources themselves (none includes LibTorch)
 # instead of cohex_model: AddressSanitizer refuses the RTLD_DEEPBIND with which cohex loads
 # SentencePiece apart from LibTorch's protobuf (model/sentencepiece.cpp), so under it
@@ -49,6 +52,9 @@ if(COHEX_FUZZ)
   target_compile_definitions(cohex_fuzz_tokenizers PRIVATE COHEX_SPM_NO_DEEPBIND
                              COHEX_SPM_SHIM_PATH="$<TARGET_FILE:cohex_spm>")
   add_dependencies(cohex_fuzz_tokenizers cohex_spm)
+  add_library(cohex_fuzz_serve_request STATIC ${CMAKE_SOURCE_DIR}/serve/request.cpp
+                                              ${CMAKE_SOURCE_DIR}/explain/episode.cpp)
+  target_link_libraries(cohex_fuzz_serve_request PUBLIC cohex_rules)
   foreach(name ${fuzz_targets})
     add_executable(fuzz_${name} ${name}_fuzz.cpp)
     if(NOT DEFINED fuzz_libs_${name})
@@ -69,7 +75,7 @@ else()
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fuzz_targets.inc CONTENT "${table}")
   add_executable(fuzz_replay replay_main.cpp seed_writer.cpp ${fuzz_srcs})
   target_link_libraries(fuzz_replay PRIVATE cohex_fuzz_util cohex_explain cohex_pipeline
-                        cohex_test_zygote)
+                        cohex_serve cohex_test_zygote)
   # Through the test fork server, as the GoogleTest executables (tests/test_zygote.h).
   set(replay_runner)
   if(COHEX_TEST_ZYGOTE)
