@@ -21,10 +21,11 @@ cd "$(dirname "$0")/.."
 # python3-onnx: onnx.checker, which the ONNX export's test (tests/onnx_integration_test.cpp)
 # runs on every export.
 # libcpp-httplib-dev: the HTTP server of `cohex serve` (serve/) and the client of its tests.
+# wrk and nginx-light: scripts/serve_load.sh (load, and two replicas behind nginx) and its test.
 packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohmann-json3-dev
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
           libgloo-dev nettle-dev zlib1g-dev curl python3-onnx
-          ninja-build libcpp-httplib-dev)
+          ninja-build libcpp-httplib-dev wrk nginx-light)
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; docs/development.md, Building); also scripts/fuzz.sh's. Optional: where it
 # cannot be installed, the build uses GCC.
