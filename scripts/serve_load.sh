@@ -196,6 +196,19 @@ if want bench; then
       kill "$server_pid"
       wait "$server_pid" || true
     done
+    # `cohex bench`'s batched inference of the same shapes: 32 pairs of the bench pair's tokens.
+    head -1 "$out/good.txt" | python3 -c 'import json,sys; print(json.dumps(json.load(sys.stdin)["pairs"][0]))' \
+      >"$out/pair.jsonl"
+    len=$("$cohex" -q tokenize --model "$m" --data "$out/pair.jsonl" |
+      python3 -c 'import json,sys; print(len(json.loads(sys.stdin.readline())["input_ids"]))')
+    batch_s=$("$cohex" -q bench --config "$m/config.json" --batch 32 --seq "$len" --mode infer \
+      --steps 5 --json 2>/dev/null | sed -n 's/.*"infer_batch_s":\([0-9.e-]*\).*/\1/p')
+    python3 - "$m" "$len" "$batch_s" >>"$results" <<'PY'
+import json, sys
+m, n, s = sys.argv[1], int(sys.argv[2]), float(sys.argv[3])
+print(json.dumps({"stage": "cohex-bench", "pass": True, "model": m, "batch": 32, "seq": n,
+                  "infer_batch_s": s, "pairs_per_s": 32 / s}))
+PY
   done
 fi
 
@@ -237,7 +250,7 @@ if ((faults)); then
 fi
 
 if want mixed; then
-  run_wrk mixed-warmup 8 1 20 $((quick ? 50 : 500)) "$port_a"
+  run_wrk mixed-warmup 16 1 20 $((quick ? 50 : 500)) "$port_a"
   rss0=$(rss_kb "$pid_a")
   (while kill -0 "$pid_a" 2>/dev/null; do rss_kb "$pid_a"; sleep 0.2; done) >"$out/mixed.rss" &
   sampler=$!
@@ -348,12 +361,19 @@ python3 - "$results" <<'PY'
 import json, sys
 print("| stage | model | batching | clients | requests | pairs/s | p50 ms | p95 ms | p99 ms | result |")
 print("|---|---|---|---|---|---|---|---|---|---|")
+bench = []
 for line in open(sys.argv[1]):
     r = json.loads(line)
+    if r["stage"] == "cohex-bench":
+        bench.append(r)
+        continue
     model = r.get("model", "").rstrip("/").split("/")[-1]
     print("| %s | %s | %s | %s | %d | %.0f | %.1f | %.1f | %.1f | %s |" % (
         r["stage"], model, r.get("batching", ""), r.get("clients", ""), r["answered"], r["rps"],
         r["p50_us"] / 1e3, r["p95_us"] / 1e3, r["p99_us"] / 1e3, "ok" if r["pass"] else "FAILED"))
+for r in bench:
+    print("\ncohex bench, %s: batch 32 x %d tokens, %.4f s a batch, %.0f pairs/s" % (
+        r["model"].rstrip("/").split("/")[-1], r["seq"], r["infer_batch_s"], r["pairs_per_s"]))
 PY
 echo "serve_load.sh: results in $results" >&2
 exit $failed

@@ -84,6 +84,12 @@ const char kOnnxExample[] =
     "not run here: OnnxExport.DocsNodeExampleRuns (tests/onnx_integration_test.cpp) runs this "
     "block as written, with the bootstrap's onnxruntime-node in place of the npm install";
 
+const char kServeOps[] = "docs/serve-operations.md";
+const char kServeReplicas[] =
+    "not run: servers and nginx that run until stopped; ServeLoad.QuickFaultsOnLoopback "
+    "(serve/serve_load_integration_test.cpp) runs two replicas behind nginx from "
+    "scripts/serve_nginx.conf.in";
+
 // The pages' examples, in the order the commands must run (later ones read earlier outputs).
 std::vector<Example> examples() {
   const std::string model = shell_quote(fixture("deberta-v3-tiny"));
@@ -510,6 +516,38 @@ std::vector<Example> examples() {
        "node predict.js model-onnx tokens.jsonl",
        {},
        kOnnxExample,
+       false,
+       nullptr},
+      {{kServeOps},
+       "build/cohex serve --model experiments/quickstart/generated/train/best --port 8081 &",
+       {},
+       kServeReplicas,
+       false,
+       nullptr},
+      {{kServeOps},
+       "build/cohex serve --model experiments/quickstart/generated/train/best --port 8082 &",
+       {},
+       kServeReplicas,
+       false,
+       nullptr},
+      {{kServeOps},
+       "nginx -p \"$PWD/lb\" -c \"$PWD/lb/nginx.conf\"",
+       {},
+       kServeReplicas,
+       false,
+       nullptr},
+      {{kServeOps},
+       "scripts/serve_load.sh --model experiments/quickstart/generated/train/best --out serve-load",
+       {},
+       "not run: the full-size load and fault run takes minutes; its --quick mode is "
+       "ServeLoad.QuickFaultsOnLoopback (serve/serve_load_integration_test.cpp)",
+       false,
+       nullptr},
+      {{kServeOps},
+       "scripts/serve_load.sh --quick --model ../shared/fixtures/hf-tiny/deberta-v3-tiny",
+       {},
+       "not run here: ServeLoad.QuickFaultsOnLoopback (serve/serve_load_integration_test.cpp) "
+       "runs it and asserts each stage's numbers",
        false,
        nullptr},
   };
