@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <exception>
 
@@ -129,6 +130,7 @@ Service::Service(const ServeOptions& options) : options_(options) {
   batch.max_wait = std::chrono::milliseconds(options.max_wait_ms);
   batch.queue = options.queue;
   batch.bucket_tokens = options.bucket_tokens;
+  batch.wait = options.batch_wait;
   batcher_ = std::make_unique<Batcher>(batch, &metrics_);
 }
 
@@ -168,6 +170,7 @@ void Service::dispatch(const Route& route, const httplib::Request& req, httplib:
 
 void Service::classify(const httplib::Request& req, httplib::Response& res) {
   const auto deadline = Clock::now() + std::chrono::milliseconds(options_.deadline_ms);
+  Batcher::Arrival arrival(*batcher_);
   Decoded<ClassifyRequest> decoded = decode_classify(req.body, limits_);
   if (!decoded.value) {
     return send_error(res, decoded.error.status, decoded.error.error, decoded.error.field);
@@ -182,7 +185,7 @@ void Service::classify(const httplib::Request& req, httplib::Response& res) {
             .input_ids.size());
     pairs.emplace_back(p.premise, p.hypothesis);
   }
-  auto ticket = batcher_->submit(served, std::move(pairs), lengths);
+  auto ticket = batcher_->submit(served, std::move(pairs), lengths, &arrival);
   if (!ticket) throw BatchedClassifier::QueueFull();
   if (!ticket->wait_until(deadline)) throw DeadlineExceeded();
   if (!ticket->error().empty()) throw std::runtime_error(ticket->error());
@@ -218,7 +221,18 @@ void Service::explain(const httplib::Request& req, httplib::Response& res) {
     return send_error(res, 400, "format: expected json, svg or html (got \"" + format + "\")",
                       "format");
   }
-  Decoded<ExplainRequest> decoded = decode_explain(req.body, limits_);
+  int index = 0;
+  if (req.has_param("index")) {
+    const std::string text = req.get_param_value("index");
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (text.empty() || *end != '\0' || value < 0 || value > 1000000) {
+      return send_error(res, 400, "index: expected an episode number from 0 (got \"" + text + "\")",
+                        "index");
+    }
+    index = static_cast<int>(value);
+  }
+  Decoded<ExplainRequest> decoded = decode_explain(req.body, limits_, index);
   if (!decoded.value) {
     return send_error(res, decoded.error.status, decoded.error.error, decoded.error.field);
   }
