@@ -11,7 +11,7 @@
 
 #include "core/file_util.h"
 #include "core/json_fields.h"
-#include "serve/test_server.h"
+#include "serve/test_fixtures_server.h"
 #include "tests/command.h"
 
 namespace cohex::serve {
