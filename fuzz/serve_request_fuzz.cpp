@@ -1,6 +1,6 @@
 // Fuzz target: the request decoder of `cohex serve` (serve/request.h), every input decoded both
-// as a POST /v1/classify body and as a POST /v1/explain body, with a small --max-pairs so that
-// the 413 path is reached.
+// as a POST /v1/classify body and as a POST /v1/explain body (at index 0 and at an index chosen
+// by the input's length), with a small --max-pairs so that the 413 path is reached.
 // Invariants: the decoders never throw; each returns either a request or an error, never both
 // and never neither; an error is a 400 or (too many pairs) a 413 whose message names the body
 // ("request") and whose field is a path into it; a decoded classify request has 1 to max_pairs
@@ -52,8 +52,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   auto& tally = fuzz::tally();
   ++(classify.value ? tally.read : tally.refused);
 
+  // An array body is read at an index (?index): 0, and -1 to 1 by the input's length, so that
+  // out-of-range indices are reached too.
   const auto explain = serve::decode_explain(body, limits);
   check_error_shape(explain, false);
+  const auto at_index = serve::decode_explain(body, limits, static_cast<int>(size % 3) - 1);
+  check_error_shape(at_index, false);
   if (explain.value) {
     const explain::Episode& e = explain.value->episode;
     check(e.failure_step >= 0 && e.failure_step < static_cast<int>(e.plan.size()),

@@ -8,7 +8,8 @@
 -- BAD_EVERY-th request of a thread is a malformed body (0: none). QUOTA: a thread stops after
 -- that many answers and creates DONE_PREFIX<thread> (0: run for wrk's -d). An answer is
 -- correct when it is a 200 whose probabilities match a good body's within 1e-4 (batching may
--- change the last float digits), or a 400 with an "error" for a malformed body. done() prints
+-- change the last float digits), or a 400 with an "error" for a malformed body; any other
+-- answer is counted in other (503 and 504 also apart). done() prints
 -- one JSON line: counts, wrk's socket errors, latency percentiles in microseconds.
 
 local threads = {}
@@ -48,6 +49,7 @@ function init(args)
   done_prefix = args[5] or ""
   n, sent_good, sent_bad = 0, 0, 0
   answered, ok, bad_400, wrong, other = 0, 0, 0, 0, 0
+  status_503, status_504 = 0, 0  -- of other: the queue was full, the deadline passed
   wrk.method = "POST"
   wrk.headers["Content-Type"] = "application/json"
 end
@@ -85,6 +87,8 @@ function response(status, headers, body)
     bad_400 = bad_400 + 1
   else
     other = other + 1
+    if status == 503 then status_503 = status_503 + 1 end
+    if status == 504 then status_504 = status_504 + 1 end
   end
   if quota > 0 and answered == quota then
     local f = io.open(done_prefix .. wrk.thread:get("id"), "w")
@@ -94,18 +98,21 @@ function response(status, headers, body)
 end
 
 function done(summary, latency, requests)
-  local t = {sent_good = 0, sent_bad = 0, answered = 0, ok = 0, bad_400 = 0, wrong = 0, other = 0}
+  local t = {sent_good = 0, sent_bad = 0, answered = 0, ok = 0, bad_400 = 0, wrong = 0, other = 0,
+             status_503 = 0, status_504 = 0}
   for _, thread in ipairs(threads) do
     for k, _ in pairs(t) do t[k] = t[k] + (thread:get(k) or 0) end
   end
   local e = summary.errors
   io.write(string.format(
       '{"requests": %d, "seconds": %.3f, "rps": %.1f, "sent_good": %d, "sent_bad": %d, ' ..
-      '"answered": %d, "ok": %d, "bad_400": %d, "wrong": %d, "other": %d, ' ..
+      '"answered": %d, "ok": %d, "bad_400": %d, "wrong": %d, "other": %d, "status_503": %d, ' ..
+      '"status_504": %d, ' ..
       '"connect_errors": %d, "read_errors": %d, "write_errors": %d, "timeouts": %d, ' ..
       '"p50_us": %d, "p95_us": %d, "p99_us": %d, "max_us": %d}\n',
       summary.requests, summary.duration / 1e6, summary.requests / (summary.duration / 1e6),
-      t.sent_good, t.sent_bad, t.answered, t.ok, t.bad_400, t.wrong, t.other,
+      t.sent_good, t.sent_bad, t.answered, t.ok, t.bad_400, t.wrong, t.other, t.status_503,
+      t.status_504,
       e.connect, e.read, e.write, e.timeout,
       latency:percentile(50), latency:percentile(95), latency:percentile(99), latency.max))
 end

@@ -250,7 +250,7 @@ if ((faults)); then
 fi
 
 if want mixed; then
-  run_wrk mixed-warmup 16 1 20 $((quick ? 50 : 500)) "$port_a"
+  run_wrk mixed-warmup 16 1 20 $((quick ? 50 : 1500)) "$port_a"
   rss0=$(rss_kb "$pid_a")
   (while kill -0 "$pid_a" 2>/dev/null; do rss_kb "$pid_a"; sleep 0.2; done) >"$out/mixed.rss" &
   sampler=$!
