@@ -21,6 +21,7 @@ cd "$(dirname "$0")/.."
 # python3-onnx: onnx.checker, which the ONNX export's test (tests/onnx_integration_test.cpp)
 # runs on every export.
 # libcpp-httplib-dev: the HTTP server of `cohex serve` (serve/) and the client of its tests.
+# wrk and nginx-light: scripts/serve_load.sh (load, and two replicas behind nginx) and its test.
 # pybind11-dev, python3-dev: the Python module `cohex` (python/, docs/python.md), built for
 # Debian's /usr/bin/python3; python3-numpy its arrays; python3-pytest and python3-sklearn its
 # tests (metrics compared with scikit-learn's).
@@ -28,7 +29,7 @@ packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohma
           libcli11-dev libfmt-dev libgtest-dev libopenblas0-pthread chromium python3-torch
           libgloo-dev nettle-dev zlib1g-dev curl python3-onnx
           ninja-build pybind11-dev python3-dev python3-numpy python3-pytest python3-sklearn
-          libcpp-httplib-dev)
+          libcpp-httplib-dev wrk nginx-light)
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; docs/development.md, Building); also scripts/fuzz.sh's. Optional: where it
 # cannot be installed, the build uses GCC.

@@ -92,6 +92,11 @@ const char kOnnxExample[] =
 const char kPythonExample[] =
     "not run here: this folder has no build/python; the pytest suite (python/tests, CTest "
     "label python) imports the built package and Python.test_package runs this example script";
+const char kServeOps[] = "docs/serve-operations.md";
+const char kServeReplicas[] =
+    "not run: servers and nginx that run until stopped; ServeLoad.QuickFaultsOnLoopback "
+    "(serve/serve_load_integration_test.cpp) runs two replicas behind nginx from "
+    "scripts/serve_nginx.conf.in";
 
 // A TCP port free on loopback now (bound and released), for docs/serve.md's server: its
 // 8080 may be taken on a machine that runs tests in parallel.
@@ -633,6 +638,38 @@ std::vector<Example> examples() {
        "ctest --test-dir build -L python --output-on-failure",
        {},
        kNotCohex,
+       false,
+       nullptr},
+      {{kServeOps},
+       "build/cohex serve --model experiments/quickstart/generated/train/best --port 8081 &",
+       {},
+       kServeReplicas,
+       false,
+       nullptr},
+      {{kServeOps},
+       "build/cohex serve --model experiments/quickstart/generated/train/best --port 8082 &",
+       {},
+       kServeReplicas,
+       false,
+       nullptr},
+      {{kServeOps},
+       "nginx -p \"$PWD/lb\" -c \"$PWD/lb/nginx.conf\"",
+       {},
+       kServeReplicas,
+       false,
+       nullptr},
+      {{kServeOps},
+       "scripts/serve_load.sh --model experiments/quickstart/generated/train/best --out serve-load",
+       {},
+       "not run: the full-size load and fault run takes minutes; its --quick mode is "
+       "ServeLoad.QuickFaultsOnLoopback (serve/serve_load_integration_test.cpp)",
+       false,
+       nullptr},
+      {{kServeOps},
+       "scripts/serve_load.sh --quick --model ../shared/fixtures/hf-tiny/deberta-v3-tiny",
+       {},
+       "not run here: ServeLoad.QuickFaultsOnLoopback (serve/serve_load_integration_test.cpp) "
+       "runs it and asserts each stage's numbers",
        false,
        nullptr},
   };
