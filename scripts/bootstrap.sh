@@ -107,3 +107,9 @@ if [[ ! -f $build/node/node_modules/onnxruntime-node/package.json ]]; then
     echo "bootstrap: warning: could not install $ort_node; the ONNX Runtime checks will skip" >&2
 fi
 cmake --build "$build" -j "$jobs"
+# CTest starts the longest tests first when it knows their times; a new build folder does not
+# yet, so it gets the committed ones (tests/ctest_costs.txt, scripts/test_costs.sh).
+if [[ ! -f $build/Testing/Temporary/CTestCostData.txt ]]; then
+  mkdir -p "$build/Testing/Temporary"
+  cp tests/ctest_costs.txt "$build/Testing/Temporary/CTestCostData.txt"
+fi

@@ -222,12 +222,14 @@ TEST(WriteFaults, ExportKeepsThePreviousExportOrWritesAWholeOne) {
                       out);
 }
 
+// 40 triplets: a quickstart that still writes every file a larger one writes (the same 277
+// operations as at 100), in two thirds of the time per faulted run.
 TEST(WriteFaults, QuickstartKeepsThePreviousOutputOrWritesAWholeOne) {
   const fs::path out = testing::make_temp_dir("write-fault-quickstart") / "qs";
   walk_folder_command(
       "quickstart --config " +
           shell_quote((testing::source_dir() / "configs/quickstart.json").string()) +
-          " --count 100 --epochs 1 --max-train-pairs 20 --no-paper-split --out " +
+          " --count 40 --epochs 1 --max-train-pairs 20 --no-paper-split --out " +
           shell_quote(out.string()),
       out);
 }
