@@ -11,6 +11,10 @@
 # round's ratios to ONNX Runtime's and to cohex fp32's time (a ratio within one round is what a
 # load that changes between rounds spares).
 #
+#   ARCH=configs/models/deberta-v3-offline-h128.json scripts/bench_onnx.sh scratch/bench-h128
+#                                        # another architecture config instead (vocab_size
+#                                        # 1000, the offline recipe's, where it has none; no
+#                                        # Hugging Face column)
 #   scripts/bench_onnx.sh [WORK_DIR]     # default scratch/bench-onnx; about 4 minutes a round
 #
 # The model folder is made by `cohex train` (one step on eight pairs of the authors' data,
@@ -27,8 +31,8 @@ mkdir -p "$work"
 work=$(cd "$work" && pwd)
 
 if [[ ! -f $work/onnx/model.onnx ]]; then
-  # microsoft/deberta-v3-base's config.json (its architecture fields).
-  cat >"$work/deberta-v3-base.json" <<'JSON'
+  # microsoft/deberta-v3-base's config.json (its architecture fields), or $ARCH's.
+  cat >"$work/architecture.json" <<'JSON'
 {"model_type": "deberta-v2", "vocab_size": 128100, "hidden_size": 768, "num_hidden_layers": 12,
  "num_attention_heads": 12, "intermediate_size": 3072, "hidden_act": "gelu",
  "hidden_dropout_prob": 0.1, "attention_probs_dropout_prob": 0.1,
@@ -38,9 +42,13 @@ if [[ ! -f $work/onnx/model.onnx ]]; then
  "pos_att_type": ["p2c", "c2p"], "position_biased_input": false, "pad_token_id": 0,
  "pooler_hidden_size": 768, "pooler_dropout": 0, "pooler_hidden_act": "gelu"}
 JSON
+  if [[ -n ${ARCH:-} ]]; then
+    /usr/bin/python3 -c 'import json, sys; c = json.load(open(sys.argv[1]))
+c.setdefault("vocab_size", 1000); json.dump(c, open(sys.argv[2], "w"))' "$ARCH" "$work/architecture.json"
+  fi
   head -9 ../shared/coexp/preprocessed/train.csv >"$work/pairs.tsv"
   cat >"$work/train.json" <<JSON
-{"model": {"init": "$work/deberta-v3-base.json",
+{"model": {"init": "$work/architecture.json",
            "tokenizer": "$(pwd)/../shared/fixtures/hf-tiny/deberta-v3-tiny", "max_length": 128},
  "data": {"train": "$work/pairs.tsv", "val": "$work/pairs.tsv", "test": "$work/pairs.tsv"},
  "train": {"epochs": 1, "batch_size": 8}, "output_dir": "$work/run"}
@@ -57,23 +65,24 @@ cohex_time() {  # extra flags → seconds per inference batch
 ort_time() {  # → seconds per inference batch
   NODE_PATH=$build/node/node_modules node -e '
 const ort = require("onnxruntime-node");
-const [model, threads, batch, seq, steps] = process.argv.slice(1);
+const [model, threads, batch, seq, steps, vocab] = process.argv.slice(1);
 (async () => {
   const s = await ort.InferenceSession.create(model,
       {intraOpNumThreads: +threads, interOpNumThreads: 1, executionMode: "sequential"});
   const n = batch * seq;
-  const ids = BigInt64Array.from({length: n}, (_, i) => BigInt(1 + (i * 7919) % 128000));
+  const ids = BigInt64Array.from({length: n}, (_, i) => BigInt(1 + (i * 7919) % (vocab - 1)));
   const feeds = {input_ids: new ort.Tensor("int64", ids, [+batch, +seq]),
                  attention_mask: new ort.Tensor("int64", new BigInt64Array(n).fill(1n), [+batch, +seq])};
   await s.run(feeds);  // warm-up
   const t0 = process.hrtime.bigint();
   for (let i = 0; i < steps; ++i) await s.run(feeds);
   console.log(Number(process.hrtime.bigint() - t0) / 1e9 / steps);
-})();' "$work/onnx/model.onnx" "$threads" "$batch" "$seq" "$steps"
+})();' "$work/onnx/model.onnx" "$threads" "$batch" "$seq" "$steps" \
+    "$(sed -n 's/.*"vocab_size": *\([0-9]*\).*/\1/p' "$work/onnx/config.json")"
 }
 
 hf_time() {  # → seconds per inference batch of the Hugging Face reference (PyTorch), or 0
-  if [[ ${HF:-1} == 0 ]] || ! /usr/bin/python3 -c 'import torch' 2>/dev/null; then
+  if [[ ${HF:-1} == 0 || -n ${ARCH:-} ]] || ! /usr/bin/python3 -c 'import torch' 2>/dev/null; then
     echo 0
     return
   fi
@@ -91,7 +100,7 @@ median() {
   awk -v c="$1" -v d="${2:-0}" '{ print d ? $c / $d : $c }' "$work/rounds.txt" | sort -g |
     awk '{ v[NR] = $1 } END { print (NR % 2 ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2) }'
 }
-echo "DeBERTa-v3-base-sized, random weights, batch $batch x $seq tokens, $threads threads," \
+echo "${ARCH:-DeBERTa-v3-base-sized}, random weights, batch $batch x $seq tokens, $threads threads," \
   "medians of $rounds interleaved rounds (each over $steps runs after a warm-up);" \
   "$(date -u +%Y-%m-%d), $(nproc) cores, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 |
     sed 's/^ //'), load average $(cut -d' ' -f1-3 /proc/loadavg)"
