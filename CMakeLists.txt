@@ -275,6 +275,8 @@ cohex_tests(serve cohex_serve)
 target_link_libraries(explain_integration_tests PRIVATE ZLIB::ZLIB)
 target_link_libraries(pipeline_integration_tests PRIVATE ZLIB::ZLIB)  # html_report's screenshot
 cohex_tests(tests cohex_pipeline)
+# The examples test's table of every documented command (tests/readme_examples.h).
+target_sources(tests_integration_tests PRIVATE tests/readme_examples.cpp)
 add_dependencies(tests_integration_tests cohex_zygote_probe cohex_test_run)
 add_subdirectory(fuzz)
 if(COHEX_PYTHON_BUILD)
