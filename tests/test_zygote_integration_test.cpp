@@ -86,21 +86,33 @@ TEST(TestZygote, TheClientEndsAsTheTestEnded) {
   EXPECT_EQ(WEXITSTATUS(status), 128 + SIGABRT);
 }
 
-TEST(TestZygote, AKilledClientTakesItsTestWithIt) {
-  const fs::path dir = make_temp_dir("zygote");
-  const fs::path pid_file = dir / "pid";
-  const pid_t client = ::fork();
-  if (client == 0) {
+// A probe test (`Probe.<name>`, which writes its pid to $PROBE_PID_FILE) started through the
+// client in a child process, and the pid the test wrote (0 if it never started).
+struct StartedProbe {
+  pid_t client = 0;
+  pid_t test = 0;
+};
+
+StartedProbe start_probe(const std::string& name, const fs::path& pid_file) {
+  StartedProbe p;
+  p.client = ::fork();
+  if (p.client == 0) {
     ::setenv("PROBE_PID_FILE", pid_file.c_str(), 1);
-    ::execl(kClient.c_str(), kClient.c_str(), kProbe.c_str(), "--gtest_filter=Probe.Sleeps",
+    const std::string filter = "--gtest_filter=Probe." + name;
+    ::execl(kClient.c_str(), kClient.c_str(), kProbe.c_str(), filter.c_str(),
             static_cast<char*>(nullptr));
     ::_exit(127);
   }
-  pid_t test = 0;
-  for (int i = 0; i < 600 && test == 0; ++i) {
+  for (int i = 0; i < 600 && p.test == 0; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (fs::exists(pid_file)) test = std::atoi(read_file(pid_file).c_str());
+    if (fs::exists(pid_file)) p.test = std::atoi(read_file(pid_file).c_str());
   }
+  return p;
+}
+
+TEST(TestZygote, AKilledClientTakesItsTestWithIt) {
+  const fs::path dir = make_temp_dir("zygote");
+  const auto [client, test] = start_probe("Sleeps", dir / "pid");
   ASSERT_GT(test, 0) << "the test never started";
   ASSERT_EQ(::kill(test, 0), 0);
   ::kill(client, SIGKILL);
@@ -118,19 +130,7 @@ TEST(TestZygote, AKilledClientTakesItsTestWithIt) {
 // signal and its test by the server's SIGKILL.
 TEST(TestZygote, ASignalledClientPassesTheSignalOn) {
   const fs::path dir = make_temp_dir("zygote-signal");
-  const fs::path pid_file = dir / "pid";
-  const pid_t client = ::fork();
-  if (client == 0) {
-    ::setenv("PROBE_PID_FILE", pid_file.c_str(), 1);
-    ::execl(kClient.c_str(), kClient.c_str(), kProbe.c_str(), "--gtest_filter=Probe.EndsOnSigterm",
-            static_cast<char*>(nullptr));
-    ::_exit(127);
-  }
-  pid_t test = 0;
-  for (int i = 0; i < 600 && test == 0; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    if (fs::exists(pid_file)) test = std::atoi(read_file(pid_file).c_str());
-  }
+  const auto [client, test] = start_probe("EndsOnSigterm", dir / "pid");
   ASSERT_GT(test, 0) << "the test never started";
   ASSERT_NE(test, client) << "the probe ran in the client's place, not through the server";
   ::kill(client, SIGTERM);
