@@ -109,12 +109,22 @@ void ProtoWriter::packed_int64(int field, const std::vector<int64_t>& values) {
   bytes(field, packed.data());
 }
 
-std::string tensor_proto(const std::string& name, const torch::Tensor& tensor) {
-  const torch::Tensor t = tensor.detach().cpu().contiguous();
+namespace {
+
+// A TensorProto's dims, data type and name: what inline and external tensors share.
+ProtoWriter tensor_header(const std::string& name, const torch::Tensor& t) {
   ProtoWriter w;
   w.packed_int64(tensor_field::kDims, t.sizes().vec());
   w.varint(tensor_field::kDataType, static_cast<int>(elem_type_of(t)));
   w.bytes(tensor_field::kName, name);
+  return w;
+}
+
+}  // namespace
+
+std::string tensor_proto(const std::string& name, const torch::Tensor& tensor) {
+  const torch::Tensor t = tensor.detach().cpu().contiguous();
+  ProtoWriter w = tensor_header(name, t);
   w.bytes(tensor_field::kRawData,
           std::string_view(static_cast<const char*>(t.data_ptr()), t.numel() * t.element_size()));
   return std::move(w.data());
@@ -130,10 +140,7 @@ std::string external_tensor_proto(const std::string& name,
   const auto length = static_cast<uint64_t>(t.numel() * t.element_size());
   data->resize(offset);
   data->append(static_cast<const char*>(t.data_ptr()), length);
-  ProtoWriter w;
-  w.packed_int64(tensor_field::kDims, t.sizes().vec());
-  w.varint(tensor_field::kDataType, static_cast<int>(elem_type_of(t)));
-  w.bytes(tensor_field::kName, name);
+  ProtoWriter w = tensor_header(name, t);
   for (const auto& [key, value] :
        std::vector<std::pair<std::string, std::string>>{{"location", location},
                                                         {"offset", std::to_string(offset)},
