@@ -8,6 +8,19 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
+# The linker: LLD where the compiler accepts -fuse-ld=lld (Debian's lld, which
+# scripts/bootstrap.sh installs with clang). It links a LibTorch-sized test executable in 0.4 s
+# where GNU ld takes 1.8-2.3 s, and links are what a rebuild after a one-file change waits for.
+# -DCOHEX_LLD=OFF keeps the compiler's default linker.
+option(COHEX_LLD "link with LLD where the compiler accepts -fuse-ld=lld" ON)
+if(COHEX_LLD)
+  include(CheckLinkerFlag)
+  check_linker_flag(CXX -fuse-ld=lld COHEX_HAVE_LLD)
+  if(COHEX_HAVE_LLD)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 # Fuzzing: scripts/fuzz.sh configures its own build folder with clang and COHEX_FUZZ,
 # which instruments every library for libFuzzer, AddressSanitizer and UndefinedBehaviorSanitizer
 # and builds fuzz/'s targets as libFuzzer binaries (fuzz/CMakeLists.txt).

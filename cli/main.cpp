@@ -26,12 +26,19 @@ namespace {
 // after every parallel region they compete with OpenBLAS for the cores (and OpenBLAS's yielding
 // workers with them): `perf` showed 18% of a DeBERTa-v3-base forward in libgomp's spin loop and
 // 13% in sched_yield, and the forward took 2.41 s instead of 1.41 s with OMP_WAIT_POLICY=PASSIVE
-// (on 2 cores). libgomp reads the policy only once, in its ELF constructor, which
-// runs before main (and after libc resets the environment, so not even .preinit_array can set
-// it). So a command that runs a model re-executes itself once with the policy set; a value the
-// user chose is kept, and a failed exec just continues with libgomp's default.
-void ensure_passive_openmp_wait(int argc, char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+// (on 2 cores). OpenBLAS's workers, in turn, keep polling for 2^28 cycles (about 0.1 s) after
+// each matmul; OPENBLAS_THREAD_TIMEOUT=20 (2^20 cycles, well under a millisecond) lets them
+// sleep between a training step's matmuls: DeBERTa-v3-xsmall's training step 4% faster and 40%
+// less system time (docs/performance.md). Both libraries read their variable only once, in
+// their ELF constructors, which run before main (and after libc resets the environment, so not
+// even .preinit_array can set it). So a command that runs a model re-executes itself once with
+// whichever is unset set; a value the user chose is kept, and a failed exec just continues with
+// the libraries' defaults.
+void ensure_idle_threads_sleep(int argc, char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr &&
+      std::getenv("OPENBLAS_THREAD_TIMEOUT") != nullptr) {
+    return;
+  }
   static const std::set<std::string> kModelCommands = {
       "bench",      "train",  "pretrain",   "predict", "eval",
       "experiment", "recipe", "quickstart", "explain", "serve"};
@@ -44,6 +51,7 @@ void ensure_passive_openmp_wait(int argc, char** argv) {
     if (!arg.empty() && arg[0] == '-') continue;  // -q, --quiet, --threads=N, --help, ...
     if (kModelCommands.count(arg) == 0) return;   // the subcommand
     setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+    setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
     execv("/proc/self/exe", argv);
     return;  // exec failed: run as we are
   }
@@ -125,7 +133,7 @@ const std::pair<const char*, const char*> kNestedSummaries[] = {
 }  // namespace
 
 int cohex::cli::run_command_line(int argc, char** argv) {
-  ensure_passive_openmp_wait(argc, argv);
+  ensure_idle_threads_sleep(argc, argv);
   cohex::model::configure_allocator();
   CLI::App app{
       "cohex: coherence assessment of multimodal explanations of robot failures\n"

@@ -33,7 +33,9 @@ packages=(cmake g++ make pkg-config git libtorch-dev libsentencepiece-dev nlohma
 # clang-14: the compiler of a new build folder (faster than GCC on LibTorch's headers, and its
 # precompiled header pays off; docs/development.md, Building); also scripts/fuzz.sh's. Optional: where it
 # cannot be installed, the build uses GCC.
-optional=(clang-14)
+# lld: the linker (CMakeLists.txt, COHEX_LLD), several times faster than GNU ld on LibTorch's
+# executables; optional too: without it the compiler's default linker is used.
+optional=(clang-14 lld)
 # nodejs and npm: ONNX Runtime for Node.js (below), the ONNX export's test; Debian's only where
 # no npm is on PATH (a Node.js installed otherwise brings its own npm).
 command -v npm >/dev/null || optional+=(nodejs npm)

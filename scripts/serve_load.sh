@@ -117,14 +117,19 @@ with open(out + "/good.txt", "w") as f:
     for k in range(1, n + 1):
         f.write(json.dumps({"pairs": pairs[:k]}) + "\n")
 PY
-  : >"$out/expected.txt"
-  local body
+  local body k=0
   while IFS= read -r body; do
+    k=$((k + 1))
     curl -sf -H 'Content-Type: application/json' --data-binary "$body" \
-      "http://127.0.0.1:$port/v1/classify" |
-      python3 -c 'import json,sys; r=json.load(sys.stdin)["results"]
-print(" ".join(repr(p) for x in r for p in x["probs"].values()))' >>"$out/expected.txt"
+      "http://127.0.0.1:$port/v1/classify" >"$out/answer-$k.json"
   done <"$out/good.txt"
+  python3 - "$out" "$k" >"$out/expected.txt" <<'PY'
+import json, sys
+out, n = sys.argv[1], int(sys.argv[2])
+for k in range(1, n + 1):
+    r = json.load(open("%s/answer-%d.json" % (out, k)))["results"]
+    print(" ".join(repr(p) for x in r for p in x["probs"].values()))
+PY
 }
 
 # run_wrk NAME CONNECTIONS SECONDS BAD_EVERY QUOTA PORT [PATH]: wrk's JSON line in OUT/NAME.json.
@@ -147,34 +152,33 @@ run_wrk() {
   [[ -s $out/$name.json ]] || { echo "serve_load.sh: wrk gave no result:" >&2; cat "$out/$name.wrk" >&2; exit 1; }
 }
 
-# record STAGE PROPERTY_OK EXTRA_JSON: appends the stage's line (wrk's fields merged in).
+# record STAGE PROPERTY_OK EXTRA_JSON WRK_JSON: appends the stage's line (wrk's fields merged
+# in). PROPERTY_OK "answered": every good request answered with its probabilities, every bad one
+# 400, no socket error (judged from WRK_JSON), and nothing else failed (ok stays 1).
 record() {
   local stage=$1 ok=$2 extra=$3 wrk_json=$4
   python3 - "$stage" "$ok" "$extra" "$wrk_json" >>"$results" <<'PY'
 import json, sys
 stage, ok, extra, wrk_json = sys.argv[1:5]
-line = {"stage": stage, "pass": ok == "1"}
+line = {"stage": stage}
 line.update(json.loads(extra))
 if wrk_json:
     line.update(json.load(open(wrk_json)))
+if ok == "answered":
+    errors = (line["connect_errors"] + line["read_errors"] + line["write_errors"] +
+              line["timeouts"])
+    ok = "1" if (line["wrong"] == 0 and line["other"] == 0 and errors == 0
+                 and line["answered"] > 0) else "0"
+line["pass"] = ok == "1"
 print(json.dumps(line))
 PY
-  if [[ $ok != 1 ]]; then
+  if [[ $(tail -1 "$results") != *'"pass": true'* ]]; then
     echo "serve_load.sh: $stage FAILED: $(tail -1 "$results")" >&2
     failed=1
   fi
 }
 
 rss_kb() { awk '/VmRSS/ {print $2}' "/proc/$1/status" 2>/dev/null || echo 0; }
-# Every good request answered with its probabilities, every bad one 400, no socket error.
-all_answered() {
-  python3 - "$1" <<'PY'
-import json, sys
-r = json.load(open(sys.argv[1]))
-errors = r["connect_errors"] + r["read_errors"] + r["write_errors"] + r["timeouts"]
-print(1 if r["wrong"] == 0 and r["other"] == 0 and errors == 0 and r["answered"] > 0 else 0)
-PY
-}
 
 model=${models[0]}
 
@@ -189,8 +193,7 @@ if want bench; then
       for c in 1 8 64; do
         name="bench-$(basename "$m")-$batching-c$c"
         run_wrk "$name" "$c" "$seconds" 0 0 "$server_port"
-        ok=$(all_answered "$out/$name.json")
-        record bench "$ok" "{\"model\": \"$m\", \"batching\": \"$batching\", \"clients\": $c}" \
+        record bench answered "{\"model\": \"$m\", \"batching\": \"$batching\", \"clients\": $c}" \
           "$out/$name.json"
       done
       kill "$server_pid"
@@ -228,7 +231,7 @@ metric() {
     head -1 | grep . || echo 0
 }
 # after S BACKGROUND_PID: sleeps S seconds (a fraction allowed).
-pause() { sleep "$(python3 -c "print($1)")"; }
+pause() { sleep "$(awk "BEGIN { print $1 }")"; }
 
 # The faults share two servers, started side by side: a runs mixed, sighup, then (as one of the
 # replicas) nginx, and last sigterm; b is the replica that nginx loses.
@@ -295,7 +298,7 @@ if want sighup; then
     ((reloads >= 2)) && break
     sleep 0.05
   done
-  ok=$(all_answered "$out/sighup.json")
+  ok=answered
   ((reloads == 2)) || ok=0
   record sighup "$ok" "{\"reloads\": $reloads}" "$out/sighup.json"
 fi
@@ -326,7 +329,7 @@ if want nginx; then
   done
   kill -9 "$pid_b"
   wait "$load" || true
-  ok=$(all_answered "$out/nginx.json")
+  ok=answered
   kill -0 "$pid_b" 2>/dev/null && ok=0  # the replica really died
   retried=$(grep -c "upstream" "$ndir/error.log" || true)
   record nginx "$ok" "{\"replicas\": 2, \"killed\": 1, \"nginx_upstream_errors\": $retried, \"killed_after\": $b_answered}" \

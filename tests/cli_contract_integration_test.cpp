@@ -386,22 +386,30 @@ TEST(Consistency, GlobalFlagsWorkAfterTheSubcommand) {
   EXPECT_EQ(r.output, "datagen: wrote 5 of 5 records to " + (dir / "quiet.json").string() + "\n");
 }
 
-// A model command without OMP_WAIT_POLICY re-executes itself with PASSIVE (libgomp reads it
-// once, before main; cli/main.cpp); one the user set is kept. (The test executables set PASSIVE
-// for the commands they run, so this is the test that runs one without it.)
-TEST(Consistency, ModelCommandsSetPassiveOpenMpWait) {
+// A model command without OMP_WAIT_POLICY or OPENBLAS_THREAD_TIMEOUT re-executes itself with
+// PASSIVE and 20 (libgomp and OpenBLAS read them once, before main; cli/main.cpp); values the
+// user set are kept. (CTest's client sets both for the tests and the commands they run, so this
+// is the test that runs one without them.)
+TEST(Consistency, ModelCommandsSetIdleThreadsToSleep) {
   const std::string bench = shell_quote(COHEX_BINARY) +
                             " -q bench --arch tiny --batch 1 --seq 8 --steps 1 --mode infer --json";
-  auto policy = [](const testing::CommandResult& r) {
+  auto field = [](const testing::CommandResult& r, const char* name) {
     const auto at = r.output.find('{');
-    return at == std::string::npos ? Json() : Json::parse(r.output.substr(at))["omp_wait_policy"];
+    return at == std::string::npos ? Json() : Json::parse(r.output.substr(at))[name];
   };
-  auto unset = testing::run_command("env -u OMP_WAIT_POLICY " + bench);
+  auto unset = testing::run_command("env -u OMP_WAIT_POLICY -u OPENBLAS_THREAD_TIMEOUT " + bench);
   ASSERT_EQ(unset.exit_code, 0) << unset.output;
-  EXPECT_EQ(policy(unset), "PASSIVE") << unset.output;
-  auto chosen = testing::run_command("env OMP_WAIT_POLICY=ACTIVE " + bench);
-  ASSERT_EQ(chosen.exit_code, 0) << chosen.output;
-  EXPECT_EQ(policy(chosen), "ACTIVE") << chosen.output;
+  EXPECT_EQ(field(unset, "omp_wait_policy"), "PASSIVE") << unset.output;
+  EXPECT_EQ(field(unset, "openblas_thread_timeout"), "20") << unset.output;
+  // Each variable the user set is kept, and the other still set.
+  auto omp = testing::run_command("env -u OPENBLAS_THREAD_TIMEOUT OMP_WAIT_POLICY=ACTIVE " + bench);
+  ASSERT_EQ(omp.exit_code, 0) << omp.output;
+  EXPECT_EQ(field(omp, "omp_wait_policy"), "ACTIVE") << omp.output;
+  EXPECT_EQ(field(omp, "openblas_thread_timeout"), "20") << omp.output;
+  auto blas = testing::run_command("env -u OMP_WAIT_POLICY OPENBLAS_THREAD_TIMEOUT=8 " + bench);
+  ASSERT_EQ(blas.exit_code, 0) << blas.output;
+  EXPECT_EQ(field(blas, "omp_wait_policy"), "PASSIVE") << blas.output;
+  EXPECT_EQ(field(blas, "openblas_thread_timeout"), "8") << blas.output;
 }
 
 // An empty subset is reported as such, not as a score of 0.000: two plan pairs of a

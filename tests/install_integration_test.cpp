@@ -35,7 +35,7 @@ TEST(Install, InstalledQuickstartRunsFromAnotherDirectory) {
   fs::create_directories(work);
   r = testing::run_command("cd " + shell_quote(work.string()) + " && " +
                            shell_quote((prefix / "bin/cohex").string()) +
-                           " quickstart --minutes 1 --out qs");
+                           " quickstart --count 40 --epochs 1 --max-train-pairs 20 --out qs");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("Table I"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(work / "qs" / "quickstart.md"));

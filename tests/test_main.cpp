@@ -9,11 +9,12 @@
 
 int main(int argc, char** argv) {
   return cohex::testing::zygote_main(argc, argv, [](int n, char** args) {
-    // What `cohex` would set: its model commands re-execute themselves once to set it
+    // What `cohex` would set: its model commands re-execute themselves once to set these
     // (cli/main.cpp), so each `cohex` a test runs starts LibTorch once instead of twice (0.6 s
-    // each). A value from the environment is kept; Consistency.ModelCommandsSetPassiveOpenMpWait
-    // runs `cohex` without it.
+    // each). A value from the environment is kept; Consistency.ModelCommandsSetIdleThreadsToSleep
+    // runs `cohex` without them.
     ::setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+    ::setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
     ::testing::InitGoogleTest(&n, args);
     return RUN_ALL_TESTS();
   });

@@ -10,8 +10,9 @@
 // reached that executable runs itself. Two differences from the test executables' client: the
 // server's identity leaves out COHEX_* variables, which cohex reads only in main (never during
 // static initialisation), so COHEX_FAULT_INJECT=N does not start a server per N; and
-// OMP_WAIT_POLICY is PASSIVE unless set, which is what cohex's model commands re-execute
-// themselves to get (cli/main.cpp) and which libgomp reads only at the server's start.
+// the idle-thread variables are set unless given (below), which is what cohex's model commands
+// re-execute themselves to get (cli/main.cpp) and which libgomp and OpenBLAS read only at the
+// server's start.
 
 #include <fcntl.h>
 #include <signal.h>
@@ -243,8 +244,13 @@ int run(const char* exe, int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-#ifdef COHEX_ZYGOTE_EXE
+  // Idle worker threads that sleep rather than spin, as the CLI sets for its model commands
+  // (cli/main.cpp): libgomp and OpenBLAS read these when they load, so they are set here, before
+  // the server or the test executable starts. Under `ctest -j` a spinning pool takes cores from
+  // the test beside it. A value from the environment is kept.
   ::setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+  ::setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
+#ifdef COHEX_ZYGOTE_EXE
   std::vector<char*> args = {const_cast<char*>(COHEX_ZYGOTE_ARGV0)};
   args.insert(args.end(), argv + 1, argv + argc);
   args.push_back(nullptr);

@@ -109,6 +109,7 @@ BenchResult describe_bench_run(const BenchOptions& options) {
   r.quantize = model::quantize_name(options.quantize);
   if (const char* core = std::getenv("OPENBLAS_CORETYPE")) r.openblas_coretype = core;
   if (const char* wait = std::getenv("OMP_WAIT_POLICY")) r.omp_wait_policy = wait;
+  if (const char* t = std::getenv("OPENBLAS_THREAD_TIMEOUT")) r.openblas_thread_timeout = t;
   return r;
 }
 
@@ -320,6 +321,7 @@ OrderedJson BenchResult::to_json() const {
   j["peak_rss_mb"] = peak_rss_mb;
   j["openblas_coretype"] = openblas_coretype;
   j["omp_wait_policy"] = omp_wait_policy;
+  j["openblas_thread_timeout"] = openblas_thread_timeout;
   return j;
 }
 

@@ -41,6 +41,7 @@ struct BenchResult {
   double peak_rss_mb = 0.0;       // the process's peak resident memory (getrusage)
   std::string openblas_coretype;  // $OPENBLAS_CORETYPE as run ("" = OpenBLAS's detection)
   std::string omp_wait_policy;    // $OMP_WAIT_POLICY as run (`cohex` sets PASSIVE; "" = spin)
+  std::string openblas_thread_timeout;  // $OPENBLAS_THREAD_TIMEOUT as run (`cohex` sets 20)
 
   OrderedJson to_json() const;
 };
@@ -65,7 +66,7 @@ Json bench_model_config(const BenchOptions& options, std::string* source);
 double count_forward_flops(const Json& config, int batch, int seq);
 
 /// A result with what describes the run filled in (arch, batch, seq, threads, bf16,
-/// openblas_coretype, omp_wait_policy) and no measurements yet.
+/// openblas_coretype, omp_wait_policy, openblas_thread_timeout) and no measurements yet.
 BenchResult describe_bench_run(const BenchOptions& options);
 
 /// UserError when options.quantize is kInt8 with bf16, or with a training measurement (`trains`):

@@ -337,6 +337,7 @@ OrderedJson DataBenchResult::to_json() const {
   j["peak_rss_mb"] = setup.peak_rss_mb;
   j["openblas_coretype"] = setup.openblas_coretype;
   j["omp_wait_policy"] = setup.omp_wait_policy;
+  j["openblas_thread_timeout"] = setup.openblas_thread_timeout;
   return j;
 }
 

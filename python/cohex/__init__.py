@@ -11,10 +11,12 @@ I–IV), :class:`cohex.Model` (classify and tokenise pairs) and :func:`cohex.exp
 
 import os as _os
 
-# libgomp reads its wait policy once, when it is loaded (with _cohex below): its default spins
-# idle threads against OpenBLAS's on every core (docs/performance.md). The CLI re-executes itself
-# with this set; a value the user chose is kept.
+# libgomp and OpenBLAS read how long idle threads spin once, when they are loaded (with _cohex
+# below, unless NumPy loaded OpenBLAS first): their defaults spin idle threads against each other
+# on every core (docs/performance.md). The CLI re-executes itself with these set; a value the
+# user chose is kept.
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
+_os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "20")
 
 from . import _cohex  # noqa: E402
 from ._cohex import UserError  # noqa: E402
