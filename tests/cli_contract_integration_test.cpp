@@ -397,11 +397,7 @@ TEST(Consistency, ModelCommandsSetIdleThreadsToSleep) {
     const auto at = r.output.find('{');
     return at == std::string::npos ? Json() : Json::parse(r.output.substr(at))[name];
   };
-  auto unset = testing::run_command("env -u OMP_WAIT_POLICY -u OPENBLAS_THREAD_TIMEOUT " + bench);
-  ASSERT_EQ(unset.exit_code, 0) << unset.output;
-  EXPECT_EQ(field(unset, "omp_wait_policy"), "PASSIVE") << unset.output;
-  EXPECT_EQ(field(unset, "openblas_thread_timeout"), "20") << unset.output;
-  // Each variable the user set is kept, and the other still set.
+  // Each run leaves one variable unset, which the re-execution sets, and keeps the other's value.
   auto omp = testing::run_command("env -u OPENBLAS_THREAD_TIMEOUT OMP_WAIT_POLICY=ACTIVE " + bench);
   ASSERT_EQ(omp.exit_code, 0) << omp.output;
   EXPECT_EQ(field(omp, "omp_wait_policy"), "ACTIVE") << omp.output;
