@@ -8,6 +8,12 @@ target_link_libraries(cohex_python PRIVATE cohex_explain cohex_pipeline cohex_tr
 target_compile_options(cohex_python PRIVATE -Wall -Wextra)
 # One translation unit per batch, as the libraries: pybind11's and LibTorch's headers parsed once.
 cohex_unity_batches(cohex_python ${cohex_python_srcs})
+# The libraries' precompiled LibTorch header for its LibTorch batch (17 s -> 8 s), which clang
+# takes only under the same -fvisibility: so the module's own sources keep the default instead
+# of pybind11_add_module's hidden. pybind11's namespace is hidden by its own attribute, and the
+# static libraries linked in are compiled with the default anyway.
+set_target_properties(cohex_python PROPERTIES CXX_VISIBILITY_PRESET default)
+cohex_torch_pch(cohex_python cohex_torch_pch)
 target_compile_definitions(cohex_python PRIVATE COHEX_VERSION="${PROJECT_VERSION}")
 set_target_properties(cohex_python PROPERTIES OUTPUT_NAME _cohex
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/cohex)
