@@ -29,16 +29,14 @@ namespace {
 // (on 2 cores). OpenBLAS's workers, in turn, keep polling for 2^28 cycles (about 0.1 s) after
 // each matmul; OPENBLAS_THREAD_TIMEOUT=20 (2^20 cycles, well under a millisecond) lets them
 // sleep between a training step's matmuls: DeBERTa-v3-xsmall's training step 4% faster and 40%
-// less system time (docs/performance.md). Both libraries read their variable only once, in
-// their ELF constructors, which run before main (and after libc resets the environment, so not
-// even .preinit_array can set it). So a command that runs a model re-executes itself once with
-// whichever is unset set; a value the user chose is kept, and a failed exec just continues with
-// the libraries' defaults.
+// less system time (docs/performance.md). `serve` keeps OpenBLAS's polling: there the requests
+// come a millisecond or so apart, and with workers woken for each one's matmuls a quickstart
+// model answered 8 clients 949 and 850 pairs/s instead of 992 and 1033 (two runs, batching off).
+// Both libraries read their variable only once, in their ELF constructors, which run before main
+// (and after libc resets the environment, so not even .preinit_array can set it). So a command that
+// runs a model re-executes itself once with what is unset set; a value the user chose is kept, and
+// a failed exec just continues with the libraries' defaults.
 void ensure_idle_threads_sleep(int argc, char** argv) {
-  if (std::getenv("OMP_WAIT_POLICY") != nullptr &&
-      std::getenv("OPENBLAS_THREAD_TIMEOUT") != nullptr) {
-    return;
-  }
   static const std::set<std::string> kModelCommands = {
       "bench",      "train",  "pretrain",   "predict", "eval",
       "experiment", "recipe", "quickstart", "explain", "serve"};
@@ -50,8 +48,11 @@ void ensure_idle_threads_sleep(int argc, char** argv) {
     }
     if (!arg.empty() && arg[0] == '-') continue;  // -q, --quiet, --threads=N, --help, ...
     if (kModelCommands.count(arg) == 0) return;   // the subcommand
-    setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
-    setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
+    const bool omp = std::getenv("OMP_WAIT_POLICY") == nullptr;
+    const bool blas = std::getenv("OPENBLAS_THREAD_TIMEOUT") == nullptr && arg != "serve";
+    if (!omp && !blas) return;
+    if (omp) setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
+    if (blas) setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
     execv("/proc/self/exe", argv);
     return;  // exec failed: run as we are
   }

@@ -406,6 +406,18 @@ TEST(Consistency, ModelCommandsSetIdleThreadsToSleep) {
   ASSERT_EQ(blas.exit_code, 0) << blas.output;
   EXPECT_EQ(field(blas, "omp_wait_policy"), "PASSIVE") << blas.output;
   EXPECT_EQ(field(blas, "openblas_thread_timeout"), "8") << blas.output;
+  // `serve` sets only the OpenMP policy: its OpenBLAS workers keep polling between requests. The
+  // re-executed server keeps its pid, whose environment is read once it listens.
+  const fs::path dir = testing::make_temp_dir("cli-contract-serve-env");
+  const std::string log = q(dir / "serve.log");
+  auto serve = testing::run_command(
+      "env -u OMP_WAIT_POLICY -u OPENBLAS_THREAD_TIMEOUT " + shell_quote(COHEX_BINARY) +
+      " serve --port 0 --model " + q(model_fixture()) + " >" + log + " 2>&1 & pid=$!; " +
+      "for i in $(seq 600); do grep -q 'listening on' " + log + " && break; sleep 0.1; done; " +
+      "tr '\\0' '\\n' </proc/$pid/environ | grep -E "
+      "'^(OMP_WAIT_POLICY|OPENBLAS_THREAD_TIMEOUT)='; " +
+      "kill $pid; wait $pid");
+  EXPECT_EQ(serve.output, "OMP_WAIT_POLICY=PASSIVE\n") << read_file(dir / "serve.log");
 }
 
 // An empty subset is reported as such, not as a score of 0.000: two plan pairs of a

@@ -245,9 +245,10 @@ int run(const char* exe, int argc, char** argv) {
 
 int main(int argc, char** argv) {
   // Idle worker threads that sleep rather than spin, as the CLI sets for its model commands
-  // (cli/main.cpp): libgomp and OpenBLAS read these when they load, so they are set here, before
-  // the server or the test executable starts. Under `ctest -j` a spinning pool takes cores from
-  // the test beside it. A value from the environment is kept.
+  // (cli/main.cpp; `serve` there keeps OpenBLAS's polling, here it sleeps too): libgomp and
+  // OpenBLAS read these when they load, so they are set here, before the server or the test
+  // executable starts. Under `ctest -j` a spinning pool takes cores from the test beside it. A
+  // value from the environment is kept.
   ::setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
   ::setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
 #ifdef COHEX_ZYGOTE_EXE
