@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "core/file_util.h"
 #include "core/json_fields.h"
+#include "core/json_scan.h"
 #include "core/pair_record.h"
 
 namespace cohex {
@@ -75,24 +76,17 @@ namespace {
 // npos when the text ends first. Braces inside strings do not count.
 size_t object_end(const std::string& text, size_t begin) {
   int depth = 0;
-  bool in_string = false;
-  for (size_t i = begin; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '{') {
+  size_t end = std::string::npos;
+  for_each_json_bracket(text, begin, [&](size_t i, char c) {
+    if (c == '{') {
       ++depth;
     } else if (c == '}' && --depth == 0) {
-      return i + 1;
+      end = i + 1;
+      return false;
     }
-  }
-  return std::string::npos;
+    return true;
+  });
+  return end;
 }
 
 // The kind of a record by its keys; kJsonLinesOther when it has none of the known ones.

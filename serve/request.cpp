@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/json_fields.h"
+#include "core/json_scan.h"
 
 namespace cohex::serve {
 
@@ -111,23 +112,14 @@ ClassifyRequest decode_classify_doc(const Json& doc) {
 int json_depth(const std::string& text) {
   int depth = 0;
   int deepest = 0;
-  bool in_string = false;
-  for (size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\') {
-        ++i;
-      } else if (c == '"') {
-        in_string = false;
-      }
-    } else if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
+  for_each_json_bracket(text, 0, [&](size_t, char c) {
+    if (c == '[' || c == '{') {
       deepest = std::max(deepest, ++depth);
-    } else if (c == ']' || c == '}') {
+    } else {
       --depth;
     }
-  }
+    return true;
+  });
   return deepest;
 }
 
@@ -162,9 +154,8 @@ Decoded<ExplainRequest> decode_explain(const std::string& body,
                                        int index) {
   Decoded<ExplainRequest> out;
   // An array of episodes (as `cohex datagen --episodes` writes): its episode `index`.
-  if (json_depth(body) <= limits.max_depth && !body.empty() &&
-      body.find_first_not_of(" \t\r\n") != std::string::npos &&
-      body[body.find_first_not_of(" \t\r\n")] == '[') {
+  const size_t first = body.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && body[first] == '[' && json_depth(body) <= limits.max_depth) {
     Json array = Json::parse(body, nullptr, false);
     if (array.is_array()) {
       if (index < 0 || static_cast<size_t>(index) >= array.size()) {
