@@ -28,7 +28,7 @@ void add_serve_command(CLI::App& app) {
       ->capture_default_str();
   sub->add_option("--port", opts->port, "TCP port; 0 = any free port (printed when bound)")
       ->capture_default_str()
-      ->check(CLI::Range(0, 65535));
+      ->check(number_in_range(0, 65535));
   sub->add_option("--max-batch", opts->max_batch,
                   "pairs per forward pass at most; 1 = no batching (each pair's probabilities "
                   "then bit-identical to cohex predict --batch-size 1's)")
@@ -79,7 +79,7 @@ void add_serve_command(CLI::App& app) {
                   "on SIGTERM/SIGINT: stop accepting, answer every accepted request and exit 0 "
                   "within this many seconds (exit 1 if some are still open)")
       ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+      ->check(non_negative_number());
   sub->add_option("--http-threads", opts->http_threads,
                   "connections served at once (a keep-alive connection holds one)")
       ->capture_default_str()
