@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "cli/help.h"
 #include "core/error.h"
+#include "core/idle_threads.h"
 #include "core/interrupt.h"
 #include "core/progress.h"
 #include "core/run_info.h"
@@ -51,8 +52,8 @@ void ensure_idle_threads_sleep(int argc, char** argv) {
     const bool omp = std::getenv("OMP_WAIT_POLICY") == nullptr;
     const bool blas = std::getenv("OPENBLAS_THREAD_TIMEOUT") == nullptr && arg != "serve";
     if (!omp && !blas) return;
-    if (omp) setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
-    if (blas) setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
+    if (omp) setenv("OMP_WAIT_POLICY", cohex::kOmpWaitPolicy, /*overwrite=*/0);
+    if (blas) setenv("OPENBLAS_THREAD_TIMEOUT", cohex::kOpenBlasThreadTimeout, /*overwrite=*/0);
     execv("/proc/self/exe", argv);
     return;  // exec failed: run as we are
   }

@@ -3,8 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-
+#include "core/idle_threads.h"
 #include "tests/test_zygote.h"
 
 int main(int argc, char** argv) {
@@ -13,8 +12,7 @@ int main(int argc, char** argv) {
     // (cli/main.cpp), so each `cohex` a test runs starts LibTorch once instead of twice (0.6 s
     // each). A value from the environment is kept; Consistency.ModelCommandsSetIdleThreadsToSleep
     // runs `cohex` without them.
-    ::setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
-    ::setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
+    cohex::set_idle_thread_defaults();
     ::testing::InitGoogleTest(&n, args);
     return RUN_ALL_TESTS();
   });

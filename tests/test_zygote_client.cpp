@@ -31,6 +31,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/idle_threads.h"
 #include "tests/test_zygote.h"
 #include "tests/test_zygote_protocol.h"
 
@@ -249,8 +250,7 @@ int main(int argc, char** argv) {
   // OpenBLAS read these when they load, so they are set here, before the server or the test
   // executable starts. Under `ctest -j` a spinning pool takes cores from the test beside it. A
   // value from the environment is kept.
-  ::setenv("OMP_WAIT_POLICY", "PASSIVE", /*overwrite=*/0);
-  ::setenv("OPENBLAS_THREAD_TIMEOUT", "20", /*overwrite=*/0);
+  cohex::set_idle_thread_defaults();
 #ifdef COHEX_ZYGOTE_EXE
   std::vector<char*> args = {const_cast<char*>(COHEX_ZYGOTE_ARGV0)};
   args.insert(args.end(), argv + 1, argv + argc);

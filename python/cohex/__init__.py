@@ -13,8 +13,8 @@ import os as _os
 
 # libgomp and OpenBLAS read how long idle threads spin once, when they are loaded (with _cohex
 # below, unless NumPy loaded OpenBLAS first): their defaults spin idle threads against each other
-# on every core (docs/performance.md). The CLI re-executes itself with these set; a value the
-# user chose is kept.
+# on every core (docs/performance.md). The CLI re-executes itself with these set (the values of
+# core/idle_threads.h); a value the user chose is kept.
 _os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 _os.environ.setdefault("OPENBLAS_THREAD_TIMEOUT", "20")
 
