@@ -3,6 +3,7 @@
 // built in a temp dir from the bert-tiny fixture.
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <fstream>
 
@@ -27,12 +28,8 @@ std::string stored_zip(const std::vector<std::pair<std::string, std::string>>& e
     return b;
   };
   auto crc32 = [](const std::string& data) {
-    uint32_t c = 0xFFFFFFFFu;
-    for (unsigned char ch : data) {
-      c ^= ch;
-      for (int k = 0; k < 8; ++k) c = (c >> 1) ^ (0xEDB88320u & (0u - (c & 1u)));
-    }
-    return c ^ 0xFFFFFFFFu;
+    return static_cast<uint32_t>(
+        crc32_z(0L, reinterpret_cast<const Bytef*>(data.data()), data.size()));
   };
   std::string out, central;
   for (const auto& [name, data] : entries) {
