@@ -153,8 +153,9 @@ run_wrk() {
 }
 
 # record STAGE PROPERTY_OK EXTRA_JSON WRK_JSON: appends the stage's line (wrk's fields merged
-# in). PROPERTY_OK "answered": every good request answered with its probabilities, every bad one
-# 400, no socket error (judged from WRK_JSON), and nothing else failed (ok stays 1).
+# in). PROPERTY_OK: 1 or 0, or "answered": passed when every good request was answered with its
+# probabilities, every bad one 400, with no socket error (judged from WRK_JSON). A stage that saw
+# another failure passes 0.
 record() {
   local stage=$1 ok=$2 extra=$3 wrk_json=$4
   python3 - "$stage" "$ok" "$extra" "$wrk_json" >>"$results" <<'PY'
@@ -230,7 +231,7 @@ metric() {
   echo "$1" | sed -n "s/^cohex_http_requests_total{endpoint=\"\/v1\/classify\",status=\"$2\"} //p" |
     head -1 | grep . || echo 0
 }
-# after S BACKGROUND_PID: sleeps S seconds (a fraction allowed).
+# pause S: sleeps S seconds, S an arithmetic expression (e.g. "2 / 3").
 pause() { sleep "$(awk "BEGIN { print $1 }")"; }
 
 # The faults share two servers, started side by side: a runs mixed, sighup, then (as one of the
